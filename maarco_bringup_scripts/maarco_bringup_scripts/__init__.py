@@ -1,0 +1,1 @@
+"""The MAARCO twin orchestrator (the `maarco` command): scenarios, bags, replay and plots."""

@@ -1,0 +1,27 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>maarco_bringup_scripts</name>
+  <version>0.1.0</version>
+  <description>Orchestrator of the MAARCO twin (the maarco command): scenarios, bag recording, replay and plots.</description>
+  <maintainer email="maintainers@maarco-sim.org">MAARCO digital twin maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>maarco_sim</exec_depend>
+  <exec_depend>maarco_control</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>maarco_msgs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,39 @@
+# The tracking controller's view of one control cycle.
+# header.stamp: stamp of the odometry the cycle answered. header.frame_id: odom.
+# 6-vectors are ordered [x, y, z, roll, pitch, yaw] (pose, world frame odom, ZYX Euler) or
+# [X, Y, Z, K, M, N] (body wrench, base_link, forces in N, moments in N m).
+
+std_msgs/Header header
+
+# Desired pose eta_d and its rate at this time: [m, m, m, rad, rad, rad] and per second.
+float64[6] desired_pose
+float64[6] desired_velocity
+
+# Tracking error e = eta - eta_d (roll and yaw wrapped to (-pi, pi]). [m, rad]
+float64[6] pose_error
+# Position error norm |p - p_d| [m] and wrapped heading error psi - psi_d [rad].
+float64 position_error_norm
+float64 heading_error
+
+# Composite error S = e_dot + Lambda e. [m/s, rad/s]
+float64[6] composite_error
+
+# Body wrench the control law asks for. [N, N m]
+float64[6] commanded_wrench
+# Body wrench the clipped drive commands realise: B(eta) u. [N, N m]
+float64[6] realised_wrench
+# commanded - realised: sway and pitch (not actuated) plus whatever saturation clipped. [N, N m]
+float64[6] unrealised_wrench
+
+# Drive commands sent, before the simulator's own limits: [T_L, T_R, b_L, b_R]. [N]
+float64[4] drive_command
+
+# Saturation flags of [T_L, T_R, b_L, b_R]: the allocation asked for more than the limit.
+bool[4] saturated
+# True when |cos(pitch) cos(roll)| < 0.1 and the damped least-squares allocation was used.
+bool allocation_singular
+
+# True once a valid reference Path has been received; false while holding the start pose.
+bool has_reference
+# Time since the start of the current reference (negative before it starts). [s]
+float64 reference_time

@@ -1,0 +1,109 @@
+"""Derived quantities of MAARCO, computed from geometry in this one place (spec/MODEL.md).
+
+Rigid-body mass and inertia (CC a solid ellipsoid, each HD a solid cylinder), added mass (CC a
+prolate spheroid after Imlay 1961; each HD by strip theory), quadratic drag derivatives (paper
+eqs. 8-15 with the corrections of MODEL.md) and actuator limits. Hydrodynamic derivatives follow
+Fossen's sign convention: all <= 0.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from maarco_sim.model.params import VehicleParams
+
+
+@dataclasses.dataclass(frozen=True)
+class Coefficients:
+    """Derived coefficients, SI units (kg, kg m^2, kg/m, N)."""
+
+    m_T: float  # total mass [kg]
+    I_xx: float  # principal inertia about the CM [kg m^2]
+    I_yy: float
+    I_zz: float
+    X_udot: float  # added mass [kg]
+    Y_vdot: float
+    Z_wdot: float
+    K_pdot: float  # added inertia [kg m^2]
+    M_qdot: float
+    N_rdot: float
+    X_uu: float  # quadratic drag, forces [kg/m] (N per (m/s)^2)
+    Y_vv: float
+    Z_ww: float
+    K_pp: float  # quadratic drag, moments [kg m^2] (N m per (rad/s)^2)
+    M_qq: float
+    N_rr: float
+    weight: float  # W = B = m_T g, the hull trimmed neutral [N]
+    thrust_max: float  # |T_i| limit [N]
+    ballast_max: float  # |b_i| limit: half the drive's cylinder volume of water [N]
+
+
+UNITS: dict[str, str] = {
+    "m_T": "kg", "I_xx": "kg m^2", "I_yy": "kg m^2", "I_zz": "kg m^2",
+    "X_udot": "kg", "Y_vdot": "kg", "Z_wdot": "kg",
+    "K_pdot": "kg m^2", "M_qdot": "kg m^2", "N_rdot": "kg m^2",
+    "X_uu": "kg/m", "Y_vv": "kg/m", "Z_ww": "kg/m",
+    "K_pp": "kg m^2", "M_qq": "kg m^2", "N_rr": "kg m^2",
+    "weight": "N", "thrust_max": "N", "ballast_max": "N",
+}  # fmt: skip
+"""Unit of each field of Coefficients."""
+
+
+def derive(p: VehicleParams) -> Coefficients:
+    """All derived coefficients of the parameter set `p`."""
+    rho = p.rho
+    a, b = p.a_cc, p.b_cc
+    r, l, d = p.r_hd, p.l_hd, p.d_hd
+
+    # Rigid body: CC as a uniform solid ellipsoid, HDs as uniform solid cylinders along body x.
+    m_T = p.m_cc + 2.0 * p.m_hd
+    I_xx = p.m_cc * 2.0 * b**2 / 5.0 + 2.0 * (p.m_hd * r**2 / 2.0 + p.m_hd * d**2)
+    I_yy = p.m_cc * (a**2 + b**2) / 5.0 + 2.0 * p.m_hd * (3.0 * r**2 + l**2) / 12.0
+    I_zz = I_yy + 2.0 * p.m_hd * d**2
+
+    # Added mass of the CC, a prolate spheroid (Fossen 2011 ch. 6, after Imlay 1961).
+    e = math.sqrt(1.0 - (b / a) ** 2)
+    m_f = rho * 4.0 / 3.0 * math.pi * a * b**2
+    log_term = math.log((1.0 + e) / (1.0 - e))
+    alpha0 = 2.0 * (1.0 - e**2) / e**3 * (0.5 * log_term - e)
+    beta0 = 1.0 / e**2 - (1.0 - e**2) / (2.0 * e**3) * log_term
+    X_udot_cc = -alpha0 / (2.0 - alpha0) * m_f
+    Y_vdot_cc = -beta0 / (2.0 - beta0) * m_f
+    M_qdot_cc = (
+        -0.2
+        * (b**2 - a**2) ** 2
+        * (alpha0 - beta0)
+        / (2.0 * (b**2 - a**2) + (b**2 + a**2) * (beta0 - alpha0))
+        * m_f
+    )
+
+    # Added mass of each HD by strip theory: 2-D added mass of a circle, rho pi r^2 per length.
+    hd_line_mass = rho * math.pi * r**2  # [kg/m]
+    Y_vdot_hd = -hd_line_mass * l
+    M_qdot_hd = -hd_line_mass * l**3 / 12.0
+    K_pdot_hd = -hd_line_mass * l * d**2  # rolling sweeps each HD sideways at d p
+
+    # Quadratic drag.
+    area_frontal_cc = math.pi * b**2
+    area_planform_cc = math.pi * a * b
+    area_planform_hd = 2.0 * r * l
+    hd_cross_flow = 0.5 * rho * p.c_d_hd  # [kg/m^3]
+    X_uu = -0.5 * rho * area_frontal_cc * p.c_ao
+    Y_vv = -0.5 * rho * area_planform_cc * p.c_dn - 2.0 * hd_cross_flow * area_planform_hd
+    # Strip integrals of w(c) |c|^3 dc over each body's length (full local width w).
+    strip_cc = 2.0 * b * 4.0 * a**4 / 15.0
+    strip_hd = 2.0 * r * 2.0 * (l / 2.0) ** 4 / 4.0
+    M_qq = -0.5 * rho * p.c_dn * strip_cc - 2.0 * hd_cross_flow * strip_hd
+    K_pp = -2.0 * hd_cross_flow * area_planform_hd * d**3
+
+    return Coefficients(
+        m_T=m_T, I_xx=I_xx, I_yy=I_yy, I_zz=I_zz,
+        X_udot=X_udot_cc, Y_vdot=Y_vdot_cc + 2.0 * Y_vdot_hd, Z_wdot=Y_vdot_cc + 2.0 * Y_vdot_hd,
+        K_pdot=2.0 * K_pdot_hd, M_qdot=M_qdot_cc + 2.0 * M_qdot_hd,
+        N_rdot=M_qdot_cc + 2.0 * M_qdot_hd,
+        X_uu=X_uu, Y_vv=Y_vv, Z_ww=Y_vv, K_pp=K_pp, M_qq=M_qq, N_rr=M_qq,
+        weight=m_T * p.g,
+        thrust_max=p.thrust_max,
+        ballast_max=0.5 * rho * p.g * math.pi * r**2 * l,
+    )  # fmt: skip

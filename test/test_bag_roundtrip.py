@@ -1,0 +1,107 @@
+"""A rosbags bag with DriveCommand, Odometry and Path reads back equal in mcap and sqlite3, with
+maarco_msgs registered from the package's .msg files."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+
+from maarco_bringup_scripts.typestore import typestore
+
+
+def _messages() -> list[tuple[str, str, object]]:
+    store = typestore()
+    types = store.types
+    Header, Time = types["std_msgs/msg/Header"], types["builtin_interfaces/msg/Time"]
+    Pose, PoseStamped = types["geometry_msgs/msg/Pose"], types["geometry_msgs/msg/PoseStamped"]
+    Point, Quaternion = types["geometry_msgs/msg/Point"], types["geometry_msgs/msg/Quaternion"]
+    Odometry = types["nav_msgs/msg/Odometry"]
+    PoseWithCov, TwistWithCov = (
+        types["geometry_msgs/msg/PoseWithCovariance"],
+        types["geometry_msgs/msg/TwistWithCovariance"],
+    )
+    Twist, Vector3 = types["geometry_msgs/msg/Twist"], types["geometry_msgs/msg/Vector3"]
+    DriveCommand = types["maarco_msgs/msg/DriveCommand"]
+    Path_ = types["nav_msgs/msg/Path"]
+
+    def header(k: int, frame: str) -> object:
+        return Header(stamp=Time(sec=k, nanosec=500), frame_id=frame)
+
+    def pose(k: int) -> object:
+        return Pose(
+            position=Point(x=k * 0.1, y=-k * 0.2, z=1.5), orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0)
+        )
+
+    out: list[tuple[str, str, object]] = []
+    for k in range(5):
+        out.append(
+            (
+                "/maarco/drive_cmd",
+                "maarco_msgs/msg/DriveCommand",
+                DriveCommand(
+                    header=header(k, "base_link"),
+                    thrust_left=k + 0.5,
+                    thrust_right=-k * 1.0,
+                    ballast_left=0.25,
+                    ballast_right=-4.9,
+                ),
+            )
+        )
+        out.append(
+            (
+                "/maarco/odom",
+                "nav_msgs/msg/Odometry",
+                Odometry(
+                    header=header(k, "odom"),
+                    child_frame_id="base_link",
+                    pose=PoseWithCov(pose=pose(k), covariance=np.arange(36, dtype=np.float64)),
+                    twist=TwistWithCov(
+                        twist=Twist(
+                            linear=Vector3(x=0.1, y=0.0, z=-0.2), angular=Vector3(x=0.0, y=0.0, z=0.3)
+                        ),
+                        covariance=np.zeros(36),
+                    ),
+                ),
+            )
+        )
+    out.append(
+        (
+            "/maarco/reference",
+            "nav_msgs/msg/Path",
+            Path_(
+                header=header(0, "odom"),
+                poses=[PoseStamped(header=header(k, "odom"), pose=pose(k)) for k in range(20)],
+            ),
+        )
+    )
+    return out  # fmt: skip
+
+
+@pytest.mark.parametrize("storage", [StoragePlugin.MCAP, StoragePlugin.SQLITE3])
+def test_bag_reads_back_equal(tmp_path: Path, storage: StoragePlugin) -> None:
+    store = typestore()
+    written = _messages()
+    bag = tmp_path / "bag"
+    writer = Writer(bag, version=9, storage_plugin=storage)
+    writer.open()
+    try:
+        connections = {}
+        for topic, msgtype, _ in written:
+            if topic not in connections:
+                connections[topic] = writer.add_connection(topic, msgtype, typestore=store)
+        for i, (topic, msgtype, msg) in enumerate(written):
+            writer.write(connections[topic], 1_000 + i, store.serialize_cdr(msg, msgtype))
+    finally:
+        writer.close()
+
+    with Reader(bag) as reader:
+        read = [
+            (conn.topic, conn.msgtype, store.deserialize_cdr(raw, conn.msgtype))
+            for conn, _, raw in reader.messages()
+        ]
+    assert len(read) == len(written)
+    for (topic, msgtype, msg), (topic_r, msgtype_r, msg_r) in zip(written, read, strict=True):
+        assert (topic, msgtype) == (topic_r, msgtype_r)
+        assert store.serialize_cdr(msg_r, msgtype) == store.serialize_cdr(msg, msgtype)
+        assert repr(msg_r) == repr(msg)

@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# One idempotent set-up of the MAARCO digital twin: .venv with pinned ROS 2 Jazzy wheels, the
+# maarco_msgs interface package built into it, and the three Python packages installed editable.
+# Run again with nothing changed, it only checks a stamp and an import (a few seconds).
+#
+#   tools/setup.sh            # uses $PYTHON, else python3.11, python3.12, python3
+set -euo pipefail
+
+repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+venv="$repo/.venv"
+build_dir="$repo/build/maarco_msgs"
+stamp="$venv/.maarco-setup-stamp"
+
+fail() { echo "setup: error: $*" >&2; exit 1; }
+say() { echo "setup: $*"; }
+
+pick_python() {
+  local candidate
+  for candidate in "${PYTHON:-}" python3.11 python3.12 python3; do
+    [ -n "$candidate" ] || continue
+    command -v "$candidate" >/dev/null 2>&1 && { echo "$candidate"; return; }
+  done
+  fail "no Python found; install CPython 3.11 or 3.12 or set PYTHON=/path/to/python3.11"
+}
+
+# Everything that, when it changes, makes the set-up run again.
+inputs_hash() {
+  (cd "$repo" && cat requirements.lock tools/setup.sh maarco_msgs/CMakeLists.txt \
+    maarco_msgs/package.xml maarco_msgs/msg/*.msg \
+    maarco_sim/setup.py maarco_control/setup.py maarco_bringup_scripts/setup.py) | sha256sum | cut -d' ' -f1
+}
+
+check_ready() {
+  AMENT_PREFIX_PATH="$venv" "$venv/bin/python" -c \
+    "import rclpy, maarco_msgs.msg, maarco_sim, maarco_control, maarco_bringup_scripts" 2>/dev/null
+}
+
+if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$(inputs_hash)" ] && check_ready; then
+  say "ready (.venv up to date)"
+  exit 0
+fi
+
+python=$(pick_python)
+version=$("$python" -c 'import sys; print("%d.%d" % sys.version_info[:2])')
+case "$version" in
+  3.11|3.12) ;;
+  *) fail "$python is Python $version; the ROS 2 Jazzy wheels pinned here need CPython 3.11 (or 3.12)" ;;
+esac
+[ "$(uname -m)" = "x86_64" ] || fail "the ROS 2 Jazzy wheels exist for x86_64 Linux only (this is $(uname -m))"
+
+if [ ! -x "$venv/bin/python" ]; then
+  say "creating .venv with $python (Python $version)"
+  "$python" -m venv "$venv" || fail "could not create $venv (is the venv module installed?)"
+fi
+
+say "installing pinned packages (requirements.lock)"
+if ! "$venv/bin/python" -m pip install --disable-pip-version-check -q -r "$repo/requirements.lock" \
+    2> >(grep -v "^WARNING: Location" >&2); then
+  fail "pip could not install requirements.lock: no network to the package index, or a pinned version is not served for Python $version"
+fi
+
+# The exported CMake targets of the message wheels carry the include paths of the machine that
+# built them; point them at this venv's Python and numpy headers so rosidl packages configure.
+say "pointing the wheels' CMake exports at this venv's headers"
+"$venv/bin/python" - "$venv" <<'PY'
+import pathlib, re, sys, sysconfig
+import numpy
+venv = pathlib.Path(sys.argv[1])
+py_include = sysconfig.get_paths()["include"]
+np_include = numpy.get_include()
+baked_py = re.compile(r"/opt/python/cp3\d+-cp3\d+/include/python3\.\d+")
+baked_np = re.compile(r"/opt/python/cp3\d+-cp3\d+/lib/python3\.\d+/site-packages/numpy/_core/include")
+for path in venv.glob("share/*/cmake/*Export*.cmake"):
+    text = path.read_text()
+    fixed = baked_py.sub(py_include, baked_np.sub(np_include, text))
+    if fixed != text:
+        path.write_text(fixed)
+PY
+
+say "building maarco_msgs into .venv"
+rm -rf "$build_dir"
+mkdir -p "$build_dir"
+log="$build_dir/build.log"
+if ! (cd "$build_dir" && export AMENT_PREFIX_PATH="$venv" CMAKE_PREFIX_PATH="$venv" PATH="$venv/bin:$PATH" &&
+      cmake "$repo/maarco_msgs" -DCMAKE_INSTALL_PREFIX="$venv" -DPython3_EXECUTABLE="$venv/bin/python" \
+        -DBUILD_TESTING=OFF &&
+      make -j"$(nproc)" && make install) >"$log" 2>&1; then
+  tail -n 30 "$log" >&2
+  fail "the maarco_msgs build failed (full log: $log); is cmake >= 3.8 and a C/C++ compiler installed?"
+fi
+
+say "installing maarco_sim, maarco_control, maarco_bringup_scripts (editable)"
+for pkg in maarco_sim maarco_control maarco_bringup_scripts; do
+  "$venv/bin/python" -m pip install --disable-pip-version-check -q --no-build-isolation --no-deps \
+    -e "$repo/$pkg" 2> >(grep -v "^WARNING: Location" >&2) || fail "could not install $pkg"
+done
+
+check_ready || fail "set-up finished but 'import rclpy, maarco_msgs.msg' fails in .venv"
+inputs_hash >"$stamp"
+say "ready: .venv has ROS 2 Jazzy (rclpy), maarco_msgs and the MAARCO packages"
