@@ -1,0 +1,73 @@
+"""Allocation of a body wrench tau = [X, Y, Z, K, M, N] to u = [T_L, T_R, b_L, b_R] (CONTROL.md).
+
+tau = B(eta) u. The four actuated rows (X, Z, K, N) are solved exactly; where |e3| = |cos(theta)
+cos(phi)| < 0.1 (on its side or nose) the system is near singular and a damped least-squares
+solution is used instead. Then each actuator is clipped to its limits. Sway Y and pitch M are not
+actuated: what B(eta) u does not realise of tau is reported, not treated as an error.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from maarco_sim.model import input_matrix
+from maarco_sim.model.kinematics import Array
+
+SINGULAR_E3 = 0.1  # below this |cos(theta) cos(phi)| the damped solution is used [-]
+DAMPING = 0.1  # damping of the least-squares solution near the singularity [-]
+ACTUATED_ROWS = (0, 2, 3, 5)  # X, Z, K, N
+
+
+@dataclasses.dataclass(frozen=True)
+class Allocation:
+    """Drive commands for one wrench and what they leave out."""
+
+    u: Array  # [T_L, T_R, b_L, b_R], within limits [N]
+    saturated: tuple[bool, bool, bool, bool]  # clipped at its limit
+    singular: bool  # the damped least-squares solution was used
+    realised: Array  # B(eta) u [N, N m]
+    unrealised: Array  # tau - realised: Y, M and anything clipped [N, N m]
+
+
+def allocate(
+    tau: Array, phi: float, theta: float, d_hd: float, thrust_max: float, ballast_max: float
+) -> Allocation:
+    """u for the wrench tau [N, N m] at roll phi and pitch theta [rad]; d_hd [m], limits [N]."""
+    ct = math.cos(theta)
+    up = (-math.sin(theta), ct * math.sin(phi), ct * math.cos(phi))
+    e1, _, e3 = up
+    d = d_hd
+    X, Z, K, N = (float(tau[i]) for i in ACTUATED_ROWS)
+    b_matrix = input_matrix(up, d)
+    singular = abs(e3) < SINGULAR_E3
+    if singular:
+        rows = b_matrix[list(ACTUATED_ROWS)]
+        wanted = np.array([X, Z, K, N])
+        u = np.linalg.solve(rows.T @ rows + DAMPING**2 * np.eye(4), rows.T @ wanted)
+    else:
+        ballast_sum = Z / e3  # b_L + b_R
+        ballast_diff = K / (d * e3)  # b_L - b_R
+        thrust_sum = X - e1 * ballast_sum  # T_L + T_R
+        thrust_diff = N / d + e1 * ballast_diff  # T_R - T_L
+        u = 0.5 * np.array(
+            [
+                thrust_sum - thrust_diff,
+                thrust_sum + thrust_diff,
+                ballast_sum + ballast_diff,
+                ballast_sum - ballast_diff,
+            ]
+        )
+    limits = np.array([thrust_max, thrust_max, ballast_max, ballast_max])
+    clipped = np.clip(u, -limits, limits)
+    saturated = tuple(bool(s) for s in (clipped != u))
+    realised = b_matrix @ clipped
+    return Allocation(
+        u=clipped,
+        saturated=(saturated[0], saturated[1], saturated[2], saturated[3]),
+        singular=singular,
+        realised=realised,
+        unrealised=np.asarray(tau, dtype=float) - realised,
+    )
