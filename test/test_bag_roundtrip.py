@@ -29,9 +29,7 @@ def _messages() -> list[tuple[str, str, object]]:
         return Header(stamp=Time(sec=k, nanosec=500), frame_id=frame)
 
     def pose(k: int) -> object:
-        return Pose(
-            position=Point(x=k * 0.1, y=-k * 0.2, z=1.5), orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0)
-        )
+        return Pose(position=Point(x=k * 0.1, y=-k * 0.2, z=1.5), orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0))
 
     out: list[tuple[str, str, object]] = []
     for k in range(5):
@@ -57,9 +55,7 @@ def _messages() -> list[tuple[str, str, object]]:
                     child_frame_id="base_link",
                     pose=PoseWithCov(pose=pose(k), covariance=np.arange(36, dtype=np.float64)),
                     twist=TwistWithCov(
-                        twist=Twist(
-                            linear=Vector3(x=0.1, y=0.0, z=-0.2), angular=Vector3(x=0.0, y=0.0, z=0.3)
-                        ),
+                        twist=Twist(linear=Vector3(x=0.1, y=0.0, z=-0.2), angular=Vector3(x=0.0, y=0.0, z=0.3)),
                         covariance=np.zeros(36),
                     ),
                 ),
@@ -97,8 +93,7 @@ def test_bag_reads_back_equal(tmp_path: Path, storage: StoragePlugin) -> None:
 
     with Reader(bag) as reader:
         read = [
-            (conn.topic, conn.msgtype, store.deserialize_cdr(raw, conn.msgtype))
-            for conn, _, raw in reader.messages()
+            (conn.topic, conn.msgtype, store.deserialize_cdr(raw, conn.msgtype)) for conn, _, raw in reader.messages()
         ]
     assert len(read) == len(written)
     for (topic, msgtype, msg), (topic_r, msgtype_r, msg_r) in zip(written, read, strict=True):

@@ -52,9 +52,7 @@ def test_allocation_reproduces_actuated_rows_and_respects_limits() -> None:
         np.testing.assert_allclose(result.unrealised[[1, 4]] + result.realised[[1, 4]], tau[[1, 4]])
         assert not result.singular and not any(result.saturated)
         big = allocate(50 * tau, phi, theta, MODEL.params.d_hd, coeff.thrust_max, coeff.ballast_max)
-        assert np.all(np.abs(big.u[:2]) <= coeff.thrust_max) and np.all(
-            np.abs(big.u[2:]) <= coeff.ballast_max
-        )
+        assert np.all(np.abs(big.u[:2]) <= coeff.thrust_max) and np.all(np.abs(big.u[2:]) <= coeff.ballast_max)
     on_side = allocate(np.array([1.0, 0, 1.0, 0.1, 0, 0.1]), math.pi / 2, 0.0, MODEL.params.d_hd, 10, 5)
     assert on_side.singular and np.all(np.isfinite(on_side.u))
 
@@ -84,9 +82,7 @@ def test_reference_is_exact_at_samples_smooth_and_held() -> None:
         ([0.0, 0.1, 0.2], [0.5, 0.0, 0.0, 0.0], "norm"),
     ],
 )
-def test_reference_rejects_bad_samples(
-    times: list[float], quaternion: list[float] | None, message: str
-) -> None:
+def test_reference_rejects_bad_samples(times: list[float], quaternion: list[float] | None, message: str) -> None:
     q = np.tile(quaternion or [1.0, 0, 0, 0], (len(times), 1))
     with pytest.raises(ReferenceError, match=message):
         Reference.from_poses(times, np.zeros((len(times), 3)), q)

@@ -1,5 +1,5 @@
 # Parameters of controller_node (ROS 2 --params-file form), defaults of spec/CONTROL.md.
-controller_node:
+/**/controller_node:
   ros__parameters:
     control_rate: 50.0                             # [Hz]
     lambda_gain: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]    # Lambda diagonal [1/s]

@@ -32,9 +32,7 @@ class Allocation:
     unrealised: Array  # tau - realised: Y, M and anything clipped [N, N m]
 
 
-def allocate(
-    tau: Array, phi: float, theta: float, d_hd: float, thrust_max: float, ballast_max: float
-) -> Allocation:
+def allocate(tau: Array, phi: float, theta: float, d_hd: float, thrust_max: float, ballast_max: float) -> Allocation:
     """u for the wrench tau [N, N m] at roll phi and pitch theta [rad]; d_hd [m], limits [N]."""
     ct = math.cos(theta)
     up = (-math.sin(theta), ct * math.sin(phi), ct * math.cos(phi))

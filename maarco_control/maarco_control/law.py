@@ -22,11 +22,7 @@ DEFAULT_K = (10.0, 10.0, 10.0, 1.0, 1.0, 1.0)  # [N s/m] and [N m s/rad]
 
 def diagonal_gain(value: float | tuple[float, ...] | list[float] | Array, name: str) -> Array:
     """A positive diagonal 6x6 gain from a scalar or six values."""
-    values = (
-        np.broadcast_to(np.asarray(value, dtype=float), (6,))
-        if np.ndim(value) == 0
-        else np.asarray(value, float)
-    )
+    values = np.broadcast_to(np.asarray(value, dtype=float), (6,)) if np.ndim(value) == 0 else np.asarray(value, float)
     if values.shape != (6,) or not np.all(np.isfinite(values)) or np.any(values <= 0.0):
         raise ValueError(f"{name}: expected a positive scalar or six positive values, got {value!r}")
     return np.diag(values)
@@ -58,9 +54,7 @@ class TrackingLaw:
         self._k = np.diag(self.k_matrix).copy()
         self._mass_diag = np.diag(model.mass_matrix()).copy()
 
-    def errors(
-        self, eta: Array, eta_dot: Array, eta_d: Array, eta_d_dot: Array
-    ) -> tuple[Array, Array, Array]:
+    def errors(self, eta: Array, eta_dot: Array, eta_d: Array, eta_d_dot: Array) -> tuple[Array, Array, Array]:
         """(e, e_dot, S), roll and yaw errors wrapped to (-pi, pi]."""
         e = eta - eta_d
         e[3] = wrap_angle(e[3])
@@ -68,9 +62,7 @@ class TrackingLaw:
         e_dot = eta_dot - eta_d_dot
         return e, e_dot, e_dot + self._lambda * e
 
-    def body_form(
-        self, eta: Array, nu: Array, eta_d: Array, eta_d_dot: Array, eta_d_ddot: Array
-    ) -> LawOutput:
+    def body_form(self, eta: Array, nu: Array, eta_d: Array, eta_d_dot: Array, eta_d_ddot: Array) -> LawOutput:
         """The law in the body frame (the one the controller runs)."""
         j = jacobian(eta)
         j_inv = jacobian_inverse(eta)
@@ -90,9 +82,7 @@ class TrackingLaw:
         )
         return LawOutput(tau=tau, error=e, error_rate=e_dot, composite_error=s)
 
-    def world_form(
-        self, eta: Array, nu: Array, eta_d: Array, eta_d_dot: Array, eta_d_ddot: Array
-    ) -> LawOutput:
+    def world_form(self, eta: Array, nu: Array, eta_d: Array, eta_d_dot: Array, eta_d_ddot: Array) -> LawOutput:
         """The paper's form (eqs. 17-18) with M*, C*, D*, G* (the G* correction of MODEL.md)."""
         j = jacobian(eta)
         j_inv = jacobian_inverse(eta)

@@ -57,9 +57,7 @@ class Reference:
         steps = np.diff(t)
         if np.any(steps <= 0.0):
             k = int(np.flatnonzero(steps <= 0.0)[0])
-            raise ReferenceError(
-                f"stamps not strictly increasing at pose {k + 1} ({t[k + 1]} s after {t[k]} s)"
-            )
+            raise ReferenceError(f"stamps not strictly increasing at pose {k + 1} ({t[k + 1]} s after {t[k]} s)")
         norms = np.linalg.norm(q, axis=1)
         off = np.flatnonzero(np.abs(norms - 1.0) > QUATERNION_NORM_TOLERANCE)
         if off.size:

@@ -61,7 +61,5 @@ class Tracker:
         desired = self.reference.sample(t)
         law = self.law.body_form(eta, nu, *desired)
         coeff = self.model.coeff
-        allocation = allocate(
-            law.tau, eta[3], eta[4], self.model.params.d_hd, coeff.thrust_max, coeff.ballast_max
-        )
+        allocation = allocate(law.tau, eta[3], eta[4], self.model.params.d_hd, coeff.thrust_max, coeff.ballast_max)
         return ControlStep(t, desired, law, allocation, self.has_reference)

@@ -1,6 +1,6 @@
 # Parameters of sim_node (ROS 2 --params-file form). Vehicle keys are those of
 # maarco_sim.model.VehicleParams; `preset` (default | paper) is applied first, keys override it.
-sim_node:
+/**/sim_node:
   ros__parameters:
     preset: default
     time_mode: lockstep          # lockstep | realtime
@@ -17,3 +17,5 @@ sim_node:
     ballast_time_constant: 0.0
     thrust_rate_limit: 0.0       # [N/s], 0 = none
     ballast_rate_limit: 0.0
+    stop_time: 0.0               # stop stepping at this sim time [s], 0 = never
+    wait_for_subscribers: 0      # start once odom has this many subscribers

@@ -50,9 +50,7 @@ class Actuators:
         time_constants = (dyn.thrust_time_constant,) * 2 + (dyn.ballast_time_constant,) * 2
         rate_limits = (dyn.thrust_rate_limit,) * 2 + (dyn.ballast_rate_limit,) * 2
         applied = []
-        for current, target, tau, rate in zip(
-            self.applied, command, time_constants, rate_limits, strict=True
-        ):
+        for current, target, tau, rate in zip(self.applied, command, time_constants, rate_limits, strict=True):
             goal = target if tau == 0.0 else current + (target - current) * (1.0 - math.exp(-dt / tau))
             if rate > 0.0:
                 goal = current + max(-rate * dt, min(rate * dt, goal - current))

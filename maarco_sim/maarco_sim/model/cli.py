@@ -15,11 +15,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--params", help="a --params-file YAML (flat keys under ros__parameters)")
     args = parser.parse_args(argv)
     try:
-        params = (
-            VehicleParams.from_yaml(args.params, "sim_node")
-            if args.params
-            else VehicleParams.preset(args.preset)
-        )
+        params = VehicleParams.from_yaml(args.params, "sim_node") if args.params else VehicleParams.preset(args.preset)
     except ParameterError as error:
         print(f"maarco-model: error: {error}", file=sys.stderr)
         return 2

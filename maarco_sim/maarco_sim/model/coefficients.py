@@ -71,11 +71,7 @@ def derive(p: VehicleParams) -> Coefficients:
     X_udot_cc = -alpha0 / (2.0 - alpha0) * m_f
     Y_vdot_cc = -beta0 / (2.0 - beta0) * m_f
     M_qdot_cc = (
-        -0.2
-        * (b**2 - a**2) ** 2
-        * (alpha0 - beta0)
-        / (2.0 * (b**2 - a**2) + (b**2 + a**2) * (beta0 - alpha0))
-        * m_f
+        -0.2 * (b**2 - a**2) ** 2 * (alpha0 - beta0) / (2.0 * (b**2 - a**2) + (b**2 + a**2) * (beta0 - alpha0)) * m_f
     )
 
     # Added mass of each HD by strip theory: 2-D added mass of a circle, rho pi r^2 per length.

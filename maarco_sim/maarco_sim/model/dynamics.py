@@ -88,9 +88,7 @@ class VehicleModel:
         nu_list = np.asarray(nu, dtype=float).tolist()
         return np.array(self.body_acceleration(up, nu_list, np.asarray(u, dtype=float).tolist()))
 
-    def body_acceleration(
-        self, up: tuple[float, float, float], nu: list[float], u: list[float]
-    ) -> list[float]:
+    def body_acceleration(self, up: tuple[float, float, float], nu: list[float], u: list[float]) -> list[float]:
         """The same as `acceleration`, given e = R^T z (world up in body axes) and plain floats.
 
         Only the attitude enters the dynamics (through e), which lets the integrator use a

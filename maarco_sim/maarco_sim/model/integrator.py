@@ -98,15 +98,11 @@ class Integrator:
         y = [xi + h6 * (a + 2.0 * b + 2.0 * c + d) for xi, a, b, c, d in zip(x, k1, k2, k3, k4, strict=True)]
         norm = math.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6])
         if not math.isfinite(norm + sum(y)) or norm == 0.0:
-            raise NonFiniteStateError(
-                f"integration step of {h} s gave a non-finite state from x={x} under u={u}"
-            )
+            raise NonFiniteStateError(f"integration step of {h} s gave a non-finite state from x={x} under u={u}")
         y[3:7] = [qi / norm for qi in y[3:7]]
         return y
 
-    def step(
-        self, state: VehicleState, u: Array | list[float], duration: float | None = None
-    ) -> VehicleState:
+    def step(self, state: VehicleState, u: Array | list[float], duration: float | None = None) -> VehicleState:
         """The state after `duration` [s] (default one step dt) under u held; a whole number of
         steps of at most dt each. `state` is not modified."""
         u_list = np.asarray(u, dtype=float).tolist()

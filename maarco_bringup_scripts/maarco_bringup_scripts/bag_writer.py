@@ -1,0 +1,82 @@
+"""A rosbag2 writer (rosbags) that keeps what it has: closed in `finally`, never overwriting.
+
+rosbags aborts a bag when an exception escapes its context manager (ROS_NOTES.md), so this wrapper
+opens and closes explicitly and `close()` always finalises what was written.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from rosbags.interfaces import (
+    Connection,
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
+from rosbags.rosbag2 import StoragePlugin, Writer
+
+from maarco_bringup_scripts.typestore import typestore
+
+STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
+_ZERO = QosTime(sec=0, nsec=0)
+
+
+class BagExistsError(FileExistsError):
+    """The bag folder exists already; a bag is never overwritten."""
+
+
+def qos(latched: bool = False) -> Qos:
+    """The offered QoS recorded for a topic: reliable, and transient-local when latched."""
+    return Qos(
+        history=QosHistory.KEEP_LAST,
+        depth=1 if latched else 50,
+        reliability=QosReliability.RELIABLE,
+        durability=QosDurability.TRANSIENT_LOCAL if latched else QosDurability.VOLATILE,
+        deadline=_ZERO,
+        lifespan=_ZERO,
+        liveliness=QosLiveliness.AUTOMATIC,
+        liveliness_lease_duration=_ZERO,
+        avoid_ros_namespace_conventions=False,
+    )
+
+
+class BagWriter:
+    """Writes serialized (CDR) messages of known topics to a new bag folder."""
+
+    def __init__(self, path: Path, storage: str = "mcap") -> None:
+        if storage not in STORAGES:
+            raise ValueError(f"unknown storage {storage!r}; choose one of: {', '.join(STORAGES)}")
+        if path.exists():
+            raise BagExistsError(f"{path} exists already; not overwriting it")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        self.path = path
+        self.writer = Writer(path, version=9, storage_plugin=STORAGES[storage])
+        self.writer.open()
+        self.connections: dict[str, Connection] = {}
+        self.counts: dict[str, int] = {}
+        self.closed = False
+
+    def add_topic(self, topic: str, msgtype: str, latched: bool = False) -> None:
+        self.connections[topic] = self.writer.add_connection(
+            topic, msgtype, typestore=typestore(), offered_qos_profiles=[qos(latched)]
+        )
+        self.counts[topic] = 0
+
+    def write(self, topic: str, timestamp_ns: int, data: bytes) -> None:
+        self.writer.write(self.connections[topic], timestamp_ns, data)
+        self.counts[topic] += 1
+
+    def write_message(self, topic: str, timestamp_ns: int, message: object) -> None:
+        """Serialize a rosbags message object and write it."""
+        msgtype = self.connections[topic].msgtype
+        self.write(topic, timestamp_ns, bytes(typestore().serialize_cdr(message, msgtype)))
+
+    def close(self) -> None:
+        """Finalise the bag (metadata, index); safe to call twice."""
+        if not self.closed:
+            self.closed = True
+            self.writer.close()

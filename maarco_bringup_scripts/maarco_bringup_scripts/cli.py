@@ -1,0 +1,144 @@
+"""The `maarco` command: run scenarios through the real nodes, record, inspect bags.
+
+maarco run SCENARIO [--bag DIR] [--storage mcap|sqlite3] [--mode lockstep|realtime]
+                    [--preset default|paper] [--params FILE] [--summary FILE]
+maarco scenarios
+maarco record TOPIC... --bag DIR [--storage ...] [--use-sim-time]
+maarco bag info BAG
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from maarco_bringup_scripts.scenarios import SCENARIOS
+
+RUNS_DIR = Path("runs")
+
+
+class CliError(Exception):
+    """A one-line error for the user; exit code 2."""
+
+
+def _run(args: argparse.Namespace) -> int:
+    from maarco_bringup_scripts.bag_reader import read_run
+    from maarco_bringup_scripts.orchestrator import START_TIME, RunConfig, RunError, run
+    from maarco_bringup_scripts.summary import format_summary, score
+    from maarco_sim.model import PRESETS, ParameterError
+
+    if args.scenario not in SCENARIOS:
+        raise CliError(f"unknown scenario {args.scenario!r}; known: {', '.join(SCENARIOS)}")
+    if args.preset not in PRESETS:
+        raise CliError(f"unknown preset {args.preset!r}; known: {', '.join(PRESETS)}")
+    bag = args.bag or RUNS_DIR / f"{args.scenario}-{time.strftime('%Y%m%d-%H%M%S')}"
+    if bag.exists():
+        raise CliError(f"{bag} exists already; not overwriting it (choose another --bag)")
+    if args.params is not None and not args.params.is_file():
+        raise CliError(f"cannot read parameter file {args.params}")
+    config = RunConfig(SCENARIOS[args.scenario], bag, args.storage, args.mode, args.preset, args.params)
+    try:
+        timing = run(config)
+    except ParameterError as error:
+        raise CliError(str(error)) from None
+    except RunError as error:
+        print(f"maarco run: error: {error} (bag, if any: {bag})", file=sys.stderr)
+        return 1
+    summary = score(read_run(bag), config.scenario, START_TIME)
+    summary.update(
+        mode=args.mode, storage=args.storage, bag=str(bag), startup_s=timing.startup_s,
+        wall_time_s=timing.wall_time_s, real_time_factor=summary["sim_time_s"] / max(timing.wall_time_s, 1e-9),
+    )  # fmt: skip
+    print(format_summary(summary))
+    if args.summary is not None:
+        args.summary.write_text(json.dumps(summary, indent=2) + "\n")
+    return 0
+
+
+def _scenarios(_args: argparse.Namespace) -> int:
+    for scenario in SCENARIOS.values():
+        print(f"{scenario.name:<18}{scenario.duration:>5.0f} s  {scenario.description}")
+    return 0
+
+
+def _record(args: argparse.Namespace) -> int:
+    from maarco_bringup_scripts.bag_writer import BagExistsError
+    from maarco_bringup_scripts.recorder import record
+
+    topics: dict[str, str | None] = {}
+    for item in args.topics:
+        topic, _, msgtype = item.partition(":")
+        topics[topic] = msgtype or None
+    try:
+        return record(args.bag, topics, args.storage, args.use_sim_time, set(args.latched), args.ready_file)
+    except BagExistsError as error:
+        raise CliError(str(error)) from None
+
+
+def _bag_info(args: argparse.Namespace) -> int:
+    from maarco_bringup_scripts.bag_reader import BagError, open_bag, storage_identifier
+
+    try:
+        reader = open_bag(args.bag)
+    except BagError as error:
+        raise CliError(str(error)) from None
+    try:
+        print(f"bag:       {args.bag}")
+        print(f"storage:   {storage_identifier(args.bag)}")
+        print(f"duration:  {reader.duration * 1e-9:.3f} s")
+        print(f"messages:  {reader.message_count}")
+        for connection in reader.connections:
+            print(f"  {connection.topic:<28}{connection.msgtype:<36}{connection.msgcount:>8}")
+    finally:
+        reader.close()
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="maarco", description="The MAARCO digital twin.")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    run = sub.add_parser("run", help="run a scenario through the real nodes, recorded to a bag")
+    run.add_argument("scenario")
+    run.add_argument("--bag", type=Path, help="new bag folder (default: runs/<scenario>-<time>)")
+    run.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
+    run.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
+    run.add_argument("--preset", default="default")
+    run.add_argument("--params", type=Path, help="--params-file YAML for the nodes")
+    run.add_argument("--summary", type=Path, help="also write the summary as JSON here")
+    run.set_defaults(handler=_run)
+
+    scenarios = sub.add_parser("scenarios", help="list the scenarios")
+    scenarios.set_defaults(handler=_scenarios)
+
+    rec = sub.add_parser("record", help="record live topics to a bag until Ctrl-C")
+    rec.add_argument("topics", nargs="+", help="TOPIC or TOPIC:pkg/msg/Type")
+    rec.add_argument("--bag", type=Path, required=True)
+    rec.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
+    rec.add_argument("--use-sim-time", action="store_true", help="stamp with /clock instead of the wall clock")
+    rec.add_argument("--latched", nargs="*", default=[], help="topics to subscribe transient-local")
+    rec.add_argument("--ready-file", type=Path, help=argparse.SUPPRESS)
+    rec.set_defaults(handler=_record)
+
+    bag = sub.add_parser("bag", help="inspect bags")
+    bag_sub = bag.add_subparsers(dest="bag_command", required=True)
+    info = bag_sub.add_parser("info", help="storage, duration, topics with types and counts")
+    info.add_argument("bag", type=Path)
+    info.set_defaults(handler=_bag_info)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.handler(args))
+    except CliError as error:
+        print(f"maarco {args.command}: error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

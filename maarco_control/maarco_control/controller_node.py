@@ -1,0 +1,143 @@
+"""controller_node: the MAARCO tracking controller as a ROS 2 node.
+
+Subscribes  odom       (nav_msgs/Odometry)
+            reference  (nav_msgs/Path, reliable + transient-local: a late controller still gets it)
+Publishes   drive_cmd  (maarco_msgs/DriveCommand, stamped with the odometry it answers)
+            tracking   (maarco_msgs/TrackingStatus)
+
+Runs on sim time (use_sim_time) at control_rate: it answers odometry whose stamp is at least one
+control period after the last one answered (in lockstep, every odometry message, once).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+from nav_msgs.msg import Odometry, Path
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from maarco_control.reference import Reference, ReferenceError
+from maarco_control.tracker import ControlStep, Tracker
+from maarco_msgs.msg import DriveCommand, TrackingStatus
+from maarco_sim.model import VehicleModel
+from maarco_sim.model.kinematics import euler_from_quaternion
+from maarco_sim.node_runtime import run_node
+from maarco_sim.ros_params import declare_vehicle_parameters, from_ros_time
+
+RELIABLE = QoSProfile(depth=50, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(
+    depth=1,
+    history=HistoryPolicy.KEEP_LAST,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+WORLD_FRAME = "odom"
+
+
+class ControllerNode(Node):
+    def __init__(self) -> None:
+        super().__init__("controller_node")
+        model = VehicleModel(declare_vehicle_parameters(self))
+        rate = self.declare_parameter("control_rate", 50.0).value
+        if not rate > 0:
+            raise ValueError(f"control_rate: {rate!r} is invalid; it must be > 0 Hz")
+        self.period_ns = round(1e9 / rate)
+        lambda_gain = self.declare_parameter("lambda_gain", [1.0] * 6).value
+        k_gain = self.declare_parameter("k_gain", [10.0, 10.0, 10.0, 1.0, 1.0, 1.0]).value
+        self.odom_timeout = self.declare_parameter("odom_timeout", 1.0).value
+        self.tracker = Tracker(model, np.asarray(lambda_gain), np.asarray(k_gain))
+        self.cmd_pub = self.create_publisher(DriveCommand, "drive_cmd", RELIABLE)
+        self.status_pub = self.create_publisher(TrackingStatus, "tracking", RELIABLE)
+        self.create_subscription(Odometry, "odom", self.on_odometry, RELIABLE)
+        self.create_subscription(Path, "reference", self.on_reference, LATCHED)
+        self.last_answered_ns: int | None = None
+        self.last_odom_wall = time.monotonic()
+        self.odom_lost = False
+        self.create_timer(0.25, self.on_watchdog)
+
+    def on_reference(self, msg: Path) -> None:
+        try:
+            if msg.header.frame_id != WORLD_FRAME:
+                raise ReferenceError(f"frame_id is {msg.header.frame_id!r}, expected {WORLD_FRAME!r}")
+            times = [from_ros_time(p.header.stamp.sec, p.header.stamp.nanosec) * 1e-9 for p in msg.poses]
+            positions = np.array([[p.pose.position.x, p.pose.position.y, p.pose.position.z] for p in msg.poses])
+            quaternions = np.array(
+                [[p.pose.orientation.w, p.pose.orientation.x, p.pose.orientation.y, p.pose.orientation.z]
+                 for p in msg.poses]
+            )  # fmt: skip
+            reference = Reference.from_poses(times, positions, quaternions)
+        except ReferenceError as error:
+            self.get_logger().warn(f"rejected reference Path: {error}; keeping the previous reference")
+            return
+        self.tracker.set_reference(reference)
+        self.get_logger().info(
+            f"new reference: {len(times)} poses from t = {reference.start_time:.3f} s to {reference.end_time:.3f} s"
+        )
+
+    def on_odometry(self, msg: Odometry) -> None:
+        stamp_ns = from_ros_time(msg.header.stamp.sec, msg.header.stamp.nanosec)
+        self.last_odom_wall = time.monotonic()
+        if self.odom_lost:
+            self.odom_lost = False
+            self.get_logger().info("odometry is back: commanding again")
+        last = self.last_answered_ns
+        if last is not None and stamp_ns != last and stamp_ns - last < self.period_ns * 0.999:
+            return  # not yet due at control_rate (the same stamp again is answered: a re-published step)
+        pose, twist = msg.pose.pose, msg.twist.twist
+        q = [pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z]
+        eta = np.array([pose.position.x, pose.position.y, pose.position.z, *euler_from_quaternion(q)])
+        nu = np.array([twist.linear.x, twist.linear.y, twist.linear.z, twist.angular.x, twist.angular.y,
+                       twist.angular.z])  # fmt: skip
+        if not (np.all(np.isfinite(eta)) and np.all(np.isfinite(nu))):
+            self.get_logger().warn("ignored odometry with non-finite values", throttle_duration_sec=1.0)
+            return
+        step = self.tracker.update(stamp_ns * 1e-9, eta, nu)
+        if not np.all(np.isfinite(step.u)):
+            self.get_logger().error("control law gave non-finite commands; not commanding", throttle_duration_sec=1.0)
+            return
+        self.last_answered_ns = stamp_ns
+        command = DriveCommand()
+        command.header.stamp = msg.header.stamp
+        command.header.frame_id = "base_link"
+        command.thrust_left, command.thrust_right, command.ballast_left, command.ballast_right = step.u.tolist()
+        self.cmd_pub.publish(command)
+        self.status_pub.publish(self.status(msg, step))
+
+    def status(self, odom: Odometry, step: ControlStep) -> TrackingStatus:
+        status = TrackingStatus()
+        status.header.stamp = odom.header.stamp
+        status.header.frame_id = WORLD_FRAME
+        eta_d, eta_d_dot, _ = step.desired
+        law, allocation = step.law, step.allocation
+        status.desired_pose = eta_d.tolist()
+        status.desired_velocity = eta_d_dot.tolist()
+        status.pose_error = law.error.tolist()
+        status.position_error_norm = float(np.linalg.norm(law.error[:3]))
+        status.heading_error = float(law.error[5])
+        status.composite_error = law.composite_error.tolist()
+        status.commanded_wrench = law.tau.tolist()
+        status.realised_wrench = allocation.realised.tolist()
+        status.unrealised_wrench = allocation.unrealised.tolist()
+        status.drive_command = allocation.u.tolist()
+        status.saturated = list(allocation.saturated)
+        status.allocation_singular = allocation.singular
+        status.has_reference = step.has_reference
+        reference = self.tracker.reference
+        status.reference_time = step.time - reference.start_time if reference is not None else 0.0
+        return status
+
+    def on_watchdog(self) -> None:
+        if not self.odom_lost and time.monotonic() - self.last_odom_wall > self.odom_timeout:
+            self.odom_lost = True
+            self.get_logger().warn(f"no odometry for {self.odom_timeout} s: not commanding until it returns")
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node(ControllerNode, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,215 @@
+"""sim_node: the MAARCO dynamics as a ROS 2 node.
+
+Subscribes  drive_cmd   (maarco_msgs/DriveCommand)
+Publishes   odom        (nav_msgs/Odometry: pose in `odom`, twist in `base_link`, REP-103/105)
+            drive_state (maarco_msgs/DriveState: what is applied after limits)
+            /clock      (rosgraph_msgs/Clock, when publish_clock: the node owns sim time)
+
+time_mode `lockstep`: advance by one control_period each time the command answering the current
+odometry stamp arrives (deterministic, as fast as the two processes exchange messages); after
+lockstep_timeout wall seconds without it, step on at real-time pace (the command times out).
+time_mode `realtime`: paced by the wall clock times real_time_factor.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+
+from maarco_msgs.msg import DriveCommand, DriveState
+from maarco_sim.model import ActuatorDynamics, NonFiniteStateError, VehicleModel
+from maarco_sim.node_runtime import run_node
+from maarco_sim.ros_params import declare_vehicle_parameters, from_ros_time, to_ros_time
+from maarco_sim.simulator import Simulator
+
+TIME_MODES = ("lockstep", "realtime")
+START_SETTLE = 0.3  # wall seconds the subscribers must have matched before the first odometry
+RELIABLE = QoSProfile(depth=50, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
+
+
+class SimNode(Node):
+    def __init__(self) -> None:
+        super().__init__("sim_node")
+        params = declare_vehicle_parameters(self)
+        get = self._declare
+        self.time_mode = str(get("time_mode", "lockstep"))
+        if self.time_mode not in TIME_MODES:
+            raise ValueError(f"time_mode: {self.time_mode!r}; choose one of {', '.join(TIME_MODES)}")
+        period = _positive(get("control_period", 0.02), "control_period")
+        self.period_ns = round(period * 1e9)
+        self.real_time_factor = _positive(get("real_time_factor", 1.0), "real_time_factor")
+        publish_rate = _positive(get("publish_rate", 50.0), "publish_rate")
+        self.lockstep_timeout = _positive(get("lockstep_timeout", 1.0), "lockstep_timeout")
+        start_time = get("start_time", 1.0)
+        initial_pose = list(get("initial_pose", [0.0] * 6))
+        if len(initial_pose) != 6:
+            raise ValueError(f"initial_pose: expected [x, y, z, roll, pitch, yaw], got {initial_pose}")
+        self.publish_clock = bool(get("publish_clock", True))
+        stop_time = float(get("stop_time", 0.0))  # type: ignore[arg-type]
+        self.stop_time_ns = round(stop_time * 1e9) if stop_time > 0 else None
+        self.wait_for_subscribers = int(get("wait_for_subscribers", 0))  # type: ignore[call-overload]
+        dynamics = ActuatorDynamics(
+            thrust_time_constant=get("thrust_time_constant", 0.0),
+            ballast_time_constant=get("ballast_time_constant", 0.0),
+            thrust_rate_limit=get("thrust_rate_limit", 0.0),
+            ballast_rate_limit=get("ballast_rate_limit", 0.0),
+        )
+        self.sim = Simulator(
+            VehicleModel(params),
+            initial_pose,
+            start_time_ns=round(start_time * 1e9),
+            integrator_dt=_positive(get("integrator_dt", 0.005), "integrator_dt"),
+            cmd_timeout=_positive(get("cmd_timeout", 0.5), "cmd_timeout"),
+            actuator_dynamics=dynamics,
+        )
+        self.odom_pub = self.create_publisher(Odometry, "odom", RELIABLE)
+        self.state_pub = self.create_publisher(DriveState, "drive_state", RELIABLE)
+        self.clock_pub = self.create_publisher(Clock, "/clock", RELIABLE) if self.publish_clock else None
+        self.create_subscription(DriveCommand, "drive_cmd", self.on_command, RELIABLE)
+        self.had_controller = False
+        self.started = False
+        self.subscribed_since: float | None = None
+        self.last_publish_wall = time.monotonic()
+        if self.time_mode == "lockstep":
+            self.create_timer(min(period, self.lockstep_timeout / 2, 0.05), self.on_lockstep_watchdog)
+        else:
+            self.create_timer(1.0 / publish_rate, self.on_realtime_tick)
+            self.realtime_anchor = (time.monotonic(), self.sim.time_ns)
+        self.get_logger().info(
+            f"{self.time_mode} mode, control period {period} s, preset z_b = {params.z_b} m, "
+            f"start at t = {start_time} s"
+        )
+        self.start_when_subscribed()
+
+    def start_when_subscribed(self) -> None:
+        """Publish the first odometry once `wait_for_subscribers` subscribers (controller, recorder)
+        have matched for START_SETTLE seconds (both sides of every match), so nobody misses the
+        start of a run."""
+        if self.started:
+            return
+        if self.odom_pub.get_subscription_count() < self.wait_for_subscribers:
+            self.subscribed_since = None
+            return
+        now = time.monotonic()
+        if self.subscribed_since is None:
+            self.subscribed_since = now
+        if self.wait_for_subscribers == 0 or now - self.subscribed_since >= START_SETTLE:
+            self.started = True
+            self.publish_state()
+
+    def _declare(self, name: str, default: object) -> object:
+        return self.declare_parameter(name, default).value
+
+    # --- inputs -------------------------------------------------------------------------------
+    def on_command(self, msg: DriveCommand) -> None:
+        stamp = from_ros_time(msg.header.stamp.sec, msg.header.stamp.nanosec)
+        if self.time_mode == "lockstep" and stamp != self.sim.time_ns:
+            return  # answers an earlier step (a re-published odometry): already stepped
+        u = [msg.thrust_left, msg.thrust_right, msg.ballast_left, msg.ballast_right]
+        if not self.sim.command(u):
+            self.get_logger().warn(
+                f"rejected non-finite drive command {u} ({self.sim.rejected_commands} so far); "
+                "keeping the last valid one",
+                throttle_duration_sec=1.0,
+            )
+        self.had_controller = True
+        if self.time_mode == "lockstep":
+            self.step(self.period_ns)
+
+    # --- time ---------------------------------------------------------------------------------
+    def on_lockstep_watchdog(self) -> None:
+        if not self.started:
+            self.start_when_subscribed()
+            return
+        if time.monotonic() - self.last_publish_wall < self.lockstep_timeout:
+            return
+        if self.had_controller:
+            self.get_logger().warn(
+                "no command for the current step: stepping on at real-time pace", throttle_duration_sec=2.0
+            )
+            self.step(self.period_ns)
+            self.last_publish_wall -= self.lockstep_timeout  # keep stepping every period
+        else:
+            self.publish_state()  # a late controller gets the current odometry
+
+    def on_realtime_tick(self) -> None:
+        if not self.started:
+            self.start_when_subscribed()
+            self.realtime_anchor = (time.monotonic(), self.sim.time_ns)
+            return
+        wall0, sim0 = self.realtime_anchor
+        target = sim0 + round((time.monotonic() - wall0) * self.real_time_factor * 1e9)
+        if target > self.sim.time_ns:
+            self.step(target - self.sim.time_ns)
+
+    def step(self, duration_ns: int) -> None:
+        if self.stop_time_ns is not None:
+            duration_ns = min(duration_ns, self.stop_time_ns - self.sim.time_ns)
+            if duration_ns <= 0:
+                return  # the run is over: hold the final state
+        was_timed_out = self.sim.timed_out
+        try:
+            self.sim.advance(duration_ns)
+        except NonFiniteStateError as error:
+            self.get_logger().error(f"integration failed, state held: {error}", throttle_duration_sec=1.0)
+            self.sim.time_ns += duration_ns
+        if self.sim.timed_out and not was_timed_out:
+            self.get_logger().warn("no valid drive command for cmd_timeout: thrust set to zero, ballast held")
+        self.publish_state()
+
+    # --- outputs ------------------------------------------------------------------------------
+    def publish_state(self) -> None:
+        sim = self.sim
+        sec, nanosec = to_ros_time(sim.time_ns)
+        state = sim.state
+        odom = Odometry()
+        odom.header.stamp.sec, odom.header.stamp.nanosec = sec, nanosec
+        odom.header.frame_id = "odom"
+        odom.child_frame_id = "base_link"
+        pose = odom.pose.pose
+        pose.position.x, pose.position.y, pose.position.z = state.position.tolist()
+        q = state.quaternion.tolist()
+        pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z = q
+        twist = odom.twist.twist
+        nu = state.velocity.tolist()
+        twist.linear.x, twist.linear.y, twist.linear.z = nu[:3]
+        twist.angular.x, twist.angular.y, twist.angular.z = nu[3:]
+        drive = DriveState()
+        drive.header.stamp = odom.header.stamp
+        drive.header.frame_id = "base_link"
+        drive.thrust_left, drive.thrust_right, drive.ballast_left, drive.ballast_right = sim.applied
+        (
+            drive.thrust_left_saturated,
+            drive.thrust_right_saturated,
+            drive.ballast_left_saturated,
+            drive.ballast_right_saturated,
+        ) = sim.saturated
+        drive.command_timed_out = sim.timed_out
+        drive.rejected_commands = sim.rejected_commands
+        self.odom_pub.publish(odom)
+        self.state_pub.publish(drive)
+        if self.clock_pub is not None:
+            clock = Clock()
+            clock.clock = odom.header.stamp
+            self.clock_pub.publish(clock)
+        self.last_publish_wall = time.monotonic()
+
+
+def _positive(value: object, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not (math.isfinite(value) and value > 0):
+        raise ValueError(f"{name}: {value!r} is invalid; it must be a positive number")
+    return float(value)
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_node(SimNode, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

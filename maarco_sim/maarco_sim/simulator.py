@@ -1,0 +1,79 @@
+"""The simulated vehicle as the simulator node runs it, without ROS: held commands, limits,
+command timeout, actuator dynamics and the integrator, on an integer-nanosecond sim clock."""
+
+from __future__ import annotations
+
+import math
+
+from maarco_sim.model import (
+    ActuatorDynamics,
+    Actuators,
+    Integrator,
+    VehicleModel,
+    VehicleState,
+    clip_command,
+)
+from maarco_sim.model.kinematics import Array
+
+
+class Simulator:
+    """One vehicle: `command()` sets the held input, `advance()` integrates it in sim time."""
+
+    def __init__(
+        self,
+        model: VehicleModel,
+        initial_pose: Array | list[float],
+        start_time_ns: int,
+        integrator_dt: float = 0.005,
+        cmd_timeout: float = 0.5,
+        actuator_dynamics: ActuatorDynamics | None = None,
+    ) -> None:
+        if not (math.isfinite(cmd_timeout) and cmd_timeout > 0.0):
+            raise ValueError(f"cmd_timeout must be a positive number of seconds, got {cmd_timeout!r}")
+        self.model = model
+        self.integrator = Integrator(model, integrator_dt)
+        self.actuators = Actuators(model.coeff, actuator_dynamics)
+        self.state = VehicleState.from_pose(initial_pose)
+        self._x = self.state.as_list()
+        self.time_ns = start_time_ns
+        self.cmd_timeout_ns = round(cmd_timeout * 1e9)
+        self.command_u = [0.0, 0.0, 0.0, 0.0]  # clipped, held
+        self.saturated = [False, False, False, False]
+        self.last_command_ns: int | None = None
+        self.rejected_commands = 0
+        self.timed_out = False
+
+    def command(self, u: list[float]) -> bool:
+        """Hold a new command [T_L, T_R, b_L, b_R] [N], clipped to the limits; a non-finite one is
+        rejected (counted, the last valid command kept) and False returned."""
+        if len(u) != 4 or not all(math.isfinite(v) for v in u):
+            self.rejected_commands += 1
+            return False
+        self.command_u, self.saturated = clip_command(list(u), self.model.coeff)
+        self.last_command_ns = self.time_ns
+        self.timed_out = False
+        return True
+
+    def advance(self, duration_ns: int) -> None:
+        """Integrate for duration_ns with the held command. After cmd_timeout without a valid
+        command the thrust is zero and the ballast held. Raises NonFiniteStateError (the state
+        then stays as it was)."""
+        since = self.time_ns - (self.last_command_ns if self.last_command_ns is not None else self.time_ns)
+        if since >= self.cmd_timeout_ns and not self.timed_out:
+            self.timed_out = True
+            self.command_u = [0.0, 0.0, *self.command_u[2:]]
+        dt = self.integrator.dt
+        steps = max(1, math.ceil(duration_ns * 1e-9 / dt - 1e-9))
+        h = duration_ns * 1e-9 / steps
+        x = self._x
+        for _ in range(steps):
+            u = self.actuators.update(self.command_u, h)
+            x = self.integrator.step_list(x, u, h)
+        self._x = x
+        self.state = VehicleState.from_list(x)
+        self.time_ns += duration_ns
+
+    @property
+    def applied(self) -> list[float]:
+        """The input the drives apply now [N]."""
+        return self.actuators.applied
