@@ -34,3 +34,74 @@ def run_python(script: str, *args: str, env: dict[str, str], timeout: float = 60
         stderr=subprocess.PIPE,
         text=True,
     )
+
+
+class RosPeer:
+    """This test process as a ROS peer (its own rclpy context) on the test's isolated domain."""
+
+    def __init__(self, env: dict[str, str]) -> None:
+        import os
+
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        for key in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR", "AMENT_PREFIX_PATH"):
+            os.environ[key] = env[key]
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=int(env["ROS_DOMAIN_ID"]))
+        self.node = rclpy.create_node("test_peer", context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+
+    def spin_until(self, condition, timeout: float) -> bool:  # type: ignore[no-untyped-def]
+        import time
+
+        deadline = time.monotonic() + timeout
+        while not condition():
+            if time.monotonic() > deadline:
+                return False
+            self.executor.spin_once(timeout_sec=0.02)
+        return True
+
+    def close(self) -> None:
+        import rclpy
+
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.context)
+
+
+@pytest.fixture
+def ros_peer(ros_env: dict[str, str]) -> Iterator[RosPeer]:
+    peer = RosPeer(ros_env)
+    yield peer
+    peer.close()
+
+
+def start_node(module: str, env: dict[str, str], params: dict[str, object], tmp_path: Path,
+               namespace: str = "/maarco") -> subprocess.Popen[str]:  # fmt: skip
+    """Start `python -m module --ros-args` with a params file holding `params` for any node."""
+    import yaml
+
+    params_file = tmp_path / f"{module.rsplit('.', 1)[-1]}.yaml"
+    params_file.write_text(yaml.safe_dump({"/**": {"ros__parameters": params}}))
+    return subprocess.Popen(
+        [sys.executable, "-m", module, "--ros-args", "-r", f"__ns:={namespace}", "--params-file", str(params_file)],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+
+
+def stop(process: subprocess.Popen[str]) -> str:
+    """SIGINT the process, return its output."""
+    import signal
+
+    if process.poll() is None:
+        process.send_signal(signal.SIGINT)
+    try:
+        out, _ = process.communicate(timeout=15)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        out, _ = process.communicate()
+    return out or ""

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import os
 import signal
 import subprocess
 import sys
@@ -165,9 +166,11 @@ def run(config: RunConfig) -> RunTiming:
                                         "--bag", str(config.bag), "--storage", config.storage, "--use-sim-time",
                                         "--latched", *LATCHED_TOPICS, "--ready-file", str(ready)])  # fmt: skip
             _wait_for(ready.exists, children, "recorder", STARTUP_TIMEOUT, lambda: interrupted)
-            children.start("sim_node", [py, "-m", "maarco_sim.sim_node", *ros_args])
             children.start("controller_node", [py, "-m", "maarco_control.controller_node", *ros_args])
-            timing = _drive(config, env, children, launch, lambda: interrupted, domain)
+            sim_argv = [py, "-m", "maarco_sim.sim_node", *ros_args]
+            for key in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR"):
+                os.environ[key] = env[key]  # this process's own participant: same domain and range
+            timing = _drive(config, children, sim_argv, launch, lambda: interrupted, domain)
         finally:
             children.stop_all()
             for s, handler in previous.items():
@@ -177,22 +180,28 @@ def run(config: RunConfig) -> RunTiming:
         return timing
 
 
+def _check(children: Children, interrupted) -> None:  # type: ignore[no-untyped-def]
+    if interrupted():
+        raise RunError("interrupted (Ctrl-C): children stopped, bag finalised")
+    dead = children.dead()
+    if dead:
+        code = children.processes[dead[0]].returncode
+        raise RunError(f"{dead[0]} exited early (code {code}): {children.log_tail(dead[0])}")
+
+
 def _wait_for(condition, children: Children, what: str, timeout: float, interrupted) -> None:  # type: ignore[no-untyped-def]
     deadline = time.monotonic() + timeout
     while not condition():
-        if interrupted():
-            raise RunError("interrupted")
-        if children.dead():
-            name = children.dead()[0]
-            raise RunError(f"{name} exited early: {children.log_tail(name)}")
+        _check(children, interrupted)
         if time.monotonic() > deadline:
             raise RunError(f"{what} did not start within {timeout:.0f} s")
         time.sleep(0.02)
 
 
-def _drive(config: RunConfig, env: dict[str, str], children: Children, launch: float, interrupted,
+def _drive(config: RunConfig, children: Children, sim_argv: list[str], launch: float, interrupted,
            domain: int) -> RunTiming:  # type: ignore[no-untyped-def]  # fmt: skip
-    """Publish the Path, follow /clock to the scenario's end; in this process's own rclpy context."""
+    """Publish the Path, start the simulator once the controller and the recorder have it, follow
+    /clock to the scenario's end; in this process's own rclpy context."""
     context = rclpy.Context()
     rclpy.init(args=["--ros-args"], context=context, domain_id=domain, signal_handler_options=SignalHandlerOptions.NO)
     try:
@@ -216,14 +225,15 @@ def _drive(config: RunConfig, env: dict[str, str], children: Children, launch: f
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
         deadline = launch + STARTUP_TIMEOUT
+        while path_pub.get_subscription_count() < 2:  # the controller and the recorder
+            executor.spin_once(timeout_sec=0.02)
+            _check(children, interrupted)
+            if time.monotonic() > deadline:
+                raise RunError(f"the controller did not subscribe to the reference within {STARTUP_TIMEOUT:.0f} s")
+        children.start("sim_node", sim_argv)
         while clock_now[0] < end - 1e-9:
             executor.spin_once(timeout_sec=0.05)
-            if interrupted():
-                raise RunError("interrupted (Ctrl-C): children stopped, bag finalised")
-            dead = children.dead()
-            if dead:
-                raise RunError(f"{dead[0]} exited early (code {children.processes[dead[0]].returncode}): "
-                               f"{children.log_tail(dead[0])}")  # fmt: skip
+            _check(children, interrupted)
             if not first_clock[0] and time.monotonic() > deadline:
                 raise RunError(f"the simulation did not start within {STARTUP_TIMEOUT:.0f} s")
         finished = time.monotonic()

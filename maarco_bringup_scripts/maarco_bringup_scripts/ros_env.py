@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import random
 import socket
 import sys
 from collections.abc import Iterator
@@ -20,7 +21,7 @@ FIRST_DOMAIN, LAST_DOMAIN = 101, 232  # Fast DDS accepts 0-232; leave 0-100 to t
 @contextlib.contextmanager
 def reserved_domain_id() -> Iterator[int]:
     """A ROS_DOMAIN_ID no other holder of this function uses while the context is open."""
-    start = os.getpid() % (LAST_DOMAIN - FIRST_DOMAIN + 1)
+    start = random.randrange(LAST_DOMAIN - FIRST_DOMAIN + 1)  # successive runs avoid stale peers
     for offset in range(LAST_DOMAIN - FIRST_DOMAIN + 1):
         domain = FIRST_DOMAIN + (start + offset) % (LAST_DOMAIN - FIRST_DOMAIN + 1)
         sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)

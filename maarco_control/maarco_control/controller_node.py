@@ -16,6 +16,7 @@ import time
 
 import numpy as np
 from nav_msgs.msg import Odometry, Path
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -56,7 +57,8 @@ class ControllerNode(Node):
         self.last_answered_ns: int | None = None
         self.last_odom_wall = time.monotonic()
         self.odom_lost = False
-        self.create_timer(0.25, self.on_watchdog)
+        self.create_timer(0.25, self.on_watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))  # wall time
+        self.get_logger().info(f"controller at {rate} Hz, waiting for odometry and a reference Path")
 
     def on_reference(self, msg: Path) -> None:
         try:

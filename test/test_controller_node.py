@@ -1,0 +1,62 @@
+"""controller_node in a real process against a real sim_node process, fed a Path by this test."""
+
+import math
+
+import pytest
+from conftest import RosPeer, start_node, stop
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry, Path
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from maarco_msgs.msg import TrackingStatus
+
+pytestmark = pytest.mark.ros
+QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)  # fmt: skip
+
+
+def _path(frame: str, x_end: float, stamps: list[float]) -> Path:
+    path = Path()
+    path.header.frame_id = frame
+    for k, t in enumerate(stamps):
+        pose = PoseStamped()
+        pose.header.frame_id = frame
+        pose.header.stamp.sec, pose.header.stamp.nanosec = int(t), round((t % 1) * 1e9)
+        s = k / (len(stamps) - 1)
+        pose.pose.position.x = x_end * (10 * s**3 - 15 * s**4 + 6 * s**5)
+        pose.pose.orientation.w = 1.0
+        path.poses.append(pose)
+    return path
+
+
+def test_tracks_a_path_and_rejects_a_bad_one(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    odom: list[Odometry] = []
+    status: list[TrackingStatus] = []
+    node = ros_peer.node
+    node.create_subscription(Odometry, "/maarco/odom", odom.append, QOS)
+    node.create_subscription(TrackingStatus, "/maarco/tracking", status.append, QOS)
+    path_pub = node.create_publisher(Path, "/maarco/reference", LATCHED)
+    path_pub.publish(_path("odom", 0.2, [1.0 + 0.05 * k for k in range(81)]))  # 4 s to x = 0.2 m
+    controller = start_node("maarco_control.controller_node", ros_env, {"use_sim_time": True}, tmp_path)
+    assert ros_peer.spin_until(lambda: path_pub.get_subscription_count() >= 1, 30), stop(controller)
+    sim = start_node("maarco_sim.sim_node", ros_env, {"wait_for_subscribers": 2}, tmp_path)
+    try:
+        assert ros_peer.spin_until(lambda: len(odom) > 100, 60), stop(controller)
+        # A Path in the wrong frame, and one with stamps going backwards: both rejected.
+        assert status[-1].has_reference
+        path_pub.publish(_path("map", -1.0, [1.0, 2.0, 3.0]))
+        assert ros_peer.spin_until(lambda: len(odom) > 150, 30)
+        path_pub.publish(_path("odom", -1.0, [1.0, 3.0, 2.0]))
+        assert ros_peer.spin_until(lambda: len(odom) > 300, 30)
+    finally:
+        controller_log = stop(controller)
+        stop(sim)
+    final = odom[-1].pose.pose.position
+    assert final.x == pytest.approx(0.2, abs=1e-3), controller_log
+    assert abs(final.y) < 1e-3 and abs(final.y) < 1e-3 and abs(final.z) < 1e-3
+    assert all(math.isfinite(s.position_error_norm) for s in status)
+    assert max(s.position_error_norm for s in status) < 1e-3
+    assert status[-1].has_reference and not any(status[-1].saturated)
+    assert "frame_id is 'map'" in controller_log
+    assert "not strictly increasing" in controller_log

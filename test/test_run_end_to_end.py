@@ -1,0 +1,101 @@
+"""`maarco run` end to end: real processes in lockstep, scored from the bag read back with rosbags."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from maarco_bringup_scripts.bag_reader import read_run
+from maarco_bringup_scripts.scenarios import SCENARIOS
+
+pytestmark = pytest.mark.ros
+
+
+def maarco(*args: str, env: dict[str, str], timeout: float = 300) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "maarco_bringup_scripts.cli", *args], env=env, check=False,
+                          capture_output=True, text=True, timeout=timeout)  # fmt: skip
+
+
+def _run(name: str, tmp_path: Path, env: dict[str, str], *extra: str) -> tuple[dict, Path]:  # type: ignore[type-arg]
+    bag, summary = tmp_path / f"{name}-bag", tmp_path / f"{name}.json"
+    result = maarco("run", name, "--bag", str(bag), "--summary", str(summary), *extra, env=env)
+    assert result.returncode == 0, result.stderr + result.stdout
+    return json.loads(summary.read_text()), bag
+
+
+@pytest.mark.parametrize("name", list(SCENARIOS))
+def test_every_scenario_tracks_through_dds(name: str, tmp_path: Path, ros_env: dict[str, str]) -> None:
+    summary, _ = _run(name, tmp_path, ros_env)
+    assert summary["pos_rms_m"] <= 1e-3 and summary["pos_max_m"] <= 3e-3 and summary["heading_max_rad"] <= 2e-3
+    assert not summary["saturated"]
+    assert summary["sim_time_s"] == pytest.approx(SCENARIOS[name].duration)
+    counts = summary["message_counts"]
+    steps = round(SCENARIOS[name].duration * 50) + 1
+    for topic in ("/maarco/odom", "/maarco/drive_cmd", "/maarco/drive_state", "/maarco/tracking", "/clock"):
+        assert counts[topic] == steps, (topic, counts)  # the recorder lost nothing
+    assert counts["/maarco/reference"] == 1
+    for key in ("scenario", "mode", "storage", "sim_time_s", "wall_time_s", "startup_s", "real_time_factor"):
+        assert key in summary
+
+
+def test_sqlite3_storage(tmp_path: Path, ros_env: dict[str, str]) -> None:
+    summary, bag = _run("yaw", tmp_path, ros_env, "--storage", "sqlite3")
+    assert summary["storage"] == "sqlite3" and summary["heading_max_rad"] <= 2e-3
+    assert any(bag.glob("*.db3"))
+
+
+def test_repeated_lockstep_runs_record_identical_odometry(tmp_path: Path, ros_env: dict[str, str]) -> None:
+    _, first = _run("heave", tmp_path / "a", ros_env)
+    _, second = _run("heave", tmp_path / "b", ros_env)
+    a, b = read_run(first), read_run(second)
+    np.testing.assert_array_equal(a.odom_t, b.odom_t)
+    np.testing.assert_array_equal(a.eta, b.eta)
+    np.testing.assert_array_equal(a.nu, b.nu)
+
+
+def test_paper_preset_shows_the_pitch_divergence(tmp_path: Path, ros_env: dict[str, str]) -> None:
+    summary, _ = _run("sink-surge-heave", tmp_path, ros_env, "--preset", "paper")
+    assert summary["pitch_max_rad"] > 0.5
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["run", "loop-the-loop"], "unknown scenario"),
+        (["run", "surge", "--preset", "sideways"], "unknown preset"),
+        (["run", "surge", "--params", "/nonexistent/params.yaml"], "cannot read parameter file"),
+        (["bag", "info", "/nonexistent/bag"], "no such bag"),
+    ],
+)
+def test_bad_input_is_a_one_line_error(args: list[str], message: str, ros_env: dict[str, str]) -> None:
+    result = maarco(*args, env=ros_env)
+    assert result.returncode == 2
+    assert message in result.stderr and len(result.stderr.strip().splitlines()) == 1
+
+
+def test_existing_bag_is_never_overwritten(tmp_path: Path, ros_env: dict[str, str]) -> None:
+    bag = tmp_path / "bag"
+    bag.mkdir()
+    (bag / "keep.txt").write_text("mine")
+    result = maarco("run", "surge", "--bag", str(bag), env=ros_env)
+    assert result.returncode == 2 and "exists already" in result.stderr
+    assert (bag / "keep.txt").read_text() == "mine"
+
+
+def test_bad_parameter_file_value_is_a_one_line_error(tmp_path: Path, ros_env: dict[str, str]) -> None:
+    params = tmp_path / "p.yaml"
+    params.write_text("/**:\n  ros__parameters:\n    a_cc: 0.01\n")
+    result = maarco("run", "surge", "--bag", str(tmp_path / "bag"), "--params", str(params), env=ros_env)
+    assert result.returncode == 2 and "a_cc" in result.stderr
+    assert not (tmp_path / "bag").exists()
+
+
+def test_truncated_bag_is_a_clear_error(tmp_path: Path, ros_env: dict[str, str]) -> None:
+    bag = tmp_path / "broken"
+    bag.mkdir()
+    (bag / "metadata.yaml").write_text("rosbag2_bagfile_information: [")
+    result = maarco("bag", "info", str(bag), env=ros_env)
+    assert result.returncode == 2 and "not a readable rosbag2 bag" in result.stderr

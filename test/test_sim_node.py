@@ -1,0 +1,97 @@
+"""sim_node in a real process, driven over DDS by this test process as a peer."""
+
+import math
+from pathlib import Path
+
+import pytest
+from conftest import RosPeer, start_node, stop
+from nav_msgs.msg import Odometry
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from maarco_msgs.msg import DriveCommand, DriveState
+
+pytestmark = pytest.mark.ros
+QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
+
+
+class Driver:
+    """Answers each odometry with a command (lockstep), recording odometry and drive state."""
+
+    def __init__(self, peer: RosPeer, command) -> None:  # type: ignore[no-untyped-def]
+        self.command = command
+        self.odom: list[Odometry] = []
+        self.states: list[DriveState] = []
+        self.pub = peer.node.create_publisher(DriveCommand, "/maarco/drive_cmd", QOS)
+        peer.node.create_subscription(Odometry, "/maarco/odom", self.on_odom, QOS)
+        peer.node.create_subscription(DriveState, "/maarco/drive_state", self.states.append, QOS)
+
+    def on_odom(self, msg: Odometry) -> None:
+        self.odom.append(msg)
+        u = self.command(len(self.odom))
+        if u is None:
+            return
+        cmd = DriveCommand()
+        cmd.header.stamp = msg.header.stamp
+        cmd.thrust_left, cmd.thrust_right, cmd.ballast_left, cmd.ballast_right = u
+        self.pub.publish(cmd)
+
+
+def _run(peer: RosPeer, env: dict[str, str], tmp_path: Path, command, steps: int, **params):  # type: ignore[no-untyped-def]
+    sim = start_node("maarco_sim.sim_node", env, {"wait_for_subscribers": 1, **params}, tmp_path)
+    driver = Driver(peer, command)
+    try:
+        assert peer.spin_until(lambda: len(driver.odom) >= steps, 60), stop(sim)
+    finally:
+        log = stop(sim)
+    return driver, log
+
+
+def test_thrust_and_ballast_move_the_vehicle_in_the_right_frames(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    driver, _ = _run(ros_peer, ros_env, tmp_path, lambda k: (0.1, 0.1, 1.0, 1.0), 101,
+                     initial_pose=[0.0, 0.0, 0.0, 0.0, 0.0, math.pi / 2])  # fmt: skip
+    last = driver.odom[100]
+    assert last.header.frame_id == "odom" and last.child_frame_id == "base_link"
+    assert last.header.stamp.sec == 3 and last.header.stamp.nanosec == 0  # 1 s + 100 x 20 ms
+    p, v = last.pose.pose.position, last.twist.twist.linear
+    assert p.y > 0.03 and abs(p.x) < 1e-6  # facing world +y (yaw 90 deg): forward is +y
+    assert p.z > 0.01  # ballast lighter: up
+    assert v.x > 0.02 and abs(v.y) < 1e-6  # twist in base_link: forward
+
+
+def test_nan_command_rejected_and_odometry_stays_finite(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    def command(k: int) -> tuple[float, ...]:
+        return (float("nan"), 1.0, 0.0, 0.0) if k % 2 else (1.0, 1.0, 0.0, 0.0)
+
+    driver, log = _run(ros_peer, ros_env, tmp_path, command, 40)
+    for msg in driver.odom:
+        values = [msg.pose.pose.position.x, msg.pose.pose.orientation.w, msg.twist.twist.linear.x]
+        assert all(math.isfinite(v) for v in values)
+    assert driver.odom[-1].pose.pose.position.x > 0
+    assert driver.states[-1].rejected_commands >= 15
+    assert "rejected non-finite drive command" in log
+
+
+def test_command_timeout_zeroes_thrust_and_holds_ballast(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    # Answer the first 5 steps only; lockstep then steps on by itself after lockstep_timeout.
+    driver, log = _run(ros_peer, ros_env, tmp_path, lambda k: (3.0, 3.0, 2.0, 2.0) if k <= 5 else None, 60,
+                       lockstep_timeout=0.05)  # fmt: skip
+    late = driver.states[-1]
+    assert late.command_timed_out
+    assert (late.thrust_left, late.thrust_right) == (0.0, 0.0)
+    assert (late.ballast_left, late.ballast_right) == (2.0, 2.0)
+    assert "thrust set to zero" in log
+
+
+def test_out_of_range_command_is_clipped_and_flagged(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    driver, _ = _run(ros_peer, ros_env, tmp_path, lambda k: (50.0, -1.0, -9.0, 0.0), 5)
+    state = driver.states[-1]
+    assert (state.thrust_left, state.thrust_right) == (10.0, -1.0)
+    assert state.ballast_left == pytest.approx(-4.9475, abs=1e-4)
+    assert state.thrust_left_saturated and state.ballast_left_saturated and not state.thrust_right_saturated
+
+
+def test_bad_parameter_is_a_clear_error(ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    sim = start_node("maarco_sim.sim_node", ros_env, {"a_cc": 0.01}, tmp_path)
+    out, _ = sim.communicate(timeout=30)
+    assert sim.returncode == 1
+    assert "a_cc" in out and "must exceed b_cc" in out
