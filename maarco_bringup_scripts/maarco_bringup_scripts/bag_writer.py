@@ -1,11 +1,17 @@
-"""A rosbag2 writer (rosbags) that keeps what it has: closed in `finally`, never overwriting.
+"""A rosbag2 writer (rosbags) that keeps what it has: closed in `finally`, never overwriting, and
+flushed to disk at a bounded interval so that a killed process loses at most that interval.
 
 rosbags aborts a bag when an exception escapes its context manager (ROS_NOTES.md), so this wrapper
-opens and closes explicitly and `close()` always finalises what was written.
+opens and closes explicitly and `close()` always finalises what was written. rosbags has no flush
+of its own: its mcap writer keeps the pending chunk in memory (1 MiB) and its sqlite3 writer one
+open transaction until close, so `flush()` closes the pending mcap chunk / commits the sqlite3
+transaction through the storage object (rosbags internals, checked by the tests). A bag left
+without its footer or metadata.yaml by a crash is made whole again by `maarco bag repair`.
 """
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 from rosbags.interfaces import (
@@ -23,6 +29,7 @@ from maarco_bringup_scripts.typestore import typestore
 
 STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
 _ZERO = QosTime(sec=0, nsec=0)
+FLUSH_INTERVAL = 1.0  # wall seconds of messages a killed recorder can lose at most [s]
 
 
 class BagExistsError(FileExistsError):
@@ -47,7 +54,7 @@ def qos(latched: bool = False) -> Qos:
 class BagWriter:
     """Writes serialized (CDR) messages of known topics to a new bag folder."""
 
-    def __init__(self, path: Path, storage: str = "mcap") -> None:
+    def __init__(self, path: Path, storage: str = "mcap", flush_interval: float = FLUSH_INTERVAL) -> None:
         if storage not in STORAGES:
             raise ValueError(f"unknown storage {storage!r}; choose one of: {', '.join(STORAGES)}")
         if path.exists():
@@ -59,6 +66,8 @@ class BagWriter:
         self.connections: dict[str, Connection] = {}
         self.counts: dict[str, int] = {}
         self.closed = False
+        self.flush_interval = flush_interval
+        self.last_flush = time.monotonic()
 
     def add_topic(self, topic: str, msgtype: str, latched: bool = False) -> None:
         self.connections[topic] = self.writer.add_connection(
@@ -74,6 +83,22 @@ class BagWriter:
         """Serialize a rosbags message object and write it."""
         msgtype = self.connections[topic].msgtype
         self.write(topic, timestamp_ns, bytes(typestore().serialize_cdr(message, msgtype)))
+
+    def flush(self) -> None:
+        """Put everything written so far on disk (mcap: close the chunk; sqlite3: commit)."""
+        storage = self.writer.storage
+        chunk = getattr(storage, "chunk", None)
+        if chunk is not None:  # McapWriter
+            if chunk.msgs:
+                storage.close_chunk()  # type: ignore[union-attr]
+            storage.bio.flush()  # type: ignore[union-attr]
+        else:  # Sqlite3Writer
+            storage.conn.commit()  # type: ignore[union-attr]
+        self.last_flush = time.monotonic()
+
+    def flush_if_due(self) -> None:
+        if time.monotonic() - self.last_flush >= self.flush_interval:
+            self.flush()
 
     def close(self) -> None:
         """Finalise the bag (metadata, index); safe to call twice."""

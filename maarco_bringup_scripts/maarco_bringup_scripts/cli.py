@@ -73,7 +73,8 @@ def _record(args: argparse.Namespace) -> int:
         topic, _, msgtype = item.partition(":")
         topics[topic] = msgtype or None
     try:
-        return record(args.bag, topics, args.storage, args.use_sim_time, set(args.latched), args.ready_file)
+        return record(args.bag, topics, args.storage, args.use_sim_time, set(args.latched),
+                      set(args.ready_when_matched), args.ready_file)  # fmt: skip
     except BagExistsError as error:
         raise CliError(str(error)) from None
 
@@ -120,7 +121,8 @@ def build_parser() -> argparse.ArgumentParser:
     rec.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
     rec.add_argument("--use-sim-time", action="store_true", help="stamp with /clock instead of the wall clock")
     rec.add_argument("--latched", nargs="*", default=[], help="topics to subscribe transient-local")
-    rec.add_argument("--ready-file", type=Path, help=argparse.SUPPRESS)
+    rec.add_argument("--ready-file", type=Path, help=argparse.SUPPRESS)  # for the orchestrator
+    rec.add_argument("--ready-when-matched", nargs="*", default=[], help=argparse.SUPPRESS)
     rec.set_defaults(handler=_record)
 
     bag = sub.add_parser("bag", help="inspect bags")

@@ -45,6 +45,7 @@ RECORDED_TOPICS = {
     "/clock": "rosgraph_msgs/msg/Clock",
 }
 LATCHED_TOPICS = {f"{NAMESPACE}/reference"}
+CONTROLLER_TOPICS = (f"{NAMESPACE}/drive_cmd", f"{NAMESPACE}/tracking")
 START_TIME = 1.0  # sim time of the scenario start [s] (non-zero, see ROS_NOTES.md)
 PATH_RATE = 20.0  # [Hz]
 STARTUP_TIMEOUT = 60.0  # wall [s]
@@ -162,11 +163,13 @@ def run(config: RunConfig) -> RunTiming:
         ros_args = ["--ros-args", "-r", f"__ns:={NAMESPACE}", "--params-file", str(params_file)]
         try:
             topics = [f"{topic}:{msgtype}" for topic, msgtype in RECORDED_TOPICS.items()]
+            children.start("controller_node", [py, "-m", "maarco_control.controller_node", *ros_args])
+            # Ready once the controller's publishers have matched it: then start the rest.
             children.start("recorder", [py, "-m", "maarco_bringup_scripts.cli", "record", *topics,
                                         "--bag", str(config.bag), "--storage", config.storage, "--use-sim-time",
-                                        "--latched", *LATCHED_TOPICS, "--ready-file", str(ready)])  # fmt: skip
+                                        "--latched", *LATCHED_TOPICS, "--ready-file", str(ready),
+                                        "--ready-when-matched", *CONTROLLER_TOPICS])  # fmt: skip
             _wait_for(ready.exists, children, "recorder", STARTUP_TIMEOUT, lambda: interrupted)
-            children.start("controller_node", [py, "-m", "maarco_control.controller_node", *ros_args])
             sim_argv = [py, "-m", "maarco_sim.sim_node", *ros_args]
             for key in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR"):
                 os.environ[key] = env[key]  # this process's own participant: same domain and range

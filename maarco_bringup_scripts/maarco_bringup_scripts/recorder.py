@@ -1,8 +1,10 @@
 """`maarco record`: record live topics of any ROS graph to a bag (like `ros2 bag record`).
 
 Raw (serialized) subscriptions, reliable KEEP_ALL so a burst loses nothing, written with rosbags.
-The bag timestamp is the receive time on the node's clock (sim time with --use-sim-time). On
-SIGINT/SIGTERM it drains what is queued, then closes the bag.
+A topic given without a type is subscribed once the graph shows its type. The bag timestamp is the
+receive time on the node's clock (sim time with --use-sim-time). The bag is flushed to disk every
+second (see BagWriter), so a killed recorder loses at most that. On SIGINT/SIGTERM it drains what is
+queued, then closes the bag.
 """
 
 from __future__ import annotations
@@ -11,18 +13,22 @@ import importlib
 import signal
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from types import FrameType
 
 import rclpy
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+from rclpy.subscription import Subscription
 
 from maarco_bringup_scripts.bag_writer import BagWriter
 
-DISCOVERY_PERIOD = 0.5  # how often topics of unknown type are looked up [s]
+POLL_PERIOD = 0.05  # how often the graph and the matches are looked at (wall) [s]
+DRAIN_TIME = 0.3  # after a stop request, how long queued messages are still taken (wall) [s]
 
 
 def get_message(msgtype: str) -> type:
@@ -31,38 +37,55 @@ def get_message(msgtype: str) -> type:
     return getattr(importlib.import_module(f"{package}.msg"), name)  # type: ignore[no-any-return]
 
 
-class Recorder(Node):
-    """Subscribes each topic as soon as its type is known (given, or discovered in the graph)."""
+def subscription_qos(latched: bool) -> QoSProfile:
+    """Reliable KEEP_ALL (volatile), or reliable transient-local depth 1 for a latched topic."""
+    if latched:
+        return QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)  # fmt: skip
+    return QoSProfile(depth=1000, history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
 
-    def __init__(self, writer: BagWriter, topics: dict[str, str | None], latched: set[str]) -> None:
+
+class Recorder(Node):
+    """Subscribes each topic as soon as its type is known; writes every message to the bag."""
+
+    def __init__(self, writer: BagWriter, topics: dict[str, str | None], latched: set[str],
+                 ready_when_matched: set[str], ready_file: Path | None) -> None:  # fmt: skip
         super().__init__("maarco_recorder")
         self.writer = writer
         self.pending = dict(topics)
         self.latched = latched
-        self.subscribed: set[str] = set()
+        self.subscriptions_by_topic: dict[str, Subscription] = {}
+        self.ready_when_matched = ready_when_matched
+        self.ready_file = ready_file
         self.subscribe_known()
+        # On the steady clock: with use_sim_time a ROS timer would wait for /clock.
+        self.create_timer(POLL_PERIOD, self.on_poll, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def on_poll(self) -> None:
         if self.pending:
-            self.create_timer(DISCOVERY_PERIOD, self.subscribe_known)
+            self.subscribe_known()
+        self.writer.flush_if_due()
+        if self.ready_file is not None and all(
+            topic in self.subscriptions_by_topic and self.subscriptions_by_topic[topic].get_publisher_count() > 0
+            for topic in self.ready_when_matched
+        ):
+            self.ready_file.write_text("ready\n")
+            self.ready_file = None
 
     def subscribe_known(self) -> None:
-        graph = dict(self.get_topic_names_and_types())
+        graph = dict(self.get_topic_names_and_types()) if any(t is None for t in self.pending.values()) else {}
         for topic, msgtype in list(self.pending.items()):
             found = msgtype or next(iter(graph.get(topic, [])), None)
             if found is None:
                 continue
             del self.pending[topic]
             latched = topic in self.latched
-            profile = QoSProfile(
-                depth=1 if latched else 1000,
-                history=HistoryPolicy.KEEP_LAST if latched else HistoryPolicy.KEEP_ALL,
-                reliability=ReliabilityPolicy.RELIABLE,
-                durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
-            )
             self.writer.add_topic(topic, found, latched)
-            self.create_subscription(get_message(found), topic, self._writer_for(topic), profile, raw=True)
-            self.subscribed.add(topic)
+            self.subscriptions_by_topic[topic] = self.create_subscription(
+                get_message(found), topic, self._writer_for(topic), subscription_qos(latched), raw=True
+            )
 
-    def _writer_for(self, topic: str):  # type: ignore[no-untyped-def]
+    def _writer_for(self, topic: str) -> Callable[[bytes], None]:
         write = self.writer.write
         clock = self.get_clock()
 
@@ -72,9 +95,10 @@ class Recorder(Node):
         return on_message
 
 
-def record(bag: Path, topics: dict[str, str | None], storage: str, use_sim_time: bool,
-           latched: set[str], ready_file: Path | None = None) -> int:  # fmt: skip
-    """Record until SIGINT/SIGTERM; returns the exit code."""
+def record(bag: Path, topics: dict[str, str | None], storage: str, use_sim_time: bool, latched: set[str],
+           ready_when_matched: set[str], ready_file: Path | None = None) -> int:  # fmt: skip
+    """Record until SIGINT/SIGTERM; returns the exit code. The ready file is written once every
+    topic of `ready_when_matched` has a matched publisher."""
     stop = False
 
     def request_stop(_signum: int, _frame: FrameType | None) -> None:
@@ -88,14 +112,12 @@ def record(bag: Path, topics: dict[str, str | None], storage: str, use_sim_time:
                signal_handler_options=SignalHandlerOptions.NO)  # fmt: skip
     node = None
     try:
-        node = Recorder(writer, topics, latched)
+        node = Recorder(writer, topics, latched, ready_when_matched, ready_file)
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        if ready_file is not None:
-            ready_file.write_text("ready\n")
         while not stop:
             executor.spin_once(timeout_sec=0.1)
-        drain_until = time.monotonic() + 0.3  # what is already queued
+        drain_until = time.monotonic() + DRAIN_TIME
         while time.monotonic() < drain_until:
             executor.spin_once(timeout_sec=0.05)
     finally:
@@ -104,6 +126,6 @@ def record(bag: Path, topics: dict[str, str | None], storage: str, use_sim_time:
             node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()
-    total = sum(writer.counts.values())
-    print(f"recorded {total} messages on {len(writer.counts)} topics to {bag}", file=sys.stderr)
+    counts = ", ".join(f"{topic} {count}" for topic, count in writer.counts.items())
+    print(f"recorded {sum(writer.counts.values())} messages to {bag}: {counts}", file=sys.stderr)
     return 0
