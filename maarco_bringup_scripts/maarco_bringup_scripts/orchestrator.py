@@ -50,6 +50,7 @@ START_TIME = 1.0  # sim time of the scenario start [s] (non-zero, see ROS_NOTES.
 PATH_RATE = 20.0  # [Hz]
 STARTUP_TIMEOUT = 60.0  # wall [s]
 GRACE = 5.0  # wall seconds per stop signal
+RECORDER_NICENESS = 10  # the recorder is not on the lockstep's critical path: it queues (KEEP_ALL)
 
 
 class RunError(RuntimeError):
@@ -82,7 +83,7 @@ def node_parameters(config: RunConfig) -> dict[str, dict[str, Any]]:
     VehicleParams.from_mapping({"preset": config.preset, **user_sim})  # validate before starting
     end = START_TIME + config.scenario.duration
     sim = {**user_sim, "preset": config.preset, "time_mode": config.mode, "start_time": START_TIME,
-           "stop_time": end, "wait_for_subscribers": 2, "publish_clock": True}  # fmt: skip
+           "stop_time": end, "exit_at_stop": True, "wait_for_subscribers": 2, "publish_clock": True}  # fmt: skip
     ctrl = {"preset": config.preset, **user_ctrl, "use_sim_time": True}
     # "/**/name" matches the node in any namespace (a bare "name" only matches it at the root).
     return {"/**/sim_node": {"ros__parameters": sim}, "/**/controller_node": {"ros__parameters": ctrl}}
@@ -115,9 +116,13 @@ class Children:
         self.log_dir = log_dir
         self.processes: dict[str, subprocess.Popen[bytes]] = {}
 
-    def start(self, name: str, argv: list[str]) -> None:
+    def start(self, name: str, argv: list[str], niceness: int = 0) -> None:
+        """Start a child; a positive niceness lets it yield the CPU to the lockstep pair."""
         log = (self.log_dir / f"{name}.log").open("wb")
-        self.processes[name] = subprocess.Popen(argv, env=self.env, stdout=log, stderr=subprocess.STDOUT)
+        self.processes[name] = subprocess.Popen(
+            argv, env=self.env, stdout=log, stderr=subprocess.STDOUT,
+            preexec_fn=(lambda: os.nice(niceness)) if niceness else None,
+        )  # fmt: skip
 
     def dead(self) -> list[str]:
         return [n for n, p in self.processes.items() if p.poll() is not None]
@@ -168,7 +173,8 @@ def run(config: RunConfig) -> RunTiming:
             children.start("recorder", [py, "-m", "maarco_bringup_scripts.cli", "record", *topics,
                                         "--bag", str(config.bag), "--storage", config.storage, "--use-sim-time",
                                         "--latched", *LATCHED_TOPICS, "--ready-file", str(ready),
-                                        "--ready-when-matched", *CONTROLLER_TOPICS])  # fmt: skip
+                                        "--ready-when-matched", *CONTROLLER_TOPICS],
+                           niceness=RECORDER_NICENESS)  # fmt: skip
             _wait_for(ready.exists, children, "recorder", STARTUP_TIMEOUT, lambda: interrupted)
             sim_argv = [py, "-m", "maarco_sim.sim_node", *ros_args]
             for key in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR"):
@@ -183,10 +189,11 @@ def run(config: RunConfig) -> RunTiming:
         return timing
 
 
-def _check(children: Children, interrupted) -> None:  # type: ignore[no-untyped-def]
+def _check(children: Children, interrupted, allow: set[str] | None = None) -> None:  # type: ignore[no-untyped-def]
+    """Raise RunError on Ctrl-C or when a child (other than those allowed to end) has exited."""
     if interrupted():
         raise RunError("interrupted (Ctrl-C): children stopped, bag finalised")
-    dead = children.dead()
+    dead = [name for name in children.dead() if name not in (allow or set())]
     if dead:
         code = children.processes[dead[0]].returncode
         raise RunError(f"{dead[0]} exited early (code {code}): {children.log_tail(dead[0])}")
@@ -212,19 +219,14 @@ def _drive(config: RunConfig, children: Children, sim_argv: list[str], launch: f
         latched = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)  # fmt: skip
         path_pub = node.create_publisher(PathMsg, "reference", latched)
-        clock_now = [0.0]
-        first_clock = [0.0]
+        first_clock: list[float] = []
 
-        def on_clock(msg: Clock) -> None:
-            clock_now[0] = msg.clock.sec + msg.clock.nanosec * 1e-9
-            if not first_clock[0]:
-                first_clock[0] = time.monotonic()
+        def on_first_clock(_msg: Clock) -> None:  # the start of the scenario loop; then unsubscribed
+            if not first_clock:
+                first_clock.append(time.monotonic())
 
-        node.create_subscription(
-            Clock, "/clock", on_clock, QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
-        )
+        clock_sub = node.create_subscription(Clock, "/clock", on_first_clock, QoSProfile(depth=1))
         path_pub.publish(scenario_path(config.scenario, node.get_clock().now().to_msg()))
-        end = START_TIME + config.scenario.duration
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
         deadline = launch + STARTUP_TIMEOUT
@@ -234,13 +236,21 @@ def _drive(config: RunConfig, children: Children, sim_argv: list[str], launch: f
             if time.monotonic() > deadline:
                 raise RunError(f"the controller did not subscribe to the reference within {STARTUP_TIMEOUT:.0f} s")
         children.start("sim_node", sim_argv)
-        while clock_now[0] < end - 1e-9:
-            executor.spin_once(timeout_sec=0.05)
+        while not first_clock:
+            executor.spin_once(timeout_sec=0.02)
             _check(children, interrupted)
-            if not first_clock[0] and time.monotonic() > deadline:
+            if time.monotonic() > deadline:
                 raise RunError(f"the simulation did not start within {STARTUP_TIMEOUT:.0f} s")
+        node.destroy_subscription(clock_sub)
+        # The simulator exits by itself at the scenario's end (exit_at_stop), after its last
+        # messages are acknowledged; any other child ending first is a failure.
+        sim = children.processes["sim_node"]
+        while sim.poll() is None:
+            time.sleep(0.02)
+            _check(children, interrupted, allow={"sim_node"})
+        if sim.returncode != 0:
+            raise RunError(f"sim_node failed (code {sim.returncode}): {children.log_tail('sim_node')}")
         finished = time.monotonic()
-        time.sleep(0.2)  # the last step's messages reach the recorder
         return RunTiming(startup_s=first_clock[0] - launch, wall_time_s=finished - first_clock[0])
     finally:
         rclpy.shutdown(context=context)
