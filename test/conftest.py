@@ -77,8 +77,9 @@ def ros_peer(ros_env: dict[str, str]) -> Iterator[RosPeer]:
     peer.close()
 
 
-def start_node(module: str, env: dict[str, str], params: dict[str, object], tmp_path: Path,
-               namespace: str = "/maarco") -> subprocess.Popen[str]:  # fmt: skip
+def start_node(
+    module: str, env: dict[str, str], params: dict[str, object], tmp_path: Path, namespace: str = "/maarco"
+) -> subprocess.Popen[str]:
     """Start `python -m module --ros-args` with a params file holding `params` for any node."""
     import yaml
 

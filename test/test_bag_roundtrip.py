@@ -71,7 +71,7 @@ def _messages() -> list[tuple[str, str, object]]:
             ),
         )
     )
-    return out  # fmt: skip
+    return out
 
 
 @pytest.mark.parametrize("storage", [StoragePlugin.MCAP, StoragePlugin.SQLITE3])

@@ -97,8 +97,13 @@ def _errors(name: str, preset: str = "default") -> tuple[float, float, float, fl
     position = np.linalg.norm(etas[:, :3] - desired[:, :3], axis=1)
     heading = np.array([abs(wrap_angle(a - b)) for a, b in zip(etas[:, 5], desired[:, 5], strict=True)])
     saturated = any(any(step.allocation.saturated) for step in log.steps)
-    return float(np.sqrt(np.mean(position**2))), float(position.max()), float(heading.max()), float(
-        np.abs(etas[:, 4]).max()), saturated  # fmt: skip
+    return (
+        float(np.sqrt(np.mean(position**2))),
+        float(position.max()),
+        float(heading.max()),
+        float(np.abs(etas[:, 4]).max()),
+        saturated,
+    )
 
 
 @pytest.mark.parametrize("name", list(SCENARIOS))

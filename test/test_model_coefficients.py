@@ -7,11 +7,23 @@ import pytest
 from maarco_sim.model import ParameterError, VehicleModel, VehicleParams
 
 WORKED = {
-    "m_T": 6.4570, "I_xx": 0.30133, "I_yy": 0.047743, "I_zz": 0.33760,
-    "X_udot": -0.93520, "Y_vdot": -5.1499, "Z_wdot": -5.1499, "K_pdot": -0.22640,
-    "M_qdot": -0.023919, "N_rdot": -0.023919, "X_uu": -2.5765, "Y_vv": -46.931, "Z_ww": -46.931,
-    "M_qq": -0.040025, "N_rr": -0.040025, "K_pp": -0.83508,
-}  # fmt: skip
+    "m_T": 6.4570,
+    "I_xx": 0.30133,
+    "I_yy": 0.047743,
+    "I_zz": 0.33760,
+    "X_udot": -0.93520,
+    "Y_vdot": -5.1499,
+    "Z_wdot": -5.1499,
+    "K_pdot": -0.22640,
+    "M_qdot": -0.023919,
+    "N_rdot": -0.023919,
+    "X_uu": -2.5765,
+    "Y_vv": -46.931,
+    "Z_ww": -46.931,
+    "M_qq": -0.040025,
+    "N_rr": -0.040025,
+    "K_pp": -0.83508,
+}
 
 
 def test_worked_values_of_the_defaults() -> None:
@@ -52,15 +64,31 @@ def _independent(
         "Y_vv": -0.5 * rho * math.pi * a * b * 1.2 - 2 * 0.5 * rho * 1.1 * 2 * r * l,
         "N_rr": -0.5 * rho * 1.2 * cc_strip - 2 * 0.5 * rho * 1.1 * hd_strip,
         "K_pp": -2 * 0.5 * rho * 1.1 * 2 * r * l * d**3,
-    }  # fmt: skip
+    }
 
 
 def test_second_parameter_set_matches_independent_computation() -> None:
-    values = {"r_hd": 0.05, "l_hd": 0.6, "a_cc": 0.3, "b_cc": 0.12, "d_hd": 0.4,
-              "m_cc": 9.0, "m_hd": 2.5, "rho": 1025.0}  # fmt: skip
+    values = {
+        "r_hd": 0.05,
+        "l_hd": 0.6,
+        "a_cc": 0.3,
+        "b_cc": 0.12,
+        "d_hd": 0.4,
+        "m_cc": 9.0,
+        "m_hd": 2.5,
+        "rho": 1025.0,
+    }
     model = VehicleModel(VehicleParams(**values))
-    expected = _independent(values["r_hd"], values["l_hd"], values["a_cc"], values["b_cc"],
-                            values["d_hd"], values["m_cc"], values["m_hd"], values["rho"])  # fmt: skip
+    expected = _independent(
+        values["r_hd"],
+        values["l_hd"],
+        values["a_cc"],
+        values["b_cc"],
+        values["d_hd"],
+        values["m_cc"],
+        values["m_hd"],
+        values["rho"],
+    )
     coefficients = model.coefficients()
     for name, value in expected.items():
         assert coefficients[name] == pytest.approx(value, rel=1e-6), name

@@ -46,8 +46,9 @@ def test_scalar_acceleration_equals_the_matrix_equation() -> None:
             - model.damping_matrix(nu) @ nu
             - model.restoring_forces(eta)
         )
-        np.testing.assert_allclose(model.acceleration(eta, nu, u), np.linalg.solve(model.mass_matrix(), rhs),
-                                   rtol=1e-12, atol=1e-12)  # fmt: skip
+        np.testing.assert_allclose(
+            model.acceleration(eta, nu, u), np.linalg.solve(model.mass_matrix(), rhs), rtol=1e-12, atol=1e-12
+        )
 
 
 def _energy(model: VehicleModel, state: VehicleState) -> float:
@@ -76,8 +77,9 @@ def test_energy_only_decreases_with_drag() -> None:
         new_energy = _energy(model, state)
         assert new_energy <= energy + 1e-15
         energy = new_energy
-    assert energy < 0.1 * _energy(model, VehicleState.from_pose(
-        [0, 0, 0, 0.3, -0.2, 1.0], [0.2, -0.1, 0.05, 0.3, -0.2, 0.4]))  # fmt: skip
+    assert energy < 0.1 * _energy(
+        model, VehicleState.from_pose([0, 0, 0, 0.3, -0.2, 1.0], [0.2, -0.1, 0.05, 0.3, -0.2, 0.4])
+    )
 
 
 def test_neutral_vehicle_at_rest_stays_at_rest() -> None:

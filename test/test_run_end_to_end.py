@@ -15,8 +15,14 @@ pytestmark = pytest.mark.ros
 
 
 def maarco(*args: str, env: dict[str, str], timeout: float = 300) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "maarco_bringup_scripts.cli", *args], env=env, check=False,
-                          capture_output=True, text=True, timeout=timeout)  # fmt: skip
+    return subprocess.run(
+        [sys.executable, "-m", "maarco_bringup_scripts.cli", *args],
+        env=env,
+        check=False,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
 
 
 def _run(name: str, tmp_path: Path, env: dict[str, str], *extra: str) -> tuple[dict, Path]:  # type: ignore[type-arg]

@@ -47,8 +47,14 @@ def _run(peer: RosPeer, env: dict[str, str], tmp_path: Path, command, steps: int
 
 
 def test_thrust_and_ballast_move_the_vehicle_in_the_right_frames(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
-    driver, _ = _run(ros_peer, ros_env, tmp_path, lambda k: (0.1, 0.1, 1.0, 1.0), 101,
-                     initial_pose=[0.0, 0.0, 0.0, 0.0, 0.0, math.pi / 2])  # fmt: skip
+    driver, _ = _run(
+        ros_peer,
+        ros_env,
+        tmp_path,
+        lambda k: (0.1, 0.1, 1.0, 1.0),
+        101,
+        initial_pose=[0.0, 0.0, 0.0, 0.0, 0.0, math.pi / 2],
+    )
     last = driver.odom[100]
     assert last.header.frame_id == "odom" and last.child_frame_id == "base_link"
     assert last.header.stamp.sec == 3 and last.header.stamp.nanosec == 0  # 1 s + 100 x 20 ms
@@ -73,8 +79,9 @@ def test_nan_command_rejected_and_odometry_stays_finite(ros_peer: RosPeer, ros_e
 
 def test_command_timeout_zeroes_thrust_and_holds_ballast(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
     # Answer the first 5 steps only; lockstep then steps on by itself after lockstep_timeout.
-    driver, log = _run(ros_peer, ros_env, tmp_path, lambda k: (3.0, 3.0, 2.0, 2.0) if k <= 5 else None, 60,
-                       lockstep_timeout=0.05)  # fmt: skip
+    driver, log = _run(
+        ros_peer, ros_env, tmp_path, lambda k: (3.0, 3.0, 2.0, 2.0) if k <= 5 else None, 60, lockstep_timeout=0.05
+    )
     late = driver.states[-1]
     assert late.command_timed_out
     assert (late.thrust_left, late.thrust_right) == (0.0, 0.0)

@@ -42,8 +42,10 @@ def main() -> None:
         state = integrator.step_list(state, u_list)
     wall = time.perf_counter() - start
     print(f"bare integrator, 5 ms step:  {steps * 0.005 / wall:8.0f} sim s per wall s")
-    print(f"controller update:           {per_call_us(lambda: tracker.update(20.0, eta, nu), 5000):8.2f} us/update"
-          "  (reference + law + allocation)")  # fmt: skip
+    print(
+        f"controller update:           {per_call_us(lambda: tracker.update(20.0, eta, nu), 5000):8.2f} us/update"
+        "  (reference + law + allocation)"
+    )
     for name, scenario in SCENARIOS.items():
         start = time.perf_counter()
         run_closed_loop(scenario, VehicleModel(), Tracker(VehicleModel()))

@@ -25,6 +25,8 @@ def open_bag(path: Path) -> Reader:
     """A rosbags Reader, opened; BagError when it cannot be."""
     if not path.exists():
         raise BagError(f"{path}: no such bag")
+    if not (path / "metadata.yaml").exists() and any(path.glob("*.mcap")) | any(path.glob("*.db3")):
+        raise BagError(f"{path}: no metadata.yaml (the recording was interrupted); run: maarco bag repair {path}")
     try:
         reader = Reader(path)
         reader.open()
@@ -80,13 +82,26 @@ def read_run(path: Path, namespace: str = "/maarco") -> RunSeries:
             q = [pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z]
             odom_t.append(stamp_s(msg.header))
             eta.append([pose.position.x, pose.position.y, pose.position.z, *euler_from_quaternion(q)])
-            nu.append([twist.linear.x, twist.linear.y, twist.linear.z, twist.angular.x, twist.angular.y,
-                       twist.angular.z])  # fmt: skip
+            nu.append(
+                [twist.linear.x, twist.linear.y, twist.linear.z, twist.angular.x, twist.angular.y, twist.angular.z]
+            )
         elif topic == f"{namespace}/drive_state":
             drive_t.append(stamp_s(msg.header))
             applied.append([msg.thrust_left, msg.thrust_right, msg.ballast_left, msg.ballast_right])
-            saturated.append([msg.thrust_left_saturated, msg.thrust_right_saturated, msg.ballast_left_saturated,
-                              msg.ballast_right_saturated])  # fmt: skip
-    return RunSeries(np.array(odom_t), np.array(eta).reshape(-1, 6), np.array(nu).reshape(-1, 6),
-                     np.array(drive_t), np.array(applied).reshape(-1, 4),
-                     np.array(saturated, dtype=bool).reshape(-1, 4), counts)  # fmt: skip
+            saturated.append(
+                [
+                    msg.thrust_left_saturated,
+                    msg.thrust_right_saturated,
+                    msg.ballast_left_saturated,
+                    msg.ballast_right_saturated,
+                ]
+            )
+    return RunSeries(
+        np.array(odom_t),
+        np.array(eta).reshape(-1, 6),
+        np.array(nu).reshape(-1, 6),
+        np.array(drive_t),
+        np.array(applied).reshape(-1, 4),
+        np.array(saturated, dtype=bool).reshape(-1, 4),
+        counts,
+    )

@@ -26,6 +26,7 @@ class CliError(Exception):
 
 def _run(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts.bag_reader import read_run
+    from maarco_bringup_scripts.headless import run_headless
     from maarco_bringup_scripts.orchestrator import START_TIME, RunConfig, RunError, run
     from maarco_bringup_scripts.summary import format_summary, score
     from maarco_sim.model import PRESETS, ParameterError
@@ -41,7 +42,7 @@ def _run(args: argparse.Namespace) -> int:
         raise CliError(f"cannot read parameter file {args.params}")
     config = RunConfig(SCENARIOS[args.scenario], bag, args.storage, args.mode, args.preset, args.params)
     try:
-        timing = run(config)
+        timing = run_headless(config) if args.headless else run(config)
     except ParameterError as error:
         raise CliError(str(error)) from None
     except RunError as error:
@@ -49,10 +50,18 @@ def _run(args: argparse.Namespace) -> int:
         return 1
     summary = score(read_run(bag), config.scenario, START_TIME)
     summary.update(
-        mode=args.mode, storage=args.storage, bag=str(bag), startup_s=timing.startup_s,
-        wall_time_s=timing.wall_time_s, real_time_factor=summary["sim_time_s"] / max(timing.wall_time_s, 1e-9),
-    )  # fmt: skip
+        mode="headless" if args.headless else args.mode,
+        storage=args.storage,
+        bag=str(bag),
+        startup_s=timing.startup_s,
+        wall_time_s=timing.wall_time_s,
+        real_time_factor=summary["sim_time_s"] / max(timing.wall_time_s, 1e-9),
+    )
     print(format_summary(summary))
+    if not args.no_plots:
+        from maarco_bringup_scripts.plot import plot_bag
+
+        print(f"  figures          {plot_bag(bag, figures_dir(bag))[0].parent}")
     if args.summary is not None:
         args.summary.write_text(json.dumps(summary, indent=2) + "\n")
     return 0
@@ -73,8 +82,16 @@ def _record(args: argparse.Namespace) -> int:
         topic, _, msgtype = item.partition(":")
         topics[topic] = msgtype or None
     try:
-        return record(args.bag, topics, args.storage, args.use_sim_time, set(args.latched),
-                      set(args.ready_when_matched), args.ready_file)  # fmt: skip
+        return record(
+            args.bag,
+            topics,
+            args.storage,
+            args.use_sim_time,
+            set(args.latched),
+            set(args.ready_when_matched),
+            args.ready_file,
+            args.stamp_from_header,
+        )
     except BagExistsError as error:
         raise CliError(str(error)) from None
 
@@ -98,6 +115,56 @@ def _bag_info(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bag_play(args: argparse.Namespace) -> int:
+    from maarco_bringup_scripts.bag_reader import BagError
+    from maarco_bringup_scripts.player import play
+
+    try:
+        return play(
+            args.bag,
+            args.rate,
+            set(args.topics) if args.topics else None,
+            args.clock,
+            args.loop,
+            args.start_offset,
+            args.wait_for_subscribers,
+        )
+    except (BagError, ValueError) as error:
+        raise CliError(str(error)) from None
+
+
+def _bag_repair(args: argparse.Namespace) -> int:
+    from maarco_bringup_scripts.bag_reader import BagError
+    from maarco_bringup_scripts.bag_repair import repair
+
+    out = args.out or args.bag.parent / f"{args.bag.name}-repaired"
+    try:
+        counts = repair(args.bag, out)
+    except BagError as error:
+        raise CliError(str(error)) from None
+    print(f"repaired {sum(counts.values())} messages into {out}")
+    for topic, count in counts.items():
+        print(f"  {topic:<28}{count:>8}")
+    return 0
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from maarco_bringup_scripts.bag_reader import BagError
+    from maarco_bringup_scripts.plot import plot_bag
+
+    try:
+        for path in plot_bag(args.bag, args.out or figures_dir(args.bag)):
+            print(path)
+    except BagError as error:
+        raise CliError(str(error)) from None
+    return 0
+
+
+def figures_dir(bag: Path) -> Path:
+    """Where the figures of a bag go by default: a folder beside it."""
+    return bag.parent / f"{bag.name}-figures"
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="maarco", description="The MAARCO digital twin.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -110,6 +177,12 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--preset", default="default")
     run.add_argument("--params", type=Path, help="--params-file YAML for the nodes")
     run.add_argument("--summary", type=Path, help="also write the summary as JSON here")
+    run.add_argument("--no-plots", action="store_true", help="skip the figures")
+    run.add_argument(
+        "--headless",
+        action="store_true",
+        help="model, controller and reference in this process without DDS, as fast as possible",
+    )
     run.set_defaults(handler=_run)
 
     scenarios = sub.add_parser("scenarios", help="list the scenarios")
@@ -120,6 +193,11 @@ def build_parser() -> argparse.ArgumentParser:
     rec.add_argument("--bag", type=Path, required=True)
     rec.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
     rec.add_argument("--use-sim-time", action="store_true", help="stamp with /clock instead of the wall clock")
+    rec.add_argument(
+        "--stamp-from-header",
+        action="store_true",
+        help="bag time = the message's header.stamp (Clock: its time) where it has one",
+    )
     rec.add_argument("--latched", nargs="*", default=[], help="topics to subscribe transient-local")
     rec.add_argument("--ready-file", type=Path, help=argparse.SUPPRESS)  # for the orchestrator
     rec.add_argument("--ready-when-matched", nargs="*", default=[], help=argparse.SUPPRESS)
@@ -130,6 +208,29 @@ def build_parser() -> argparse.ArgumentParser:
     info = bag_sub.add_parser("info", help="storage, duration, topics with types and counts")
     info.add_argument("bag", type=Path)
     info.set_defaults(handler=_bag_info)
+    play = bag_sub.add_parser("play", help="republish a bag with its recorded timing")
+    play.add_argument("bag", type=Path)
+    play.add_argument("--rate", type=float, default=1.0, help="playback speed factor")
+    play.add_argument("--topics", nargs="*", help="only these topics")
+    play.add_argument("--clock", action="store_true", help="publish /clock with the bag time")
+    play.add_argument("--loop", action="store_true", help="play again and again until Ctrl-C")
+    play.add_argument("--start-offset", type=float, default=0.0, help="skip the first S seconds of the bag")
+    play.add_argument(
+        "--wait-for-subscribers",
+        action="store_true",
+        help="before playing, wait (up to 10 s) until every topic has a subscriber",
+    )
+    play.set_defaults(handler=_bag_play)
+
+    fix = bag_sub.add_parser("repair", help="rewrite what a killed recorder left into a complete new bag")
+    fix.add_argument("bag", type=Path)
+    fix.add_argument("--out", type=Path, help="the new bag (default: <bag>-repaired beside it)")
+    fix.set_defaults(handler=_bag_repair)
+
+    plot = sub.add_parser("plot", help="PNG figures of a run (pose, speeds, drives, 3-D path)")
+    plot.add_argument("bag", type=Path)
+    plot.add_argument("--out", type=Path, help="folder for the figures (default: <bag>-figures beside it)")
+    plot.set_defaults(handler=_plot)
     return parser
 
 

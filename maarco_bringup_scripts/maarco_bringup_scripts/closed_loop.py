@@ -1,7 +1,8 @@
 """Plant and controller in one process, no DDS: the libraries called directly (headless mode).
 
-The plant integrates with the drive commands held between control updates (zero-order hold of u),
-the controller sees the reference as a Path would carry it (the scenario sampled at 20 Hz).
+The plant is the simulator node's own `Simulator` (held commands, limits, timeouts), stepped in
+lockstep with the controller exactly as the two nodes do over DDS; the controller sees the
+reference as a Path would carry it (the scenario sampled at 20 Hz).
 """
 
 from __future__ import annotations
@@ -14,8 +15,9 @@ import numpy as np
 from maarco_bringup_scripts.scenarios import Array, Scenario
 from maarco_control.reference import Reference
 from maarco_control.tracker import ControlStep, Tracker
-from maarco_sim.model import Integrator, VehicleModel, VehicleState, clip_command
+from maarco_sim.model import VehicleModel, VehicleState
 from maarco_sim.model.kinematics import quaternion_from_euler
+from maarco_sim.simulator import Simulator
 
 
 @dataclasses.dataclass
@@ -44,29 +46,26 @@ def run_closed_loop(
     control_rate: float = 50.0,
     integrator_dt: float = 0.005,
     start_time: float = 1.0,
-    on_step: Callable[[float, VehicleState, ControlStep], None] | None = None,
+    on_step: Callable[[Simulator, ControlStep], None] | None = None,
 ) -> ClosedLoopLog:
-    """Run the scenario to its end; `on_step` sees every control cycle (e.g. to write a bag)."""
+    """Run the scenario to its end; `on_step` sees every control cycle (e.g. to write a bag)
+    before its command is applied."""
     tracker.set_reference(scenario_reference(scenario, start_time))
-    integrator = Integrator(plant, integrator_dt)
-    state = VehicleState.from_pose(np.zeros(6))
-    period = 1.0 / control_rate
+    period_ns = round(1e9 / control_rate)
+    sim = Simulator(plant, np.zeros(6), round(start_time * 1e9), integrator_dt)
     cycles = round(scenario.duration * control_rate)
-    coeff = plant.coeff
     log = ClosedLoopLog()
-    x = state.as_list()
     for k in range(cycles + 1):
-        t = start_time + k * period
-        state = VehicleState.from_list(x)
+        state = sim.state
+        t = sim.time_ns * 1e-9
         step = tracker.update(t, state.eta(), state.velocity)
         log.times.append(t)
         log.states.append(state)
         log.steps.append(step)
         if on_step is not None:
-            on_step(t, state, step)
+            on_step(sim, step)
         if k == cycles:
             break
-        u, _ = clip_command(step.u.tolist(), coeff)
-        for _ in range(max(1, round(period / integrator_dt))):
-            x = integrator.step_list(x, u, period / max(1, round(period / integrator_dt)))
+        sim.command(step.u.tolist())
+        sim.advance(period_ns)
     return log

@@ -82,18 +82,28 @@ def node_parameters(config: RunConfig) -> dict[str, dict[str, Any]]:
         user_ctrl = load_ros_parameters(config.params_file, "controller_node")
     VehicleParams.from_mapping({"preset": config.preset, **user_sim})  # validate before starting
     end = START_TIME + config.scenario.duration
-    sim = {**user_sim, "preset": config.preset, "time_mode": config.mode, "start_time": START_TIME,
-           "stop_time": end, "exit_at_stop": True, "wait_for_subscribers": 2, "publish_clock": True}  # fmt: skip
+    sim = {
+        **user_sim,
+        "preset": config.preset,
+        "time_mode": config.mode,
+        "start_time": START_TIME,
+        "stop_time": end,
+        "exit_at_stop": True,
+        "wait_for_subscribers": 2,
+        "publish_clock": True,
+    }
     ctrl = {"preset": config.preset, **user_ctrl, "use_sim_time": True}
     # "/**/name" matches the node in any namespace (a bare "name" only matches it at the root).
     return {"/**/sim_node": {"ros__parameters": sim}, "/**/controller_node": {"ros__parameters": ctrl}}
 
 
-def scenario_path(scenario: Scenario, stamp) -> PathMsg:  # type: ignore[no-untyped-def]
-    """The scenario as a nav_msgs/Path sampled at 20 Hz, the first pose at START_TIME."""
+def scenario_path(scenario: Scenario) -> PathMsg:
+    """The scenario as a nav_msgs/Path sampled at 20 Hz, the first pose (and the header) stamped
+    at START_TIME of sim time."""
     path = PathMsg()
     path.header.frame_id = "odom"
-    path.header.stamp = stamp
+    path.header.stamp.sec = int(START_TIME)
+    path.header.stamp.nanosec = round((START_TIME % 1) * 1e9)
     times, poses = scenario.samples(PATH_RATE)
     for t, pose in zip(times, poses, strict=True):
         msg = PoseStamped()
@@ -119,10 +129,8 @@ class Children:
     def start(self, name: str, argv: list[str], niceness: int = 0) -> None:
         """Start a child; a positive niceness lets it yield the CPU to the lockstep pair."""
         log = (self.log_dir / f"{name}.log").open("wb")
-        self.processes[name] = subprocess.Popen(
-            argv, env=self.env, stdout=log, stderr=subprocess.STDOUT,
-            preexec_fn=(lambda: os.nice(niceness)) if niceness else None,
-        )  # fmt: skip
+        command = ["nice", "-n", str(niceness), *argv] if niceness else argv  # nice execs: same PID
+        self.processes[name] = subprocess.Popen(command, env=self.env, stdout=log, stderr=subprocess.STDOUT)
 
     def dead(self) -> list[str]:
         return [n for n, p in self.processes.items() if p.poll() is not None]
@@ -170,11 +178,29 @@ def run(config: RunConfig) -> RunTiming:
             topics = [f"{topic}:{msgtype}" for topic, msgtype in RECORDED_TOPICS.items()]
             children.start("controller_node", [py, "-m", "maarco_control.controller_node", *ros_args])
             # Ready once the controller's publishers have matched it: then start the rest.
-            children.start("recorder", [py, "-m", "maarco_bringup_scripts.cli", "record", *topics,
-                                        "--bag", str(config.bag), "--storage", config.storage, "--use-sim-time",
-                                        "--latched", *LATCHED_TOPICS, "--ready-file", str(ready),
-                                        "--ready-when-matched", *CONTROLLER_TOPICS],
-                           niceness=RECORDER_NICENESS)  # fmt: skip
+            children.start(
+                "recorder",
+                [
+                    py,
+                    "-m",
+                    "maarco_bringup_scripts.cli",
+                    "record",
+                    *topics,
+                    "--bag",
+                    str(config.bag),
+                    "--storage",
+                    config.storage,
+                    "--use-sim-time",
+                    "--stamp-from-header",
+                    "--latched",
+                    *LATCHED_TOPICS,
+                    "--ready-file",
+                    str(ready),
+                    "--ready-when-matched",
+                    *CONTROLLER_TOPICS,
+                ],
+                niceness=RECORDER_NICENESS,
+            )
             _wait_for(ready.exists, children, "recorder", STARTUP_TIMEOUT, lambda: interrupted)
             sim_argv = [py, "-m", "maarco_sim.sim_node", *ros_args]
             for key in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR"):
@@ -208,16 +234,21 @@ def _wait_for(condition, children: Children, what: str, timeout: float, interrup
         time.sleep(0.02)
 
 
-def _drive(config: RunConfig, children: Children, sim_argv: list[str], launch: float, interrupted,
-           domain: int) -> RunTiming:  # type: ignore[no-untyped-def]  # fmt: skip
+def _drive(
+    config: RunConfig, children: Children, sim_argv: list[str], launch: float, interrupted, domain: int
+) -> RunTiming:  # type: ignore[no-untyped-def]
     """Publish the Path, start the simulator once the controller and the recorder have it, follow
     /clock to the scenario's end; in this process's own rclpy context."""
     context = rclpy.Context()
     rclpy.init(args=["--ros-args"], context=context, domain_id=domain, signal_handler_options=SignalHandlerOptions.NO)
     try:
         node = Node("maarco_orchestrator", context=context, namespace=NAMESPACE)
-        latched = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)  # fmt: skip
+        latched = QoSProfile(
+            depth=1,
+            history=HistoryPolicy.KEEP_LAST,
+            reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL,
+        )
         path_pub = node.create_publisher(PathMsg, "reference", latched)
         first_clock: list[float] = []
 
@@ -226,7 +257,7 @@ def _drive(config: RunConfig, children: Children, sim_argv: list[str], launch: f
                 first_clock.append(time.monotonic())
 
         clock_sub = node.create_subscription(Clock, "/clock", on_first_clock, QoSProfile(depth=1))
-        path_pub.publish(scenario_path(config.scenario, node.get_clock().now().to_msg()))
+        path_pub.publish(scenario_path(config.scenario))
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
         deadline = launch + STARTUP_TIMEOUT

@@ -2,15 +2,17 @@
 
 Raw (serialized) subscriptions, reliable KEEP_ALL so a burst loses nothing, written with rosbags.
 A topic given without a type is subscribed once the graph shows its type. The bag timestamp is the
-receive time on the node's clock (sim time with --use-sim-time). The bag is flushed to disk every
-second (see BagWriter), so a killed recorder loses at most that. On SIGINT/SIGTERM it drains what is
-queued, then closes the bag.
+receive time on the node's clock (sim time with --use-sim-time), or with --stamp-from-header the
+time the message itself carries (header.stamp, or a Clock's time) for types that start with one.
+The bag is flushed to disk every second (see BagWriter), so a killed recorder loses at most that.
+On SIGINT/SIGTERM it drains what is queued, then closes the bag.
 """
 
 from __future__ import annotations
 
 import importlib
 import signal
+import struct
 import sys
 import time
 from collections.abc import Callable
@@ -26,9 +28,26 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
 
 from maarco_bringup_scripts.bag_writer import BagWriter
+from maarco_bringup_scripts.typestore import typestore
 
 POLL_PERIOD = 0.05  # how often the graph and the matches are looked at (wall) [s]
 DRAIN_TIME = 0.3  # after a stop request, how long queued messages are still taken (wall) [s]
+
+
+STAMPED_FIRST_FIELDS = ("std_msgs/msg/Header", "builtin_interfaces/msg/Time")
+_CDR_TIME = {b"\x00\x01": struct.Struct("<iI"), b"\x00\x00": struct.Struct(">iI")}  # by CDR encapsulation
+
+
+def starts_with_time(msgtype: str) -> bool:
+    """The type's first field is a Header or a Time: its CDR bytes 4-12 are then sec, nanosec."""
+    first_field = typestore().fielddefs[msgtype][1][0]
+    return first_field[1][1] in STAMPED_FIRST_FIELDS
+
+
+def carried_time_ns(data: bytes) -> int:
+    """header.stamp (or a Clock's time) of a serialized message that starts with one [ns]."""
+    sec, nanosec = _CDR_TIME[bytes(data[:2])].unpack_from(data, 4)
+    return sec * 1_000_000_000 + nanosec
 
 
 def get_message(msgtype: str) -> type:
@@ -40,18 +59,30 @@ def get_message(msgtype: str) -> type:
 def subscription_qos(latched: bool) -> QoSProfile:
     """Reliable KEEP_ALL (volatile), or reliable transient-local depth 1 for a latched topic."""
     if latched:
-        return QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.TRANSIENT_LOCAL)  # fmt: skip
+        return QoSProfile(
+            depth=1,
+            history=HistoryPolicy.KEEP_LAST,
+            reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL,
+        )
     return QoSProfile(depth=1000, history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
 
 
 class Recorder(Node):
     """Subscribes each topic as soon as its type is known; writes every message to the bag."""
 
-    def __init__(self, writer: BagWriter, topics: dict[str, str | None], latched: set[str],
-                 ready_when_matched: set[str], ready_file: Path | None) -> None:  # fmt: skip
+    def __init__(
+        self,
+        writer: BagWriter,
+        topics: dict[str, str | None],
+        latched: set[str],
+        ready_when_matched: set[str],
+        ready_file: Path | None,
+        stamp_from_header: bool,
+    ) -> None:
         super().__init__("maarco_recorder")
         self.writer = writer
+        self.stamp_from_header = stamp_from_header
         self.pending = dict(topics)
         self.latched = latched
         self.subscriptions_by_topic: dict[str, Subscription] = {}
@@ -81,22 +112,31 @@ class Recorder(Node):
             del self.pending[topic]
             latched = topic in self.latched
             self.writer.add_topic(topic, found, latched)
+            stamped = self.stamp_from_header and starts_with_time(found)
             self.subscriptions_by_topic[topic] = self.create_subscription(
-                get_message(found), topic, self._writer_for(topic), subscription_qos(latched), raw=True
+                get_message(found), topic, self._writer_for(topic, stamped), subscription_qos(latched), raw=True
             )
 
-    def _writer_for(self, topic: str) -> Callable[[bytes], None]:
+    def _writer_for(self, topic: str, stamped: bool) -> Callable[[bytes], None]:
         write = self.writer.write
         clock = self.get_clock()
 
         def on_message(data: bytes) -> None:
-            write(topic, clock.now().nanoseconds, data)
+            write(topic, carried_time_ns(data) if stamped else clock.now().nanoseconds, data)
 
         return on_message
 
 
-def record(bag: Path, topics: dict[str, str | None], storage: str, use_sim_time: bool, latched: set[str],
-           ready_when_matched: set[str], ready_file: Path | None = None) -> int:  # fmt: skip
+def record(
+    bag: Path,
+    topics: dict[str, str | None],
+    storage: str,
+    use_sim_time: bool,
+    latched: set[str],
+    ready_when_matched: set[str],
+    ready_file: Path | None = None,
+    stamp_from_header: bool = False,
+) -> int:
     """Record until SIGINT/SIGTERM; returns the exit code. The ready file is written once every
     topic of `ready_when_matched` has a matched publisher."""
     stop = False
@@ -108,11 +148,13 @@ def record(bag: Path, topics: dict[str, str | None], storage: str, use_sim_time:
     signal.signal(signal.SIGINT, request_stop)
     signal.signal(signal.SIGTERM, request_stop)
     writer = BagWriter(bag, storage)
-    rclpy.init(args=["--ros-args", "-p", f"use_sim_time:={str(use_sim_time).lower()}"],
-               signal_handler_options=SignalHandlerOptions.NO)  # fmt: skip
+    rclpy.init(
+        args=["--ros-args", "-p", f"use_sim_time:={str(use_sim_time).lower()}"],
+        signal_handler_options=SignalHandlerOptions.NO,
+    )
     node = None
     try:
-        node = Recorder(writer, topics, latched, ready_when_matched, ready_file)
+        node = Recorder(writer, topics, latched, ready_when_matched, ready_file, stamp_from_header)
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         while not stop:

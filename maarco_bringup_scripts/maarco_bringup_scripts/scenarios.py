@@ -71,20 +71,28 @@ SCENARIOS: dict[str, Scenario] = {
             "sink-surge-heave",
             "sink 1 m, surge 2 m, rise back to z = 0 (57 s)",
             (
-                Segment(15, (0, 0, -1, 0)), _hold(2), Segment(20, (2, 0, -1, 0)), _hold(2),
-                Segment(15, (2, 0, 0, 0)), _hold(3),
+                Segment(15, (0, 0, -1, 0)),
+                _hold(2),
+                Segment(20, (2, 0, -1, 0)),
+                _hold(2),
+                Segment(15, (2, 0, 0, 0)),
+                _hold(3),
             ),
         ),
         Scenario(
             "sink-yaw-surge",
             "sink 1 m, turn to yaw = -pi/4, surge 2 m along the new heading (57 s)",
             (
-                Segment(15, (0, 0, -1, 0)), _hold(2), Segment(15, (0, 0, -1, -math.pi / 4)), _hold(2),
-                Segment(20, (_DIAG[0], _DIAG[1], -1, -math.pi / 4)), _hold(3),
+                Segment(15, (0, 0, -1, 0)),
+                _hold(2),
+                Segment(15, (0, 0, -1, -math.pi / 4)),
+                _hold(2),
+                Segment(20, (_DIAG[0], _DIAG[1], -1, -math.pi / 4)),
+                _hold(3),
             ),
         ),
     )
-}  # fmt: skip
+}
 
 
 def get_scenario(name: str) -> Scenario:

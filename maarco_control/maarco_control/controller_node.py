@@ -15,6 +15,7 @@ import sys
 import time
 
 import numpy as np
+from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry, Path
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -67,9 +68,11 @@ class ControllerNode(Node):
             times = [from_ros_time(p.header.stamp.sec, p.header.stamp.nanosec) * 1e-9 for p in msg.poses]
             positions = np.array([[p.pose.position.x, p.pose.position.y, p.pose.position.z] for p in msg.poses])
             quaternions = np.array(
-                [[p.pose.orientation.w, p.pose.orientation.x, p.pose.orientation.y, p.pose.orientation.z]
-                 for p in msg.poses]
-            )  # fmt: skip
+                [
+                    [p.pose.orientation.w, p.pose.orientation.x, p.pose.orientation.y, p.pose.orientation.z]
+                    for p in msg.poses
+                ]
+            )
             reference = Reference.from_poses(times, positions, quaternions)
         except ReferenceError as error:
             self.get_logger().warn(f"rejected reference Path: {error}; keeping the previous reference")
@@ -91,8 +94,9 @@ class ControllerNode(Node):
         pose, twist = msg.pose.pose, msg.twist.twist
         q = [pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z]
         eta = np.array([pose.position.x, pose.position.y, pose.position.z, *euler_from_quaternion(q)])
-        nu = np.array([twist.linear.x, twist.linear.y, twist.linear.z, twist.angular.x, twist.angular.y,
-                       twist.angular.z])  # fmt: skip
+        nu = np.array(
+            [twist.linear.x, twist.linear.y, twist.linear.z, twist.angular.x, twist.angular.y, twist.angular.z]
+        )
         if not (np.all(np.isfinite(eta)) and np.all(np.isfinite(nu))):
             self.get_logger().warn("ignored odometry with non-finite values", throttle_duration_sec=1.0)
             return
@@ -101,40 +105,47 @@ class ControllerNode(Node):
             self.get_logger().error("control law gave non-finite commands; not commanding", throttle_duration_sec=1.0)
             return
         self.last_answered_ns = stamp_ns
-        command = DriveCommand()
-        command.header.stamp = msg.header.stamp
-        command.header.frame_id = "base_link"
-        command.thrust_left, command.thrust_right, command.ballast_left, command.ballast_right = step.u.tolist()
-        self.cmd_pub.publish(command)
-        self.status_pub.publish(self.status(msg, step))
-
-    def status(self, odom: Odometry, step: ControlStep) -> TrackingStatus:
-        status = TrackingStatus()
-        status.header.stamp = odom.header.stamp
-        status.header.frame_id = WORLD_FRAME
-        eta_d, eta_d_dot, _ = step.desired
-        law, allocation = step.law, step.allocation
-        status.desired_pose = eta_d.tolist()
-        status.desired_velocity = eta_d_dot.tolist()
-        status.pose_error = law.error.tolist()
-        status.position_error_norm = float(np.linalg.norm(law.error[:3]))
-        status.heading_error = float(law.error[5])
-        status.composite_error = law.composite_error.tolist()
-        status.commanded_wrench = law.tau.tolist()
-        status.realised_wrench = allocation.realised.tolist()
-        status.unrealised_wrench = allocation.unrealised.tolist()
-        status.drive_command = allocation.u.tolist()
-        status.saturated = list(allocation.saturated)
-        status.allocation_singular = allocation.singular
-        status.has_reference = step.has_reference
-        reference = self.tracker.reference
-        status.reference_time = step.time - reference.start_time if reference is not None else 0.0
-        return status
+        self.cmd_pub.publish(drive_command(msg.header.stamp, step))
+        self.status_pub.publish(tracking_status(msg.header.stamp, step, self.tracker))
 
     def on_watchdog(self) -> None:
         if not self.odom_lost and time.monotonic() - self.last_odom_wall > self.odom_timeout:
             self.odom_lost = True
             self.get_logger().warn(f"no odometry for {self.odom_timeout} s: not commanding until it returns")
+
+
+def drive_command(stamp: Time, step: ControlStep) -> DriveCommand:
+    """The step's drive commands, stamped with the odometry they answer."""
+    command = DriveCommand()
+    command.header.stamp = stamp
+    command.header.frame_id = "base_link"
+    command.thrust_left, command.thrust_right, command.ballast_left, command.ballast_right = step.u.tolist()
+    return command
+
+
+def tracking_status(stamp: Time, step: ControlStep, tracker: Tracker) -> TrackingStatus:
+    """What the controller saw and asked for in this cycle."""
+    status = TrackingStatus()
+    status.header.stamp = stamp
+    status.header.frame_id = WORLD_FRAME
+    eta_d, eta_d_dot, _ = step.desired
+    law, allocation = step.law, step.allocation
+    status.desired_pose = eta_d.tolist()
+    status.desired_velocity = eta_d_dot.tolist()
+    status.pose_error = law.error.tolist()
+    status.position_error_norm = float(np.linalg.norm(law.error[:3]))
+    status.heading_error = float(law.error[5])
+    status.composite_error = law.composite_error.tolist()
+    status.commanded_wrench = law.tau.tolist()
+    status.realised_wrench = allocation.realised.tolist()
+    status.unrealised_wrench = allocation.unrealised.tolist()
+    status.drive_command = allocation.u.tolist()
+    status.saturated = list(allocation.saturated)
+    status.allocation_singular = allocation.singular
+    status.has_reference = step.has_reference
+    reference = tracker.reference
+    status.reference_time = step.time - reference.start_time if reference is not None else 0.0
+    return status
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -178,40 +178,45 @@ class SimNode(Node):
 
     # --- outputs ------------------------------------------------------------------------------
     def publish_state(self) -> None:
-        sim = self.sim
-        sec, nanosec = to_ros_time(sim.time_ns)
-        state = sim.state
-        odom = Odometry()
-        odom.header.stamp.sec, odom.header.stamp.nanosec = sec, nanosec
-        odom.header.frame_id = "odom"
-        odom.child_frame_id = "base_link"
-        pose = odom.pose.pose
-        pose.position.x, pose.position.y, pose.position.z = state.position.tolist()
-        q = state.quaternion.tolist()
-        pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z = q
-        twist = odom.twist.twist
-        nu = state.velocity.tolist()
-        twist.linear.x, twist.linear.y, twist.linear.z = nu[:3]
-        twist.angular.x, twist.angular.y, twist.angular.z = nu[3:]
-        drive = DriveState()
-        drive.header.stamp = odom.header.stamp
-        drive.header.frame_id = "base_link"
-        drive.thrust_left, drive.thrust_right, drive.ballast_left, drive.ballast_right = sim.applied
-        (
-            drive.thrust_left_saturated,
-            drive.thrust_right_saturated,
-            drive.ballast_left_saturated,
-            drive.ballast_right_saturated,
-        ) = sim.saturated
-        drive.command_timed_out = sim.timed_out
-        drive.rejected_commands = sim.rejected_commands
+        """The step's odometry first (the controller answers it), then drive state and clock."""
+        odom, drive, clock = state_messages(self.sim)
         self.odom_pub.publish(odom)
         self.state_pub.publish(drive)
         if self.clock_pub is not None:
-            clock = Clock()
-            clock.clock = odom.header.stamp
             self.clock_pub.publish(clock)
         self.last_publish_wall = time.monotonic()
+
+
+def state_messages(sim: Simulator) -> tuple[Odometry, DriveState, Clock]:
+    """Odometry (pose in `odom`, twist in `base_link`), DriveState and Clock of the current step."""
+    sec, nanosec = to_ros_time(sim.time_ns)
+    state = sim.state
+    odom = Odometry()
+    odom.header.stamp.sec, odom.header.stamp.nanosec = sec, nanosec
+    odom.header.frame_id = "odom"
+    odom.child_frame_id = "base_link"
+    pose = odom.pose.pose
+    pose.position.x, pose.position.y, pose.position.z = state.position.tolist()
+    pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z = state.quaternion.tolist()
+    twist = odom.twist.twist
+    nu = state.velocity.tolist()
+    twist.linear.x, twist.linear.y, twist.linear.z = nu[:3]
+    twist.angular.x, twist.angular.y, twist.angular.z = nu[3:]
+    drive = DriveState()
+    drive.header.stamp = odom.header.stamp
+    drive.header.frame_id = "base_link"
+    drive.thrust_left, drive.thrust_right, drive.ballast_left, drive.ballast_right = sim.applied
+    (
+        drive.thrust_left_saturated,
+        drive.thrust_right_saturated,
+        drive.ballast_left_saturated,
+        drive.ballast_right_saturated,
+    ) = sim.saturated
+    drive.command_timed_out = sim.timed_out
+    drive.rejected_commands = sim.rejected_commands
+    clock = Clock()
+    clock.clock = odom.header.stamp
+    return odom, drive, clock
 
 
 def _positive(value: object, name: str) -> float:

@@ -40,13 +40,26 @@ class Coefficients:
 
 
 UNITS: dict[str, str] = {
-    "m_T": "kg", "I_xx": "kg m^2", "I_yy": "kg m^2", "I_zz": "kg m^2",
-    "X_udot": "kg", "Y_vdot": "kg", "Z_wdot": "kg",
-    "K_pdot": "kg m^2", "M_qdot": "kg m^2", "N_rdot": "kg m^2",
-    "X_uu": "kg/m", "Y_vv": "kg/m", "Z_ww": "kg/m",
-    "K_pp": "kg m^2", "M_qq": "kg m^2", "N_rr": "kg m^2",
-    "weight": "N", "thrust_max": "N", "ballast_max": "N",
-}  # fmt: skip
+    "m_T": "kg",
+    "I_xx": "kg m^2",
+    "I_yy": "kg m^2",
+    "I_zz": "kg m^2",
+    "X_udot": "kg",
+    "Y_vdot": "kg",
+    "Z_wdot": "kg",
+    "K_pdot": "kg m^2",
+    "M_qdot": "kg m^2",
+    "N_rdot": "kg m^2",
+    "X_uu": "kg/m",
+    "Y_vv": "kg/m",
+    "Z_ww": "kg/m",
+    "K_pp": "kg m^2",
+    "M_qq": "kg m^2",
+    "N_rr": "kg m^2",
+    "weight": "N",
+    "thrust_max": "N",
+    "ballast_max": "N",
+}
 """Unit of each field of Coefficients."""
 
 
@@ -94,12 +107,23 @@ def derive(p: VehicleParams) -> Coefficients:
     K_pp = -2.0 * hd_cross_flow * area_planform_hd * d**3
 
     return Coefficients(
-        m_T=m_T, I_xx=I_xx, I_yy=I_yy, I_zz=I_zz,
-        X_udot=X_udot_cc, Y_vdot=Y_vdot_cc + 2.0 * Y_vdot_hd, Z_wdot=Y_vdot_cc + 2.0 * Y_vdot_hd,
-        K_pdot=2.0 * K_pdot_hd, M_qdot=M_qdot_cc + 2.0 * M_qdot_hd,
+        m_T=m_T,
+        I_xx=I_xx,
+        I_yy=I_yy,
+        I_zz=I_zz,
+        X_udot=X_udot_cc,
+        Y_vdot=Y_vdot_cc + 2.0 * Y_vdot_hd,
+        Z_wdot=Y_vdot_cc + 2.0 * Y_vdot_hd,
+        K_pdot=2.0 * K_pdot_hd,
+        M_qdot=M_qdot_cc + 2.0 * M_qdot_hd,
         N_rdot=M_qdot_cc + 2.0 * M_qdot_hd,
-        X_uu=X_uu, Y_vv=Y_vv, Z_ww=Y_vv, K_pp=K_pp, M_qq=M_qq, N_rr=M_qq,
+        X_uu=X_uu,
+        Y_vv=Y_vv,
+        Z_ww=Y_vv,
+        K_pp=K_pp,
+        M_qq=M_qq,
+        N_rr=M_qq,
         weight=m_T * p.g,
         thrust_max=p.thrust_max,
         ballast_max=0.5 * rho * p.g * math.pi * r**2 * l,
-    )  # fmt: skip
+    )

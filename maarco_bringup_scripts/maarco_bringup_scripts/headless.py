@@ -1,0 +1,59 @@
+"""`maarco run --headless`: the same model, controller and reference in one process without DDS,
+as fast as the CPU allows, writing the same bag as a run through the nodes (the same message
+builders, serialized to CDR by rclpy)."""
+
+from __future__ import annotations
+
+import time
+
+from rclpy.serialization import serialize_message
+
+from maarco_bringup_scripts.bag_writer import BagWriter
+from maarco_bringup_scripts.closed_loop import run_closed_loop
+from maarco_bringup_scripts.orchestrator import (
+    LATCHED_TOPICS,
+    NAMESPACE,
+    RECORDED_TOPICS,
+    START_TIME,
+    RunConfig,
+    RunTiming,
+    node_parameters,
+    scenario_path,
+)
+from maarco_control.controller_node import drive_command, tracking_status
+from maarco_control.tracker import ControlStep, Tracker
+from maarco_sim.model import VehicleModel, VehicleParams
+from maarco_sim.sim_node import state_messages
+from maarco_sim.simulator import Simulator
+
+
+def run_headless(config: RunConfig) -> RunTiming:
+    """Run the scenario in-process and write the bag; the bag is finalised whatever happens."""
+    launch = time.monotonic()
+    parameters = node_parameters(config)
+    plant = VehicleModel(VehicleParams.from_mapping(parameters["/**/sim_node"]["ros__parameters"]))
+    controller_model = VehicleModel(VehicleParams.from_mapping(parameters["/**/controller_node"]["ros__parameters"]))
+    tracker = Tracker(controller_model)
+    writer = BagWriter(config.bag, config.storage)
+    try:
+        for topic, msgtype in RECORDED_TOPICS.items():
+            writer.add_topic(topic, msgtype, topic in LATCHED_TOPICS)
+        start_ns = round(START_TIME * 1e9)
+        writer.write(f"{NAMESPACE}/reference", start_ns, serialize_message(scenario_path(config.scenario)))
+
+        def record_step(sim: Simulator, step: ControlStep) -> None:
+            odom, drive, clock = state_messages(sim)
+            t = sim.time_ns
+            writer.write(f"{NAMESPACE}/odom", t, serialize_message(odom))
+            writer.write(f"{NAMESPACE}/drive_state", t, serialize_message(drive))
+            writer.write("/clock", t, serialize_message(clock))
+            writer.write(f"{NAMESPACE}/drive_cmd", t, serialize_message(drive_command(odom.header.stamp, step)))
+            writer.write(
+                f"{NAMESPACE}/tracking", t, serialize_message(tracking_status(odom.header.stamp, step, tracker))
+            )
+
+        started = time.monotonic()
+        run_closed_loop(config.scenario, plant, tracker, start_time=START_TIME, on_step=record_step)
+        return RunTiming(startup_s=started - launch, wall_time_s=time.monotonic() - started)
+    finally:
+        writer.close()

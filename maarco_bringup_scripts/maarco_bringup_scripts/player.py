@@ -1,0 +1,110 @@
+"""`maarco bag play`: republish a bag's messages with their recorded timing (like `ros2 bag play`).
+
+The serialized messages are published as they are (no decode), each topic with the QoS it was
+recorded with (a latched reference stays transient-local), paced by the bag timestamps divided by
+`rate`. With `clock`, /clock is published with the bag time (every message, and at 100 Hz between).
+"""
+
+from __future__ import annotations
+
+import signal
+import time
+from pathlib import Path
+from types import FrameType
+
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+from rosbags.interfaces import QosDurability
+from rosgraph_msgs.msg import Clock
+
+from maarco_bringup_scripts.bag_reader import BagError, open_bag
+from maarco_bringup_scripts.recorder import get_message
+
+CLOCK_PERIOD = 0.01  # /clock between messages with --clock [s of wall]
+DISCOVERY_TIMEOUT = 10.0  # --wait-for-subscribers [s]
+
+
+def play(
+    bag: Path,
+    rate: float = 1.0,
+    topics: set[str] | None = None,
+    clock: bool = False,
+    loop: bool = False,
+    start_offset: float = 0.0,
+    wait_for_subscribers: bool = False,
+) -> int:
+    """Play the bag until its end (or forever with loop) or SIGINT; returns the exit code."""
+    if not rate > 0:
+        raise ValueError(f"--rate must be > 0, got {rate}")
+    stop = False
+
+    def request_stop(_signum: int, _frame: FrameType | None) -> None:
+        nonlocal stop
+        stop = True
+
+    reader = open_bag(bag)
+    signal.signal(signal.SIGINT, request_stop)
+    signal.signal(signal.SIGTERM, request_stop)
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    node = Node("maarco_player")
+    try:
+        connections = [c for c in reader.connections if topics is None or c.topic in topics]
+        if clock:
+            connections = [c for c in connections if c.topic != "/clock"]  # the player owns /clock
+        publishers = {}
+        for connection in connections:
+            latched = any(q.durability == QosDurability.TRANSIENT_LOCAL for q in connection.ext.offered_qos_profiles)
+            qos = QoSProfile(
+                depth=1 if latched else 100,
+                history=HistoryPolicy.KEEP_LAST,
+                reliability=ReliabilityPolicy.RELIABLE,
+                durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+            )
+            publishers[connection.id] = node.create_publisher(get_message(connection.msgtype), connection.topic, qos)
+        clock_pub = node.create_publisher(Clock, "/clock", 10) if clock else None
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        if wait_for_subscribers:
+            deadline = time.monotonic() + DISCOVERY_TIMEOUT
+            while (
+                not stop
+                and time.monotonic() < deadline
+                and any(p.get_subscription_count() == 0 for p in publishers.values())
+            ):
+                executor.spin_once(timeout_sec=0.02)
+        first = reader.start_time + round(start_offset * 1e9)
+        while not stop:
+            wall_start = time.monotonic()
+            for connection, timestamp, raw in reader.messages(connections=connections):
+                if timestamp < first:
+                    continue
+                due = wall_start + (timestamp - first) * 1e-9 / rate
+                while not stop and (wait := due - time.monotonic()) > 0:
+                    if clock_pub is not None:
+                        _publish_clock(clock_pub, first + round((time.monotonic() - wall_start) * rate * 1e9))
+                    executor.spin_once(timeout_sec=min(wait, CLOCK_PERIOD))
+                if stop:
+                    break
+                if clock_pub is not None:
+                    _publish_clock(clock_pub, timestamp)
+                publishers[connection.id].publish(bytes(raw))
+            if not loop:
+                break
+        for publisher in publishers.values():
+            publisher.wait_for_all_acked(rclpy.duration.Duration(seconds=2.0))
+    except (OSError, ValueError) as error:
+        raise BagError(f"{bag}: truncated or corrupt ({error})") from None
+    finally:
+        reader.close()
+        node.destroy_node()
+        rclpy.shutdown()
+    return 0
+
+
+def _publish_clock(publisher, time_ns: int) -> None:  # type: ignore[no-untyped-def]
+    msg = Clock()
+    msg.clock.sec, msg.clock.nanosec = divmod(time_ns, 1_000_000_000)
+    publisher.publish(msg)
