@@ -27,20 +27,17 @@ class CliError(Exception):
 def _run(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts.bag_reader import read_run
     from maarco_bringup_scripts.headless import run_headless
-    from maarco_bringup_scripts.orchestrator import START_TIME, RunConfig, RunError, run
+    from maarco_bringup_scripts.orchestrator import START_TIME, TwinConfig, run
+    from maarco_bringup_scripts.processes import RunError
     from maarco_bringup_scripts.summary import format_summary, score
-    from maarco_sim.model import PRESETS, ParameterError
+    from maarco_sim.model import ParameterError
 
     if args.scenario not in SCENARIOS:
         raise CliError(f"unknown scenario {args.scenario!r}; known: {', '.join(SCENARIOS)}")
-    if args.preset not in PRESETS:
-        raise CliError(f"unknown preset {args.preset!r}; known: {', '.join(PRESETS)}")
-    bag = args.bag or RUNS_DIR / f"{args.scenario}-{time.strftime('%Y%m%d-%H%M%S')}"
-    if bag.exists():
-        raise CliError(f"{bag} exists already; not overwriting it (choose another --bag)")
-    if args.params is not None and not args.params.is_file():
-        raise CliError(f"cannot read parameter file {args.params}")
-    config = RunConfig(SCENARIOS[args.scenario], bag, args.storage, args.mode, args.preset, args.params)
+    args.bag = args.bag or RUNS_DIR / f"{args.scenario}-{time.strftime('%Y%m%d-%H%M%S')}"
+    _check_common(args)
+    bag = args.bag
+    config = TwinConfig(bag, SCENARIOS[args.scenario], args.storage, args.mode, args.preset, args.params)
     try:
         timing = run_headless(config) if args.headless else run(config)
     except ParameterError as error:
@@ -48,7 +45,7 @@ def _run(args: argparse.Namespace) -> int:
     except RunError as error:
         print(f"maarco run: error: {error} (bag, if any: {bag})", file=sys.stderr)
         return 1
-    summary = score(read_run(bag), config.scenario, START_TIME)
+    summary = score(read_run(bag), SCENARIOS[args.scenario], START_TIME)
     summary.update(
         mode="headless" if args.headless else args.mode,
         storage=args.storage,
@@ -65,6 +62,34 @@ def _run(args: argparse.Namespace) -> int:
     if args.summary is not None:
         args.summary.write_text(json.dumps(summary, indent=2) + "\n")
     return 0
+
+
+def _up(args: argparse.Namespace) -> int:
+    from maarco_bringup_scripts.orchestrator import TwinConfig, up
+    from maarco_bringup_scripts.processes import RunError
+    from maarco_sim.model import ParameterError
+
+    _check_common(args)
+    try:
+        up(TwinConfig(args.bag, None, args.storage, args.mode, args.preset, args.params))
+    except ParameterError as error:
+        raise CliError(str(error)) from None
+    except RunError as error:
+        print(f"maarco up: error: {error}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _check_common(args: argparse.Namespace) -> None:
+    """The checks `run` and `up` share: preset, params file, bag folder."""
+    from maarco_sim.model import PRESETS
+
+    if args.preset not in PRESETS:
+        raise CliError(f"unknown preset {args.preset!r}; known: {', '.join(PRESETS)}")
+    if args.params is not None and not args.params.is_file():
+        raise CliError(f"cannot read parameter file {args.params}")
+    if args.bag is not None and args.bag.exists():
+        raise CliError(f"{args.bag} exists already; not overwriting it (choose another --bag)")
 
 
 def _scenarios(_args: argparse.Namespace) -> int:
@@ -184,6 +209,14 @@ def build_parser() -> argparse.ArgumentParser:
         help="model, controller and reference in this process without DDS, as fast as possible",
     )
     run.set_defaults(handler=_run)
+
+    service = sub.add_parser("up", help="the twin as a service for other ROS programs, until Ctrl-C")
+    service.add_argument("--bag", type=Path, help="also record everything to this new bag")
+    service.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
+    service.add_argument("--mode", choices=("realtime", "lockstep"), default="realtime")
+    service.add_argument("--preset", default="default")
+    service.add_argument("--params", type=Path, help="--params-file YAML for the nodes")
+    service.set_defaults(handler=_up)
 
     scenarios = sub.add_parser("scenarios", help="list the scenarios")
     scenarios.set_defaults(handler=_scenarios)

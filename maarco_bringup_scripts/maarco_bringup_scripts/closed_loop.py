@@ -47,10 +47,11 @@ def run_closed_loop(
     integrator_dt: float = 0.005,
     start_time: float = 1.0,
     on_step: Callable[[Simulator, ControlStep], None] | None = None,
+    reference: Reference | None = None,
 ) -> ClosedLoopLog:
     """Run the scenario to its end; `on_step` sees every control cycle (e.g. to write a bag)
-    before its command is applied."""
-    tracker.set_reference(scenario_reference(scenario, start_time))
+    before its command is applied. The reference defaults to the scenario sampled at 20 Hz."""
+    tracker.set_reference(reference or scenario_reference(scenario, start_time))
     period_ns = round(1e9 / control_rate)
     sim = Simulator(plant, np.zeros(6), round(start_time * 1e9), integrator_dt)
     cycles = round(scenario.duration * control_rate)

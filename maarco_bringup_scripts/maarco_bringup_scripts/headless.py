@@ -15,20 +15,21 @@ from maarco_bringup_scripts.orchestrator import (
     NAMESPACE,
     RECORDED_TOPICS,
     START_TIME,
-    RunConfig,
     RunTiming,
+    TwinConfig,
     node_parameters,
     scenario_path,
 )
-from maarco_control.controller_node import drive_command, tracking_status
+from maarco_control.controller_node import drive_command, reference_from_path, tracking_status
 from maarco_control.tracker import ControlStep, Tracker
 from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.sim_node import state_messages
 from maarco_sim.simulator import Simulator
 
 
-def run_headless(config: RunConfig) -> RunTiming:
+def run_headless(config: TwinConfig) -> RunTiming:
     """Run the scenario in-process and write the bag; the bag is finalised whatever happens."""
+    assert config.scenario is not None and config.bag is not None
     launch = time.monotonic()
     parameters = node_parameters(config)
     plant = VehicleModel(VehicleParams.from_mapping(parameters["/**/sim_node"]["ros__parameters"]))
@@ -39,7 +40,8 @@ def run_headless(config: RunConfig) -> RunTiming:
         for topic, msgtype in RECORDED_TOPICS.items():
             writer.add_topic(topic, msgtype, topic in LATCHED_TOPICS)
         start_ns = round(START_TIME * 1e9)
-        writer.write(f"{NAMESPACE}/reference", start_ns, serialize_message(scenario_path(config.scenario)))
+        path = scenario_path(config.scenario)
+        writer.write(f"{NAMESPACE}/reference", start_ns, serialize_message(path))
 
         def record_step(sim: Simulator, step: ControlStep) -> None:
             odom, drive, clock = state_messages(sim)
@@ -53,7 +55,11 @@ def run_headless(config: RunConfig) -> RunTiming:
             )
 
         started = time.monotonic()
-        run_closed_loop(config.scenario, plant, tracker, start_time=START_TIME, on_step=record_step)
+        # The reference from the Path itself, as the controller node builds it: the same floats.
+        reference = reference_from_path(path)
+        run_closed_loop(
+            config.scenario, plant, tracker, start_time=START_TIME, on_step=record_step, reference=reference
+        )
         return RunTiming(startup_s=started - launch, wall_time_s=time.monotonic() - started)
     finally:
         writer.close()

@@ -63,23 +63,13 @@ class ControllerNode(Node):
 
     def on_reference(self, msg: Path) -> None:
         try:
-            if msg.header.frame_id != WORLD_FRAME:
-                raise ReferenceError(f"frame_id is {msg.header.frame_id!r}, expected {WORLD_FRAME!r}")
-            times = [from_ros_time(p.header.stamp.sec, p.header.stamp.nanosec) * 1e-9 for p in msg.poses]
-            positions = np.array([[p.pose.position.x, p.pose.position.y, p.pose.position.z] for p in msg.poses])
-            quaternions = np.array(
-                [
-                    [p.pose.orientation.w, p.pose.orientation.x, p.pose.orientation.y, p.pose.orientation.z]
-                    for p in msg.poses
-                ]
-            )
-            reference = Reference.from_poses(times, positions, quaternions)
+            reference = reference_from_path(msg)
         except ReferenceError as error:
             self.get_logger().warn(f"rejected reference Path: {error}; keeping the previous reference")
             return
         self.tracker.set_reference(reference)
         self.get_logger().info(
-            f"new reference: {len(times)} poses from t = {reference.start_time:.3f} s to {reference.end_time:.3f} s"
+            f"new reference: {len(msg.poses)} poses from t = {reference.start_time:.3f} s to {reference.end_time:.3f} s"
         )
 
     def on_odometry(self, msg: Odometry) -> None:
@@ -112,6 +102,18 @@ class ControllerNode(Node):
         if not self.odom_lost and time.monotonic() - self.last_odom_wall > self.odom_timeout:
             self.odom_lost = True
             self.get_logger().warn(f"no odometry for {self.odom_timeout} s: not commanding until it returns")
+
+
+def reference_from_path(msg: Path) -> Reference:
+    """The reference trajectory a Path describes (each pose at its stamp); ReferenceError if invalid."""
+    if msg.header.frame_id != WORLD_FRAME:
+        raise ReferenceError(f"frame_id is {msg.header.frame_id!r}, expected {WORLD_FRAME!r}")
+    times = [from_ros_time(p.header.stamp.sec, p.header.stamp.nanosec) * 1e-9 for p in msg.poses]
+    positions = np.array([[p.pose.position.x, p.pose.position.y, p.pose.position.z] for p in msg.poses])
+    quaternions = np.array(
+        [[p.pose.orientation.w, p.pose.orientation.x, p.pose.orientation.y, p.pose.orientation.z] for p in msg.poses]
+    )
+    return Reference.from_poses(times, positions, quaternions)
 
 
 def drive_command(stamp: Time, step: ControlStep) -> DriveCommand:

@@ -7,7 +7,7 @@
     control_period: 0.02         # lockstep: sim time advanced per answered command [s]
     integrator_dt: 0.005         # RK4 step [s]
     real_time_factor: 1.0        # realtime: sim seconds per wall second
-    publish_rate: 50.0           # realtime: odometry rate [Hz]
+    publish_rate: 50.0           # realtime: odometry rate in sim time [Hz]
     cmd_timeout: 0.5             # no valid command for this long (sim time): thrust to zero [s]
     lockstep_timeout: 1.0        # lockstep: re-publish odometry after this wall time without a command [s]
     start_time: 1.0              # sim time of the initial state [s] (non-zero: see ROS_NOTES.md)

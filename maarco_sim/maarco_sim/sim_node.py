@@ -82,7 +82,8 @@ class SimNode(Node):
         if self.time_mode == "lockstep":
             self.create_timer(min(period, self.lockstep_timeout / 2, 0.05), self.on_lockstep_watchdog)
         else:
-            self.create_timer(1.0 / publish_rate, self.on_realtime_tick)
+            # publish_rate is in sim time: the wall timer runs real_time_factor times faster.
+            self.create_timer(1.0 / (publish_rate * self.real_time_factor), self.on_realtime_tick)
             self.realtime_anchor = (time.monotonic(), self.sim.time_ns)
         self.get_logger().info(
             f"{self.time_mode} mode, control period {period} s, preset z_b = {params.z_b} m, "

@@ -1,0 +1,94 @@
+"""The twin's child processes: started with the run's environment, watched, and stopped in
+reverse order of start (SIGINT, then SIGTERM, then SIGKILL after a grace period each)."""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import subprocess
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from types import FrameType
+
+GRACE = 5.0  # wall seconds per stop signal
+
+
+class RunError(RuntimeError):
+    """The run could not complete (the message says why)."""
+
+
+class StopRequest:
+    """Set by SIGINT/SIGTERM while `catching()` is active."""
+
+    def __init__(self) -> None:
+        self.requested = False
+
+    @contextlib.contextmanager
+    def catching(self) -> Iterator[StopRequest]:
+        def on_signal(_signum: int, _frame: FrameType | None) -> None:
+            self.requested = True
+
+        previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            yield self
+        finally:
+            for s, handler in previous.items():
+                signal.signal(s, handler)
+
+
+class Children:
+    """Named child processes, each logging to <log_dir>/<name>.log."""
+
+    def __init__(self, env: dict[str, str], log_dir: Path, stop: StopRequest) -> None:
+        self.env = env
+        self.log_dir = log_dir
+        self.stop_request = stop
+        self.processes: dict[str, subprocess.Popen[bytes]] = {}
+
+    def start(self, name: str, argv: list[str], niceness: int = 0) -> None:
+        """Start a child; a positive niceness lets it yield the CPU to the lockstep pair."""
+        log = (self.log_dir / f"{name}.log").open("wb")
+        command = ["nice", "-n", str(niceness), *argv] if niceness else argv  # nice execs: same PID
+        self.processes[name] = subprocess.Popen(command, env=self.env, stdout=log, stderr=subprocess.STDOUT)
+
+    def check(self, allow: frozenset[str] = frozenset(), stop_is_error: bool = True) -> None:
+        """RunError on Ctrl-C (unless not `stop_is_error`), or when a child other than those in
+        `allow` has exited."""
+        if stop_is_error and self.stop_request.requested:
+            raise RunError("interrupted (Ctrl-C): children stopped, bag finalised")
+        for name, process in self.processes.items():
+            if name not in allow and process.poll() is not None:
+                raise RunError(f"{name} exited early (code {process.returncode}): {self.log_tail(name)}")
+
+    def wait_for(
+        self,
+        condition: Callable[[], bool],
+        what: str,
+        deadline: float,
+        poll: Callable[[], None] = lambda: time.sleep(0.02),
+    ) -> None:
+        """Wait until `condition()`; RunError when a child dies or the deadline (monotonic) passes."""
+        while not condition():
+            self.check()
+            if time.monotonic() > deadline:
+                raise RunError(f"{what} within the start-up timeout")
+            poll()
+
+    def stop(self, name: str) -> int | None:
+        process = self.processes[name]
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+            if process.poll() is not None:
+                break
+            process.send_signal(sig)
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                process.wait(GRACE)
+        return process.poll()
+
+    def stop_all(self) -> None:
+        for name in reversed(list(self.processes)):
+            self.stop(name)
+
+    def log_tail(self, name: str, lines: int = 5) -> str:
+        text = (self.log_dir / f"{name}.log").read_text(errors="replace").strip().splitlines()
+        return " | ".join(text[-lines:])

@@ -1,0 +1,210 @@
+"""The rest of the `maarco` command through real processes: headless and realtime runs, bag play,
+the recorder killed and its bag repaired, faults of a run, and `maarco up`."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import RosPeer
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry
+from nav_msgs.msg import Path as PathMsg
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosbags.rosbag2 import Reader
+
+from maarco_bringup_scripts.bag_reader import read_run
+from maarco_msgs.msg import DriveCommand
+
+pytestmark = pytest.mark.ros
+CLI = [sys.executable, "-m", "maarco_bringup_scripts.cli"]
+RELIABLE = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)  # fmt: skip
+
+
+def maarco(*args: str, env: dict[str, str], timeout: float = 300) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([*CLI, *args], env=env, capture_output=True, text=True, timeout=timeout, check=False)
+
+
+def _summary(*args: str, tmp_path: Path, env: dict[str, str]) -> dict:  # type: ignore[type-arg]
+    out = tmp_path / f"summary-{len(list(tmp_path.iterdir()))}.json"
+    result = maarco("run", *args, "--summary", str(out), "--no-plots", env=env)
+    assert result.returncode == 0, result.stderr + result.stdout
+    return json.loads(out.read_text())  # type: ignore[no-any-return]
+
+
+def test_headless_run_records_the_same_odometry_as_lockstep_through_dds(tmp_path: Path, ros_env) -> None:  # type: ignore[no-untyped-def]
+    headless = _summary("sink-surge-heave", "--headless", "--bag", str(tmp_path / "h"), tmp_path=tmp_path, env=ros_env)
+    assert headless["mode"] == "headless" and headless["pos_max_m"] <= 3e-3 and headless["heading_max_rad"] <= 2e-3
+    _summary("sink-surge-heave", "--bag", str(tmp_path / "d"), tmp_path=tmp_path, env=ros_env)
+    a, b = read_run(tmp_path / "h"), read_run(tmp_path / "d")
+    np.testing.assert_array_equal(a.odom_t, b.odom_t)
+    np.testing.assert_array_equal(a.eta, b.eta)  # bit for bit: the same Simulator, the same law
+    assert a.counts == b.counts
+
+
+def test_short_realtime_run(tmp_path: Path, ros_env) -> None:  # type: ignore[no-untyped-def]
+    params = tmp_path / "fast.yaml"
+    params.write_text("/**/sim_node:\n  ros__parameters:\n    real_time_factor: 5.0\n")
+    summary = _summary("yaw", "--mode", "realtime", "--params", str(params), "--bag", str(tmp_path / "rt"),
+                       tmp_path=tmp_path, env=ros_env)  # fmt: skip
+    assert summary["mode"] == "realtime"
+    assert summary["pos_max_m"] <= 1e-2 and summary["heading_max_rad"] <= 2e-2
+    assert 2.0 < summary["real_time_factor"] < 6.0  # paced by the wall clock, not as fast as possible
+
+
+def test_play_keeps_order_and_timing(tmp_path: Path, ros_env, ros_peer: RosPeer) -> None:  # type: ignore[no-untyped-def]
+    bag = tmp_path / "bag"
+    assert maarco("run", "surge", "--headless", "--bag", str(bag), "--no-plots", env=ros_env).returncode == 0
+    received: list[tuple[float, float]] = []  # (arrival wall time, header stamp)
+    paths: list[PathMsg] = []
+    ros_peer.node.create_subscription(
+        Odometry,
+        "/maarco/odom",
+        lambda m: received.append((time.monotonic(), m.header.stamp.sec + m.header.stamp.nanosec * 1e-9)),
+        RELIABLE,
+    )
+    ros_peer.node.create_subscription(PathMsg, "/maarco/reference", paths.append, LATCHED)  # fmt: skip
+    player = subprocess.Popen([*CLI, "bag", "play", str(bag), "--rate", "5", "--topics", "/maarco/odom",
+                               "/maarco/reference", "--wait-for-subscribers"], env=ros_env)  # fmt: skip
+    assert ros_peer.spin_until(lambda: player.poll() is not None and len(received) >= 1251, 60)
+    assert player.returncode == 0
+    stamps = [stamp for _, stamp in received]
+    assert len(stamps) == 1251 and stamps == sorted(stamps)
+    with Reader(bag) as reader:
+        recorded = [t * 1e-9 for c, t, _ in reader.messages() if c.topic == "/maarco/odom"]
+    assert stamps == pytest.approx(recorded)
+    arrival = np.array([t for t, _ in received])
+    assert (arrival[-1] - arrival[0]) == pytest.approx(25.0 / 5, rel=0.1)  # the recorded timing, 5x
+    assert np.diff(arrival).max() < 0.2
+    assert len(paths) == 1 and len(paths[0].poses) == 501
+
+
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_killed_recorder_leaves_a_repairable_bag(storage: str, tmp_path: Path, ros_env, ros_peer: RosPeer) -> None:  # type: ignore[no-untyped-def]
+    bag = tmp_path / "bag"
+    recorder = subprocess.Popen([*CLI, "record", "/test/drive_cmd:maarco_msgs/msg/DriveCommand", "--bag", str(bag),
+                                 "--storage", storage, "--stamp-from-header"], env=ros_env)  # fmt: skip
+    pub = ros_peer.node.create_publisher(DriveCommand, "/test/drive_cmd", RELIABLE)
+    assert ros_peer.spin_until(lambda: pub.get_subscription_count() > 0, 30)
+    start = time.time()
+    sent = 0
+    while time.time() - start < 4.0:  # 4 s at 200 Hz, stamped with the wall clock
+        msg = DriveCommand()
+        now = time.time()
+        msg.header.stamp.sec, msg.header.stamp.nanosec = int(now), int((now % 1) * 1e9)
+        msg.thrust_left = float(sent)
+        pub.publish(msg)
+        sent += 1
+        ros_peer.spin_until(lambda: False, 0.005)
+    killed_at = time.time()
+    recorder.send_signal(signal.SIGKILL)
+    recorder.wait(10)
+    info = maarco("bag", "info", str(bag), env=ros_env)
+    assert info.returncode == 2 and "maarco bag repair" in info.stderr
+    repaired = tmp_path / "fixed"
+    result = maarco("bag", "repair", str(bag), "--out", str(repaired), env=ros_env)
+    assert result.returncode == 0, result.stderr
+    with Reader(repaired) as reader:
+        stamps = [t * 1e-9 for _, t, _ in reader.messages()]
+    assert len(stamps) > 0.5 * sent
+    assert killed_at - stamps[-1] < 2.0  # flushed every second: at most about that is lost
+    assert maarco("bag", "info", str(repaired), env=ros_env).returncode == 0
+    assert maarco("plot", str(bag), env=ros_env).returncode == 2  # the damaged one: clear error
+
+
+def _children(pid: int) -> dict[int, str]:
+    found = {}
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                stat = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
+                if int(stat[1]) == pid:
+                    found[int(entry)] = Path(f"/proc/{entry}/cmdline").read_text().replace("\0", " ")
+            except (OSError, IndexError):
+                continue
+    return found
+
+
+def _start_run_and_wait(tmp_path: Path, env: dict[str, str]) -> tuple[subprocess.Popen[str], Path]:
+    bag = tmp_path / "bag"
+    run = subprocess.Popen([*CLI, "run", "sink-yaw-surge", "--bag", str(bag), "--no-plots"], env=env,
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    deadline = time.monotonic() + 60
+    while not any("sim_node" in cmd for cmd in _children(run.pid).values()):
+        assert time.monotonic() < deadline and run.poll() is None
+        time.sleep(0.05)
+    time.sleep(2.0)  # mid-run
+    return run, bag
+
+
+def test_killed_controller_ends_the_run_with_a_finalised_bag(tmp_path: Path, ros_env) -> None:  # type: ignore[no-untyped-def]
+    run, bag = _start_run_and_wait(tmp_path, ros_env)
+    controller = next(pid for pid, cmd in _children(run.pid).items() if "controller_node" in cmd)
+    os.kill(controller, signal.SIGKILL)
+    _, err = run.communicate(timeout=60)
+    assert run.returncode == 1
+    assert "controller_node exited early" in err
+    with Reader(bag) as reader:  # finalised: rosbags opens it without repair
+        assert reader.message_count > 0
+
+
+def test_ctrl_c_ends_the_run_with_a_finalised_bag(tmp_path: Path, ros_env) -> None:  # type: ignore[no-untyped-def]
+    run, bag = _start_run_and_wait(tmp_path, ros_env)
+    run.send_signal(signal.SIGINT)
+    _, err = run.communicate(timeout=60)
+    assert run.returncode == 1 and "interrupted" in err
+    assert not _children(run.pid)
+    with Reader(bag) as reader:
+        assert reader.message_count > 0
+
+
+@pytest.mark.parametrize("command", ["play", "plot"])
+def test_missing_or_truncated_bag(command: str, tmp_path: Path, ros_env) -> None:  # type: ignore[no-untyped-def]
+    args = ["bag", "play"] if command == "play" else ["plot"]
+    missing = maarco(*args, str(tmp_path / "nothing"), env=ros_env)
+    assert missing.returncode == 2 and "no such bag" in missing.stderr
+    broken = tmp_path / "broken"
+    broken.mkdir()
+    (broken / "metadata.yaml").write_text("rosbag2_bagfile_information: {version: 9}\n")
+    result = maarco(*args, str(broken), env=ros_env)
+    assert result.returncode == 2 and len(result.stderr.strip().splitlines()) == 1
+
+
+def test_scenarios_are_listed(ros_env) -> None:  # type: ignore[no-untyped-def]
+    lines = maarco("scenarios", env=ros_env).stdout.splitlines()
+    assert [line.split()[0] for line in lines] == ["surge", "heave", "yaw", "sink-surge-heave", "sink-yaw-surge"]
+
+
+def test_up_tracks_a_path_from_another_program(tmp_path: Path, ros_env, ros_peer: RosPeer) -> None:  # type: ignore[no-untyped-def]
+    service = subprocess.Popen([*CLI, "up", "--mode", "lockstep", "--bag", str(tmp_path / "bag")], env=ros_env,
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    odom: list[Odometry] = []
+    ros_peer.node.create_subscription(Odometry, "/maarco/odom", odom.append, RELIABLE)
+    path_pub = ros_peer.node.create_publisher(PathMsg, "/maarco/reference", LATCHED)
+    path = PathMsg()
+    path.header.frame_id = "odom"
+    for k in range(41):  # 2 s to z = -0.05 m, from t = 1 s
+        pose = PoseStamped()
+        pose.header.frame_id = "odom"
+        pose.header.stamp.sec, pose.header.stamp.nanosec = divmod(round((1.0 + 0.05 * k) * 1e9), 1_000_000_000)
+        s = k / 40
+        pose.pose.position.z = -0.05 * (10 * s**3 - 15 * s**4 + 6 * s**5)
+        pose.pose.orientation.w = 1.0
+        path.poses.append(pose)
+    path_pub.publish(path)
+    try:
+        assert ros_peer.spin_until(lambda: len(odom) > 300, 90), service.stderr
+    finally:
+        service.send_signal(signal.SIGINT)
+        _, err = service.communicate(timeout=60)
+    assert service.returncode == 0, err
+    assert odom[-1].pose.pose.position.z == pytest.approx(-0.05, abs=1e-3)
+    with Reader(tmp_path / "bag") as reader:
+        assert {c.topic for c in reader.connections} >= {"/maarco/odom", "/maarco/reference", "/clock"}
