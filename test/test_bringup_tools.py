@@ -17,6 +17,7 @@ from nav_msgs.msg import Odometry
 from nav_msgs.msg import Path as PathMsg
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.rosbag2 import Reader
+from rosgraph_msgs.msg import Clock
 
 from maarco_bringup_scripts.bag_reader import read_run
 from maarco_msgs.msg import DriveCommand
@@ -82,7 +83,8 @@ def test_play_keeps_order_and_timing(tmp_path: Path, ros_env, ros_peer: RosPeer)
     assert stamps == pytest.approx(recorded)
     arrival = np.array([t for t, _ in received])
     assert (arrival[-1] - arrival[0]) == pytest.approx(25.0 / 5, rel=0.1)  # the recorded timing, 5x
-    assert np.diff(arrival).max() < 0.2
+    lateness = (arrival - arrival[0]) - (np.array(recorded) - recorded[0]) / 5
+    assert np.median(np.abs(lateness)) < 0.05 and np.percentile(np.abs(lateness), 95) < 0.15
     assert len(paths) == 1 and len(paths[0].poses) == 501
 
 
@@ -183,24 +185,29 @@ def test_scenarios_are_listed(ros_env) -> None:  # type: ignore[no-untyped-def]
 
 
 def test_up_tracks_a_path_from_another_program(tmp_path: Path, ros_env, ros_peer: RosPeer) -> None:  # type: ignore[no-untyped-def]
-    service = subprocess.Popen([*CLI, "up", "--mode", "lockstep", "--bag", str(tmp_path / "bag")], env=ros_env,
+    service = subprocess.Popen([*CLI, "up", "--bag", str(tmp_path / "bag")], env=ros_env,
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
     odom: list[Odometry] = []
+    clock: list[Clock] = []
     ros_peer.node.create_subscription(Odometry, "/maarco/odom", odom.append, RELIABLE)
+    ros_peer.node.create_subscription(Clock, "/clock", clock.append, 10)
     path_pub = ros_peer.node.create_publisher(PathMsg, "/maarco/reference", LATCHED)
-    path = PathMsg()
-    path.header.frame_id = "odom"
-    for k in range(41):  # 2 s to z = -0.05 m, from t = 1 s
-        pose = PoseStamped()
-        pose.header.frame_id = "odom"
-        pose.header.stamp.sec, pose.header.stamp.nanosec = divmod(round((1.0 + 0.05 * k) * 1e9), 1_000_000_000)
-        s = k / 40
-        pose.pose.position.z = -0.05 * (10 * s**3 - 15 * s**4 + 6 * s**5)
-        pose.pose.orientation.w = 1.0
-        path.poses.append(pose)
-    path_pub.publish(path)
     try:
-        assert ros_peer.spin_until(lambda: len(odom) > 300, 90), service.stderr
+        # Like another stack would: follow /clock, send a Path that starts 1 s from now, in sim time.
+        assert ros_peer.spin_until(lambda: bool(clock) and path_pub.get_subscription_count() >= 2, 60)
+        now = clock[-1].clock.sec + clock[-1].clock.nanosec * 1e-9
+        path = PathMsg()
+        path.header.frame_id = "odom"
+        for k in range(41):  # 2 s down to z = -0.05 m
+            pose = PoseStamped()
+            pose.header.frame_id = "odom"
+            pose.header.stamp.sec, pose.header.stamp.nanosec = divmod(round((now + 1 + 0.05 * k) * 1e9), 10**9)
+            s = k / 40
+            pose.pose.position.z = -0.05 * (10 * s**3 - 15 * s**4 + 6 * s**5)
+            pose.pose.orientation.w = 1.0
+            path.poses.append(pose)
+        path_pub.publish(path)
+        assert ros_peer.spin_until(lambda: odom[-1].header.stamp.sec > now + 4, 60)
     finally:
         service.send_signal(signal.SIGINT)
         _, err = service.communicate(timeout=60)
