@@ -116,6 +116,7 @@ def _record(args: argparse.Namespace) -> int:
             set(args.ready_when_matched),
             args.ready_file,
             args.stamp_from_header,
+            None if args.until_stamp is None else round(args.until_stamp * 1e9),
         )
     except BagExistsError as error:
         raise CliError(str(error)) from None
@@ -232,6 +233,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="bag time = the message's header.stamp (Clock: its time) where it has one",
     )
     rec.add_argument("--latched", nargs="*", default=[], help="topics to subscribe transient-local")
+    rec.add_argument(
+        "--until-stamp",
+        type=float,
+        help="with --stamp-from-header: stop once every stamped topic reached this time [s]",
+    )
     rec.add_argument("--ready-file", type=Path, help=argparse.SUPPRESS)  # for the orchestrator
     rec.add_argument("--ready-when-matched", nargs="*", default=[], help=argparse.SUPPRESS)
     rec.set_defaults(handler=_record)

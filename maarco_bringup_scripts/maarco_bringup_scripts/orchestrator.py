@@ -3,8 +3,8 @@
 `run`: the controller, the recorder and the simulator as OS processes (namespace /maarco, a params
 file, use_sim_time for the controller) on a ROS domain of its own with localhost discovery; the
 scenario goes out as a latched nav_msgs/Path; the simulator starts once the controller and the
-recorder have matched, and exits by itself at the scenario's end (its last messages
-acknowledged); then every child is stopped and the bag finalised.
+recorder have matched, and holds at the scenario's end; the recorder ends by itself once the last
+step is in the bag; then every child is stopped.
 `up`: the same nodes as a service for other ROS programs, in the user's ROS environment, until
 Ctrl-C.
 """
@@ -94,7 +94,7 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
     sim = {**user_sim, "preset": config.preset, "time_mode": config.mode, "start_time": START_TIME,
            "wait_for_subscribers": subscribers, "publish_clock": True}  # fmt: skip
     if config.scenario is not None:
-        sim.update(stop_time=START_TIME + config.scenario.duration, exit_at_stop=True)
+        sim["stop_time"] = START_TIME + config.scenario.duration
     ctrl = {"preset": config.preset, **user_ctrl, "use_sim_time": True}
     # "/**/name" matches the node in any namespace (a bare "name" only matches it at the root).
     return {"/**/sim_node": {"ros__parameters": sim}, "/**/controller_node": {"ros__parameters": ctrl}}
@@ -135,6 +135,8 @@ def _start_nodes(children: Children, config: TwinConfig, params_file: Path, work
                     "--storage", config.storage, "--use-sim-time", "--stamp-from-header",
                     "--latched", *LATCHED_TOPICS, "--ready-file", str(ready),
                     "--ready-when-matched", *CONTROLLER_TOPICS]  # fmt: skip
+        if config.scenario is not None:  # a run ends when the last step is recorded
+            recorder += ["--until-stamp", str(START_TIME + config.scenario.duration)]
         children.start("recorder", recorder, niceness=RECORDER_NICENESS)
         children.wait_for(ready.exists, "the recorder did not match the controller",
                           time.monotonic() + STARTUP_TIMEOUT)  # fmt: skip
@@ -185,7 +187,7 @@ def run(config: TwinConfig) -> RunTiming:
 
 def _drive(scenario: Scenario, children: Children, sim_argv: list[str], launch: float, domain: int) -> RunTiming:
     """Publish the Path, start the simulator once the controller and the recorder have it, and
-    wait for the simulator to finish the scenario."""
+    wait for the recorder to have the scenario's last step."""
     deadline = launch + STARTUP_TIMEOUT
     with _own_node(domain) as (node, executor):
         path_pub = node.create_publisher(PathMsg, "reference", LATCHED_QOS)
@@ -203,12 +205,12 @@ def _drive(scenario: Scenario, children: Children, sim_argv: list[str], launch: 
         children.start("sim_node", sim_argv)
         children.wait_for(lambda: bool(first_clock), "the simulation did not start", deadline, spin)
         node.destroy_subscription(clock_sub)
-        sim = children.processes["sim_node"]
-        while sim.poll() is None:  # it exits at the scenario's end (exit_at_stop)
+        recorder = children.processes["recorder"]
+        while recorder.poll() is None:  # it ends by itself once the last step is in the bag
             time.sleep(0.02)
-            children.check(allow=frozenset({"sim_node"}))
-        if sim.returncode != 0:
-            raise RunError(f"sim_node failed (code {sim.returncode}): {children.log_tail('sim_node')}")
+            children.check(allow=frozenset({"recorder"}))
+        if recorder.returncode != 0:
+            raise RunError(f"the recorder failed (code {recorder.returncode}): {children.log_tail('recorder')}")
         return RunTiming(startup_s=first_clock[0] - launch, wall_time_s=time.monotonic() - first_clock[0])
 
 

@@ -5,7 +5,9 @@ A topic given without a type is subscribed once the graph shows its type. The ba
 receive time on the node's clock (sim time with --use-sim-time), or with --stamp-from-header the
 time the message itself carries (header.stamp, or a Clock's time) for types that start with one.
 The bag is flushed to disk every second (see BagWriter), so a killed recorder loses at most that.
-On SIGINT/SIGTERM it drains what is queued, then closes the bag.
+On SIGINT/SIGTERM it drains what is queued, then closes the bag; with --until-stamp it also ends by
+itself once every stamped, non-latched topic has a message stamped at or after that time (the
+orchestrator's end of a run: everything of the last step is in the bag).
 """
 
 from __future__ import annotations
@@ -86,6 +88,7 @@ class Recorder(Node):
         self.pending = dict(topics)
         self.latched = latched
         self.subscriptions_by_topic: dict[str, Subscription] = {}
+        self.last_stamp_ns: dict[str, int] = {}  # of the stamped, non-latched topics
         self.ready_when_matched = ready_when_matched
         self.ready_file = ready_file
         self.subscribe_known()
@@ -113,6 +116,8 @@ class Recorder(Node):
             latched = topic in self.latched
             self.writer.add_topic(topic, found, latched)
             stamped = self.stamp_from_header and starts_with_time(found)
+            if stamped and not latched:
+                self.last_stamp_ns[topic] = -1
             self.subscriptions_by_topic[topic] = self.create_subscription(
                 get_message(found), topic, self._writer_for(topic, stamped), subscription_qos(latched), raw=True
             )
@@ -120,11 +125,22 @@ class Recorder(Node):
     def _writer_for(self, topic: str, stamped: bool) -> Callable[[bytes], None]:
         write = self.writer.write
         clock = self.get_clock()
+        last = self.last_stamp_ns
 
         def on_message(data: bytes) -> None:
-            write(topic, carried_time_ns(data) if stamped else clock.now().nanoseconds, data)
+            if stamped:
+                stamp = carried_time_ns(data)
+                if topic in last:
+                    last[topic] = stamp
+                write(topic, stamp, data)
+            else:
+                write(topic, clock.now().nanoseconds, data)
 
         return on_message
+
+    def reached(self, stamp_ns: int) -> bool:
+        """Every stamped, non-latched topic (and no topic still pending) has reached stamp_ns."""
+        return not self.pending and bool(self.last_stamp_ns) and min(self.last_stamp_ns.values()) >= stamp_ns
 
 
 def record(
@@ -136,9 +152,10 @@ def record(
     ready_when_matched: set[str],
     ready_file: Path | None = None,
     stamp_from_header: bool = False,
+    until_stamp_ns: int | None = None,
 ) -> int:
-    """Record until SIGINT/SIGTERM; returns the exit code. The ready file is written once every
-    topic of `ready_when_matched` has a matched publisher."""
+    """Record until SIGINT/SIGTERM (or `until_stamp_ns`, see the module); returns the exit code.
+    The ready file is written once every topic of `ready_when_matched` has a matched publisher."""
     stop = False
 
     def request_stop(_signum: int, _frame: FrameType | None) -> None:
@@ -157,7 +174,7 @@ def record(
         node = Recorder(writer, topics, latched, ready_when_matched, ready_file, stamp_from_header)
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        while not stop:
+        while not stop and not (until_stamp_ns is not None and node.reached(until_stamp_ns)):
             executor.spin_once(timeout_sec=0.1)
         drain_until = time.monotonic() + DRAIN_TIME
         while time.monotonic() < drain_until:

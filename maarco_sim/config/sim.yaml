@@ -19,4 +19,3 @@
     ballast_rate_limit: 0.0
     stop_time: 0.0               # stop stepping at this sim time [s], 0 = never
     wait_for_subscribers: 0      # start once odom has this many subscribers
-    exit_at_stop: false          # end the process once stop_time is reached (the orchestrator's end of run)

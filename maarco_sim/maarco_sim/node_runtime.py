@@ -19,8 +19,7 @@ from rclpy.signals import SignalHandlerOptions
 
 
 def run_node(make_node: Callable[[], Node], argv: list[str] | None = None) -> int:
-    """Init rclpy with `argv` (ROS arguments included), spin the node until SIGINT/SIGTERM or
-    until the node sets its attribute `finished`."""
+    """Init rclpy with `argv` (ROS arguments included), spin the node until SIGINT/SIGTERM."""
     stop_requested = False
 
     def request_stop(_signum: int, _frame: FrameType | None) -> None:
@@ -36,7 +35,7 @@ def run_node(make_node: Callable[[], Node], argv: list[str] | None = None) -> in
         node = make_node()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        while not stop_requested and rclpy.ok() and not getattr(node, "finished", False):
+        while not stop_requested and rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
     except Exception as error:  # a node that fails at start-up or in a callback says why and exits 1
         message = f"{type(error).__name__}: {error}"

@@ -18,7 +18,6 @@ import sys
 import time
 
 from nav_msgs.msg import Odometry
-from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -46,6 +45,7 @@ class SimNode(Node):
         self.period_ns = round(period * 1e9)
         self.real_time_factor = _positive(get("real_time_factor", 1.0), "real_time_factor")
         publish_rate = _positive(get("publish_rate", 50.0), "publish_rate")
+        self.publish_period_ns = round(1e9 / publish_rate)
         self.lockstep_timeout = _positive(get("lockstep_timeout", 1.0), "lockstep_timeout")
         start_time = get("start_time", 1.0)
         initial_pose = list(get("initial_pose", [0.0] * 6))
@@ -55,8 +55,6 @@ class SimNode(Node):
         stop_time = float(get("stop_time", 0.0))  # type: ignore[arg-type]
         self.stop_time_ns = round(stop_time * 1e9) if stop_time > 0 else None
         self.wait_for_subscribers = int(get("wait_for_subscribers", 0))  # type: ignore[call-overload]
-        self.exit_at_stop = bool(get("exit_at_stop", False))
-        self.finished = False  # run_node returns once this is set
         dynamics = ActuatorDynamics(
             thrust_time_constant=get("thrust_time_constant", 0.0),
             ballast_time_constant=get("ballast_time_constant", 0.0),
@@ -143,12 +141,15 @@ class SimNode(Node):
             self.publish_state()  # a late controller gets the current odometry
 
     def on_realtime_tick(self) -> None:
+        """Advance to the wall clock (times real_time_factor) in whole odometry periods, so the
+        odometry stays on the publish_rate grid of sim time."""
         if not self.started:
             self.start_when_subscribed()
             self.realtime_anchor = (time.monotonic(), self.sim.time_ns)
             return
         wall0, sim0 = self.realtime_anchor
-        target = sim0 + round((time.monotonic() - wall0) * self.real_time_factor * 1e9)
+        elapsed_ns = (time.monotonic() - wall0) * self.real_time_factor * 1e9
+        target = sim0 + int(elapsed_ns // self.publish_period_ns) * self.publish_period_ns
         if target > self.sim.time_ns:
             self.step(target - self.sim.time_ns)
 
@@ -156,7 +157,6 @@ class SimNode(Node):
         if self.stop_time_ns is not None:
             duration_ns = min(duration_ns, self.stop_time_ns - self.sim.time_ns)
             if duration_ns <= 0:
-                self.finish()
                 return  # the run is over: hold the final state
         was_timed_out = self.sim.timed_out
         try:
@@ -167,15 +167,6 @@ class SimNode(Node):
         if self.sim.timed_out and not was_timed_out:
             self.get_logger().warn("no valid drive command for cmd_timeout: thrust set to zero, ballast held")
         self.publish_state()
-
-    def finish(self) -> None:
-        """At stop_time: with exit_at_stop, make sure every subscriber has the last messages, then end."""
-        if self.exit_at_stop and not self.finished:
-            for publisher in (self.odom_pub, self.state_pub, self.clock_pub):
-                if publisher is not None:
-                    publisher.wait_for_all_acked(Duration(seconds=2.0))
-            self.get_logger().info(f"stop_time reached at t = {self.sim.time_ns * 1e-9:.3f} s: exiting")
-            self.finished = True
 
     # --- outputs ------------------------------------------------------------------------------
     def publish_state(self) -> None:
