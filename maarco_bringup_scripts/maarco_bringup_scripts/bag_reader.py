@@ -61,47 +61,63 @@ def stamp_s(header: Any) -> float:
 
 @dataclasses.dataclass
 class RunSeries:
-    """The recorded series of one run (sim time [s] from the header stamps)."""
+    """The recorded series of one run, on sim time [s] from the header stamps."""
 
     odom_t: np.ndarray
-    eta: np.ndarray  # N x 6 [x, y, z, roll, pitch, yaw]
-    nu: np.ndarray  # N x 6 body velocities
+    eta: np.ndarray  # N x 6 [x, y, z, roll, pitch, yaw] in odom [m, rad]
+    nu: np.ndarray  # N x 6 body velocities (base_link) [m/s, rad/s]
     drive_t: np.ndarray
-    applied: np.ndarray  # N x 4 [T_L, T_R, b_L, b_R] applied by the simulator
+    applied: np.ndarray  # N x 4 [T_L, T_R, b_L, b_R] applied by the simulator [N]
     saturated: np.ndarray  # N x 4 bool
-    counts: dict[str, int]
+    command_t: np.ndarray
+    commands: np.ndarray  # N x 4 drive commands of the controller [N]
+    tracking_t: np.ndarray
+    desired: np.ndarray  # N x 6 desired pose eta_d the controller tracked [m, rad]
+    counts: dict[str, int]  # messages per topic
 
 
 def read_run(path: Path, namespace: str = "/maarco") -> RunSeries:
-    odom_t, eta, nu, drive_t, applied, saturated = [], [], [], [], [], []
+    """The series of a run's bag (BagError when missing, truncated or without odometry)."""
+    rows: dict[str, list[tuple[float, list[float]]]] = {"odom": [], "drive_state": [], "drive_cmd": [], "tracking": []}
     counts: dict[str, int] = {}
     for topic, _, msg in messages(path):
         counts[topic] = counts.get(topic, 0) + 1
-        if topic == f"{namespace}/odom":
-            pose, twist = msg.pose.pose, msg.twist.twist
-            q = [pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z]
-            odom_t.append(stamp_s(msg.header))
-            eta.append([pose.position.x, pose.position.y, pose.position.z, *euler_from_quaternion(q)])
-            nu.append(
-                [twist.linear.x, twist.linear.y, twist.linear.z, twist.angular.x, twist.angular.y, twist.angular.z]
-            )
-        elif topic == f"{namespace}/drive_state":
-            drive_t.append(stamp_s(msg.header))
-            applied.append([msg.thrust_left, msg.thrust_right, msg.ballast_left, msg.ballast_right])
-            saturated.append(
-                [
-                    msg.thrust_left_saturated,
-                    msg.thrust_right_saturated,
-                    msg.ballast_left_saturated,
-                    msg.ballast_right_saturated,
-                ]
-            )
-    return RunSeries(
-        np.array(odom_t),
-        np.array(eta).reshape(-1, 6),
-        np.array(nu).reshape(-1, 6),
-        np.array(drive_t),
-        np.array(applied).reshape(-1, 4),
-        np.array(saturated, dtype=bool).reshape(-1, 4),
-        counts,
-    )
+        name = topic.removeprefix(f"{namespace}/")
+        if name in rows:
+            rows[name].append((stamp_s(msg.header), _ROW[name](msg)))
+    if not rows["odom"]:
+        raise BagError(f"{path}: no {namespace}/odom messages")
+
+    def series(name: str, width: int) -> tuple[np.ndarray, np.ndarray]:
+        return np.array([t for t, _ in rows[name]]), np.array([r for _, r in rows[name]], dtype=float).reshape(
+            -1, width
+        )
+
+    odom_t, odom = series("odom", 12)
+    drive_t, drive = series("drive_state", 8)
+    command_t, commands = series("drive_cmd", 4)
+    tracking_t, desired = series("tracking", 6)
+    return RunSeries(odom_t, odom[:, :6], odom[:, 6:], drive_t, drive[:, :4], drive[:, 4:].astype(bool),
+                     command_t, commands, tracking_t, desired, counts)  # fmt: skip
+
+
+def _odometry_row(msg: Any) -> list[float]:
+    pose, twist = msg.pose.pose, msg.twist.twist
+    q = [pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z]
+    linear, angular = twist.linear, twist.angular
+    return [pose.position.x, pose.position.y, pose.position.z, *euler_from_quaternion(q),
+            linear.x, linear.y, linear.z, angular.x, angular.y, angular.z]  # fmt: skip
+
+
+def _drive_state_row(msg: Any) -> list[float]:
+    return [msg.thrust_left, msg.thrust_right, msg.ballast_left, msg.ballast_right,
+            msg.thrust_left_saturated, msg.thrust_right_saturated, msg.ballast_left_saturated,
+            msg.ballast_right_saturated]  # fmt: skip
+
+
+_ROW = {
+    "odom": _odometry_row,
+    "drive_state": _drive_state_row,
+    "drive_cmd": lambda msg: [msg.thrust_left, msg.thrust_right, msg.ballast_left, msg.ballast_right],
+    "tracking": lambda msg: list(msg.desired_pose),
+}

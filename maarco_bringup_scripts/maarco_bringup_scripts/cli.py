@@ -191,17 +191,22 @@ def figures_dir(bag: Path) -> Path:
     return bag.parent / f"{bag.name}-figures"
 
 
+def _add_twin_arguments(parser: argparse.ArgumentParser, bag_help: str, modes: tuple[str, str]) -> None:
+    """The options `run` and `up` share; the first of `modes` is the default."""
+    parser.add_argument("--bag", type=Path, help=bag_help)
+    parser.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
+    parser.add_argument("--mode", choices=modes, default=modes[0])
+    parser.add_argument("--preset", default="default", help="default | paper (z_b = 0)")
+    parser.add_argument("--params", type=Path, help="--params-file YAML for the nodes")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="maarco", description="The MAARCO digital twin.")
     sub = parser.add_subparsers(dest="command", required=True)
 
     run = sub.add_parser("run", help="run a scenario through the real nodes, recorded to a bag")
     run.add_argument("scenario")
-    run.add_argument("--bag", type=Path, help="new bag folder (default: runs/<scenario>-<time>)")
-    run.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
-    run.add_argument("--mode", choices=("lockstep", "realtime"), default="lockstep")
-    run.add_argument("--preset", default="default")
-    run.add_argument("--params", type=Path, help="--params-file YAML for the nodes")
+    _add_twin_arguments(run, "new bag folder (default: runs/<scenario>-<time>)", ("lockstep", "realtime"))
     run.add_argument("--summary", type=Path, help="also write the summary as JSON here")
     run.add_argument("--no-plots", action="store_true", help="skip the figures")
     run.add_argument(
@@ -212,11 +217,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.set_defaults(handler=_run)
 
     service = sub.add_parser("up", help="the twin as a service for other ROS programs, until Ctrl-C")
-    service.add_argument("--bag", type=Path, help="also record everything to this new bag")
-    service.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
-    service.add_argument("--mode", choices=("realtime", "lockstep"), default="realtime")
-    service.add_argument("--preset", default="default")
-    service.add_argument("--params", type=Path, help="--params-file YAML for the nodes")
+    _add_twin_arguments(service, "also record everything to this new bag", ("realtime", "lockstep"))
     service.set_defaults(handler=_up)
 
     scenarios = sub.add_parser("scenarios", help="list the scenarios")

@@ -31,11 +31,12 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 
-from maarco_bringup_scripts.processes import Children, RunError, StopRequest
+from maarco_bringup_scripts.processes import Children, RunError
 from maarco_bringup_scripts.ros_env import reserved_domain_id, ros_environment
 from maarco_bringup_scripts.scenarios import Scenario
 from maarco_sim.model import VehicleParams, load_ros_parameters
 from maarco_sim.model.kinematics import quaternion_from_euler
+from maarco_sim.node_runtime import StopRequest
 
 NAMESPACE = "/maarco"
 RECORDED_TOPICS = {

@@ -7,10 +7,8 @@ recorded with (a latched reference stays transient-local), paced by the bag time
 
 from __future__ import annotations
 
-import signal
 import time
 from pathlib import Path
-from types import FrameType
 
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -18,10 +16,12 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rosbags.interfaces import QosDurability
+from rosbags.rosbag2 import Reader
 from rosgraph_msgs.msg import Clock
 
 from maarco_bringup_scripts.bag_reader import BagError, open_bag
 from maarco_bringup_scripts.recorder import get_message
+from maarco_sim.node_runtime import StopRequest
 
 CLOCK_PERIOD = 0.01  # /clock between messages with --clock [s of wall]
 DISCOVERY_TIMEOUT = 10.0  # --wait-for-subscribers [s]
@@ -39,15 +39,13 @@ def play(
     """Play the bag until its end (or forever with loop) or SIGINT; returns the exit code."""
     if not rate > 0:
         raise ValueError(f"--rate must be > 0, got {rate}")
-    stop = False
-
-    def request_stop(_signum: int, _frame: FrameType | None) -> None:
-        nonlocal stop
-        stop = True
-
     reader = open_bag(bag)
-    signal.signal(signal.SIGINT, request_stop)
-    signal.signal(signal.SIGTERM, request_stop)
+    with StopRequest().catching() as stop:
+        return _play(reader, bag, rate, topics, clock, loop, start_offset, wait_for_subscribers, stop)
+
+
+def _play(reader: Reader, bag: Path, rate: float, topics: set[str] | None, clock: bool, loop: bool,
+          start_offset: float, wait_for_subscribers: bool, stop: StopRequest) -> int:  # fmt: skip
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     node = Node("maarco_player")
     try:
@@ -70,23 +68,23 @@ def play(
         if wait_for_subscribers:
             deadline = time.monotonic() + DISCOVERY_TIMEOUT
             while (
-                not stop
+                not stop.requested
                 and time.monotonic() < deadline
                 and any(p.get_subscription_count() == 0 for p in publishers.values())
             ):
                 executor.spin_once(timeout_sec=0.02)
         first = reader.start_time + round(start_offset * 1e9)
-        while not stop:
+        while not stop.requested:
             wall_start = time.monotonic()
             for connection, timestamp, raw in reader.messages(connections=connections):
                 if timestamp < first:
                     continue
                 due = wall_start + (timestamp - first) * 1e-9 / rate
-                while not stop and (wait := due - time.monotonic()) > 0:
+                while not stop.requested and (wait := due - time.monotonic()) > 0:
                     if clock_pub is not None:
                         _publish_clock(clock_pub, first + round((time.monotonic() - wall_start) * rate * 1e9))
                     executor.spin_once(timeout_sec=min(wait, CLOCK_PERIOD))
-                if stop:
+                if stop.requested:
                     break
                 if clock_pub is not None:
                     _publish_clock(clock_pub, timestamp)

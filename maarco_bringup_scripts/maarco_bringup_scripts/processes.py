@@ -7,34 +7,16 @@ import contextlib
 import signal
 import subprocess
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
-from types import FrameType
+
+from maarco_sim.node_runtime import StopRequest
 
 GRACE = 5.0  # wall seconds per stop signal
 
 
 class RunError(RuntimeError):
     """The run could not complete (the message says why)."""
-
-
-class StopRequest:
-    """Set by SIGINT/SIGTERM while `catching()` is active."""
-
-    def __init__(self) -> None:
-        self.requested = False
-
-    @contextlib.contextmanager
-    def catching(self) -> Iterator[StopRequest]:
-        def on_signal(_signum: int, _frame: FrameType | None) -> None:
-            self.requested = True
-
-        previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
-        try:
-            yield self
-        finally:
-            for s, handler in previous.items():
-                signal.signal(s, handler)
 
 
 class Children:

@@ -13,13 +13,11 @@ orchestrator's end of a run: everything of the last step is in the bag).
 from __future__ import annotations
 
 import importlib
-import signal
 import struct
 import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
-from types import FrameType
 
 import rclpy
 from rclpy.clock import Clock, ClockType
@@ -31,6 +29,7 @@ from rclpy.subscription import Subscription
 
 from maarco_bringup_scripts.bag_writer import BagWriter
 from maarco_bringup_scripts.typestore import typestore
+from maarco_sim.node_runtime import StopRequest
 
 POLL_PERIOD = 0.05  # how often the graph and the matches are looked at (wall) [s]
 DRAIN_TIME = 0.3  # after a stop request, how long queued messages are still taken (wall) [s]
@@ -156,14 +155,14 @@ def record(
 ) -> int:
     """Record until SIGINT/SIGTERM (or `until_stamp_ns`, see the module); returns the exit code.
     The ready file is written once every topic of `ready_when_matched` has a matched publisher."""
-    stop = False
+    with StopRequest().catching() as stop:
+        return _record(bag, topics, storage, use_sim_time, latched, ready_when_matched, ready_file,
+                       stamp_from_header, until_stamp_ns, stop)  # fmt: skip
 
-    def request_stop(_signum: int, _frame: FrameType | None) -> None:
-        nonlocal stop
-        stop = True
 
-    signal.signal(signal.SIGINT, request_stop)
-    signal.signal(signal.SIGTERM, request_stop)
+def _record(bag: Path, topics: dict[str, str | None], storage: str, use_sim_time: bool, latched: set[str],
+            ready_when_matched: set[str], ready_file: Path | None, stamp_from_header: bool,
+            until_stamp_ns: int | None, stop: StopRequest) -> int:  # fmt: skip
     writer = BagWriter(bag, storage)
     rclpy.init(
         args=["--ros-args", "-p", f"use_sim_time:={str(use_sim_time).lower()}"],
@@ -174,7 +173,7 @@ def record(
         node = Recorder(writer, topics, latched, ready_when_matched, ready_file, stamp_from_header)
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        while not stop and not (until_stamp_ns is not None and node.reached(until_stamp_ns)):
+        while not stop.requested and not (until_stamp_ns is not None and node.reached(until_stamp_ns)):
             executor.spin_once(timeout_sec=0.1)
         drain_until = time.monotonic() + DRAIN_TIME
         while time.monotonic() < drain_until:

@@ -7,9 +7,10 @@ runs with them off, a Python handler sets a flag on SIGINT/SIGTERM, and a single
 
 from __future__ import annotations
 
+import contextlib
 import signal
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from types import FrameType
 
 import rclpy
@@ -18,16 +19,32 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 
+class StopRequest:
+    """Set by SIGINT/SIGTERM while `catching()` is active (the previous handlers come back after)."""
+
+    def __init__(self) -> None:
+        self.requested = False
+
+    @contextlib.contextmanager
+    def catching(self) -> Iterator[StopRequest]:
+        def on_signal(_signum: int, _frame: FrameType | None) -> None:
+            self.requested = True
+
+        previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            yield self
+        finally:
+            for s, handler in previous.items():
+                signal.signal(s, handler)
+
+
 def run_node(make_node: Callable[[], Node], argv: list[str] | None = None) -> int:
     """Init rclpy with `argv` (ROS arguments included), spin the node until SIGINT/SIGTERM."""
-    stop_requested = False
+    with StopRequest().catching() as stop:
+        return _spin(make_node, argv, stop)
 
-    def request_stop(_signum: int, _frame: FrameType | None) -> None:
-        nonlocal stop_requested
-        stop_requested = True
 
-    signal.signal(signal.SIGINT, request_stop)
-    signal.signal(signal.SIGTERM, request_stop)
+def _spin(make_node: Callable[[], Node], argv: list[str] | None, stop: StopRequest) -> int:
     rclpy.init(args=sys.argv if argv is None else argv, signal_handler_options=SignalHandlerOptions.NO)
     exit_code = 0
     node: Node | None = None
@@ -35,7 +52,7 @@ def run_node(make_node: Callable[[], Node], argv: list[str] | None = None) -> in
         node = make_node()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        while not stop_requested and rclpy.ok():
+        while not stop.requested and rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
     except Exception as error:  # a node that fails at start-up or in a callback says why and exits 1
         message = f"{type(error).__name__}: {error}"
