@@ -134,6 +134,14 @@ def _children(pid: int) -> dict[int, str]:
     return found
 
 
+def _alive(pid: int) -> bool:
+    """Running (not gone, not a zombie waiting to be reaped)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
 def _start_run_and_wait(tmp_path: Path, env: dict[str, str]) -> tuple[subprocess.Popen[str], Path]:
     bag = tmp_path / "bag"
     run = subprocess.Popen([*CLI, "run", "sink-yaw-surge", "--bag", str(bag), "--no-plots"], env=env,
@@ -164,6 +172,19 @@ def test_ctrl_c_ends_the_run_with_a_finalised_bag(tmp_path: Path, ros_env) -> No
     assert run.returncode == 1 and "interrupted" in err
     assert not _children(run.pid)
     with Reader(bag) as reader:
+        assert reader.message_count > 0
+
+
+def test_killed_orchestrator_leaves_no_orphans_and_a_finalised_bag(tmp_path: Path, ros_env) -> None:  # type: ignore[no-untyped-def]
+    run, bag = _start_run_and_wait(tmp_path, ros_env)
+    children = list(_children(run.pid))
+    run.kill()
+    run.communicate(timeout=30)
+    deadline = time.monotonic() + 30
+    while any(_alive(pid) for pid in children):
+        assert time.monotonic() < deadline, "children outlived the orchestrator"
+        time.sleep(0.1)
+    with Reader(bag) as reader:  # the recorder got SIGTERM and closed the bag
         assert reader.message_count > 0
 
 

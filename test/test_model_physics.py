@@ -150,3 +150,22 @@ def test_jacobian_maps_body_to_world_rates() -> None:
     j = jacobian(eta)
     assert j.shape == (6, 6)
     np.testing.assert_allclose(j[:3, :3] @ j[:3, :3].T, np.eye(3), atol=1e-15)
+
+
+def test_actuator_lag_and_rate_limit() -> None:
+    from maarco_sim.model import ActuatorDynamics, Actuators
+
+    coeff = VehicleModel().coeff
+    lagged = Actuators(coeff, ActuatorDynamics(thrust_time_constant=0.5, ballast_time_constant=2.0))
+    for _ in range(100):  # 0.5 s = one thrust time constant
+        applied = lagged.update([1.0, -1.0, 1.0, 1.0], 0.005)
+    assert applied[0] == pytest.approx(1.0 - math.exp(-1.0), rel=1e-9)
+    assert applied[1] == pytest.approx(-(1.0 - math.exp(-1.0)), rel=1e-9)
+    assert applied[2] == pytest.approx(1.0 - math.exp(-0.25), rel=1e-9)
+    limited = Actuators(coeff, ActuatorDynamics(thrust_rate_limit=2.0))
+    for _ in range(50):  # 0.25 s at 2 N/s
+        applied = limited.update([5.0, 0.0, 3.0, 0.0], 0.005)
+    assert applied[0] == pytest.approx(0.5) and applied[2] == 3.0  # ballast has no rate limit here
+    assert Actuators(coeff).update([1.0, 2.0, 3.0, 4.0], 0.005) == [1.0, 2.0, 3.0, 4.0]  # ideal by default
+    with pytest.raises(ValueError, match="thrust_time_constant"):
+        ActuatorDynamics(thrust_time_constant=-1.0)

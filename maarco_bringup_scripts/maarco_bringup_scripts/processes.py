@@ -10,7 +10,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from maarco_sim.node_runtime import StopRequest
+from maarco_sim.node_runtime import EXIT_WITH_PARENT, StopRequest
 
 GRACE = 5.0  # wall seconds per stop signal
 
@@ -32,7 +32,8 @@ class Children:
         """Start a child; a positive niceness lets it yield the CPU to the lockstep pair."""
         log = (self.log_dir / f"{name}.log").open("wb")
         command = ["nice", "-n", str(niceness), *argv] if niceness else argv  # nice execs: same PID
-        self.processes[name] = subprocess.Popen(command, env=self.env, stdout=log, stderr=subprocess.STDOUT)
+        env = {**self.env, EXIT_WITH_PARENT: "1"}  # a killed orchestrator leaves no orphans
+        self.processes[name] = subprocess.Popen(command, env=env, stdout=log, stderr=subprocess.STDOUT)
 
     def check(self, allow: frozenset[str] = frozenset(), stop_is_error: bool = True) -> None:
         """RunError on Ctrl-C (unless not `stop_is_error`), or when a child other than those in

@@ -29,7 +29,7 @@ from rclpy.subscription import Subscription
 
 from maarco_bringup_scripts.bag_writer import BagWriter
 from maarco_bringup_scripts.typestore import typestore
-from maarco_sim.node_runtime import StopRequest
+from maarco_sim.node_runtime import StopRequest, exit_with_parent
 
 POLL_PERIOD = 0.05  # how often the graph and the matches are looked at (wall) [s]
 DRAIN_TIME = 0.3  # after a stop request, how long queued messages are still taken (wall) [s]
@@ -156,6 +156,7 @@ def record(
     """Record until SIGINT/SIGTERM (or `until_stamp_ns`, see the module); returns the exit code.
     The ready file is written once every topic of `ready_when_matched` has a matched publisher."""
     with StopRequest().catching() as stop:
+        exit_with_parent()
         return _record(bag, topics, storage, use_sim_time, latched, ready_when_matched, ready_file,
                        stamp_from_header, until_stamp_ns, stop)  # fmt: skip
 

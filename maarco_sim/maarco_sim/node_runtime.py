@@ -8,6 +8,8 @@ runs with them off, a Python handler sets a flag on SIGINT/SIGTERM, and a single
 from __future__ import annotations
 
 import contextlib
+import ctypes
+import os
 import signal
 import sys
 from collections.abc import Callable, Iterator
@@ -38,9 +40,24 @@ class StopRequest:
                 signal.signal(s, handler)
 
 
+EXIT_WITH_PARENT = "MAARCO_EXIT_WITH_PARENT"  # set to 1 by the orchestrator for its children
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def exit_with_parent() -> None:
+    """With MAARCO_EXIT_WITH_PARENT=1, ask Linux for SIGTERM when the parent process dies, so an
+    orchestrator that is itself killed leaves no orphan nodes behind (they stop cleanly)."""
+    if os.environ.get(EXIT_WITH_PARENT) != "1" or not sys.platform.startswith("linux"):
+        return
+    ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    if os.getppid() == 1:  # the parent died before the request
+        os.kill(os.getpid(), signal.SIGTERM)
+
+
 def run_node(make_node: Callable[[], Node], argv: list[str] | None = None) -> int:
     """Init rclpy with `argv` (ROS arguments included), spin the node until SIGINT/SIGTERM."""
     with StopRequest().catching() as stop:
+        exit_with_parent()
         return _spin(make_node, argv, stop)
 
 
