@@ -50,6 +50,17 @@ def test_headless_run_records_the_same_odometry_as_lockstep_through_dds(tmp_path
     assert a.counts == b.counts
 
 
+def test_headless_takes_the_nodes_parameters(tmp_path: Path, ros_env) -> None:  # type: ignore[no-untyped-def]
+    params = tmp_path / "p.yaml"
+    params.write_text("/**:\n  ros__parameters:\n    integrator_dt: 0.0025\n    thrust_time_constant: 0.2\n"
+                      "    k_gain: [20.0, 20.0, 20.0, 2.0, 2.0, 2.0]\n")  # fmt: skip
+    base = _summary("surge", "--headless", "--bag", str(tmp_path / "a"), tmp_path=tmp_path, env=ros_env)
+    lagged = _summary("surge", "--headless", "--params", str(params), "--bag", str(tmp_path / "b"),
+                      tmp_path=tmp_path, env=ros_env)  # fmt: skip
+    assert lagged["pos_max_m"] != base["pos_max_m"]  # the actuator lag and gains took effect
+    assert lagged["pos_max_m"] < 0.05
+
+
 def test_short_realtime_run(tmp_path: Path, ros_env) -> None:  # type: ignore[no-untyped-def]
     params = tmp_path / "fast.yaml"
     params.write_text("/**/sim_node:\n  ros__parameters:\n    real_time_factor: 5.0\n")

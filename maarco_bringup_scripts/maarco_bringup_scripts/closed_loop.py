@@ -15,7 +15,7 @@ import numpy as np
 from maarco_bringup_scripts.scenarios import Array, Scenario
 from maarco_control.reference import Reference
 from maarco_control.tracker import ControlStep, Tracker
-from maarco_sim.model import VehicleModel, VehicleState
+from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleState
 from maarco_sim.model.kinematics import quaternion_from_euler
 from maarco_sim.simulator import Simulator
 
@@ -48,12 +48,14 @@ def run_closed_loop(
     start_time: float = 1.0,
     on_step: Callable[[Simulator, ControlStep], None] | None = None,
     reference: Reference | None = None,
+    actuator_dynamics: ActuatorDynamics | None = None,
+    cmd_timeout: float = 0.5,
 ) -> ClosedLoopLog:
     """Run the scenario to its end; `on_step` sees every control cycle (e.g. to write a bag)
     before its command is applied. The reference defaults to the scenario sampled at 20 Hz."""
     tracker.set_reference(reference or scenario_reference(scenario, start_time))
     period_ns = round(1e9 / control_rate)
-    sim = Simulator(plant, np.zeros(6), round(start_time * 1e9), integrator_dt)
+    sim = Simulator(plant, np.zeros(6), round(start_time * 1e9), integrator_dt, cmd_timeout, actuator_dynamics)
     cycles = round(scenario.duration * control_rate)
     log = ClosedLoopLog()
     for k in range(cycles + 1):

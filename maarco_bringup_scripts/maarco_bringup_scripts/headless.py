@@ -1,9 +1,11 @@
 """`maarco run --headless`: the same model, controller and reference in one process without DDS,
 as fast as the CPU allows, writing the same bag as a run through the nodes (the same message
-builders, serialized to CDR by rclpy)."""
+builders, serialized to CDR by rclpy). It reads the same parameters as the nodes: vehicle, gains,
+control period, integrator step, actuator dynamics and command timeout."""
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 from rclpy.serialization import serialize_message
@@ -21,10 +23,13 @@ from maarco_bringup_scripts.orchestrator import (
     scenario_path,
 )
 from maarco_control.controller_node import drive_command, reference_from_path, tracking_status
+from maarco_control.law import DEFAULT_K, DEFAULT_LAMBDA
 from maarco_control.tracker import ControlStep, Tracker
-from maarco_sim.model import VehicleModel, VehicleParams
+from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleParams
 from maarco_sim.sim_node import state_messages
 from maarco_sim.simulator import Simulator
+
+ACTUATOR_KEYS = {f.name for f in dataclasses.fields(ActuatorDynamics)}
 
 
 def run_headless(config: TwinConfig) -> RunTiming:
@@ -32,9 +37,15 @@ def run_headless(config: TwinConfig) -> RunTiming:
     assert config.scenario is not None and config.bag is not None
     launch = time.monotonic()
     parameters = node_parameters(config)
-    plant = VehicleModel(VehicleParams.from_mapping(parameters["/**/sim_node"]["ros__parameters"]))
-    controller_model = VehicleModel(VehicleParams.from_mapping(parameters["/**/controller_node"]["ros__parameters"]))
-    tracker = Tracker(controller_model)
+    sim_params = parameters["/**/sim_node"]["ros__parameters"]
+    ctrl_params = parameters["/**/controller_node"]["ros__parameters"]
+    plant = VehicleModel(VehicleParams.from_mapping(sim_params))
+    tracker = Tracker(
+        VehicleModel(VehicleParams.from_mapping(ctrl_params)),
+        ctrl_params.get("lambda_gain", DEFAULT_LAMBDA),
+        ctrl_params.get("k_gain", DEFAULT_K),
+    )
+    dynamics = ActuatorDynamics(**{k: v for k, v in sim_params.items() if k in ACTUATOR_KEYS})
     writer = BagWriter(config.bag, config.storage)
     try:
         for topic, msgtype in RECORDED_TOPICS.items():
@@ -58,7 +69,16 @@ def run_headless(config: TwinConfig) -> RunTiming:
         # The reference from the Path itself, as the controller node builds it: the same floats.
         reference = reference_from_path(path)
         run_closed_loop(
-            config.scenario, plant, tracker, start_time=START_TIME, on_step=record_step, reference=reference
+            config.scenario,
+            plant,
+            tracker,
+            control_rate=1.0 / sim_params.get("control_period", 0.02),  # the lockstep period
+            integrator_dt=sim_params.get("integrator_dt", 0.005),
+            start_time=START_TIME,
+            on_step=record_step,
+            reference=reference,
+            actuator_dynamics=dynamics,
+            cmd_timeout=sim_params.get("cmd_timeout", 0.5),
         )
         return RunTiming(startup_s=started - launch, wall_time_s=time.monotonic() - started)
     finally:
