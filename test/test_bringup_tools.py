@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import rclpy
 from conftest import RosPeer
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
@@ -97,6 +98,23 @@ def test_play_keeps_order_and_timing(tmp_path: Path, ros_env, ros_peer: RosPeer)
     lateness = (arrival - arrival[0]) - (np.array(recorded) - recorded[0]) / 5
     assert np.median(np.abs(lateness)) < 0.05 and np.percentile(np.abs(lateness), 95) < 0.15
     assert len(paths) == 1 and len(paths[0].poses) == 501
+
+
+def test_record_discovers_the_type_and_stops_cleanly_on_ctrl_c(tmp_path: Path, ros_env, ros_peer: RosPeer) -> None:  # type: ignore[no-untyped-def]
+    bag = tmp_path / "bag"
+    recorder = subprocess.Popen([*CLI, "record", "/test/cmd", "--bag", str(bag)], env=ros_env)  # no type given
+    pub = ros_peer.node.create_publisher(DriveCommand, "/test/cmd", RELIABLE)
+    assert ros_peer.spin_until(lambda: pub.get_subscription_count() > 0, 30)
+    for k in range(500):  # a burst: KEEP_ALL loses nothing
+        msg = DriveCommand()
+        msg.thrust_left = float(k)
+        pub.publish(msg)
+    assert pub.wait_for_all_acked(rclpy.duration.Duration(seconds=10))
+    recorder.send_signal(signal.SIGINT)
+    assert recorder.wait(30) == 0
+    with Reader(bag) as reader:
+        (connection,) = reader.connections
+        assert connection.msgtype == "maarco_msgs/msg/DriveCommand" and connection.msgcount == 500
 
 
 @pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
