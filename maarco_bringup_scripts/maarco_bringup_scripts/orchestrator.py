@@ -37,6 +37,7 @@ from maarco_bringup_scripts.scenarios import Scenario
 from maarco_sim.model import VehicleParams, load_ros_parameters
 from maarco_sim.model.kinematics import quaternion_from_euler
 from maarco_sim.node_runtime import StopRequest
+from maarco_sim.ros_params import to_ros_time
 
 NAMESPACE = "/maarco"
 RECORDED_TOPICS = {
@@ -106,21 +107,17 @@ def scenario_path(scenario: Scenario) -> PathMsg:
     at START_TIME of sim time."""
     path = PathMsg()
     path.header.frame_id = "odom"
-    path.header.stamp.sec, path.header.stamp.nanosec = _stamp(START_TIME)
+    path.header.stamp.sec, path.header.stamp.nanosec = to_ros_time(round(START_TIME * 1e9))
     times, poses = scenario.samples(PATH_RATE)
     for t, pose in zip(times, poses, strict=True):
         msg = PoseStamped()
         msg.header.frame_id = "odom"
-        msg.header.stamp.sec, msg.header.stamp.nanosec = _stamp(START_TIME + t)
+        msg.header.stamp.sec, msg.header.stamp.nanosec = to_ros_time(round((START_TIME + t) * 1e9))
         msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = (float(v) for v in pose[:3])
         orientation = msg.pose.orientation
         orientation.w, orientation.x, orientation.y, orientation.z = quaternion_from_euler(*pose[3:]).tolist()
         path.poses.append(msg)
     return path
-
-
-def _stamp(t: float) -> tuple[int, int]:
-    return divmod(round(t * 1e9), 1_000_000_000)
 
 
 def _start_nodes(children: Children, config: TwinConfig, params_file: Path, work: Path) -> list[str]:

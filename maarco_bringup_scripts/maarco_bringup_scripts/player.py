@@ -22,6 +22,7 @@ from rosgraph_msgs.msg import Clock
 from maarco_bringup_scripts.bag_reader import BagError, open_bag
 from maarco_bringup_scripts.recorder import get_message
 from maarco_sim.node_runtime import StopRequest
+from maarco_sim.ros_params import to_ros_time
 
 CLOCK_PERIOD = 0.01  # /clock between messages with --clock [s of wall]
 DISCOVERY_TIMEOUT = 10.0  # --wait-for-subscribers [s]
@@ -104,5 +105,5 @@ def _play(reader: Reader, bag: Path, rate: float, topics: set[str] | None, clock
 
 def _publish_clock(publisher, time_ns: int) -> None:  # type: ignore[no-untyped-def]
     msg = Clock()
-    msg.clock.sec, msg.clock.nanosec = divmod(time_ns, 1_000_000_000)
+    msg.clock.sec, msg.clock.nanosec = to_ros_time(time_ns)
     publisher.publish(msg)
