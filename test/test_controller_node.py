@@ -8,7 +8,7 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from maarco_msgs.msg import TrackingStatus
+from maarco_msgs.msg import DriveCommand, TrackingStatus
 
 pytestmark = pytest.mark.ros
 QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
@@ -64,3 +64,22 @@ def test_tracks_a_path_and_rejects_a_bad_one(ros_peer: RosPeer, ros_env, tmp_pat
     assert status[-1].has_reference and not any(status[-1].saturated)
     assert "frame_id is 'map'" in controller_log
     assert "not strictly increasing" in controller_log
+
+
+def test_malformed_odometry_is_rejected_and_good_odometry_answered(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """Bytes on odom that are no Odometry are a logged rejection; the next valid one is answered."""
+    controller = start_node("maarco_control.controller_node", ros_env, {"use_sim_time": False}, tmp_path)
+    commands: list[DriveCommand] = []
+    ros_peer.node.create_subscription(DriveCommand, "/maarco/drive_cmd", commands.append, QOS)
+    odom_pub = ros_peer.node.create_publisher(Odometry, "/maarco/odom", QOS)
+    good = Odometry()
+    good.header.stamp.sec, good.pose.pose.orientation.w = 5, 1.0
+    try:
+        assert ros_peer.spin_until(lambda: odom_pub.get_subscription_count() == 1, 30), stop(controller)
+        odom_pub.publish(b"\x00\x01\x00\x00" + bytes(40))  # a string length of 0: not CDR of an Odometry
+        odom_pub.publish(good)
+        assert ros_peer.spin_until(lambda: len(commands) == 1, 30), stop(controller)
+    finally:
+        log = stop(controller)
+    assert commands[0].header.stamp.sec == 5 and math.isfinite(commands[0].thrust_left)
+    assert "rejected odometry: nav_msgs/msg/Odometry: bad string length 0" in log

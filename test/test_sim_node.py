@@ -6,6 +6,7 @@ from pathlib import Path
 import pytest
 from conftest import RosPeer, start_node, stop
 from nav_msgs.msg import Odometry
+from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from maarco_msgs.msg import DriveCommand, DriveState
@@ -26,14 +27,17 @@ class Driver:
         peer.node.create_subscription(DriveState, "/maarco/drive_state", self.states.append, QOS)
 
     def on_odom(self, msg: Odometry) -> None:
+        """`command(k)` gives u, None (no answer) or a list of u and serialized bytes to send."""
         self.odom.append(msg)
-        u = self.command(len(self.odom))
-        if u is None:
-            return
-        cmd = DriveCommand()
-        cmd.header.stamp = msg.header.stamp
-        cmd.thrust_left, cmd.thrust_right, cmd.ballast_left, cmd.ballast_right = u
-        self.pub.publish(cmd)
+        answer = self.command(len(self.odom))
+        for u in answer if isinstance(answer, list) else [] if answer is None else [answer]:
+            if isinstance(u, bytes):
+                self.pub.publish(u)
+                continue
+            cmd = DriveCommand()
+            cmd.header.stamp = msg.header.stamp
+            cmd.thrust_left, cmd.thrust_right, cmd.ballast_left, cmd.ballast_right = u
+            self.pub.publish(cmd)
 
 
 def _run(peer: RosPeer, env: dict[str, str], tmp_path: Path, command, steps: int, **params):  # type: ignore[no-untyped-def]
@@ -75,6 +79,26 @@ def test_nan_command_rejected_and_odometry_stays_finite(ros_peer: RosPeer, ros_e
     assert driver.odom[-1].pose.pose.position.x > 0
     assert driver.states[-1].rejected_commands >= 15
     assert "rejected non-finite drive command" in log
+
+
+def test_malformed_command_rejected_and_parameter_services_answer(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """Bytes on drive_cmd that are no DriveCommand are a logged rejection and the node steps on; its
+    parameter services (served beside the lean spin loop) answer while it runs."""
+    truncated = b"\x00\x01\x00\x00\x05\x00\x00\x00"
+    sim = start_node("maarco_sim.sim_node", ros_env, {"wait_for_subscribers": 1}, tmp_path)
+    driver = Driver(ros_peer, lambda k: [truncated, (1.0, 1.0, 0.0, 0.0)] if k % 5 == 0 else (1.0, 1.0, 0.0, 0.0))
+    parameters = AsyncParameterClient(ros_peer.node, "/maarco/sim_node")
+    try:
+        assert ros_peer.spin_until(lambda: len(driver.odom) >= 10, 60), stop(sim)
+        answer = parameters.get_parameters(["time_mode", "control_period"])
+        assert ros_peer.spin_until(answer.done, 10), stop(sim)
+        assert ros_peer.spin_until(lambda: len(driver.odom) >= 50, 60), stop(sim)
+    finally:
+        log = stop(sim)
+    assert [v.string_value for v in answer.result().values][0] == "lockstep"
+    assert answer.result().values[1].double_value == 0.02
+    assert driver.odom[-1].twist.twist.linear.x > 0 and driver.states[-1].rejected_commands == 0
+    assert "rejected drive command: maarco_msgs/msg/DriveCommand cut short" in log
 
 
 def test_command_timeout_zeroes_thrust_and_holds_ballast(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]

@@ -1,6 +1,6 @@
 """`maarco run --headless`: the same model, controller and reference in one process without DDS,
 as fast as the CPU allows, writing the same bag as a run through the nodes (the same message
-builders, serialized to CDR by rclpy). It reads the same parameters as the nodes: vehicle, gains,
+serialized messages, maarco_sim.wire). It reads the same parameters as the nodes: vehicle, gains,
 control period, integrator step, actuator dynamics and command timeout."""
 
 from __future__ import annotations
@@ -22,12 +22,14 @@ from maarco_bringup_scripts.orchestrator import (
     node_parameters,
     scenario_path,
 )
-from maarco_control.controller_node import drive_command, reference_from_path, tracking_status
+from maarco_control.controller_node import reference_from_path, tracking_fields
 from maarco_control.law import DEFAULT_K, DEFAULT_LAMBDA
 from maarco_control.tracker import ControlStep, Tracker
 from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleParams
-from maarco_sim.sim_node import state_messages
+from maarco_sim.ros_params import to_ros_time
+from maarco_sim.sim_node import serialized_state
 from maarco_sim.simulator import Simulator
+from maarco_sim.wire import encode_drive_command, encode_tracking_status
 
 ACTUATOR_KEYS = {f.name for f in dataclasses.fields(ActuatorDynamics)}
 
@@ -55,15 +57,15 @@ def run_headless(config: TwinConfig) -> RunTiming:
         writer.write(f"{NAMESPACE}/reference", start_ns, serialize_message(path))
 
         def record_step(sim: Simulator, step: ControlStep) -> None:
-            odom, drive, clock = state_messages(sim)
+            odom, drive, clock = serialized_state(sim)
             t = sim.time_ns
-            writer.write(f"{NAMESPACE}/odom", t, serialize_message(odom))
-            writer.write(f"{NAMESPACE}/drive_state", t, serialize_message(drive))
-            writer.write("/clock", t, serialize_message(clock))
-            writer.write(f"{NAMESPACE}/drive_cmd", t, serialize_message(drive_command(odom.header.stamp, step)))
-            writer.write(
-                f"{NAMESPACE}/tracking", t, serialize_message(tracking_status(odom.header.stamp, step, tracker))
-            )
+            stamp = to_ros_time(t)
+            writer.write(f"{NAMESPACE}/odom", t, odom)
+            writer.write(f"{NAMESPACE}/drive_state", t, drive)
+            writer.write("/clock", t, clock)
+            writer.write(f"{NAMESPACE}/drive_cmd", t, encode_drive_command(stamp, "base_link", step.u.tolist()))
+            status = encode_tracking_status(stamp, "odom", tracking_fields(step, tracker))
+            writer.write(f"{NAMESPACE}/tracking", t, status)
 
         started = time.monotonic()
         # The reference from the Path itself, as the controller node builds it: the same floats.

@@ -21,7 +21,6 @@ from pathlib import Path
 
 import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
@@ -29,7 +28,7 @@ from rclpy.subscription import Subscription
 
 from maarco_bringup_scripts.bag_writer import BagWriter
 from maarco_bringup_scripts.typestore import typestore
-from maarco_sim.node_runtime import StopRequest, exit_with_parent
+from maarco_sim.node_runtime import NodeSpinner, StopRequest, exit_with_parent
 
 POLL_PERIOD = 0.05  # how often the graph and the matches are looked at (wall) [s]
 DRAIN_TIME = 0.3  # after a stop request, how long queued messages are still taken (wall) [s]
@@ -172,13 +171,12 @@ def _record(bag: Path, topics: dict[str, str | None], storage: str, use_sim_time
     node = None
     try:
         node = Recorder(writer, topics, latched, ready_when_matched, ready_file, stamp_from_header)
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
+        spinner = NodeSpinner(node)
         while not stop.requested and not (until_stamp_ns is not None and node.reached(until_stamp_ns)):
-            executor.spin_once(timeout_sec=0.1)
+            spinner.spin_once(timeout_sec=0.1)
         drain_until = time.monotonic() + DRAIN_TIME
         while time.monotonic() < drain_until:
-            executor.spin_once(timeout_sec=0.05)
+            spinner.spin_once(timeout_sec=0.05)
     finally:
         writer.close()
         if node is not None:

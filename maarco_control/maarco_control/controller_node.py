@@ -11,11 +11,11 @@ control period after the last one answered (in lockstep, every odometry message,
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
 import numpy as np
-from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry, Path
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -28,6 +28,7 @@ from maarco_sim.model import VehicleModel
 from maarco_sim.model.kinematics import euler_from_quaternion
 from maarco_sim.node_runtime import run_node
 from maarco_sim.ros_params import declare_vehicle_parameters, from_ros_time
+from maarco_sim.wire import TrackingFields, WireError, decode_odometry, encode_drive_command, encode_tracking_status
 
 RELIABLE = QoSProfile(depth=50, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(
@@ -53,7 +54,8 @@ class ControllerNode(Node):
         self.tracker = Tracker(model, np.asarray(lambda_gain), np.asarray(k_gain))
         self.cmd_pub = self.create_publisher(DriveCommand, "drive_cmd", RELIABLE)
         self.status_pub = self.create_publisher(TrackingStatus, "tracking", RELIABLE)
-        self.create_subscription(Odometry, "odom", self.on_odometry, RELIABLE)
+        # Odometry in, commands and status out, go serialized (raw): see maarco_sim.wire for why.
+        self.create_subscription(Odometry, "odom", self.on_odometry, RELIABLE, raw=True)
         self.create_subscription(Path, "reference", self.on_reference, LATCHED)
         self.last_answered_ns: int | None = None
         self.last_odom_wall = time.monotonic()
@@ -72,8 +74,13 @@ class ControllerNode(Node):
             f"new reference: {len(msg.poses)} poses from t = {reference.start_time:.3f} s to {reference.end_time:.3f} s"
         )
 
-    def on_odometry(self, msg: Odometry) -> None:
-        stamp_ns = from_ros_time(msg.header.stamp.sec, msg.header.stamp.nanosec)
+    def on_odometry(self, data: bytes) -> None:
+        try:
+            msg = decode_odometry(data)
+        except WireError as error:
+            self.get_logger().warn(f"rejected odometry: {error}", throttle_duration_sec=1.0)
+            return
+        stamp_ns = from_ros_time(*msg.stamp)
         self.last_odom_wall = time.monotonic()
         if self.odom_lost:
             self.odom_lost = False
@@ -81,12 +88,9 @@ class ControllerNode(Node):
         last = self.last_answered_ns
         if last is not None and stamp_ns != last and stamp_ns - last < self.period_ns * 0.999:
             return  # not yet due at control_rate (the same stamp again is answered: a re-published step)
-        pose, twist = msg.pose.pose, msg.twist.twist
-        q = [pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z]
-        eta = np.array([pose.position.x, pose.position.y, pose.position.z, *euler_from_quaternion(q)])
-        nu = np.array(
-            [twist.linear.x, twist.linear.y, twist.linear.z, twist.angular.x, twist.angular.y, twist.angular.z]
-        )
+        x, y, z, w = msg.orientation_xyzw
+        eta = np.array([*msg.position, *euler_from_quaternion([w, x, y, z])])
+        nu = np.array(msg.twist)
         if not (np.all(np.isfinite(eta)) and np.all(np.isfinite(nu))):
             self.get_logger().warn("ignored odometry with non-finite values", throttle_duration_sec=1.0)
             return
@@ -95,8 +99,8 @@ class ControllerNode(Node):
             self.get_logger().error("control law gave non-finite commands; not commanding", throttle_duration_sec=1.0)
             return
         self.last_answered_ns = stamp_ns
-        self.cmd_pub.publish(drive_command(msg.header.stamp, step))
-        self.status_pub.publish(tracking_status(msg.header.stamp, step, self.tracker))
+        self.cmd_pub.publish(encode_drive_command(msg.stamp, "base_link", step.u.tolist()))
+        self.status_pub.publish(encode_tracking_status(msg.stamp, WORLD_FRAME, tracking_fields(step, self.tracker)))
 
     def on_watchdog(self) -> None:
         if not self.odom_lost and time.monotonic() - self.last_odom_wall > self.odom_timeout:
@@ -116,38 +120,28 @@ def reference_from_path(msg: Path) -> Reference:
     return Reference.from_poses(times, positions, quaternions)
 
 
-def drive_command(stamp: Time, step: ControlStep) -> DriveCommand:
-    """The step's drive commands, stamped with the odometry they answer."""
-    command = DriveCommand()
-    command.header.stamp = stamp
-    command.header.frame_id = "base_link"
-    command.thrust_left, command.thrust_right, command.ballast_left, command.ballast_right = step.u.tolist()
-    return command
-
-
-def tracking_status(stamp: Time, step: ControlStep, tracker: Tracker) -> TrackingStatus:
-    """What the controller saw and asked for in this cycle."""
-    status = TrackingStatus()
-    status.header.stamp = stamp
-    status.header.frame_id = WORLD_FRAME
+def tracking_fields(step: ControlStep, tracker: Tracker) -> TrackingFields:
+    """What the controller saw and asked for in this cycle (maarco_msgs/TrackingStatus)."""
     eta_d, eta_d_dot, _ = step.desired
     law, allocation = step.law, step.allocation
-    status.desired_pose = eta_d.tolist()
-    status.desired_velocity = eta_d_dot.tolist()
-    status.pose_error = law.error.tolist()
-    status.position_error_norm = float(np.linalg.norm(law.error[:3]))
-    status.heading_error = float(law.error[5])
-    status.composite_error = law.composite_error.tolist()
-    status.commanded_wrench = law.tau.tolist()
-    status.realised_wrench = allocation.realised.tolist()
-    status.unrealised_wrench = allocation.unrealised.tolist()
-    status.drive_command = allocation.u.tolist()
-    status.saturated = list(allocation.saturated)
-    status.allocation_singular = allocation.singular
-    status.has_reference = step.has_reference
+    error = law.error.tolist()
     reference = tracker.reference
-    status.reference_time = step.time - reference.start_time if reference is not None else 0.0
-    return status
+    return TrackingFields(
+        desired_pose=eta_d.tolist(),
+        desired_velocity=eta_d_dot.tolist(),
+        pose_error=error,
+        position_error_norm=math.hypot(*error[:3]),
+        heading_error=error[5],
+        composite_error=law.composite_error.tolist(),
+        commanded_wrench=law.tau.tolist(),
+        realised_wrench=allocation.realised.tolist(),
+        unrealised_wrench=allocation.unrealised.tolist(),
+        drive_command=allocation.u.tolist(),
+        saturated=allocation.saturated,
+        allocation_singular=allocation.singular,
+        has_reference=step.has_reference,
+        reference_time=step.time - reference.start_time if reference is not None else 0.0,
+    )
 
 
 def main(argv: list[str] | None = None) -> int:

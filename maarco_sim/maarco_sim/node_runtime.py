@@ -1,8 +1,10 @@
-"""Start-up and clean shutdown of a MAARCO rclpy node (shared by sim_node and controller_node).
+"""Start-up, spinning and clean shutdown of a MAARCO rclpy node (shared by sim_node and
+controller_node).
 
 As measured in ROS_NOTES.md: rclpy's own signal handlers sometimes fail the shutdown, so the node
-runs with them off, a Python handler sets a flag on SIGINT/SIGTERM, and a single-threaded
-`spin_once` loop polls it.
+runs with them off, a Python handler sets a flag on SIGINT/SIGTERM, and a single-threaded spin
+loop polls it. The loop is `NodeSpinner`, a lean stand-in for SingleThreadedExecutor.spin_once on
+the lockstep's critical path.
 """
 
 from __future__ import annotations
@@ -14,11 +16,14 @@ import signal
 import sys
 from collections.abc import Callable, Iterator
 from types import FrameType
+from typing import Any
 
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
+from rclpy.subscription import Subscription
 
 
 class StopRequest:
@@ -54,6 +59,81 @@ def exit_with_parent() -> None:
         os.kill(os.getpid(), signal.SIGTERM)
 
 
+class NodeSpinner:
+    """Spin one node in the calling thread: what SingleThreadedExecutor.spin_once does, at a
+    fraction of the cost per callback.
+
+    rclpy's executor rebuilds its wait set from every entity and wraps each callback in a Task on
+    every call, about 85 us per callback on these machines, several times per lockstep step. This
+    loop waits on the node's entities with one reused wait set and calls subscription and timer
+    callbacks directly. Anything else that becomes ready (parameter and type-description services,
+    QoS event handlers, guard conditions) goes to a SingleThreadedExecutor of the node, so `ros2
+    param` and the rest behave as usual.
+    """
+
+    def __init__(self, node: Node) -> None:
+        self.node = node
+        self.fallback = SingleThreadedExecutor(context=node.context)
+        self.fallback.add_node(node)
+        self._wait_set: Any = None
+        self._wait_set_size: tuple[int, ...] = ()
+
+    def spin_once(self, timeout_sec: float) -> None:
+        """Wait up to timeout_sec [s] (wall) for work, then do all that is ready."""
+        node = self.node
+        subscriptions, timers = list(node.subscriptions), list(node.timers)
+        services, guards, waitables = list(node.services), list(node.guards), list(node.waitables)
+        wait_set = self._wait_set_for(subscriptions, timers, services, guards, waitables)
+        wait_set.clear_entities()
+        for subscription in subscriptions:
+            wait_set.add_subscription(subscription.handle)
+        for timer in timers:
+            wait_set.add_timer(timer.handle)
+        for service in services:
+            wait_set.add_service(service.handle)
+        for guard in guards:
+            wait_set.add_guard_condition(guard.handle)
+        for waitable in waitables:
+            waitable.add_to_wait_set(wait_set)
+        wait_set.wait(round(timeout_sec * 1e9))
+        if not node.context.ok():
+            return
+        ready_timers = wait_set.get_ready_entities("timer")
+        ready_subscriptions = wait_set.get_ready_entities("subscription")
+        others_ready = (
+            bool(wait_set.get_ready_entities("service"))
+            or bool(wait_set.get_ready_entities("guard_condition"))
+            or any(waitable.is_ready(wait_set) for waitable in waitables)
+        )
+        for timer in timers:
+            if timer.handle.pointer in ready_timers and timer.handle.is_timer_ready():
+                timer.handle.call_timer()
+                timer.callback()
+        for subscription in subscriptions:
+            if subscription.handle.pointer in ready_subscriptions:
+                _take_and_call(subscription)
+        if others_ready:
+            self.fallback.spin_once(timeout_sec=0)
+
+    def _wait_set_for(self, subscriptions: list, timers: list, services: list, guards: list, waitables: list) -> Any:
+        events = sum(waitable.get_num_entities().num_events for waitable in waitables)
+        size = (len(subscriptions), len(guards), len(timers), 0, len(services), events)
+        if size != self._wait_set_size:
+            self._wait_set = _rclpy.WaitSet(*size, self.node.context.handle)
+            self._wait_set_size = size
+        return self._wait_set
+
+
+def _take_and_call(subscription: Subscription) -> None:
+    taken = subscription.handle.take_message(subscription.msg_type, subscription.raw)
+    if taken is None:
+        return
+    if subscription._callback_type is Subscription.CallbackType.MessageOnly:
+        subscription.callback(taken[0])
+    else:
+        subscription.callback(*taken)
+
+
 def run_node(make_node: Callable[[], Node], argv: list[str] | None = None) -> int:
     """Init rclpy with `argv` (ROS arguments included), spin the node until SIGINT/SIGTERM."""
     with StopRequest().catching() as stop:
@@ -67,10 +147,9 @@ def _spin(make_node: Callable[[], Node], argv: list[str] | None, stop: StopReque
     node: Node | None = None
     try:
         node = make_node()
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
+        spinner = NodeSpinner(node)
         while not stop.requested and rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
+            spinner.spin_once(timeout_sec=0.1)
     except Exception as error:  # a node that fails at start-up or in a callback says why and exits 1
         message = f"{type(error).__name__}: {error}"
         if node is not None:

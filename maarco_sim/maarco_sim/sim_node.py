@@ -27,6 +27,7 @@ from maarco_sim.model import ActuatorDynamics, NonFiniteStateError, VehicleModel
 from maarco_sim.node_runtime import run_node
 from maarco_sim.ros_params import declare_vehicle_parameters, from_ros_time, to_ros_time
 from maarco_sim.simulator import Simulator
+from maarco_sim.wire import WireError, decode_drive_command, encode_clock, encode_drive_state, encode_odometry
 
 TIME_MODES = ("lockstep", "realtime")
 START_SETTLE = 0.3  # wall seconds the subscribers must have matched before the first odometry
@@ -72,7 +73,8 @@ class SimNode(Node):
         self.odom_pub = self.create_publisher(Odometry, "odom", RELIABLE)
         self.state_pub = self.create_publisher(DriveState, "drive_state", RELIABLE)
         self.clock_pub = self.create_publisher(Clock, "/clock", RELIABLE) if self.publish_clock else None
-        self.create_subscription(DriveCommand, "drive_cmd", self.on_command, RELIABLE)
+        # Messages go in and out serialized (raw): see maarco_sim.wire for why.
+        self.create_subscription(DriveCommand, "drive_cmd", self.on_command, RELIABLE, raw=True)
         self.had_controller = False
         self.started = False
         self.subscribed_since: float | None = None
@@ -109,11 +111,16 @@ class SimNode(Node):
         return self.declare_parameter(name, default).value
 
     # --- inputs -------------------------------------------------------------------------------
-    def on_command(self, msg: DriveCommand) -> None:
-        stamp = from_ros_time(msg.header.stamp.sec, msg.header.stamp.nanosec)
+    def on_command(self, data: bytes) -> None:
+        try:
+            msg = decode_drive_command(data)
+        except WireError as error:
+            self.get_logger().warn(f"rejected drive command: {error}", throttle_duration_sec=1.0)
+            return
+        stamp = from_ros_time(*msg.stamp)
         if self.time_mode == "lockstep" and stamp != self.sim.time_ns:
             return  # answers an earlier step (a re-published odometry): already stepped
-        u = [msg.thrust_left, msg.thrust_right, msg.ballast_left, msg.ballast_right]
+        u = list(msg.u)
         if not self.sim.command(u):
             self.get_logger().warn(
                 f"rejected non-finite drive command {u} ({self.sim.rejected_commands} so far); "
@@ -171,7 +178,7 @@ class SimNode(Node):
     # --- outputs ------------------------------------------------------------------------------
     def publish_state(self) -> None:
         """The step's odometry first (the controller answers it), then drive state and clock."""
-        odom, drive, clock = state_messages(self.sim)
+        odom, drive, clock = serialized_state(self.sim)
         self.odom_pub.publish(odom)
         self.state_pub.publish(drive)
         if self.clock_pub is not None:
@@ -179,36 +186,15 @@ class SimNode(Node):
         self.last_publish_wall = time.monotonic()
 
 
-def state_messages(sim: Simulator) -> tuple[Odometry, DriveState, Clock]:
-    """Odometry (pose in `odom`, twist in `base_link`), DriveState and Clock of the current step."""
-    sec, nanosec = to_ros_time(sim.time_ns)
+def serialized_state(sim: Simulator) -> tuple[bytes, bytes, bytes]:
+    """Odometry (pose in `odom`, twist in `base_link`), DriveState and Clock of the current step,
+    serialized (maarco_sim.wire)."""
+    stamp = to_ros_time(sim.time_ns)
     state = sim.state
-    odom = Odometry()
-    odom.header.stamp.sec, odom.header.stamp.nanosec = sec, nanosec
-    odom.header.frame_id = "odom"
-    odom.child_frame_id = "base_link"
-    pose = odom.pose.pose
-    pose.position.x, pose.position.y, pose.position.z = state.position.tolist()
-    pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z = state.quaternion.tolist()
-    twist = odom.twist.twist
-    nu = state.velocity.tolist()
-    twist.linear.x, twist.linear.y, twist.linear.z = nu[:3]
-    twist.angular.x, twist.angular.y, twist.angular.z = nu[3:]
-    drive = DriveState()
-    drive.header.stamp = odom.header.stamp
-    drive.header.frame_id = "base_link"
-    drive.thrust_left, drive.thrust_right, drive.ballast_left, drive.ballast_right = sim.applied
-    (
-        drive.thrust_left_saturated,
-        drive.thrust_right_saturated,
-        drive.ballast_left_saturated,
-        drive.ballast_right_saturated,
-    ) = sim.saturated
-    drive.command_timed_out = sim.timed_out
-    drive.rejected_commands = sim.rejected_commands
-    clock = Clock()
-    clock.clock = odom.header.stamp
-    return odom, drive, clock
+    w, x, y, z = state.quaternion.tolist()
+    odom = encode_odometry(stamp, "odom", "base_link", state.position.tolist(), (x, y, z, w), state.velocity.tolist())
+    drive = encode_drive_state(stamp, "base_link", sim.applied, sim.saturated, sim.timed_out, sim.rejected_commands)
+    return odom, drive, encode_clock(stamp)
 
 
 def _positive(value: object, name: str) -> float:

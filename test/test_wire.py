@@ -1,0 +1,101 @@
+"""maarco_sim.wire against rclpy's own serialization (no DDS): every encoder's bytes deserialize to
+the intended message, in rclpy and in rosbags, and every decoder reads rclpy's bytes back."""
+
+import math
+
+import pytest
+from nav_msgs.msg import Odometry
+from rclpy.serialization import deserialize_message, serialize_message
+from rosgraph_msgs.msg import Clock
+
+from maarco_bringup_scripts.typestore import typestore
+from maarco_msgs.msg import DriveCommand, DriveState, TrackingStatus
+from maarco_sim import wire
+
+FRAMES = ["odom", "base_link", "", "a", "abc", "abcd", "world/ünïcode"]  # every alignment of what follows
+
+
+@pytest.mark.parametrize("frame_id", FRAMES)
+@pytest.mark.parametrize("child_frame_id", ["base_link", "", "xyz"])
+def test_odometry_encodes_as_rclpy_reads_it(frame_id: str, child_frame_id: str) -> None:
+    data = wire.encode_odometry((12, 345), frame_id, child_frame_id, [1.0, -2.0, 3.5], [0.1, 0.2, 0.3, 0.9], range(6))
+    msg = deserialize_message(data, Odometry)
+    assert (msg.header.stamp.sec, msg.header.stamp.nanosec, msg.header.frame_id) == (12, 345, frame_id)
+    assert msg.child_frame_id == child_frame_id
+    p, q = msg.pose.pose.position, msg.pose.pose.orientation
+    assert [p.x, p.y, p.z, q.x, q.y, q.z, q.w] == [1.0, -2.0, 3.5, 0.1, 0.2, 0.3, 0.9]
+    t = msg.twist.twist
+    assert [t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z] == list(range(6))
+    assert not msg.pose.covariance.any() and not msg.twist.covariance.any()
+    assert len(serialize_message(msg)) == len(data)
+    assert typestore().deserialize_cdr(data, "nav_msgs/msg/Odometry").child_frame_id == child_frame_id
+
+
+@pytest.mark.parametrize("frame_id", FRAMES)
+def test_odometry_decodes_what_rclpy_writes(frame_id: str) -> None:
+    msg = Odometry()
+    msg.header.stamp.sec, msg.header.stamp.nanosec, msg.header.frame_id = -3, 999_999_999, frame_id
+    msg.child_frame_id = "base_link"
+    msg.pose.pose.position.x, msg.pose.pose.orientation.w = 4.25, 1.0
+    msg.pose.covariance[0] = 7.0  # skipped, not mistaken for the twist
+    msg.twist.twist.linear.y, msg.twist.twist.angular.z = -0.5, 0.125
+    decoded = wire.decode_odometry(serialize_message(msg))
+    assert decoded.stamp == (-3, 999_999_999) and decoded.frame_id == frame_id
+    assert decoded.child_frame_id == "base_link"
+    assert decoded.position == (4.25, 0.0, 0.0) and decoded.orientation_xyzw == (0.0, 0.0, 0.0, 1.0)
+    assert decoded.twist == (0.0, -0.5, 0.0, 0.0, 0.0, 0.125)
+
+
+@pytest.mark.parametrize("frame_id", FRAMES)
+def test_drive_command_both_ways(frame_id: str) -> None:
+    u = [1.5, -0.25, math.inf, -1e-300]
+    msg = deserialize_message(wire.encode_drive_command((7, 8), frame_id, u), DriveCommand)
+    assert [msg.thrust_left, msg.thrust_right, msg.ballast_left, msg.ballast_right] == u
+    assert msg.header.frame_id == frame_id
+    assert wire.decode_drive_command(serialize_message(msg)) == ((7, 8), frame_id, tuple(u))
+
+
+def test_nan_survives_the_round_trip_for_the_node_to_reject() -> None:
+    decoded = wire.decode_drive_command(wire.encode_drive_command((0, 0), "base_link", [math.nan, 0.0, 0.0, 0.0]))
+    assert math.isnan(decoded.u[0])
+
+
+@pytest.mark.parametrize("frame_id", FRAMES)
+def test_drive_state_and_clock(frame_id: str) -> None:
+    data = wire.encode_drive_state((1, 2), frame_id, [0.1, 0.2, 0.3, 0.4], [True, False, False, True], True, 2**32 - 1)
+    msg = deserialize_message(data, DriveState)
+    assert [msg.thrust_left, msg.thrust_right, msg.ballast_left, msg.ballast_right] == [0.1, 0.2, 0.3, 0.4]
+    flags = [msg.thrust_left_saturated, msg.thrust_right_saturated, msg.ballast_left_saturated]
+    assert [*flags, msg.ballast_right_saturated, msg.command_timed_out] == [True, False, False, True, True]
+    assert msg.rejected_commands == 2**32 - 1 and msg.header.frame_id == frame_id
+    clock = deserialize_message(wire.encode_clock((5, 6)), Clock)
+    assert (clock.clock.sec, clock.clock.nanosec) == (5, 6)
+
+
+@pytest.mark.parametrize("frame_id", FRAMES)
+def test_tracking_status(frame_id: str) -> None:
+    six = [[float(10 * k + i) for i in range(6)] for k in range(7)]
+    fields = wire.TrackingFields(
+        *six[:3], 0.5, -0.25, *six[3:], [1.0, 2.0, 3.0, 4.0], [False, True, True, False], True, False, 9.75
+    )
+    msg = deserialize_message(wire.encode_tracking_status((3, 4), frame_id, fields), TrackingStatus)
+    arrays = [msg.desired_pose, msg.desired_velocity, msg.pose_error, msg.composite_error, msg.commanded_wrench]
+    assert [a.tolist() for a in [*arrays, msg.realised_wrench, msg.unrealised_wrench]] == six
+    assert (msg.position_error_norm, msg.heading_error, msg.reference_time) == (0.5, -0.25, 9.75)
+    assert msg.drive_command.tolist() == [1.0, 2.0, 3.0, 4.0] and msg.saturated == [False, True, True, False]
+    assert (msg.allocation_singular, msg.has_reference, msg.header.frame_id) == (True, False, frame_id)
+
+
+def test_malformed_bytes_are_a_clear_error() -> None:
+    good = wire.encode_odometry((1, 2), "odom", "base_link", [0.0] * 3, [0.0, 0.0, 0.0, 1.0], [0.0] * 6)
+    for bad, reason in [
+        (good[:-1], "cut short"),
+        (good[:20], "bad string length 5 at byte 12"),
+        (b"", "not a plain-CDR"),
+        (b"\x00\x07\x00\x00" + good[4:], "not a plain-CDR"),
+        (good[:12] + b"\xff\xff\xff\x7f" + good[16:], "bad string length"),
+    ]:
+        with pytest.raises(wire.WireError, match=reason):
+            wire.decode_odometry(bad)
+    with pytest.raises(wire.WireError, match="DriveCommand cut short"):
+        wire.decode_drive_command(wire.encode_drive_command((0, 0), "base_link", [0.0] * 4)[:-8])
