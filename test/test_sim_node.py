@@ -95,7 +95,7 @@ def test_malformed_command_rejected_and_parameter_services_answer(ros_peer: RosP
         assert ros_peer.spin_until(lambda: len(driver.odom) >= 50, 60), stop(sim)
     finally:
         log = stop(sim)
-    assert [v.string_value for v in answer.result().values][0] == "lockstep"
+    assert answer.result().values[0].string_value == "lockstep"
     assert answer.result().values[1].double_value == 0.02
     assert driver.odom[-1].twist.twist.linear.x > 0 and driver.states[-1].rejected_commands == 0
     assert "rejected drive command: maarco_msgs/msg/DriveCommand cut short" in log
