@@ -27,7 +27,10 @@ def test_world_and_body_forms_agree() -> None:
     law = TrackingLaw(MODEL, 1.3, (10, 9, 8, 1, 2, 3))
     for _ in range(50):
         case = _random_case()
-        np.testing.assert_allclose(law.world_form(*case).tau, law.body_form(*case).tau, rtol=1e-9, atol=1e-10)
+        world, body = law.world_form(*case), law.body_form(*case)  # matrices; scalars
+        np.testing.assert_allclose(world.tau, body.tau, rtol=1e-9, atol=1e-10)
+        for name in ("error", "error_rate", "composite_error"):
+            np.testing.assert_allclose(getattr(world, name), getattr(body, name), rtol=1e-12, atol=1e-12)
 
 
 def test_m_star_dot_minus_two_c_star_is_skew_symmetric() -> None:
@@ -53,6 +56,9 @@ def test_allocation_reproduces_actuated_rows_and_respects_limits() -> None:
         assert not result.singular and not any(result.saturated)
         big = allocate(50 * tau, phi, theta, MODEL.params.d_hd, coeff.thrust_max, coeff.ballast_max)
         assert np.all(np.abs(big.u[:2]) <= coeff.thrust_max) and np.all(np.abs(big.u[2:]) <= coeff.ballast_max)
+        b_matrix = MODEL.input_matrix(np.array([0, 0, 0, phi, theta, 0]))
+        np.testing.assert_allclose(big.realised, b_matrix @ big.u, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(big.unrealised, 50 * tau - big.realised, rtol=1e-12, atol=1e-12)
     on_side = allocate(np.array([1.0, 0, 1.0, 0.1, 0, 0.1]), math.pi / 2, 0.0, MODEL.params.d_hd, 10, 5)
     assert on_side.singular and np.all(np.isfinite(on_side.u))
 

@@ -51,6 +51,23 @@ def test_scalar_acceleration_equals_the_matrix_equation() -> None:
         )
 
 
+def test_scalar_inverse_dynamics_equals_the_matrix_equation() -> None:
+    model = VehicleModel(VehicleParams(linear_damping=(-0.1, -0.2, -0.3, -0.01, -0.02, -0.03), z_b=0.01))
+    for _ in range(50):
+        eta, nu, _ = _random_state()
+        nu_r, nu_r_dot = RNG.normal(size=6), RNG.normal(size=6)
+        expected = (
+            model.mass_matrix() @ nu_r_dot
+            + model.coriolis_matrix(nu) @ nu_r
+            + model.damping_matrix(nu) @ nu
+            + model.restoring_forces(eta)
+        )
+        ct = math.cos(eta[4])
+        up = (-math.sin(eta[4]), ct * math.sin(eta[3]), ct * math.cos(eta[3]))
+        tau = model.inverse_dynamics(up, nu.tolist(), nu_r.tolist(), nu_r_dot.tolist())
+        np.testing.assert_allclose(tau, expected, rtol=1e-12, atol=1e-12)
+
+
 def _energy(model: VehicleModel, state: VehicleState) -> float:
     nu = state.velocity
     return 0.5 * nu @ model.mass_matrix() @ nu + model.potential_energy(state.eta())

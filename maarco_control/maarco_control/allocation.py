@@ -36,35 +36,43 @@ def allocate(tau: Array, phi: float, theta: float, d_hd: float, thrust_max: floa
     """u for the wrench tau [N, N m] at roll phi and pitch theta [rad]; d_hd [m], limits [N]."""
     ct = math.cos(theta)
     up = (-math.sin(theta), ct * math.sin(phi), ct * math.cos(phi))
-    e1, _, e3 = up
+    e1, e2, e3 = up
     d = d_hd
     X, Z, K, N = (float(tau[i]) for i in ACTUATED_ROWS)
-    b_matrix = input_matrix(up, d)
     singular = abs(e3) < SINGULAR_E3
     if singular:
-        rows = b_matrix[list(ACTUATED_ROWS)]
+        rows = input_matrix(up, d)[list(ACTUATED_ROWS)]
         wanted = np.array([X, Z, K, N])
-        u = np.linalg.solve(rows.T @ rows + DAMPING**2 * np.eye(4), rows.T @ wanted)
+        u = np.linalg.solve(rows.T @ rows + DAMPING**2 * np.eye(4), rows.T @ wanted).tolist()
     else:
         ballast_sum = Z / e3  # b_L + b_R
         ballast_diff = K / (d * e3)  # b_L - b_R
         thrust_sum = X - e1 * ballast_sum  # T_L + T_R
         thrust_diff = N / d + e1 * ballast_diff  # T_R - T_L
-        u = 0.5 * np.array(
-            [
-                thrust_sum - thrust_diff,
-                thrust_sum + thrust_diff,
-                ballast_sum + ballast_diff,
-                ballast_sum - ballast_diff,
-            ]
-        )
-    limits = np.array([thrust_max, thrust_max, ballast_max, ballast_max])
-    clipped = np.clip(u, -limits, limits)
-    saturated = tuple(bool(s) for s in (clipped != u))
-    realised = b_matrix @ clipped
+        u = [
+            0.5 * (thrust_sum - thrust_diff),
+            0.5 * (thrust_sum + thrust_diff),
+            0.5 * (ballast_sum + ballast_diff),
+            0.5 * (ballast_sum - ballast_diff),
+        ]
+    limits = (thrust_max, thrust_max, ballast_max, ballast_max)
+    t_l, t_r, b_l, b_r = clipped = [min(max(ui, -limit), limit) for ui, limit in zip(u, limits, strict=True)]
+    saturated = (clipped[0] != u[0], clipped[1] != u[1], clipped[2] != u[2], clipped[3] != u[3])
+    # B(eta) u (the columns of `input_matrix`)
+    b_sum = b_l + b_r
+    realised = np.array(
+        [
+            t_l + t_r + e1 * b_sum,
+            e2 * b_sum,
+            e3 * b_sum,
+            d * e3 * (b_l - b_r),
+            0.0,
+            d * (t_r - t_l) + d * e1 * (b_r - b_l),
+        ]
+    )
     return Allocation(
-        u=clipped,
-        saturated=(saturated[0], saturated[1], saturated[2], saturated[3]),
+        u=np.array(clipped),
+        saturated=saturated,
         singular=singular,
         realised=realised,
         unrealised=np.asarray(tau, dtype=float) - realised,

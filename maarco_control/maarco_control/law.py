@@ -10,6 +10,7 @@ M, C, D, g are those of a `maarco_sim.model.VehicleModel` (the controller's own 
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 
@@ -52,7 +53,8 @@ class TrackingLaw:
         self.k_matrix = diagonal_gain(k_gain, "k_gain")
         self._lambda = np.diag(self.lambda_matrix).copy()
         self._k = np.diag(self.k_matrix).copy()
-        self._mass_diag = np.diag(model.mass_matrix()).copy()
+        self._lambda_list: list[float] = self._lambda.tolist()
+        self._k_list: list[float] = self._k.tolist()
 
     def errors(self, eta: Array, eta_dot: Array, eta_d: Array, eta_d_dot: Array) -> tuple[Array, Array, Array]:
         """(e, e_dot, S), roll and yaw errors wrapped to (-pi, pi]."""
@@ -63,24 +65,71 @@ class TrackingLaw:
         return e, e_dot, e_dot + self._lambda * e
 
     def body_form(self, eta: Array, nu: Array, eta_d: Array, eta_d_dot: Array, eta_d_ddot: Array) -> LawOutput:
-        """The law in the body frame (the one the controller runs)."""
-        j = jacobian(eta)
-        j_inv = jacobian_inverse(eta)
-        eta_dot = j @ nu
-        e, e_dot, s = self.errors(eta, eta_dot, eta_d, eta_d_dot)
-        eta_r_dot = eta_d_dot - self._lambda * e
-        eta_r_ddot = eta_d_ddot - self._lambda * e_dot
-        nu_r = j_inv @ eta_r_dot
-        nu_r_dot = j_inv @ (eta_r_ddot - jacobian_derivative(eta, eta_dot) @ nu_r)
-        model = self.model
-        tau = (
-            self._mass_diag * nu_r_dot
-            + model.coriolis_matrix(nu) @ nu_r
-            + model.damping_matrix(nu) @ nu
-            + model.restoring_forces(eta)
-            - j.T @ (self._k * s)
+        """The law in the body frame (the one the controller runs), written out in scalars: the
+        blocks of J = diag(R, T), J^-1 and J_dot (kinematics.py) applied without building them."""
+        x, y, z, phi, theta, psi = eta.tolist()
+        uu, vv, ww, pp, qq, rr = nu_list = nu.tolist()
+        cf, sf, ct, st = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta)
+        cp, sp = math.cos(psi), math.sin(psi)
+        tt = st / ct
+        # R (body to world) by rows
+        r00, r01, r02 = cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st
+        r10, r11, r12 = sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf
+        r20, r21, r22 = -st, ct * sf, ct * cf
+        # eta_dot = J nu
+        dphi = pp + sf * tt * qq + cf * tt * rr
+        dtheta = cf * qq - sf * rr
+        dpsi = (sf * qq + cf * rr) / ct
+        eta_dot = [
+            r00 * uu + r01 * vv + r02 * ww,
+            r10 * uu + r11 * vv + r12 * ww,
+            r20 * uu + r21 * vv + r22 * ww,
+            dphi,
+            dtheta,
+            dpsi,
+        ]
+        d, d_dot, d_ddot = eta_d.tolist(), eta_d_dot.tolist(), eta_d_ddot.tolist()
+        lam, k = self._lambda_list, self._k_list
+        e = [x - d[0], y - d[1], z - d[2], wrap_angle(phi - d[3]), theta - d[4], wrap_angle(psi - d[5])]
+        e_dot = [eta_dot[i] - d_dot[i] for i in range(6)]
+        s = [e_dot[i] + lam[i] * e[i] for i in range(6)]
+        a = [d_dot[i] - lam[i] * e[i] for i in range(6)]  # eta_r_dot
+        b = [d_ddot[i] - lam[i] * e_dot[i] for i in range(6)]  # eta_r_ddot
+        # nu_r = J^-1 eta_r_dot
+        vr = (
+            r00 * a[0] + r10 * a[1] + r20 * a[2],
+            r01 * a[0] + r11 * a[1] + r21 * a[2],
+            r02 * a[0] + r12 * a[1] + r22 * a[2],
         )
-        return LawOutput(tau=tau, error=e, error_rate=e_dot, composite_error=s)
+        wr = (a[3] - st * a[5], cf * a[4] + ct * sf * a[5], -sf * a[4] + ct * cf * a[5])
+        # nu_r_dot = J^-1 (eta_r_ddot - J_dot nu_r): linear R^T b - w x v_r (R_dot = R S(w)),
+        # angular T^-1 (b - T_dot w_r)
+        sec2 = 1.0 / (ct * ct)
+        t01 = cf * tt * dphi + sf * sec2 * dtheta
+        t02 = -sf * tt * dphi + cf * sec2 * dtheta
+        t21 = (cf * dphi + sf * tt * dtheta) / ct
+        t22 = (-sf * dphi + cf * tt * dtheta) / ct
+        ba3 = b[3] - (t01 * wr[1] + t02 * wr[2])
+        ba4 = b[4] - (-sf * dphi * wr[1] - cf * dphi * wr[2])
+        ba5 = b[5] - (t21 * wr[1] + t22 * wr[2])
+        nu_r_dot = [
+            r00 * b[0] + r10 * b[1] + r20 * b[2] - (qq * vr[2] - rr * vr[1]),
+            r01 * b[0] + r11 * b[1] + r21 * b[2] - (rr * vr[0] - pp * vr[2]),
+            r02 * b[0] + r12 * b[1] + r22 * b[2] - (pp * vr[1] - qq * vr[0]),
+            ba3 - st * ba5,
+            cf * ba4 + ct * sf * ba5,
+            -sf * ba4 + ct * cf * ba5,
+        ]
+        tau = self.model.inverse_dynamics((r20, r21, r22), nu_list, [*vr, *wr], nu_r_dot)
+        # - J^T K S: linear R^T (K s), angular T^T (K s)
+        ks = [k[i] * s[i] for i in range(6)]
+        tau[0] -= r00 * ks[0] + r10 * ks[1] + r20 * ks[2]
+        tau[1] -= r01 * ks[0] + r11 * ks[1] + r21 * ks[2]
+        tau[2] -= r02 * ks[0] + r12 * ks[1] + r22 * ks[2]
+        tau[3] -= ks[3]
+        tau[4] -= sf * tt * ks[3] + cf * ks[4] + sf / ct * ks[5]
+        tau[5] -= cf * tt * ks[3] - sf * ks[4] + cf / ct * ks[5]
+        return LawOutput(tau=np.array(tau), error=np.array(e), error_rate=np.array(e_dot), composite_error=np.array(s))
 
     def world_form(self, eta: Array, nu: Array, eta_d: Array, eta_d_dot: Array, eta_d_ddot: Array) -> LawOutput:
         """The paper's form (eqs. 17-18) with M*, C*, D*, G* (the G* correction of MODEL.md)."""

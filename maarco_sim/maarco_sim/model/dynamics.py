@@ -131,6 +131,37 @@ class VehicleModel:
             acc.append((tau[i] - cf[i] + drag - g[i]) / self._mass_diag[i])
         return acc
 
+    def inverse_dynamics(
+        self, up: tuple[float, float, float], nu: list[float], nu_r: list[float], nu_r_dot: list[float]
+    ) -> list[float]:
+        """tau = M nu_r_dot + C(nu) nu_r + D(nu) nu + g(e) [N, N m], body frame: the wrench that
+        gives the acceleration nu_r_dot, with C evaluated at nu and applied to nu_r (the controller's
+        term). e = R^T z as in `body_acceleration`; written out term by term in the same way."""
+        e1, e2, _ = up
+        uu, vv, ww, pp, qq, rr = nu
+        xu, xv, xw, xp, xq, xr = nu_r
+        c = self.coeff
+        m = c.m_T
+        a1x, a1y, a1z = c.X_udot * uu, c.Y_vdot * vv, c.Z_wdot * ww
+        a2x, a2y, a2z = c.K_pdot * pp, c.M_qdot * qq, c.N_rdot * rr
+        ix, iy, iz = c.I_xx * pp, c.I_yy * qq, c.I_zz * rr
+        # C(nu) x = [m w x x_v + a1 x x_w ; x_w x (I w) + a1 x x_v + a2 x x_w]
+        cx = (
+            m * (qq * xw - rr * xv) + (a1y * xr - a1z * xq),
+            m * (rr * xu - pp * xw) + (a1z * xp - a1x * xr),
+            m * (pp * xv - qq * xu) + (a1x * xq - a1y * xp),
+            (xq * iz - xr * iy) + (a1y * xw - a1z * xv) + (a2y * xr - a2z * xq),
+            (xr * ix - xp * iz) + (a1z * xu - a1x * xw) + (a2z * xp - a2x * xr),
+            (xp * iy - xq * ix) + (a1x * xv - a1y * xu) + (a2x * xq - a2y * xp),
+        )
+        bz = self._buoyancy_moment
+        g = (0.0, 0.0, 0.0, bz * e2, -bz * e1, 0.0)
+        tau = []
+        for i, nu_i in enumerate(nu):
+            drag = (self._quadratic_drag[i] * abs(nu_i) + self._linear_drag[i]) * nu_i
+            tau.append(self._mass_diag[i] * nu_r_dot[i] + cx[i] - drag + g[i])
+        return tau
+
     def _restoring(self, up: tuple[float, float, float]) -> Array:
         e1, e2, _ = up
         bz = self._buoyancy_moment
