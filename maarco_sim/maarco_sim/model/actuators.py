@@ -43,9 +43,13 @@ class Actuators:
         self.coeff = coeff
         self.dynamics = dynamics if dynamics is not None else ActuatorDynamics()
         self.applied = [0.0, 0.0, 0.0, 0.0]
+        self.has_dynamics = any(getattr(self.dynamics, f.name) > 0.0 for f in dataclasses.fields(ActuatorDynamics))
 
     def update(self, command: list[float], dt: float) -> list[float]:
         """Advance the applied input by dt [s] towards `command` (already clipped); returns it."""
+        if not self.has_dynamics:  # ideal drives: the command applies at once
+            self.applied = list(command)
+            return self.applied
         dyn = self.dynamics
         time_constants = (dyn.thrust_time_constant,) * 2 + (dyn.ballast_time_constant,) * 2
         rate_limits = (dyn.thrust_rate_limit,) * 2 + (dyn.ballast_rate_limit,) * 2

@@ -33,6 +33,7 @@ class VehicleModel:
         self._quadratic_drag = (c.X_uu, c.Y_vv, c.Z_ww, c.K_pp, c.M_qq, c.N_rr)
         self._linear_drag = self.params.linear_damping
         self._buoyancy_moment = c.weight * self.params.z_b  # B z_b [N m]
+        self._inertial = (c.m_T, c.X_udot, c.Y_vdot, c.Z_wdot, c.K_pdot, c.M_qdot, c.N_rdot, c.I_xx, c.I_yy, c.I_zz)
 
     # --- the textbook terms -------------------------------------------------------------------
     def coefficients(self) -> dict[str, float]:
@@ -97,39 +98,33 @@ class VehicleModel:
         e1, e2, e3 = up
         uu, vv, ww, pp, qq, rr = nu
         t_l, t_r, b_l, b_r = u
-        c = self.coeff
+        m, x_ud, y_vd, z_wd, k_pd, m_qd, n_rd, i_xx, i_yy, i_zz = self._inertial
         d = self.params.d_hd
-        m = c.m_T
         # a1 = [X_udot u, Y_vdot v, Z_wdot w], a2 = [K_pdot p, M_qdot q, N_rdot r], I w
-        a1x, a1y, a1z = c.X_udot * uu, c.Y_vdot * vv, c.Z_wdot * ww
-        a2x, a2y, a2z = c.K_pdot * pp, c.M_qdot * qq, c.N_rdot * rr
-        ix, iy, iz = c.I_xx * pp, c.I_yy * qq, c.I_zz * rr
-        # C(nu) nu = [m w x v + a1 x w ; w x (I w) + a1 x v + a2 x w]
-        cf = (
-            m * (qq * ww - rr * vv) + (a1y * rr - a1z * qq),
-            m * (rr * uu - pp * ww) + (a1z * pp - a1x * rr),
-            m * (pp * vv - qq * uu) + (a1x * qq - a1y * pp),
-            (qq * iz - rr * iy) + (a1y * ww - a1z * vv) + (a2y * rr - a2z * qq),
-            (rr * ix - pp * iz) + (a1z * uu - a1x * ww) + (a2z * pp - a2x * rr),
-            (pp * iy - qq * ix) + (a1x * vv - a1y * uu) + (a2x * qq - a2y * pp),
-        )
+        a1x, a1y, a1z = x_ud * uu, y_vd * vv, z_wd * ww
+        a2x, a2y, a2z = k_pd * pp, m_qd * qq, n_rd * rr
+        ix, iy, iz = i_xx * pp, i_yy * qq, i_zz * rr
         # tau = B(eta) u: thrust along body x and ballast along world up, both at (0, +-d, 0).
         b_sum = b_l + b_r
-        tau = (
-            t_l + t_r + e1 * b_sum,
-            e2 * b_sum,
-            e3 * b_sum,
-            d * e3 * (b_l - b_r),
-            0.0,
-            d * (t_r - t_l) + d * e1 * (b_r - b_l),
-        )
         # g(eta): the buoyancy couple B z_b about the CM.
-        g = (0.0, 0.0, 0.0, self._buoyancy_moment * e2, -self._buoyancy_moment * e1, 0.0)
-        acc = []
-        for i, nu_i in enumerate(nu):
-            drag = (self._quadratic_drag[i] * abs(nu_i) + self._linear_drag[i]) * nu_i
-            acc.append((tau[i] - cf[i] + drag - g[i]) / self._mass_diag[i])
-        return acc
+        bz = self._buoyancy_moment
+        # drag -D(nu) nu: quadratic and linear per axis
+        qd, ld = self._quadratic_drag, self._linear_drag
+        m0, m1, m2, m3, m4, m5 = self._mass_diag
+        # nu_dot_i = (tau_i - [C(nu) nu]_i - [D(nu) nu]_i - g_i) / M_ii, with
+        # C(nu) nu = [m w x v + a1 x w ; w x (I w) + a1 x v + a2 x w]
+        return [
+            (t_l + t_r + e1 * b_sum - m * (qq * ww - rr * vv) - (a1y * rr - a1z * qq)
+             + (qd[0] * abs(uu) + ld[0]) * uu) / m0,
+            (e2 * b_sum - m * (rr * uu - pp * ww) - (a1z * pp - a1x * rr) + (qd[1] * abs(vv) + ld[1]) * vv) / m1,
+            (e3 * b_sum - m * (pp * vv - qq * uu) - (a1x * qq - a1y * pp) + (qd[2] * abs(ww) + ld[2]) * ww) / m2,
+            (d * e3 * (b_l - b_r) - (qq * iz - rr * iy) - (a1y * ww - a1z * vv) - (a2y * rr - a2z * qq)
+             + (qd[3] * abs(pp) + ld[3]) * pp - bz * e2) / m3,
+            (-(rr * ix - pp * iz) - (a1z * uu - a1x * ww) - (a2z * pp - a2x * rr)
+             + (qd[4] * abs(qq) + ld[4]) * qq + bz * e1) / m4,
+            (d * (t_r - t_l) + d * e1 * (b_r - b_l) - (pp * iy - qq * ix) - (a1x * vv - a1y * uu)
+             - (a2x * qq - a2y * pp) + (qd[5] * abs(rr) + ld[5]) * rr) / m5,
+        ]  # fmt: skip
 
     def inverse_dynamics(
         self, up: tuple[float, float, float], nu: list[float], nu_r: list[float], nu_r_dot: list[float]

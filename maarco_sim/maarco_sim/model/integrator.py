@@ -90,12 +90,13 @@ class Integrator:
         """One RK4 step of the state list x under u held constant; raises on a non-finite result."""
         h = self.dt if dt is None else dt
         f = self.derivative
+        half = 0.5 * h
         k1 = f(x, u)
-        k2 = f([xi + 0.5 * h * ki for xi, ki in zip(x, k1, strict=True)], u)
-        k3 = f([xi + 0.5 * h * ki for xi, ki in zip(x, k2, strict=True)], u)
+        k2 = f([xi + half * ki for xi, ki in zip(x, k1, strict=True)], u)  # (all lists of 13)
+        k3 = f([xi + half * ki for xi, ki in zip(x, k2, strict=True)], u)
         k4 = f([xi + h * ki for xi, ki in zip(x, k3, strict=True)], u)
         h6 = h / 6.0
-        y = [xi + h6 * (a + 2.0 * b + 2.0 * c + d) for xi, a, b, c, d in zip(x, k1, k2, k3, k4, strict=True)]
+        y = [xi + h6 * (a + 2.0 * (b + c) + d) for xi, a, b, c, d in zip(x, k1, k2, k3, k4, strict=True)]
         norm = math.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6])
         if not math.isfinite(norm + sum(y)) or norm == 0.0:
             raise NonFiniteStateError(f"integration step of {h} s gave a non-finite state from x={x} under u={u}")

@@ -97,9 +97,13 @@ def quaternion_from_euler(phi: float, theta: float, psi: float) -> Array:
     )
 
 
-def euler_from_quaternion(q: Array) -> Array:
+def euler_from_quaternion(q: Array | list[float]) -> Array:
     """ZYX Euler angles [phi, theta, psi] of the quaternion [w, x, y, z] (normalised first)."""
-    w, x, y, z = np.asarray(q, dtype=float) / np.linalg.norm(q)
+    w, x, y, z = (float(v) for v in q)
+    n2 = w * w + x * x + y * y + z * z
+    if n2 != 1.0:
+        n = math.sqrt(n2)
+        w, x, y, z = w / n, x / n, y / n, z / n
     phi = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
     theta = math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
     psi = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
