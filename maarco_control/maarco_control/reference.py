@@ -30,11 +30,11 @@ class Reference:
         self.times = np.asarray(times, dtype=float)
         self.etas = np.asarray(etas, dtype=float)
         self._breaks = self.times.tolist()
+        # Per segment k and DOF: the cubic's coefficients (c3, c2, c1, c0), highest power first.
+        self._segments: list[list[tuple[float, float, float, float]]] = []
         if len(self.times) >= 2:
-            spline = CubicSpline(self.times, self.etas, axis=0, bc_type="not-a-knot")
-            self._coefficients = np.ascontiguousarray(spline.c)  # (4, N-1, 6), highest power first
-        else:
-            self._coefficients = np.zeros((4, 0, 6))
+            c = CubicSpline(self.times, self.etas, axis=0, bc_type="not-a-knot").c  # (4, N-1, 6)
+            self._segments = [[tuple(c[:, k, i].tolist()) for i in range(6)] for k in range(c.shape[1])]
 
     @classmethod
     def from_poses(cls, times: Sequence[float], positions: Array, quaternions: Array) -> Reference:
@@ -91,8 +91,8 @@ class Reference:
             return self.etas[-1].copy(), np.zeros(6), np.zeros(6)
         k = bisect.bisect_right(breaks, t) - 1
         dt = t - breaks[k]
-        c3, c2, c1, c0 = self._coefficients[:, k]
-        position = ((c3 * dt + c2) * dt + c1) * dt + c0
-        velocity = (3.0 * c3 * dt + 2.0 * c2) * dt + c1
-        acceleration = 6.0 * c3 * dt + 2.0 * c2
-        return position, velocity, acceleration
+        segment = self._segments[k]
+        position = [((c3 * dt + c2) * dt + c1) * dt + c0 for c3, c2, c1, c0 in segment]
+        velocity = [(3.0 * c3 * dt + 2.0 * c2) * dt + c1 for c3, c2, c1, _ in segment]
+        acceleration = [6.0 * c3 * dt + 2.0 * c2 for c3, c2, _, _ in segment]
+        return np.array(position), np.array(velocity), np.array(acceleration)

@@ -14,6 +14,7 @@ import ctypes
 import os
 import signal
 import sys
+import time
 from collections.abc import Callable, Iterator
 from types import FrameType
 from typing import Any
@@ -65,46 +66,44 @@ class NodeSpinner:
 
     rclpy's executor rebuilds its wait set from every entity and wraps each callback in a Task on
     every call, about 85 us per callback on these machines, several times per lockstep step. This
-    loop waits on the node's entities with one reused wait set and calls subscription and timer
-    callbacks directly. Anything else that becomes ready (parameter and type-description services,
-    QoS event handlers, guard conditions) goes to a SingleThreadedExecutor of the node, so `ros2
-    param` and the rest behave as usual.
+    loop waits on the node's subscriptions and timers with one reused wait set and calls their
+    callbacks directly. Everything else (parameter and type-description services, QoS event
+    handlers, guard conditions) is served by a SingleThreadedExecutor of the node every
+    SERVICE_POLL seconds, so `ros2 param` and the rest behave as usual.
     """
+
+    SERVICE_POLL = 0.05  # wall [s]
 
     def __init__(self, node: Node) -> None:
         self.node = node
         self.fallback = SingleThreadedExecutor(context=node.context)
         self.fallback.add_node(node)
         self._wait_set: Any = None
-        self._wait_set_size: tuple[int, ...] = ()
+        self._wait_set_size = (-1, -1)
+        self._next_poll = time.monotonic()
 
     def spin_once(self, timeout_sec: float) -> None:
-        """Wait up to timeout_sec [s] (wall) for work, then do all that is ready."""
+        """Wait up to timeout_sec [s] (wall) for a message or a timer, then do all that is ready."""
+        now = time.monotonic()
+        if now >= self._next_poll:
+            self._next_poll = now + self.SERVICE_POLL
+            self.fallback.spin_once(timeout_sec=0)
         node = self.node
         subscriptions, timers = list(node.subscriptions), list(node.timers)
-        services, guards, waitables = list(node.services), list(node.guards), list(node.waitables)
-        wait_set = self._wait_set_for(subscriptions, timers, services, guards, waitables)
+        if self._wait_set_size != (len(subscriptions), len(timers)):
+            self._wait_set_size = (len(subscriptions), len(timers))
+            self._wait_set = _rclpy.WaitSet(len(subscriptions), 0, len(timers), 0, 0, 0, node.context.handle)
+        wait_set = self._wait_set
         wait_set.clear_entities()
         for subscription in subscriptions:
             wait_set.add_subscription(subscription.handle)
         for timer in timers:
             wait_set.add_timer(timer.handle)
-        for service in services:
-            wait_set.add_service(service.handle)
-        for guard in guards:
-            wait_set.add_guard_condition(guard.handle)
-        for waitable in waitables:
-            waitable.add_to_wait_set(wait_set)
-        wait_set.wait(round(timeout_sec * 1e9))
+        wait_set.wait(round(min(timeout_sec, self._next_poll - now) * 1e9))
         if not node.context.ok():
             return
         ready_timers = wait_set.get_ready_entities("timer")
         ready_subscriptions = wait_set.get_ready_entities("subscription")
-        others_ready = (
-            bool(wait_set.get_ready_entities("service"))
-            or bool(wait_set.get_ready_entities("guard_condition"))
-            or any(waitable.is_ready(wait_set) for waitable in waitables)
-        )
         for timer in timers:
             if timer.handle.pointer in ready_timers and timer.handle.is_timer_ready():
                 timer.handle.call_timer()
@@ -112,16 +111,6 @@ class NodeSpinner:
         for subscription in subscriptions:
             if subscription.handle.pointer in ready_subscriptions:
                 _take_and_call(subscription)
-        if others_ready:
-            self.fallback.spin_once(timeout_sec=0)
-
-    def _wait_set_for(self, subscriptions: list, timers: list, services: list, guards: list, waitables: list) -> Any:
-        events = sum(waitable.get_num_entities().num_events for waitable in waitables)
-        size = (len(subscriptions), len(guards), len(timers), 0, len(services), events)
-        if size != self._wait_set_size:
-            self._wait_set = _rclpy.WaitSet(*size, self.node.context.handle)
-            self._wait_set_size = size
-        return self._wait_set
 
 
 def _take_and_call(subscription: Subscription) -> None:
