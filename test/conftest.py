@@ -45,8 +45,10 @@ class RosPeer:
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
 
-        for key in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR", "AMENT_PREFIX_PATH"):
-            os.environ[key] = env[key]
+        for key in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR", "AMENT_PREFIX_PATH",
+                    "FASTRTPS_DEFAULT_PROFILES_FILE"):  # fmt: skip
+            if key in env:
+                os.environ[key] = env[key]
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=int(env["ROS_DOMAIN_ID"]))
         self.node = rclpy.create_node("test_peer", context=self.context)

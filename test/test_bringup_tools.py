@@ -265,3 +265,16 @@ def test_up_tracks_a_path_from_another_program(tmp_path: Path, ros_env, ros_peer
     assert odom[-1].pose.pose.position.z == pytest.approx(-0.05, abs=1e-3)
     with Reader(tmp_path / "bag") as reader:
         assert {c.topic for c in reader.connections} >= {"/maarco/odom", "/maarco/reference", "/clock"}
+
+
+def test_isolated_environment_announces_fast_unless_the_user_has_a_profile(monkeypatch: pytest.MonkeyPatch) -> None:
+    from maarco_bringup_scripts.ros_env import FASTDDS_PROFILE_KEYS, ros_environment
+
+    for key in FASTDDS_PROFILE_KEYS:
+        monkeypatch.delenv(key, raising=False)
+    profile = Path(ros_environment(150)["FASTRTPS_DEFAULT_PROFILES_FILE"])
+    assert "<leaseAnnouncement>" in profile.read_text()
+    assert not any(key in ros_environment(None) for key in FASTDDS_PROFILE_KEYS)  # `maarco up`: as the user has it
+    monkeypatch.setenv("FASTDDS_DEFAULT_PROFILES_FILE", "/their/profile.xml")
+    env = ros_environment(150)
+    assert env["FASTDDS_DEFAULT_PROFILES_FILE"] == "/their/profile.xml" and "FASTRTPS_DEFAULT_PROFILES_FILE" not in env

@@ -83,3 +83,30 @@ def test_malformed_odometry_is_rejected_and_good_odometry_answered(ros_peer: Ros
         log = stop(controller)
     assert commands[0].header.stamp.sec == 5 and math.isfinite(commands[0].thrust_left)
     assert "rejected odometry: nav_msgs/msg/Odometry: bad string length 0" in log
+
+
+def test_wait_for_reference_answers_the_latest_odometry_on_it(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """With wait_for_reference, odometry before any Path is not answered; when the Path comes, the
+    latest odometry is answered on it (how a scenario run starts on its reference)."""
+    params = {"use_sim_time": False, "wait_for_reference": True}
+    controller = start_node("maarco_control.controller_node", ros_env, params, tmp_path)
+    commands: list[DriveCommand] = []
+    status: list[TrackingStatus] = []
+    ros_peer.node.create_subscription(DriveCommand, "/maarco/drive_cmd", commands.append, QOS)
+    ros_peer.node.create_subscription(TrackingStatus, "/maarco/tracking", status.append, QOS)
+    odom_pub = ros_peer.node.create_publisher(Odometry, "/maarco/odom", QOS)
+    path_pub = ros_peer.node.create_publisher(Path, "/maarco/reference", LATCHED)
+    try:
+        assert ros_peer.spin_until(lambda: odom_pub.get_subscription_count() == 1, 30), stop(controller)
+        for sec in (1, 2):
+            odom = Odometry()
+            odom.header.stamp.sec, odom.pose.pose.orientation.w = sec, 1.0
+            odom_pub.publish(odom)
+        ros_peer.spin_until(lambda: False, 0.5)
+        assert commands == []
+        path_pub.publish(_path("odom", 0.2, [1.0 + 0.05 * k for k in range(41)]))
+        assert ros_peer.spin_until(lambda: len(status) == 1, 30), stop(controller)
+    finally:
+        stop(controller)
+    assert [c.header.stamp.sec for c in commands] == [2]
+    assert status[0].has_reference

@@ -1,11 +1,13 @@
 """sim_node in a real process, driven over DDS by this test process as a peer."""
 
+import itertools
 import math
 from pathlib import Path
 
 import pytest
 from conftest import RosPeer, start_node, stop
 from nav_msgs.msg import Odometry
+from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -99,6 +101,40 @@ def test_malformed_command_rejected_and_parameter_services_answer(ros_peer: RosP
     assert answer.result().values[1].double_value == 0.02
     assert driver.odom[-1].twist.twist.linear.x > 0 and driver.states[-1].rejected_commands == 0
     assert "rejected drive command: maarco_msgs/msg/DriveCommand cut short" in log
+
+
+def test_paused_holds_sim_time_until_resumed(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """Started paused it publishes nothing; resumed it steps; paused again sim time holds (no stepping
+    on after lockstep_timeout), and the command that came meanwhile is answered on resume."""
+    sim = start_node("maarco_sim.sim_node", ros_env, {"wait_for_subscribers": 1, "paused": True}, tmp_path)
+    driver = Driver(ros_peer, lambda k: (1.0, 1.0, 0.0, 0.0))
+    parameters = AsyncParameterClient(ros_peer.node, "/maarco/sim_node")
+
+    def set_paused(value: bool) -> None:
+        answer = parameters.set_parameters([Parameter("paused", value=value)])
+        assert ros_peer.spin_until(answer.done, 10) and answer.result().results[0].successful
+
+    def wait(seconds: float) -> None:
+        ros_peer.spin_until(lambda: False, seconds)
+
+    try:
+        assert ros_peer.spin_until(parameters.services_are_ready, 30), stop(sim)
+        wait(1.0)  # matched and settled long since
+        assert driver.odom == []
+        set_paused(False)
+        assert ros_peer.spin_until(lambda: len(driver.odom) >= 20, 30), stop(sim)
+        set_paused(True)
+        wait(0.2)
+        held = len(driver.odom)
+        wait(1.5)  # longer than lockstep_timeout
+        assert len(driver.odom) == held
+        set_paused(False)
+        assert ros_peer.spin_until(lambda: len(driver.odom) >= held + 20, 30), stop(sim)
+    finally:
+        log = stop(sim)
+    stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in driver.odom]
+    assert all(later - earlier == 20_000_000 for earlier, later in itertools.pairwise(stamps)), stamps
+    assert "paused: sim time held" in log and "resumed" in log
 
 
 def test_command_timeout_zeroes_thrust_and_holds_ballast(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]

@@ -2,15 +2,19 @@
 
 - the libraries (no ROS): microseconds per acceleration(), per RK4 step, per controller update,
   and simulated seconds per wall second of the bare integrator with a 5 ms step;
-- every scenario through the real nodes in lockstep over DDS with recording, and headless: wall
-  time, real-time factor and (lockstep) the wall time of one lockstep step (a round trip
-  simulator -> controller -> simulator, with the recorder taking every message).
-`--libraries` runs the first part only.
+- the integrator step: how far RK4 at 2.5-20 ms strays from RK4 at 1 ms (why the step is 5 ms);
+- the baseline of this machine in this run: a bare rclpy ping-pong between two processes;
+- every scenario through the real nodes in lockstep over DDS with recording, and headless (best
+  and median of `--repeats` runs): wall time, real-time factor and (lockstep) the wall time of
+  one lockstep step (simulator -> controller -> simulator, the recorder taking every message),
+  also as a ratio to the ping-pong round trip; and headless with a 10 ms integrator step.
+`--libraries` runs the first two parts only.
 """
 
 from __future__ import annotations
 
 import argparse
+import statistics
 import sys
 import tempfile
 import time
@@ -18,8 +22,9 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from pingpong import round_trip_ms  # tools/, beside this script
 
-from maarco_bringup_scripts.closed_loop import scenario_reference
+from maarco_bringup_scripts.closed_loop import run_closed_loop, scenario_reference
 from maarco_bringup_scripts.headless import run_headless
 from maarco_bringup_scripts.orchestrator import TwinConfig, run
 from maarco_bringup_scripts.scenarios import SCENARIOS
@@ -60,26 +65,69 @@ def libraries() -> None:
     print(f"  controller update               {update_us:8.2f} us (reference + law + allocation)")
 
 
-def scenarios() -> None:
-    print("scenarios, recorded to mcap bags")
-    print(f"  {'scenario':<18}{'lockstep wall':>14}{'RTF':>8}{'step':>10}{'headless wall':>15}{'RTF':>8}")
+def integrator_accuracy() -> None:
+    """Why the integrator step is 5 ms: the state's largest difference from a 1 ms reference."""
+    print("integrator step (RK4): largest state difference from dt = 1 ms")
+    print(f"  {'dt':>8}{'sink-yaw-surge, closed loop':>30}{'10 s at full thrust and ballast':>34}")
+    model = VehicleModel()
+    c = model.coeff
+    u = [c.thrust_max, -0.5 * c.thrust_max, c.ballast_max, -c.ballast_max]  # spins at about 7 rad/s
+    closed, open_loop = {}, {}
+    for dt in (0.001, 0.0025, 0.005, 0.01, 0.02):
+        log = run_closed_loop(SCENARIOS["sink-yaw-surge"], model, Tracker(model), integrator_dt=dt)
+        closed[dt] = np.array([state.as_list() for state in log.states])
+        integrator = Integrator(model, dt)
+        x = VehicleState.from_pose(np.array([0, 0, 0, 0.3, 0.2, 0]), np.zeros(6)).as_list()
+        for _ in range(round(10.0 / dt)):
+            x = integrator.step_list(x, u)
+        open_loop[dt] = np.array(x)
+    for dt in (0.0025, 0.005, 0.01, 0.02):
+        closed_error = np.abs(closed[dt] - closed[0.001]).max()
+        open_error = np.abs(open_loop[dt] - open_loop[0.001]).max()
+        print(f"  {dt * 1e3:>5.1f} ms{closed_error:>30.1e}{open_error:>34.1e}")
+
+
+def scenarios(repeats: int) -> None:
+    baseline_ms = round_trip_ms()
+    print(f"baseline: a bare rclpy ping-pong of Odometry between two processes, {baseline_ms:.3f} ms per round trip")
+    print(f"scenarios, recorded to mcap bags (best and median of {repeats} runs each)")
+    print(f"  {'scenario':<18}{'lockstep wall':>14}{'RTF best':>10}{'median':>8}{'step':>9}{'/ping-pong':>11}"
+          f"{'headless wall':>15}{'RTF best':>10}{'median':>8}")  # fmt: skip
     with tempfile.TemporaryDirectory(prefix="maarco-bench-") as tmp:
         for name, scenario in SCENARIOS.items():
-            lockstep = run(TwinConfig(Path(tmp) / f"{name}-dds", scenario))
-            headless = run_headless(TwinConfig(Path(tmp) / f"{name}-headless", scenario))
-            steps = round(scenario.duration * 50)
-            print(f"  {name:<18}{lockstep.wall_time_s:>12.2f} s{scenario.duration / lockstep.wall_time_s:>7.1f}x"
-                  f"{lockstep.wall_time_s / steps * 1e3:>7.2f} ms{headless.wall_time_s:>13.2f} s"
-                  f"{scenario.duration / headless.wall_time_s:>7.0f}x")  # fmt: skip
+            lockstep = sorted(
+                run(TwinConfig(Path(tmp) / f"{name}-dds-{k}", scenario)).wall_time_s for k in range(repeats)
+            )
+            headless = sorted(
+                run_headless(TwinConfig(Path(tmp) / f"{name}-headless-{k}", scenario)).wall_time_s
+                for k in range(repeats)
+            )
+            step_ms = lockstep[0] / round(scenario.duration * 50) * 1e3
+            print(f"  {name:<18}{lockstep[0]:>12.2f} s{scenario.duration / lockstep[0]:>9.1f}x"
+                  f"{scenario.duration / statistics.median(lockstep):>7.1f}x"
+                  f"{step_ms:>6.2f} ms{step_ms / baseline_ms:>10.2f}x"
+                  f"{headless[0]:>13.2f} s{scenario.duration / headless[0]:>9.0f}x"
+                  f"{scenario.duration / statistics.median(headless):>7.0f}x")  # fmt: skip
+        params = Path(tmp) / "dt10.yaml"
+        params.write_text("/**:\n  ros__parameters:\n    integrator_dt: 0.01\n")
+        scenario = SCENARIOS["sink-yaw-surge"]
+        walls = sorted(
+            run_headless(TwinConfig(Path(tmp) / f"dt10-{k}", scenario, params_file=params)).wall_time_s
+            for k in range(repeats)
+        )
+        print(f"  headless sink-yaw-surge with integrator_dt = 10 ms: {scenario.duration / walls[0]:.0f}x best, "
+              f"{scenario.duration / statistics.median(walls):.0f}x median")  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--libraries", action="store_true", help="only the library figures (no ROS)")
+    parser.add_argument("--repeats", type=int, default=3, help="runs of each scenario (default 3)")
     args = parser.parse_args(argv)
     libraries()
+    integrator_accuracy()
     if not args.libraries:
-        scenarios()
+        scenarios(args.repeats)
     return 0
 
 

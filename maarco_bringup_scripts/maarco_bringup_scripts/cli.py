@@ -117,6 +117,7 @@ def _record(args: argparse.Namespace) -> int:
             args.ready_file,
             args.stamp_from_header,
             None if args.until_stamp is None else round(args.until_stamp * 1e9),
+            args.reached_file,
         )
     except BagExistsError as error:
         raise CliError(str(error)) from None
@@ -241,6 +242,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     rec.add_argument("--ready-file", type=Path, help=argparse.SUPPRESS)  # for the orchestrator
     rec.add_argument("--ready-when-matched", nargs="*", default=[], help=argparse.SUPPRESS)
+    rec.add_argument("--reached-file", type=Path, help=argparse.SUPPRESS)  # when --until-stamp was reached
     rec.set_defaults(handler=_record)
 
     bag = sub.add_parser("bag", help="inspect bags")

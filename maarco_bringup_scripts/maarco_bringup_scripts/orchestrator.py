@@ -1,10 +1,10 @@
 """The twin's orchestrator (ROS launch is not available): `maarco run` and `maarco up`.
 
-`run`: the controller, the recorder and the simulator as OS processes (namespace /maarco, a params
-file, use_sim_time for the controller) on a ROS domain of its own with localhost discovery; the
-scenario goes out as a latched nav_msgs/Path; the simulator starts once the controller and the
-recorder have matched, and holds at the scenario's end; the recorder ends by itself once the last
-step is in the bag; then every child is stopped.
+`run`: the controller, the recorder and the simulator as OS processes started together (namespace
+/maarco, a params file, use_sim_time for the controller, the simulator paused) on a ROS domain of
+its own with localhost discovery; the scenario goes out as a latched nav_msgs/Path; the simulator
+is resumed once the controller and the recorder have matched it, and holds at the scenario's end;
+the recorder ends by itself once the last step is in the bag; then every child is stopped.
 `up`: the same nodes as a service for other ROS programs, in the user's ROS environment, until
 Ctrl-C.
 """
@@ -16,7 +16,7 @@ import os
 import sys
 import tempfile
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -27,12 +27,14 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path as PathMsg
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 
 from maarco_bringup_scripts.processes import Children, RunError
-from maarco_bringup_scripts.ros_env import reserved_domain_id, ros_environment
+from maarco_bringup_scripts.ros_env import FASTDDS_PROFILE_KEYS, reserved_domain_id, ros_environment
 from maarco_bringup_scripts.scenarios import Scenario
 from maarco_sim.model import VehicleParams, load_ros_parameters
 from maarco_sim.model.kinematics import quaternion_from_euler
@@ -53,6 +55,7 @@ CONTROLLER_TOPICS = (f"{NAMESPACE}/drive_cmd", f"{NAMESPACE}/tracking")
 START_TIME = 1.0  # sim time of the scenario start [s] (non-zero, see ROS_NOTES.md)
 PATH_RATE = 20.0  # [Hz]
 STARTUP_TIMEOUT = 60.0  # wall [s]
+REACHED_FILE = "recorder.reached"  # the recorder writes there when the run's last step is in the bag
 RECORDER_NICENESS = 19  # the recorder is not on the lockstep's critical path: it queues (KEEP_ALL)
 LATCHED_QOS = QoSProfile(
     depth=1,
@@ -94,10 +97,12 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
     VehicleParams.from_mapping({"preset": config.preset, **user_ctrl})
     subscribers = 1 + (config.bag is not None)  # the controller, and the recorder
     sim = {**user_sim, "preset": config.preset, "time_mode": config.mode, "start_time": START_TIME,
-           "wait_for_subscribers": subscribers, "publish_clock": True}  # fmt: skip
+           "wait_for_subscribers": subscribers, "publish_clock": True, "paused": True}  # fmt: skip
     if config.scenario is not None:
         sim["stop_time"] = START_TIME + config.scenario.duration
     ctrl = {"preset": config.preset, **user_ctrl, "use_sim_time": True}
+    if config.scenario is not None:  # a run answers its first step with the scenario's reference
+        ctrl["wait_for_reference"] = True
     # "/**/name" matches the node in any namespace (a bare "name" only matches it at the root).
     return {"/**/sim_node": {"ros__parameters": sim}, "/**/controller_node": {"ros__parameters": ctrl}}
 
@@ -120,12 +125,15 @@ def scenario_path(scenario: Scenario) -> PathMsg:
     return path
 
 
-def _start_nodes(children: Children, config: TwinConfig, params_file: Path, work: Path) -> list[str]:
-    """Start the controller and (with a bag) the recorder, waiting until the recorder has matched
-    the controller's topics; returns the simulator's command line, to start when ready."""
+def _start_nodes(children: Children, config: TwinConfig, params_file: Path, work: Path) -> None:
+    """Start the controller, the recorder (with a bag) and the simulator, paused, all at once:
+    processes that join a ROS graph together discover each other within about 0.1 s, a late
+    joiner often only after 2.5-3 s (ROS_NOTES.md). Returns once the recorder has matched the
+    controller's topics; `_resume_simulator` then starts sim time."""
     py = sys.executable
     ros_args = ["--ros-args", "-r", f"__ns:={NAMESPACE}", "--params-file", str(params_file)]
     children.start("controller_node", [py, "-m", "maarco_control.controller_node", *ros_args])
+    children.start("sim_node", [py, "-m", "maarco_sim.sim_node", *ros_args])
     if config.bag is not None:
         ready = work / "recorder.ready"
         topics = [f"{topic}:{msgtype}" for topic, msgtype in RECORDED_TOPICS.items()]
@@ -134,11 +142,23 @@ def _start_nodes(children: Children, config: TwinConfig, params_file: Path, work
                     "--latched", *LATCHED_TOPICS, "--ready-file", str(ready),
                     "--ready-when-matched", *CONTROLLER_TOPICS]  # fmt: skip
         if config.scenario is not None:  # a run ends when the last step is recorded
-            recorder += ["--until-stamp", str(START_TIME + config.scenario.duration)]
+            recorder += ["--until-stamp", str(START_TIME + config.scenario.duration),
+                         "--reached-file", str(work / REACHED_FILE)]  # fmt: skip
         children.start("recorder", recorder, niceness=RECORDER_NICENESS)
         children.wait_for(ready.exists, "the recorder did not match the controller",
                           time.monotonic() + STARTUP_TIMEOUT)  # fmt: skip
-    return [py, "-m", "maarco_sim.sim_node", *ros_args]
+
+
+def _resume_simulator(node: Node, children: Children, deadline: float, spin: Callable[[], None]) -> None:
+    """Set the simulator's `paused` parameter to false (it then starts once its subscribers have
+    matched); RunError if it does not answer or refuses."""
+    client = AsyncParameterClient(node, f"{NAMESPACE}/sim_node")
+    children.wait_for(client.services_are_ready, "the simulator's parameter service did not appear", deadline, spin)
+    answer = client.set_parameters([Parameter("paused", value=False)])
+    children.wait_for(answer.done, "the simulator did not answer the resume request", deadline, spin)
+    result = answer.result().results[0]
+    if not result.successful:
+        raise RunError(f"the simulator refused to resume: {result.reason}")
 
 
 def _write_params(config: TwinConfig, work: Path) -> Path:
@@ -170,12 +190,13 @@ def run(config: TwinConfig) -> RunTiming:
         work = Path(tmp)
         params_file = _write_params(config, work)
         env = ros_environment(domain, work)
-        for key in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR"):
-            os.environ[key] = env[key]  # this process's own participant: same domain and range
+        for key in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR", *FASTDDS_PROFILE_KEYS):
+            if key in env:  # this process's own participant: same domain, range and profile
+                os.environ[key] = env[key]
         children = Children(env, work, stop)
         try:
-            sim_argv = _start_nodes(children, config, params_file, work)
-            timing = _drive(config.scenario, children, sim_argv, launch, domain)
+            with _own_node(domain) as (node, executor):  # joins the graph with the children
+                timing = _drive(config, children, node, executor, params_file, work, launch)
         finally:
             children.stop_all()
         if not config.bag.exists():
@@ -183,33 +204,44 @@ def run(config: TwinConfig) -> RunTiming:
         return timing
 
 
-def _drive(scenario: Scenario, children: Children, sim_argv: list[str], launch: float, domain: int) -> RunTiming:
-    """Publish the Path, start the simulator once the controller and the recorder have it, and
-    wait for the recorder to have the scenario's last step."""
+def _drive(
+    config: TwinConfig,
+    children: Children,
+    node: Node,
+    executor: SingleThreadedExecutor,
+    params_file: Path,
+    work: Path,
+    launch: float,
+) -> RunTiming:
+    """Publish the Path and start the nodes, resume the simulator once the controller and the
+    recorder have the Path, and wait for the recorder to have the scenario's last step."""
+    assert config.scenario is not None
     deadline = launch + STARTUP_TIMEOUT
-    with _own_node(domain) as (node, executor):
-        path_pub = node.create_publisher(PathMsg, "reference", LATCHED_QOS)
-        first_clock: list[float] = []  # wall time of the first step; then unsubscribed
+    path_pub = node.create_publisher(PathMsg, "reference", LATCHED_QOS)
+    first_clock: list[float] = []  # wall time of the first step; then unsubscribed
 
-        def on_clock(_msg: Clock) -> None:
-            if not first_clock:
-                first_clock.append(time.monotonic())
+    def on_clock(_msg: Clock) -> None:
+        if not first_clock:
+            first_clock.append(time.monotonic())
 
-        clock_sub = node.create_subscription(Clock, "/clock", on_clock, QoSProfile(depth=1))
-        path_pub.publish(scenario_path(scenario))
-        spin = lambda: executor.spin_once(timeout_sec=0.02)  # noqa: E731
-        children.wait_for(lambda: path_pub.get_subscription_count() >= 2,
-                          "the controller and the recorder did not get the reference", deadline, spin)  # fmt: skip
-        children.start("sim_node", sim_argv)
-        children.wait_for(lambda: bool(first_clock), "the simulation did not start", deadline, spin)
-        node.destroy_subscription(clock_sub)
-        recorder = children.processes["recorder"]
-        while recorder.poll() is None:  # it ends by itself once the last step is in the bag
-            time.sleep(0.02)
-            children.check(allow=frozenset({"recorder"}))
-        if recorder.returncode != 0:
-            raise RunError(f"the recorder failed (code {recorder.returncode}): {children.log_tail('recorder')}")
-        return RunTiming(startup_s=first_clock[0] - launch, wall_time_s=time.monotonic() - first_clock[0])
+    clock_sub = node.create_subscription(Clock, "/clock", on_clock, QoSProfile(depth=1))
+    path_pub.publish(scenario_path(config.scenario))
+    _start_nodes(children, config, params_file, work)
+    spin = lambda: executor.spin_once(timeout_sec=0.02)  # noqa: E731
+    children.wait_for(lambda: path_pub.get_subscription_count() >= 2,
+                      "the controller and the recorder did not get the reference", deadline, spin)  # fmt: skip
+    _resume_simulator(node, children, deadline, spin)
+    children.wait_for(lambda: bool(first_clock), "the simulation did not start", deadline, spin)
+    node.destroy_subscription(clock_sub)
+    recorder = children.processes["recorder"]
+    while recorder.poll() is None:  # it ends by itself once the last step is in the bag
+        time.sleep(0.02)
+        children.check(allow=frozenset({"recorder"}))
+    if recorder.returncode != 0:
+        raise RunError(f"the recorder failed (code {recorder.returncode}): {children.log_tail('recorder')}")
+    reached = work / REACHED_FILE  # when the last step was in the bag
+    end = float(reached.read_text()) if reached.exists() else time.monotonic()
+    return RunTiming(startup_s=first_clock[0] - launch, wall_time_s=end - first_clock[0])
 
 
 def up(config: TwinConfig) -> None:
@@ -220,7 +252,10 @@ def up(config: TwinConfig) -> None:
         params_file = _write_params(config, work)
         children = Children(ros_environment(None), work, stop)  # ROS logs where the user keeps them
         try:
-            children.start("sim_node", _start_nodes(children, config, params_file, work))
+            with _own_node(None) as (node, executor):  # joins the graph with the children
+                _start_nodes(children, config, params_file, work)
+                spin = lambda: executor.spin_once(timeout_sec=0.02)  # noqa: E731
+                _resume_simulator(node, children, time.monotonic() + STARTUP_TIMEOUT, spin)
             print(f"maarco up: {config.mode} twin on {NAMESPACE}/* (ROS_DOMAIN_ID="
                   f"{os.environ.get('ROS_DOMAIN_ID', '0')}); publish a nav_msgs/Path on {NAMESPACE}/reference."
                   " Ctrl-C stops.", flush=True)  # fmt: skip

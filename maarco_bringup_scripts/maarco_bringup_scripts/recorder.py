@@ -151,18 +151,20 @@ def record(
     ready_file: Path | None = None,
     stamp_from_header: bool = False,
     until_stamp_ns: int | None = None,
+    reached_file: Path | None = None,
 ) -> int:
     """Record until SIGINT/SIGTERM (or `until_stamp_ns`, see the module); returns the exit code.
-    The ready file is written once every topic of `ready_when_matched` has a matched publisher."""
+    The ready file is written once every topic of `ready_when_matched` has a matched publisher;
+    the reached file gets the time.monotonic() [s] at which `until_stamp_ns` was reached."""
     with StopRequest().catching() as stop:
         exit_with_parent()
         return _record(bag, topics, storage, use_sim_time, latched, ready_when_matched, ready_file,
-                       stamp_from_header, until_stamp_ns, stop)  # fmt: skip
+                       stamp_from_header, until_stamp_ns, reached_file, stop)  # fmt: skip
 
 
 def _record(bag: Path, topics: dict[str, str | None], storage: str, use_sim_time: bool, latched: set[str],
             ready_when_matched: set[str], ready_file: Path | None, stamp_from_header: bool,
-            until_stamp_ns: int | None, stop: StopRequest) -> int:  # fmt: skip
+            until_stamp_ns: int | None, reached_file: Path | None, stop: StopRequest) -> int:  # fmt: skip
     writer = BagWriter(bag, storage)
     rclpy.init(
         args=["--ros-args", "-p", f"use_sim_time:={str(use_sim_time).lower()}"],
@@ -174,6 +176,8 @@ def _record(bag: Path, topics: dict[str, str | None], storage: str, use_sim_time
         spinner = NodeSpinner(node)
         while not stop.requested and not (until_stamp_ns is not None and node.reached(until_stamp_ns)):
             spinner.spin_once(timeout_sec=0.1)
+        if reached_file is not None and not stop.requested:
+            reached_file.write_text(f"{time.monotonic()!r}\n")
         drain_until = time.monotonic() + DRAIN_TIME
         while time.monotonic() < drain_until:
             spinner.spin_once(timeout_sec=0.05)

@@ -14,6 +14,8 @@ import sys
 from collections.abc import Iterator
 from pathlib import Path
 
+FAST_DISCOVERY_PROFILE = Path(__file__).with_name("fastdds_discovery.xml")  # see the file for why
+FASTDDS_PROFILE_KEYS = ("FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE")
 PORT_BASE = 32768 + 200  # above the ports domain_coordinator uses (32769-32868)
 FIRST_DOMAIN, LAST_DOMAIN = 101, 232  # Fast DDS accepts 0-232; leave 0-100 to the user
 
@@ -40,7 +42,8 @@ def reserved_domain_id() -> Iterator[int]:
 
 def ros_environment(domain_id: int | None, log_dir: Path | None = None) -> dict[str, str]:
     """The environment for child ROS processes: this one's, plus the venv's ament prefix and,
-    with a domain ID, that domain and discovery limited to this machine."""
+    with a domain ID, that domain, discovery limited to this machine and (unless a Fast DDS
+    profile file is set already) the twin's faster discovery announcements."""
     env = dict(os.environ)
     prefixes = [p for p in env.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p]
     if sys.prefix not in prefixes:
@@ -52,6 +55,8 @@ def ros_environment(domain_id: int | None, log_dir: Path | None = None) -> dict[
         env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
         env.pop("ROS_LOCALHOST_ONLY", None)
         env.pop("ROS_STATIC_PEERS", None)
+        if not any(env.get(key) for key in FASTDDS_PROFILE_KEYS):
+            env["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(FAST_DISCOVERY_PROFILE)
     if log_dir is not None:
         env["ROS_LOG_DIR"] = str(log_dir)
     return env

@@ -6,7 +6,10 @@ Publishes   drive_cmd  (maarco_msgs/DriveCommand, stamped with the odometry it a
             tracking   (maarco_msgs/TrackingStatus)
 
 Runs on sim time (use_sim_time) at control_rate: it answers odometry whose stamp is at least one
-control period after the last one answered (in lockstep, every odometry message, once).
+control period after the last one answered (in lockstep, every odometry message, once). Until a
+reference comes it holds station, or with `wait_for_reference` answers nothing: the latest
+odometry is then answered as soon as the reference arrives (a scenario run starts on its reference
+even if the Path is delivered after the first odometry).
 """
 
 from __future__ import annotations
@@ -51,6 +54,8 @@ class ControllerNode(Node):
         lambda_gain = self.declare_parameter("lambda_gain", [1.0] * 6).value
         k_gain = self.declare_parameter("k_gain", [10.0, 10.0, 10.0, 1.0, 1.0, 1.0]).value
         self.odom_timeout = self.declare_parameter("odom_timeout", 1.0).value
+        self.wait_for_reference = bool(self.declare_parameter("wait_for_reference", False).value)
+        self.unanswered: bytes | None = None  # the latest odometry while waiting for a reference
         self.tracker = Tracker(model, np.asarray(lambda_gain), np.asarray(k_gain))
         self.cmd_pub = self.create_publisher(DriveCommand, "drive_cmd", RELIABLE)
         self.status_pub = self.create_publisher(TrackingStatus, "tracking", RELIABLE)
@@ -73,8 +78,14 @@ class ControllerNode(Node):
         self.get_logger().info(
             f"new reference: {len(msg.poses)} poses from t = {reference.start_time:.3f} s to {reference.end_time:.3f} s"
         )
+        if self.unanswered is not None:
+            data, self.unanswered = self.unanswered, None
+            self.on_odometry(data)
 
     def on_odometry(self, data: bytes) -> None:
+        if self.wait_for_reference and not self.tracker.has_reference:
+            self.unanswered = data
+            return
         try:
             msg = decode_odometry(data)
         except WireError as error:

@@ -9,6 +9,10 @@ time_mode `lockstep`: advance by one control_period each time the command answer
 odometry stamp arrives (deterministic, as fast as the two processes exchange messages); after
 lockstep_timeout wall seconds without it, step on at real-time pace (the command times out).
 time_mode `realtime`: paced by the wall clock times real_time_factor.
+
+`paused` (settable at run time, e.g. `ros2 param set /maarco/sim_node paused true`) holds sim time:
+nothing is stepped or published until it is false again; a command that arrives meanwhile is
+held and, in lockstep, answered by a step on resume.
 """
 
 from __future__ import annotations
@@ -18,7 +22,9 @@ import sys
 import time
 
 from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
@@ -56,6 +62,9 @@ class SimNode(Node):
         stop_time = float(get("stop_time", 0.0))  # type: ignore[arg-type]
         self.stop_time_ns = round(stop_time * 1e9) if stop_time > 0 else None
         self.wait_for_subscribers = int(get("wait_for_subscribers", 0))  # type: ignore[call-overload]
+        self.paused = bool(get("paused", False))
+        self.step_on_resume = False
+        self.add_on_set_parameters_callback(self.on_set_parameters)
         dynamics = ActuatorDynamics(
             thrust_time_constant=get("thrust_time_constant", 0.0),
             ballast_time_constant=get("ballast_time_constant", 0.0),
@@ -94,8 +103,8 @@ class SimNode(Node):
     def start_when_subscribed(self) -> None:
         """Publish the first odometry once `wait_for_subscribers` subscribers (controller, recorder)
         have matched for START_SETTLE seconds (both sides of every match), so nobody misses the
-        start of a run."""
-        if self.started:
+        start of a run; not while paused."""
+        if self.started or self.paused:
             return
         if self.odom_pub.get_subscription_count() < self.wait_for_subscribers:
             self.subscribed_since = None
@@ -109,6 +118,29 @@ class SimNode(Node):
 
     def _declare(self, name: str, default: object) -> object:
         return self.declare_parameter(name, default).value
+
+    def on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+        """`paused` takes effect at once; the other parameters are read at start-up only."""
+        for parameter in parameters:  # (rclpy has checked the types against the declarations)
+            if parameter.name == "paused":
+                self.set_paused(parameter.value)
+        return SetParametersResult(successful=True)
+
+    def set_paused(self, paused: bool) -> None:
+        if paused == self.paused:
+            return
+        self.paused = paused
+        self.get_logger().info("paused: sim time held" if paused else "resumed")
+        if paused:
+            return
+        self.last_publish_wall = time.monotonic()  # no lockstep timeout for the time spent paused
+        if self.time_mode == "realtime":
+            self.realtime_anchor = (time.monotonic(), self.sim.time_ns)
+        if not self.started:
+            self.start_when_subscribed()
+        elif self.step_on_resume:
+            self.step_on_resume = False
+            self.step(self.period_ns)
 
     # --- inputs -------------------------------------------------------------------------------
     def on_command(self, data: bytes) -> None:
@@ -129,10 +161,15 @@ class SimNode(Node):
             )
         self.had_controller = True
         if self.time_mode == "lockstep":
-            self.step(self.period_ns)
+            if self.paused:
+                self.step_on_resume = True
+            else:
+                self.step(self.period_ns)
 
     # --- time ---------------------------------------------------------------------------------
     def on_lockstep_watchdog(self) -> None:
+        if self.paused:
+            return
         if not self.started:
             self.start_when_subscribed()
             return
@@ -150,7 +187,7 @@ class SimNode(Node):
     def on_realtime_tick(self) -> None:
         """Advance to the wall clock (times real_time_factor) in whole odometry periods, so the
         odometry stays on the publish_rate grid of sim time."""
-        if not self.started:
+        if not self.started or self.paused:
             self.start_when_subscribed()
             self.realtime_anchor = (time.monotonic(), self.sim.time_ns)
             return
