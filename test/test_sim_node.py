@@ -2,6 +2,8 @@
 
 import itertools
 import math
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -162,3 +164,17 @@ def test_bad_parameter_is_a_clear_error(ros_env, tmp_path) -> None:  # type: ign
     out, _ = sim.communicate(timeout=30)
     assert sim.returncode == 1
     assert "a_cc" in out and "must exceed b_cc" in out
+
+
+def test_shipped_parameter_files_start_both_nodes(ros_env) -> None:  # type: ignore[no-untyped-def]
+    """maarco_sim/config/sim.yaml and maarco_control/config/controller.yaml, as a user passes them."""
+    root = Path(__file__).resolve().parents[1]
+    for module, config, started in [
+        ("maarco_sim.sim_node", root / "maarco_sim/config/sim.yaml", "lockstep mode"),
+        ("maarco_control.controller_node", root / "maarco_control/config/controller.yaml", "controller at 50.0 Hz"),
+    ]:
+        command = [sys.executable, "-m", module, "--ros-args", "-r", "__ns:=/maarco", "--params-file", str(config)]
+        node = subprocess.Popen(command, env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        line = node.stdout.readline() if node.stdout else ""
+        log = line + stop(node)
+        assert started in log and "Error" not in log, log

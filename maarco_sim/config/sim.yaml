@@ -19,3 +19,4 @@
     ballast_rate_limit: 0.0
     stop_time: 0.0               # stop stepping at this sim time [s], 0 = never
     wait_for_subscribers: 0      # start once odom has this many subscribers
+    paused: false                # hold sim time; settable at run time (ros2 param set ... paused true)

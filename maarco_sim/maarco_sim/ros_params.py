@@ -16,11 +16,12 @@ from maarco_sim.model import PRESETS, VehicleParams
 from maarco_sim.model.params import ParameterError
 
 
-def declare_vehicle_parameters(node: Node, preset_key: str = "preset") -> VehicleParams:
-    """Declare the vehicle keys on `node` (defaults of the preset) and build the validated params."""
-    preset = node.declare_parameter(preset_key, "default").value
+def declare_vehicle_parameters(node: Node) -> VehicleParams:
+    """Declare `preset` and the vehicle keys on `node` (defaults of the preset) and build the
+    validated params."""
+    preset = node.declare_parameter("preset", "default").value
     if preset not in PRESETS:
-        raise ParameterError(f"{preset_key}: unknown preset {preset!r}; choose one of: {', '.join(PRESETS)}")
+        raise ParameterError(f"preset: unknown preset {preset!r}; choose one of: {', '.join(PRESETS)}")
     base = VehicleParams.preset(preset)
     values: dict[str, Any] = {}
     for field in dataclasses.fields(VehicleParams):
