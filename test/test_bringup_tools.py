@@ -176,10 +176,10 @@ def _start_run_and_wait(tmp_path: Path, env: dict[str, str]) -> tuple[subprocess
     run = subprocess.Popen([*CLI, "run", "sink-yaw-surge", "--bag", str(bag), "--no-plots"], env=env,
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
     deadline = time.monotonic() + 60
-    while not any("sim_node" in cmd for cmd in _children(run.pid).values()):
-        assert time.monotonic() < deadline and run.poll() is None
+    while sum(f.stat().st_size for f in bag.glob("*.mcap")) < 16384:  # stepping: a flushed chunk is in
+        assert time.monotonic() < deadline and run.poll() is None, run.communicate()
         time.sleep(0.05)
-    time.sleep(2.0)  # mid-run
+    time.sleep(0.5)  # mid-run
     return run, bag
 
 

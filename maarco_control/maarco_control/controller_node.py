@@ -29,11 +29,10 @@ from maarco_control.tracker import ControlStep, Tracker
 from maarco_msgs.msg import DriveCommand, TrackingStatus
 from maarco_sim.model import VehicleModel
 from maarco_sim.model.kinematics import euler_from_quaternion
-from maarco_sim.node_runtime import run_node
+from maarco_sim.node_runtime import PUBLISH_QOS, SUBSCRIBE_QOS, run_node
 from maarco_sim.ros_params import declare_vehicle_parameters, from_ros_time
 from maarco_sim.wire import TrackingFields, WireError, decode_odometry, encode_drive_command, encode_tracking_status
 
-RELIABLE = QoSProfile(depth=50, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(
     depth=1,
     history=HistoryPolicy.KEEP_LAST,
@@ -57,10 +56,10 @@ class ControllerNode(Node):
         self.wait_for_reference = bool(self.declare_parameter("wait_for_reference", False).value)
         self.unanswered: bytes | None = None  # the latest odometry while waiting for a reference
         self.tracker = Tracker(model, np.asarray(lambda_gain), np.asarray(k_gain))
-        self.cmd_pub = self.create_publisher(DriveCommand, "drive_cmd", RELIABLE)
-        self.status_pub = self.create_publisher(TrackingStatus, "tracking", RELIABLE)
+        self.cmd_pub = self.create_publisher(DriveCommand, "drive_cmd", PUBLISH_QOS)
+        self.status_pub = self.create_publisher(TrackingStatus, "tracking", PUBLISH_QOS)
         # Odometry in, commands and status out, go serialized (raw): see maarco_sim.wire for why.
-        self.create_subscription(Odometry, "odom", self.on_odometry, RELIABLE, raw=True)
+        self.create_subscription(Odometry, "odom", self.on_odometry, SUBSCRIBE_QOS, raw=True)
         self.create_subscription(Path, "reference", self.on_reference, LATCHED)
         self.last_answered_ns: int | None = None
         self.last_odom_wall = time.monotonic()

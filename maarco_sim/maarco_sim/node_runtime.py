@@ -23,6 +23,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
 
@@ -45,6 +46,12 @@ class StopRequest:
             for s, handler in previous.items():
                 signal.signal(s, handler)
 
+
+# The per-step topics are reliable. A publisher keeps up to 5000 messages (100 s of 50 Hz steps,
+# longer than any scenario) for a reader that falls behind, such as a recorder given little CPU on a
+# loaded machine, so a run's recording loses nothing; a reader's own queue can stay short.
+PUBLISH_QOS = QoSProfile(depth=5000, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
+SUBSCRIBE_QOS = QoSProfile(depth=50, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
 
 EXIT_WITH_PARENT = "MAARCO_EXIT_WITH_PARENT"  # set to 1 by the orchestrator for its children
 PR_SET_PDEATHSIG = 1  # linux/prctl.h

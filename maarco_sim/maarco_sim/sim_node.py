@@ -25,19 +25,17 @@ from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
 from maarco_msgs.msg import DriveCommand, DriveState
 from maarco_sim.model import ActuatorDynamics, NonFiniteStateError, VehicleModel
-from maarco_sim.node_runtime import run_node
+from maarco_sim.node_runtime import PUBLISH_QOS, SUBSCRIBE_QOS, run_node
 from maarco_sim.ros_params import declare_vehicle_parameters, from_ros_time, to_ros_time
 from maarco_sim.simulator import Simulator
 from maarco_sim.wire import WireError, decode_drive_command, encode_clock, encode_drive_state, encode_odometry
 
 TIME_MODES = ("lockstep", "realtime")
 START_SETTLE = 0.3  # wall seconds the subscribers must have matched before the first odometry
-RELIABLE = QoSProfile(depth=50, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
 
 
 class SimNode(Node):
@@ -79,11 +77,11 @@ class SimNode(Node):
             cmd_timeout=_positive(get("cmd_timeout", 0.5), "cmd_timeout"),
             actuator_dynamics=dynamics,
         )
-        self.odom_pub = self.create_publisher(Odometry, "odom", RELIABLE)
-        self.state_pub = self.create_publisher(DriveState, "drive_state", RELIABLE)
-        self.clock_pub = self.create_publisher(Clock, "/clock", RELIABLE) if self.publish_clock else None
+        self.odom_pub = self.create_publisher(Odometry, "odom", PUBLISH_QOS)
+        self.state_pub = self.create_publisher(DriveState, "drive_state", PUBLISH_QOS)
+        self.clock_pub = self.create_publisher(Clock, "/clock", PUBLISH_QOS) if self.publish_clock else None
         # Messages go in and out serialized (raw): see maarco_sim.wire for why.
-        self.create_subscription(DriveCommand, "drive_cmd", self.on_command, RELIABLE, raw=True)
+        self.create_subscription(DriveCommand, "drive_cmd", self.on_command, SUBSCRIBE_QOS, raw=True)
         self.had_controller = False
         self.started = False
         self.subscribed_since: float | None = None
