@@ -128,8 +128,9 @@ def scenario_path(scenario: Scenario) -> PathMsg:
 def _start_nodes(children: Children, config: TwinConfig, params_file: Path, work: Path) -> None:
     """Start the controller, the recorder (with a bag) and the simulator, paused, all at once:
     processes that join a ROS graph together discover each other within about 0.1 s, a late
-    joiner often only after 2.5-3 s (ROS_NOTES.md). Returns once the recorder has matched the
-    controller's topics; `_resume_simulator` then starts sim time."""
+    joiner often only after 2.5-3 s (ROS_NOTES.md; in isolated runs fastdds_discovery.xml bounds
+    that to about 0.25 s). Returns once the recorder has matched the controller's topics;
+    `_resume_simulator` then starts sim time."""
     py = sys.executable
     ros_args = ["--ros-args", "-r", f"__ns:={NAMESPACE}", "--params-file", str(params_file)]
     children.start("controller_node", [py, "-m", "maarco_control.controller_node", *ros_args])
