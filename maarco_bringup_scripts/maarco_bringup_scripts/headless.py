@@ -22,14 +22,13 @@ from maarco_bringup_scripts.orchestrator import (
     node_parameters,
     scenario_path,
 )
-from maarco_control.controller_node import reference_from_path, tracking_fields
+from maarco_control.controller_node import reference_from_path, serialized_outputs
 from maarco_control.law import DEFAULT_K, DEFAULT_LAMBDA
 from maarco_control.tracker import ControlStep, Tracker
 from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleParams
 from maarco_sim.ros_params import to_ros_time
 from maarco_sim.sim_node import serialized_state
 from maarco_sim.simulator import Simulator
-from maarco_sim.wire import encode_drive_command, encode_tracking_status
 
 ACTUATOR_KEYS = {f.name for f in dataclasses.fields(ActuatorDynamics)}
 
@@ -59,12 +58,11 @@ def run_headless(config: TwinConfig) -> RunTiming:
         def record_step(sim: Simulator, step: ControlStep) -> None:
             odom, drive, clock = serialized_state(sim)
             t = sim.time_ns
-            stamp = to_ros_time(t)
+            command, status = serialized_outputs(to_ros_time(t), step, tracker)
             writer.write(f"{NAMESPACE}/odom", t, odom)
             writer.write(f"{NAMESPACE}/drive_state", t, drive)
             writer.write("/clock", t, clock)
-            writer.write(f"{NAMESPACE}/drive_cmd", t, encode_drive_command(stamp, "base_link", step.u.tolist()))
-            status = encode_tracking_status(stamp, "odom", tracking_fields(step, tracker))
+            writer.write(f"{NAMESPACE}/drive_cmd", t, command)
             writer.write(f"{NAMESPACE}/tracking", t, status)
 
         started = time.monotonic()

@@ -31,7 +31,14 @@ from maarco_sim.model import VehicleModel
 from maarco_sim.model.kinematics import euler_from_quaternion
 from maarco_sim.node_runtime import PUBLISH_QOS, SUBSCRIBE_QOS, run_node
 from maarco_sim.ros_params import declare_vehicle_parameters, from_ros_time
-from maarco_sim.wire import TrackingFields, WireError, decode_odometry, encode_drive_command, encode_tracking_status
+from maarco_sim.wire import (
+    Stamp,
+    TrackingFields,
+    WireError,
+    decode_odometry,
+    encode_drive_command,
+    encode_tracking_status,
+)
 
 LATCHED = QoSProfile(
     depth=1,
@@ -109,8 +116,9 @@ class ControllerNode(Node):
             self.get_logger().error("control law gave non-finite commands; not commanding", throttle_duration_sec=1.0)
             return
         self.last_answered_ns = stamp_ns
-        self.cmd_pub.publish(encode_drive_command(msg.stamp, "base_link", step.u.tolist()))
-        self.status_pub.publish(encode_tracking_status(msg.stamp, WORLD_FRAME, tracking_fields(step, self.tracker)))
+        command, status = serialized_outputs(msg.stamp, step, self.tracker)
+        self.cmd_pub.publish(command)
+        self.status_pub.publish(status)
 
     def on_watchdog(self) -> None:
         if not self.odom_lost and time.monotonic() - self.last_odom_wall > self.odom_timeout:
@@ -128,6 +136,13 @@ def reference_from_path(msg: Path) -> Reference:
         [[p.pose.orientation.w, p.pose.orientation.x, p.pose.orientation.y, p.pose.orientation.z] for p in msg.poses]
     )
     return Reference.from_poses(times, positions, quaternions)
+
+
+def serialized_outputs(stamp: Stamp, step: ControlStep, tracker: Tracker) -> tuple[bytes, bytes]:
+    """The cycle's DriveCommand (in `base_link`) and TrackingStatus (in `odom`), stamped with the
+    odometry they answer (sec, nanosec), serialized (maarco_sim.wire)."""
+    command = encode_drive_command(stamp, "base_link", step.u.tolist())
+    return command, encode_tracking_status(stamp, WORLD_FRAME, tracking_fields(step, tracker))
 
 
 def tracking_fields(step: ControlStep, tracker: Tracker) -> TrackingFields:
