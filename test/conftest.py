@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from maarco_bringup_scripts.ros_env import reserved_domain_id, ros_environment
+from maarco_bringup_scripts.ros_env import reserved_domain_id, ros_environment, use_in_this_process
 
 TEST_DIR = Path(__file__).parent
 
@@ -40,15 +40,10 @@ class RosPeer:
     """This test process as a ROS peer (its own rclpy context) on the test's isolated domain."""
 
     def __init__(self, env: dict[str, str]) -> None:
-        import os
-
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
 
-        for key in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR", "AMENT_PREFIX_PATH",
-                    "FASTRTPS_DEFAULT_PROFILES_FILE"):  # fmt: skip
-            if key in env:
-                os.environ[key] = env[key]
+        use_in_this_process(env)
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=int(env["ROS_DOMAIN_ID"]))
         self.node = rclpy.create_node("test_peer", context=self.context)

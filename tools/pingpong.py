@@ -20,7 +20,7 @@ from nav_msgs.msg import Odometry
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from maarco_bringup_scripts.ros_env import reserved_domain_id, ros_environment
+from maarco_bringup_scripts.ros_env import reserved_domain_id, ros_environment, use_in_this_process
 
 QOS = QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
 
@@ -40,6 +40,7 @@ def round_trip_ms(round_trips: int = 2000) -> float:
     """Median wall time of one ping -> echo -> pong [ms], after 200 warm-up round trips."""
     with reserved_domain_id() as domain, tempfile.TemporaryDirectory(prefix="maarco-pingpong-") as tmp:
         env = ros_environment(domain, Path(tmp))
+        use_in_this_process(env)  # this side too: localhost discovery, the same profile
         echo_process = subprocess.Popen([sys.executable, __file__, "echo"], env=env)
         context = rclpy.Context()
         rclpy.init(args=["--ros-args"], context=context, domain_id=domain)

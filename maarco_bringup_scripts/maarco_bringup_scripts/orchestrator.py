@@ -34,7 +34,7 @@ from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 
 from maarco_bringup_scripts.processes import Children, RunError
-from maarco_bringup_scripts.ros_env import FASTDDS_PROFILE_KEYS, reserved_domain_id, ros_environment
+from maarco_bringup_scripts.ros_env import reserved_domain_id, ros_environment, use_in_this_process
 from maarco_bringup_scripts.scenarios import Scenario
 from maarco_sim.model import VehicleParams, load_ros_parameters
 from maarco_sim.model.kinematics import quaternion_from_euler
@@ -169,15 +169,16 @@ def _write_params(config: TwinConfig, work: Path) -> Path:
 
 
 @contextmanager
-def _own_node(domain: int | None) -> Iterator[tuple[Node, SingleThreadedExecutor]]:
-    """This process's own rclpy node, in a context of its own."""
+def _own_node(domain: int | None) -> Iterator[tuple[Node, Callable[[], None]]]:
+    """This process's own rclpy node, in a context of its own, and a function that spins it once
+    (up to 20 ms)."""
     context = rclpy.Context()
     rclpy.init(args=["--ros-args"], context=context, domain_id=domain, signal_handler_options=SignalHandlerOptions.NO)
     try:
         node = Node("maarco_orchestrator", context=context, namespace=NAMESPACE)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
-        yield node, executor
+        yield node, lambda: executor.spin_once(timeout_sec=0.02)
     finally:
         rclpy.shutdown(context=context)
 
@@ -191,13 +192,11 @@ def run(config: TwinConfig) -> RunTiming:
         work = Path(tmp)
         params_file = _write_params(config, work)
         env = ros_environment(domain, work)
-        for key in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR", *FASTDDS_PROFILE_KEYS):
-            if key in env:  # this process's own participant: same domain, range and profile
-                os.environ[key] = env[key]
+        use_in_this_process(env)  # this process's own participant too
         children = Children(env, work, stop)
         try:
-            with _own_node(domain) as (node, executor):  # joins the graph with the children
-                timing = _drive(config, children, node, executor, params_file, work, launch)
+            with _own_node(domain) as (node, spin):  # joins the graph with the children
+                timing = _drive(config, children, node, spin, params_file, work, launch)
         finally:
             children.stop_all()
         if not config.bag.exists():
@@ -209,7 +208,7 @@ def _drive(
     config: TwinConfig,
     children: Children,
     node: Node,
-    executor: SingleThreadedExecutor,
+    spin: Callable[[], None],
     params_file: Path,
     work: Path,
     launch: float,
@@ -228,7 +227,6 @@ def _drive(
     clock_sub = node.create_subscription(Clock, "/clock", on_clock, QoSProfile(depth=1))
     path_pub.publish(scenario_path(config.scenario))
     _start_nodes(children, config, params_file, work)
-    spin = lambda: executor.spin_once(timeout_sec=0.02)  # noqa: E731
     children.wait_for(lambda: path_pub.get_subscription_count() >= 2,
                       "the controller and the recorder did not get the reference", deadline, spin)  # fmt: skip
     _resume_simulator(node, children, deadline, spin)
@@ -253,9 +251,8 @@ def up(config: TwinConfig) -> None:
         params_file = _write_params(config, work)
         children = Children(ros_environment(None), work, stop)  # ROS logs where the user keeps them
         try:
-            with _own_node(None) as (node, executor):  # joins the graph with the children
+            with _own_node(None) as (node, spin):  # joins the graph with the children
                 _start_nodes(children, config, params_file, work)
-                spin = lambda: executor.spin_once(timeout_sec=0.02)  # noqa: E731
                 _resume_simulator(node, children, time.monotonic() + STARTUP_TIMEOUT, spin)
             print(f"maarco up: {config.mode} twin on {NAMESPACE}/* (ROS_DOMAIN_ID="
                   f"{os.environ.get('ROS_DOMAIN_ID', '0')}); publish a nav_msgs/Path on {NAMESPACE}/reference."

@@ -60,3 +60,12 @@ def ros_environment(domain_id: int | None, log_dir: Path | None = None) -> dict[
     if log_dir is not None:
         env["ROS_LOG_DIR"] = str(log_dir)
     return env
+
+
+def use_in_this_process(env: dict[str, str]) -> None:
+    """Give the ROS participants this process creates from now on the domain, discovery range, log
+    folder, ament prefix and Fast DDS profile of `env` (a `ros_environment`)."""
+    for key in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR", "AMENT_PREFIX_PATH",
+                *FASTDDS_PROFILE_KEYS):  # fmt: skip
+        if key in env:
+            os.environ[key] = env[key]
