@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from maarco_sim.model import input_matrix
+from maarco_sim.model import input_matrix, input_wrench
 from maarco_sim.model.kinematics import Array
 
 SINGULAR_E3 = 0.1  # below this |cos(theta) cos(phi)| the damped solution is used [-]
@@ -36,7 +36,7 @@ def allocate(tau: Array, phi: float, theta: float, d_hd: float, thrust_max: floa
     """u for the wrench tau [N, N m] at roll phi and pitch theta [rad]; d_hd [m], limits [N]."""
     ct = math.cos(theta)
     up = (-math.sin(theta), ct * math.sin(phi), ct * math.cos(phi))
-    e1, e2, e3 = up
+    e1, _, e3 = up
     d = d_hd
     X, Z, K, N = (float(tau[i]) for i in ACTUATED_ROWS)
     singular = abs(e3) < SINGULAR_E3
@@ -56,20 +56,9 @@ def allocate(tau: Array, phi: float, theta: float, d_hd: float, thrust_max: floa
             0.5 * (ballast_sum - ballast_diff),
         ]
     limits = (thrust_max, thrust_max, ballast_max, ballast_max)
-    t_l, t_r, b_l, b_r = clipped = [min(max(ui, -limit), limit) for ui, limit in zip(u, limits, strict=True)]
+    clipped = [min(max(ui, -limit), limit) for ui, limit in zip(u, limits, strict=True)]
     saturated = (clipped[0] != u[0], clipped[1] != u[1], clipped[2] != u[2], clipped[3] != u[3])
-    # B(eta) u (the columns of `input_matrix`)
-    b_sum = b_l + b_r
-    realised = np.array(
-        [
-            t_l + t_r + e1 * b_sum,
-            e2 * b_sum,
-            e3 * b_sum,
-            d * e3 * (b_l - b_r),
-            0.0,
-            d * (t_r - t_l) + d * e1 * (b_r - b_l),
-        ]
-    )
+    realised = np.array(input_wrench(up, d, clipped))
     return Allocation(
         u=np.array(clipped),
         saturated=saturated,

@@ -7,7 +7,7 @@ model.coefficients(); model.mass_matrix(); model.acceleration(eta, nu, u)
 
 from maarco_sim.model.actuators import ActuatorDynamics, Actuators, clip_command
 from maarco_sim.model.coefficients import UNITS, Coefficients, derive
-from maarco_sim.model.dynamics import VehicleModel, input_matrix
+from maarco_sim.model.dynamics import VehicleModel, input_matrix, input_wrench
 from maarco_sim.model.integrator import Integrator, NonFiniteStateError, VehicleState
 from maarco_sim.model.params import PRESETS, ParameterError, VehicleParams, load_ros_parameters
 
@@ -26,5 +26,6 @@ __all__ = [
     "clip_command",
     "derive",
     "input_matrix",
+    "input_wrench",
     "load_ros_parameters",
 ]

@@ -135,11 +135,10 @@ class VehicleModel:
         e1, e2, _ = up
         uu, vv, ww, pp, qq, rr = nu
         xu, xv, xw, xp, xq, xr = nu_r
-        c = self.coeff
-        m = c.m_T
-        a1x, a1y, a1z = c.X_udot * uu, c.Y_vdot * vv, c.Z_wdot * ww
-        a2x, a2y, a2z = c.K_pdot * pp, c.M_qdot * qq, c.N_rdot * rr
-        ix, iy, iz = c.I_xx * pp, c.I_yy * qq, c.I_zz * rr
+        m, x_ud, y_vd, z_wd, k_pd, m_qd, n_rd, i_xx, i_yy, i_zz = self._inertial
+        a1x, a1y, a1z = x_ud * uu, y_vd * vv, z_wd * ww
+        a2x, a2y, a2z = k_pd * pp, m_qd * qq, n_rd * rr
+        ix, iy, iz = i_xx * pp, i_yy * qq, i_zz * rr
         # C(nu) x = [m w x x_v + a1 x x_w ; x_w x (I w) + a1 x x_v + a2 x x_w]
         cx = (
             m * (qq * xw - rr * xv) + (a1y * xr - a1z * xq),
@@ -192,3 +191,13 @@ def input_matrix(up: tuple[float, float, float], d_hd: float) -> Array:
             [-d, d, -d * e1, d * e1],
         ]
     )
+
+
+def input_wrench(up: tuple[float, float, float], d_hd: float, u: list[float]) -> list[float]:
+    """B u [N, N m] in scalars, without building B (see `input_matrix`): thrust along body x and
+    ballast along world up, both at (0, +-d_hd, 0)."""
+    e1, e2, e3 = up
+    t_l, t_r, b_l, b_r = u
+    b_sum = b_l + b_r
+    return [t_l + t_r + e1 * b_sum, e2 * b_sum, e3 * b_sum, d_hd * e3 * (b_l - b_r), 0.0,
+            d_hd * (t_r - t_l) + d_hd * e1 * (b_r - b_l)]  # fmt: skip
