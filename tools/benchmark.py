@@ -14,6 +14,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import statistics
 import sys
 import tempfile
@@ -26,7 +27,7 @@ from pingpong import round_trip_ms  # tools/, beside this script
 
 from maarco_bringup_scripts.closed_loop import run_closed_loop, scenario_reference
 from maarco_bringup_scripts.headless import run_headless
-from maarco_bringup_scripts.orchestrator import TwinConfig, run
+from maarco_bringup_scripts.orchestrator import RunTiming, TwinConfig, run
 from maarco_bringup_scripts.scenarios import SCENARIOS
 from maarco_control.tracker import Tracker
 from maarco_sim.model import Integrator, VehicleModel, VehicleState
@@ -87,6 +88,16 @@ def integrator_accuracy() -> None:
         print(f"  {dt * 1e3:>5.1f} ms{closed_error:>30.1e}{open_error:>34.1e}")
 
 
+def wall_times(run_once: Callable[[TwinConfig], RunTiming], config: TwinConfig, repeats: int) -> list[float]:
+    """The scenario loop's wall times [s] of `repeats` runs, each to its own bag, fastest first."""
+    assert config.bag is not None
+    runs = (
+        run_once(dataclasses.replace(config, bag=config.bag.with_name(f"{config.bag.name}-{k}")))
+        for k in range(repeats)
+    )
+    return sorted(timing.wall_time_s for timing in runs)
+
+
 def scenarios(repeats: int) -> None:
     baseline_ms = round_trip_ms()
     print(f"baseline: a bare rclpy ping-pong of Odometry between two processes, {baseline_ms:.3f} ms per round trip")
@@ -95,13 +106,8 @@ def scenarios(repeats: int) -> None:
           f"{'headless wall':>15}{'RTF best':>10}{'median':>8}")  # fmt: skip
     with tempfile.TemporaryDirectory(prefix="maarco-bench-") as tmp:
         for name, scenario in SCENARIOS.items():
-            lockstep = sorted(
-                run(TwinConfig(Path(tmp) / f"{name}-dds-{k}", scenario)).wall_time_s for k in range(repeats)
-            )
-            headless = sorted(
-                run_headless(TwinConfig(Path(tmp) / f"{name}-headless-{k}", scenario)).wall_time_s
-                for k in range(repeats)
-            )
+            lockstep = wall_times(run, TwinConfig(Path(tmp) / f"{name}-dds", scenario), repeats)
+            headless = wall_times(run_headless, TwinConfig(Path(tmp) / f"{name}-headless", scenario), repeats)
             step_ms = lockstep[0] / round(scenario.duration * 50) * 1e3
             print(f"  {name:<18}{lockstep[0]:>12.2f} s{scenario.duration / lockstep[0]:>9.1f}x"
                   f"{scenario.duration / statistics.median(lockstep):>7.1f}x"
@@ -111,10 +117,7 @@ def scenarios(repeats: int) -> None:
         params = Path(tmp) / "dt10.yaml"
         params.write_text("/**:\n  ros__parameters:\n    integrator_dt: 0.01\n")
         scenario = SCENARIOS["sink-yaw-surge"]
-        walls = sorted(
-            run_headless(TwinConfig(Path(tmp) / f"dt10-{k}", scenario, params_file=params)).wall_time_s
-            for k in range(repeats)
-        )
+        walls = wall_times(run_headless, TwinConfig(Path(tmp) / "dt10", scenario, params_file=params), repeats)
         print(f"  headless sink-yaw-surge with integrator_dt = 10 ms: {scenario.duration / walls[0]:.0f}x best, "
               f"{scenario.duration / statistics.median(walls):.0f}x median")  # fmt: skip
 
