@@ -117,6 +117,26 @@ def test_record_discovers_the_type_and_stops_cleanly_on_ctrl_c(tmp_path: Path, r
         assert connection.msgtype == "maarco_msgs/msg/DriveCommand" and connection.msgcount == 500
 
 
+def test_recorder_notes_when_it_reached_the_last_stamp(tmp_path: Path, ros_env, ros_peer: RosPeer) -> None:  # type: ignore[no-untyped-def]
+    """--until-stamp ends the recording by itself; --reached-file gets the monotonic time it got
+    there (a run's wall time ends then, not after the recorder's drain and close)."""
+    bag, reached = tmp_path / "bag", tmp_path / "reached"
+    recorder = subprocess.Popen([*CLI, "record", "/clock:rosgraph_msgs/msg/Clock", "--bag", str(bag),
+                                 "--stamp-from-header", "--until-stamp", "2.0", "--reached-file", str(reached)],
+                                env=ros_env)  # fmt: skip
+    pub = ros_peer.node.create_publisher(Clock, "/clock", RELIABLE)
+    assert ros_peer.spin_until(lambda: pub.get_subscription_count() > 0, 30)
+    for sec in (1, 2):
+        msg = Clock()
+        msg.clock.sec = sec
+        pub.publish(msg)
+    last_sent = time.monotonic()
+    assert recorder.wait(30) == 0
+    assert last_sent < float(reached.read_text()) < time.monotonic()
+    with Reader(bag) as reader:
+        assert reader.message_count == 2
+
+
 @pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
 def test_killed_recorder_leaves_a_repairable_bag(storage: str, tmp_path: Path, ros_env, ros_peer: RosPeer) -> None:  # type: ignore[no-untyped-def]
     bag = tmp_path / "bag"
