@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 export AMENT_PREFIX_PATH := $(CURDIR)/$(VENV)
 export PYTHONUNBUFFERED := 1
 
-.PHONY: setup demo test lint typecheck unit bench clean
+.PHONY: setup demo test lint typecheck unit native bench clean
 
 setup:
 	@bash tools/setup.sh
@@ -21,7 +21,13 @@ typecheck: setup
 	$(VENV)/bin/mypy
 
 test: setup lint typecheck
-	$(PY) -m pytest
+	$(PY) -m pytest -m "not slow"
+
+unit: setup
+	$(PY) -m pytest -m unit -q
+
+native: setup
+	$(PY) -m pytest -m slow
 
 bench: setup
 	$(PY) tools/benchmark.py

@@ -14,6 +14,26 @@ import pytest
 from maarco_bringup_scripts.ros_env import reserved_domain_id, ros_environment, use_in_this_process
 
 TEST_DIR = Path(__file__).parent
+TIERS = ("ros", "slow")
+MARKERS = {
+    "unit": "no ROS processes, no DDS (every test marked neither ros nor slow); `make unit`",
+    "ros": "starts real ROS 2 processes (own ROS_DOMAIN_ID, localhost discovery)",
+    "slow": "builds or installs something (the native colcon workspace); `make native`",
+}
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """The test tiers, registered here so that they hold under any pytest configuration (the
+    repository's pyproject.toml, or colcon's run from a package folder)."""
+    for name, description in MARKERS.items():
+        config.addinivalue_line("markers", f"{name}: {description}")
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """A test marked neither `ros` nor `slow` is a `unit` test (`make unit` runs those)."""
+    for item in items:
+        if not any(item.get_closest_marker(tier) for tier in TIERS):
+            item.add_marker(pytest.mark.unit)
 
 
 @pytest.fixture
@@ -23,6 +43,13 @@ def ros_env(tmp_path: Path) -> Iterator[dict[str, str]]:
         log_dir = tmp_path / "ros_log"
         log_dir.mkdir()
         yield ros_environment(domain, log_dir)
+
+
+@pytest.fixture(params=["lean", "rclpy"])
+def executor(request: pytest.FixtureRequest, ros_env: dict[str, str]) -> str:
+    """Run the test's nodes under NodeSpinner and under rclpy's own executor (the fallback)."""
+    ros_env["MAARCO_EXECUTOR"] = request.param
+    return str(request.param)
 
 
 def run_python(script: str, *args: str, env: dict[str, str], timeout: float = 60.0) -> subprocess.Popen[str]:

@@ -5,11 +5,11 @@ import math
 import numpy as np
 import pytest
 
-from maarco_bringup_scripts.closed_loop import run_closed_loop, scenario_reference
-from maarco_bringup_scripts.scenarios import SCENARIOS
 from maarco_control.allocation import allocate
+from maarco_control.closed_loop import run_closed_loop, scenario_reference
 from maarco_control.law import TrackingLaw
-from maarco_control.reference import Reference, ReferenceError
+from maarco_control.reference import InvalidReferenceError, Reference
+from maarco_control.scenarios import SCENARIOS
 from maarco_control.tracker import Tracker
 from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.model.kinematics import jacobian, quaternion_from_euler, wrap_angle
@@ -90,7 +90,7 @@ def test_reference_is_exact_at_samples_smooth_and_held() -> None:
 )
 def test_reference_rejects_bad_samples(times: list[float], quaternion: list[float] | None, message: str) -> None:
     q = np.tile(quaternion or [1.0, 0, 0, 0], (len(times), 1))
-    with pytest.raises(ReferenceError, match=message):
+    with pytest.raises(InvalidReferenceError, match=message):
         Reference.from_poses(times, np.zeros((len(times), 3)), q)
 
 

@@ -1,4 +1,4 @@
-"""Derived coefficients: the worked values of MODEL.md, and a second set computed independently."""
+"""Derived coefficients: the worked values of docs/model.md, and a second set computed independently."""
 
 import math
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from maarco_bringup_scripts.bag_reader import read_run
-from maarco_bringup_scripts.scenarios import SCENARIOS
+from maarco_control.scenarios import SCENARIOS
 
 pytestmark = pytest.mark.ros
 

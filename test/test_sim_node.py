@@ -15,7 +15,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from maarco_msgs.msg import DriveCommand, DriveState
 
-pytestmark = pytest.mark.ros
+pytestmark = [pytest.mark.ros, pytest.mark.usefixtures("executor")]  # under both spinners
 QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
 
 
@@ -178,3 +178,39 @@ def test_shipped_parameter_files_start_both_nodes(ros_env) -> None:  # type: ign
         line = node.stdout.readline() if node.stdout else ""
         log = line + stop(node)
         assert started in log and "Error" not in log, log
+
+
+def test_parameters_are_declared_from_the_table(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """Descriptors with unit and range; an integer taken for a float; start-up parameters refuse
+    changes, `paused` takes a checked value; a misspelt key of the node's own section is named."""
+    params = tmp_path / "p.yaml"
+    params.write_text("/**:\n  ros__parameters:\n    thrust_max: 5\n    k_gain: [1, 1, 1, 1, 1, 1]\n"
+                      "/**/sim_node:\n  ros__parameters:\n    integrator_dtt: 0.01\n    paused: true\n")  # fmt: skip
+    command = [sys.executable, "-m", "maarco_sim.sim_node", "--ros-args", "-r", "__ns:=/maarco", "--params-file",
+               str(params)]  # fmt: skip
+    sim = subprocess.Popen(command, env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    client = AsyncParameterClient(ros_peer.node, "/maarco/sim_node")
+
+    def call(future):  # type: ignore[no-untyped-def]
+        assert ros_peer.spin_until(future.done, 30), stop(sim)
+        return future.result()
+
+    try:
+        assert ros_peer.spin_until(client.services_are_ready, 30), stop(sim)
+        (thrust_max,) = call(client.get_parameters(["thrust_max"])).values
+        assert thrust_max.type == Parameter.Type.DOUBLE.value and thrust_max.double_value == 5.0
+        described = {d.name: d for d in call(client.describe_parameters(["thrust_max", "paused"])).descriptors}
+        assert "[N]" in described["thrust_max"].description
+        assert described["thrust_max"].floating_point_range[0].from_value == 0.0
+        assert "read at start-up" in described["thrust_max"].additional_constraints
+        assert "settable at run time" in described["paused"].additional_constraints
+        refused = call(client.set_parameters([Parameter("integrator_dt", value=0.01)])).results[0]
+        assert not refused.successful and "read at start-up only" in refused.reason
+        refused = call(client.set_parameters([Parameter("paused", value="no")])).results[0]
+        assert not refused.successful and "paused: expected true or false" in refused.reason
+        assert call(client.set_parameters([Parameter("paused", value=False)])).results[0].successful
+    finally:
+        log = stop(sim)
+    assert "unknown parameter 'integrator_dtt' ignored (did you mean integrator_dt?)" in log
+    assert "k_gain" not in log  # a wildcard section is shared with other nodes: not warned about
+    assert "resumed" in log

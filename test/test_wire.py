@@ -1,16 +1,16 @@
-"""maarco_sim.wire against rclpy's own serialization (no DDS): every encoder's bytes deserialize to
+"""maarco_ros.wire against rclpy's own serialization (no DDS): every encoder's bytes deserialize to
 the intended message, in rclpy and in rosbags, and every decoder reads rclpy's bytes back."""
 
 import math
 
 import pytest
+from maarco_ros import wire
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 
 from maarco_bringup_scripts.typestore import typestore
 from maarco_msgs.msg import DriveCommand, DriveState, TrackingStatus
-from maarco_sim import wire
 
 FRAMES = ["odom", "base_link", "", "a", "abc", "abcd", "world/ünïcode"]  # every alignment of what follows
 
@@ -99,3 +99,28 @@ def test_malformed_bytes_are_a_clear_error() -> None:
             wire.decode_odometry(bad)
     with pytest.raises(wire.WireError, match="DriveCommand cut short"):
         wire.decode_drive_command(wire.encode_drive_command((0, 0), "base_link", [0.0] * 4)[:-8])
+
+
+def _flattened(msgtype: str, prefix: str = "") -> list[wire.Field]:
+    """A message's primitive fields in .msg order, from its definition as rosbags parsed it (Jazzy's
+    own .msg files, and maarco_msgs' from the package)."""
+    from rosbags.typesys.base import Nodetype
+
+    fields = []
+    for name, (nodetype, detail) in typestore().fielddefs[msgtype][1]:
+        path = f"{prefix}{name}"
+        if nodetype == Nodetype.NAME:
+            fields += _flattened(detail, f"{path}.")
+        elif nodetype == Nodetype.BASE:
+            fields.append(wire.Field(path, detail[0]))
+        elif nodetype == Nodetype.ARRAY and detail[0][0] == Nodetype.BASE:
+            fields.append(wire.Field(path, detail[0][1][0], detail[1]))
+        else:
+            raise AssertionError(f"{msgtype}.{path}: a field kind the codec does not write ({nodetype})")
+    return fields
+
+
+@pytest.mark.parametrize("msgtype", sorted(wire.LAYOUTS))
+def test_codec_layouts_are_the_msg_definitions_field_by_field(msgtype: str) -> None:
+    """A changed .msg (a field added, removed, retyped or moved) fails here, naming the field."""
+    assert list(wire.LAYOUTS[msgtype]) == _flattened(msgtype)

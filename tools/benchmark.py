@@ -25,10 +25,10 @@ from pathlib import Path
 import numpy as np
 from pingpong import round_trip_ms  # tools/, beside this script
 
-from maarco_bringup_scripts.closed_loop import run_closed_loop, scenario_reference
 from maarco_bringup_scripts.headless import run_headless
 from maarco_bringup_scripts.orchestrator import RunTiming, TwinConfig, run
-from maarco_bringup_scripts.scenarios import SCENARIOS
+from maarco_control.closed_loop import run_closed_loop, scenario_reference
+from maarco_control.scenarios import SCENARIOS
 from maarco_control.tracker import Tracker
 from maarco_sim.model import Integrator, VehicleModel, VehicleState
 

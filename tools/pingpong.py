@@ -1,5 +1,5 @@
 """The benchmark's baseline: a bare rclpy ping-pong of nav_msgs/Odometry between two processes
-(plain SingleThreadedExecutor, typed messages, reliable QoS), as ROS_NOTES.md measures it.
+(plain SingleThreadedExecutor, typed messages, reliable QoS), as docs/runtime.md describes it.
 
 `python tools/pingpong.py echo` is the echo side; `round_trip_ms()` starts it on a domain of its own
 and returns the median round trip [ms].

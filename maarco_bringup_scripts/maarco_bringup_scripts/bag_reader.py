@@ -3,8 +3,7 @@ recorded series as numpy arrays."""
 
 from __future__ import annotations
 
-import dataclasses
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -14,6 +13,7 @@ from rosbags.rosbag2 import Reader
 from rosbags.rosbag2.errors import ReaderError
 
 from maarco_bringup_scripts.typestore import typestore
+from maarco_control.scoring import RunSeries
 from maarco_sim.model.kinematics import euler_from_quaternion
 
 
@@ -59,23 +59,6 @@ def stamp_s(header: Any) -> float:
     return float(header.stamp.sec + header.stamp.nanosec * 1e-9)
 
 
-@dataclasses.dataclass
-class RunSeries:
-    """The recorded series of one run, on sim time [s] from the header stamps."""
-
-    odom_t: np.ndarray
-    eta: np.ndarray  # N x 6 [x, y, z, roll, pitch, yaw] in odom [m, rad]
-    nu: np.ndarray  # N x 6 body velocities (base_link) [m/s, rad/s]
-    drive_t: np.ndarray
-    applied: np.ndarray  # N x 4 [T_L, T_R, b_L, b_R] applied by the simulator [N]
-    saturated: np.ndarray  # N x 4 bool
-    command_t: np.ndarray
-    commands: np.ndarray  # N x 4 drive commands of the controller [N]
-    tracking_t: np.ndarray
-    desired: np.ndarray  # N x 6 desired pose eta_d the controller tracked [m, rad]
-    counts: dict[str, int]  # messages per topic
-
-
 def read_run(path: Path, namespace: str = "/maarco") -> RunSeries:
     """The series of a run's bag (BagError when missing, truncated or without odometry)."""
     rows: dict[str, list[tuple[float, list[float]]]] = {"odom": [], "drive_state": [], "drive_cmd": [], "tracking": []}
@@ -115,7 +98,7 @@ def _drive_state_row(msg: Any) -> list[float]:
             msg.ballast_right_saturated]  # fmt: skip
 
 
-_ROW = {
+_ROW: dict[str, Callable[[Any], list[float]]] = {
     "odom": _odometry_row,
     "drive_state": _drive_state_row,
     "drive_cmd": lambda msg: [msg.thrust_left, msg.thrust_right, msg.ballast_left, msg.ballast_right],

@@ -1,7 +1,7 @@
 """A rosbag2 writer (rosbags) that keeps what it has: closed in `finally`, never overwriting, and
 flushed to disk at a bounded interval so that a killed process loses at most that interval.
 
-rosbags aborts a bag when an exception escapes its context manager (ROS_NOTES.md), so this wrapper
+rosbags aborts a bag when an exception escapes its context manager (docs/runtime.md), so this wrapper
 opens and closes explicitly and `close()` always finalises what was written. rosbags has no flush
 of its own: its mcap writer keeps the pending chunk in memory (1 MiB) and its sqlite3 writer one
 open transaction until close, so `flush()` closes the pending mcap chunk / commits the sqlite3

@@ -15,7 +15,7 @@ import sys
 import time
 from pathlib import Path
 
-from maarco_bringup_scripts.scenarios import SCENARIOS
+from maarco_control.scenarios import SCENARIOS
 
 RUNS_DIR = Path("runs")
 
@@ -29,7 +29,8 @@ def _run(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts.headless import run_headless
     from maarco_bringup_scripts.orchestrator import START_TIME, TwinConfig, run
     from maarco_bringup_scripts.processes import RunError
-    from maarco_bringup_scripts.summary import format_summary, score
+    from maarco_bringup_scripts.summary import format_summary
+    from maarco_control.scoring import score
     from maarco_sim.model import ParameterError
 
     if args.scenario not in SCENARIOS:
@@ -187,6 +188,19 @@ def _plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def _params(args: argparse.Namespace) -> int:
+    from maarco_bringup_scripts import parameter_docs
+
+    if args.yaml is not None:
+        tables = {table.node: table for table in parameter_docs.TABLES}
+        if args.yaml not in tables:
+            raise CliError(f"unknown node {args.yaml!r}; known: {', '.join(tables)}")
+        print(parameter_docs.params_yaml(tables[args.yaml]), end="")
+    else:
+        print(parameter_docs.markdown(), end="")
+    return 0
+
+
 def figures_dir(bag: Path) -> Path:
     """Where the figures of a bag go by default: a folder beside it."""
     return bag.parent / f"{bag.name}-figures"
@@ -223,6 +237,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     scenarios = sub.add_parser("scenarios", help="list the scenarios")
     scenarios.set_defaults(handler=_scenarios)
+
+    params = sub.add_parser("params", help="the nodes' parameter tables (Markdown), or a node's params file")
+    params.add_argument("--yaml", metavar="NODE", help="print NODE's params file (sim_node, controller_node)")
+    params.add_argument("--markdown", action="store_true", help="the tables as Markdown (the default)")
+    params.set_defaults(handler=_params)
 
     rec = sub.add_parser("record", help="record live topics to a bag until Ctrl-C")
     rec.add_argument("topics", nargs="+", help="TOPIC or TOPIC:pkg/msg/Type")

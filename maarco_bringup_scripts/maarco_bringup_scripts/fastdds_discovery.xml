@@ -5,7 +5,7 @@
 
   A participant that joins a graph after the others' initial announcements used to find them only
   at their next periodic announcement, every 3 s by default: 2.5-3 s of a run's start-up in one run
-  out of two (ROS_NOTES.md). Announcing every 0.25 s bounds that wait; on localhost it costs a few
+  out of two (docs/runtime.md). Announcing every 0.25 s bounds that wait; on localhost it costs a few
   small packets a second.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">

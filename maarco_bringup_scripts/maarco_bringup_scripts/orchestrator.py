@@ -19,50 +19,50 @@ import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import rclpy
 import yaml
 from geometry_msgs.msg import PoseStamped
+from maarco_ros import names, qos
+from maarco_ros.names import NAMESPACE, absolute
+from maarco_ros.ros_time import seconds_to_ns, to_ros_time
+from maarco_ros.runtime import RclpySpinner, StopRequest
 from nav_msgs.msg import Path as PathMsg
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 
 from maarco_bringup_scripts.processes import Children, RunError
 from maarco_bringup_scripts.ros_env import reserved_domain_id, ros_environment, use_in_this_process
-from maarco_bringup_scripts.scenarios import Scenario
-from maarco_sim.model import VehicleParams, load_ros_parameters
+from maarco_control.closed_loop import PATH_RATE
+from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
+from maarco_control.scenarios import Scenario
+from maarco_sim.model import VehicleParams
 from maarco_sim.model.kinematics import quaternion_from_euler
-from maarco_sim.node_runtime import StopRequest
-from maarco_sim.ros_params import to_ros_time
+from maarco_sim.model.params import Preset
+from maarco_sim.parameter_table import ParameterTable, node_values, read_sections, unknown_keys
+from maarco_sim.parameters import SIM_NODE_PARAMETERS, TimeMode
 
-NAMESPACE = "/maarco"
+Storage = Literal["mcap", "sqlite3"]
+NODE_TABLES: tuple[ParameterTable, ...] = (SIM_NODE_PARAMETERS, CONTROLLER_NODE_PARAMETERS)
 RECORDED_TOPICS = {
-    f"{NAMESPACE}/odom": "nav_msgs/msg/Odometry",
-    f"{NAMESPACE}/reference": "nav_msgs/msg/Path",
-    f"{NAMESPACE}/drive_cmd": "maarco_msgs/msg/DriveCommand",
-    f"{NAMESPACE}/drive_state": "maarco_msgs/msg/DriveState",
-    f"{NAMESPACE}/tracking": "maarco_msgs/msg/TrackingStatus",
-    "/clock": "rosgraph_msgs/msg/Clock",
+    absolute(names.ODOM): "nav_msgs/msg/Odometry",
+    absolute(names.REFERENCE): "nav_msgs/msg/Path",
+    absolute(names.DRIVE_CMD): "maarco_msgs/msg/DriveCommand",
+    absolute(names.DRIVE_STATE): "maarco_msgs/msg/DriveState",
+    absolute(names.TRACKING): "maarco_msgs/msg/TrackingStatus",
+    names.CLOCK: "rosgraph_msgs/msg/Clock",
 }
-LATCHED_TOPICS = {f"{NAMESPACE}/reference"}
-CONTROLLER_TOPICS = (f"{NAMESPACE}/drive_cmd", f"{NAMESPACE}/tracking")
-START_TIME = 1.0  # sim time of the scenario start [s] (non-zero, see ROS_NOTES.md)
-PATH_RATE = 20.0  # [Hz]
+LATCHED_TOPICS = {absolute(names.REFERENCE)}
+CONTROLLER_TOPICS = (absolute(names.DRIVE_CMD), absolute(names.TRACKING))
+START_TIME: float = SIM_NODE_PARAMETERS.default("start_time")  # sim time of the scenario start [s]
 STARTUP_TIMEOUT = 60.0  # wall [s]
 REACHED_FILE = "recorder.reached"  # the recorder writes there when the run's last step is in the bag
 RECORDER_NICENESS = 19  # the recorder is not on the lockstep's critical path: it queues (KEEP_ALL)
-LATCHED_QOS = QoSProfile(
-    depth=1,
-    history=HistoryPolicy.KEEP_LAST,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.TRANSIENT_LOCAL,
-)
 
 
 @dataclasses.dataclass
@@ -71,9 +71,9 @@ class TwinConfig:
 
     bag: Path | None
     scenario: Scenario | None = None
-    storage: str = "mcap"
-    mode: str = "lockstep"
-    preset: str = "default"
+    storage: Storage = "mcap"
+    mode: TimeMode = "lockstep"
+    preset: Preset = "default"
     params_file: Path | None = None
 
 
@@ -83,18 +83,23 @@ class RunTiming:
     wall_time_s: float  # the scenario loop [s]
 
 
-def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
-    """The merged parameters of both nodes: the user's file, then what the run sets.
+def params_file_warnings(config: TwinConfig) -> list[str]:
+    """What in the user's params file no MAARCO node would read (misspelt keys, unknown sections)."""
+    if config.params_file is None:
+        return []
+    return unknown_keys(read_sections(config.params_file), NODE_TABLES, config.params_file)
 
-    Raises ParameterError for an unreadable file or a bad vehicle parameter, before anything starts.
+
+def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
+    """The parameters of both nodes: what the user's file gives each (only keys the node knows),
+    then what the run sets; checked against the nodes' tables.
+
+    Raises ParameterError for an unreadable file or a bad value, before anything starts.
     """
-    user_sim: dict[str, Any] = {}
-    user_ctrl: dict[str, Any] = {}
-    if config.params_file is not None:
-        user_sim = load_ros_parameters(config.params_file, "sim_node")
-        user_ctrl = load_ros_parameters(config.params_file, "controller_node")
-    VehicleParams.from_mapping({"preset": config.preset, **user_sim})
-    VehicleParams.from_mapping({"preset": config.preset, **user_ctrl})
+    sections = read_sections(config.params_file) if config.params_file is not None else []
+    user_sim, user_ctrl = (
+        {k: v for k, v in node_values(sections, table.node).items() if not table.unknown([k])} for table in NODE_TABLES
+    )
     subscribers = 1 + (config.bag is not None)  # the controller, and the recorder
     sim = {**user_sim, "preset": config.preset, "time_mode": config.mode, "start_time": START_TIME,
            "wait_for_subscribers": subscribers, "publish_clock": True, "paused": True}  # fmt: skip
@@ -103,21 +108,24 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
     ctrl = {"preset": config.preset, **user_ctrl, "use_sim_time": True}
     if config.scenario is not None:  # a run answers its first step with the scenario's reference
         ctrl["wait_for_reference"] = True
+    for table, values in zip(NODE_TABLES, (sim, ctrl), strict=True):
+        VehicleParams.from_mapping(table.resolve(values))
     # "/**/name" matches the node in any namespace (a bare "name" only matches it at the root).
-    return {"/**/sim_node": {"ros__parameters": sim}, "/**/controller_node": {"ros__parameters": ctrl}}
+    return {f"/**/{SIM_NODE_PARAMETERS.node}": {"ros__parameters": sim},
+            f"/**/{CONTROLLER_NODE_PARAMETERS.node}": {"ros__parameters": ctrl}}  # fmt: skip
 
 
 def scenario_path(scenario: Scenario) -> PathMsg:
-    """The scenario as a nav_msgs/Path sampled at 20 Hz, the first pose (and the header) stamped
-    at START_TIME of sim time."""
+    """The scenario as a nav_msgs/Path sampled at PATH_RATE, the first pose (and the header)
+    stamped at START_TIME of sim time."""
     path = PathMsg()
-    path.header.frame_id = "odom"
-    path.header.stamp.sec, path.header.stamp.nanosec = to_ros_time(round(START_TIME * 1e9))
+    path.header.frame_id = names.WORLD_FRAME
+    path.header.stamp.sec, path.header.stamp.nanosec = to_ros_time(seconds_to_ns(START_TIME))
     times, poses = scenario.samples(PATH_RATE)
     for t, pose in zip(times, poses, strict=True):
         msg = PoseStamped()
-        msg.header.frame_id = "odom"
-        msg.header.stamp.sec, msg.header.stamp.nanosec = to_ros_time(round((START_TIME + t) * 1e9))
+        msg.header.frame_id = names.WORLD_FRAME
+        msg.header.stamp.sec, msg.header.stamp.nanosec = to_ros_time(seconds_to_ns(START_TIME + t))
         msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = (float(v) for v in pose[:3])
         orientation = msg.pose.orientation
         orientation.w, orientation.x, orientation.y, orientation.z = quaternion_from_euler(*pose[3:]).tolist()
@@ -128,7 +136,7 @@ def scenario_path(scenario: Scenario) -> PathMsg:
 def _start_nodes(children: Children, config: TwinConfig, params_file: Path, work: Path) -> None:
     """Start the controller, the recorder (with a bag) and the simulator, paused, all at once:
     processes that join a ROS graph together discover each other within about 0.1 s, a late
-    joiner often only after 2.5-3 s (ROS_NOTES.md; in isolated runs fastdds_discovery.xml bounds
+    joiner often only after 2.5-3 s (docs/runtime.md; in isolated runs fastdds_discovery.xml bounds
     that to about 0.25 s). Returns once the recorder has matched the controller's topics;
     `_resume_simulator` then starts sim time."""
     py = sys.executable
@@ -176,9 +184,8 @@ def _own_node(domain: int | None) -> Iterator[tuple[Node, Callable[[], None]]]:
     rclpy.init(args=["--ros-args"], context=context, domain_id=domain, signal_handler_options=SignalHandlerOptions.NO)
     try:
         node = Node("maarco_orchestrator", context=context, namespace=NAMESPACE)
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(node)
-        yield node, lambda: executor.spin_once(timeout_sec=0.02)
+        spinner = RclpySpinner(node)
+        yield node, lambda: spinner.spin_once(timeout_sec=0.02)
     finally:
         rclpy.shutdown(context=context)
 
@@ -217,14 +224,14 @@ def _drive(
     recorder have the Path, and wait for the recorder to have the scenario's last step."""
     assert config.scenario is not None
     deadline = launch + STARTUP_TIMEOUT
-    path_pub = node.create_publisher(PathMsg, "reference", LATCHED_QOS)
+    path_pub = node.create_publisher(PathMsg, names.REFERENCE, qos.LATCHED)
     first_clock: list[float] = []  # wall time of the first step; then unsubscribed
 
     def on_clock(_msg: Clock) -> None:
         if not first_clock:
             first_clock.append(time.monotonic())
 
-    clock_sub = node.create_subscription(Clock, "/clock", on_clock, QoSProfile(depth=1))
+    clock_sub = node.create_subscription(Clock, names.CLOCK, on_clock, QoSProfile(depth=1))
     path_pub.publish(scenario_path(config.scenario))
     _start_nodes(children, config, params_file, work)
     children.wait_for(lambda: path_pub.get_subscription_count() >= 2,

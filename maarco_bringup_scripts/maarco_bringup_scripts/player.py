@@ -11,9 +11,11 @@ import time
 from pathlib import Path
 
 import rclpy
+from maarco_ros import qos
+from maarco_ros.ros_time import to_ros_time
+from maarco_ros.runtime import StopRequest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rosbags.interfaces import QosDurability
 from rosbags.rosbag2 import Reader
@@ -21,8 +23,6 @@ from rosgraph_msgs.msg import Clock
 
 from maarco_bringup_scripts.bag_reader import BagError, open_bag
 from maarco_bringup_scripts.recorder import get_message
-from maarco_sim.node_runtime import StopRequest
-from maarco_sim.ros_params import to_ros_time
 
 CLOCK_PERIOD = 0.01  # /clock between messages with --clock [s of wall]
 DISCOVERY_TIMEOUT = 10.0  # --wait-for-subscribers [s]
@@ -55,14 +55,12 @@ def _play(reader: Reader, bag: Path, rate: float, topics: set[str] | None, clock
             connections = [c for c in connections if c.topic != "/clock"]  # the player owns /clock
         publishers = {}
         for connection in connections:
-            latched = any(q.durability == QosDurability.TRANSIENT_LOCAL for q in connection.ext.offered_qos_profiles)
-            qos = QoSProfile(
-                depth=1 if latched else 100,
-                history=HistoryPolicy.KEEP_LAST,
-                reliability=ReliabilityPolicy.RELIABLE,
-                durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+            offered = getattr(connection.ext, "offered_qos_profiles", [])
+            latched = any(q.durability == QosDurability.TRANSIENT_LOCAL for q in offered)
+            profile = qos.LATCHED if latched else qos.PLAY
+            publishers[connection.id] = node.create_publisher(
+                get_message(connection.msgtype), connection.topic, profile
             )
-            publishers[connection.id] = node.create_publisher(get_message(connection.msgtype), connection.topic, qos)
         clock_pub = node.create_publisher(Clock, "/clock", 10) if clock else None
         executor = SingleThreadedExecutor()
         executor.add_node(node)

@@ -10,7 +10,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from maarco_sim.node_runtime import EXIT_WITH_PARENT, StopRequest
+from maarco_ros.runtime import EXIT_WITH_PARENT, StopRequest
 
 GRACE = 5.0  # wall seconds per stop signal
 

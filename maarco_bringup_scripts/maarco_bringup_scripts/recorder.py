@@ -20,15 +20,16 @@ from collections.abc import Callable
 from pathlib import Path
 
 import rclpy
+from maarco_ros import qos
+from maarco_ros.runtime import StopRequest, exit_with_parent, make_spinner
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import QoSProfile
 from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
 
 from maarco_bringup_scripts.bag_writer import BagWriter
 from maarco_bringup_scripts.typestore import typestore
-from maarco_sim.node_runtime import NodeSpinner, StopRequest, exit_with_parent
 
 POLL_PERIOD = 0.05  # how often the graph and the matches are looked at (wall) [s]
 DRAIN_TIME = 0.3  # after a stop request, how long queued messages are still taken (wall) [s]
@@ -47,7 +48,7 @@ def starts_with_time(msgtype: str) -> bool:
 def carried_time_ns(data: bytes) -> int:
     """header.stamp (or a Clock's time) of a serialized message that starts with one [ns]."""
     sec, nanosec = _CDR_TIME[bytes(data[:2])].unpack_from(data, 4)
-    return sec * 1_000_000_000 + nanosec
+    return int(sec) * 1_000_000_000 + int(nanosec)
 
 
 def get_message(msgtype: str) -> type:
@@ -58,14 +59,7 @@ def get_message(msgtype: str) -> type:
 
 def subscription_qos(latched: bool) -> QoSProfile:
     """Reliable KEEP_ALL (volatile), or reliable transient-local depth 1 for a latched topic."""
-    if latched:
-        return QoSProfile(
-            depth=1,
-            history=HistoryPolicy.KEEP_LAST,
-            reliability=ReliabilityPolicy.RELIABLE,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL,
-        )
-    return QoSProfile(depth=1000, history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
+    return qos.LATCHED if latched else qos.RECORD
 
 
 class Recorder(Node):
@@ -173,7 +167,7 @@ def _record(bag: Path, topics: dict[str, str | None], storage: str, use_sim_time
     node = None
     try:
         node = Recorder(writer, topics, latched, ready_when_matched, ready_file, stamp_from_header)
-        spinner = NodeSpinner(node)
+        spinner = make_spinner(node)
         while not stop.requested and not (until_stamp_ns is not None and node.reached(until_stamp_ns)):
             spinner.spin_once(timeout_sec=0.1)
         if reached_file is not None and not stop.requested:

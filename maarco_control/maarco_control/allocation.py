@@ -1,4 +1,5 @@
-"""Allocation of a body wrench tau = [X, Y, Z, K, M, N] to u = [T_L, T_R, b_L, b_R] (CONTROL.md).
+"""Allocation of a body wrench tau = [X, Y, Z, K, M, N] to u = [T_L, T_R, b_L, b_R] (docs/control.md,
+Allocation).
 
 tau = B(eta) u. The four actuated rows (X, Z, K, N) are solved exactly; where |e3| = |cos(theta)
 cos(phi)| < 0.1 (on its side or nose) the system is near singular and a damped least-squares
@@ -44,7 +45,7 @@ def allocate(tau: Array, phi: float, theta: float, d_hd: float, thrust_max: floa
         rows = input_matrix(up, d)[list(ACTUATED_ROWS)]
         wanted = np.array([X, Z, K, N])
         u = np.linalg.solve(rows.T @ rows + DAMPING**2 * np.eye(4), rows.T @ wanted).tolist()
-    else:
+    else:  # the four actuated rows of the B(eta) table, solved exactly
         ballast_sum = Z / e3  # b_L + b_R
         ballast_diff = K / (d * e3)  # b_L - b_R
         thrust_sum = X - e1 * ballast_sum  # T_L + T_R

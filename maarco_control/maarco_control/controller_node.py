@@ -5,6 +5,7 @@ Subscribes  odom       (nav_msgs/Odometry)
 Publishes   drive_cmd  (maarco_msgs/DriveCommand, stamped with the odometry it answers)
             tracking   (maarco_msgs/TrackingStatus)
 
+Parameters: `maarco_control.parameters.CONTROLLER_NODE_PARAMETERS` (docs/parameters.md).
 Runs on sim time (use_sim_time) at control_rate: it answers odometry whose stamp is at least one
 control period after the last one answered (in lockstep, every odometry message, once). Until a
 reference comes it holds station, or with `wait_for_reference` answers nothing: the latest
@@ -14,70 +15,55 @@ even if the Path is delivered after the first odometry).
 
 from __future__ import annotations
 
-import math
 import sys
 import time
 
 import numpy as np
+from maarco_ros import names, qos
+from maarco_ros.parameters import DeclaredParameters
+from maarco_ros.ros_time import from_ros_time
+from maarco_ros.runtime import run_node
+from maarco_ros.wire import WireError, decode_odometry
 from nav_msgs.msg import Odometry, Path
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from maarco_control.reference import Reference, ReferenceError
-from maarco_control.tracker import ControlStep, Tracker
+from maarco_control.conversions import reference_from_path, serialized_outputs
+from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
+from maarco_control.reference import InvalidReferenceError
+from maarco_control.tracker import Tracker
 from maarco_msgs.msg import DriveCommand, TrackingStatus
-from maarco_sim.model import VehicleModel
+from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.model.kinematics import euler_from_quaternion
-from maarco_sim.node_runtime import PUBLISH_QOS, SUBSCRIBE_QOS, run_node
-from maarco_sim.ros_params import declare_vehicle_parameters, from_ros_time
-from maarco_sim.wire import (
-    Stamp,
-    TrackingFields,
-    WireError,
-    decode_odometry,
-    encode_drive_command,
-    encode_tracking_status,
-)
 
-LATCHED = QoSProfile(
-    depth=1,
-    history=HistoryPolicy.KEEP_LAST,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.TRANSIENT_LOCAL,
-)
-WORLD_FRAME = "odom"
+WATCHDOG_PERIOD = 0.25  # wall [s]
 
 
 class ControllerNode(Node):
-    def __init__(self) -> None:
+    def __init__(self, ros_args: list[str]) -> None:
         super().__init__("controller_node")
-        model = VehicleModel(declare_vehicle_parameters(self))
-        rate = self.declare_parameter("control_rate", 50.0).value
-        if not rate > 0:
-            raise ValueError(f"control_rate: {rate!r} is invalid; it must be > 0 Hz")
+        p = DeclaredParameters(self, CONTROLLER_NODE_PARAMETERS, ros_args).values
+        rate = p["control_rate"]
         self.period_ns = round(1e9 / rate)
-        lambda_gain = self.declare_parameter("lambda_gain", [1.0] * 6).value
-        k_gain = self.declare_parameter("k_gain", [10.0, 10.0, 10.0, 1.0, 1.0, 1.0]).value
-        self.odom_timeout = self.declare_parameter("odom_timeout", 1.0).value
-        self.wait_for_reference = bool(self.declare_parameter("wait_for_reference", False).value)
+        self.odom_timeout = p["odom_timeout"]
+        self.wait_for_reference = p["wait_for_reference"]
         self.unanswered: bytes | None = None  # the latest odometry while waiting for a reference
-        self.tracker = Tracker(model, np.asarray(lambda_gain), np.asarray(k_gain))
-        self.cmd_pub = self.create_publisher(DriveCommand, "drive_cmd", PUBLISH_QOS)
-        self.status_pub = self.create_publisher(TrackingStatus, "tracking", PUBLISH_QOS)
-        # Odometry in, commands and status out, go serialized (raw): see maarco_sim.wire for why.
-        self.create_subscription(Odometry, "odom", self.on_odometry, SUBSCRIBE_QOS, raw=True)
-        self.create_subscription(Path, "reference", self.on_reference, LATCHED)
+        self.tracker = Tracker(VehicleModel(VehicleParams.from_mapping(p)), p["lambda_gain"], p["k_gain"])
+        self.cmd_pub = self.create_publisher(DriveCommand, names.DRIVE_CMD, qos.PUBLISH)
+        self.status_pub = self.create_publisher(TrackingStatus, names.TRACKING, qos.PUBLISH)
+        # Odometry in, commands and status out, go serialized (raw): see maarco_ros.wire for why.
+        self.create_subscription(Odometry, names.ODOM, self.on_odometry, qos.SUBSCRIBE, raw=True)
+        self.create_subscription(Path, names.REFERENCE, self.on_reference, qos.LATCHED)
         self.last_answered_ns: int | None = None
         self.last_odom_wall = time.monotonic()
         self.odom_lost = False
-        self.create_timer(0.25, self.on_watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))  # wall time
+        self.create_timer(WATCHDOG_PERIOD, self.on_watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))  # wall time
         self.get_logger().info(f"controller at {rate} Hz, waiting for odometry and a reference Path")
 
     def on_reference(self, msg: Path) -> None:
         try:
             reference = reference_from_path(msg)
-        except ReferenceError as error:
+        except InvalidReferenceError as error:
             self.get_logger().warn(f"rejected reference Path: {error}; keeping the previous reference")
             return
         self.tracker.set_reference(reference)
@@ -124,49 +110,6 @@ class ControllerNode(Node):
         if not self.odom_lost and time.monotonic() - self.last_odom_wall > self.odom_timeout:
             self.odom_lost = True
             self.get_logger().warn(f"no odometry for {self.odom_timeout} s: not commanding until it returns")
-
-
-def reference_from_path(msg: Path) -> Reference:
-    """The reference trajectory a Path describes (each pose at its stamp); ReferenceError if invalid."""
-    if msg.header.frame_id != WORLD_FRAME:
-        raise ReferenceError(f"frame_id is {msg.header.frame_id!r}, expected {WORLD_FRAME!r}")
-    times = [from_ros_time(p.header.stamp.sec, p.header.stamp.nanosec) * 1e-9 for p in msg.poses]
-    positions = np.array([[p.pose.position.x, p.pose.position.y, p.pose.position.z] for p in msg.poses])
-    quaternions = np.array(
-        [[p.pose.orientation.w, p.pose.orientation.x, p.pose.orientation.y, p.pose.orientation.z] for p in msg.poses]
-    )
-    return Reference.from_poses(times, positions, quaternions)
-
-
-def serialized_outputs(stamp: Stamp, step: ControlStep, tracker: Tracker) -> tuple[bytes, bytes]:
-    """The cycle's DriveCommand (in `base_link`) and TrackingStatus (in `odom`), stamped with the
-    odometry they answer (sec, nanosec), serialized (maarco_sim.wire)."""
-    command = encode_drive_command(stamp, "base_link", step.u.tolist())
-    return command, encode_tracking_status(stamp, WORLD_FRAME, tracking_fields(step, tracker))
-
-
-def tracking_fields(step: ControlStep, tracker: Tracker) -> TrackingFields:
-    """What the controller saw and asked for in this cycle (maarco_msgs/TrackingStatus)."""
-    eta_d, eta_d_dot, _ = step.desired
-    law, allocation = step.law, step.allocation
-    error = law.error.tolist()
-    reference = tracker.reference
-    return TrackingFields(
-        desired_pose=eta_d.tolist(),
-        desired_velocity=eta_d_dot.tolist(),
-        pose_error=error,
-        position_error_norm=math.hypot(*error[:3]),
-        heading_error=error[5],
-        composite_error=law.composite_error.tolist(),
-        commanded_wrench=law.tau.tolist(),
-        realised_wrench=allocation.realised.tolist(),
-        unrealised_wrench=allocation.unrealised.tolist(),
-        drive_command=allocation.u.tolist(),
-        saturated=allocation.saturated,
-        allocation_singular=allocation.singular,
-        has_reference=step.has_reference,
-        reference_time=step.time - reference.start_time if reference is not None else 0.0,
-    )
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,4 +1,4 @@
-"""The paper's passivity-based tracking law (§IV-A, CONTROL.md), in its two algebraically equal forms.
+"""The paper's passivity-based tracking law (§IV-A; docs/control.md), in its two algebraically equal forms.
 
     e = eta - eta_d,  eta_r_dot = eta_d_dot - Lambda e,  S = e_dot + Lambda e
     world form:  tau* = M* eta_r_ddot + C* eta_r_dot + G* - K S,   tau = J^T (tau* + D* eta_dot)
@@ -14,11 +14,12 @@ import math
 
 import numpy as np
 
+from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_sim.model import VehicleModel
 from maarco_sim.model.kinematics import Array, jacobian, jacobian_derivative, jacobian_inverse, wrap_angle
 
-DEFAULT_LAMBDA = (1.0,) * 6  # [1/s]
-DEFAULT_K = (10.0, 10.0, 10.0, 1.0, 1.0, 1.0)  # [N s/m] and [N m s/rad]
+DEFAULT_LAMBDA: tuple[float, ...] = CONTROLLER_NODE_PARAMETERS.default("lambda_gain")  # [1/s]
+DEFAULT_K: tuple[float, ...] = CONTROLLER_NODE_PARAMETERS.default("k_gain")  # [N s/m] and [N m s/rad]
 
 
 def diagonal_gain(value: float | tuple[float, ...] | list[float] | Array, name: str) -> Array:
@@ -72,11 +73,11 @@ class TrackingLaw:
         cf, sf, ct, st = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta)
         cp, sp = math.cos(psi), math.sin(psi)
         tt = st / ct
-        # R (body to world) by rows
+        # docs/control.md, body form. R (body to world) by rows
         r00, r01, r02 = cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st
         r10, r11, r12 = sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf
         r20, r21, r22 = -st, ct * sf, ct * cf
-        # eta_dot = J nu
+        # eta_dot = J nu (paper eq. 2)
         dphi = pp + sf * tt * qq + cf * tt * rr
         dtheta = cf * qq - sf * rr
         dpsi = (sf * qq + cf * rr) / ct
@@ -92,7 +93,7 @@ class TrackingLaw:
         lam, k = self._lambda_list, self._k_list
         e = [x - d[0], y - d[1], z - d[2], wrap_angle(phi - d[3]), theta - d[4], wrap_angle(psi - d[5])]
         e_dot = [eta_dot[i] - d_dot[i] for i in range(6)]
-        s = [e_dot[i] + lam[i] * e[i] for i in range(6)]
+        s = [e_dot[i] + lam[i] * e[i] for i in range(6)]  # the composite error S
         a = [d_dot[i] - lam[i] * e[i] for i in range(6)]  # eta_r_dot
         b = [d_ddot[i] - lam[i] * e_dot[i] for i in range(6)]  # eta_r_ddot
         # nu_r = J^-1 eta_r_dot
@@ -132,7 +133,7 @@ class TrackingLaw:
         return LawOutput(tau=np.array(tau), error=np.array(e), error_rate=np.array(e_dot), composite_error=np.array(s))
 
     def world_form(self, eta: Array, nu: Array, eta_d: Array, eta_d_dot: Array, eta_d_ddot: Array) -> LawOutput:
-        """The paper's form (eqs. 17-18) with M*, C*, D*, G* (the G* correction of MODEL.md)."""
+        """The paper's form (eqs. 17-18) with M*, C*, D*, G* (correction 4 of docs/model.md)."""
         j = jacobian(eta)
         j_inv = jacobian_inverse(eta)
         j_inv_t = j_inv.T

@@ -18,7 +18,7 @@ from maarco_sim.model.kinematics import Array, euler_from_quaternion
 QUATERNION_NORM_TOLERANCE = 1e-3
 
 
-class ReferenceError(ValueError):
+class InvalidReferenceError(ValueError):
     """The samples do not make a valid reference trajectory (the reason is the message)."""
 
 
@@ -37,31 +37,31 @@ class Reference:
             self._segments = [[tuple(c[:, k, i].tolist()) for i in range(6)] for k in range(c.shape[1])]
 
     @classmethod
-    def from_poses(cls, times: Sequence[float], positions: Array, quaternions: Array) -> Reference:
+    def from_poses(cls, times: Sequence[float] | Array, positions: Array, quaternions: Array) -> Reference:
         """Validated reference from stamps [s], positions (N x 3) [m], quaternions (N x 4) [w,x,y,z].
 
-        Raises ReferenceError when empty, stamps not strictly increasing, values not finite, or a
+        Raises InvalidReferenceError when empty, stamps not strictly increasing, values not finite, or a
         quaternion not of unit norm.
         """
         t = np.asarray(times, dtype=float)
         p = np.asarray(positions, dtype=float).reshape(-1, 3)
         q = np.asarray(quaternions, dtype=float).reshape(-1, 4)
         if len(t) == 0:
-            raise ReferenceError("the path has no poses")
+            raise InvalidReferenceError("the path has no poses")
         if not (len(t) == len(p) == len(q)):
-            raise ReferenceError(f"{len(t)} stamps for {len(p)} positions and {len(q)} orientations")
+            raise InvalidReferenceError(f"{len(t)} stamps for {len(p)} positions and {len(q)} orientations")
         for name, values in (("stamp", t), ("position", p), ("orientation", q)):
             bad = np.flatnonzero(~np.all(np.isfinite(values.reshape(len(t), -1)), axis=1))
             if bad.size:
-                raise ReferenceError(f"pose {bad[0]}: {name} is not finite")
+                raise InvalidReferenceError(f"pose {bad[0]}: {name} is not finite")
         steps = np.diff(t)
         if np.any(steps <= 0.0):
             k = int(np.flatnonzero(steps <= 0.0)[0])
-            raise ReferenceError(f"stamps not strictly increasing at pose {k + 1} ({t[k + 1]} s after {t[k]} s)")
+            raise InvalidReferenceError(f"stamps not strictly increasing at pose {k + 1} ({t[k + 1]} s after {t[k]} s)")
         norms = np.linalg.norm(q, axis=1)
         off = np.flatnonzero(np.abs(norms - 1.0) > QUATERNION_NORM_TOLERANCE)
         if off.size:
-            raise ReferenceError(f"pose {off[0]}: orientation quaternion has norm {norms[off[0]]:.6g}, not 1")
+            raise InvalidReferenceError(f"pose {off[0]}: orientation quaternion has norm {norms[off[0]]:.6g}, not 1")
         etas = np.empty((len(t), 6))
         etas[:, :3] = p
         etas[:, 3:] = [euler_from_quaternion(qk) for qk in q]

@@ -14,6 +14,7 @@ from maarco_sim.model import (
     clip_command,
 )
 from maarco_sim.model.kinematics import Array
+from maarco_sim.parameters import SIM_NODE_PARAMETERS
 
 
 class Simulator:
@@ -24,8 +25,8 @@ class Simulator:
         model: VehicleModel,
         initial_pose: Array | list[float],
         start_time_ns: int,
-        integrator_dt: float = 0.005,
-        cmd_timeout: float = 0.5,
+        integrator_dt: float = SIM_NODE_PARAMETERS.default("integrator_dt"),
+        cmd_timeout: float = SIM_NODE_PARAMETERS.default("cmd_timeout"),
         actuator_dynamics: ActuatorDynamics | None = None,
     ) -> None:
         if not (math.isfinite(cmd_timeout) and cmd_timeout > 0.0):

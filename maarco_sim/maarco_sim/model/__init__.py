@@ -9,11 +9,12 @@ from maarco_sim.model.actuators import ActuatorDynamics, Actuators, clip_command
 from maarco_sim.model.coefficients import UNITS, Coefficients, derive
 from maarco_sim.model.dynamics import VehicleModel, input_matrix, input_wrench
 from maarco_sim.model.integrator import Integrator, NonFiniteStateError, VehicleState
-from maarco_sim.model.params import PRESETS, ParameterError, VehicleParams, load_ros_parameters
+from maarco_sim.model.params import PRESETS, VEHICLE_PARAMETERS, ParameterError, VehicleParams, load_ros_parameters
 
 __all__ = [
     "PRESETS",
     "UNITS",
+    "VEHICLE_PARAMETERS",
     "ActuatorDynamics",
     "Actuators",
     "Coefficients",

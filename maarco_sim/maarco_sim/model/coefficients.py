@@ -1,9 +1,9 @@
-"""Derived quantities of MAARCO, computed from geometry in this one place (spec/MODEL.md).
+"""Derived quantities of MAARCO, computed from geometry in this one place (docs/model.md).
 
 Rigid-body mass and inertia (CC a solid ellipsoid, each HD a solid cylinder), added mass (CC a
 prolate spheroid after Imlay 1961; each HD by strip theory), quadratic drag derivatives (paper
-eqs. 8-15 with the corrections of MODEL.md) and actuator limits. Hydrodynamic derivatives follow
-Fossen's sign convention: all <= 0.
+eqs. 8-15 with corrections 1 and 2 of docs/model.md) and actuator limits. Hydrodynamic derivatives
+follow Fossen's sign convention: all <= 0. The comments name the sections of docs/model.md.
 """
 
 from __future__ import annotations
@@ -69,13 +69,14 @@ def derive(p: VehicleParams) -> Coefficients:
     a, b = p.a_cc, p.b_cc
     r, l, d = p.r_hd, p.l_hd, p.d_hd
 
-    # Rigid body: CC as a uniform solid ellipsoid, HDs as uniform solid cylinders along body x.
+    # "Geometry and mass": M_RB of paper eq. 3. CC a uniform solid ellipsoid, HDs uniform solid
+    # cylinders along body x, moved to the CM by parallel axes.
     m_T = p.m_cc + 2.0 * p.m_hd
     I_xx = p.m_cc * 2.0 * b**2 / 5.0 + 2.0 * (p.m_hd * r**2 / 2.0 + p.m_hd * d**2)
     I_yy = p.m_cc * (a**2 + b**2) / 5.0 + 2.0 * p.m_hd * (3.0 * r**2 + l**2) / 12.0
     I_zz = I_yy + 2.0 * p.m_hd * d**2
 
-    # Added mass of the CC, a prolate spheroid (Fossen 2011 ch. 6, after Imlay 1961).
+    # "Added mass" (M_A of paper eq. 6): the CC, a prolate spheroid (Fossen 2011 ch. 6, after Imlay 1961).
     e = math.sqrt(1.0 - (b / a) ** 2)
     m_f = rho * 4.0 / 3.0 * math.pi * a * b**2
     log_term = math.log((1.0 + e) / (1.0 - e))
@@ -93,14 +94,16 @@ def derive(p: VehicleParams) -> Coefficients:
     M_qdot_hd = -hd_line_mass * l**3 / 12.0
     K_pdot_hd = -hd_line_mass * l * d**2  # rolling sweeps each HD sideways at d p
 
-    # Quadratic drag.
+    # "Quadratic drag": X_u|u| from eqs. 9-10 at alpha = 0 (correction 1), Y_v|v| = Z_w|w| from
+    # eqs. 8, 10 at alpha = 90 deg plus eq. 12 for both HDs, K_p|p| from the HDs sweeping at d p.
     area_frontal_cc = math.pi * b**2
     area_planform_cc = math.pi * a * b
     area_planform_hd = 2.0 * r * l
     hd_cross_flow = 0.5 * rho * p.c_d_hd  # [kg/m^3]
     X_uu = -0.5 * rho * area_frontal_cc * p.c_ao
     Y_vv = -0.5 * rho * area_planform_cc * p.c_dn - 2.0 * hd_cross_flow * area_planform_hd
-    # Strip integrals of w(c) |c|^3 dc over each body's length (full local width w).
+    # M_q|q| = N_r|r|: eq. 13 with v_norm = c q (eq. 14) over strips of full local width w (eq. 15,
+    # correction 2): the integrals of w(c) |c|^3 dc over each body's length.
     strip_cc = 2.0 * b * 4.0 * a**4 / 15.0
     strip_hd = 2.0 * r * 2.0 * (l / 2.0) ** 4 / 4.0
     M_qq = -0.5 * rho * p.c_dn * strip_cc - 2.0 * hd_cross_flow * strip_hd

@@ -1,4 +1,4 @@
-"""MAARCO 6-DOF equation of motion (paper eqs. 1-16, spec/MODEL.md; Fossen 2011 notation).
+"""MAARCO 6-DOF equation of motion (paper eqs. 1-16, docs/model.md; Fossen 2011 notation).
 
     M nu_dot + C(nu) nu + D(nu) nu + g(eta) = tau(eta, u),   M = M_RB + M_A,  C = C_RB + C_A
 
@@ -46,7 +46,7 @@ class VehicleModel:
         return self._mass.copy()
 
     def coriolis_matrix(self, nu: Array) -> Array:
-        """C(nu) = C_RB(nu) + C_A(nu), 6x6, C_RB as printed in paper eq. 4, C_A eq. 7."""
+        """C(nu) = C_RB(nu) + C_A(nu), 6x6, C_RB as printed in paper eq. 4 (S of eq. 5), C_A eq. 7."""
         c = self.coeff
         v, w = np.asarray(nu[:3], float), np.asarray(nu[3:], float)
         inertia = np.diag([c.I_xx, c.I_yy, c.I_zz])
@@ -62,16 +62,18 @@ class VehicleModel:
         return c_rb + c_a
 
     def damping_matrix(self, nu: Array) -> Array:
-        """D(nu) = -diag(X_u|u| |u|, ...) - diag(X_u, ...), 6x6, so that D nu is the drag force."""
+        """D(nu) = -diag(X_u|u| |u|, ...) - diag(X_u, ...), 6x6 (paper eq. 16 with its |.| factors),
+        so that -D nu is the drag force."""
         quadratic = np.array(self._quadratic_drag) * np.abs(np.asarray(nu, float))
         return -np.diag(quadratic + np.array(self._linear_drag))
 
     def restoring_forces(self, eta: Array) -> Array:
-        """g(eta) = [(W - B) e; -B (r_b x e)] with W = B (neutral hull), 6, [N, N m]."""
+        """g(eta) = [(W - B) e; -B (r_b x e)] with W = B (neutral hull), 6, [N, N m]: the
+        first-principles form of docs/model.md (correction 3 replaces the printed G)."""
         return self._restoring(_world_up_in_body(eta[3], eta[4]))
 
     def input_matrix(self, eta: Array) -> Array:
-        """B(eta), 6x4, with tau = B(eta) u for u = [T_L, T_R, b_L, b_R] (CONTROL.md table)."""
+        """B(eta), 6x4, with tau = B(eta) u for u = [T_L, T_R, b_L, b_R] (docs/control.md, Allocation)."""
         return input_matrix(_world_up_in_body(eta[3], eta[4]), self.params.d_hd)
 
     def potential_energy(self, eta: Array) -> float:
@@ -111,8 +113,10 @@ class VehicleModel:
         # drag -D(nu) nu: quadratic and linear per axis
         qd, ld = self._quadratic_drag, self._linear_drag
         m0, m1, m2, m3, m4, m5 = self._mass_diag
-        # nu_dot_i = (tau_i - [C(nu) nu]_i - [D(nu) nu]_i - g_i) / M_ii, with
-        # C(nu) nu = [m w x v + a1 x w ; w x (I w) + a1 x v + a2 x w]
+        # Paper eq. 1 solved for nu_dot, M diagonal (eqs. 3, 6):
+        #   nu_dot_i = (tau_i - [C(nu) nu]_i - [D(nu) nu]_i - g_i) / M_ii, with
+        # C(nu) nu = [m w x v + a1 x w ; w x (I w) + a1 x v + a2 x w]  (C_RB eq. 4 + C_A eq. 7),
+        # D(nu) nu per axis (eq. 16), g = [0, 0, 0, B z_b e2, -B z_b e1, 0] (docs/model.md).
         return [
             (t_l + t_r + e1 * b_sum - m * (qq * ww - rr * vv) - (a1y * rr - a1z * qq)
              + (qd[0] * abs(uu) + ld[0]) * uu) / m0,
@@ -139,7 +143,8 @@ class VehicleModel:
         a1x, a1y, a1z = x_ud * uu, y_vd * vv, z_wd * ww
         a2x, a2y, a2z = k_pd * pp, m_qd * qq, n_rd * rr
         ix, iy, iz = i_xx * pp, i_yy * qq, i_zz * rr
-        # C(nu) x = [m w x x_v + a1 x x_w ; x_w x (I w) + a1 x x_v + a2 x x_w]
+        # The body form of the law (docs/control.md): M nu_r_dot + C(nu) nu_r + D(nu) nu + g, with
+        # C(nu) x = [m w x x_v + a1 x x_w ; x_w x (I w) + a1 x x_v + a2 x x_w]  (eqs. 4 and 7)
         cx = (
             m * (qq * xw - rr * xv) + (a1y * xr - a1z * xq),
             m * (rr * xu - pp * xw) + (a1z * xp - a1x * xr),

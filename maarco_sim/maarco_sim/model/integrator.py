@@ -16,6 +16,8 @@ import numpy as np
 from maarco_sim.model.dynamics import VehicleModel
 from maarco_sim.model.kinematics import Array, euler_from_quaternion, quaternion_from_euler
 
+DEFAULT_STEP = 0.005  # [s]: within 2e-7 of a 1 ms step spinning under full thrust (make bench)
+
 
 class NonFiniteStateError(ArithmeticError):
     """An integration step produced NaN or infinity; the state was left as it was."""
@@ -53,9 +55,9 @@ class VehicleState:
 
 
 class Integrator:
-    """RK4 of one VehicleModel with a fixed step `dt` [s] (default 5 ms)."""
+    """RK4 of one VehicleModel with a fixed step `dt` [s]."""
 
-    def __init__(self, model: VehicleModel, dt: float = 0.005) -> None:
+    def __init__(self, model: VehicleModel, dt: float = DEFAULT_STEP) -> None:
         if not (math.isfinite(dt) and dt > 0.0):
             raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
         self.model = model

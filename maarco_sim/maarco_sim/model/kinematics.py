@@ -1,4 +1,4 @@
-"""Rigid-body kinematics in the frames of spec/MODEL.md (world `odom` ENU z up, body FLU).
+"""Rigid-body kinematics in the frames of docs/model.md (world `odom` ENU z up, body FLU).
 
 Euler angles are ZYX (roll phi, pitch theta, yaw psi), R = Rz(psi) Ry(theta) Rx(phi) maps body to
 world; quaternions are [w, x, y, z] of the same rotation. eta_dot = J(eta) nu (Fossen 2011, ch. 2).

@@ -1,67 +1,112 @@
 """Vehicle parameters of MAARCO: geometry, masses, fluid, drag coefficients, actuator limits.
 
-Every coefficient of the model comes from a field here (SI units in the comments); derived values
-are computed in `maarco_sim.model.coefficients`. Parameters load from the same YAML file the
-simulator node takes (`--ros-args --params-file`), flat keys under `ros__parameters`.
+`VEHICLE_PARAMETERS` is the table (name, type, default, unit, range, description) of docs/model.md
+"Geometry and mass" and of the drag and limit figures; `VehicleParams` is the validated, immutable
+set the model is built from, with the table's defaults. Derived values are computed in
+`maarco_sim.model.coefficients`, never typed in. Both nodes declare these keys (with `preset`), so
+one `--params-file` section configures the plant and the controller's model alike.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, get_args
 
-import yaml
+from maarco_sim.parameter_table import ParameterError, ParameterSpec, ParameterTable, load_ros_parameters
+
+Preset = Literal["default", "paper"]
+PRESETS: dict[str, dict[str, Any]] = {
+    "default": {},
+    "paper": {"z_b": 0.0},  # the CB at the CM, as the paper: pitch is then unstable in surge
+}
+assert tuple(PRESETS) == get_args(Preset)
 
 
-class ParameterError(ValueError):
-    """A vehicle parameter is missing, of the wrong type or out of range."""
+def _length(name: str, default: float, description: str) -> ParameterSpec:
+    return ParameterSpec(name, "double", default, "m", description, minimum=0.0, minimum_exclusive=True)
+
+
+def _coefficient(name: str, default: float, description: str) -> ParameterSpec:
+    return ParameterSpec(name, "double", default, "-", description, minimum=0.0)
+
+
+VEHICLE_PARAMETERS = ParameterTable(
+    "vehicle",
+    [
+        ParameterSpec(
+            "preset",
+            "string",
+            "default",
+            "",
+            "parameter set applied first; the keys below override it "
+            "(default: z_b = 1 cm; paper: z_b = 0, the paper's assumption)",
+            choices=get_args(Preset),
+        ),
+        _length("r_hd", 0.0318, "helical drive (HD) radius (paper Table I)"),
+        _length("l_hd", 0.3175, "HD length"),
+        _length("a_cc", 0.1619, "central console (CC) ellipsoid semi-major axis, along body x; must exceed b_cc"),
+        _length("b_cc", 0.0810, "CC semi-minor axes, along body y and z"),
+        _length("d_hd", 0.335, "lateral offset of each HD centre from the CM (left +y, right -y)"),
+        ParameterSpec("m_cc", "double", 3.8742, "kg", "CC mass", minimum=0.0, minimum_exclusive=True),
+        ParameterSpec("m_hd", "double", 1.2914, "kg", "mass of one HD", minimum=0.0, minimum_exclusive=True),
+        ParameterSpec(
+            "z_b",
+            "double",
+            0.01,
+            "m",
+            "height of the centre of buoyancy above the CM (metacentric height; docs/model.md says why 1 cm)",
+            minimum=0.0,
+        ),
+        ParameterSpec("rho", "double", 1000.0, "kg/m^3", "water density", minimum=0.0, minimum_exclusive=True),
+        ParameterSpec("g", "double", 9.81, "m/s^2", "gravity", minimum=0.0, minimum_exclusive=True),
+        _coefficient("c_dn", 1.2, "CC normal (cross-flow) drag coefficient"),
+        _coefficient("c_ao", 0.25, "CC axial drag coefficient"),
+        _coefficient("c_d_hd", 1.1, "HD cross-flow drag coefficient of a cylinder"),
+        ParameterSpec(
+            "linear_damping",
+            "double_array",
+            (0.0,) * 6,
+            "N s/m, N m s/rad",
+            "linear damping [X_u, Y_v, Z_w, K_p, M_q, N_r], added to the quadratic drag",
+            maximum=0.0,
+            length=6,
+        ),
+        ParameterSpec(
+            "thrust_max", "double", 10.0, "N", "|T_i| limit of each drive", minimum=0.0, minimum_exclusive=True
+        ),
+    ],
+    PRESETS,
+)
+"""The vehicle's parameters; `preset` first, then the fields of VehicleParams."""
+
+_V = VEHICLE_PARAMETERS
 
 
 @dataclasses.dataclass(frozen=True)
 class VehicleParams:
-    """Immutable, validated MAARCO parameters (paper Table I; defaults of spec/MODEL.md)."""
+    """Immutable, validated MAARCO parameters; units and ranges in VEHICLE_PARAMETERS."""
 
-    r_hd: float = 0.0318  # helical drive (HD) radius [m]
-    l_hd: float = 0.3175  # HD length [m]
-    a_cc: float = 0.1619  # central console (CC) ellipsoid semi-major axis, along body x [m]
-    b_cc: float = 0.0810  # CC semi-minor axes, along body y and z [m]
-    d_hd: float = 0.335  # lateral offset of each HD centre from the CM [m]
-    m_cc: float = 3.8742  # CC mass [kg]
-    m_hd: float = 1.2914  # mass of one HD [kg]
-    z_b: float = 0.01  # height of the centre of buoyancy above the CM [m]
-    rho: float = 1000.0  # water density [kg/m^3]
-    g: float = 9.81  # gravity [m/s^2]
-    c_dn: float = 1.2  # CC normal (cross-flow) drag coefficient [-]
-    c_ao: float = 0.25  # CC axial drag coefficient [-]
-    c_d_hd: float = 1.1  # HD cross-flow drag coefficient of a cylinder [-]
-    linear_damping: tuple[float, float, float, float, float, float] = (0.0,) * 6
-    # [X_u, Y_v, Z_w, K_p, M_q, N_r], each <= 0 [N s/m (forces), N m s/rad (moments)]
-    thrust_max: float = 10.0  # |T_i| limit of each drive [N]
+    r_hd: float = _V.default("r_hd")  # [m]
+    l_hd: float = _V.default("l_hd")  # [m]
+    a_cc: float = _V.default("a_cc")  # [m]
+    b_cc: float = _V.default("b_cc")  # [m]
+    d_hd: float = _V.default("d_hd")  # [m]
+    m_cc: float = _V.default("m_cc")  # [kg]
+    m_hd: float = _V.default("m_hd")  # [kg]
+    z_b: float = _V.default("z_b")  # [m]
+    rho: float = _V.default("rho")  # [kg/m^3]
+    g: float = _V.default("g")  # [m/s^2]
+    c_dn: float = _V.default("c_dn")  # [-]
+    c_ao: float = _V.default("c_ao")  # [-]
+    c_d_hd: float = _V.default("c_d_hd")  # [-]
+    linear_damping: tuple[float, float, float, float, float, float] = _V.default("linear_damping")
+    thrust_max: float = _V.default("thrust_max")  # [N]
 
     def __post_init__(self) -> None:
         for field in dataclasses.fields(self):
-            value = getattr(self, field.name)
-            if field.name == "linear_damping":
-                values = tuple(float(v) for v in value)
-                if len(values) != 6:
-                    raise ParameterError(f"linear_damping: expected 6 values, got {len(values)}")
-                object.__setattr__(self, "linear_damping", values)
-                for v in values:
-                    _check(field.name, v, math.isfinite(v) and v <= 0.0, "finite and <= 0")
-                continue
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise ParameterError(f"{field.name}: expected a number, got {value!r}")
-            object.__setattr__(self, field.name, float(value))
-        positive = ("r_hd", "l_hd", "a_cc", "b_cc", "d_hd", "m_cc", "m_hd", "rho", "g", "thrust_max")
-        for name in positive:
-            value = getattr(self, name)
-            _check(name, value, math.isfinite(value) and value > 0.0, "finite and > 0")
-        for name in ("z_b", "c_dn", "c_ao", "c_d_hd"):
-            value = getattr(self, name)
-            _check(name, value, math.isfinite(value) and value >= 0.0, "finite and >= 0")
+            object.__setattr__(self, field.name, _V[field.name].coerce(getattr(self, field.name)))
         if not self.a_cc > self.b_cc:
             raise ParameterError(
                 f"a_cc ({self.a_cc} m) must exceed b_cc ({self.b_cc} m): the central console is a"
@@ -89,7 +134,7 @@ class VehicleParams:
 
         Keys that are not vehicle parameters (rates, modes of a node) are ignored.
         """
-        base = cls.preset(str(values.get("preset", "default")))
+        base = cls.preset(_V["preset"].coerce(values.get("preset", _V.default("preset"))))
         return base.replace(**{k: v for k, v in values.items() if k in PARAMETER_NAMES})
 
     @classmethod
@@ -103,51 +148,6 @@ class VehicleParams:
 
 
 PARAMETER_NAMES = frozenset(f.name for f in dataclasses.fields(VehicleParams))
+assert PARAMETER_NAMES | {"preset"} == set(VEHICLE_PARAMETERS.specs), "VehicleParams and its table differ"
 
-PRESETS: dict[str, dict[str, Any]] = {
-    "default": {},
-    "paper": {"z_b": 0.0},
-}
-
-
-def _check(name: str, value: float, ok: bool, expectation: str) -> None:
-    if not ok:
-        raise ParameterError(f"{name}: {value!r} is invalid; it must be {expectation}")
-
-
-def load_ros_parameters(path: str | Path, node_name: str | None = None) -> dict[str, Any]:
-    """The flat `ros__parameters` of a `--params-file` YAML for one node.
-
-    Merges the wildcard sections (`/**`, `**`) and the node's own section (matched on its last
-    name component, so `/maarco/sim_node` and `sim_node` both match); nested mappings are
-    flattened with dots, as ROS does.
-    """
-    try:
-        document = yaml.safe_load(Path(path).read_text())
-    except OSError as error:
-        raise ParameterError(f"cannot read parameter file {path}: {error.strerror}") from None
-    except yaml.YAMLError as error:
-        raise ParameterError(f"parameter file {path} is not valid YAML: {error}") from None
-    if not isinstance(document, dict):
-        raise ParameterError(f"parameter file {path}: expected a mapping of node names")
-    merged: dict[str, Any] = {}
-    wanted = node_name.rsplit("/", 1)[-1] if node_name else None
-    sections = sorted(document.items(), key=lambda item: str(item[0]).strip("/") != "**")
-    for key, section in sections:
-        name = str(key).strip("/").rsplit("/", 1)[-1]
-        if name != "**" and (wanted is None or name != wanted):
-            continue
-        if not isinstance(section, dict) or not isinstance(section.get("ros__parameters"), dict):
-            raise ParameterError(f"parameter file {path}: section {key!r} has no ros__parameters")
-        merged.update(_flatten(section["ros__parameters"]))
-    return merged
-
-
-def _flatten(values: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    flat: dict[str, Any] = {}
-    for key, value in values.items():
-        if isinstance(value, Mapping):
-            flat.update(_flatten(value, f"{prefix}{key}."))
-        else:
-            flat[f"{prefix}{key}"] = value
-    return flat
+__all__ = ["PRESETS", "VEHICLE_PARAMETERS", "ParameterError", "Preset", "VehicleParams", "load_ros_parameters"]

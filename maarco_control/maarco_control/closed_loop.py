@@ -1,4 +1,5 @@
-"""Plant and controller in one process, no DDS: the libraries called directly (headless mode).
+"""Plant and controller in one process, no ROS: the libraries called directly (headless mode, and
+a notebook's closed loop).
 
 The plant is the simulator node's own `Simulator` (held commands, limits, timeouts), stepped in
 lockstep with the controller exactly as the two nodes do over DDS; the controller sees the
@@ -12,12 +13,16 @@ from collections.abc import Callable
 
 import numpy as np
 
-from maarco_bringup_scripts.scenarios import Array, Scenario
+from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.reference import Reference
+from maarco_control.scenarios import Scenario
 from maarco_control.tracker import ControlStep, Tracker
 from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleState
-from maarco_sim.model.kinematics import quaternion_from_euler
+from maarco_sim.model.kinematics import Array, quaternion_from_euler
+from maarco_sim.parameters import SIM_NODE_PARAMETERS
 from maarco_sim.simulator import Simulator
+
+PATH_RATE = 20.0  # [Hz]: a scenario's Path samples (docs/scenarios.md)
 
 
 @dataclasses.dataclass
@@ -32,7 +37,7 @@ class ClosedLoopLog:
         return np.array([s.eta() for s in self.states])
 
 
-def scenario_reference(scenario: Scenario, start_time: float, rate: float = 20.0) -> Reference:
+def scenario_reference(scenario: Scenario, start_time: float, rate: float = PATH_RATE) -> Reference:
     """The scenario as the controller gets it from a Path: sampled at `rate` Hz from start_time."""
     times, poses = scenario.samples(rate)
     quaternions = np.array([quaternion_from_euler(*pose[3:]) for pose in poses])
@@ -43,16 +48,16 @@ def run_closed_loop(
     scenario: Scenario,
     plant: VehicleModel,
     tracker: Tracker,
-    control_rate: float = 50.0,
-    integrator_dt: float = 0.005,
-    start_time: float = 1.0,
+    control_rate: float = CONTROLLER_NODE_PARAMETERS.default("control_rate"),
+    integrator_dt: float = SIM_NODE_PARAMETERS.default("integrator_dt"),
+    start_time: float = SIM_NODE_PARAMETERS.default("start_time"),
     on_step: Callable[[Simulator, ControlStep], None] | None = None,
     reference: Reference | None = None,
     actuator_dynamics: ActuatorDynamics | None = None,
-    cmd_timeout: float = 0.5,
+    cmd_timeout: float = SIM_NODE_PARAMETERS.default("cmd_timeout"),
 ) -> ClosedLoopLog:
     """Run the scenario to its end; `on_step` sees every control cycle (e.g. to write a bag)
-    before its command is applied. The reference defaults to the scenario sampled at 20 Hz."""
+    before its command is applied. The reference defaults to the scenario sampled at PATH_RATE."""
     tracker.set_reference(reference or scenario_reference(scenario, start_time))
     period_ns = round(1e9 / control_rate)
     sim = Simulator(plant, np.zeros(6), round(start_time * 1e9), integrator_dt, cmd_timeout, actuator_dynamics)

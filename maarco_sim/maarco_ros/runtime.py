@@ -1,31 +1,34 @@
-"""Start-up, spinning and clean shutdown of a MAARCO rclpy node (shared by sim_node and
-controller_node).
+"""Start-up, spinning and clean shutdown of a MAARCO rclpy process (both nodes and the recorder).
 
-As measured in ROS_NOTES.md: rclpy's own signal handlers sometimes fail the shutdown, so the node
-runs with them off, a Python handler sets a flag on SIGINT/SIGTERM, and a single-threaded spin
-loop polls it. The loop is `NodeSpinner`, a lean stand-in for SingleThreadedExecutor.spin_once on
-the lockstep's critical path.
+rclpy's own signal handlers sometimes fail the shutdown (docs/runtime.md, Signals and shutdown), so
+a process runs with them off, a Python handler sets a flag on SIGINT/SIGTERM (`StopRequest`), and
+a single-threaded loop polls it. The loop is `NodeSpinner`, a lean stand-in for rclpy's
+SingleThreadedExecutor on the lockstep's critical path. It relies on rclpy internals, so it is used
+only on the rclpy version it was written against (`LEAN_SPINNER_RCLPY`); on any other version, or
+with MAARCO_EXECUTOR=rclpy, `make_spinner` returns `RclpySpinner`, rclpy's own executor.
 """
 
 from __future__ import annotations
 
 import contextlib
 import ctypes
+import importlib.metadata
 import os
 import signal
 import sys
 import time
 from collections.abc import Callable, Iterator
 from types import FrameType
-from typing import Any
+from typing import Any, Protocol
 
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
+
+EXECUTOR_ENV = "MAARCO_EXECUTOR"  # "rclpy" forces rclpy's executor; "lean" (default) NodeSpinner if supported
+LEAN_SPINNER_RCLPY = ("7.1.5",)  # rclpy versions NodeSpinner was written and tested against (Jazzy wheels 7.1.6)
 
 
 class StopRequest:
@@ -47,12 +50,6 @@ class StopRequest:
                 signal.signal(s, handler)
 
 
-# The per-step topics are reliable. A publisher keeps up to 5000 messages (100 s of 50 Hz steps,
-# longer than any scenario) for a reader that falls behind, such as a recorder given little CPU on a
-# loaded machine, so a run's recording loses nothing; a reader's own queue can stay short.
-PUBLISH_QOS = QoSProfile(depth=5000, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
-SUBSCRIBE_QOS = QoSProfile(depth=50, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
-
 EXIT_WITH_PARENT = "MAARCO_EXIT_WITH_PARENT"  # set to 1 by the orchestrator for its children
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
 
@@ -67,24 +64,44 @@ def exit_with_parent() -> None:
         os.kill(os.getpid(), signal.SIGTERM)
 
 
+class Spinner(Protocol):
+    """Spins one node in the calling thread."""
+
+    def spin_once(self, timeout_sec: float) -> None:
+        """Wait up to timeout_sec [s] (wall) for work, then do all that is ready."""
+
+
+class RclpySpinner:
+    """rclpy's own SingleThreadedExecutor: the fallback, and the reference NodeSpinner copies."""
+
+    def __init__(self, node: Node) -> None:
+        self.executor = SingleThreadedExecutor(context=node.context)
+        self.executor.add_node(node)
+
+    def spin_once(self, timeout_sec: float) -> None:
+        self.executor.spin_once(timeout_sec=timeout_sec)
+
+
 class NodeSpinner:
-    """Spin one node in the calling thread: what SingleThreadedExecutor.spin_once does, at a
-    fraction of the cost per callback.
+    """What SingleThreadedExecutor.spin_once does, at a fraction of the cost per callback.
 
     rclpy's executor rebuilds its wait set from every entity and wraps each callback in a Task on
     every call, about 85 us per callback on these machines, several times per lockstep step. This
     loop waits on the node's subscriptions and timers with one reused wait set and calls their
     callbacks directly. Everything else (parameter and type-description services, QoS event
     handlers, guard conditions) is served by a SingleThreadedExecutor of the node every
-    SERVICE_POLL seconds, so `ros2 param` and the rest behave as usual.
+    SERVICE_POLL seconds, so parameter services answer as usual. Callback groups are ignored (the
+    nodes are single-threaded). Uses rclpy internals: construct it through `make_spinner`.
     """
 
     SERVICE_POLL = 0.05  # wall [s]
 
     def __init__(self, node: Node) -> None:
+        from rclpy.impl.implementation_singleton import rclpy_implementation
+
+        self._wait_set_type = rclpy_implementation.WaitSet
         self.node = node
-        self.fallback = SingleThreadedExecutor(context=node.context)
-        self.fallback.add_node(node)
+        self.fallback = RclpySpinner(node)
         self._wait_set: Any = None
         self._wait_set_size = (-1, -1)
         self._next_poll = time.monotonic()
@@ -99,7 +116,7 @@ class NodeSpinner:
         subscriptions, timers = list(node.subscriptions), list(node.timers)
         if self._wait_set_size != (len(subscriptions), len(timers)):
             self._wait_set_size = (len(subscriptions), len(timers))
-            self._wait_set = _rclpy.WaitSet(len(subscriptions), 0, len(timers), 0, 0, 0, node.context.handle)
+            self._wait_set = self._wait_set_type(len(subscriptions), 0, len(timers), 0, 0, 0, node.context.handle)
         wait_set = self._wait_set
         wait_set.clear_entities()
         for subscription in subscriptions:
@@ -130,20 +147,51 @@ def _take_and_call(subscription: Subscription) -> None:
         subscription.callback(*taken)
 
 
-def run_node(make_node: Callable[[], Node], argv: list[str] | None = None) -> int:
-    """Init rclpy with `argv` (ROS arguments included), spin the node until SIGINT/SIGTERM."""
+def rclpy_version() -> str:
+    """The installed rclpy's own version (its package.xml version)."""
+    try:
+        return importlib.metadata.version("rclpy")
+    except importlib.metadata.PackageNotFoundError:
+        return "unknown"
+
+
+def spinner_choice() -> tuple[type[NodeSpinner] | type[RclpySpinner], str]:
+    """Which spinner this process uses, and why (for the log)."""
+    wanted = os.environ.get(EXECUTOR_ENV, "lean")
+    if wanted == "rclpy":
+        return RclpySpinner, f"rclpy's SingleThreadedExecutor ({EXECUTOR_ENV}=rclpy)"
+    version = rclpy_version()
+    if version not in LEAN_SPINNER_RCLPY:
+        return RclpySpinner, (
+            f"rclpy's SingleThreadedExecutor: NodeSpinner was written for rclpy {', '.join(LEAN_SPINNER_RCLPY)}, "
+            f"this is {version}"
+        )
+    return NodeSpinner, f"NodeSpinner (rclpy {version})"
+
+
+def make_spinner(node: Node) -> NodeSpinner | RclpySpinner:
+    """The spinner for `node`, logged once at debug level (at info when it falls back)."""
+    spinner_type, why = spinner_choice()
+    log = node.get_logger()
+    (log.debug if spinner_type is NodeSpinner else log.info)(f"spinning with {why}")
+    return spinner_type(node)
+
+
+def run_node(make_node: Callable[[list[str]], Node], argv: list[str] | None = None) -> int:
+    """Init rclpy with `argv` (ROS arguments included), make the node (given the arguments) and
+    spin it until SIGINT/SIGTERM; returns the exit code."""
     with StopRequest().catching() as stop:
         exit_with_parent()
-        return _spin(make_node, argv, stop)
+        return _spin(make_node, sys.argv if argv is None else argv, stop)
 
 
-def _spin(make_node: Callable[[], Node], argv: list[str] | None, stop: StopRequest) -> int:
-    rclpy.init(args=sys.argv if argv is None else argv, signal_handler_options=SignalHandlerOptions.NO)
+def _spin(make_node: Callable[[list[str]], Node], argv: list[str], stop: StopRequest) -> int:
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     exit_code = 0
     node: Node | None = None
     try:
-        node = make_node()
-        spinner = NodeSpinner(node)
+        node = make_node(argv)
+        spinner = make_spinner(node)
         while not stop.requested and rclpy.ok():
             spinner.spin_once(timeout_sec=0.1)
     except Exception as error:  # a node that fails at start-up or in a callback says why and exits 1

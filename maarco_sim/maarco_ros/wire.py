@@ -1,17 +1,18 @@
 """The twin's per-step messages in their serialized (CDR) form, as DDS carries them and rosbag2
-stores them.
+stores them (no ROS import).
 
-Why: rclpy converts a Python message object to C field by field, with checks in every setter. On
+Why: rclpy converts a Python message object to C field by field, with checks in every setter; on
 these machines building and publishing an Odometry object costs about 55 us more than publishing
-its serialized bytes, and taking one as an object about 25 us more than taking the bytes: at five
-messages a step, a large share of a lockstep step. So the nodes publish bytes encoded here
+its serialized bytes (docs/runtime.md). So the nodes publish bytes encoded here
 (`Publisher.publish` accepts a serialized message), take raw messages (`raw=True`) and decode them
 here, and headless writes the same bytes to its bag.
 
 Format: the 4-byte encapsulation header (plain CDR, little endian, as rmw_fastrtps writes it), then
 the fields in .msg order, each aligned to its size counted from the end of the header; a string is
-a uint32 length (its NUL included), its bytes and a NUL; fixed arrays have no length. The tests check
-every encoder and decoder against rclpy's own serialization.
+a uint32 length (its NUL included), its bytes and a NUL; fixed arrays have no length. Each message's
+fields are declared once, flattened, in `LAYOUTS`, and its struct is compiled from that list;
+`test_wire.py` checks every list against the .msg definitions (maarco_msgs' own files and Jazzy's
+standard types), and every encoder and decoder against rclpy's own serialization.
 """
 
 from __future__ import annotations
@@ -21,66 +22,124 @@ import struct
 from collections.abc import Sequence
 from typing import Any, NamedTuple
 
+from maarco_ros.ros_time import Stamp
+
 CDR_LE = b"\x00\x01\x00\x00"  # encapsulation: plain CDR, little endian
 CDR_BE = b"\x00\x00\x00\x00"
-Stamp = tuple[int, int]  # builtin_interfaces/Time: (sec, nanosec)
 
 
 class WireError(ValueError):
     """A serialized message that is not the expected type or is cut short."""
 
 
-class _Layout:
-    """Builds a struct format for a message with CDR alignment (constant strings are fields)."""
+class Field(NamedTuple):
+    """One primitive field of a flattened message: its dotted path, ROS type and array length."""
 
-    def __init__(self, byte_order: str = "<") -> None:
-        self.format = [byte_order]
-        self.offset = 0  # from the end of the encapsulation header
+    path: str  # e.g. "pose.pose.position.x"
+    type: str  # int32 | uint32 | float64 | bool | string
+    length: int = 1  # a fixed-size array's length; 1 for a scalar
 
-    def add(self, code: str, size: int, count: int = 1) -> None:
-        padding = -self.offset % size
-        if padding:
-            self.format.append(f"{padding}x")
-        self.format.append(f"{count}{code}")
-        self.offset += padding + size * count
 
-    def string(self, text: str) -> bytes:
-        """A string field of constant text: returns the bytes to pack after its length."""
-        data = text.encode() + b"\0"
-        self.add("I", 4)
-        self.format.append(f"{len(data)}s")
-        self.offset += len(data)
-        return data
+_STRUCT_CODES = {"int32": ("i", 4), "uint32": ("I", 4), "float64": ("d", 8), "bool": ("?", 1)}
 
-    def header(self, frame_id: str) -> bytes:
-        """std_msgs/Header: stamp (int32 sec, uint32 nanosec) and frame_id."""
-        self.add("i", 4)
-        self.add("I", 4)
-        return self.string(frame_id)
 
-    def skip(self, size: int, count: int) -> None:
-        """Zero-filled fields (e.g. an unknown covariance)."""
-        padding = -self.offset % size
-        self.format.append(f"{padding + size * count}x")
-        self.offset += padding + size * count
+def _xyz(prefix: str, axes: str = "xyz") -> tuple[Field, ...]:
+    return tuple(Field(f"{prefix}.{axis}", "float64") for axis in axes)
 
-    def compile(self) -> struct.Struct:
-        return struct.Struct("".join(self.format))
+
+HEADER = (
+    Field("header.stamp.sec", "int32"),
+    Field("header.stamp.nanosec", "uint32"),
+    Field("header.frame_id", "string"),
+)
+ODOMETRY = (
+    *HEADER,
+    Field("child_frame_id", "string"),
+    *_xyz("pose.pose.position"),
+    *_xyz("pose.pose.orientation", "xyzw"),
+    Field("pose.covariance", "float64", 36),
+    *_xyz("twist.twist.linear"),
+    *_xyz("twist.twist.angular"),
+    Field("twist.covariance", "float64", 36),
+)
+_DRIVES = ("thrust_left", "thrust_right", "ballast_left", "ballast_right")
+DRIVE_COMMAND = (*HEADER, *(Field(name, "float64") for name in _DRIVES))
+DRIVE_STATE = (
+    *DRIVE_COMMAND,
+    *(Field(f"{name}_saturated", "bool") for name in _DRIVES),
+    Field("command_timed_out", "bool"),
+    Field("rejected_commands", "uint32"),
+)
+CLOCK = (Field("clock.sec", "int32"), Field("clock.nanosec", "uint32"))
+TRACKING_STATUS = (
+    *HEADER,
+    Field("desired_pose", "float64", 6),
+    Field("desired_velocity", "float64", 6),
+    Field("pose_error", "float64", 6),
+    Field("position_error_norm", "float64"),
+    Field("heading_error", "float64"),
+    Field("composite_error", "float64", 6),
+    Field("commanded_wrench", "float64", 6),
+    Field("realised_wrench", "float64", 6),
+    Field("unrealised_wrench", "float64", 6),
+    Field("drive_command", "float64", 4),
+    Field("saturated", "bool", 4),
+    Field("allocation_singular", "bool"),
+    Field("has_reference", "bool"),
+    Field("reference_time", "float64"),
+)
+LAYOUTS: dict[str, tuple[Field, ...]] = {
+    "nav_msgs/msg/Odometry": ODOMETRY,
+    "maarco_msgs/msg/DriveCommand": DRIVE_COMMAND,
+    "maarco_msgs/msg/DriveState": DRIVE_STATE,
+    "rosgraph_msgs/msg/Clock": CLOCK,
+    "maarco_msgs/msg/TrackingStatus": TRACKING_STATUS,
+}
+"""The flattened fields of every message the codec writes, in .msg order."""
+
+
+def compile_layout(
+    fields: Sequence[Field], strings: dict[str, str], zeros: frozenset[str] = frozenset()
+) -> struct.Struct:
+    """The little-endian struct of a message whose string fields hold the constant texts of
+    `strings` (each packed as its length and its bytes, both passed to `pack`) and whose fields in
+    `zeros` are zero-filled padding (not passed to `pack`)."""
+    codes = ["<"]
+    offset = 0  # from the end of the encapsulation header
+
+    def align(size: int) -> None:
+        nonlocal offset
+        if padding := -offset % size:
+            codes.append(f"{padding}x")
+            offset += padding
+
+    for field in fields:
+        if field.type == "string":
+            align(4)
+            data_length = len(strings[field.path].encode()) + 1
+            codes.append(f"I{data_length}s")
+            offset += 4 + data_length
+            continue
+        code, size = _STRUCT_CODES[field.type]
+        align(size)
+        codes.append(f"{size * field.length}x" if field.path in zeros else f"{field.length}{code}")
+        offset += size * field.length
+    return struct.Struct("".join(codes))
+
+
+def _text(text: str) -> bytes:
+    return text.encode() + b"\0"
 
 
 # --- encoders -------------------------------------------------------------------------------------
 
+_NO_COVARIANCE = frozenset({"pose.covariance", "twist.covariance"})
+
 
 @functools.lru_cache(maxsize=32)
 def _odometry_layout(frame_id: str, child_frame_id: str) -> tuple[struct.Struct, bytes, bytes]:
-    layout = _Layout()
-    frame = layout.header(frame_id)
-    child = layout.string(child_frame_id)
-    layout.add("d", 8, 7)  # pose: position x y z, orientation x y z w
-    layout.skip(8, 36)  # pose covariance: zeros (not estimated)
-    layout.add("d", 8, 6)  # twist: linear x y z, angular x y z
-    layout.skip(8, 36)  # twist covariance
-    return layout.compile(), frame, child
+    strings = {"header.frame_id": frame_id, "child_frame_id": child_frame_id}
+    return compile_layout(ODOMETRY, strings, _NO_COVARIANCE), _text(frame_id), _text(child_frame_id)
 
 
 def encode_odometry(
@@ -92,7 +151,7 @@ def encode_odometry(
     twist: Sequence[float],
 ) -> bytes:
     """nav_msgs/Odometry: pose (position [m], orientation) in frame_id, twist [m/s, rad/s] in
-    child_frame_id; covariances zero."""
+    child_frame_id; covariances zero (not estimated)."""
     packer, frame, child = _odometry_layout(frame_id, child_frame_id)
     return CDR_LE + packer.pack(
         stamp[0], stamp[1], len(frame), frame, len(child), child, *position, *orientation_xyzw, *twist
@@ -100,27 +159,14 @@ def encode_odometry(
 
 
 @functools.lru_cache(maxsize=32)
-def _drive_command_layout(frame_id: str) -> tuple[struct.Struct, bytes]:
-    layout = _Layout()
-    frame = layout.header(frame_id)
-    layout.add("d", 8, 4)
-    return layout.compile(), frame
+def _header_layout(fields: tuple[Field, ...], frame_id: str) -> tuple[struct.Struct, bytes]:
+    return compile_layout(fields, {"header.frame_id": frame_id}), _text(frame_id)
 
 
 def encode_drive_command(stamp: Stamp, frame_id: str, u: Sequence[float]) -> bytes:
     """maarco_msgs/DriveCommand: u = [thrust_left, thrust_right, ballast_left, ballast_right] [N]."""
-    packer, frame = _drive_command_layout(frame_id)
+    packer, frame = _header_layout(DRIVE_COMMAND, frame_id)
     return CDR_LE + packer.pack(stamp[0], stamp[1], len(frame), frame, *u)
-
-
-@functools.lru_cache(maxsize=32)
-def _drive_state_layout(frame_id: str) -> tuple[struct.Struct, bytes]:
-    layout = _Layout()
-    frame = layout.header(frame_id)
-    layout.add("d", 8, 4)
-    layout.add("?", 1, 5)  # four saturation flags, command_timed_out
-    layout.add("I", 4)  # rejected_commands
-    return layout.compile(), frame
 
 
 def encode_drive_state(
@@ -132,13 +178,13 @@ def encode_drive_state(
     rejected_commands: int,
 ) -> bytes:
     """maarco_msgs/DriveState: applied [N] and saturation flags in [T_L, T_R, b_L, b_R] order."""
-    packer, frame = _drive_state_layout(frame_id)
+    packer, frame = _header_layout(DRIVE_STATE, frame_id)
     return CDR_LE + packer.pack(
         stamp[0], stamp[1], len(frame), frame, *applied, *saturated, command_timed_out, rejected_commands
     )
 
 
-_CLOCK = struct.Struct("<iI")
+_CLOCK = compile_layout(CLOCK, {})
 
 
 def encode_clock(stamp: Stamp) -> bytes:
@@ -165,19 +211,9 @@ class TrackingFields(NamedTuple):
     reference_time: float  # [s] since the reference's start
 
 
-@functools.lru_cache(maxsize=32)
-def _tracking_layout(frame_id: str) -> tuple[struct.Struct, bytes]:
-    layout = _Layout()
-    frame = layout.header(frame_id)
-    layout.add("d", 8, 6 * 3 + 2 + 6 * 4 + 4)
-    layout.add("?", 1, 4 + 2)
-    layout.add("d", 8)
-    return layout.compile(), frame
-
-
 def encode_tracking_status(stamp: Stamp, frame_id: str, fields: TrackingFields) -> bytes:
     """maarco_msgs/TrackingStatus."""
-    packer, frame = _tracking_layout(frame_id)
+    packer, frame = _header_layout(TRACKING_STATUS, frame_id)
     f = fields
     return CDR_LE + packer.pack(
         stamp[0], stamp[1], len(frame), frame,

@@ -1,4 +1,4 @@
-"""The five reference scenarios of spec/SCENARIOS.md as analytic trajectories.
+"""The five reference scenarios (docs/scenarios.md) as analytic trajectories.
 
 Each is a sequence of segments from the previous pose to a target, with the minimum-jerk profile
 s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5; a hold keeps the pose. Poses are [x, y, z, yaw] in `odom`
@@ -11,9 +11,8 @@ import dataclasses
 import math
 
 import numpy as np
-from numpy.typing import NDArray
 
-Array = NDArray[np.float64]
+from maarco_sim.model.kinematics import Array
 
 
 @dataclasses.dataclass(frozen=True)
@@ -48,7 +47,7 @@ class Scenario:
             elapsed += segment.duration
         return np.array([start[0], start[1], start[2], 0.0, 0.0, start[3]])
 
-    def samples(self, rate: float = 20.0) -> tuple[Array, Array]:
+    def samples(self, rate: float) -> tuple[Array, Array]:
         """(times, poses) at t = k / rate for k = 0 ... rate * T, the last exactly at the end."""
         count = round(rate * self.duration)
         times = np.arange(count + 1) / rate

@@ -1,0 +1,58 @@
+"""The parameter table of `controller_node` (ROS-free): the vehicle's keys (the controller's own
+model of the plant, which a node section can make deliberately wrong), then the controller's.
+
+`controller_node` declares exactly these; `--headless`, the ROS-free closed loop and the shipped
+`config/controller.yaml` read the same table (a test checks the YAML against it).
+"""
+
+from __future__ import annotations
+
+from maarco_sim.model.params import VEHICLE_PARAMETERS
+from maarco_sim.parameter_table import ParameterSpec, ParameterTable
+
+
+def _gains(name: str, default: tuple[float, ...], unit: str, description: str) -> ParameterSpec:
+    return ParameterSpec(name, "double_array", default, unit, description, minimum=0.0, minimum_exclusive=True,
+                         length=6)  # fmt: skip
+
+
+CONTROLLER_NODE_PARAMETERS = ParameterTable(
+    "controller_node",
+    [
+        *VEHICLE_PARAMETERS,
+        ParameterSpec(
+            "control_rate",
+            "double",
+            50.0,
+            "Hz",
+            "control cycles per second of sim time (docs/control.md)",
+            minimum=0.0,
+            minimum_exclusive=True,
+        ),
+        _gains("lambda_gain", (1.0,) * 6, "1/s", "diagonal of Lambda, [x, y, z, roll, pitch, yaw] (paper eq. 18)"),
+        _gains(
+            "k_gain",
+            (10.0, 10.0, 10.0, 1.0, 1.0, 1.0),
+            "N s/m, N m s/rad",
+            "diagonal of K, [x, y, z, roll, pitch, yaw] (paper eq. 18)",
+        ),
+        ParameterSpec(
+            "odom_timeout",
+            "double",
+            1.0,
+            "s",
+            "no odometry for this long (wall): stop commanding and warn",
+            minimum=0.0,
+            minimum_exclusive=True,
+        ),
+        ParameterSpec(
+            "wait_for_reference",
+            "bool",
+            False,
+            "",
+            "true: answer no odometry before a Path arrives (false: hold station)",
+        ),
+    ],
+    VEHICLE_PARAMETERS.presets,
+)
+"""Every parameter of controller_node."""

@@ -1,0 +1,23 @@
+"""Names of the twin's ROS graph: the namespace the orchestrator runs the nodes in, the topics
+(relative to it, as the nodes create them) and the frames (REP-103/105)."""
+
+from __future__ import annotations
+
+NAMESPACE = "/maarco"
+
+# Topics, relative: under the orchestrator they are /maarco/<name>.
+ODOM = "odom"  # nav_msgs/Odometry, sim
+DRIVE_STATE = "drive_state"  # maarco_msgs/DriveState, sim
+DRIVE_CMD = "drive_cmd"  # maarco_msgs/DriveCommand, controller
+TRACKING = "tracking"  # maarco_msgs/TrackingStatus, controller
+REFERENCE = "reference"  # nav_msgs/Path, latched, from the user or the orchestrator
+CLOCK = "/clock"  # rosgraph_msgs/Clock, absolute: sim time is global
+
+# Frames.
+WORLD_FRAME = "odom"  # ENU, z up
+BODY_FRAME = "base_link"  # FLU, origin at the centre of mass
+
+
+def absolute(topic: str, namespace: str = NAMESPACE) -> str:
+    """The topic's full name under `namespace` (absolute names stay as they are)."""
+    return topic if topic.startswith("/") else f"{namespace}/{topic}"
