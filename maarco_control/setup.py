@@ -14,6 +14,7 @@ setup(
         (f"share/{PACKAGE}/config", ["config/controller.yaml"]),
     ],
     install_requires=["setuptools"],
+    extras_require={"test": ["pytest"]},  # colcon test runs pytest
     zip_safe=True,
     maintainer="MAARCO digital twin maintainers",
     maintainer_email="maintainers@maarco-sim.org",

@@ -34,7 +34,7 @@ def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A workspace with the repository cloned into src/ as a user would, built with colcon."""
     ws = tmp_path_factory.mktemp("ws")
     source = ws / "src" / "maarco"
-    for folder in (*PACKAGES, "test"):
+    for folder in (*PACKAGES, "test", "docs"):
         shutil.copytree(REPO / folder, source / folder, ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
     build = _colcon(ws, "build", "--event-handlers", "console_direct-", "--cmake-args",
                     f"-DPython3_EXECUTABLE={VENV / 'bin' / 'python'}", "-DBUILD_TESTING=OFF")  # fmt: skip

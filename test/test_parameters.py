@@ -16,17 +16,21 @@ from maarco_sim.parameters import SIM_NODE_PARAMETERS
 from maarco_sim.simulator import Simulator
 
 REPO = Path(__file__).resolve().parents[1]
+SHIPPED = {  # node -> its params file in the source tree
+    SIM_NODE_PARAMETERS.node: REPO / "maarco_sim" / "config" / "sim.yaml",
+    CONTROLLER_NODE_PARAMETERS.node: REPO / "maarco_control" / "config" / "controller.yaml",
+}
 
 
 def test_docs_and_shipped_params_files_are_generated_from_the_tables() -> None:
     assert (REPO / "docs" / "parameters.md").read_text() == parameter_docs.markdown()
     for table in parameter_docs.TABLES:
-        assert parameter_docs.SHIPPED[table.node].read_text() == parameter_docs.params_yaml(table)
+        assert SHIPPED[table.node].read_text() == parameter_docs.params_yaml(table)
 
 
 @pytest.mark.parametrize("table", parameter_docs.TABLES, ids=lambda t: t.node)
 def test_shipped_params_files_hold_only_known_keys_at_their_defaults(table) -> None:  # type: ignore[no-untyped-def]
-    path = parameter_docs.SHIPPED[table.node]
+    path = SHIPPED[table.node]
     sections = read_sections(path)
     assert unknown_keys(sections, parameter_docs.TABLES, path) == []
     (section,) = sections

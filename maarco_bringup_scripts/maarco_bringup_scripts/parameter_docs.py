@@ -4,18 +4,11 @@ checks that the files in the repo are current)."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_sim.model.params import VEHICLE_PARAMETERS
 from maarco_sim.parameter_table import ParameterSpec, ParameterTable
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 
-REPO = Path(__file__).resolve().parents[2]
-SHIPPED = {  # table -> its params file in the source tree
-    SIM_NODE_PARAMETERS.node: REPO / "maarco_sim" / "config" / "sim.yaml",
-    CONTROLLER_NODE_PARAMETERS.node: REPO / "maarco_control" / "config" / "controller.yaml",
-}
 TABLES = (SIM_NODE_PARAMETERS, CONTROLLER_NODE_PARAMETERS)
 
 
