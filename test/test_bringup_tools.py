@@ -220,7 +220,8 @@ def test_ctrl_c_ends_the_run_with_a_finalised_bag(tmp_path: Path, ros_env) -> No
     run, bag = _start_run_and_wait(tmp_path, ros_env)
     run.send_signal(signal.SIGINT)
     _, err = run.communicate(timeout=60)
-    assert run.returncode == 1 and "interrupted" in err
+    assert run.returncode == 1
+    assert err.strip().endswith(f"interrupted (Ctrl-C): the nodes were stopped; the bag {bag} keeps what was recorded")
     assert not _children(run.pid)
     with Reader(bag) as reader:
         assert reader.message_count > 0
@@ -282,8 +283,10 @@ def test_up_tracks_a_path_from_another_program(tmp_path: Path, ros_env, ros_peer
         assert ros_peer.spin_until(lambda: odom[-1].header.stamp.sec > now + 4, 60)
     finally:
         service.send_signal(signal.SIGINT)
-        _, err = service.communicate(timeout=60)
+        out, err = service.communicate(timeout=60)
     assert service.returncode == 0, err
+    last = out.strip().splitlines()[-1]  # what it did, when it stops
+    assert last.startswith("maarco up: stopped after") and f"Bag {tmp_path / 'bag'}:" in last, out
     assert odom[-1].pose.pose.position.z == pytest.approx(-0.05, abs=1e-3)
     with Reader(tmp_path / "bag") as reader:
         assert {c.topic for c in reader.connections} >= {"/maarco/odom", "/maarco/reference", "/clock"}

@@ -43,7 +43,7 @@ def test_every_scenario_tracks_through_dds(name: str, tmp_path: Path, ros_env: d
     for topic in ("/maarco/odom", "/maarco/drive_cmd", "/maarco/drive_state", "/maarco/tracking", "/clock"):
         assert counts[topic] == steps, (topic, counts)  # the recorder lost nothing
     assert counts["/maarco/reference"] == 1
-    for key in ("scenario", "mode", "storage", "sim_time_s", "wall_time_s", "startup_s", "real_time_factor"):
+    for key in ("scenario", "mode", "storage", "sim_time_s", "loop_s", "startup_s", "total_s", "real_time_factor"):
         assert key in summary
 
 

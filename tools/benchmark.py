@@ -95,7 +95,7 @@ def wall_times(run_once: Callable[[TwinConfig], RunTiming], config: TwinConfig, 
         run_once(dataclasses.replace(config, bag=config.bag.with_name(f"{config.bag.name}-{k}")))
         for k in range(repeats)
     )
-    return sorted(timing.wall_time_s for timing in runs)
+    return sorted(timing.loop_s for timing in runs)
 
 
 def scenarios(repeats: int) -> None:

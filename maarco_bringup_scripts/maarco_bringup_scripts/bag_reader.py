@@ -25,14 +25,31 @@ def open_bag(path: Path) -> Reader:
     """A rosbags Reader, opened; BagError when it cannot be."""
     if not path.exists():
         raise BagError(f"{path}: no such bag")
-    if not (path / "metadata.yaml").exists() and any(path.glob("*.mcap")) | any(path.glob("*.db3")):
-        raise BagError(f"{path}: no metadata.yaml (the recording was interrupted); run: maarco bag repair {path}")
+    if not path.is_dir():
+        raise BagError(f"{path}: not a bag (a bag is a folder with a metadata.yaml and .mcap or .db3 files)")
+    has_storage = any(path.glob("*.mcap")) or any(path.glob("*.db3"))
+    if not (path / "metadata.yaml").exists():
+        if has_storage:
+            raise BagError(f"{path}: no metadata.yaml (the recording was interrupted); run: maarco bag repair {path}")
+        raise BagError(f"{path}: not a bag (no metadata.yaml, no .mcap or .db3 file)")
     try:
         reader = Reader(path)
         reader.open()
     except (ReaderError, OSError, ValueError, KeyError) as error:
         raise BagError(f"{path}: not a readable rosbag2 bag ({error})") from None
     return reader
+
+
+def select_topics(reader: Reader, wanted: list[str] | None) -> set[str] | None:
+    """The bag's topics named by `wanted` (a name without its leading slash matches too); BagError
+    listing the bag's topics for a name it does not have. None: all topics."""
+    if wanted is None:
+        return None
+    present = {connection.topic for connection in reader.connections}
+    missing = [name for name in wanted if name not in present and f"/{name}" not in present]
+    if missing:
+        raise BagError(f"the bag has no topic {', '.join(missing)}; its topics: {', '.join(sorted(present))}")
+    return {name if name in present else f"/{name}" for name in wanted}
 
 
 def storage_identifier(path: Path) -> str:
@@ -79,9 +96,10 @@ def read_run(path: Path, namespace: str = "/maarco") -> RunSeries:
     odom_t, odom = series("odom", 12)
     drive_t, drive = series("drive_state", 8)
     command_t, commands = series("drive_cmd", 4)
-    tracking_t, desired = series("tracking", 6)
+    tracking_t, tracking = series("tracking", 22)
     return RunSeries(odom_t, odom[:, :6], odom[:, 6:], drive_t, drive[:, :4], drive[:, 4:].astype(bool),
-                     command_t, commands, tracking_t, desired, counts)  # fmt: skip
+                     command_t, commands, tracking_t, tracking[:, :6], tracking[:, 6:12], tracking[:, 12:18],
+                     tracking[:, 18:].astype(bool), counts)  # fmt: skip
 
 
 def _odometry_row(msg: Any) -> list[float]:
@@ -102,5 +120,5 @@ _ROW: dict[str, Callable[[Any], list[float]]] = {
     "odom": _odometry_row,
     "drive_state": _drive_state_row,
     "drive_cmd": lambda msg: [msg.thrust_left, msg.thrust_right, msg.ballast_left, msg.ballast_right],
-    "tracking": lambda msg: list(msg.desired_pose),
+    "tracking": lambda msg: [*msg.desired_pose, *msg.desired_velocity, *msg.pose_error, *msg.saturated],
 }

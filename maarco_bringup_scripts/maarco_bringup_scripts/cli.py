@@ -11,13 +11,19 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from maarco_control.scenarios import SCENARIOS
 
+if TYPE_CHECKING:
+    from maarco_bringup_scripts.orchestrator import TwinConfig
+
 RUNS_DIR = Path("runs")
+_IMPORTED = time.monotonic()
 
 
 class CliError(Exception):
@@ -26,12 +32,13 @@ class CliError(Exception):
 
 def _run(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts.bag_reader import read_run
+    from maarco_bringup_scripts.figure_worker import FigureWorker
     from maarco_bringup_scripts.headless import run_headless
-    from maarco_bringup_scripts.orchestrator import START_TIME, TwinConfig, run
+    from maarco_bringup_scripts.orchestrator import START_TIME, TwinConfig, plant_params, run
     from maarco_bringup_scripts.processes import RunError
-    from maarco_bringup_scripts.summary import format_summary
+    from maarco_bringup_scripts.summary import format_summary, format_timing
     from maarco_control.scoring import score
-    from maarco_sim.model import ParameterError
+    from maarco_sim.model import ParameterError, VehicleModel
 
     if args.scenario not in SCENARIOS:
         raise CliError(f"unknown scenario {args.scenario!r}; known: {', '.join(SCENARIOS)}")
@@ -40,29 +47,63 @@ def _run(args: argparse.Namespace) -> int:
     bag = args.bag
     config = TwinConfig(bag, SCENARIOS[args.scenario], args.storage, args.mode, args.preset, args.params)
     try:
-        timing = run_headless(config) if args.headless else run(config)
+        _warn_about_params(config, "run")
+        limits = VehicleModel(plant_params(config)).coeff
     except ParameterError as error:
         raise CliError(str(error)) from None
-    except RunError as error:
-        print(f"maarco run: error: {error} (bag, if any: {bag})", file=sys.stderr)
+    figures = None if args.no_plots else FigureWorker()  # imports matplotlib while the run starts
+    try:
+        timing = run_headless(config) if args.headless else run(config)
+    except (RunError, ParameterError) as error:
+        if figures is not None:
+            figures.cancel()
+        if isinstance(error, ParameterError):
+            raise CliError(str(error)) from None
+        kept = f"the bag {bag} keeps what was recorded" if bag.exists() else "no bag was written"
+        print(f"maarco run: error: {error}; {kept}", file=sys.stderr)
         return 1
+    if figures is not None:
+        figures.request(bag, figures_dir(bag), (limits.thrust_max, limits.ballast_max))
     summary = score(read_run(bag), SCENARIOS[args.scenario], START_TIME)
     summary.update(
         mode="headless" if args.headless else args.mode,
         storage=args.storage,
         bag=str(bag),
         startup_s=timing.startup_s,
-        wall_time_s=timing.wall_time_s,
-        real_time_factor=summary["sim_time_s"] / max(timing.wall_time_s, 1e-9),
+        loop_s=timing.loop_s,
+        real_time_factor=summary["sim_time_s"] / max(timing.loop_s, 1e-9),
     )
     print(format_summary(summary))
-    if not args.no_plots:
-        from maarco_bringup_scripts.plot import plot_bag
-
-        print(f"  figures          {plot_bag(bag, figures_dir(bag))[0].parent}")
+    print(format_timing(timing.startup_s, timing.loop_s, summary["real_time_factor"]), flush=True)
+    if figures is not None:
+        try:
+            print(f"  figures          {figures.result()[0].parent}")
+        except RuntimeError as error:
+            print(f"maarco run: warning: no figures: {error}", file=sys.stderr)
+    summary["total_s"] = process_age()
+    print(f"  total            {summary['total_s']:.2f} s (this command, from its start to here)")
     if args.summary is not None:
         args.summary.write_text(json.dumps(summary, indent=2) + "\n")
     return 0
+
+
+def process_age() -> float:
+    """Wall seconds since this process started (from /proc; since the import of this module where
+    there is none)."""
+    try:
+        start_ticks = int(Path("/proc/self/stat").read_text().rsplit(")", 1)[1].split()[19])
+        uptime = float(Path("/proc/uptime").read_text().split()[0])
+        return uptime - start_ticks / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError):
+        return time.monotonic() - _IMPORTED
+
+
+def _warn_about_params(config: TwinConfig, command: str) -> None:
+    """Print a warning for each key of the params file that no MAARCO node reads."""
+    from maarco_bringup_scripts.orchestrator import params_file_warnings
+
+    for warning in params_file_warnings(config):
+        print(f"maarco {command}: warning: {warning}", file=sys.stderr)
 
 
 def _up(args: argparse.Namespace) -> int:
@@ -71,13 +112,45 @@ def _up(args: argparse.Namespace) -> int:
     from maarco_sim.model import ParameterError
 
     _check_common(args)
+    config = TwinConfig(args.bag, None, args.storage, args.mode, args.preset, args.params)
     try:
-        up(TwinConfig(args.bag, None, args.storage, args.mode, args.preset, args.params))
+        _warn_about_params(config, "up")
+        served_s = up(config)
     except ParameterError as error:
         raise CliError(str(error)) from None
     except RunError as error:
         print(f"maarco up: error: {error}", file=sys.stderr)
         return 1
+    print(f"maarco up: stopped after {served_s:.1f} s; nodes stopped.{_bag_report(args.bag)}")
+    return 0
+
+
+def _bag_report(bag: Path | None) -> str:
+    """' Bag X: N messages, S s of sim time.' (or why not), for the last line of a command."""
+    from maarco_bringup_scripts.bag_reader import BagError, open_bag
+
+    if bag is None:
+        return " Nothing was recorded (no --bag)."
+    try:
+        reader = open_bag(bag)
+    except BagError as error:
+        return f" {error}"
+    try:
+        return f" Bag {bag}: {reader.message_count} messages, {reader.duration * 1e-9:.1f} s of sim time."
+    finally:
+        reader.close()
+
+
+def _pause(args: argparse.Namespace) -> int:
+    from maarco_bringup_scripts.orchestrator import set_paused
+    from maarco_bringup_scripts.processes import RunError
+
+    paused = args.command == "pause"
+    try:
+        set_paused(args.node, paused, args.timeout)
+    except RunError as error:
+        raise CliError(str(error)) from None
+    print(f"{args.node}: {'paused (sim time held)' if paused else 'resumed'}")
     return 0
 
 
@@ -87,8 +160,11 @@ def _check_common(args: argparse.Namespace) -> None:
 
     if args.preset not in PRESETS:
         raise CliError(f"unknown preset {args.preset!r}; known: {', '.join(PRESETS)}")
-    if args.params is not None and not args.params.is_file():
-        raise CliError(f"cannot read parameter file {args.params}")
+    if args.params is not None:
+        try:
+            args.params.read_text()
+        except OSError as error:
+            raise CliError(f"cannot read parameter file {args.params}: {error.strerror or error}") from None
     if args.bag is not None and args.bag.exists():
         raise CliError(f"{args.bag} exists already; not overwriting it (choose another --bag)")
 
@@ -151,7 +227,7 @@ def _bag_play(args: argparse.Namespace) -> int:
         return play(
             args.bag,
             args.rate,
-            set(args.topics) if args.topics else None,
+            args.topics or None,
             args.clock,
             args.loop,
             args.start_offset,
@@ -234,6 +310,12 @@ def build_parser() -> argparse.ArgumentParser:
     service = sub.add_parser("up", help="the twin as a service for other ROS programs, until Ctrl-C")
     _add_twin_arguments(service, "also record everything to this new bag", ("realtime", "lockstep"))
     service.set_defaults(handler=_up)
+
+    for name, what in (("pause", "hold sim time"), ("resume", "let sim time run again")):
+        control = sub.add_parser(name, help=f"{what}: set the simulator's `paused` parameter (a running twin)")
+        control.add_argument("--node", default="/maarco/sim_node", help="the simulator node (default /maarco/sim_node)")
+        control.add_argument("--timeout", type=float, default=10.0, help="wait this long for it [s]")
+        control.set_defaults(handler=_pause)
 
     scenarios = sub.add_parser("scenarios", help="list the scenarios")
     scenarios.set_defaults(handler=_scenarios)

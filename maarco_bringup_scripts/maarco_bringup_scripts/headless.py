@@ -82,6 +82,6 @@ def run_headless(config: TwinConfig) -> RunTiming:
             actuator_dynamics=dynamics,
             cmd_timeout=sim_params["cmd_timeout"],
         )
-        return RunTiming(startup_s=started - launch, wall_time_s=time.monotonic() - started)
+        return RunTiming(startup_s=started - launch, loop_s=time.monotonic() - started)
     finally:
         writer.close()

@@ -48,6 +48,7 @@ from maarco_sim.parameter_table import ParameterTable, node_values, read_section
 from maarco_sim.parameters import SIM_NODE_PARAMETERS, TimeMode
 
 Storage = Literal["mcap", "sqlite3"]
+WaitFor = Callable[[Callable[[], bool], str, float, Callable[[], None]], None]
 NODE_TABLES: tuple[ParameterTable, ...] = (SIM_NODE_PARAMETERS, CONTROLLER_NODE_PARAMETERS)
 RECORDED_TOPICS = {
     absolute(names.ODOM): "nav_msgs/msg/Odometry",
@@ -79,8 +80,8 @@ class TwinConfig:
 
 @dataclasses.dataclass
 class RunTiming:
-    startup_s: float  # launch to the first sim step [s]
-    wall_time_s: float  # the scenario loop [s]
+    startup_s: float  # wall time from the launch to the first sim step [s]
+    loop_s: float  # wall time of the scenario loop, from the first step until the last is recorded [s]
 
 
 def params_file_warnings(config: TwinConfig) -> list[str]:
@@ -113,6 +114,12 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
     # "/**/name" matches the node in any namespace (a bare "name" only matches it at the root).
     return {f"/**/{SIM_NODE_PARAMETERS.node}": {"ros__parameters": sim},
             f"/**/{CONTROLLER_NODE_PARAMETERS.node}": {"ros__parameters": ctrl}}  # fmt: skip
+
+
+def plant_params(config: TwinConfig) -> VehicleParams:
+    """The simulated vehicle's parameters for this config (ParameterError if invalid)."""
+    sim = node_parameters(config)[f"/**/{SIM_NODE_PARAMETERS.node}"]["ros__parameters"]
+    return VehicleParams.from_mapping(SIM_NODE_PARAMETERS.resolve(sim))
 
 
 def scenario_path(scenario: Scenario) -> PathMsg:
@@ -161,13 +168,32 @@ def _start_nodes(children: Children, config: TwinConfig, params_file: Path, work
 def _resume_simulator(node: Node, children: Children, deadline: float, spin: Callable[[], None]) -> None:
     """Set the simulator's `paused` parameter to false (it then starts once its subscribers have
     matched); RunError if it does not answer or refuses."""
-    client = AsyncParameterClient(node, f"{NAMESPACE}/sim_node")
-    children.wait_for(client.services_are_ready, "the simulator's parameter service did not appear", deadline, spin)
-    answer = client.set_parameters([Parameter("paused", value=False)])
-    children.wait_for(answer.done, "the simulator did not answer the resume request", deadline, spin)
+    _set_paused(node, f"{NAMESPACE}/{SIM_NODE_PARAMETERS.node}", False, children.wait_for, deadline, spin)
+
+
+def _set_paused(node: Node, sim_node: str, paused: bool, wait_for: WaitFor, deadline: float,
+                spin: Callable[[], None]) -> None:  # fmt: skip
+    client = AsyncParameterClient(node, sim_node)
+    wait_for(client.services_are_ready, f"{sim_node}'s parameter service did not appear", deadline, spin)
+    answer = client.set_parameters([Parameter("paused", value=paused)])
+    wait_for(answer.done, f"{sim_node} did not answer", deadline, spin)
     result = answer.result().results[0]
     if not result.successful:
-        raise RunError(f"the simulator refused to resume: {result.reason}")
+        raise RunError(f"{sim_node} refused: {result.reason}")
+
+
+def set_paused(sim_node: str, paused: bool, timeout: float) -> None:
+    """`maarco pause` / `maarco resume`: set the `paused` parameter of a running simulator, in this
+    process's ROS environment (RunError if it cannot be reached or refuses)."""
+
+    def wait_for(condition: Callable[[], bool], what: str, deadline: float, poll: Callable[[], None]) -> None:
+        while not condition():
+            if time.monotonic() > deadline:
+                raise RunError(f"{what} within {timeout:g} s (is a twin running on this ROS domain?)")
+            poll()
+
+    with _own_node(None) as (node, spin):
+        _set_paused(node, sim_node, paused, wait_for, time.monotonic() + timeout, spin)
 
 
 def _write_params(config: TwinConfig, work: Path) -> Path:
@@ -247,11 +273,12 @@ def _drive(
         raise RunError(f"the recorder failed (code {recorder.returncode}): {children.log_tail('recorder')}")
     reached = work / REACHED_FILE  # when the last step was in the bag
     end = float(reached.read_text()) if reached.exists() else time.monotonic()
-    return RunTiming(startup_s=first_clock[0] - launch, wall_time_s=end - first_clock[0])
+    return RunTiming(startup_s=first_clock[0] - launch, loop_s=end - first_clock[0])
 
 
-def up(config: TwinConfig) -> None:
-    """The twin as a service in the user's ROS environment until Ctrl-C (RunError if a child dies)."""
+def up(config: TwinConfig) -> float:
+    """The twin as a service in the user's ROS environment until Ctrl-C (RunError if a child dies);
+    returns how long it ran [wall s]."""
     stop = StopRequest()
     with tempfile.TemporaryDirectory(prefix="maarco-up-") as tmp, stop.catching():
         work = Path(tmp)
@@ -264,8 +291,10 @@ def up(config: TwinConfig) -> None:
             print(f"maarco up: {config.mode} twin on {NAMESPACE}/* (ROS_DOMAIN_ID="
                   f"{os.environ.get('ROS_DOMAIN_ID', '0')}); publish a nav_msgs/Path on {NAMESPACE}/reference."
                   " Ctrl-C stops.", flush=True)  # fmt: skip
+            serving = time.monotonic()
             while not stop.requested:  # Ctrl-C is the normal end of a service
                 children.check(stop_is_error=False)
                 time.sleep(0.1)
+            return time.monotonic() - serving
         finally:
             children.stop_all()

@@ -7,6 +7,7 @@ recorded with (a latched reference stays transient-local), paced by the bag time
 
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 
@@ -21,7 +22,7 @@ from rosbags.interfaces import QosDurability
 from rosbags.rosbag2 import Reader
 from rosgraph_msgs.msg import Clock
 
-from maarco_bringup_scripts.bag_reader import BagError, open_bag
+from maarco_bringup_scripts.bag_reader import BagError, open_bag, select_topics
 from maarco_bringup_scripts.recorder import get_message
 
 CLOCK_PERIOD = 0.01  # /clock between messages with --clock [s of wall]
@@ -31,18 +32,24 @@ DISCOVERY_TIMEOUT = 10.0  # --wait-for-subscribers [s]
 def play(
     bag: Path,
     rate: float = 1.0,
-    topics: set[str] | None = None,
+    topics: list[str] | None = None,
     clock: bool = False,
     loop: bool = False,
     start_offset: float = 0.0,
     wait_for_subscribers: bool = False,
 ) -> int:
-    """Play the bag until its end (or forever with loop) or SIGINT; returns the exit code."""
+    """Play the bag until its end (or forever with loop) or SIGINT, with a progress line on stderr
+    about once a second; returns the exit code. `topics` may be given without their leading slash."""
     if not rate > 0:
         raise ValueError(f"--rate must be > 0, got {rate}")
     reader = open_bag(bag)
+    try:
+        selected = select_topics(reader, topics)
+    except BagError:
+        reader.close()
+        raise
     with StopRequest().catching() as stop:
-        return _play(reader, bag, rate, topics, clock, loop, start_offset, wait_for_subscribers, stop)
+        return _play(reader, bag, rate, selected, clock, loop, start_offset, wait_for_subscribers, stop)
 
 
 def _play(reader: Reader, bag: Path, rate: float, topics: set[str] | None, clock: bool, loop: bool,
@@ -53,6 +60,8 @@ def _play(reader: Reader, bag: Path, rate: float, topics: set[str] | None, clock
         connections = [c for c in reader.connections if topics is None or c.topic in topics]
         if clock:
             connections = [c for c in connections if c.topic != "/clock"]  # the player owns /clock
+        if not connections:  # (rosbags would read every topic for an empty selection)
+            raise BagError(f"{bag}: nothing to play (no topic left to publish)")
         publishers = {}
         for connection in connections:
             offered = getattr(connection.ext, "offered_qos_profiles", [])
@@ -73,6 +82,7 @@ def _play(reader: Reader, bag: Path, rate: float, topics: set[str] | None, clock
             ):
                 executor.spin_once(timeout_sec=0.02)
         first = reader.start_time + round(start_offset * 1e9)
+        progress = Progress(bag, (reader.end_time - first) * 1e-9, rate)
         while not stop.requested:
             wall_start = time.monotonic()
             for connection, timestamp, raw in reader.messages(connections=connections):
@@ -88,10 +98,12 @@ def _play(reader: Reader, bag: Path, rate: float, topics: set[str] | None, clock
                 if clock_pub is not None:
                     _publish_clock(clock_pub, timestamp)
                 publishers[connection.id].publish(bytes(raw))
+                progress.played((timestamp - first) * 1e-9)
             if not loop:
                 break
         for publisher in publishers.values():
             publisher.wait_for_all_acked(rclpy.duration.Duration(seconds=2.0))
+        progress.done(stop.requested)
     except (OSError, ValueError) as error:
         raise BagError(f"{bag}: truncated or corrupt ({error})") from None
     finally:
@@ -99,6 +111,32 @@ def _play(reader: Reader, bag: Path, rate: float, topics: set[str] | None, clock
         node.destroy_node()
         rclpy.shutdown()
     return 0
+
+
+class Progress:
+    """A progress line on stderr about once a second, and a last one at the end."""
+
+    PERIOD = 1.0  # wall [s]
+
+    def __init__(self, bag: Path, duration_s: float, rate: float) -> None:
+        self.bag, self.duration_s, self.rate = bag, max(duration_s, 0.0), rate
+        self.messages = 0
+        self.position_s = 0.0
+        self.next_report = time.monotonic() + self.PERIOD
+
+    def played(self, position_s: float) -> None:
+        self.messages += 1
+        self.position_s = position_s
+        if time.monotonic() >= self.next_report:
+            self.next_report += self.PERIOD
+            share = 100.0 * position_s / self.duration_s if self.duration_s else 100.0
+            print(f"playing {self.bag.name} at {self.rate:g}x: {position_s:.1f} / {self.duration_s:.1f} s "
+                  f"({share:.0f} %), {self.messages} messages", file=sys.stderr, flush=True)  # fmt: skip
+
+    def done(self, interrupted: bool) -> None:
+        how = "stopped (Ctrl-C) at" if interrupted else "played"
+        print(f"{how} {self.position_s:.1f} of {self.duration_s:.1f} s of {self.bag}: {self.messages} messages",
+              file=sys.stderr, flush=True)  # fmt: skip
 
 
 def _publish_clock(publisher, time_ns: int) -> None:  # type: ignore[no-untyped-def]

@@ -1,8 +1,18 @@
-"""`maarco plot`: PNG figures of a run from its bag, like the paper's Figs. 3-7: desired and actual
-position and heading against time, body speeds, the four drive commands, and the 3-D path."""
+"""`maarco plot`: PNG figures of a run from its bag, like the paper's Figs. 3-7 and what they leave
+out: the pose (with roll and pitch), the tracking errors on their own scale, world-frame velocities
+against the desired ones, each drive commanded against applied with its limits, and the 3-D path
+with equal axes. Every figure names the run.
+
+`figures(series, ...)` builds them (the tests inspect them); `plot_bag` writes them. With `--serve`,
+this module is a child process that imports matplotlib at once and then plots the bag it is sent on
+stdin (`maarco run` starts it with the run, so the figures cost no import time afterwards).
+"""
 
 from __future__ import annotations
 
+import json
+import math
+import sys
 from pathlib import Path
 
 import matplotlib
@@ -10,75 +20,156 @@ import matplotlib
 matplotlib.use("Agg")  # files only, no display
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from maarco_bringup_scripts.bag_reader import read_run
+from maarco_control.scoring import DRIVES, RunSeries
+from maarco_sim.model import VehicleModel, VehicleParams
+
+DESIRED = {"color": "k", "ls": "--", "lw": 1.2}
+LIMIT = {"color": "C3", "ls": ":", "lw": 1.2}
+Limits = tuple[float, float]  # (thrust_max, ballast_max) [N]
 
 
-def plot_bag(bag: Path, out_dir: Path) -> list[Path]:
+def default_limits(params: VehicleParams | None = None) -> Limits:
+    """The drives' limits of a parameter set (default: the default preset)."""
+    coefficients = VehicleModel(params or VehicleParams()).coeff
+    return coefficients.thrust_max, coefficients.ballast_max
+
+
+def plot_bag(bag: Path, out_dir: Path, limits: Limits | None = None) -> list[Path]:
     """Write the figures of the run in `bag` to out_dir; returns their paths."""
-    s = read_run(bag)
+    built = figures(read_run(bag), bag.name, limits or default_limits())
     out_dir.mkdir(parents=True, exist_ok=True)
-    t0 = s.odom_t[0]
-    t, td, tc = s.odom_t - t0, s.tracking_t - t0, s.command_t - t0
     written = []
-
-    fig, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
-    for axis, (i, label) in zip(axes, [(0, "x [m]"), (1, "y [m]"), (2, "z [m]"), (5, "yaw ψ [rad]")], strict=True):
-        axis.plot(td, s.desired[:, i], "k--", lw=1.5, label="desired")
-        axis.plot(t, s.eta[:, i], "C0", lw=1.0, label="actual")
-        axis.set_ylabel(label)
-        axis.grid(alpha=0.3)
-    axes[0].legend(loc="best")
-    axes[0].set_title(f"Pose tracking — {bag.name}")
-    axes[-1].set_xlabel("time [s]")
-    written.append(_save(fig, out_dir / "pose.png"))
-
-    written.append(
-        _two_panels(
-            out_dir / "velocities.png",
-            "Body velocities (base_link)",
-            t,
-            (s.nu[:, :3], ["u (surge)", "v (sway)", "w (heave)"], "linear [m/s]"),
-            (s.nu[:, 3:], ["p (roll)", "q (pitch)", "r (yaw)"], "angular [rad/s]"),
-        )
-    )
-    written.append(_two_panels(out_dir / "actuators.png", "Drive commands", tc,
-                               (s.commands[:, :2], ["T_L", "T_R"], "thrust [N]"),
-                               (s.commands[:, 2:], ["b_L", "b_R"], "ballast (up = lighter) [N]")))  # fmt: skip
-
-    fig = plt.figure(figsize=(7, 6))
-    axis = fig.add_subplot(projection="3d")
-    axis.plot(*s.desired[:, :3].T, "k--", lw=1.5, label="desired")
-    axis.plot(*s.eta[:, :3].T, "C0", lw=1.0, label="actual")
-    axis.set_xlabel("x [m]")
-    axis.set_ylabel("y [m]")
-    axis.set_zlabel("z (up) [m]")
-    axis.set_title("Path in odom")
-    axis.legend(loc="best")
-    written.append(_save(fig, out_dir / "path3d.png"))
+    for name, fig in built.items():
+        fig.savefig(out_dir / f"{name}.png", dpi=110)
+        plt.close(fig)
+        written.append(out_dir / f"{name}.png")
     return written
 
 
-Panel = tuple[np.ndarray, list[str], str]  # columns, their labels, the y-axis label
+def figures(s: RunSeries, run: str, limits: Limits) -> dict[str, Figure]:
+    """The run's figures by name: pose, errors, velocities, drives, path3d."""
+    t0 = s.odom_t[0]
+    t, tt, tc, tds = s.odom_t - t0, s.tracking_t - t0, s.command_t - t0, s.drive_t - t0
+    built = {}
+
+    fig, axes = plt.subplots(3, 2, figsize=(11, 8), sharex=True)
+    labels = ("x [m]", "y [m]", "z (up) [m]", "roll φ [rad]", "pitch θ [rad]", "yaw ψ [rad]")
+    for i, (axis, label) in enumerate(zip(axes.T.flat, labels, strict=True)):  # x, y, z left; angles right
+        axis.plot(tt, s.desired[:, i], **DESIRED, label="desired")
+        axis.plot(t, s.eta[:, i], "C0", lw=1.0, label="actual")
+        _finish(axis, label)
+    axes[0, 0].legend(loc="best")
+    built["pose"] = _titled(fig, axes, run, "pose in odom, desired and actual")
+
+    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    axes[0].plot(tt, np.linalg.norm(s.pose_error[:, :3], axis=1), "C0", label="|p - p_d|")
+    _finish(axes[0], "position error [m]")
+    for i, axis_name in enumerate("xyz"):
+        axes[1].plot(tt, s.pose_error[:, i], f"C{i}", label=f"e_{axis_name}")
+    _finish(axes[1], "per axis [m]")
+    for i, angle in ((3, "roll"), (4, "pitch"), (5, "heading")):
+        axes[2].plot(tt, s.pose_error[:, i], f"C{i - 3}", label=f"e_{angle}")
+    _finish(axes[2], "attitude errors [rad]")
+    built["errors"] = _titled(fig, axes, run, "tracking errors (the controller's e = η − η_d)")
+
+    world = _world_rates(s.eta, s.nu)
+    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    for i, name in enumerate(("ẋ", "ẏ", "ż")):
+        axes[0].plot(t, world[:, i], f"C{i}", lw=1.0, label=name)
+        axes[0].plot(tt, s.desired_velocity[:, i], color=f"C{i}", ls="--", lw=1.2, label=f"{name} desired")
+    _finish(axes[0], "world linear [m/s]")
+    for i, name in zip((3, 4, 5), ("φ̇", "θ̇", "ψ̇"), strict=True):
+        axes[1].plot(t, world[:, i], f"C{i - 3}", lw=1.0, label=name)
+        axes[1].plot(tt, s.desired_velocity[:, i], color=f"C{i - 3}", ls="--", lw=1.2, label=f"{name} desired")
+    _finish(axes[1], "Euler rates [rad/s]")
+    for i, name in enumerate(("u (surge)", "v (sway)", "w (heave)")):
+        axes[2].plot(t, s.nu[:, i], f"C{i}", lw=1.0, label=name)
+    _finish(axes[2], "body base_link [m/s]")
+    built["velocities"] = _titled(fig, axes, run, "velocities, actual (solid) and desired (dashed)")
+
+    thrust_max, ballast_max = limits
+    fig, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
+    for i, (axis, name) in enumerate(zip(axes, DRIVES, strict=True)):
+        limit = thrust_max if i < 2 else ballast_max
+        axis.plot(tc, s.commands[:, i], "C0", lw=1.0, label=f"{name} commanded")
+        axis.plot(tds, s.applied[:, i], "C1", lw=1.0, ls="-.", label=f"{name} applied")
+        axis.axhline(limit, **LIMIT, label=f"±{limit:.3g} N limit")
+        axis.axhline(-limit, **LIMIT)
+        # symlog, linear within a thousandth of the limit: small commands and the limits both readable
+        axis.set_yscale("symlog", linthresh=10.0 ** math.floor(math.log10(limit) - 3))
+        _finish(axis, f"{'thrust' if i < 2 else 'ballast (up)'} [N]")
+    built["drives"] = _titled(fig, axes, run, "drives: commanded by the controller, applied by the simulator (symlog)")
+
+    fig = plt.figure(figsize=(8, 7))
+    axis3d = fig.add_subplot(projection="3d")
+    axis3d.plot(*s.desired[:, :3].T, **DESIRED, label="desired")
+    axis3d.plot(*s.eta[:, :3].T, "C0", lw=1.0, label="actual")
+    _equal_axes(axis3d, np.vstack([s.desired[:, :3], s.eta[:, :3]]))
+    axis3d.set_xlabel("x [m]")
+    axis3d.set_ylabel("y [m]")
+    axis3d.set_zlabel("z (up) [m]")
+    axis3d.legend(loc="best")
+    fig.suptitle(f"{run}: path in odom (equal axes)")
+    built["path3d"] = fig
+    return built
 
 
-def _two_panels(path: Path, title: str, t: np.ndarray, top: Panel, bottom: Panel) -> Path:
-    """Two stacked plots against time [s] sharing the x axis."""
-    fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
-    for axis, (columns, labels, ylabel) in zip(axes, (top, bottom), strict=True):
-        for column, label in zip(columns.T, labels, strict=True):
-            axis.plot(t, column, label=label)
-        axis.set_ylabel(ylabel)
-        axis.legend(loc="best")
-        axis.grid(alpha=0.3)
-    axes[0].set_title(title)
-    axes[-1].set_xlabel("time [s]")
-    return _save(fig, path)
+def _world_rates(eta: np.ndarray, nu: np.ndarray) -> np.ndarray:
+    """eta_dot = J(eta) nu per sample (paper eq. 2): world linear velocity and Euler-angle rates."""
+    phi, theta, psi = eta[:, 3], eta[:, 4], eta[:, 5]
+    u, v, w, p, q, r = nu.T
+    cf, sf, ct, st, cp, sp = np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), np.cos(psi), np.sin(psi)
+    x_dot = cp * ct * u + (-sp * cf + cp * st * sf) * v + (sp * sf + cp * cf * st) * w
+    y_dot = sp * ct * u + (cp * cf + sf * st * sp) * v + (-cp * sf + st * sp * cf) * w
+    z_dot = -st * u + ct * sf * v + ct * cf * w
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rates = (p + sf * st / ct * q + cf * st / ct * r, cf * q - sf * r, (sf * q + cf * r) / ct)
+    return np.column_stack([x_dot, y_dot, z_dot, *rates])
 
 
-def _save(fig: Figure, path: Path) -> Path:
+def _equal_axes(axis: Axes, points: np.ndarray) -> None:
+    """The same scale on x, y and z, so that straight moves look straight."""
+    centre = (points.max(axis=0) + points.min(axis=0)) / 2
+    half = max(float((points.max(axis=0) - points.min(axis=0)).max()) / 2, 0.05)
+    axis.set_xlim(centre[0] - half, centre[0] + half)
+    axis.set_ylim(centre[1] - half, centre[1] + half)
+    axis.set_zlim(centre[2] - half, centre[2] + half)  # type: ignore[attr-defined]
+    axis.set_box_aspect((1, 1, 1))  # type: ignore[arg-type]
+
+
+def _finish(axis: Axes, ylabel: str) -> None:
+    axis.set_ylabel(ylabel)
+    axis.grid(alpha=0.3)
+    axis.legend(loc="best", fontsize="small")
+
+
+def _titled(fig: Figure, axes: np.ndarray, run: str, title: str) -> Figure:
+    for axis in axes[-1:] if axes.ndim == 1 else axes[-1]:  # the bottom row
+        axis.set_xlabel("time [s]")
+    fig.suptitle(f"{run}: {title}")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return fig
+
+
+def serve() -> int:
+    """Child-process mode: read one JSON request {bag, out, limits} from stdin, plot, and write
+    the paths (or an error) as one JSON line to stdout."""
+    request = json.loads(sys.stdin.readline() or "null")
+    if request is None:
+        return 0  # the run failed: nothing to plot
+    try:
+        thrust_max, ballast_max = request["limits"]
+        paths = plot_bag(Path(request["bag"]), Path(request["out"]), (thrust_max, ballast_max))
+    except Exception as error:  # reported by the parent as a one-line error
+        print(json.dumps({"error": f"{type(error).__name__}: {error}"}), flush=True)
+        return 1
+    print(json.dumps({"paths": [str(p) for p in paths]}), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(serve() if sys.argv[1:] == ["--serve"] else 2)

@@ -39,7 +39,7 @@ class Children:
         """RunError on Ctrl-C (unless not `stop_is_error`), or when a child other than those in
         `allow` has exited."""
         if stop_is_error and self.stop_request.requested:
-            raise RunError("interrupted (Ctrl-C): children stopped, bag finalised")
+            raise RunError("interrupted (Ctrl-C): the nodes were stopped")
         for name, process in self.processes.items():
             if name not in allow and process.poll() is not None:
                 raise RunError(f"{name} exited early (code {process.returncode}): {self.log_tail(name)}")

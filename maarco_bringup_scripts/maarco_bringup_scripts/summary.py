@@ -6,18 +6,29 @@ from typing import Any
 
 
 def format_summary(summary: dict[str, Any]) -> str:
+    """The summary of a run as the terminal shows it (the timing and figure lines follow it)."""
     s = summary
-    return "\n".join(
-        [
-            f"scenario {s['scenario']} ({s['mode']}, {s['storage']}): {s['sim_time_s']:.2f} s simulated",
-            f"  position error   RMS {s['pos_rms_m']:.3e} m, max {s['pos_max_m']:.3e} m",
-            f"  heading error    max {s['heading_max_rad']:.3e} rad",
-            f"  peak thrust      left {s['peak_thrust_n']['left']:.3f} N, right {s['peak_thrust_n']['right']:.3f} N",
-            f"  peak ballast     left {s['peak_ballast_n']['left']:.3f} N, right {s['peak_ballast_n']['right']:.3f} N",
-            f"  saturation       {'yes' if s['saturated'] else 'none'}",
-            f"  pitch excursion  {s['pitch_max_rad']:.3e} rad",
-            f"  wall time        {s['wall_time_s']:.2f} s (start-up {s['startup_s']:.2f} s), "
-            f"real-time factor {s['real_time_factor']:.1f}x",
-            f"  bag              {s['bag']}",
-        ]
-    )
+    lines = [
+        f"scenario {s['scenario']} ({s['mode']}, {s['storage']}): {s['sim_time_s']:.2f} s simulated",
+        f"  position error   RMS {s['pos_rms_m']:.3e} m, max {s['pos_max_m']:.3e} m",
+        f"  heading error    max {s['heading_max_rad']:.3e} rad",
+        f"  peak thrust      left {s['peak_thrust_n']['left']:.3f} N, right {s['peak_thrust_n']['right']:.3f} N",
+        f"  peak ballast     left {s['peak_ballast_n']['left']:.3f} N, right {s['peak_ballast_n']['right']:.3f} N",
+        f"  saturation       controller {_counts(s['saturation_steps']['controller'])}; "
+        f"simulator clipped {_counts(s['saturation_steps']['simulator'])}",
+        f"  attitude         max |pitch| {s['pitch_max_rad']:.3e} rad, max |roll| {s['roll_max_rad']:.3e} rad",
+    ]
+    lines += [f"  WARNING          {warning}" for warning in s["warnings"]]
+    lines.append(f"  bag              {s['bag']}")
+    return "\n".join(lines)
+
+
+def format_timing(startup_s: float, loop_s: float, real_time_factor: float) -> str:
+    """Start-up and the scenario loop, each on its own (the total follows once everything is done)."""
+    return f"  timing           start-up {startup_s:.2f} s, loop {loop_s:.2f} s ({real_time_factor:.1f}x real time)"
+
+
+def _counts(steps: dict[str, int]) -> str:
+    """'none', or the steps per actuator that were flagged, e.g. 'T_L 43 steps, b_R 2 steps'."""
+    flagged = [f"{name} {n} step{'s' if n != 1 else ''}" for name, n in steps.items() if n]
+    return ", ".join(flagged) if flagged else "none"

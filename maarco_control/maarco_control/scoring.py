@@ -11,6 +11,8 @@ import numpy as np
 from maarco_control.scenarios import Scenario
 from maarco_sim.model.kinematics import wrap_angle
 
+DRIVES = ("T_L", "T_R", "b_L", "b_R")
+
 
 @dataclasses.dataclass
 class RunSeries:
@@ -21,32 +23,72 @@ class RunSeries:
     nu: np.ndarray  # N x 6 body velocities (base_link) [m/s, rad/s]
     drive_t: np.ndarray
     applied: np.ndarray  # N x 4 [T_L, T_R, b_L, b_R] applied by the simulator [N]
-    saturated: np.ndarray  # N x 4 bool
+    clipped: np.ndarray  # N x 4 bool: the simulator clipped the command it got (DriveState flags)
     command_t: np.ndarray
     commands: np.ndarray  # N x 4 drive commands of the controller [N]
     tracking_t: np.ndarray
     desired: np.ndarray  # N x 6 desired pose eta_d the controller tracked [m, rad]
+    desired_velocity: np.ndarray  # N x 6 eta_d_dot [m/s, rad/s] in odom
+    pose_error: np.ndarray  # N x 6 eta - eta_d the controller saw [m, rad]
+    allocation_saturated: np.ndarray  # N x 4 bool: the controller clipped its allocation (TrackingStatus)
     counts: dict[str, int]  # messages per topic
 
 
-def score(series: RunSeries, scenario: Scenario, start_time: float) -> dict[str, Any]:
-    """Tracking errors at the odometry stamps, actuator peaks, saturation and pitch excursion."""
+@dataclasses.dataclass(frozen=True)
+class Envelope:
+    """Where a run counts as diverged (a warning in the summary, not a failure of the run)."""
+
+    max_tilt_rad: float = 0.5  # |roll| or |pitch| beyond about 29 degrees: the vehicle is turning over
+    max_position_error_m: float = 0.1
+    max_heading_error_rad: float = 0.1
+
+
+def score(series: RunSeries, scenario: Scenario, start_time: float, envelope: Envelope = Envelope()) -> dict[str, Any]:
+    """Tracking errors at the odometry stamps, actuator peaks, saturation counted in steps per
+    actuator (the controller's allocation and the simulator's clipping apart), attitude
+    excursions, and warnings where the run left the envelope."""
     if len(series.odom_t) == 0:
         raise ValueError("the bag holds no odometry")
-    desired = np.array([scenario.pose(t - start_time) for t in series.odom_t])
+    t = series.odom_t
+    desired = np.array([scenario.pose(ti - start_time) for ti in t])
     position = np.linalg.norm(series.eta[:, :3] - desired[:, :3], axis=1)
     heading = np.array([abs(wrap_angle(a - b)) for a, b in zip(series.eta[:, 5], desired[:, 5], strict=True)])
     applied = np.abs(series.applied) if len(series.applied) else np.zeros((1, 4))
+    controller = _steps(series.allocation_saturated)
+    simulator = _steps(series.clipped)
+    roll, pitch = np.abs(series.eta[:, 3]), np.abs(series.eta[:, 4])
+    warnings = [
+        f"{what} reached {values.max():.3g} {unit} at t = {t[int(values.argmax())] - start_time:.1f} s "
+        f"(envelope {limit:g} {unit}): the run diverged"
+        for what, values, unit, limit in (
+            ("pitch", pitch, "rad", envelope.max_tilt_rad),
+            ("roll", roll, "rad", envelope.max_tilt_rad),
+            ("the position error", position, "m", envelope.max_position_error_m),
+            ("the heading error", heading, "rad", envelope.max_heading_error_rad),
+        )
+        if values.max() > limit
+    ]
     return {
         "scenario": scenario.name,
-        "sim_time_s": float(series.odom_t[-1] - series.odom_t[0]),
+        "sim_time_s": float(t[-1] - t[0]),
         "pos_rms_m": float(np.sqrt(np.mean(position**2))),
         "pos_max_m": float(position.max()),
         "heading_max_rad": float(heading.max()),
         "peak_thrust_n": {"left": float(applied[:, 0].max()), "right": float(applied[:, 1].max())},
         "peak_ballast_n": {"left": float(applied[:, 2].max()), "right": float(applied[:, 3].max())},
-        "saturated": bool(series.saturated.any()),
-        "pitch_max_rad": float(np.abs(series.eta[:, 4]).max()),
-        "odom_messages": len(series.odom_t),
+        "saturation_steps": {"controller": controller, "simulator": simulator},
+        "saturated": any(controller.values()) or any(simulator.values()),
+        "pitch_max_rad": float(pitch.max()),
+        "roll_max_rad": float(roll.max()),
+        "diverged": bool(warnings),
+        "warnings": warnings,
+        "envelope": dataclasses.asdict(envelope),
+        "odom_messages": len(t),
         "message_counts": series.counts,
     }
+
+
+def _steps(flags: np.ndarray) -> dict[str, int]:
+    """Steps in which each actuator was flagged."""
+    counts = flags.reshape(-1, 4).sum(axis=0) if len(flags) else np.zeros(4)
+    return {name: int(n) for name, n in zip(DRIVES, counts, strict=True)}
