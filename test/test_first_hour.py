@@ -122,7 +122,9 @@ def test_pause_and_resume_a_running_simulator(tmp_path: Path, ros_env, ros_peer)
     finally:
         stop(sim)
     missing = maarco("pause", "--node", "/nowhere/sim_node", "--timeout", "1", env=ros_env, timeout=60)
-    assert missing.returncode == 2 and "/nowhere/sim_node's parameter service did not appear within 1 s" in missing.stderr
+    assert (
+        missing.returncode == 2 and "/nowhere/sim_node's parameter service did not appear within 1 s" in missing.stderr
+    )
 
 
 def test_smaller_messages_say_what_is_wrong(tmp_path: Path, ros_env) -> None:  # type: ignore[no-untyped-def]

@@ -3,16 +3,18 @@ recorded series as numpy arrays."""
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import yaml
+from maarco_ros import names
+from maarco_ros.names import NAMESPACE, absolute
+from maarco_ros.wire import LAYOUTS, decode_fields
 from rosbags.rosbag2 import Reader
 from rosbags.rosbag2.errors import ReaderError
 
-from maarco_bringup_scripts.typestore import typestore
 from maarco_control.scoring import RunSeries
 from maarco_sim.model.kinematics import euler_from_quaternion
 
@@ -58,67 +60,52 @@ def storage_identifier(path: Path) -> str:
     return str(info["storage_identifier"])
 
 
-def messages(path: Path, topics: set[str] | None = None) -> Iterator[tuple[str, int, Any]]:
-    """(topic, bag timestamp [ns], decoded message) in bag order."""
-    store = typestore()
+def read_run(path: Path, namespace: str = NAMESPACE) -> RunSeries:
+    """The series of a run's bag (BagError when missing, truncated or without odometry). The
+    per-step messages are decoded with the twin's codec (`maarco_ros.wire`), the rest not at all."""
+    wanted = {absolute(name, namespace): name for name in (names.ODOM, names.DRIVE_STATE, names.DRIVE_CMD,
+                                                           names.TRACKING)}  # fmt: skip
+    rows: dict[str, list[tuple[float, list[float]]]] = {name: [] for name in wanted.values()}
     reader = open_bag(path)
     try:
-        connections = [c for c in reader.connections if topics is None or c.topic in topics]
-        for connection, timestamp, raw in reader.messages(connections=connections):
-            yield connection.topic, timestamp, store.deserialize_cdr(raw, connection.msgtype)
+        counts = {connection.topic: connection.msgcount for connection in reader.connections}
+        connections = [c for c in reader.connections if c.topic in wanted and c.msgtype in LAYOUTS]
+        for connection, _, raw in reader.messages(connections=connections) if connections else ():
+            name = wanted[connection.topic]
+            fields = decode_fields(connection.msgtype, raw)
+            stamp = fields["header.stamp.sec"] + fields["header.stamp.nanosec"] * 1e-9
+            rows[name].append((stamp, _ROW[name](fields)))
     except (ReaderError, OSError, ValueError) as error:
         raise BagError(f"{path}: truncated or corrupt ({error})") from None
     finally:
         reader.close()
-
-
-def stamp_s(header: Any) -> float:
-    return float(header.stamp.sec + header.stamp.nanosec * 1e-9)
-
-
-def read_run(path: Path, namespace: str = "/maarco") -> RunSeries:
-    """The series of a run's bag (BagError when missing, truncated or without odometry)."""
-    rows: dict[str, list[tuple[float, list[float]]]] = {"odom": [], "drive_state": [], "drive_cmd": [], "tracking": []}
-    counts: dict[str, int] = {}
-    for topic, _, msg in messages(path):
-        counts[topic] = counts.get(topic, 0) + 1
-        name = topic.removeprefix(f"{namespace}/")
-        if name in rows:
-            rows[name].append((stamp_s(msg.header), _ROW[name](msg)))
-    if not rows["odom"]:
-        raise BagError(f"{path}: no {namespace}/odom messages")
+    if not rows[names.ODOM]:
+        raise BagError(f"{path}: no {absolute(names.ODOM, namespace)} messages")
 
     def series(name: str, width: int) -> tuple[np.ndarray, np.ndarray]:
-        return np.array([t for t, _ in rows[name]]), np.array([r for _, r in rows[name]], dtype=float).reshape(
-            -1, width
-        )
+        times = np.array([t for t, _ in rows[name]])
+        return times, np.array([r for _, r in rows[name]], dtype=float).reshape(-1, width)
 
-    odom_t, odom = series("odom", 12)
-    drive_t, drive = series("drive_state", 8)
-    command_t, commands = series("drive_cmd", 4)
-    tracking_t, tracking = series("tracking", 22)
+    odom_t, odom = series(names.ODOM, 12)
+    drive_t, drive = series(names.DRIVE_STATE, 8)
+    command_t, commands = series(names.DRIVE_CMD, 4)
+    tracking_t, tracking = series(names.TRACKING, 22)
     return RunSeries(odom_t, odom[:, :6], odom[:, 6:], drive_t, drive[:, :4], drive[:, 4:].astype(bool),
                      command_t, commands, tracking_t, tracking[:, :6], tracking[:, 6:12], tracking[:, 12:18],
                      tracking[:, 18:].astype(bool), counts)  # fmt: skip
 
 
-def _odometry_row(msg: Any) -> list[float]:
-    pose, twist = msg.pose.pose, msg.twist.twist
-    q = [pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z]
-    linear, angular = twist.linear, twist.angular
-    return [pose.position.x, pose.position.y, pose.position.z, *euler_from_quaternion(q),
-            linear.x, linear.y, linear.z, angular.x, angular.y, angular.z]  # fmt: skip
+def _odometry_row(f: dict[str, Any]) -> list[float]:
+    q = [f["pose.pose.orientation.w"], f["pose.pose.orientation.x"], f["pose.pose.orientation.y"],
+         f["pose.pose.orientation.z"]]  # fmt: skip
+    twist = [f[f"twist.twist.{part}.{a}"] for part in ("linear", "angular") for a in "xyz"]
+    return [*(f[f"pose.pose.position.{a}"] for a in "xyz"), *euler_from_quaternion(q), *twist]
 
 
-def _drive_state_row(msg: Any) -> list[float]:
-    return [msg.thrust_left, msg.thrust_right, msg.ballast_left, msg.ballast_right,
-            msg.thrust_left_saturated, msg.thrust_right_saturated, msg.ballast_left_saturated,
-            msg.ballast_right_saturated]  # fmt: skip
-
-
-_ROW: dict[str, Callable[[Any], list[float]]] = {
-    "odom": _odometry_row,
-    "drive_state": _drive_state_row,
-    "drive_cmd": lambda msg: [msg.thrust_left, msg.thrust_right, msg.ballast_left, msg.ballast_right],
-    "tracking": lambda msg: [*msg.desired_pose, *msg.desired_velocity, *msg.pose_error, *msg.saturated],
+_DRIVES = ("thrust_left", "thrust_right", "ballast_left", "ballast_right")
+_ROW: dict[str, Callable[[dict[str, Any]], list[float]]] = {
+    names.ODOM: _odometry_row,
+    names.DRIVE_STATE: lambda f: [*(f[d] for d in _DRIVES), *(f[f"{d}_saturated"] for d in _DRIVES)],
+    names.DRIVE_CMD: lambda f: [f[d] for d in _DRIVES],
+    names.TRACKING: lambda f: [*f["desired_pose"], *f["desired_velocity"], *f["pose_error"], *f["saturated"]],
 }

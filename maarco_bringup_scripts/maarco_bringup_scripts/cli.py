@@ -33,7 +33,6 @@ class CliError(Exception):
 def _run(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts.bag_reader import read_run
     from maarco_bringup_scripts.figure_worker import FigureWorker
-    from maarco_bringup_scripts.headless import run_headless
     from maarco_bringup_scripts.orchestrator import START_TIME, TwinConfig, plant_params, run
     from maarco_bringup_scripts.processes import RunError
     from maarco_bringup_scripts.summary import format_summary, format_timing
@@ -53,7 +52,12 @@ def _run(args: argparse.Namespace) -> int:
         raise CliError(str(error)) from None
     figures = None if args.no_plots else FigureWorker()  # imports matplotlib while the run starts
     try:
-        timing = run_headless(config) if args.headless else run(config)
+        if args.headless:  # (imports scipy: only here)
+            from maarco_bringup_scripts.headless import run_headless
+
+            timing = run_headless(config)
+        else:
+            timing = run(config)
     except (RunError, ParameterError) as error:
         if figures is not None:
             figures.cancel()

@@ -8,8 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from maarco_bringup_scripts.plot import Limits
-
+Limits = tuple[float, float]  # (thrust_max, ballast_max) [N], as plot.Limits (not imported: matplotlib)
 FIGURE_NICENESS = 10  # it imports while the run starts; it must not slow the lockstep loop
 
 

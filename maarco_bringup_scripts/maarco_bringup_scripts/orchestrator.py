@@ -38,9 +38,8 @@ from rosgraph_msgs.msg import Clock
 
 from maarco_bringup_scripts.processes import Children, RunError
 from maarco_bringup_scripts.ros_env import reserved_domain_id, ros_environment, use_in_this_process
-from maarco_control.closed_loop import PATH_RATE
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
-from maarco_control.scenarios import Scenario
+from maarco_control.scenarios import PATH_RATE, Scenario
 from maarco_sim.model import VehicleParams
 from maarco_sim.model.kinematics import quaternion_from_euler
 from maarco_sim.model.params import Preset

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -27,6 +28,7 @@ from maarco_bringup_scripts.bag_reader import read_run
 from maarco_control.scoring import DRIVES, RunSeries
 from maarco_sim.model import VehicleModel, VehicleParams
 
+DPI = 110
 DESIRED = {"color": "k", "ls": "--", "lw": 1.2}
 LIMIT = {"color": "C3", "ls": ":", "lw": 1.2}
 Limits = tuple[float, float]  # (thrust_max, ballast_max) [N]
@@ -39,15 +41,29 @@ def default_limits(params: VehicleParams | None = None) -> Limits:
 
 
 def plot_bag(bag: Path, out_dir: Path, limits: Limits | None = None) -> list[Path]:
-    """Write the figures of the run in `bag` to out_dir; returns their paths."""
+    """Write the figures of the run in `bag` to out_dir; returns their paths. Rendering the PNGs
+    is most of the time, so a forked child renders every other figure (on Linux)."""
     built = figures(read_run(bag), bag.name, limits or default_limits())
     out_dir.mkdir(parents=True, exist_ok=True)
-    written = []
-    for name, fig in built.items():
-        fig.savefig(out_dir / f"{name}.png", dpi=110)
+    paths = {name: out_dir / f"{name}.png" for name in built}
+    names = list(built)
+    child = os.fork() if hasattr(os, "fork") and len(names) > 1 else -1
+    if child == 0:  # the forked child: its share, then exit at once (no cleanup of the parent's state)
+        try:
+            for name in names[1::2]:
+                built[name].savefig(paths[name], dpi=DPI)
+        finally:
+            os._exit(0)
+    for name in names[::2] if child > 0 else names:
+        built[name].savefig(paths[name], dpi=DPI)
+    if child > 0:
+        os.waitpid(child, 0)
+    for fig in built.values():
         plt.close(fig)
-        written.append(out_dir / f"{name}.png")
-    return written
+    missing = [str(path) for path in paths.values() if not path.is_file()]
+    if missing:
+        raise RuntimeError(f"figures not written: {', '.join(missing)}")
+    return list(paths.values())
 
 
 def figures(s: RunSeries, run: str, limits: Limits) -> dict[str, Figure]:
@@ -114,6 +130,7 @@ def figures(s: RunSeries, run: str, limits: Limits) -> dict[str, Figure]:
     axis3d.set_zlabel("z (up) [m]")
     axis3d.legend(loc="best")
     fig.suptitle(f"{run}: path in odom (equal axes)")
+    fig.subplots_adjust(left=0.02, right=0.95, bottom=0.05, top=0.93)
     built["path3d"] = fig
     return built
 
@@ -151,7 +168,9 @@ def _titled(fig: Figure, axes: np.ndarray, run: str, title: str) -> Figure:
     for axis in axes[-1:] if axes.ndim == 1 else axes[-1]:  # the bottom row
         axis.set_xlabel("time [s]")
     fig.suptitle(f"{run}: {title}")
-    fig.tight_layout()
+    # A fixed layout: tight_layout measures every text and costs more than drawing the figure.
+    fig.subplots_adjust(left=0.09 if axes.ndim == 1 else 0.08, right=0.98, bottom=0.07, top=0.93,
+                        wspace=0.22, hspace=0.12)  # fmt: skip
     return fig
 
 

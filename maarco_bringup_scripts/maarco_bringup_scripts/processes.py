@@ -69,8 +69,18 @@ class Children:
         return process.poll()
 
     def stop_all(self) -> None:
-        for name in reversed(list(self.processes)):
-            self.stop(name)
+        """Stop every child: each signal to all of them at once (reverse order of start), the
+        next one to those still running after the grace period."""
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+            running = [p for p in reversed(self.processes.values()) if p.poll() is None]
+            if not running:
+                return
+            for process in running:
+                process.send_signal(sig)
+            deadline = time.monotonic() + GRACE
+            for process in running:
+                with contextlib.suppress(subprocess.TimeoutExpired):
+                    process.wait(max(0.0, deadline - time.monotonic()))
 
     def log_tail(self, name: str, lines: int = 5) -> str:
         text = (self.log_dir / f"{name}.log").read_text(errors="replace").strip().splitlines()

@@ -15,14 +15,12 @@ import numpy as np
 
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.reference import Reference
-from maarco_control.scenarios import Scenario
+from maarco_control.scenarios import PATH_RATE, Scenario
 from maarco_control.tracker import ControlStep, Tracker
 from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleState
 from maarco_sim.model.kinematics import Array, quaternion_from_euler
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 from maarco_sim.simulator import Simulator
-
-PATH_RATE = 20.0  # [Hz]: a scenario's Path samples (docs/scenarios.md)
 
 
 @dataclasses.dataclass

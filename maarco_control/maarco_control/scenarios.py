@@ -14,6 +14,8 @@ import numpy as np
 
 from maarco_sim.model.kinematics import Array
 
+PATH_RATE = 20.0  # [Hz]: a scenario reaches the controller as a Path sampled at this rate
+
 
 @dataclasses.dataclass(frozen=True)
 class Segment:

@@ -292,6 +292,22 @@ def decode_odometry(data: bytes) -> Odometry:
     return Odometry(stamp, frame_id, child_frame_id, pose[:3], pose[3:], twist)
 
 
+def decode_fields(msgtype: str, data: bytes) -> dict[str, Any]:
+    """Every field of a message of LAYOUTS by its dotted path (a fixed array as a tuple), read in
+    .msg order; WireError if malformed. For reading bags fast (rosbags' generic deserialization
+    costs several times as much per message)."""
+    reader = _Reader(data, msgtype)
+    values: dict[str, Any] = {}
+    for field in LAYOUTS[msgtype]:
+        if field.type == "string":
+            values[field.path] = reader.string()
+            continue
+        code, size = _STRUCT_CODES[field.type]
+        read = reader.read(code, size, field.length)
+        values[field.path] = read[0] if field.length == 1 else read
+    return values
+
+
 def decode_drive_command(data: bytes) -> DriveCommand:
     """maarco_msgs/DriveCommand; WireError if malformed."""
     reader = _Reader(data, "maarco_msgs/msg/DriveCommand")
