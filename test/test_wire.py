@@ -124,3 +124,35 @@ def _flattened(msgtype: str, prefix: str = "") -> list[wire.Field]:
 def test_codec_layouts_are_the_msg_definitions_field_by_field(msgtype: str) -> None:
     """A changed .msg (a field added, removed, retyped or moved) fails here, naming the field."""
     assert list(wire.LAYOUTS[msgtype]) == _flattened(msgtype)
+
+
+@pytest.mark.parametrize("msgtype", sorted(wire.LAYOUTS))
+def test_decode_fields_reads_every_field_as_rosbags_does(msgtype: str) -> None:
+    """The bag reader's fast path: each field by its path, equal to rosbags' deserialization."""
+    import numpy as np
+
+    store = typestore()
+    values: dict[str, object] = {}
+
+    def build(name: str, prefix: str = "") -> object:
+        from rosbags.typesys.base import Nodetype
+
+        kwargs = {}
+        for k, (field, (nodetype, detail)) in enumerate(store.fielddefs[name][1]):
+            path = f"{prefix}{field}"
+            if nodetype == Nodetype.NAME:
+                kwargs[field] = build(detail, f"{path}.")
+                continue
+            kind = detail[0] if nodetype == Nodetype.BASE else detail[0][1][0]
+            sample = {"string": f"frame{k}", "bool": k % 2 == 0, "int32": -k, "uint32": k}.get(kind, k + 0.25)
+            value = sample if nodetype == Nodetype.BASE else np.array([sample] * detail[1], dtype=type(sample))
+            kwargs[field] = value
+            values[path] = value
+        return store.types[name](**kwargs)
+
+    data = bytes(store.serialize_cdr(build(msgtype), msgtype))
+    decoded = wire.decode_fields(msgtype, data)
+    assert set(decoded) == set(values)
+    for path, value in values.items():
+        expected = tuple(value.tolist()) if isinstance(value, np.ndarray) else value
+        assert decoded[path] == expected, path
