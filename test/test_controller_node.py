@@ -5,19 +5,14 @@ import math
 import pytest
 from conftest import RosPeer, start_node, stop
 from geometry_msgs.msg import PoseStamped
+from maarco_ros.qos import LATCHED
 from nav_msgs.msg import Odometry, Path
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from maarco_msgs.msg import DriveCommand, TrackingStatus
 
 pytestmark = [pytest.mark.ros, pytest.mark.usefixtures("executor")]  # under both spinners
 QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(
-    depth=1,
-    history=HistoryPolicy.KEEP_LAST,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.TRANSIENT_LOCAL,
-)
 
 
 def _path(frame: str, x_end: float, stamps: list[float]) -> Path:

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_sim.model.params import VEHICLE_PARAMETERS
-from maarco_sim.parameter_table import ParameterSpec, ParameterTable
+from maarco_sim.parameter_table import ParameterSpec, ParameterTable, yaml_value
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 
 TABLES = (SIM_NODE_PARAMETERS, CONTROLLER_NODE_PARAMETERS)
@@ -61,15 +61,7 @@ def params_yaml(table: ParameterTable) -> str:
     ]
     for spec in table:
         unit = f" [{spec.unit}]" if spec.unit else ""
-        value = f"{spec.name}: {_yaml(spec.default)}"
+        value = f"{spec.name}: {yaml_value(spec.default)}"
         active = spec.name not in VEHICLE_PARAMETERS
         lines.append(f"    {'' if active else '# '}{value:<46} # {spec.range_text()}{unit}")
     return "\n".join(lines) + "\n"
-
-
-def _yaml(value: object) -> str:
-    if isinstance(value, tuple):
-        return "[" + ", ".join(_yaml(v) for v in value) + "]"
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    return str(value)

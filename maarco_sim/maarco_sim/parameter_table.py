@@ -170,16 +170,17 @@ class ParameterTable:
         rows = [f"### `{self.node}`", "", "| name | type | default | unit | range | description |",
                 "|---|---|---|---|---|---|"]  # fmt: skip
         for spec in self:
-            default = _yaml_value(spec.default)
+            default = yaml_value(spec.default)
             note = "; settable at run time" if spec.runtime else ""
             cells = [f"`{spec.name}`", spec.kind, f"`{default}`", spec.unit, spec.range_text(), spec.description + note]
             rows.append("| " + " | ".join(cell.replace("|", "\\|") for cell in cells) + " |")
         return "\n".join(rows) + "\n"
 
 
-def _yaml_value(value: Any) -> str:
+def yaml_value(value: Any) -> str:
+    """A parameter value as a params file writes it (true/false, [a, b])."""
     if isinstance(value, tuple):
-        return "[" + ", ".join(_yaml_value(v) for v in value) + "]"
+        return "[" + ", ".join(yaml_value(v) for v in value) + "]"
     if isinstance(value, bool):
         return "true" if value else "false"
     return f"{value}"
