@@ -159,13 +159,14 @@ def encode_odometry(
 
 
 @functools.lru_cache(maxsize=32)
-def _header_layout(fields: tuple[Field, ...], frame_id: str) -> tuple[struct.Struct, bytes]:
-    return compile_layout(fields, {"header.frame_id": frame_id}), _text(frame_id)
+def _header_layout(msgtype: str, frame_id: str) -> tuple[struct.Struct, bytes]:
+    """(keyed on the type's name: hashing its field list on every call would cost microseconds)"""
+    return compile_layout(LAYOUTS[msgtype], {"header.frame_id": frame_id}), _text(frame_id)
 
 
 def encode_drive_command(stamp: Stamp, frame_id: str, u: Sequence[float]) -> bytes:
     """maarco_msgs/DriveCommand: u = [thrust_left, thrust_right, ballast_left, ballast_right] [N]."""
-    packer, frame = _header_layout(DRIVE_COMMAND, frame_id)
+    packer, frame = _header_layout("maarco_msgs/msg/DriveCommand", frame_id)
     return CDR_LE + packer.pack(stamp[0], stamp[1], len(frame), frame, *u)
 
 
@@ -178,7 +179,7 @@ def encode_drive_state(
     rejected_commands: int,
 ) -> bytes:
     """maarco_msgs/DriveState: applied [N] and saturation flags in [T_L, T_R, b_L, b_R] order."""
-    packer, frame = _header_layout(DRIVE_STATE, frame_id)
+    packer, frame = _header_layout("maarco_msgs/msg/DriveState", frame_id)
     return CDR_LE + packer.pack(
         stamp[0], stamp[1], len(frame), frame, *applied, *saturated, command_timed_out, rejected_commands
     )
@@ -213,7 +214,7 @@ class TrackingFields(NamedTuple):
 
 def encode_tracking_status(stamp: Stamp, frame_id: str, fields: TrackingFields) -> bytes:
     """maarco_msgs/TrackingStatus."""
-    packer, frame = _header_layout(TRACKING_STATUS, frame_id)
+    packer, frame = _header_layout("maarco_msgs/msg/TrackingStatus", frame_id)
     f = fields
     return CDR_LE + packer.pack(
         stamp[0], stamp[1], len(frame), frame,

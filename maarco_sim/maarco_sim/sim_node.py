@@ -96,17 +96,18 @@ class SimNode(Node):
         self.apply(decision)
 
     def on_lockstep_tick(self) -> None:
-        subscribers = self.odom_pub.get_subscription_count()
-        self.apply(self.policy.on_lockstep_tick(time.monotonic(), subscribers, self.sim.time_ns))
+        self.apply(self.policy.on_lockstep_tick(time.monotonic(), self.subscribers(), self.sim.time_ns))
 
     def on_realtime_tick(self) -> None:
-        subscribers = self.odom_pub.get_subscription_count()
-        self.apply(self.policy.on_realtime_tick(time.monotonic(), subscribers, self.sim.time_ns))
+        self.apply(self.policy.on_realtime_tick(time.monotonic(), self.subscribers(), self.sim.time_ns))
 
     def on_paused(self, paused: bool) -> None:
         self.get_logger().info("paused: sim time held" if paused else "resumed")
-        subscribers = self.odom_pub.get_subscription_count()
-        self.apply(self.policy.set_paused(paused, time.monotonic(), subscribers, self.sim.time_ns))
+        self.apply(self.policy.set_paused(paused, time.monotonic(), self.subscribers(), self.sim.time_ns))
+
+    def subscribers(self) -> int:
+        """Odometry subscribers, for the start gate (not asked once started: it costs a call into rcl)."""
+        return 0 if self.policy.started else self.odom_pub.get_subscription_count()
 
     # --- actions ------------------------------------------------------------------------------
     def apply(self, decision: Decision) -> None:
