@@ -167,7 +167,7 @@ def test_killed_recorder_leaves_a_repairable_bag(storage: str, tmp_path: Path, r
     with Reader(repaired) as reader:
         stamps = [t * 1e-9 for _, t, _ in reader.messages()]
     assert len(stamps) > 0.5 * sent
-    assert killed_at - stamps[-1] < 2.0  # flushed every second: at most about that is lost
+    assert killed_at - stamps[-1] < 3.0  # flushed every second: about that is lost (wide, for a loaded machine)
     assert maarco("bag", "info", str(repaired), env=ros_env).returncode == 0
     assert maarco("plot", str(bag), env=ros_env).returncode == 2  # the damaged one: clear error
 

@@ -40,9 +40,9 @@ def test_every_scenario_tracks_through_dds(name: str, tmp_path: Path, ros_env: d
     assert summary["sim_time_s"] == pytest.approx(SCENARIOS[name].duration)
     counts = summary["message_counts"]
     steps = round(SCENARIOS[name].duration * 50) + 1
-    for topic in ("/maarco/odom", "/maarco/drive_cmd", "/maarco/drive_state", "/maarco/tracking", "/clock"):
+    for topic in ("/maarco/odom", "/maarco/drive_cmd", "/maarco/drive_state", "/maarco/tracking", "/clock", "/tf"):
         assert counts[topic] == steps, (topic, counts)  # the recorder lost nothing
-    assert counts["/maarco/reference"] == 1
+    assert counts["/maarco/reference"] == 1 and counts["/tf_static"] == 1
     for key in ("scenario", "mode", "storage", "sim_time_s", "loop_s", "startup_s", "total_s", "real_time_factor"):
         assert key in summary
 

@@ -214,3 +214,54 @@ def test_parameters_are_declared_from_the_table(ros_peer: RosPeer, ros_env, tmp_
     assert "unknown parameter 'integrator_dtt' ignored (did you mean integrator_dt?)" in log
     assert "k_gain" not in log  # a wildcard section is shared with other nodes: not warned about
     assert "resumed" in log
+
+
+def test_tf_is_the_odometry_pose_and_a_late_subscriber_gets_every_static_frame(ros_peer: RosPeer, ros_env,
+                                                                              tmp_path) -> None:  # type: ignore[no-untyped-def]  # fmt: skip
+    from rclpy.qos import DurabilityPolicy
+    from tf2_msgs.msg import TFMessage
+
+    tf: list[TFMessage] = []
+    ros_peer.node.create_subscription(TFMessage, "/tf", tf.append, QOS)
+    driver, _ = _run(ros_peer, ros_env, tmp_path, lambda k: (2.0, 1.0, 0.5, 0.0), 30)
+    poses = {(m.header.stamp.sec, m.header.stamp.nanosec): m.pose.pose for m in driver.odom}
+    assert len(tf) >= 20
+    for message in tf:
+        (transform,) = message.transforms
+        assert (transform.header.frame_id, transform.child_frame_id) == ("odom", "base_link")
+        pose = poses[(transform.header.stamp.sec, transform.header.stamp.nanosec)]
+        t, r = transform.transform.translation, transform.transform.rotation
+        assert (t.x, t.y, t.z) == (pose.position.x, pose.position.y, pose.position.z)
+        assert (r.x, r.y, r.z, r.w) == (pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w)
+    assert tf[-1].transforms[0].transform.translation.x > 0.0  # it moved: the pose, not a constant
+
+    sim = start_node("maarco_sim.sim_node", ros_env, {"paused": True}, tmp_path)  # a new simulator, then a late joiner
+    try:
+        assert ros_peer.spin_until(lambda: "/tf_static" in dict(ros_peer.node.get_topic_names_and_types()), 30)
+        ros_peer.spin_until(lambda: False, 1.0)
+        latched = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)  # fmt: skip
+        static: list[TFMessage] = []
+        ros_peer.node.create_subscription(TFMessage, "/tf_static", static.append, latched)
+        assert ros_peer.spin_until(lambda: bool(static), 30), stop(sim)
+        types = dict(ros_peer.node.get_topic_names_and_types())
+    finally:
+        stop(sim)
+    assert types["/tf_static"] == ["tf2_msgs/msg/TFMessage"] and types["/tf"] == ["tf2_msgs/msg/TFMessage"]
+    (message,) = static
+    children = {t.child_frame_id: t for t in message.transforms}
+    assert set(children) == {"odom_ned", "base_link_frd", "drive_left", "drive_right", "imu_link", "pressure_link",
+                             "dvl_link", "gps_link"}  # fmt: skip
+    assert children["drive_left"].transform.translation.y == pytest.approx(0.335)
+
+
+def test_tf_can_be_turned_off_and_frames_renamed(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from tf2_msgs.msg import TFMessage
+
+    tf: list[TFMessage] = []
+    ros_peer.node.create_subscription(TFMessage, "/tf", tf.append, QOS)
+    driver, _ = _run(ros_peer, ros_env, tmp_path, lambda k: (0.0, 0.0, 0.0, 0.0), 20, publish_tf=False,
+                     world_frame="world", body_frame="hull")  # fmt: skip
+    ros_peer.spin_until(lambda: False, 0.5)
+    assert tf == []
+    assert (driver.odom[-1].header.frame_id, driver.odom[-1].child_frame_id) == ("world", "hull")

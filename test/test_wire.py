@@ -156,3 +156,18 @@ def test_decode_fields_reads_every_field_as_rosbags_does(msgtype: str) -> None:
     for path, value in values.items():
         expected = tuple(value.tolist()) if isinstance(value, np.ndarray) else value
         assert decoded[path] == expected, path
+
+
+@pytest.mark.parametrize("count", [0, 1, 3])
+def test_tf_message_encodes_as_rclpy_reads_it(count: int) -> None:
+    from tf2_msgs.msg import TFMessage
+
+    transforms = [wire.Transform((7, 8 + k), FRAMES[k], FRAMES[k + 2], (1.0 + k, -2.0, 0.5), (0.0, 0.6, 0.0, 0.8))
+                  for k in range(count)]  # fmt: skip
+    msg = deserialize_message(wire.encode_tf_message(transforms), TFMessage)
+    assert len(msg.transforms) == count
+    for sent, got in zip(transforms, msg.transforms, strict=True):
+        assert (got.header.stamp.sec, got.header.stamp.nanosec) == sent.stamp
+        assert (got.header.frame_id, got.child_frame_id) == (sent.frame_id, sent.child_frame_id)
+        t, r = got.transform.translation, got.transform.rotation
+        assert (t.x, t.y, t.z) == sent.translation and (r.x, r.y, r.z, r.w) == sent.rotation_xyzw

@@ -8,7 +8,6 @@ set -euo pipefail
 
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 venv="$repo/.venv"
-build_dir="$repo/build/maarco_msgs"
 stamp="$venv/.maarco-setup-stamp"
 
 fail() { echo "setup: error: $*" >&2; exit 1; }
@@ -26,13 +25,14 @@ pick_python() {
 # Everything that, when it changes, makes the set-up run again.
 inputs_hash() {
   (cd "$repo" && cat requirements.lock tools/setup.sh maarco_msgs/CMakeLists.txt \
-    maarco_msgs/package.xml maarco_msgs/msg/*.msg \
+    maarco_msgs/package.xml maarco_msgs/msg/*.msg tools/tf2_msgs/CMakeLists.txt tools/tf2_msgs/package.xml \
+    tools/tf2_msgs/msg/*.msg \
     maarco_sim/setup.py maarco_control/setup.py maarco_bringup_scripts/setup.py) | sha256sum | cut -d' ' -f1
 }
 
 check_ready() {
   AMENT_PREFIX_PATH="$venv" "$venv/bin/python" -c \
-    "import rclpy, maarco_msgs.msg, maarco_sim, maarco_control, maarco_bringup_scripts" 2>/dev/null
+    "import rclpy, maarco_msgs.msg, tf2_msgs.msg, maarco_sim, maarco_control, maarco_bringup_scripts" 2>/dev/null
 }
 
 if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$(inputs_hash)" ] && check_ready; then
@@ -77,16 +77,27 @@ for path in venv.glob("share/*/cmake/*Export*.cmake"):
         path.write_text(fixed)
 PY
 
-say "building maarco_msgs into .venv"
-rm -rf "$build_dir"
-mkdir -p "$build_dir"
-log="$build_dir/build.log"
-if ! (cd "$build_dir" && export AMENT_PREFIX_PATH="$venv" CMAKE_PREFIX_PATH="$venv" PATH="$venv/bin:$PATH" &&
-      cmake "$repo/maarco_msgs" -DCMAKE_INSTALL_PREFIX="$venv" -DPython3_EXECUTABLE="$venv/bin/python" \
-        -DBUILD_TESTING=OFF &&
-      make -j"$(nproc)" && make install) >"$log" 2>&1; then
-  tail -n 30 "$log" >&2
-  fail "the maarco_msgs build failed (full log: $log); is cmake >= 3.8 and a C/C++ compiler installed?"
+# build_interfaces NAME SOURCE_DIR: an ament_cmake interface package built and installed into .venv.
+build_interfaces() {
+  local name=$1 source=$2 dir="$repo/build/$1"
+  say "building $name into .venv"
+  rm -rf "$dir"
+  mkdir -p "$dir"
+  if ! (cd "$dir" && export AMENT_PREFIX_PATH="$venv" CMAKE_PREFIX_PATH="$venv" PATH="$venv/bin:$PATH" &&
+        cmake "$source" -DCMAKE_INSTALL_PREFIX="$venv" -DPython3_EXECUTABLE="$venv/bin/python" \
+          -DBUILD_TESTING=OFF &&
+        make -j"$(nproc)" && make install) >"$dir/build.log" 2>&1; then
+    tail -n 30 "$dir/build.log" >&2
+    fail "the $name build failed (full log: $dir/build.log); is cmake >= 3.8 and a C/C++ compiler installed?"
+  fi
+}
+
+build_interfaces maarco_msgs "$repo/maarco_msgs"
+# tf2_msgs/msg/TFMessage (for /tf, /tf_static): the wheels have none; a ROS install brings its own.
+if ! AMENT_PREFIX_PATH="$venv" "$venv/bin/python" -c "import tf2_msgs.msg" 2>/dev/null ||
+    [ -f "$venv/share/tf2_msgs/.maarco-built" ]; then
+  build_interfaces tf2_msgs "$repo/tools/tf2_msgs"
+  touch "$venv/share/tf2_msgs/.maarco-built"  # ours: rebuilt when its sources change
 fi
 
 say "installing maarco_sim, maarco_control, maarco_bringup_scripts (editable)"

@@ -27,7 +27,8 @@ from maarco_control.closed_loop import run_closed_loop
 from maarco_control.conversions import reference_from_path, serialized_outputs
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.tracker import ControlStep, Tracker
-from maarco_sim.conversions import serialized_state
+from maarco_sim.conversions import serialized_state, serialized_static_tf
+from maarco_sim.frames import SENSORS, FrameNames
 from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleParams
 from maarco_sim.parameters import ACTUATOR_DYNAMICS_KEYS, SIM_NODE_PARAMETERS
 from maarco_sim.simulator import Simulator
@@ -52,18 +53,26 @@ def run_headless(config: TwinConfig) -> RunTiming:
         for topic, msgtype in RECORDED_TOPICS.items():
             writer.add_topic(topic, msgtype, topic in LATCHED_TOPICS)
         path = scenario_path(config.scenario)
-        writer.write(absolute(names.REFERENCE), seconds_to_ns(START_TIME), serialize_message(path))
+        start_ns = seconds_to_ns(START_TIME)
+        writer.write(absolute(names.REFERENCE), start_ns, serialize_message(path))
+        frames = FrameNames(sim_params["world_frame"], sim_params["body_frame"])
+        mounts = {sensor: sim_params[f"{sensor}_mount"] for sensor in SENSORS}
+        static_tf = serialized_static_tf(to_ros_time(start_ns), plant.params.d_hd, mounts, frames)
+        writer.write(names.TF_STATIC, start_ns, static_tf)
+        publish_tf = sim_params["publish_tf"]
 
         odom_topic, drive_state_topic = absolute(names.ODOM), absolute(names.DRIVE_STATE)
         drive_cmd_topic, tracking_topic = absolute(names.DRIVE_CMD), absolute(names.TRACKING)
 
         def record_step(sim: Simulator, step: ControlStep) -> None:
-            odom, drive, clock = serialized_state(sim)
+            messages = serialized_state(sim, frames, publish_tf)
             t = sim.time_ns
             command, status = serialized_outputs(to_ros_time(t), step, tracker)
-            writer.write(odom_topic, t, odom)
-            writer.write(drive_state_topic, t, drive)
-            writer.write(names.CLOCK, t, clock)
+            writer.write(odom_topic, t, messages.odom)
+            writer.write(drive_state_topic, t, messages.drive_state)
+            if messages.tf is not None:
+                writer.write(names.TF, t, messages.tf)
+            writer.write(names.CLOCK, t, messages.clock)
             writer.write(drive_cmd_topic, t, command)
             writer.write(tracking_topic, t, status)
 

@@ -55,9 +55,11 @@ RECORDED_TOPICS = {
     absolute(names.DRIVE_CMD): "maarco_msgs/msg/DriveCommand",
     absolute(names.DRIVE_STATE): "maarco_msgs/msg/DriveState",
     absolute(names.TRACKING): "maarco_msgs/msg/TrackingStatus",
+    names.TF: "tf2_msgs/msg/TFMessage",
+    names.TF_STATIC: "tf2_msgs/msg/TFMessage",
     names.CLOCK: "rosgraph_msgs/msg/Clock",
 }
-LATCHED_TOPICS = {absolute(names.REFERENCE)}
+LATCHED_TOPICS = {absolute(names.REFERENCE), names.TF_STATIC}
 CONTROLLER_TOPICS = (absolute(names.DRIVE_CMD), absolute(names.TRACKING))
 START_TIME: float = SIM_NODE_PARAMETERS.default("start_time")  # sim time of the scenario start [s]
 STARTUP_TIMEOUT = 60.0  # wall [s]

@@ -39,15 +39,26 @@ STAMPED_FIRST_FIELDS = ("std_msgs/msg/Header", "builtin_interfaces/msg/Time")
 _CDR_TIME = {b"\x00\x01": struct.Struct("<iI"), b"\x00\x00": struct.Struct(">iI")}  # by CDR encapsulation
 
 
-def starts_with_time(msgtype: str) -> bool:
-    """The type's first field is a Header or a Time: its CDR bytes 4-12 are then sec, nanosec."""
+# Types whose time is not their first field: the CDR offset of the one they carry. A TFMessage's is
+# its first transform's header.stamp, after the sequence length (a TFMessage without transforms has
+# none: it is stamped with the clock).
+STAMP_OFFSETS = {"tf2_msgs/msg/TFMessage": 8}
+
+
+def stamp_offset(msgtype: str) -> int | None:
+    """Where in its CDR bytes a message of this type carries sec, nanosec: 4 when its first field
+    is a Header or a Time, the offset of STAMP_OFFSETS, else None (not stamped)."""
+    if msgtype in STAMP_OFFSETS:
+        return STAMP_OFFSETS[msgtype]
     first_field = typestore().fielddefs[msgtype][1][0]
-    return first_field[1][1] in STAMPED_FIRST_FIELDS
+    return 4 if first_field[1][1] in STAMPED_FIRST_FIELDS else None
 
 
-def carried_time_ns(data: bytes) -> int:
-    """header.stamp (or a Clock's time) of a serialized message that starts with one [ns]."""
-    sec, nanosec = _CDR_TIME[bytes(data[:2])].unpack_from(data, 4)
+def carried_time_ns(data: bytes, offset: int = 4) -> int | None:
+    """The time [ns] a serialized message carries at `offset` (None if it is too short for one)."""
+    if len(data) < offset + 8:
+        return None
+    sec, nanosec = _CDR_TIME[bytes(data[:2])].unpack_from(data, offset)
     return int(sec) * 1_000_000_000 + int(nanosec)
 
 
@@ -107,26 +118,28 @@ class Recorder(Node):
             del self.pending[topic]
             latched = topic in self.latched
             self.writer.add_topic(topic, found, latched)
-            stamped = self.stamp_from_header and starts_with_time(found)
-            if stamped and not latched:
+            offset = stamp_offset(found) if self.stamp_from_header else None
+            if offset is not None and not latched:
                 self.last_stamp_ns[topic] = -1
             self.subscriptions_by_topic[topic] = self.create_subscription(
-                get_message(found), topic, self._writer_for(topic, stamped), subscription_qos(latched), raw=True
+                get_message(found), topic, self._writer_for(topic, offset), subscription_qos(latched), raw=True
             )
 
-    def _writer_for(self, topic: str, stamped: bool) -> Callable[[bytes], None]:
+    def _writer_for(self, topic: str, offset: int | None) -> Callable[[bytes], None]:
+        """The callback that writes a topic's messages: stamped with the time they carry at
+        `offset` (see stamp_offset), or with the node's clock."""
         write = self.writer.write
         clock = self.get_clock()
         last = self.last_stamp_ns
 
         def on_message(data: bytes) -> None:
-            if stamped:
-                stamp = carried_time_ns(data)
-                if topic in last:
-                    last[topic] = stamp
-                write(topic, stamp, data)
-            else:
+            stamp = carried_time_ns(data, offset) if offset is not None else None
+            if stamp is None:
                 write(topic, clock.now().nanoseconds, data)
+                return
+            if topic in last:
+                last[topic] = stamp
+            write(topic, stamp, data)
 
         return on_message
 

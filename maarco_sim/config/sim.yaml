@@ -34,4 +34,11 @@
     ballast_rate_limit: 0.0                        # >= 0 [N/s]
     stop_time: 0.0                                 # >= 0 [s]
     wait_for_subscribers: 0                        # >= 0 [-]
+    publish_tf: true                               # true or false
+    world_frame: odom                              # any
+    body_frame: base_link                          # any
+    imu_mount: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]      # any [m, rad]
+    pressure_mount: [0.05, 0.0, 0.06, 0.0, 0.0, 0.0] # any [m, rad]
+    dvl_mount: [0.0, 0.0, -0.08, 0.0, 0.0, 0.0]    # any [m, rad]
+    gps_mount: [0.0, 0.0, 0.2, 0.0, 0.0, 0.0]      # any [m, rad]
     paused: false                                  # true or false

@@ -12,6 +12,8 @@ DRIVE_CMD = "drive_cmd"  # maarco_msgs/DriveCommand, controller
 TRACKING = "tracking"  # maarco_msgs/TrackingStatus, controller
 REFERENCE = "reference"  # nav_msgs/Path, latched, from the user or the orchestrator
 CLOCK = "/clock"  # rosgraph_msgs/Clock, absolute: sim time is global
+TF = "/tf"  # tf2_msgs/TFMessage, absolute as every ROS tool expects
+TF_STATIC = "/tf_static"  # tf2_msgs/TFMessage, latched
 
 # Frames.
 WORLD_FRAME = "odom"  # ENU, z up

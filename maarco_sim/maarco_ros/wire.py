@@ -88,8 +88,15 @@ TRACKING_STATUS = (
     Field("has_reference", "bool"),
     Field("reference_time", "float64"),
 )
+TRANSFORM_STAMPED = (
+    *HEADER,
+    Field("child_frame_id", "string"),
+    *_xyz("transform.translation"),
+    *_xyz("transform.rotation", "xyzw"),
+)
 LAYOUTS: dict[str, tuple[Field, ...]] = {
     "nav_msgs/msg/Odometry": ODOMETRY,
+    "geometry_msgs/msg/TransformStamped": TRANSFORM_STAMPED,
     "maarco_msgs/msg/DriveCommand": DRIVE_COMMAND,
     "maarco_msgs/msg/DriveState": DRIVE_STATE,
     "rosgraph_msgs/msg/Clock": CLOCK,
@@ -191,6 +198,45 @@ _CLOCK = compile_layout(CLOCK, {})
 def encode_clock(stamp: Stamp) -> bytes:
     """rosgraph_msgs/Clock."""
     return CDR_LE + _CLOCK.pack(*stamp)
+
+
+class Transform(NamedTuple):
+    """One geometry_msgs/TransformStamped: child's pose in frame_id at stamp."""
+
+    stamp: Stamp
+    frame_id: str
+    child_frame_id: str
+    translation: Sequence[float]  # [m]
+    rotation_xyzw: Sequence[float]
+
+
+def _tf_fields(count: int) -> tuple[Field, ...]:
+    """tf2_msgs/TFMessage with `count` transforms: the sequence length, then each element."""
+    fields = [Field("transforms.length", "uint32")]
+    for k in range(count):
+        fields += [field._replace(path=f"transforms[{k}].{field.path}") for field in TRANSFORM_STAMPED]
+    return tuple(fields)
+
+
+@functools.lru_cache(maxsize=32)
+def _tf_layout(frame_ids: tuple[tuple[str, str], ...]) -> tuple[struct.Struct, tuple[bytes, ...]]:
+    strings: dict[str, str] = {}
+    texts = []
+    for k, (frame_id, child_frame_id) in enumerate(frame_ids):
+        strings[f"transforms[{k}].header.frame_id"] = frame_id
+        strings[f"transforms[{k}].child_frame_id"] = child_frame_id
+        texts += [_text(frame_id), _text(child_frame_id)]
+    return compile_layout(_tf_fields(len(frame_ids)), strings), tuple(texts)
+
+
+def encode_tf_message(transforms: Sequence[Transform]) -> bytes:
+    """tf2_msgs/msg/TFMessage (what /tf and /tf_static carry)."""
+    packer, texts = _tf_layout(tuple((t.frame_id, t.child_frame_id) for t in transforms))
+    values: list[Any] = [len(transforms)]
+    for k, t in enumerate(transforms):
+        frame, child = texts[2 * k], texts[2 * k + 1]
+        values += [t.stamp[0], t.stamp[1], len(frame), frame, len(child), child, *t.translation, *t.rotation_xyzw]
+    return CDR_LE + packer.pack(*values)
 
 
 class TrackingFields(NamedTuple):

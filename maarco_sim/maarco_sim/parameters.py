@@ -8,11 +8,16 @@ from __future__ import annotations
 
 from typing import Literal, get_args
 
+from maarco_sim.frames import SENSORS
 from maarco_sim.model.integrator import DEFAULT_STEP
 from maarco_sim.model.params import VEHICLE_PARAMETERS
 from maarco_sim.parameter_table import ParameterSpec, ParameterTable
 
 TimeMode = Literal["lockstep", "realtime"]
+# Default sensor mounts [x, y, z, roll, pitch, yaw] in base_link: the IMU at the CM, the pressure port
+# on top of the console, the DVL below it looking down along -z, the GPS antenna on a 20 cm mast.
+SENSOR_MOUNTS = ((0.0,) * 6, (0.05, 0.0, 0.06, 0.0, 0.0, 0.0), (0.0, 0.0, -0.08, 0.0, 0.0, 0.0),
+                 (0.0, 0.0, 0.2, 0.0, 0.0, 0.0))  # fmt: skip
 
 
 def _seconds(name: str, default: float, description: str, runtime: bool = False) -> ParameterSpec:
@@ -86,6 +91,27 @@ SIM_NODE_PARAMETERS = ParameterTable(
             "-",
             "publish the first odometry once odom has this many subscribers (the orchestrator's start gate)",
             minimum=0,
+        ),
+        ParameterSpec(
+            "publish_tf",
+            "bool",
+            True,
+            "",
+            "publish odom -> base_link on /tf (ground truth); turn it off "
+            "when your own estimator publishes that transform",
+        ),
+        ParameterSpec("world_frame", "string", "odom", "", "the world frame (ENU, z up): odometry pose and /tf parent"),
+        ParameterSpec("body_frame", "string", "base_link", "", "the body frame (FLU, at the CM): odometry child"),
+        *(
+            ParameterSpec(
+                f"{sensor}_mount",
+                "double_array",
+                mount,
+                "m, rad",
+                f"{sensor}_link in the body frame: [x, y, z, roll, pitch, yaw] (/tf_static)",
+                length=6,
+            )
+            for sensor, mount in zip(SENSORS, SENSOR_MOUNTS, strict=True)
         ),
         ParameterSpec(
             "paused",

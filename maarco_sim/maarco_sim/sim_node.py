@@ -4,6 +4,8 @@
 Subscribes  drive_cmd   (maarco_msgs/DriveCommand)
 Publishes   odom        (nav_msgs/Odometry: pose in `odom`, twist in `base_link`, REP-103/105)
             drive_state (maarco_msgs/DriveState: what is applied after limits)
+            /tf         (tf2_msgs/TFMessage: odom -> base_link, ground truth, every step; publish_tf)
+            /tf_static  (tf2_msgs/TFMessage, latched: drives, sensor mounts, NED helpers; maarco_sim.frames)
             /clock      (rosgraph_msgs/Clock, when publish_clock: the node owns sim time)
 
 Parameters: `maarco_sim.parameters.SIM_NODE_PARAMETERS` (docs/parameters.md). `paused` may be set
@@ -18,15 +20,17 @@ import time
 
 from maarco_ros import names, qos
 from maarco_ros.parameters import DeclaredParameters
-from maarco_ros.ros_time import from_ros_time, seconds_to_ns
+from maarco_ros.ros_time import from_ros_time, seconds_to_ns, to_ros_time
 from maarco_ros.runtime import run_node
 from maarco_ros.wire import WireError, decode_drive_command
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
+from tf2_msgs.msg import TFMessage
 
 from maarco_msgs.msg import DriveCommand, DriveState
-from maarco_sim.conversions import serialized_state
+from maarco_sim.conversions import serialized_state, serialized_static_tf
+from maarco_sim.frames import SENSORS, FrameNames
 from maarco_sim.model import ActuatorDynamics, NonFiniteStateError, VehicleModel, VehicleParams
 from maarco_sim.parameters import ACTUATOR_DYNAMICS_KEYS, SIM_NODE_PARAMETERS
 from maarco_sim.simulator import Simulator
@@ -64,6 +68,14 @@ class SimNode(Node):
         self.odom_pub = self.create_publisher(Odometry, names.ODOM, qos.PUBLISH)
         self.state_pub = self.create_publisher(DriveState, names.DRIVE_STATE, qos.PUBLISH)
         self.clock_pub = self.create_publisher(Clock, names.CLOCK, qos.PUBLISH) if p["publish_clock"] else None
+        self.frames = FrameNames(p["world_frame"], p["body_frame"])
+        self.publish_tf = p["publish_tf"]
+        self.tf_pub = self.create_publisher(TFMessage, names.TF, qos.PUBLISH) if self.publish_tf else None
+        self.tf_static_pub = self.create_publisher(TFMessage, names.TF_STATIC, qos.LATCHED)
+        mounts = {sensor: p[f"{sensor}_mount"] for sensor in SENSORS}
+        self.tf_static_pub.publish(
+            serialized_static_tf(to_ros_time(self.sim.time_ns), params.d_hd, mounts, self.frames)
+        )
         # Messages go in and out serialized (raw): see maarco_ros.wire for why.
         self.create_subscription(DriveCommand, names.DRIVE_CMD, self.on_command, qos.SUBSCRIBE, raw=True)
         if p["time_mode"] == "lockstep":
@@ -130,12 +142,14 @@ class SimNode(Node):
         self.publish_state()
 
     def publish_state(self) -> None:
-        """The step's odometry first (the controller answers it), then drive state and clock."""
-        odom, drive, clock = serialized_state(self.sim)
-        self.odom_pub.publish(odom)
-        self.state_pub.publish(drive)
+        """The step's odometry first (the controller answers it), then drive state, /tf and clock."""
+        messages = serialized_state(self.sim, self.frames, self.publish_tf)
+        self.odom_pub.publish(messages.odom)
+        self.state_pub.publish(messages.drive_state)
+        if self.tf_pub is not None and messages.tf is not None:
+            self.tf_pub.publish(messages.tf)
         if self.clock_pub is not None:
-            self.clock_pub.publish(clock)
+            self.clock_pub.publish(messages.clock)
         self.policy.published(time.monotonic())
 
 
