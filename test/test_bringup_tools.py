@@ -269,6 +269,9 @@ def test_up_tracks_a_path_from_another_program(tmp_path: Path, ros_env, ros_peer
         # Like another stack would: follow /clock, send a Path that starts 1 s from now, in sim time.
         assert ros_peer.spin_until(lambda: bool(clock) and path_pub.get_subscription_count() >= 2, 60)
         now = clock[-1].clock.sec + clock[-1].clock.nanosec * 1e-9
+        bad = PathMsg()
+        bad.header.frame_id = "map"  # rejected, and the console of `maarco up` says so
+        path_pub.publish(bad)
         path = PathMsg()
         path.header.frame_id = "odom"
         for k in range(41):  # 2 s down to z = -0.05 m
@@ -285,6 +288,7 @@ def test_up_tracks_a_path_from_another_program(tmp_path: Path, ros_env, ros_peer
         service.send_signal(signal.SIGINT)
         out, err = service.communicate(timeout=60)
     assert service.returncode == 0, err
+    assert "[controller_node] [WARN]" in err and "rejected reference Path: frame_id is 'map'" in err, err
     last = out.strip().splitlines()[-1]  # what it did, when it stops
     assert last.startswith("maarco up: stopped after") and f"Bag {tmp_path / 'bag'}:" in last, out
     assert odom[-1].pose.pose.position.z == pytest.approx(-0.05, abs=1e-3)

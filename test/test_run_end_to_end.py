@@ -26,10 +26,15 @@ def maarco(*args: str, env: dict[str, str], timeout: float = 300) -> subprocess.
 
 
 def _run(name: str, tmp_path: Path, env: dict[str, str], *extra: str) -> tuple[dict, Path]:  # type: ignore[type-arg]
+    summary, bag, _ = _run_with_output(name, tmp_path, env, *extra)
+    return summary, bag
+
+
+def _run_with_output(name: str, tmp_path: Path, env: dict[str, str], *extra: str) -> tuple[dict, Path, str]:  # type: ignore[type-arg]
     bag, summary = tmp_path / f"{name}-bag", tmp_path / f"{name}.json"
     result = maarco("run", name, "--bag", str(bag), "--summary", str(summary), *extra, env=env)
     assert result.returncode == 0, result.stderr + result.stdout
-    return json.loads(summary.read_text()), bag
+    return json.loads(summary.read_text()), bag, result.stderr
 
 
 @pytest.mark.parametrize("name", list(SCENARIOS))
@@ -47,10 +52,18 @@ def test_every_scenario_tracks_through_dds(name: str, tmp_path: Path, ros_env: d
         assert key in summary
 
 
-def test_sqlite3_storage(tmp_path: Path, ros_env: dict[str, str]) -> None:
-    summary, bag = _run("yaw", tmp_path, ros_env, "--storage", "sqlite3")
+def test_sqlite3_storage_and_the_nodes_logs(tmp_path: Path, ros_env: dict[str, str]) -> None:
+    """Also: --verbose shows the nodes' INFO lines, prefixed with their names, and the full logs
+    are kept beside the bag."""
+    summary, bag, console = _run_with_output("yaw", tmp_path, ros_env, "--storage", "sqlite3", "--verbose")
     assert summary["storage"] == "sqlite3" and summary["heading_max_rad"] <= 2e-3
     assert any(bag.glob("*.db3"))
+    assert "[sim_node] [INFO]" in console and "[controller_node] [INFO]" in console
+    logs = bag.parent / f"{bag.name}-logs"
+    assert summary["logs"] == str(logs)
+    assert "lockstep mode" in (logs / "sim_node.log").read_text()
+    assert "new reference" in (logs / "controller_node.log").read_text()
+    assert "recorded" in (logs / "recorder.log").read_text()
 
 
 def test_repeated_lockstep_runs_record_identical_odometry(tmp_path: Path, ros_env: dict[str, str]) -> None:

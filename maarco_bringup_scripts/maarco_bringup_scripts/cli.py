@@ -33,7 +33,7 @@ class CliError(Exception):
 def _run(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts.bag_reader import read_run
     from maarco_bringup_scripts.figure_worker import FigureWorker
-    from maarco_bringup_scripts.orchestrator import START_TIME, TwinConfig, plant_params, run
+    from maarco_bringup_scripts.orchestrator import START_TIME, TwinConfig, logs_dir, plant_params, run
     from maarco_bringup_scripts.processes import RunError
     from maarco_bringup_scripts.summary import format_summary, format_timing
     from maarco_control.scoring import score
@@ -44,7 +44,7 @@ def _run(args: argparse.Namespace) -> int:
     args.bag = args.bag or RUNS_DIR / f"{args.scenario}-{time.strftime('%Y%m%d-%H%M%S')}"
     _check_common(args)
     bag = args.bag
-    config = TwinConfig(bag, SCENARIOS[args.scenario], args.storage, args.mode, args.preset, args.params)
+    config = TwinConfig(bag, SCENARIOS[args.scenario], args.storage, args.mode, args.preset, args.params, args.verbose)
     try:
         _warn_about_params(config, "run")
         limits = VehicleModel(plant_params(config)).coeff
@@ -73,6 +73,7 @@ def _run(args: argparse.Namespace) -> int:
         mode="headless" if args.headless else args.mode,
         storage=args.storage,
         bag=str(bag),
+        logs=None if args.headless else str(logs_dir(bag)),
         startup_s=timing.startup_s,
         loop_s=timing.loop_s,
         real_time_factor=summary["sim_time_s"] / max(timing.loop_s, 1e-9),
@@ -116,7 +117,7 @@ def _up(args: argparse.Namespace) -> int:
     from maarco_sim.model import ParameterError
 
     _check_common(args)
-    config = TwinConfig(args.bag, None, args.storage, args.mode, args.preset, args.params)
+    config = TwinConfig(args.bag, None, args.storage, args.mode, args.preset, args.params, args.verbose)
     try:
         _warn_about_params(config, "up")
         served_s = up(config)
@@ -293,6 +294,7 @@ def _add_twin_arguments(parser: argparse.ArgumentParser, bag_help: str, modes: t
     parser.add_argument("--mode", choices=modes, default=modes[0])
     parser.add_argument("--preset", default="default", help="default | paper (z_b = 0)")
     parser.add_argument("--params", type=Path, help="--params-file YAML for the nodes")
+    parser.add_argument("--verbose", action="store_true", help="show the nodes' INFO lines too (WARN and ERROR always)")
 
 
 def build_parser() -> argparse.ArgumentParser:

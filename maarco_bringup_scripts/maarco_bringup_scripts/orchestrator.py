@@ -77,6 +77,7 @@ class TwinConfig:
     mode: TimeMode = "lockstep"
     preset: Preset = "default"
     params_file: Path | None = None
+    verbose: bool = False  # the children's INFO lines on the console too, not only WARN and ERROR
 
 
 @dataclasses.dataclass
@@ -115,6 +116,11 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
     # "/**/name" matches the node in any namespace (a bare "name" only matches it at the root).
     return {f"/**/{SIM_NODE_PARAMETERS.node}": {"ros__parameters": sim},
             f"/**/{CONTROLLER_NODE_PARAMETERS.node}": {"ros__parameters": ctrl}}  # fmt: skip
+
+
+def logs_dir(bag: Path) -> Path:
+    """Where the children's full logs of a run are kept: a folder beside its bag."""
+    return bag.parent / f"{bag.name}-logs"
 
 
 def plant_params(config: TwinConfig) -> VehicleParams:
@@ -227,12 +233,13 @@ def run(config: TwinConfig) -> RunTiming:
         params_file = _write_params(config, work)
         env = ros_environment(domain, work)
         use_in_this_process(env)  # this process's own participant too
-        children = Children(env, work, stop)
+        children = Children(env, work, stop, verbose=config.verbose)
         try:
             with _own_node(domain) as (node, spin):  # joins the graph with the children
                 timing = _drive(config, children, node, spin, params_file, work, launch)
         finally:
             children.stop_all()
+            children.keep_logs(logs_dir(config.bag))
         if not config.bag.exists():
             raise RunError(f"the recorder wrote no bag ({children.log_tail('recorder')})")
         return timing
@@ -284,7 +291,7 @@ def up(config: TwinConfig) -> float:
     with tempfile.TemporaryDirectory(prefix="maarco-up-") as tmp, stop.catching():
         work = Path(tmp)
         params_file = _write_params(config, work)
-        children = Children(ros_environment(None), work, stop)  # ROS logs where the user keeps them
+        children = Children(ros_environment(None), work, stop, verbose=config.verbose)  # ROS logs: the user's
         try:
             with _own_node(None) as (node, spin):  # joins the graph with the children
                 _start_nodes(children, config, params_file, work)
@@ -299,3 +306,5 @@ def up(config: TwinConfig) -> float:
             return time.monotonic() - serving
         finally:
             children.stop_all()
+            if config.bag is not None:
+                children.keep_logs(logs_dir(config.bag))

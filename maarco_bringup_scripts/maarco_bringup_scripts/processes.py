@@ -1,18 +1,36 @@
 """The twin's child processes: started with the run's environment, watched, and stopped in
-reverse order of start (SIGINT, then SIGTERM, then SIGKILL after a grace period each)."""
+reverse order of start (SIGINT, then SIGTERM, then SIGKILL after a grace period each).
+
+Each child's output goes to <log_dir>/<name>.log and, for its WARN, ERROR and FATAL lines (every
+line when verbose), to the console as they happen, prefixed with the child's name as ros2 launch
+does: `[sim_node] [WARN] [...] [maarco.sim_node]: ...`.
+"""
 
 from __future__ import annotations
 
 import contextlib
+import re
+import shutil
 import signal
 import subprocess
+import sys
+import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import IO
 
 from maarco_ros.runtime import EXIT_WITH_PARENT, StopRequest
 
 GRACE = 5.0  # wall seconds per stop signal
+CONSOLE_LEVELS = re.compile(r"^\[(WARN|ERROR|FATAL)\]")  # rcutils' console format: [LEVEL] [time] [name]: text
+_CONSOLE_LOCK = threading.Lock()
+
+
+def to_console(line: str) -> None:
+    """One line to stderr, whole (the children's pumps write from threads)."""
+    with _CONSOLE_LOCK:
+        print(line, file=sys.stderr, flush=True)
 
 
 class RunError(RuntimeError):
@@ -20,20 +38,46 @@ class RunError(RuntimeError):
 
 
 class Children:
-    """Named child processes, each logging to <log_dir>/<name>.log."""
+    """Named child processes, each logging to <log_dir>/<name>.log; their warnings and errors (every
+    line with `verbose`) also go to `console`, unless it is None."""
 
-    def __init__(self, env: dict[str, str], log_dir: Path, stop: StopRequest) -> None:
+    def __init__(
+        self,
+        env: dict[str, str],
+        log_dir: Path,
+        stop: StopRequest,
+        console: Callable[[str], None] | None = to_console,
+        verbose: bool = False,
+    ) -> None:
         self.env = env
         self.log_dir = log_dir
         self.stop_request = stop
+        self.console = console
+        self.verbose = verbose
         self.processes: dict[str, subprocess.Popen[bytes]] = {}
+        self.pumps: list[threading.Thread] = []
 
     def start(self, name: str, argv: list[str], niceness: int = 0) -> None:
         """Start a child; a positive niceness lets it yield the CPU to the lockstep pair."""
-        log = (self.log_dir / f"{name}.log").open("wb")
         command = ["nice", "-n", str(niceness), *argv] if niceness else argv  # nice execs: same PID
         env = {**self.env, EXIT_WITH_PARENT: "1"}  # a killed orchestrator leaves no orphans
-        self.processes[name] = subprocess.Popen(command, env=env, stdout=log, stderr=subprocess.STDOUT)
+        process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        self.processes[name] = process
+        assert process.stdout is not None
+        log = (self.log_dir / f"{name}.log").open("wb")
+        pump = threading.Thread(target=self._pump, args=(name, process.stdout, log), name=f"log-{name}", daemon=True)
+        pump.start()
+        self.pumps.append(pump)
+
+    def _pump(self, name: str, stream: IO[bytes], log: IO[bytes]) -> None:
+        """Copy a child's output to its log file, line by line, echoing what the console shows."""
+        with log:
+            for line in iter(stream.readline, b""):
+                log.write(line)
+                log.flush()
+                text = line.decode(errors="replace").rstrip()
+                if self.console is not None and (self.verbose or CONSOLE_LEVELS.match(text)):
+                    self.console(f"[{name}] {text}")
 
     def check(self, allow: frozenset[str] = frozenset(), stop_is_error: bool = True) -> None:
         """RunError on Ctrl-C (unless not `stop_is_error`), or when a child other than those in
@@ -58,29 +102,27 @@ class Children:
                 raise RunError(f"{what} within the start-up timeout")
             poll()
 
-    def stop(self, name: str) -> int | None:
-        process = self.processes[name]
-        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
-            if process.poll() is not None:
-                break
-            process.send_signal(sig)
-            with contextlib.suppress(subprocess.TimeoutExpired):
-                process.wait(GRACE)
-        return process.poll()
-
     def stop_all(self) -> None:
         """Stop every child: each signal to all of them at once (reverse order of start), the
         next one to those still running after the grace period."""
         for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
             running = [p for p in reversed(self.processes.values()) if p.poll() is None]
             if not running:
-                return
+                break
             for process in running:
                 process.send_signal(sig)
             deadline = time.monotonic() + GRACE
             for process in running:
                 with contextlib.suppress(subprocess.TimeoutExpired):
                     process.wait(max(0.0, deadline - time.monotonic()))
+        for pump in self.pumps:  # the children's last lines are in their logs and on the console
+            pump.join(timeout=GRACE)
+
+    def keep_logs(self, folder: Path) -> None:
+        """Copy every child's log into `folder` (created)."""
+        folder.mkdir(parents=True, exist_ok=True)
+        for name in self.processes:
+            shutil.copyfile(self.log_dir / f"{name}.log", folder / f"{name}.log")
 
     def log_tail(self, name: str, lines: int = 5) -> str:
         text = (self.log_dir / f"{name}.log").read_text(errors="replace").strip().splitlines()

@@ -20,6 +20,8 @@ def format_summary(summary: dict[str, Any]) -> str:
     ]
     lines += [f"  WARNING          {warning}" for warning in s["warnings"]]
     lines.append(f"  bag              {s['bag']}")
+    if s.get("logs"):
+        lines.append(f"  logs             {s['logs']}")
     return "\n".join(lines)
 
 
