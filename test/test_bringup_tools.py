@@ -49,6 +49,14 @@ def test_headless_run_records_the_same_odometry_as_lockstep_through_dds(tmp_path
     np.testing.assert_array_equal(a.odom_t, b.odom_t)
     np.testing.assert_array_equal(a.eta, b.eta)  # bit for bit: the same Simulator, the same law
     assert a.counts == b.counts
+    for topic in ("/maarco/imu/data", "/maarco/dvl/twist", "/tf", "/tf_static"):  # the same streams, noise included
+        assert _raw(tmp_path / "h", topic) == _raw(tmp_path / "d", topic), topic
+
+
+def _raw(bag: Path, topic: str) -> list[tuple[int, bytes]]:
+    with Reader(bag) as reader:
+        connections = [c for c in reader.connections if c.topic == topic]
+        return [(t, bytes(data)) for _, t, data in reader.messages(connections=connections)]
 
 
 def test_headless_takes_the_nodes_parameters(tmp_path: Path, ros_env) -> None:  # type: ignore[no-untyped-def]

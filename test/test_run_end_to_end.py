@@ -48,6 +48,9 @@ def test_every_scenario_tracks_through_dds(name: str, tmp_path: Path, ros_env: d
     for topic in ("/maarco/odom", "/maarco/drive_cmd", "/maarco/drive_state", "/maarco/tracking", "/clock", "/tf"):
         assert counts[topic] == steps, (topic, counts)  # the recorder lost nothing
     assert counts["/maarco/reference"] == 1 and counts["/tf_static"] == 1
+    duration = SCENARIOS[name].duration
+    for topic, rate in zip(SENSOR_TOPICS_RECORDED, (100, 20, 20, 8, 1), strict=True):
+        assert counts[topic] == round(duration * rate), (topic, counts)
     for key in ("scenario", "mode", "storage", "sim_time_s", "loop_s", "startup_s", "total_s", "real_time_factor"):
         assert key in summary
 
@@ -73,6 +76,20 @@ def test_repeated_lockstep_runs_record_identical_odometry(tmp_path: Path, ros_en
     np.testing.assert_array_equal(a.odom_t, b.odom_t)
     np.testing.assert_array_equal(a.eta, b.eta)
     np.testing.assert_array_equal(a.nu, b.nu)
+    for topic in SENSOR_TOPICS_RECORDED:  # the sensors' noise too, byte for byte (seeded)
+        assert _raw(first, topic) == _raw(second, topic), topic
+
+
+SENSOR_TOPICS_RECORDED = ("/maarco/imu/data", "/maarco/pressure", "/maarco/depth", "/maarco/dvl/twist",
+                          "/maarco/gps/fix")  # fmt: skip
+
+
+def _raw(bag: Path, topic: str) -> list[tuple[int, bytes]]:
+    from rosbags.rosbag2 import Reader
+
+    with Reader(bag) as reader:
+        connections = [c for c in reader.connections if c.topic == topic]
+        return [(t, bytes(data)) for _, t, data in reader.messages(connections=connections)]
 
 
 def test_paper_preset_shows_the_pitch_divergence(tmp_path: Path, ros_env: dict[str, str]) -> None:

@@ -144,7 +144,8 @@ def test_decode_fields_reads_every_field_as_rosbags_does(msgtype: str) -> None:
                 kwargs[field] = build(detail, f"{path}.")
                 continue
             kind = detail[0] if nodetype == Nodetype.BASE else detail[0][1][0]
-            sample = {"string": f"frame{k}", "bool": k % 2 == 0, "int32": -k, "uint32": k}.get(kind, k + 0.25)
+            integers = {"int32": -k, "uint32": k, "int8": -k, "uint8": k, "uint16": k}
+            sample = {"string": f"frame{k}", "bool": k % 2 == 0, **integers}.get(kind, k + 0.25)
             value = sample if nodetype == Nodetype.BASE else np.array([sample] * detail[1], dtype=type(sample))
             kwargs[field] = value
             values[path] = value

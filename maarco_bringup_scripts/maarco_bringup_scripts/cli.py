@@ -200,6 +200,7 @@ def _record(args: argparse.Namespace) -> int:
             args.stamp_from_header,
             None if args.until_stamp is None else round(args.until_stamp * 1e9),
             args.reached_file,
+            None if args.until_topics is None else set(args.until_topics),
         )
     except BagExistsError as error:
         raise CliError(str(error)) from None
@@ -350,6 +351,7 @@ def build_parser() -> argparse.ArgumentParser:
     rec.add_argument("--ready-file", type=Path, help=argparse.SUPPRESS)  # for the orchestrator
     rec.add_argument("--ready-when-matched", nargs="*", default=[], help=argparse.SUPPRESS)
     rec.add_argument("--reached-file", type=Path, help=argparse.SUPPRESS)  # when --until-stamp was reached
+    rec.add_argument("--until-topics", nargs="*", help="with --until-stamp: only these topics must reach it")
     rec.set_defaults(handler=_record)
 
     bag = sub.add_parser("bag", help="inspect bags")

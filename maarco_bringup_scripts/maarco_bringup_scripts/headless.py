@@ -27,10 +27,11 @@ from maarco_control.closed_loop import run_closed_loop
 from maarco_control.conversions import reference_from_path, serialized_outputs
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.tracker import ControlStep, Tracker
-from maarco_sim.conversions import serialized_state, serialized_static_tf
+from maarco_sim.conversions import serialized_readings, serialized_state, serialized_static_tf
 from maarco_sim.frames import SENSORS, FrameNames
 from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleParams
 from maarco_sim.parameters import ACTUATOR_DYNAMICS_KEYS, SIM_NODE_PARAMETERS
+from maarco_sim.sensors import SensorConfig, SensorSuite
 from maarco_sim.simulator import Simulator
 
 
@@ -60,6 +61,7 @@ def run_headless(config: TwinConfig) -> RunTiming:
         static_tf = serialized_static_tf(to_ros_time(start_ns), plant.params.d_hd, mounts, frames)
         writer.write(names.TF_STATIC, start_ns, static_tf)
         publish_tf = sim_params["publish_tf"]
+        sensors = SensorSuite(plant, SensorConfig.from_parameters(sim_params), start_ns)
 
         odom_topic, drive_state_topic = absolute(names.ODOM), absolute(names.DRIVE_STATE)
         drive_cmd_topic, tracking_topic = absolute(names.DRIVE_CMD), absolute(names.TRACKING)
@@ -72,6 +74,8 @@ def run_headless(config: TwinConfig) -> RunTiming:
             writer.write(drive_state_topic, t, messages.drive_state)
             if messages.tf is not None:
                 writer.write(names.TF, t, messages.tf)
+            for topic, stamp_ns, data in serialized_readings(sensors.take(), frames):
+                writer.write(absolute(topic), stamp_ns, data)
             writer.write(names.CLOCK, t, messages.clock)
             writer.write(drive_cmd_topic, t, command)
             writer.write(tracking_topic, t, status)
@@ -90,6 +94,7 @@ def run_headless(config: TwinConfig) -> RunTiming:
             reference=reference,
             actuator_dynamics=dynamics,
             cmd_timeout=sim_params["cmd_timeout"],
+            observers=[sensors.observe],
         )
         return RunTiming(startup_s=started - launch, loop_s=time.monotonic() - started)
     finally:

@@ -40,6 +40,7 @@ from maarco_bringup_scripts.processes import Children, RunError
 from maarco_bringup_scripts.ros_env import reserved_domain_id, ros_environment, use_in_this_process
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.scenarios import PATH_RATE, Scenario
+from maarco_sim.conversions import SENSOR_TOPICS
 from maarco_sim.model import VehicleParams
 from maarco_sim.model.kinematics import quaternion_from_euler
 from maarco_sim.model.params import Preset
@@ -57,10 +58,14 @@ RECORDED_TOPICS = {
     absolute(names.TRACKING): "maarco_msgs/msg/TrackingStatus",
     names.TF: "tf2_msgs/msg/TFMessage",
     names.TF_STATIC: "tf2_msgs/msg/TFMessage",
+    **{absolute(topic): msgtype for topic, msgtype, _ in SENSOR_TOPICS.values()},
     names.CLOCK: "rosgraph_msgs/msg/Clock",
 }
 LATCHED_TOPICS = {absolute(names.REFERENCE), names.TF_STATIC}
 CONTROLLER_TOPICS = (absolute(names.DRIVE_CMD), absolute(names.TRACKING))
+# A run ends once each of these has its last step in the bag (the sensors, at their own rates, need
+# not have a sample at the very end; they are in before the step's /clock and the recorder's drain).
+STEP_TOPICS = (absolute(names.ODOM), absolute(names.DRIVE_STATE), *CONTROLLER_TOPICS, names.TF, names.CLOCK)
 START_TIME: float = SIM_NODE_PARAMETERS.default("start_time")  # sim time of the scenario start [s]
 STARTUP_TIMEOUT = 60.0  # wall [s]
 REACHED_FILE = "recorder.reached"  # the recorder writes there when the run's last step is in the bag
@@ -165,7 +170,7 @@ def _start_nodes(children: Children, config: TwinConfig, params_file: Path, work
                     "--latched", *LATCHED_TOPICS, "--ready-file", str(ready),
                     "--ready-when-matched", *CONTROLLER_TOPICS]  # fmt: skip
         if config.scenario is not None:  # a run ends when the last step is recorded
-            recorder += ["--until-stamp", str(START_TIME + config.scenario.duration),
+            recorder += ["--until-stamp", str(START_TIME + config.scenario.duration), "--until-topics", *STEP_TOPICS,
                          "--reached-file", str(work / REACHED_FILE)]  # fmt: skip
         children.start("recorder", recorder, niceness=RECORDER_NICENESS)
         children.wait_for(ready.exists, "the recorder did not match the controller",
@@ -274,12 +279,17 @@ def _drive(
     children.wait_for(lambda: bool(first_clock), "the simulation did not start", deadline, spin)
     node.destroy_subscription(clock_sub)
     recorder = children.processes["recorder"]
+    reached = work / REACHED_FILE  # when the last step was in the bag
+    finished = frozenset({"recorder"})
     while recorder.poll() is None:  # it ends by itself once the last step is in the bag
         time.sleep(0.02)
-        children.check(allow=frozenset({"recorder"}))
+        if reached.exists() and "controller_node" not in finished:
+            # Its last command and status are in the bag: stop it before it warns that odometry stopped.
+            children.interrupt("controller_node")
+            finished |= {"controller_node"}
+        children.check(allow=finished)
     if recorder.returncode != 0:
         raise RunError(f"the recorder failed (code {recorder.returncode}): {children.log_tail('recorder')}")
-    reached = work / REACHED_FILE  # when the last step was in the bag
     end = float(reached.read_text()) if reached.exists() else time.monotonic()
     return RunTiming(startup_s=first_clock[0] - launch, loop_s=end - first_clock[0])
 

@@ -102,6 +102,11 @@ class Children:
                 raise RunError(f"{what} within the start-up timeout")
             poll()
 
+    def interrupt(self, name: str) -> None:
+        """SIGINT to one child (it stops cleanly; `stop_all` escalates if it has not)."""
+        if self.processes[name].poll() is None:
+            self.processes[name].send_signal(signal.SIGINT)
+
     def stop_all(self) -> None:
         """Stop every child: each signal to all of them at once (reverse order of start), the
         next one to those still running after the grace period."""

@@ -84,8 +84,10 @@ class Recorder(Node):
         ready_when_matched: set[str],
         ready_file: Path | None,
         stamp_from_header: bool,
+        until_topics: set[str] | None = None,
     ) -> None:
         super().__init__("maarco_recorder")
+        self.until_topics = until_topics  # the topics `reached` waits for (None: every stamped one)
         self.writer = writer
         self.stamp_from_header = stamp_from_header
         self.pending = dict(topics)
@@ -119,7 +121,7 @@ class Recorder(Node):
             latched = topic in self.latched
             self.writer.add_topic(topic, found, latched)
             offset = stamp_offset(found) if self.stamp_from_header else None
-            if offset is not None and not latched:
+            if offset is not None and not latched and (self.until_topics is None or topic in self.until_topics):
                 self.last_stamp_ns[topic] = -1
             self.subscriptions_by_topic[topic] = self.create_subscription(
                 get_message(found), topic, self._writer_for(topic, offset), subscription_qos(latched), raw=True
@@ -159,19 +161,22 @@ def record(
     stamp_from_header: bool = False,
     until_stamp_ns: int | None = None,
     reached_file: Path | None = None,
+    until_topics: set[str] | None = None,
 ) -> int:
     """Record until SIGINT/SIGTERM (or `until_stamp_ns`, see the module); returns the exit code.
     The ready file is written once every topic of `ready_when_matched` has a matched publisher;
-    the reached file gets the time.monotonic() [s] at which `until_stamp_ns` was reached."""
+    the reached file gets the time.monotonic() [s] at which `until_stamp_ns` was reached (by every
+    stamped topic, or by those of `until_topics`)."""
     with StopRequest().catching() as stop:
         exit_with_parent()
         return _record(bag, topics, storage, use_sim_time, latched, ready_when_matched, ready_file,
-                       stamp_from_header, until_stamp_ns, reached_file, stop)  # fmt: skip
+                       stamp_from_header, until_stamp_ns, reached_file, until_topics, stop)  # fmt: skip
 
 
 def _record(bag: Path, topics: dict[str, str | None], storage: str, use_sim_time: bool, latched: set[str],
             ready_when_matched: set[str], ready_file: Path | None, stamp_from_header: bool,
-            until_stamp_ns: int | None, reached_file: Path | None, stop: StopRequest) -> int:  # fmt: skip
+            until_stamp_ns: int | None, reached_file: Path | None, until_topics: set[str] | None,
+            stop: StopRequest) -> int:  # fmt: skip
     writer = BagWriter(bag, storage)
     rclpy.init(
         args=["--ros-args", "-p", f"use_sim_time:={str(use_sim_time).lower()}"],
@@ -179,7 +184,7 @@ def _record(bag: Path, topics: dict[str, str | None], storage: str, use_sim_time
     )
     node = None
     try:
-        node = Recorder(writer, topics, latched, ready_when_matched, ready_file, stamp_from_header)
+        node = Recorder(writer, topics, latched, ready_when_matched, ready_file, stamp_from_header, until_topics)
         spinner = make_spinner(node)
         while not stop.requested and not (until_stamp_ns is not None and node.reached(until_stamp_ns)):
             spinner.spin_once(timeout_sec=0.1)

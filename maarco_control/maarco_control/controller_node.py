@@ -55,7 +55,7 @@ class ControllerNode(Node):
         self.create_subscription(Odometry, names.ODOM, self.on_odometry, qos.SUBSCRIBE, raw=True)
         self.create_subscription(Path, names.REFERENCE, self.on_reference, qos.LATCHED)
         self.last_answered_ns: int | None = None
-        self.last_odom_wall = time.monotonic()
+        self.last_odom_wall: float | None = None  # the watchdog is armed by the first odometry
         self.odom_lost = False
         self.create_timer(WATCHDOG_PERIOD, self.on_watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))  # wall time
         self.get_logger().info(f"controller at {rate} Hz, waiting for odometry and a reference Path")
@@ -75,6 +75,7 @@ class ControllerNode(Node):
             self.on_odometry(data)
 
     def on_odometry(self, data: bytes) -> None:
+        self.last_odom_wall = time.monotonic()  # (held odometry counts: it is not lost)
         if self.wait_for_reference and not self.tracker.has_reference:
             self.unanswered = data
             return
@@ -84,7 +85,6 @@ class ControllerNode(Node):
             self.get_logger().warn(f"rejected odometry: {error}", throttle_duration_sec=1.0)
             return
         stamp_ns = from_ros_time(*msg.stamp)
-        self.last_odom_wall = time.monotonic()
         if self.odom_lost:
             self.odom_lost = False
             self.get_logger().info("odometry is back: commanding again")
@@ -107,7 +107,8 @@ class ControllerNode(Node):
         self.status_pub.publish(status)
 
     def on_watchdog(self) -> None:
-        if not self.odom_lost and time.monotonic() - self.last_odom_wall > self.odom_timeout:
+        last = self.last_odom_wall
+        if last is not None and not self.odom_lost and time.monotonic() - last > self.odom_timeout:
             self.odom_lost = True
             self.get_logger().warn(f"no odometry for {self.odom_timeout} s: not commanding until it returns")
 

@@ -40,7 +40,8 @@ class Field(NamedTuple):
     length: int = 1  # a fixed-size array's length; 1 for a scalar
 
 
-_STRUCT_CODES = {"int32": ("i", 4), "uint32": ("I", 4), "float64": ("d", 8), "bool": ("?", 1)}
+_STRUCT_CODES = {"int32": ("i", 4), "uint32": ("I", 4), "float64": ("d", 8), "bool": ("?", 1), "int8": ("b", 1),
+                 "uint8": ("B", 1), "uint16": ("H", 2)}  # fmt: skip
 
 
 def _xyz(prefix: str, axes: str = "xyz") -> tuple[Field, ...]:
@@ -94,7 +95,44 @@ TRANSFORM_STAMPED = (
     *_xyz("transform.translation"),
     *_xyz("transform.rotation", "xyzw"),
 )
+IMU = (
+    *HEADER,
+    *_xyz("orientation", "xyzw"),
+    Field("orientation_covariance", "float64", 9),
+    *_xyz("angular_velocity"),
+    Field("angular_velocity_covariance", "float64", 9),
+    *_xyz("linear_acceleration"),
+    Field("linear_acceleration_covariance", "float64", 9),
+)
+FLUID_PRESSURE = (*HEADER, Field("fluid_pressure", "float64"), Field("variance", "float64"))
+POSE_WITH_COVARIANCE_STAMPED = (
+    *HEADER,
+    *_xyz("pose.pose.position"),
+    *_xyz("pose.pose.orientation", "xyzw"),
+    Field("pose.covariance", "float64", 36),
+)
+TWIST_WITH_COVARIANCE_STAMPED = (
+    *HEADER,
+    *_xyz("twist.twist.linear"),
+    *_xyz("twist.twist.angular"),
+    Field("twist.covariance", "float64", 36),
+)
+NAV_SAT_FIX = (
+    *HEADER,
+    Field("status.status", "int8"),
+    Field("status.service", "uint16"),
+    Field("latitude", "float64"),
+    Field("longitude", "float64"),
+    Field("altitude", "float64"),
+    Field("position_covariance", "float64", 9),
+    Field("position_covariance_type", "uint8"),
+)
 LAYOUTS: dict[str, tuple[Field, ...]] = {
+    "sensor_msgs/msg/Imu": IMU,
+    "sensor_msgs/msg/FluidPressure": FLUID_PRESSURE,
+    "geometry_msgs/msg/PoseWithCovarianceStamped": POSE_WITH_COVARIANCE_STAMPED,
+    "geometry_msgs/msg/TwistWithCovarianceStamped": TWIST_WITH_COVARIANCE_STAMPED,
+    "sensor_msgs/msg/NavSatFix": NAV_SAT_FIX,
     "nav_msgs/msg/Odometry": ODOMETRY,
     "geometry_msgs/msg/TransformStamped": TRANSFORM_STAMPED,
     "maarco_msgs/msg/DriveCommand": DRIVE_COMMAND,
@@ -190,6 +228,13 @@ def encode_drive_state(
     return CDR_LE + packer.pack(
         stamp[0], stamp[1], len(frame), frame, *applied, *saturated, command_timed_out, rejected_commands
     )
+
+
+def encode_stamped(msgtype: str, stamp: Stamp, frame_id: str, values: Sequence[Any]) -> bytes:
+    """Any message of LAYOUTS that starts with a Header and has no other string: `values` are its
+    other fields in .msg order, fixed arrays flattened (e.g. a sensor_msgs/Imu's 37 numbers)."""
+    packer, frame = _header_layout(msgtype, frame_id)
+    return CDR_LE + packer.pack(stamp[0], stamp[1], len(frame), frame, *values)
 
 
 _CLOCK = compile_layout(CLOCK, {})

@@ -6,11 +6,30 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import NamedTuple
 
+from maarco_ros import names
 from maarco_ros.ros_time import Stamp, to_ros_time
-from maarco_ros.wire import Transform, encode_clock, encode_drive_state, encode_odometry, encode_tf_message
+from maarco_ros.wire import (
+    Transform,
+    encode_clock,
+    encode_drive_state,
+    encode_odometry,
+    encode_stamped,
+    encode_tf_message,
+)
 
 from maarco_sim.frames import DEFAULT_FRAMES, FrameNames, static_transforms
+from maarco_sim.sensors import Reading
 from maarco_sim.simulator import Simulator
+
+# Each sensor stream: its topic (relative), message type, and whether its frame is the sensor's own
+# (else the world frame).
+SENSOR_TOPICS: dict[str, tuple[str, str, bool]] = {
+    "imu": (names.IMU, "sensor_msgs/msg/Imu", True),
+    "pressure": (names.PRESSURE, "sensor_msgs/msg/FluidPressure", True),
+    "depth": (names.DEPTH, "geometry_msgs/msg/PoseWithCovarianceStamped", False),
+    "dvl": (names.DVL, "geometry_msgs/msg/TwistWithCovarianceStamped", True),
+    "gps": (names.GPS, "sensor_msgs/msg/NavSatFix", True),
+}
 
 
 class StepMessages(NamedTuple):
@@ -48,3 +67,17 @@ def serialized_static_tf(
             for t in static_transforms(d_hd, mounts, frames)
         ]
     )
+
+
+def serialized_readings(
+    readings: Sequence[Reading], frames: FrameNames = DEFAULT_FRAMES
+) -> list[tuple[str, int, bytes]]:
+    """(relative topic, sim time [ns], serialized message) of each sensor reading."""
+    out = []
+    for reading in readings:
+        topic, msgtype, own_frame = SENSOR_TOPICS[reading.sensor]
+        frame = frames.sensor(reading.sensor) if own_frame else frames.world
+        out.append(
+            (topic, reading.time_ns, encode_stamped(msgtype, to_ros_time(reading.time_ns), frame, reading.values))
+        )
+    return out

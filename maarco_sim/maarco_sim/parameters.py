@@ -6,12 +6,14 @@ and the shipped `config/sim.yaml` read the same table (a test checks the YAML ag
 
 from __future__ import annotations
 
-from typing import Literal, get_args
+import dataclasses
+from typing import Any, Literal, get_args
 
 from maarco_sim.frames import SENSORS
 from maarco_sim.model.integrator import DEFAULT_STEP
 from maarco_sim.model.params import VEHICLE_PARAMETERS
 from maarco_sim.parameter_table import ParameterSpec, ParameterTable
+from maarco_sim.sensors import STREAMS, SensorConfig
 
 TimeMode = Literal["lockstep", "realtime"]
 # Default sensor mounts [x, y, z, roll, pitch, yaw] in base_link: the IMU at the CM, the pressure port
@@ -27,6 +29,16 @@ def _seconds(name: str, default: float, description: str, runtime: bool = False)
 
 def _lag(name: str, unit: str, description: str) -> ParameterSpec:
     return ParameterSpec(name, "double", 0.0, unit, description, minimum=0.0)
+
+
+_SENSOR_DEFAULTS: dict[str, Any] = {field.name: field.default for field in dataclasses.fields(SensorConfig)}
+SENSOR_RATES = {"imu": 100.0, "pressure": 20.0, "depth": 20.0, "dvl": 8.0, "gps": 1.0}  # [Hz]
+
+
+def _sensor(name: str, unit: str, description: str, positive: bool = False) -> ParameterSpec:
+    """A noise figure of the sensors, its default that of SensorConfig."""
+    return ParameterSpec(name, "double", _SENSOR_DEFAULTS[name], unit, description, minimum=0.0,
+                         minimum_exclusive=positive)  # fmt: skip
 
 
 SIM_NODE_PARAMETERS = ParameterTable(
@@ -112,6 +124,56 @@ SIM_NODE_PARAMETERS = ParameterTable(
                 length=6,
             )
             for sensor, mount in zip(SENSORS, SENSOR_MOUNTS, strict=True)
+        ),
+        _sensor(
+            "surface_z", "m", "the water surface, the plane z = surface_z of the world frame (depth = surface_z - z)"
+        ),
+        ParameterSpec("sensor_noise", "bool", True, "", "add the sensors' noise and biases (false: exact readings)"),
+        ParameterSpec(
+            "sensor_seed", "integer", 0, "-", "seed of the sensors' noise (a run repeats bit for bit)", minimum=0
+        ),
+        *(
+            ParameterSpec(
+                f"{sensor}_rate",
+                "double",
+                SENSOR_RATES[sensor],
+                "Hz",
+                f"{sensor} sample rate in sim time; "
+                "0 = off (sampled at the integrator steps: a divisor of 1/integrator_dt is exact)",
+                minimum=0.0,
+            )
+            for sensor in STREAMS
+        ),
+        _sensor("atmospheric_pressure", "Pa", "air pressure on the surface", positive=True),
+        _sensor("orientation_sigma", "rad", "IMU orientation noise, per axis"),
+        _sensor("gyro_noise_density", "rad/s/sqrt(Hz)", "gyro white noise density"),
+        _sensor("gyro_bias_sigma", "rad/s", "gyro bias, first-order Gauss-Markov sigma"),
+        _sensor("gyro_bias_tau", "s", "gyro bias time constant", positive=True),
+        _sensor("gyro_turn_on_sigma", "rad/s", "gyro turn-on bias sigma (constant over a run)"),
+        _sensor("accel_noise_density", "m/s^2/sqrt(Hz)", "accelerometer white noise density"),
+        _sensor("accel_bias_sigma", "m/s^2", "accelerometer bias, Gauss-Markov sigma"),
+        _sensor("accel_bias_tau", "s", "accelerometer bias time constant", positive=True),
+        _sensor("accel_turn_on_sigma", "m/s^2", "accelerometer turn-on bias sigma"),
+        _sensor("pressure_sigma", "Pa", "pressure noise (the depth reading's, through rho g)"),
+        _sensor("dvl_sigma", "m/s", "DVL velocity noise, per axis"),
+        _sensor("gps_sigma", "m", "GPS horizontal noise, per axis"),
+        ParameterSpec(
+            "gps_datum_latitude",
+            "double",
+            _SENSOR_DEFAULTS["gps_datum"][0],
+            "deg",
+            "latitude of the world origin (local tangent plane)",
+            minimum=-90.0,
+            maximum=90.0,
+        ),
+        ParameterSpec(
+            "gps_datum_longitude",
+            "double",
+            _SENSOR_DEFAULTS["gps_datum"][1],
+            "deg",
+            "longitude of the world origin",
+            minimum=-180.0,
+            maximum=180.0,
         ),
         ParameterSpec(
             "paused",

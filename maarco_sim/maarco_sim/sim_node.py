@@ -6,6 +6,7 @@ Publishes   odom        (nav_msgs/Odometry: pose in `odom`, twist in `base_link`
             drive_state (maarco_msgs/DriveState: what is applied after limits)
             /tf         (tf2_msgs/TFMessage: odom -> base_link, ground truth, every step; publish_tf)
             /tf_static  (tf2_msgs/TFMessage, latched: drives, sensor mounts, NED helpers; maarco_sim.frames)
+            imu/data, pressure, depth, dvl/twist, gps/fix   (the sensors, seeded noise; maarco_sim.sensors)
             /clock      (rosgraph_msgs/Clock, when publish_clock: the node owns sim time)
 
 Parameters: `maarco_sim.parameters.SIM_NODE_PARAMETERS` (docs/parameters.md). `paused` may be set
@@ -18,6 +19,7 @@ from __future__ import annotations
 import sys
 import time
 
+from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped
 from maarco_ros import names, qos
 from maarco_ros.parameters import DeclaredParameters
 from maarco_ros.ros_time import from_ros_time, seconds_to_ns, to_ros_time
@@ -26,17 +28,26 @@ from maarco_ros.wire import WireError, decode_drive_command
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
 from tf2_msgs.msg import TFMessage
 
 from maarco_msgs.msg import DriveCommand, DriveState
-from maarco_sim.conversions import serialized_state, serialized_static_tf
+from maarco_sim.conversions import SENSOR_TOPICS, serialized_readings, serialized_state, serialized_static_tf
 from maarco_sim.frames import SENSORS, FrameNames
 from maarco_sim.model import ActuatorDynamics, NonFiniteStateError, VehicleModel, VehicleParams
 from maarco_sim.parameters import ACTUATOR_DYNAMICS_KEYS, SIM_NODE_PARAMETERS
+from maarco_sim.sensors import SensorConfig, SensorSuite
 from maarco_sim.simulator import Simulator
 from maarco_sim.stepping import Decision, SteppingPolicy
 
 LOCKSTEP_TICK_MAX = 0.05  # wall [s]: the lockstep watchdog runs at least this often
+SENSOR_MESSAGES: dict[str, type] = {
+    "sensor_msgs/msg/Imu": Imu,
+    "sensor_msgs/msg/FluidPressure": FluidPressure,
+    "geometry_msgs/msg/PoseWithCovarianceStamped": PoseWithCovarianceStamped,
+    "geometry_msgs/msg/TwistWithCovarianceStamped": TwistWithCovarianceStamped,
+    "sensor_msgs/msg/NavSatFix": NavSatFix,
+}
 
 
 class SimNode(Node):
@@ -76,6 +87,13 @@ class SimNode(Node):
         self.tf_static_pub.publish(
             serialized_static_tf(to_ros_time(self.sim.time_ns), params.d_hd, mounts, self.frames)
         )
+        self.sensors = SensorSuite(self.sim.model, SensorConfig.from_parameters(p), self.sim.time_ns)
+        self.sim.observers.append(self.sensors.observe)
+        self.sensor_pubs = {
+            topic: self.create_publisher(SENSOR_MESSAGES[msgtype], topic, qos.PUBLISH)
+            for sensor, (topic, msgtype, _) in SENSOR_TOPICS.items()
+            if p[f"{sensor}_rate"] > 0
+        }
         # Messages go in and out serialized (raw): see maarco_ros.wire for why.
         self.create_subscription(DriveCommand, names.DRIVE_CMD, self.on_command, qos.SUBSCRIBE, raw=True)
         if p["time_mode"] == "lockstep":
@@ -148,6 +166,8 @@ class SimNode(Node):
         self.state_pub.publish(messages.drive_state)
         if self.tf_pub is not None and messages.tf is not None:
             self.tf_pub.publish(messages.tf)
+        for topic, _, data in serialized_readings(self.sensors.take(), self.frames):
+            self.sensor_pubs[topic].publish(data)
         if self.clock_pub is not None:
             self.clock_pub.publish(messages.clock)
         self.policy.published(time.monotonic())

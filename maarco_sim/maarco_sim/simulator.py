@@ -4,6 +4,7 @@ command timeout, actuator dynamics and the integrator, on an integer-nanosecond 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 from maarco_sim.model import (
     ActuatorDynamics,
@@ -15,6 +16,8 @@ from maarco_sim.model import (
 )
 from maarco_sim.model.kinematics import Array
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
+
+Observer = Callable[[int, list[float], list[float]], None]  # (time [ns], state list [p, q, nu], applied u [N])
 
 
 class Simulator:
@@ -43,6 +46,7 @@ class Simulator:
         self.last_command_ns: int | None = None
         self.rejected_commands = 0
         self.timed_out = False
+        self.observers: list[Observer] = []  # called after every integrator step: the sensors
 
     def command(self, u: list[float]) -> bool:
         """Hold a new command [T_L, T_R, b_L, b_R] [N], clipped to the limits; a non-finite one is
@@ -67,9 +71,13 @@ class Simulator:
         steps = max(1, math.ceil(duration_ns * 1e-9 / dt - 1e-9))
         h = duration_ns * 1e-9 / steps
         x = self._x
-        for _ in range(steps):
+        for k in range(steps):
             u = self.actuators.update(self.command_u, h)
             x = self.integrator.step_list(x, u, h)
+            if self.observers:
+                time_ns = self.time_ns + duration_ns * (k + 1) // steps
+                for observe in self.observers:
+                    observe(time_ns, x, u)
         self._x = x
         self.state = VehicleState.from_list(x)
         self.time_ns += duration_ns

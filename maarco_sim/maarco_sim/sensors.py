@@ -1,0 +1,285 @@
+"""The vehicle's sensors (ROS-free): IMU, pressure, depth, DVL and GPS, sampled from the simulated
+state on their own sim-time grids, with seeded noise.
+
+Noise models (figures of the sim_node table, docs/parameters.md):
+- white noise of density N [unit/sqrt(Hz)] sampled at rate f has sigma = N sqrt(f), whatever the
+  integrator step;
+- a bias is first-order Gauss-Markov with sigma_b and time constant tau, discretised exactly over
+  the sample interval dt: b' = phi b + sigma_b sqrt(1 - phi^2) w, phi = exp(-dt / tau), starting
+  from its stationary distribution, plus a constant turn-on bias;
+- every sensor draws from its own stream of one seed, so the streams do not depend on each other
+  and a run repeats bit for bit.
+
+Frames: the IMU reports in imu_link (orientation of imu_link in the world, angular velocity, and
+specific force, +g up at rest as REP-145 asks), the DVL the velocity over ground of its mount in
+dvl_link, the pressure sensor the absolute pressure at its port, depth the vehicle's z from that
+sample (world frame), the GPS the antenna's latitude, longitude and altitude while it is above the
+surface (NO_FIX underwater). The water surface is the plane z = surface_z of the world frame.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from maarco_sim.frames import SENSORS as MOUNTED
+from maarco_sim.model.dynamics import VehicleModel
+from maarco_sim.model.kinematics import quaternion_from_euler
+
+STREAMS = ("imu", "pressure", "depth", "dvl", "gps")  # the sensors' outputs; MOUNTED of them have a frame
+EARTH_RADIUS = 6_378_137.0  # WGS-84 equatorial radius [m], for the local tangent plane
+UNKNOWN_VARIANCE = 1e6  # what a depth reading says of the axes it does not measure [m^2, rad^2]
+NO_FIX, FIX = -1, 0  # sensor_msgs/NavSatStatus
+COVARIANCE_DIAGONAL_KNOWN = 2  # sensor_msgs/NavSatFix
+
+
+@dataclasses.dataclass(frozen=True)
+class SensorConfig:
+    """Rates [Hz], noise figures, mounts and environment of the sensor suite (the sim_node table)."""
+
+    rates: Mapping[str, float]  # per STREAMS; 0 turns a sensor off
+    mounts: Mapping[str, Sequence[float]]  # imu, pressure, dvl, gps: [x, y, z, roll, pitch, yaw] in body
+    noise: bool = True
+    seed: int = 0
+    surface_z: float = 2.0  # [m] in the world frame
+    atmospheric_pressure: float = 101_325.0  # [Pa]
+    orientation_sigma: float = 0.01  # [rad]
+    gyro_noise_density: float = 3.4e-4  # [rad/s/sqrt(Hz)]
+    gyro_bias_sigma: float = 3.9e-5  # [rad/s]
+    gyro_bias_tau: float = 1000.0  # [s]
+    gyro_turn_on_sigma: float = 8.7e-3  # [rad/s]
+    accel_noise_density: float = 4e-3  # [m/s^2/sqrt(Hz)]
+    accel_bias_sigma: float = 6e-3  # [m/s^2]
+    accel_bias_tau: float = 300.0  # [s]
+    accel_turn_on_sigma: float = 0.196  # [m/s^2]
+    pressure_sigma: float = 20.0  # [Pa]
+    dvl_sigma: float = 0.005  # [m/s]
+    gps_sigma: float = 1.5  # [m] horizontal
+    gps_datum: tuple[float, float] = (78.92, 11.93)  # latitude, longitude of the world origin [deg]
+
+    @classmethod
+    def from_parameters(cls, p: Mapping[str, Any]) -> SensorConfig:
+        """From sim_node's resolved parameters (keys as in maarco_sim.parameters)."""
+        fields = {f.name for f in dataclasses.fields(cls)} - {"rates", "mounts", "noise", "seed", "gps_datum"}
+        return cls(
+            rates={sensor: p[f"{sensor}_rate"] for sensor in STREAMS},
+            mounts={sensor: p[f"{sensor}_mount"] for sensor in MOUNTED},
+            noise=p["sensor_noise"],
+            seed=p["sensor_seed"],
+            gps_datum=(p["gps_datum_latitude"], p["gps_datum_longitude"]),
+            **{name: p[name] for name in fields},
+        )
+
+
+class Reading(NamedTuple):
+    """One sample: which sensor, its sim time [ns], and its values in the order its message
+    carries them after the header (see `maarco_sim.conversions`)."""
+
+    sensor: str
+    time_ns: int
+    values: tuple[float, ...]
+
+
+class _Normals:
+    """Standard normal draws of one stream, taken in order from blocks drawn at once (numpy's
+    per-call overhead is many times a draw)."""
+
+    BLOCK = 4096
+
+    def __init__(self, rng: np.random.Generator) -> None:
+        self.rng = rng
+        self.buffer: list[float] = []
+        self.next = 0
+
+    def take(self, count: int) -> list[float]:
+        if self.next + count > len(self.buffer):
+            self.buffer = self.buffer[self.next :] + self.rng.standard_normal(self.BLOCK).tolist()
+            self.next = 0
+        drawn = self.buffer[self.next : self.next + count]
+        self.next += count
+        return drawn
+
+
+class _GaussMarkov:
+    """A first-order Gauss-Markov bias per axis, with a constant turn-on part."""
+
+    def __init__(self, normals: _Normals, sigma: float, tau: float, turn_on_sigma: float) -> None:
+        self.normals, self.sigma, self.tau = normals, sigma, tau
+        self.turn_on = [turn_on_sigma * n for n in normals.take(3)]
+        self.value = [sigma * n for n in normals.take(3)]  # stationary start
+
+    def advance(self, dt: float) -> list[float]:
+        """The bias after dt [s] (exact discretisation), turn-on part included."""
+        phi = math.exp(-max(dt, 0.0) / self.tau)
+        gain = self.sigma * math.sqrt(1.0 - phi * phi)
+        self.value = [phi * b + gain * n for b, n in zip(self.value, self.normals.take(3), strict=True)]
+        return [b + b0 for b, b0 in zip(self.value, self.turn_on, strict=True)]
+
+
+Vector = tuple[float, float, float]
+Matrix = tuple[Vector, Vector, Vector]
+
+
+def _rotation(q: Sequence[float]) -> Matrix:
+    """R (body to world) of a unit quaternion [w, x, y, z], by rows."""
+    w, x, y, z = q
+    return (
+        (1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)),
+        (2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)),
+        (2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)),
+    )
+
+
+def _apply(m: Matrix, v: Sequence[float]) -> Vector:
+    return (m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2], m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
+            m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2])  # fmt: skip
+
+
+def _apply_transposed(m: Matrix, v: Sequence[float]) -> Vector:
+    return (m[0][0] * v[0] + m[1][0] * v[1] + m[2][0] * v[2], m[0][1] * v[0] + m[1][1] * v[1] + m[2][1] * v[2],
+            m[0][2] * v[0] + m[1][2] * v[1] + m[2][2] * v[2])  # fmt: skip
+
+
+def _cross(a: Sequence[float], b: Sequence[float]) -> Vector:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _multiply(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float, float]:
+    """Quaternion product a b, [w, x, y, z]."""
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return (aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw)  # fmt: skip
+
+
+class SensorSuite:
+    """Samples every sensor whose next sample time has come; `observe` is called by the simulator
+    after each integrator step with the time, the state list [p, q, nu] and the applied u.
+    Written in scalars: at 100 Hz the IMU is on the lockstep's critical path."""
+
+    def __init__(self, model: VehicleModel, config: SensorConfig, start_time_ns: int) -> None:
+        self.model, self.config = model, config
+        streams = np.random.SeedSequence(config.seed).spawn(len(STREAMS))
+        self.normals = {s: _Normals(np.random.default_rng(seq)) for s, seq in zip(STREAMS, streams, strict=True)}
+        self.period_ns = {s: round(1e9 / r) for s, r in config.rates.items() if r > 0}
+        self.next_ns = {s: start_time_ns + period for s, period in self.period_ns.items()}
+        self.last_imu_ns = start_time_ns
+        c = config
+        imu = self.normals["imu"]
+        self.gyro_bias = _GaussMarkov(imu, c.gyro_bias_sigma, c.gyro_bias_tau, c.gyro_turn_on_sigma)
+        self.accel_bias = _GaussMarkov(imu, c.accel_bias_sigma, c.accel_bias_tau, c.accel_turn_on_sigma)
+        self.mount_position: dict[str, Vector] = {s: (m[0], m[1], m[2]) for s, m in c.mounts.items()}
+        self.mount_quaternion = {s: tuple(quaternion_from_euler(*m[3:]).tolist()) for s, m in c.mounts.items()}
+        self.mount_rotation = {s: _rotation(q) for s, q in self.mount_quaternion.items()}
+        self.readings: list[Reading] = []
+        rates = c.rates
+        self.sigma_gyro = c.gyro_noise_density * math.sqrt(rates["imu"])
+        self.sigma_accel = c.accel_noise_density * math.sqrt(rates["imu"])
+        p = model.params
+        self.depth_sigma = c.pressure_sigma / (p.rho * p.g)  # [m]: the pressure sigma through rho g
+
+    # --- sampling -------------------------------------------------------------------------------
+    def observe(self, time_ns: int, x: list[float], u: list[float]) -> None:
+        """After an integrator step ending at time_ns: sample what is due (stamped time_ns)."""
+        for sensor, due in self.next_ns.items():
+            if time_ns >= due:
+                self.readings.append(Reading(sensor, time_ns, getattr(self, f"_{sensor}")(time_ns, x, u)))
+                while self.next_ns[sensor] <= time_ns:
+                    self.next_ns[sensor] += self.period_ns[sensor]
+
+    def take(self) -> list[Reading]:
+        """The readings since the last take, in the order they were sampled."""
+        readings, self.readings = self.readings, []
+        return readings
+
+    def _noise(self, sensor: str, sigma: float, count: int = 3) -> list[float]:
+        return [sigma * n for n in self.normals[sensor].take(count)] if self.config.noise else [0.0] * count
+
+    def _point(self, x: list[float], sensor: str) -> Vector:
+        """The world position of a sensor's mount."""
+        offset = _apply(_rotation(x[3:7]), self.mount_position[sensor])
+        return (x[0] + offset[0], x[1] + offset[1], x[2] + offset[2])
+
+    def _imu(self, time_ns: int, x: list[float], u: list[float]) -> tuple[float, ...]:
+        c = self.config
+        dt = (time_ns - self.last_imu_ns) * 1e-9
+        self.last_imu_ns = time_ns
+        rotation = _rotation(x[3:7])
+        up = rotation[2]  # e = R^T z, world up in body axes
+        nu = x[7:]
+        nu_dot = self.model.body_acceleration(up, nu, u)
+        v, w, w_dot = nu[:3], nu[3:], nu_dot[3:]
+        r = self.mount_position["imu"]
+        # specific force at the mount, body axes: a_CM + w_dot x r + w x (w x r) - g, with -g = g e
+        wv, wr, wwr = _cross(w, v), _cross(w_dot, r), _cross(w, _cross(w, r))
+        g = self.model.params.g
+        accel = [nu_dot[i] + wv[i] + wr[i] + wwr[i] + g * up[i] for i in range(3)]
+        mount = self.mount_rotation["imu"]
+        gyro_bias = self.gyro_bias.advance(dt) if c.noise else [0.0] * 3
+        accel_bias = self.accel_bias.advance(dt) if c.noise else [0.0] * 3
+        gyro_noise, accel_noise = self._noise("imu", self.sigma_gyro), self._noise("imu", self.sigma_accel)
+        gyro = [a + b + n for a, b, n in zip(_apply_transposed(mount, w), gyro_bias, gyro_noise, strict=True)]
+        force = [a + b + n for a, b, n in zip(_apply_transposed(mount, accel), accel_bias, accel_noise, strict=True)]
+        attitude = _multiply(x[3:7], self.mount_quaternion["imu"])
+        delta = self._noise("imu", c.orientation_sigma)  # a small rotation, in the sensor's axes
+        angle = math.sqrt(delta[0] ** 2 + delta[1] ** 2 + delta[2] ** 2)
+        if angle > 0.0:
+            k = math.sin(angle / 2) / angle
+            attitude = _multiply(attitude, (math.cos(angle / 2), k * delta[0], k * delta[1], k * delta[2]))
+        qw, qx, qy, qz = attitude
+        var_o, var_g, var_a = c.orientation_sigma**2, self.sigma_gyro**2, self.sigma_accel**2
+        return (qx, qy, qz, qw, *_diagonal(var_o), *gyro, *_diagonal(var_g), *force, *_diagonal(var_a))
+
+    def _pressure_at_port(self, x: list[float]) -> float:
+        p = self.model.params
+        depth = max(0.0, self.config.surface_z - self._point(x, "pressure")[2])
+        return self.config.atmospheric_pressure + p.rho * p.g * depth
+
+    def _pressure(self, time_ns: int, x: list[float], u: list[float]) -> tuple[float, ...]:
+        measured = self._pressure_at_port(x) + self._noise("pressure", self.config.pressure_sigma, 1)[0]
+        return (measured, self.config.pressure_sigma**2)
+
+    def _depth(self, time_ns: int, x: list[float], u: list[float]) -> tuple[float, ...]:
+        """The vehicle's z from a pressure reading (the port's offset taken off at level attitude)."""
+        p = self.model.params
+        pressure = self._pressure_at_port(x) + self._noise("depth", self.config.pressure_sigma, 1)[0]
+        depth = (pressure - self.config.atmospheric_pressure) / (p.rho * p.g)
+        z = self.config.surface_z - depth - self.mount_position["pressure"][2]
+        covariance = [0.0] * 36
+        for i in range(6):
+            covariance[7 * i] = UNKNOWN_VARIANCE
+        covariance[14] = self.depth_sigma**2
+        return (0.0, 0.0, z, 0.0, 0.0, 0.0, 1.0, *covariance)
+
+    def _dvl(self, time_ns: int, x: list[float], u: list[float]) -> tuple[float, ...]:
+        v, w = x[7:10], x[10:13]
+        wr = _cross(w, self.mount_position["dvl"])
+        velocity = _apply_transposed(self.mount_rotation["dvl"], (v[0] + wr[0], v[1] + wr[1], v[2] + wr[2]))
+        noise = self._noise("dvl", self.config.dvl_sigma)
+        covariance = [0.0] * 36
+        for i in range(3):
+            covariance[7 * i] = self.config.dvl_sigma**2
+            covariance[7 * (i + 3)] = -1.0  # angular rates not measured (REP-145: -1 for unknown)
+        return (*(a + n for a, n in zip(velocity, noise, strict=True)), 0.0, 0.0, 0.0, *covariance)
+
+    def _gps(self, time_ns: int, x: list[float], u: list[float]) -> tuple[float, ...]:
+        c = self.config
+        antenna = self._point(x, "gps")
+        if antenna[2] <= c.surface_z:
+            return (NO_FIX, 1, math.nan, math.nan, math.nan, *([0.0] * 9), 0)
+        east, north, _ = (a + n for a, n in zip(antenna, self._noise("gps", c.gps_sigma), strict=True))
+        latitude0, longitude0 = c.gps_datum
+        latitude = latitude0 + math.degrees(north / EARTH_RADIUS)
+        longitude = longitude0 + math.degrees(east / (EARTH_RADIUS * math.cos(math.radians(latitude0))))
+        altitude = antenna[2] - c.surface_z
+        variance = c.gps_sigma**2
+        return (FIX, 1, latitude, longitude, altitude, variance, 0.0, 0.0, 0.0, variance, 0.0, 0.0, 0.0,
+                (2 * c.gps_sigma) ** 2, COVARIANCE_DIAGONAL_KNOWN)  # fmt: skip
+
+
+def _diagonal(variance: float) -> tuple[float, ...]:
+    return (variance, 0.0, 0.0, 0.0, variance, 0.0, 0.0, 0.0, variance)

@@ -1,0 +1,113 @@
+"""The sensor models (no ROS): readings at rest, noise statistics against the configured figures,
+advertised covariances, GPS under water and at the surface, seeds, and independence of the step."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from maarco_sim.model import VehicleModel
+from maarco_sim.parameters import SIM_NODE_PARAMETERS
+from maarco_sim.sensors import FIX, NO_FIX, Reading, SensorConfig, SensorSuite
+from maarco_sim.simulator import Simulator
+
+G = 9.81
+DEFAULT = SensorConfig.from_parameters(SIM_NODE_PARAMETERS.defaults())
+WHITE_ONLY = dataclasses.replace(DEFAULT, gyro_bias_sigma=0.0, gyro_turn_on_sigma=0.0, accel_bias_sigma=0.0,
+                                 accel_turn_on_sigma=0.0)  # fmt: skip
+
+
+def _readings(config: SensorConfig, seconds: float, pose: list[float] | None = None, dt: float = 0.005,
+              ballast: float = 0.0) -> dict[str, list[Reading]]:  # fmt: skip
+    """The readings of `seconds` of sim time, the vehicle at rest (held by zero commands)."""
+    model = VehicleModel()
+    sim = Simulator(model, pose or [0.0] * 6, 1_000_000_000, integrator_dt=dt, cmd_timeout=1e9)
+    sensors = SensorSuite(model, config, sim.time_ns)
+    sim.observers.append(sensors.observe)
+    sim.command([0.0, 0.0, ballast, ballast])
+    for _ in range(round(seconds / 0.02)):
+        sim.advance(20_000_000)
+    by_sensor: dict[str, list[Reading]] = {}
+    for reading in sensors.take():
+        by_sensor.setdefault(reading.sensor, []).append(reading)
+    return by_sensor
+
+
+def _column(readings: list[Reading], index: int) -> np.ndarray:
+    return np.array([r.values[index] for r in readings])
+
+
+def test_at_rest_the_imu_reads_plus_g_up_and_the_pressure_its_depth() -> None:
+    r = _readings(DEFAULT, 20.0)
+    imu = r["imu"]
+    assert len(imu) == 2000 and len(r["pressure"]) == 400 and len(r["dvl"]) == 160 and len(r["gps"]) == 20
+    c = DEFAULT
+    white = c.accel_noise_density * math.sqrt(c.rates["imu"])
+    sigma_mean_z = math.sqrt(c.accel_turn_on_sigma**2 + c.accel_bias_sigma**2 + white**2 / len(imu))
+    assert abs(_column(imu, 27).mean() - G) < 3 * sigma_mean_z  # linear_acceleration.z
+    assert abs(_column(imu, 25).mean()) < 3 * sigma_mean_z and abs(_column(imu, 26).mean()) < 3 * sigma_mean_z
+    pressure = _column(r["pressure"], 0)
+    port_depth = c.surface_z - c.mounts["pressure"][2]  # the vehicle at z = 0, level
+    expected = 101_325.0 + 1000.0 * G * port_depth
+    assert np.all(np.abs(pressure - expected) < 5 * c.pressure_sigma)
+    assert abs(pressure.mean() - expected) < 3 * c.pressure_sigma / math.sqrt(len(pressure))
+    depth_z = _column(r["depth"], 2)
+    assert abs(depth_z.mean()) < 3 * (c.pressure_sigma / (1000.0 * G)) / math.sqrt(len(depth_z))
+
+
+def test_without_noise_the_readings_are_exact() -> None:
+    r = _readings(dataclasses.replace(DEFAULT, noise=False), 1.0)
+    np.testing.assert_allclose([r["imu"][-1].values[i] for i in (25, 26, 27)], [0.0, 0.0, G], atol=1e-9)
+    np.testing.assert_allclose([r["imu"][-1].values[i] for i in (0, 1, 2, 3)], [0.0, 0.0, 0.0, 1.0], atol=1e-12)
+    assert r["pressure"][-1].values[0] == pytest.approx(101_325.0 + 1000.0 * G * (2.0 - 0.06))
+    assert r["dvl"][-1].values[:3] == (0.0, 0.0, 0.0)
+
+
+def test_sample_variances_match_the_configured_noise_and_the_advertised_covariances() -> None:
+    r = _readings(WHITE_ONLY, 100.0)
+    c = WHITE_ONLY
+    imu = r["imu"]
+    gyro_var = (c.gyro_noise_density * math.sqrt(c.rates["imu"])) ** 2
+    accel_var = (c.accel_noise_density * math.sqrt(c.rates["imu"])) ** 2
+    # Imu values: orientation 0-3, its covariance 4-12, angular velocity 13-15, its covariance 16-24,
+    # linear acceleration 25-27, its covariance 28-36.
+    for index, variance in ((13, gyro_var), (14, gyro_var), (15, gyro_var), (25, accel_var), (26, accel_var)):
+        assert _column(imu, index).var() == pytest.approx(variance, rel=0.06), index  # N = 10,000: about 1.4 %
+    first = imu[0].values
+    assert first[4] == pytest.approx(c.orientation_sigma**2)  # orientation_covariance[0]
+    assert (first[16], first[20], first[24]) == pytest.approx((gyro_var,) * 3)  # angular_velocity_covariance
+    assert (first[28], first[32], first[36]) == pytest.approx((accel_var,) * 3)  # linear_acceleration_covariance
+    pressure = r["pressure"]
+    assert _column(pressure, 0).var() == pytest.approx(c.pressure_sigma**2, rel=0.15)  # N = 2,000
+    assert pressure[0].values[1] == c.pressure_sigma**2
+    dvl = r["dvl"]
+    assert _column(dvl, 0).var() == pytest.approx(c.dvl_sigma**2, rel=0.2)  # N = 800
+    assert dvl[0].values[6] == pytest.approx(c.dvl_sigma**2)  # covariance[0]
+    depth = r["depth"][0].values
+    assert depth[7 + 14] == pytest.approx((c.pressure_sigma / (1000.0 * G)) ** 2)  # z's variance
+    assert depth[7 + 0] >= 1e6  # x: not measured
+    angles = [2 * math.acos(min(1.0, abs(r.values[3]))) for r in imu]  # the orientation noise's angle
+    assert math.sqrt(np.mean(np.square(angles)) / 3) == pytest.approx(c.orientation_sigma, rel=0.05)
+
+
+def test_gps_has_no_fix_under_water_and_a_fix_at_the_surface() -> None:
+    deep = _readings(DEFAULT, 3.0)["gps"]
+    assert all(r.values[0] == NO_FIX and math.isnan(r.values[2]) for r in deep)
+    floating = _readings(DEFAULT, 3.0, pose=[0.0, 0.0, 2.0, 0.0, 0.0, 0.0])["gps"]  # antenna 0.2 m above
+    assert all(r.values[0] == FIX for r in floating)
+    latitude, longitude = np.mean([r.values[2] for r in floating]), np.mean([r.values[3] for r in floating])
+    assert latitude == pytest.approx(78.92, abs=1e-4) and longitude == pytest.approx(11.93, abs=1e-4)
+
+
+def test_a_seed_repeats_a_run_and_another_seed_does_not() -> None:
+    a, b = _readings(DEFAULT, 1.0), _readings(DEFAULT, 1.0)
+    c = _readings(dataclasses.replace(DEFAULT, seed=7), 1.0)
+    assert a == b and a["imu"] != c["imu"]
+
+
+def test_noise_per_sample_does_not_depend_on_the_integrator_step() -> None:
+    fine, coarse = _readings(WHITE_ONLY, 20.0, dt=0.0025), _readings(WHITE_ONLY, 20.0, dt=0.005)
+    assert len(fine["imu"]) == len(coarse["imu"]) == 2000
+    assert [r.time_ns for r in fine["imu"]] == [r.time_ns for r in coarse["imu"]]
+    assert _column(fine["imu"], 13).std() == pytest.approx(_column(coarse["imu"], 13).std(), rel=0.1)
