@@ -265,3 +265,18 @@ def test_tf_can_be_turned_off_and_frames_renamed(ros_peer: RosPeer, ros_env, tmp
     ros_peer.spin_until(lambda: False, 0.5)
     assert tf == []
     assert (driver.odom[-1].header.frame_id, driver.odom[-1].child_frame_id) == ("world", "hull")
+
+
+def test_diagnostics_warn_on_a_command_timeout(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+
+    arrays: list[DiagnosticArray] = []
+    ros_peer.node.create_subscription(DiagnosticArray, "/diagnostics", arrays.append, QOS)
+    _run(ros_peer, ros_env, tmp_path, lambda k: (1.0, 1.0, 0.0, 0.0) if k <= 5 else None, 80, lockstep_timeout=0.05)
+    ros_peer.spin_until(lambda: bool(arrays), 5)
+    statuses = {s.name: s for s in arrays[0].status}
+    assert set(statuses) == {"maarco: simulator", "maarco: drive left", "maarco: drive right"}
+    simulator = statuses["maarco: simulator"]
+    assert simulator.level == DiagnosticStatus.WARN and "thrust forced to zero" in simulator.message
+    assert simulator.hardware_id == "maarco" and {v.key for v in simulator.values} >= {"real-time factor"}
+    assert (arrays[0].header.stamp.sec, arrays[0].header.stamp.nanosec) == (2, 0)  # 1 s of sim time after the start

@@ -9,6 +9,7 @@ from __future__ import annotations
 import time
 
 from maarco_ros import names
+from maarco_ros.diagnostics import diagnostic_array
 from maarco_ros.names import absolute
 from maarco_ros.ros_time import seconds_to_ns, to_ros_time
 from rclpy.serialization import serialize_message
@@ -25,10 +26,12 @@ from maarco_bringup_scripts.orchestrator import (
 )
 from maarco_control.closed_loop import run_closed_loop
 from maarco_control.conversions import reference_from_path, serialized_outputs
+from maarco_control.health import ControllerHealth
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.tracker import ControlStep, Tracker
 from maarco_sim.conversions import serialized_readings, serialized_state, serialized_static_tf
 from maarco_sim.frames import SENSORS, FrameNames
+from maarco_sim.health import SimulatorHealth
 from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleParams
 from maarco_sim.parameters import ACTUATOR_DYNAMICS_KEYS, SIM_NODE_PARAMETERS
 from maarco_sim.sensors import SensorConfig, SensorSuite
@@ -66,7 +69,14 @@ def run_headless(config: TwinConfig) -> RunTiming:
         odom_topic, drive_state_topic = absolute(names.ODOM), absolute(names.DRIVE_STATE)
         drive_cmd_topic, tracking_topic = absolute(names.DRIVE_CMD), absolute(names.TRACKING)
 
+        controller_health = ControllerHealth(tracker, ctrl_params["position_error_warn"])
+        simulator_health: list[SimulatorHealth] = []  # made with the Simulator, at the first step
+
         def record_step(sim: Simulator, step: ControlStep) -> None:
+            if not simulator_health:
+                simulator_health.append(SimulatorHealth(sim, "headless", time.monotonic()))
+            else:  # as sim_node counts: after each step it advanced
+                simulator_health[0].stepped()
             messages = serialized_state(sim, frames, publish_tf)
             t = sim.time_ns
             command, status = serialized_outputs(to_ros_time(t), step, tracker)
@@ -76,9 +86,17 @@ def run_headless(config: TwinConfig) -> RunTiming:
                 writer.write(names.TF, t, messages.tf)
             for topic, stamp_ns, data in serialized_readings(sensors.take(), frames):
                 writer.write(absolute(topic), stamp_ns, data)
+            health = simulator_health[0]
+            if health.due():
+                statuses = health.report(time.monotonic(), paused=False)
+                writer.write(names.DIAGNOSTICS, t, serialize_message(diagnostic_array(to_ros_time(t), statuses)))
             writer.write(names.CLOCK, t, messages.clock)
             writer.write(drive_cmd_topic, t, command)
             writer.write(tracking_topic, t, status)
+            controller_status = controller_health.update(t, step)
+            if controller_status is not None:
+                array = diagnostic_array(to_ros_time(t), [controller_status])
+                writer.write(names.DIAGNOSTICS, t, serialize_message(array))
 
         started = time.monotonic()
         # The reference from the Path itself, as the controller node builds it: the same floats.

@@ -58,6 +58,7 @@ RECORDED_TOPICS = {
     absolute(names.TRACKING): "maarco_msgs/msg/TrackingStatus",
     names.TF: "tf2_msgs/msg/TFMessage",
     names.TF_STATIC: "tf2_msgs/msg/TFMessage",
+    names.DIAGNOSTICS: "diagnostic_msgs/msg/DiagnosticArray",
     **{absolute(topic): msgtype for topic, msgtype, _ in SENSOR_TOPICS.values()},
     names.CLOCK: "rosgraph_msgs/msg/Clock",
 }

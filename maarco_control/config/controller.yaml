@@ -22,4 +22,5 @@
     lambda_gain: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]    # each > 0 [1/s]
     k_gain: [10.0, 10.0, 10.0, 1.0, 1.0, 1.0]      # each > 0 [N s/m, N m s/rad]
     odom_timeout: 1.0                              # > 0 [s]
+    position_error_warn: 0.1                       # > 0 [m]
     wait_for_reference: false                      # true or false

@@ -4,6 +4,7 @@ Subscribes  odom       (nav_msgs/Odometry)
             reference  (nav_msgs/Path, reliable + transient-local: a late controller still gets it)
 Publishes   drive_cmd  (maarco_msgs/DriveCommand, stamped with the odometry it answers)
             tracking   (maarco_msgs/TrackingStatus)
+            /diagnostics (diagnostic_msgs/DiagnosticArray, 1 Hz of sim time: maarco_control.health)
 
 Parameters: `maarco_control.parameters.CONTROLLER_NODE_PARAMETERS` (docs/parameters.md).
 Runs on sim time (use_sim_time) at control_rate: it answers odometry whose stamp is at least one
@@ -19,7 +20,9 @@ import sys
 import time
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
 from maarco_ros import names, qos
+from maarco_ros.diagnostics import diagnostic_array
 from maarco_ros.parameters import DeclaredParameters
 from maarco_ros.ros_time import from_ros_time
 from maarco_ros.runtime import run_node
@@ -29,6 +32,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from maarco_control.conversions import reference_from_path, serialized_outputs
+from maarco_control.health import ControllerHealth
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.reference import InvalidReferenceError
 from maarco_control.tracker import Tracker
@@ -51,6 +55,8 @@ class ControllerNode(Node):
         self.tracker = Tracker(VehicleModel(VehicleParams.from_mapping(p)), p["lambda_gain"], p["k_gain"])
         self.cmd_pub = self.create_publisher(DriveCommand, names.DRIVE_CMD, qos.PUBLISH)
         self.status_pub = self.create_publisher(TrackingStatus, names.TRACKING, qos.PUBLISH)
+        self.health = ControllerHealth(self.tracker, p["position_error_warn"])
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, names.DIAGNOSTICS, qos.PUBLISH)
         # Odometry in, commands and status out, go serialized (raw): see maarco_ros.wire for why.
         self.create_subscription(Odometry, names.ODOM, self.on_odometry, qos.SUBSCRIBE, raw=True)
         self.create_subscription(Path, names.REFERENCE, self.on_reference, qos.LATCHED)
@@ -105,6 +111,9 @@ class ControllerNode(Node):
         command, status = serialized_outputs(msg.stamp, step, self.tracker)
         self.cmd_pub.publish(command)
         self.status_pub.publish(status)
+        health = self.health.update(stamp_ns, step)
+        if health is not None:
+            self.diagnostics_pub.publish(diagnostic_array(msg.stamp, [health]))
 
     def on_watchdog(self) -> None:
         last = self.last_odom_wall

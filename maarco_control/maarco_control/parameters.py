@@ -46,6 +46,15 @@ CONTROLLER_NODE_PARAMETERS = ParameterTable(
             minimum_exclusive=True,
         ),
         ParameterSpec(
+            "position_error_warn",
+            "double",
+            0.1,
+            "m",
+            "/diagnostics warns when the position error exceeds this",
+            minimum=0.0,
+            minimum_exclusive=True,
+        ),
+        ParameterSpec(
             "wait_for_reference",
             "bool",
             False,

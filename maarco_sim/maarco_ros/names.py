@@ -17,6 +17,7 @@ DEPTH = "depth"  # geometry_msgs/PoseWithCovarianceStamped, z only, world frame
 DVL = "dvl/twist"  # geometry_msgs/TwistWithCovarianceStamped, frame dvl_link
 GPS = "gps/fix"  # sensor_msgs/NavSatFix, frame gps_link (NO_FIX under water)
 CLOCK = "/clock"  # rosgraph_msgs/Clock, absolute: sim time is global
+DIAGNOSTICS = "/diagnostics"  # diagnostic_msgs/DiagnosticArray, absolute as diagnostic tools expect
 TF = "/tf"  # tf2_msgs/TFMessage, absolute as every ROS tool expects
 TF_STATIC = "/tf_static"  # tf2_msgs/TFMessage, latched
 

@@ -7,6 +7,7 @@ Publishes   odom        (nav_msgs/Odometry: pose in `odom`, twist in `base_link`
             /tf         (tf2_msgs/TFMessage: odom -> base_link, ground truth, every step; publish_tf)
             /tf_static  (tf2_msgs/TFMessage, latched: drives, sensor mounts, NED helpers; maarco_sim.frames)
             imu/data, pressure, depth, dvl/twist, gps/fix   (the sensors, seeded noise; maarco_sim.sensors)
+            /diagnostics (diagnostic_msgs/DiagnosticArray, 1 Hz of sim time: simulator, drives; maarco_sim.health)
             /clock      (rosgraph_msgs/Clock, when publish_clock: the node owns sim time)
 
 Parameters: `maarco_sim.parameters.SIM_NODE_PARAMETERS` (docs/parameters.md). `paused` may be set
@@ -19,8 +20,10 @@ from __future__ import annotations
 import sys
 import time
 
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped
 from maarco_ros import names, qos
+from maarco_ros.diagnostics import diagnostic_array
 from maarco_ros.parameters import DeclaredParameters
 from maarco_ros.ros_time import from_ros_time, seconds_to_ns, to_ros_time
 from maarco_ros.runtime import run_node
@@ -34,6 +37,7 @@ from tf2_msgs.msg import TFMessage
 from maarco_msgs.msg import DriveCommand, DriveState
 from maarco_sim.conversions import SENSOR_TOPICS, serialized_readings, serialized_state, serialized_static_tf
 from maarco_sim.frames import SENSORS, FrameNames
+from maarco_sim.health import SimulatorHealth
 from maarco_sim.model import ActuatorDynamics, NonFiniteStateError, VehicleModel, VehicleParams
 from maarco_sim.parameters import ACTUATOR_DYNAMICS_KEYS, SIM_NODE_PARAMETERS
 from maarco_sim.sensors import SensorConfig, SensorSuite
@@ -89,6 +93,8 @@ class SimNode(Node):
         )
         self.sensors = SensorSuite(self.sim.model, SensorConfig.from_parameters(p), self.sim.time_ns)
         self.sim.observers.append(self.sensors.observe)
+        self.health = SimulatorHealth(self.sim, p["time_mode"], time.monotonic())
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, names.DIAGNOSTICS, qos.PUBLISH)
         self.sensor_pubs = {
             topic: self.create_publisher(SENSOR_MESSAGES[msgtype], topic, qos.PUBLISH)
             for sensor, (topic, msgtype, _) in SENSOR_TOPICS.items()
@@ -157,6 +163,7 @@ class SimNode(Node):
             self.sim.time_ns += duration_ns
         if self.sim.timed_out and not was_timed_out:
             self.get_logger().warn("no valid drive command for cmd_timeout: thrust set to zero, ballast held")
+        self.health.stepped()
         self.publish_state()
 
     def publish_state(self) -> None:
@@ -168,6 +175,9 @@ class SimNode(Node):
             self.tf_pub.publish(messages.tf)
         for topic, _, data in serialized_readings(self.sensors.take(), self.frames):
             self.sensor_pubs[topic].publish(data)
+        if self.health.due():
+            statuses = self.health.report(time.monotonic(), self.policy.paused)
+            self.diagnostics_pub.publish(diagnostic_array(to_ros_time(self.sim.time_ns), statuses))
         if self.clock_pub is not None:
             self.clock_pub.publish(messages.clock)
         self.policy.published(time.monotonic())

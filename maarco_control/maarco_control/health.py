@@ -1,0 +1,64 @@
+"""The controller's health, as /diagnostics reports it (ROS-free), once per second of sim time:
+
+`maarco: controller`: whether a reference is active, finished or missing, the tracking errors, and
+the steps with a singular allocation or a saturated drive; WARN when the position error exceeds
+`position_error_warn` or the allocation was singular in the interval.
+"""
+
+from __future__ import annotations
+
+import math
+
+from maarco_control.tracker import ControlStep, Tracker
+from maarco_sim.health import REPORT_PERIOD_NS, Status
+
+
+class ControllerHealth:
+    """Watches the control cycles; `update` returns the status when one is due."""
+
+    def __init__(self, tracker: Tracker, position_error_warn: float) -> None:
+        self.tracker = tracker
+        self.position_error_warn = position_error_warn  # [m]
+        self.next_report_ns: int | None = None
+        self.worst_error = 0.0
+        self.singular = 0
+        self.saturated = 0
+
+    def update(self, time_ns: int, step: ControlStep) -> Status | None:
+        """After each control cycle at time_ns; the status of the last second when one is due."""
+        error = math.hypot(*step.law.error[:3].tolist())
+        self.worst_error = max(self.worst_error, error)
+        self.singular += step.allocation.singular
+        self.saturated += any(step.allocation.saturated)
+        if self.next_report_ns is None:
+            self.next_report_ns = time_ns + REPORT_PERIOD_NS
+        if time_ns < self.next_report_ns:
+            return None
+        reference = self.tracker.reference
+        if not step.has_reference or reference is None:
+            state = "no reference: holding station"
+        elif step.time > reference.end_time:
+            state = "reference finished: holding its last pose"
+        else:
+            state = "tracking the reference"
+        problems = []
+        if self.worst_error > self.position_error_warn:
+            problems.append(f"position error {self.worst_error:.3g} m over {self.position_error_warn:g} m")
+        if self.singular:
+            problems.append(f"allocation singular in {self.singular} steps (on its side or nose)")
+        status = Status(
+            "maarco: controller",
+            "WARN" if problems else "OK",
+            "; ".join(problems) if problems else state,
+            (
+                ("reference", state),
+                ("position error [m]", f"{error:.3e}"),
+                ("worst position error [m]", f"{self.worst_error:.3e}"),
+                ("heading error [rad]", f"{float(step.law.error[5]):.3e}"),
+                ("allocation singular [steps]", str(self.singular)),
+                ("saturated [steps]", str(self.saturated)),
+            ),
+        )
+        self.next_report_ns += REPORT_PERIOD_NS * max(1, (time_ns - self.next_report_ns) // REPORT_PERIOD_NS + 1)
+        self.worst_error, self.singular, self.saturated = 0.0, 0, 0
+        return status

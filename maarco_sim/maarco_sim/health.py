@@ -1,0 +1,86 @@
+"""The simulator's and the drives' health, as /diagnostics reports it (ROS-free): once per second
+of sim time, a status per component with a level, a message and key values.
+
+- `maarco: simulator`: the step rate and real-time factor over the last report interval, commands
+  rejected, the mode; WARN while the command has timed out (thrust forced to zero).
+- `maarco: drive left` / `maarco: drive right`: applied thrust and ballast, the ballast's fill, the
+  steps in which the simulator clipped the command; WARN when it clipped in the interval.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Literal
+
+from maarco_sim.simulator import Simulator
+
+Level = Literal["OK", "WARN", "ERROR"]
+REPORT_PERIOD_NS = 1_000_000_000  # sim time between reports [ns]
+
+
+@dataclasses.dataclass(frozen=True)
+class Status:
+    """One component's health (what a diagnostic_msgs/DiagnosticStatus carries)."""
+
+    name: str
+    level: Level
+    message: str
+    values: tuple[tuple[str, str], ...]
+
+
+class SimulatorHealth:
+    """Counts steps and clipping between reports; `due` says when a report is wanted."""
+
+    def __init__(self, sim: Simulator, mode: str, wall_now: float) -> None:
+        self.sim, self.mode = sim, mode
+        self.next_report_ns = sim.time_ns + REPORT_PERIOD_NS
+        self.window_start = (wall_now, sim.time_ns)
+        self.steps = 0
+        self.clipped = [0, 0, 0, 0]
+
+    def stepped(self) -> None:
+        """After each step of the simulator."""
+        self.steps += 1
+        self.clipped = [n + flag for n, flag in zip(self.clipped, self.sim.saturated, strict=True)]
+
+    def due(self) -> bool:
+        return self.sim.time_ns >= self.next_report_ns
+
+    def report(self, wall_now: float, paused: bool) -> list[Status]:
+        """The statuses of the interval since the last report, which starts a new one."""
+        sim = self.sim
+        wall0, sim0 = self.window_start
+        wall = max(wall_now - wall0, 1e-9)
+        rtf = (sim.time_ns - sim0) * 1e-9 / wall
+        step_rate = self.steps / wall
+        level: Level
+        if sim.timed_out:
+            level, message = "WARN", "no valid drive command for cmd_timeout: thrust forced to zero, ballast held"
+        else:
+            level, message = "OK", "paused" if paused else "stepping"
+        statuses = [Status("maarco: simulator", level, message, (
+            ("sim time [s]", f"{sim.time_ns * 1e-9:.3f}"),
+            ("mode", self.mode),
+            ("step rate [1/s wall]", f"{step_rate:.1f}"),
+            ("real-time factor", f"{rtf:.2f}"),
+            ("rejected commands", str(sim.rejected_commands)),
+            ("command timed out", str(sim.timed_out).lower()),
+        ))]  # fmt: skip
+        ballast_max = sim.model.coeff.ballast_max
+        for side, (thrust, ballast) in (("left", (0, 2)), ("right", (1, 3))):
+            clipped = self.clipped[thrust] + self.clipped[ballast]
+            applied_b = sim.applied[ballast]
+            fill = 0.5 - applied_b / (2.0 * ballast_max)  # lighter (b > 0) = emptier; neutral half full
+            statuses.append(Status(
+                f"maarco: drive {side}",
+                "WARN" if clipped else "OK",
+                f"command clipped to the limits in {clipped} steps" if clipped else "within limits",
+                (("thrust applied [N]", f"{sim.applied[thrust]:.4f}"), ("ballast applied [N]", f"{applied_b:.4f}"),
+                 ("ballast fill [-]", f"{fill:.3f}"), ("thrust clipped [steps]", str(self.clipped[thrust])),
+                 ("ballast clipped [steps]", str(self.clipped[ballast]))),
+            ))  # fmt: skip
+        self.next_report_ns += REPORT_PERIOD_NS * max(1, (sim.time_ns - self.next_report_ns) // REPORT_PERIOD_NS + 1)
+        self.window_start = (wall_now, sim.time_ns)
+        self.steps = 0
+        self.clipped = [0, 0, 0, 0]
+        return statuses
