@@ -200,10 +200,19 @@ def _record(args: argparse.Namespace) -> int:
             args.stamp_from_header,
             None if args.until_stamp is None else round(args.until_stamp * 1e9),
             args.reached_file,
-            None if args.until_topics is None else set(args.until_topics),
+            None if args.until_topics is None else dict(_until(item) for item in args.until_topics),
         )
     except BagExistsError as error:
         raise CliError(str(error)) from None
+
+
+def _until(item: str) -> tuple[str, int | None]:
+    """TOPIC or TOPIC=SECONDS of --until-topics: the topic and its own last stamp [ns]."""
+    topic, _, seconds = item.partition("=")
+    try:
+        return topic, round(float(seconds) * 1e9) if seconds else None
+    except ValueError:
+        raise CliError(f"--until-topics {item!r}: expected TOPIC or TOPIC=SECONDS") from None
 
 
 def _bag_info(args: argparse.Namespace) -> int:
@@ -351,7 +360,8 @@ def build_parser() -> argparse.ArgumentParser:
     rec.add_argument("--ready-file", type=Path, help=argparse.SUPPRESS)  # for the orchestrator
     rec.add_argument("--ready-when-matched", nargs="*", default=[], help=argparse.SUPPRESS)
     rec.add_argument("--reached-file", type=Path, help=argparse.SUPPRESS)  # when --until-stamp was reached
-    rec.add_argument("--until-topics", nargs="*", help="with --until-stamp: only these topics must reach it")
+    rec.add_argument("--until-topics", nargs="*", metavar="TOPIC[=SECONDS]",
+                     help="with --until-stamp: only these topics must reach it (or their own last stamp)")  # fmt: skip
     rec.set_defaults(handler=_record)
 
     bag = sub.add_parser("bag", help="inspect bags")

@@ -124,6 +124,21 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
             f"/**/{CONTROLLER_NODE_PARAMETERS.node}": {"ros__parameters": ctrl}}  # fmt: skip
 
 
+def last_sensor_samples(config: TwinConfig) -> list[str]:
+    """TOPIC=SECONDS of each sensor's last sample in the scenario (they sample on their own grids,
+    from the start, every period_ns): what the recorder waits for besides the last step."""
+    assert config.scenario is not None
+    sim = SIM_NODE_PARAMETERS.resolve(node_parameters(config)[f"/**/{SIM_NODE_PARAMETERS.node}"]["ros__parameters"])
+    start_ns, duration_ns = seconds_to_ns(START_TIME), seconds_to_ns(config.scenario.duration)
+    entries = []
+    for sensor, (topic, _, _) in SENSOR_TOPICS.items():
+        if sim[f"{sensor}_rate"] > 0:
+            period_ns = round(1e9 / sim[f"{sensor}_rate"])
+            if period_ns <= duration_ns:
+                entries.append(f"{absolute(topic)}={(start_ns + duration_ns // period_ns * period_ns) * 1e-9!r}")
+    return entries
+
+
 def logs_dir(bag: Path) -> Path:
     """Where the children's full logs of a run are kept: a folder beside its bag."""
     return bag.parent / f"{bag.name}-logs"
@@ -172,7 +187,7 @@ def _start_nodes(children: Children, config: TwinConfig, params_file: Path, work
                     "--ready-when-matched", *CONTROLLER_TOPICS]  # fmt: skip
         if config.scenario is not None:  # a run ends when the last step is recorded
             recorder += ["--until-stamp", str(START_TIME + config.scenario.duration), "--until-topics", *STEP_TOPICS,
-                         "--reached-file", str(work / REACHED_FILE)]  # fmt: skip
+                         *last_sensor_samples(config), "--reached-file", str(work / REACHED_FILE)]  # fmt: skip
         children.start("recorder", recorder, niceness=RECORDER_NICENESS)
         children.wait_for(ready.exists, "the recorder did not match the controller",
                           time.monotonic() + STARTUP_TIMEOUT)  # fmt: skip

@@ -84,10 +84,12 @@ class Recorder(Node):
         ready_when_matched: set[str],
         ready_file: Path | None,
         stamp_from_header: bool,
-        until_topics: set[str] | None = None,
+        until_topics: dict[str, int | None] | None = None,
     ) -> None:
         super().__init__("maarco_recorder")
-        self.until_topics = until_topics  # the topics `reached` waits for (None: every stamped one)
+        # The topics `reached` waits for (None: every stamped one), each with its own last stamp [ns]
+        # or None for the common one.
+        self.until_topics = until_topics
         self.writer = writer
         self.stamp_from_header = stamp_from_header
         self.pending = dict(topics)
@@ -146,8 +148,12 @@ class Recorder(Node):
         return on_message
 
     def reached(self, stamp_ns: int) -> bool:
-        """Every stamped, non-latched topic (and no topic still pending) has reached stamp_ns."""
-        return not self.pending and bool(self.last_stamp_ns) and min(self.last_stamp_ns.values()) >= stamp_ns
+        """Every stamped, non-latched topic waited for (and no topic still pending) has reached
+        stamp_ns, or its own last stamp of `until_topics`."""
+        own = self.until_topics or {}
+        if self.pending or not self.last_stamp_ns:
+            return False
+        return all(last >= (own.get(topic) or stamp_ns) for topic, last in self.last_stamp_ns.items())
 
 
 def record(
@@ -161,7 +167,7 @@ def record(
     stamp_from_header: bool = False,
     until_stamp_ns: int | None = None,
     reached_file: Path | None = None,
-    until_topics: set[str] | None = None,
+    until_topics: dict[str, int | None] | None = None,
 ) -> int:
     """Record until SIGINT/SIGTERM (or `until_stamp_ns`, see the module); returns the exit code.
     The ready file is written once every topic of `ready_when_matched` has a matched publisher;
@@ -175,7 +181,7 @@ def record(
 
 def _record(bag: Path, topics: dict[str, str | None], storage: str, use_sim_time: bool, latched: set[str],
             ready_when_matched: set[str], ready_file: Path | None, stamp_from_header: bool,
-            until_stamp_ns: int | None, reached_file: Path | None, until_topics: set[str] | None,
+            until_stamp_ns: int | None, reached_file: Path | None, until_topics: dict[str, int | None] | None,
             stop: StopRequest) -> int:  # fmt: skip
     writer = BagWriter(bag, storage)
     rclpy.init(
