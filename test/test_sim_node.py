@@ -280,3 +280,36 @@ def test_diagnostics_warn_on_a_command_timeout(ros_peer: RosPeer, ros_env, tmp_p
     assert simulator.level == DiagnosticStatus.WARN and "thrust forced to zero" in simulator.message
     assert simulator.hardware_id == "maarco" and {v.key for v in simulator.values} >= {"real-time factor"}
     assert (arrays[0].header.stamp.sec, arrays[0].header.stamp.nanosec) == (2, 0)  # 1 s of sim time after the start
+
+
+def test_markers_and_a_robot_description_whose_links_are_those_of_tf_static(ros_peer: RosPeer, ros_env,
+                                                                            tmp_path) -> None:  # type: ignore[no-untyped-def]  # fmt: skip
+    import xml.etree.ElementTree as ET
+
+    from rclpy.qos import DurabilityPolicy
+    from std_msgs.msg import String
+    from tf2_msgs.msg import TFMessage
+    from visualization_msgs.msg import MarkerArray
+
+    markers: list[MarkerArray] = []
+    ros_peer.node.create_subscription(MarkerArray, "/maarco/markers", markers.append, QOS)
+    _run(ros_peer, ros_env, tmp_path, lambda k: (1.0, 1.0, 0.0, 0.0), 30)
+    ros_peer.spin_until(lambda: len(markers) >= 5, 5)
+    assert len(markers) >= 5 and {m.ns for m in markers[-1].markers} >= {"maarco/console", "maarco/drives",
+                                                                          "maarco/fill", "maarco/thrust"}  # fmt: skip
+    latched = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)  # fmt: skip
+    sim = start_node("maarco_sim.sim_node", ros_env, {"paused": True}, tmp_path)
+    descriptions: list[String] = []
+    static: list[TFMessage] = []
+    try:
+        assert ros_peer.spin_until(lambda: "/maarco/robot_description" in dict(
+            ros_peer.node.get_topic_names_and_types()), 30)  # fmt: skip
+        ros_peer.node.create_subscription(String, "/maarco/robot_description", descriptions.append, latched)
+        ros_peer.node.create_subscription(TFMessage, "/tf_static", static.append, latched)
+        assert ros_peer.spin_until(lambda: bool(descriptions) and bool(static), 30), stop(sim)
+    finally:
+        stop(sim)
+    links = {link.get("name") for link in ET.fromstring(descriptions[0].data).iter("link")}
+    under_body = {t.child_frame_id for t in static[0].transforms if t.header.frame_id == "base_link"}
+    assert links == {"base_link"} | under_body

@@ -13,6 +13,7 @@ from maarco_ros.diagnostics import diagnostic_array
 from maarco_ros.names import absolute
 from maarco_ros.ros_time import seconds_to_ns, to_ros_time
 from rclpy.serialization import serialize_message
+from std_msgs.msg import String
 
 from maarco_bringup_scripts.bag_writer import BagWriter
 from maarco_bringup_scripts.orchestrator import (
@@ -25,17 +26,19 @@ from maarco_bringup_scripts.orchestrator import (
     scenario_path,
 )
 from maarco_control.closed_loop import run_closed_loop
-from maarco_control.conversions import reference_from_path, serialized_outputs
+from maarco_control.conversions import reference_from_path, reference_markers, serialized_outputs
 from maarco_control.health import ControllerHealth
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.tracker import ControlStep, Tracker
 from maarco_sim.conversions import serialized_readings, serialized_state, serialized_static_tf
 from maarco_sim.frames import SENSORS, FrameNames
 from maarco_sim.health import SimulatorHealth
+from maarco_sim.markers import MARKER_PERIOD_NS, vehicle_markers
 from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleParams
 from maarco_sim.parameters import ACTUATOR_DYNAMICS_KEYS, SIM_NODE_PARAMETERS
 from maarco_sim.sensors import SensorConfig, SensorSuite
 from maarco_sim.simulator import Simulator
+from maarco_sim.urdf import robot_description
 
 
 def run_headless(config: TwinConfig) -> RunTiming:
@@ -63,6 +66,11 @@ def run_headless(config: TwinConfig) -> RunTiming:
         mounts = {sensor: sim_params[f"{sensor}_mount"] for sensor in SENSORS}
         static_tf = serialized_static_tf(to_ros_time(start_ns), plant.params.d_hd, mounts, frames)
         writer.write(names.TF_STATIC, start_ns, static_tf)
+        urdf = String(data=robot_description(plant.params, mounts, frames))
+        writer.write(absolute(names.ROBOT_DESCRIPTION), start_ns, serialize_message(urdf))
+        markers_topic = absolute(names.MARKERS)
+        writer.write(markers_topic, start_ns, serialize_message(reference_markers(path)))
+        next_markers_ns = [start_ns]
         publish_tf = sim_params["publish_tf"]
         sensors = SensorSuite(plant, SensorConfig.from_parameters(sim_params), start_ns)
 
@@ -86,6 +94,10 @@ def run_headless(config: TwinConfig) -> RunTiming:
                 writer.write(names.TF, t, messages.tf)
             for topic, stamp_ns, data in serialized_readings(sensors.take(), frames):
                 writer.write(absolute(topic), stamp_ns, data)
+            if t >= next_markers_ns[0]:  # as sim_node: 10 Hz of sim time
+                next_markers_ns[0] += MARKER_PERIOD_NS * ((t - next_markers_ns[0]) // MARKER_PERIOD_NS + 1)
+                markers = vehicle_markers(to_ros_time(t), sim, sim_params["surface_z"], frames)
+                writer.write(markers_topic, t, serialize_message(markers))
             health = simulator_health[0]
             if health.due():
                 statuses = health.report(time.monotonic(), paused=False)

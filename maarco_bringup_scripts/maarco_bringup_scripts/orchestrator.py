@@ -59,10 +59,12 @@ RECORDED_TOPICS = {
     names.TF: "tf2_msgs/msg/TFMessage",
     names.TF_STATIC: "tf2_msgs/msg/TFMessage",
     names.DIAGNOSTICS: "diagnostic_msgs/msg/DiagnosticArray",
+    absolute(names.MARKERS): "visualization_msgs/msg/MarkerArray",
+    absolute(names.ROBOT_DESCRIPTION): "std_msgs/msg/String",
     **{absolute(topic): msgtype for topic, msgtype, _ in SENSOR_TOPICS.values()},
     names.CLOCK: "rosgraph_msgs/msg/Clock",
 }
-LATCHED_TOPICS = {absolute(names.REFERENCE), names.TF_STATIC}
+LATCHED_TOPICS = {absolute(names.REFERENCE), names.TF_STATIC, absolute(names.ROBOT_DESCRIPTION)}
 CONTROLLER_TOPICS = (absolute(names.DRIVE_CMD), absolute(names.TRACKING))
 # A run ends once each of these has its last step in the bag (the sensors, at their own rates, need
 # not have a sample at the very end; they are in before the step's /clock and the recorder's drain).

@@ -30,8 +30,9 @@ from maarco_ros.wire import WireError, decode_odometry
 from nav_msgs.msg import Odometry, Path
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from visualization_msgs.msg import MarkerArray
 
-from maarco_control.conversions import reference_from_path, serialized_outputs
+from maarco_control.conversions import reference_from_path, reference_markers, serialized_outputs
 from maarco_control.health import ControllerHealth
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.reference import InvalidReferenceError
@@ -57,6 +58,7 @@ class ControllerNode(Node):
         self.status_pub = self.create_publisher(TrackingStatus, names.TRACKING, qos.PUBLISH)
         self.health = ControllerHealth(self.tracker, p["position_error_warn"])
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, names.DIAGNOSTICS, qos.PUBLISH)
+        self.markers_pub = self.create_publisher(MarkerArray, names.MARKERS, qos.PUBLISH)
         # Odometry in, commands and status out, go serialized (raw): see maarco_ros.wire for why.
         self.create_subscription(Odometry, names.ODOM, self.on_odometry, qos.SUBSCRIBE, raw=True)
         self.create_subscription(Path, names.REFERENCE, self.on_reference, qos.LATCHED)
@@ -73,6 +75,7 @@ class ControllerNode(Node):
             self.get_logger().warn(f"rejected reference Path: {error}; keeping the previous reference")
             return
         self.tracker.set_reference(reference)
+        self.markers_pub.publish(reference_markers(msg))
         self.get_logger().info(
             f"new reference: {len(msg.poses)} poses from t = {reference.start_time:.3f} s to {reference.end_time:.3f} s"
         )

@@ -28,6 +28,20 @@ def reference_from_path(msg: Any, world_frame: str = names.WORLD_FRAME) -> Refer
     return Reference.from_poses(times, positions, quaternions)
 
 
+MAX_MARKER_POINTS = 2000  # a long Path is drawn with every n-th pose
+
+
+def reference_markers(msg: Any) -> Any:
+    """The Path as a line-strip MarkerArray (visualization_msgs) in its own frame."""
+    from maarco_sim.markers import reference_marker
+
+    step = max(1, len(msg.poses) // MAX_MARKER_POINTS)
+    chosen = [*msg.poses[::step], msg.poses[-1]] if msg.poses else []
+    points = [(p.pose.position.x, p.pose.position.y, p.pose.position.z) for p in chosen]
+    stamp = (msg.header.stamp.sec, msg.header.stamp.nanosec)
+    return reference_marker(stamp, msg.header.frame_id, points)
+
+
 def serialized_outputs(
     stamp: Stamp, step: ControlStep, tracker: Tracker, world_frame: str = names.WORLD_FRAME,
     body_frame: str = names.BODY_FRAME,

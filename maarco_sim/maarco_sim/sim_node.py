@@ -8,6 +8,8 @@ Publishes   odom        (nav_msgs/Odometry: pose in `odom`, twist in `base_link`
             /tf_static  (tf2_msgs/TFMessage, latched: drives, sensor mounts, NED helpers; maarco_sim.frames)
             imu/data, pressure, depth, dvl/twist, gps/fix   (the sensors, seeded noise; maarco_sim.sensors)
             /diagnostics (diagnostic_msgs/DiagnosticArray, 1 Hz of sim time: simulator, drives; maarco_sim.health)
+            markers     (visualization_msgs/MarkerArray, 10 Hz of sim time: console, drives, fill, thrust, surface)
+            robot_description (std_msgs/String, latched: the URDF of maarco_sim.urdf)
             /clock      (rosgraph_msgs/Clock, when publish_clock: the node owns sim time)
 
 Parameters: `maarco_sim.parameters.SIM_NODE_PARAMETERS` (docs/parameters.md). `paused` may be set
@@ -32,17 +34,21 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
+from std_msgs.msg import String
 from tf2_msgs.msg import TFMessage
+from visualization_msgs.msg import MarkerArray
 
 from maarco_msgs.msg import DriveCommand, DriveState
 from maarco_sim.conversions import SENSOR_TOPICS, serialized_readings, serialized_state, serialized_static_tf
 from maarco_sim.frames import SENSORS, FrameNames
 from maarco_sim.health import SimulatorHealth
+from maarco_sim.markers import MARKER_PERIOD_NS, vehicle_markers
 from maarco_sim.model import ActuatorDynamics, NonFiniteStateError, VehicleModel, VehicleParams
 from maarco_sim.parameters import ACTUATOR_DYNAMICS_KEYS, SIM_NODE_PARAMETERS
 from maarco_sim.sensors import SensorConfig, SensorSuite
 from maarco_sim.simulator import Simulator
 from maarco_sim.stepping import Decision, SteppingPolicy
+from maarco_sim.urdf import robot_description
 
 LOCKSTEP_TICK_MAX = 0.05  # wall [s]: the lockstep watchdog runs at least this often
 SENSOR_MESSAGES: dict[str, type] = {
@@ -95,6 +101,12 @@ class SimNode(Node):
         self.sim.observers.append(self.sensors.observe)
         self.health = SimulatorHealth(self.sim, p["time_mode"], time.monotonic())
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, names.DIAGNOSTICS, qos.PUBLISH)
+        self.markers_pub = self.create_publisher(MarkerArray, names.MARKERS, qos.PUBLISH)
+        self.next_markers_ns = self.sim.time_ns
+        self.surface_z = p["surface_z"]
+        self.create_publisher(String, names.ROBOT_DESCRIPTION, qos.LATCHED).publish(
+            String(data=robot_description(params, mounts, self.frames))
+        )
         self.sensor_pubs = {
             topic: self.create_publisher(SENSOR_MESSAGES[msgtype], topic, qos.PUBLISH)
             for sensor, (topic, msgtype, _) in SENSOR_TOPICS.items()
@@ -175,6 +187,13 @@ class SimNode(Node):
             self.tf_pub.publish(messages.tf)
         for topic, _, data in serialized_readings(self.sensors.take(), self.frames):
             self.sensor_pubs[topic].publish(data)
+        if self.sim.time_ns >= self.next_markers_ns:
+            self.next_markers_ns += MARKER_PERIOD_NS * (
+                (self.sim.time_ns - self.next_markers_ns) // MARKER_PERIOD_NS + 1
+            )
+            self.markers_pub.publish(
+                vehicle_markers(to_ros_time(self.sim.time_ns), self.sim, self.surface_z, self.frames)
+            )
         if self.health.due():
             statuses = self.health.report(time.monotonic(), self.policy.paused)
             self.diagnostics_pub.publish(diagnostic_array(to_ros_time(self.sim.time_ns), statuses))

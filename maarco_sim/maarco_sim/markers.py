@@ -1,0 +1,83 @@
+"""The vehicle as visualization_msgs/MarkerArray for RViz and Foxglove (the `markers` topic): the
+console, the drives with their ballast fill, a thrust arrow per drive, and the water surface when
+the vehicle is near it. Built from the simulator's state; the controller adds the reference.
+"""
+
+from __future__ import annotations
+
+import math
+
+from geometry_msgs.msg import Point
+from maarco_ros.ros_time import Stamp
+from visualization_msgs.msg import Marker, MarkerArray
+
+from maarco_sim.frames import DEFAULT_FRAMES, FrameNames
+from maarco_sim.simulator import Simulator
+
+MARKER_PERIOD_NS = 100_000_000  # 10 Hz of sim time
+THRUST_ARROW_SCALE = 0.05  # [m/N]: an arrow's length per newton of thrust
+SURFACE_SHOWN_WITHIN = 1.0  # [m]: the surface is drawn while the vehicle is this close to it
+SURFACE_SIZE = 4.0  # [m]
+_ALONG_X = (0.0, math.sqrt(0.5), 0.0, math.sqrt(0.5))  # a marker's z axis turned onto x (x, y, z, w)
+
+
+def _marker(stamp: Stamp, frame: str, namespace: str, marker_id: int, kind: int, rgba: tuple[float, ...]) -> Marker:
+    marker = Marker()
+    marker.header.stamp.sec, marker.header.stamp.nanosec = stamp
+    marker.header.frame_id = frame
+    marker.ns, marker.id, marker.type, marker.action = namespace, marker_id, kind, Marker.ADD
+    marker.color.r, marker.color.g, marker.color.b, marker.color.a = rgba
+    marker.pose.orientation.w = 1.0
+    marker.frame_locked = True
+    return marker
+
+
+def vehicle_markers(stamp: Stamp, sim: Simulator, surface_z: float, frames: FrameNames = DEFAULT_FRAMES) -> MarkerArray:
+    """The vehicle's markers at the current step."""
+    p, c = sim.model.params, sim.model.coeff
+    body = frames.body
+    console = _marker(stamp, body, "maarco/console", 0, Marker.SPHERE, (0.9, 0.6, 0.1, 1.0))
+    console.scale.x, console.scale.y, console.scale.z = 2 * p.a_cc, 2 * p.b_cc, 2 * p.b_cc
+    markers = [console]
+    for k, (side, y) in enumerate((("left", p.d_hd), ("right", -p.d_hd))):
+        drive = _marker(stamp, body, "maarco/drives", k, Marker.CYLINDER, (0.3, 0.3, 0.35, 0.6))
+        drive.pose.position.y = y
+        drive.pose.orientation.x, drive.pose.orientation.y, drive.pose.orientation.z, drive.pose.orientation.w = (
+            _ALONG_X
+        )
+        drive.scale.x = drive.scale.y = 2 * p.r_hd
+        drive.scale.z = p.l_hd
+        fill = min(1.0, max(0.0, 0.5 - sim.applied[2 + k] / (2 * c.ballast_max)))  # water: neutral half full
+        water = _marker(stamp, body, "maarco/fill", k, Marker.CYLINDER, (0.1, 0.4, 0.9, 0.8))
+        water.pose = drive.pose
+        water.scale.x = water.scale.y = 1.6 * p.r_hd
+        water.scale.z = max(1e-3, fill * p.l_hd)
+        thrust = sim.applied[k]
+        arrow = _marker(stamp, body, "maarco/thrust", k, Marker.ARROW, (0.9, 0.1, 0.1, 1.0))
+        arrow.points = [Point(x=0.0, y=y, z=0.0), Point(x=THRUST_ARROW_SCALE * thrust, y=y, z=0.0)]
+        arrow.scale.x, arrow.scale.y, arrow.scale.z = 0.01, 0.02, 0.02
+        arrow.text = f"{side} {thrust:.2f} N"
+        markers += [drive, water, arrow]
+    x, y, z = sim.state.position.tolist()
+    surface = _marker(stamp, frames.world, "maarco/surface", 0, Marker.CUBE, (0.2, 0.6, 0.9, 0.25))
+    if abs(z - surface_z) <= SURFACE_SHOWN_WITHIN:
+        surface.pose.position.x, surface.pose.position.y, surface.pose.position.z = x, y, surface_z
+        surface.scale.x = surface.scale.y = SURFACE_SIZE
+        surface.scale.z = 0.002
+    else:
+        surface.action = Marker.DELETE
+    markers.append(surface)
+    array = MarkerArray()
+    array.markers = markers
+    return array
+
+
+def reference_marker(stamp: Stamp, frame: str, points: list[tuple[float, float, float]]) -> MarkerArray:
+    """The reference path as a line strip in the world frame (the controller sends it on a change)."""
+    line = _marker(stamp, frame, "maarco/reference", 0, Marker.LINE_STRIP, (0.1, 0.8, 0.2, 1.0))
+    line.frame_locked = False
+    line.scale.x = 0.01
+    line.points = [Point(x=px, y=py, z=pz) for px, py, pz in points]
+    array = MarkerArray()
+    array.markers = [line]
+    return array
