@@ -280,6 +280,7 @@ def test_up_tracks_a_path_from_another_program(tmp_path: Path, ros_env, ros_peer
         bad = PathMsg()
         bad.header.frame_id = "map"  # rejected, and the console of `maarco up` says so
         path_pub.publish(bad)
+        ros_peer.spin_until(lambda: False, 1.0)  # (the controller keeps one Path: let it take this one first)
         path = PathMsg()
         path.header.frame_id = "odom"
         for k in range(41):  # 2 s down to z = -0.05 m

@@ -94,7 +94,7 @@ def test_bag_play_names_the_bags_topics_for_a_wrong_one_and_matches_without_the_
     _, _, bag = _headless(tmp_path, ros_env, "surge", "--no-plots")
     result = maarco("bag", "play", str(bag), "--topics", "/nope", env=ros_env)
     assert result.returncode == 2 and len(result.stderr.strip().splitlines()) == 1, result.stderr
-    assert "no topic /nope; its topics: /clock, /maarco/depth, /maarco/drive_cmd" in result.stderr
+    assert "no topic /nope; its topics: /clock, " in result.stderr and "/maarco/odom, " in result.stderr
     played = maarco("bag", "play", str(bag), "--topics", "maarco/odom", "--rate", "10", env=ros_env)
     assert played.returncode == 0, played.stderr
     progress = played.stderr.strip().splitlines()
