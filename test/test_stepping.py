@@ -18,8 +18,8 @@ def policy(**changes: Any) -> SteppingPolicy:
 
 def test_start_gate_waits_for_subscribers_to_settle() -> None:
     p = policy(wait_for_subscribers=2)
-    assert p.try_start(0.0, 1) == Decision()
-    assert p.try_start(0.1, 2) == Decision()  # matched, settling
+    assert p.try_start(0.0, 1, START) == Decision()
+    assert p.try_start(0.1, 2, START) == Decision()  # matched, settling
     assert p.on_lockstep_tick(0.2, 2, START) == Decision()
     assert p.on_lockstep_tick(0.45, 2, START) == Decision(publish=True)
     assert p.started
@@ -27,28 +27,28 @@ def test_start_gate_waits_for_subscribers_to_settle() -> None:
 
 def test_start_gate_restarts_its_settle_time_when_a_subscriber_leaves() -> None:
     p = policy(wait_for_subscribers=2)
-    p.try_start(0.0, 2)
-    p.try_start(0.2, 1)
-    assert p.try_start(0.35, 2) == Decision()
-    assert p.try_start(0.7, 2) == Decision(publish=True)
+    p.try_start(0.0, 2, START)
+    p.try_start(0.2, 1, START)
+    assert p.try_start(0.35, 2, START) == Decision()
+    assert p.try_start(0.7, 2, START) == Decision(publish=True)
 
 
 def test_no_start_while_paused_then_start_on_resume() -> None:
     p = policy(paused=True)
-    assert p.try_start(0.0, 0) == Decision()
+    assert p.try_start(0.0, 0, START) == Decision()
     assert p.set_paused(False, 1.0, 0, START) == Decision(publish=True)
 
 
 def test_lockstep_steps_once_per_command_of_the_current_stamp() -> None:
     p = policy()
-    p.try_start(0.0, 0)
+    p.try_start(0.0, 0, START)
     assert p.on_command(START, START) == (True, Decision(step_ns=20 * MS))
     assert p.on_command(START - 20 * MS, START) == (False, Decision())  # answers an earlier step
 
 
 def test_lockstep_timeout_republishes_before_a_controller_then_steps_on() -> None:
     p = policy(lockstep_timeout=1.0)
-    p.try_start(0.0, 0)
+    p.try_start(0.0, 0, START)
     p.published(0.0)
     assert p.on_lockstep_tick(0.5, 0, START) == Decision()
     assert p.on_lockstep_tick(1.0, 0, START) == Decision(publish=True)  # no controller yet
@@ -66,7 +66,7 @@ def test_lockstep_timeout_republishes_before_a_controller_then_steps_on() -> Non
 
 def test_a_command_while_paused_is_answered_on_resume() -> None:
     p = policy()
-    p.try_start(0.0, 0)
+    p.try_start(0.0, 0, START)
     p.set_paused(True, 0.1, 1, START)
     assert p.on_command(START, START) == (True, Decision())
     assert p.on_lockstep_tick(5.0, 1, START) == Decision()  # no timeout while paused
@@ -76,7 +76,7 @@ def test_a_command_while_paused_is_answered_on_resume() -> None:
 
 def test_no_step_past_the_stop_time() -> None:
     p = policy(stop_time_ns=START + 30 * MS)
-    p.try_start(0.0, 0)
+    p.try_start(0.0, 0, START)
     assert p.on_command(START, START)[1] == Decision(step_ns=20 * MS)
     assert p.on_command(START + 20 * MS, START + 20 * MS)[1] == Decision(step_ns=10 * MS)
     assert p.on_command(START + 30 * MS, START + 30 * MS)[1] == Decision()
@@ -98,3 +98,10 @@ def test_realtime_pause_holds_sim_time_and_reanchors() -> None:
     assert p.on_realtime_tick(5.0, 0, START) == Decision()
     p.set_paused(False, 5.0, 0, START)
     assert p.on_realtime_tick(5.05, 0, START) == Decision(step_ns=40 * MS)
+
+
+def test_realtime_started_at_once_counts_from_its_start() -> None:
+    """A simulator that starts unpaused in realtime steps by the wall time since its start."""
+    p = policy(mode="realtime")
+    assert p.try_start(500.0, 0, START) == Decision(publish=True)
+    assert p.on_realtime_tick(500.05, 0, START) == Decision(step_ns=40 * MS)

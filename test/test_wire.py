@@ -4,13 +4,13 @@ the intended message, in rclpy and in rosbags, and every decoder reads rclpy's b
 import math
 
 import pytest
-from maarco_ros import wire
 from nav_msgs.msg import Odometry
 from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 
 from maarco_bringup_scripts.typestore import typestore
 from maarco_msgs.msg import DriveCommand, DriveState, TrackingStatus
+from maarco_ros import wire
 
 FRAMES = ["odom", "base_link", "", "a", "abc", "abcd", "world/ünïcode"]  # every alignment of what follows
 
@@ -172,3 +172,26 @@ def test_tf_message_encodes_as_rclpy_reads_it(count: int) -> None:
         assert (got.header.frame_id, got.child_frame_id) == (sent.frame_id, sent.child_frame_id)
         t, r = got.transform.translation, got.transform.rotation
         assert (t.x, t.y, t.z) == sent.translation and (r.x, r.y, r.z, r.w) == sent.rotation_xyzw
+
+
+def test_path_decodes_as_rclpy_writes_it_and_a_cut_one_is_rejected() -> None:
+    from geometry_msgs.msg import PoseStamped
+    from nav_msgs.msg import Path
+
+    path = Path()
+    path.header.frame_id = "odom"
+    for k, frame in enumerate(FRAMES):  # pose frames of every alignment
+        pose = PoseStamped()
+        pose.header.frame_id = frame
+        pose.header.stamp.sec, pose.header.stamp.nanosec = k, 1000 + k
+        pose.pose.position.x, pose.pose.position.z = 0.5 * k, -1.0
+        pose.pose.orientation.w, pose.pose.orientation.z = 0.6, 0.8
+        path.poses.append(pose)
+    data = serialize_message(path)
+    decoded = wire.decode_path(data)
+    assert decoded.frame_id == "odom"
+    assert decoded.stamps_ns == [k * 1_000_000_000 + 1000 + k for k in range(len(FRAMES))]
+    assert decoded.positions == [(0.5 * k, 0.0, -1.0) for k in range(len(FRAMES))]
+    assert decoded.quaternions_wxyz == [(0.6, 0.0, 0.0, 0.8)] * len(FRAMES)
+    with pytest.raises(wire.WireError, match="cut short"):
+        wire.decode_path(data[:-9])

@@ -9,13 +9,13 @@ from typing import Any
 
 import numpy as np
 import yaml
-from maarco_ros import names
-from maarco_ros.names import NAMESPACE, absolute
-from maarco_ros.wire import LAYOUTS, decode_fields
 from rosbags.rosbag2 import Reader
 from rosbags.rosbag2.errors import ReaderError
 
 from maarco_control.scoring import RunSeries
+from maarco_ros import names
+from maarco_ros.names import NAMESPACE, absolute
+from maarco_ros.wire import LAYOUTS, decode_fields
 from maarco_sim.model.kinematics import euler_from_quaternion
 
 

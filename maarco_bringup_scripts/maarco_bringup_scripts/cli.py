@@ -195,7 +195,7 @@ def _record(args: argparse.Namespace) -> int:
             args.storage,
             args.use_sim_time,
             set(args.latched),
-            set(args.ready_when_matched),
+            dict(_publishers(item) for item in args.ready_when_matched),
             args.ready_file,
             args.stamp_from_header,
             None if args.until_stamp is None else round(args.until_stamp * 1e9),
@@ -204,6 +204,15 @@ def _record(args: argparse.Namespace) -> int:
         )
     except BagExistsError as error:
         raise CliError(str(error)) from None
+
+
+def _publishers(item: str) -> tuple[str, int]:
+    """TOPIC or TOPIC=N of --ready-when-matched: the topic and how many publishers it needs."""
+    topic, _, count = item.partition("=")
+    try:
+        return topic, int(count) if count else 1
+    except ValueError:
+        raise CliError(f"--ready-when-matched {item!r}: expected TOPIC or TOPIC=N") from None
 
 
 def _until(item: str) -> tuple[str, int | None]:

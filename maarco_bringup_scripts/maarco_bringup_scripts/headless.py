@@ -8,10 +8,6 @@ from __future__ import annotations
 
 import time
 
-from maarco_ros import names
-from maarco_ros.diagnostics import diagnostic_array
-from maarco_ros.names import absolute
-from maarco_ros.ros_time import seconds_to_ns, to_ros_time
 from rclpy.serialization import serialize_message
 from std_msgs.msg import String
 
@@ -26,14 +22,18 @@ from maarco_bringup_scripts.orchestrator import (
     scenario_path,
 )
 from maarco_control.closed_loop import run_closed_loop
-from maarco_control.conversions import reference_from_path, reference_markers, serialized_outputs
+from maarco_control.conversions import marker_points, reference_from_path_bytes, serialized_outputs
 from maarco_control.health import ControllerHealth
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.tracker import ControlStep, Tracker
+from maarco_ros import names
+from maarco_ros.diagnostics import diagnostic_array
+from maarco_ros.names import absolute
+from maarco_ros.ros_time import seconds_to_ns, to_ros_time
 from maarco_sim.conversions import serialized_readings, serialized_state, serialized_static_tf
 from maarco_sim.frames import SENSORS, FrameNames
 from maarco_sim.health import SimulatorHealth
-from maarco_sim.markers import MARKER_PERIOD_NS, vehicle_markers
+from maarco_sim.markers import MARKER_PERIOD_NS, reference_marker, vehicle_markers
 from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleParams
 from maarco_sim.parameters import ACTUATOR_DYNAMICS_KEYS, SIM_NODE_PARAMETERS
 from maarco_sim.sensors import SensorConfig, SensorSuite
@@ -61,7 +61,10 @@ def run_headless(config: TwinConfig) -> RunTiming:
             writer.add_topic(topic, msgtype, topic in LATCHED_TOPICS)
         path = scenario_path(config.scenario)
         start_ns = seconds_to_ns(START_TIME)
-        writer.write(absolute(names.REFERENCE), start_ns, serialize_message(path))
+        path_bytes = serialize_message(path)
+        writer.write(absolute(names.REFERENCE), start_ns, path_bytes)
+        # The reference from the Path's bytes, as the controller node builds it: the same floats.
+        reference, poses = reference_from_path_bytes(path_bytes)
         frames = FrameNames(sim_params["world_frame"], sim_params["body_frame"])
         mounts = {sensor: sim_params[f"{sensor}_mount"] for sensor in SENSORS}
         static_tf = serialized_static_tf(to_ros_time(start_ns), plant.params.d_hd, mounts, frames)
@@ -69,7 +72,8 @@ def run_headless(config: TwinConfig) -> RunTiming:
         urdf = String(data=robot_description(plant.params, mounts, frames))
         writer.write(absolute(names.ROBOT_DESCRIPTION), start_ns, serialize_message(urdf))
         markers_topic = absolute(names.MARKERS)
-        writer.write(markers_topic, start_ns, serialize_message(reference_markers(path)))
+        line = reference_marker(to_ros_time(start_ns), poses.frame_id, marker_points(poses.positions))
+        writer.write(markers_topic, start_ns, serialize_message(line))
         next_markers_ns = [start_ns]
         publish_tf = sim_params["publish_tf"]
         sensors = SensorSuite(plant, SensorConfig.from_parameters(sim_params), start_ns)
@@ -111,8 +115,6 @@ def run_headless(config: TwinConfig) -> RunTiming:
                 writer.write(names.DIAGNOSTICS, t, serialize_message(array))
 
         started = time.monotonic()
-        # The reference from the Path itself, as the controller node builds it: the same floats.
-        reference = reference_from_path(path)
         run_closed_loop(
             config.scenario,
             plant,

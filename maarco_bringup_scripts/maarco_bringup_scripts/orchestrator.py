@@ -24,10 +24,6 @@ from typing import Any, Literal
 import rclpy
 import yaml
 from geometry_msgs.msg import PoseStamped
-from maarco_ros import names, qos
-from maarco_ros.names import NAMESPACE, absolute
-from maarco_ros.ros_time import seconds_to_ns, to_ros_time
-from maarco_ros.runtime import RclpySpinner, StopRequest
 from nav_msgs.msg import Path as PathMsg
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -40,6 +36,10 @@ from maarco_bringup_scripts.processes import Children, RunError
 from maarco_bringup_scripts.ros_env import reserved_domain_id, ros_environment, use_in_this_process
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.scenarios import PATH_RATE, Scenario
+from maarco_ros import names, qos
+from maarco_ros.names import NAMESPACE, absolute
+from maarco_ros.ros_time import seconds_to_ns, to_ros_time
+from maarco_ros.runtime import RclpySpinner, StopRequest
 from maarco_sim.conversions import SENSOR_TOPICS
 from maarco_sim.model import VehicleParams
 from maarco_sim.model.kinematics import quaternion_from_euler
@@ -183,10 +183,12 @@ def _start_nodes(children: Children, config: TwinConfig, params_file: Path, work
     if config.bag is not None:
         ready = work / "recorder.ready"
         topics = [f"{topic}:{msgtype}" for topic, msgtype in RECORDED_TOPICS.items()]
+        # Ready once it hears the controller, and both publishers of markers: the controller sends its
+        # reference line strip only once, when the Path arrives.
         recorder = [py, "-m", "maarco_bringup_scripts.cli", "record", *topics, "--bag", str(config.bag),
                     "--storage", config.storage, "--use-sim-time", "--stamp-from-header",
                     "--latched", *LATCHED_TOPICS, "--ready-file", str(ready),
-                    "--ready-when-matched", *CONTROLLER_TOPICS]  # fmt: skip
+                    "--ready-when-matched", *CONTROLLER_TOPICS, f"{absolute(names.MARKERS)}=2"]  # fmt: skip
         if config.scenario is not None:  # a run ends when the last step is recorded
             recorder += ["--until-stamp", str(START_TIME + config.scenario.duration), "--until-topics", *STEP_TOPICS,
                          *last_sensor_samples(config), "--reached-file", str(work / REACHED_FILE)]  # fmt: skip

@@ -12,9 +12,6 @@ import time
 from pathlib import Path
 
 import rclpy
-from maarco_ros import qos
-from maarco_ros.ros_time import to_ros_time
-from maarco_ros.runtime import StopRequest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
@@ -24,6 +21,9 @@ from rosgraph_msgs.msg import Clock
 
 from maarco_bringup_scripts.bag_reader import BagError, open_bag, select_topics
 from maarco_bringup_scripts.recorder import get_message
+from maarco_ros import qos
+from maarco_ros.ros_time import to_ros_time
+from maarco_ros.runtime import StopRequest
 
 CLOCK_PERIOD = 0.01  # /clock between messages with --clock [s of wall]
 DISCOVERY_TIMEOUT = 10.0  # --wait-for-subscribers [s]

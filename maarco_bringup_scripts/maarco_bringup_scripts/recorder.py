@@ -20,8 +20,6 @@ from collections.abc import Callable
 from pathlib import Path
 
 import rclpy
-from maarco_ros import qos
-from maarco_ros.runtime import StopRequest, exit_with_parent, make_spinner
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
@@ -30,6 +28,8 @@ from rclpy.subscription import Subscription
 
 from maarco_bringup_scripts.bag_writer import BagWriter
 from maarco_bringup_scripts.typestore import typestore
+from maarco_ros import qos
+from maarco_ros.runtime import StopRequest, exit_with_parent, make_spinner
 
 POLL_PERIOD = 0.05  # how often the graph and the matches are looked at (wall) [s]
 DRAIN_TIME = 0.3  # after a stop request, how long queued messages are still taken (wall) [s]
@@ -81,7 +81,7 @@ class Recorder(Node):
         writer: BagWriter,
         topics: dict[str, str | None],
         latched: set[str],
-        ready_when_matched: set[str],
+        ready_when_matched: dict[str, int],
         ready_file: Path | None,
         stamp_from_header: bool,
         until_topics: dict[str, int | None] | None = None,
@@ -107,8 +107,8 @@ class Recorder(Node):
             self.subscribe_known()
         self.writer.flush_if_due()
         if self.ready_file is not None and all(
-            topic in self.subscriptions_by_topic and self.subscriptions_by_topic[topic].get_publisher_count() > 0
-            for topic in self.ready_when_matched
+            topic in self.subscriptions_by_topic and self.subscriptions_by_topic[topic].get_publisher_count() >= count
+            for topic, count in self.ready_when_matched.items()
         ):
             self.ready_file.write_text("ready\n")
             self.ready_file = None
@@ -162,7 +162,7 @@ def record(
     storage: str,
     use_sim_time: bool,
     latched: set[str],
-    ready_when_matched: set[str],
+    ready_when_matched: dict[str, int],
     ready_file: Path | None = None,
     stamp_from_header: bool = False,
     until_stamp_ns: int | None = None,
@@ -170,7 +170,8 @@ def record(
     until_topics: dict[str, int | None] | None = None,
 ) -> int:
     """Record until SIGINT/SIGTERM (or `until_stamp_ns`, see the module); returns the exit code.
-    The ready file is written once every topic of `ready_when_matched` has a matched publisher;
+    The ready file is written once every topic of `ready_when_matched` has that many matched
+    publishers;
     the reached file gets the time.monotonic() [s] at which `until_stamp_ns` was reached (by every
     stamped topic, or by those of `until_topics`)."""
     with StopRequest().catching() as stop:
@@ -180,7 +181,7 @@ def record(
 
 
 def _record(bag: Path, topics: dict[str, str | None], storage: str, use_sim_time: bool, latched: set[str],
-            ready_when_matched: set[str], ready_file: Path | None, stamp_from_header: bool,
+            ready_when_matched: dict[str, int], ready_file: Path | None, stamp_from_header: bool,
             until_stamp_ns: int | None, reached_file: Path | None, until_topics: dict[str, int | None] | None,
             stop: StopRequest) -> int:  # fmt: skip
     writer = BagWriter(bag, storage)

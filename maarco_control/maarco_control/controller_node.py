@@ -21,27 +21,29 @@ import time
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
-from maarco_ros import names, qos
-from maarco_ros.diagnostics import diagnostic_array
-from maarco_ros.parameters import DeclaredParameters
-from maarco_ros.ros_time import from_ros_time
-from maarco_ros.runtime import run_node
-from maarco_ros.wire import WireError, decode_odometry
 from nav_msgs.msg import Odometry, Path
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from visualization_msgs.msg import MarkerArray
 
-from maarco_control.conversions import reference_from_path, reference_markers, serialized_outputs
+from maarco_control.conversions import marker_points, serialized_outputs
 from maarco_control.health import ControllerHealth
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
-from maarco_control.reference import InvalidReferenceError
+from maarco_control.reference_builder import ReferenceBuilder
 from maarco_control.tracker import Tracker
 from maarco_msgs.msg import DriveCommand, TrackingStatus
+from maarco_ros import names, qos
+from maarco_ros.diagnostics import diagnostic_array
+from maarco_ros.parameters import DeclaredParameters
+from maarco_ros.ros_time import from_ros_time, to_ros_time
+from maarco_ros.runtime import run_node
+from maarco_ros.wire import WireError, decode_odometry
+from maarco_sim.markers import reference_marker
 from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.model.kinematics import euler_from_quaternion
 
 WATCHDOG_PERIOD = 0.25  # wall [s]
+REFERENCE_POLL = 0.01  # wall [s]: how often a reference the worker built is looked for
 
 
 class ControllerNode(Node):
@@ -61,27 +63,41 @@ class ControllerNode(Node):
         self.markers_pub = self.create_publisher(MarkerArray, names.MARKERS, qos.PUBLISH)
         # Odometry in, commands and status out, go serialized (raw): see maarco_ros.wire for why.
         self.create_subscription(Odometry, names.ODOM, self.on_odometry, qos.SUBSCRIBE, raw=True)
-        self.create_subscription(Path, names.REFERENCE, self.on_reference, qos.LATCHED)
+        # A Path arrives serialized and is decoded and interpolated by a worker thread, off the
+        # control loop (a 100,000-pose Path takes seconds); on_reference_poll installs the result.
+        self.create_subscription(Path, names.REFERENCE, self.on_reference, qos.LATCHED, raw=True)
+        self.reference_builder = ReferenceBuilder(names.WORLD_FRAME)
+        self.create_timer(REFERENCE_POLL, self.on_reference_poll, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.last_answered_ns: int | None = None
         self.last_odom_wall: float | None = None  # the watchdog is armed by the first odometry
         self.odom_lost = False
         self.create_timer(WATCHDOG_PERIOD, self.on_watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))  # wall time
         self.get_logger().info(f"controller at {rate} Hz, waiting for odometry and a reference Path")
 
-    def on_reference(self, msg: Path) -> None:
-        try:
-            reference = reference_from_path(msg)
-        except InvalidReferenceError as error:
-            self.get_logger().warn(f"rejected reference Path: {error}; keeping the previous reference")
-            return
-        self.tracker.set_reference(reference)
-        self.markers_pub.publish(reference_markers(msg))
-        self.get_logger().info(
-            f"new reference: {len(msg.poses)} poses from t = {reference.start_time:.3f} s to {reference.end_time:.3f} s"
-        )
-        if self.unanswered is not None:
+    def on_reference(self, data: bytes) -> None:
+        self.reference_builder.submit(data)
+
+    def on_reference_poll(self) -> None:
+        """Install what the worker has built: the newest valid reference; a WARN for each rejected."""
+        for built in self.reference_builder.take():
+            if built.reference is None or built.poses is None:
+                self.get_logger().warn(f"rejected reference Path: {built.error}; keeping the previous reference")
+                continue
+            reference, poses = built.reference, built.poses
+            self.tracker.set_reference(reference)
+            stamp = to_ros_time(poses.stamps_ns[0])
+            self.markers_pub.publish(reference_marker(stamp, poses.frame_id, marker_points(poses.positions)))
+            self.get_logger().info(
+                f"new reference: {len(poses.stamps_ns)} poses from t = {reference.start_time:.3f} s "
+                f"to {reference.end_time:.3f} s"
+            )
+        if self.unanswered is not None and self.tracker.has_reference:
             data, self.unanswered = self.unanswered, None
             self.on_odometry(data)
+
+    def destroy_node(self) -> None:
+        self.reference_builder.close()
+        super().destroy_node()  # type: ignore[no-untyped-call]
 
     def on_odometry(self, data: bytes) -> None:
         self.last_odom_wall = time.monotonic()  # (held odometry counts: it is not lost)

@@ -4,42 +4,35 @@ alike: a nav_msgs/Path to a `Reference`, a `ControlStep` to DriveCommand and Tra
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numpy as np
-from maarco_ros import names
-from maarco_ros.ros_time import Stamp, from_ros_time
-from maarco_ros.wire import TrackingFields, encode_drive_command, encode_tracking_status
 
 from maarco_control.reference import InvalidReferenceError, Reference
 from maarco_control.tracker import ControlStep, Tracker
+from maarco_ros import names
+from maarco_ros.ros_time import Stamp
+from maarco_ros.wire import PathPoses, TrackingFields, decode_path, encode_drive_command, encode_tracking_status
 
 
-def reference_from_path(msg: Any, world_frame: str = names.WORLD_FRAME) -> Reference:
-    """The reference trajectory a nav_msgs/Path describes (each pose at its stamp);
-    InvalidReferenceError when it is not valid."""
-    if msg.header.frame_id != world_frame:
-        raise InvalidReferenceError(f"frame_id is {msg.header.frame_id!r}, expected {world_frame!r}")
-    times = [from_ros_time(p.header.stamp.sec, p.header.stamp.nanosec) * 1e-9 for p in msg.poses]
-    positions = np.array([[p.pose.position.x, p.pose.position.y, p.pose.position.z] for p in msg.poses])
-    quaternions = np.array(
-        [[p.pose.orientation.w, p.pose.orientation.x, p.pose.orientation.y, p.pose.orientation.z] for p in msg.poses]
-    )
-    return Reference.from_poses(times, positions, quaternions)
+def reference_from_path_bytes(data: bytes, world_frame: str = names.WORLD_FRAME) -> tuple[Reference, PathPoses]:
+    """The reference a serialized nav_msgs/Path describes, and its poses; InvalidReferenceError or
+    WireError when it is not valid. The floats are those of the Path's own fields."""
+    poses = decode_path(data)
+    if poses.frame_id != world_frame:
+        raise InvalidReferenceError(f"frame_id is {poses.frame_id!r}, expected {world_frame!r}")
+    times = [stamp * 1e-9 for stamp in poses.stamps_ns]
+    reference = Reference.from_poses(times, np.array(poses.positions).reshape(-1, 3),
+                                     np.array(poses.quaternions_wxyz).reshape(-1, 4))  # fmt: skip
+    return reference, poses
 
 
 MAX_MARKER_POINTS = 2000  # a long Path is drawn with every n-th pose
 
 
-def reference_markers(msg: Any) -> Any:
-    """The Path as a line-strip MarkerArray (visualization_msgs) in its own frame."""
-    from maarco_sim.markers import reference_marker
-
-    step = max(1, len(msg.poses) // MAX_MARKER_POINTS)
-    chosen = [*msg.poses[::step], msg.poses[-1]] if msg.poses else []
-    points = [(p.pose.position.x, p.pose.position.y, p.pose.position.z) for p in chosen]
-    stamp = (msg.header.stamp.sec, msg.header.stamp.nanosec)
-    return reference_marker(stamp, msg.header.frame_id, points)
+def marker_points(positions: list[tuple[float, float, float]]) -> list[tuple[float, float, float]]:
+    """At most about MAX_MARKER_POINTS of a Path's positions, the last one always."""
+    step = max(1, len(positions) // MAX_MARKER_POINTS)
+    return [*positions[::step], positions[-1]] if positions else []
 
 
 def serialized_outputs(

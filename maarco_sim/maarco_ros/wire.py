@@ -384,6 +384,50 @@ def decode_odometry(data: bytes) -> Odometry:
     return Odometry(stamp, frame_id, child_frame_id, pose[:3], pose[3:], twist)
 
 
+class PathPoses(NamedTuple):
+    """A nav_msgs/Path: its frame, and per pose its stamp, position [m] and orientation."""
+
+    frame_id: str
+    stamps_ns: list[int]
+    positions: list[tuple[float, float, float]]
+    quaternions_wxyz: list[tuple[float, float, float, float]]
+
+
+_POSE = struct.Struct("<7d")
+_TIME = struct.Struct("<iI")
+_LENGTH = struct.Struct("<I")
+_MIN_POSE_BYTES = 8 + 4 + 1 + 56  # stamp, frame_id length, its NUL, 7 doubles
+
+
+def decode_path(data: bytes) -> PathPoses:
+    """nav_msgs/Path (little-endian CDR); WireError if malformed. About a microsecond a pose: the
+    controller decodes long Paths off its control loop with this (rclpy's conversion takes ~30)."""
+    reader = _Reader(data, "nav_msgs/msg/Path")
+    if reader.order != "<":
+        raise WireError("nav_msgs/msg/Path: big-endian CDR is not supported")
+    _, frame_id = reader.header()
+    (count,) = reader.read("I", 4)
+    view, offset = reader.data, reader.offset
+    if count * _MIN_POSE_BYTES > len(view) - offset:
+        raise WireError(f"nav_msgs/msg/Path: {count} poses cannot fit in {len(data)} bytes (cut short?)")
+    stamps, positions, quaternions = [], [], []
+    try:
+        for _ in range(count):
+            offset += -offset % 4
+            sec, nanosec = _TIME.unpack_from(view, offset)
+            (length,) = _LENGTH.unpack_from(view, offset + 8)
+            offset += 12 + length
+            offset += -offset % 8
+            px, py, pz, qx, qy, qz, qw = _POSE.unpack_from(view, offset)
+            offset += 56
+            stamps.append(sec * 1_000_000_000 + nanosec)
+            positions.append((px, py, pz))
+            quaternions.append((qw, qx, qy, qz))
+    except struct.error:
+        raise WireError(f"nav_msgs/msg/Path cut short at byte {offset + 4}") from None
+    return PathPoses(frame_id, stamps, positions, quaternions)
+
+
 def decode_fields(msgtype: str, data: bytes) -> dict[str, Any]:
     """Every field of a message of LAYOUTS by its dotted path (a fixed array as a tuple), read in
     .msg order; WireError if malformed. For reading bags fast (rosbags' generic deserialization

@@ -16,7 +16,6 @@ from maarco_ros.wire import (
     encode_stamped,
     encode_tf_message,
 )
-
 from maarco_sim.frames import DEFAULT_FRAMES, FrameNames, static_transforms
 from maarco_sim.sensors import Reading
 from maarco_sim.simulator import Simulator

@@ -8,9 +8,9 @@ from __future__ import annotations
 import math
 
 from geometry_msgs.msg import Point
-from maarco_ros.ros_time import Stamp
 from visualization_msgs.msg import Marker, MarkerArray
 
+from maarco_ros.ros_time import Stamp
 from maarco_sim.frames import DEFAULT_FRAMES, FrameNames
 from maarco_sim.simulator import Simulator
 

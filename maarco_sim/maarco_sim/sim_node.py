@@ -24,12 +24,6 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped
-from maarco_ros import names, qos
-from maarco_ros.diagnostics import diagnostic_array
-from maarco_ros.parameters import DeclaredParameters
-from maarco_ros.ros_time import from_ros_time, seconds_to_ns, to_ros_time
-from maarco_ros.runtime import run_node
-from maarco_ros.wire import WireError, decode_drive_command
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -39,6 +33,12 @@ from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
 from maarco_msgs.msg import DriveCommand, DriveState
+from maarco_ros import names, qos
+from maarco_ros.diagnostics import diagnostic_array
+from maarco_ros.parameters import DeclaredParameters
+from maarco_ros.ros_time import from_ros_time, seconds_to_ns, to_ros_time
+from maarco_ros.runtime import run_node
+from maarco_ros.wire import WireError, decode_drive_command
 from maarco_sim.conversions import SENSOR_TOPICS, serialized_readings, serialized_state, serialized_static_tf
 from maarco_sim.frames import SENSORS, FrameNames
 from maarco_sim.health import SimulatorHealth
@@ -123,7 +123,7 @@ class SimNode(Node):
             f"{p['time_mode']} mode, control period {p['control_period']} s, preset {p['preset']} "
             f"(z_b = {params.z_b} m), start at t = {p['start_time']} s"
         )
-        self.apply(self.policy.try_start(time.monotonic(), self.odom_pub.get_subscription_count()))
+        self.apply(self.policy.try_start(time.monotonic(), self.odom_pub.get_subscription_count(), self.sim.time_ns))
 
     # --- events -------------------------------------------------------------------------------
     def on_command(self, data: bytes) -> None:

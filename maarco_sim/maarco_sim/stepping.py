@@ -75,7 +75,7 @@ class SteppingPolicy:
         if self.paused:
             return NOTHING
         if not self.started:
-            return self.try_start(now, subscribers)
+            return self.try_start(now, subscribers, sim_time_ns)
         if not self.overdue and now - self.last_publish < self.lockstep_timeout:
             return NOTHING
         if not self.had_controller:
@@ -89,7 +89,7 @@ class SteppingPolicy:
         """The realtime timer fired: advance to the wall clock in whole publish periods."""
         if not self.started or self.paused:
             self.realtime_anchor = (now, sim_time_ns)
-            return self.try_start(now, subscribers)
+            return self.try_start(now, subscribers, sim_time_ns)
         wall0, sim0 = self.realtime_anchor
         elapsed_ns = (now - wall0) * self.real_time_factor * 1e9
         target = sim0 + int(elapsed_ns // self.publish_period_ns) * self.publish_period_ns
@@ -105,7 +105,7 @@ class SteppingPolicy:
         self.last_publish = now  # no lockstep timeout for the time spent paused
         self.realtime_anchor = (now, sim_time_ns)
         if not self.started:
-            return self.try_start(now, subscribers)
+            return self.try_start(now, subscribers, sim_time_ns)
         if self.step_on_resume:
             self.step_on_resume = False
             return self._step(self.period_ns, sim_time_ns)
@@ -116,7 +116,7 @@ class SteppingPolicy:
         self.last_publish = now
 
     # --- rules --------------------------------------------------------------------------------
-    def try_start(self, now: float, subscribers: int) -> Decision:
+    def try_start(self, now: float, subscribers: int, sim_time_ns: int) -> Decision:
         """The start gate (see the module); also called once when the node is up."""
         if self.started or self.paused:
             return NOTHING
@@ -127,6 +127,7 @@ class SteppingPolicy:
             self.subscribed_since = now
         if self.wait_for_subscribers == 0 or now - self.subscribed_since >= self.start_settle:
             self.started = True
+            self.realtime_anchor = (now, sim_time_ns)  # realtime counts from the start
             return Decision(publish=True)
         return NOTHING
 
