@@ -73,7 +73,7 @@ def run_headless(config: TwinConfig) -> RunTiming:
         writer.write(absolute(names.ROBOT_DESCRIPTION), start_ns, serialize_message(urdf))
         markers_topic = absolute(names.MARKERS)
         line = reference_marker(to_ros_time(start_ns), poses.frame_id, marker_points(poses.positions))
-        writer.write(markers_topic, start_ns, serialize_message(line))
+        writer.write(absolute(names.REFERENCE_MARKER), start_ns, serialize_message(line))
         next_markers_ns = [start_ns]
         publish_tf = sim_params["publish_tf"]
         sensors = SensorSuite(plant, SensorConfig.from_parameters(sim_params), start_ns)

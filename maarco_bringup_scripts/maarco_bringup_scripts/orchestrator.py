@@ -60,11 +60,13 @@ RECORDED_TOPICS = {
     names.TF_STATIC: "tf2_msgs/msg/TFMessage",
     names.DIAGNOSTICS: "diagnostic_msgs/msg/DiagnosticArray",
     absolute(names.MARKERS): "visualization_msgs/msg/MarkerArray",
+    absolute(names.REFERENCE_MARKER): "visualization_msgs/msg/MarkerArray",
     absolute(names.ROBOT_DESCRIPTION): "std_msgs/msg/String",
     **{absolute(topic): msgtype for topic, msgtype, _ in SENSOR_TOPICS.values()},
     names.CLOCK: "rosgraph_msgs/msg/Clock",
 }
-LATCHED_TOPICS = {absolute(names.REFERENCE), names.TF_STATIC, absolute(names.ROBOT_DESCRIPTION)}
+LATCHED_TOPICS = {absolute(names.REFERENCE), names.TF_STATIC, absolute(names.ROBOT_DESCRIPTION),
+                  absolute(names.REFERENCE_MARKER)}  # fmt: skip
 CONTROLLER_TOPICS = (absolute(names.DRIVE_CMD), absolute(names.TRACKING))
 # A run ends once each of these has its last step in the bag (the sensors, at their own rates, need
 # not have a sample at the very end; they are in before the step's /clock and the recorder's drain).
@@ -183,12 +185,10 @@ def _start_nodes(children: Children, config: TwinConfig, params_file: Path, work
     if config.bag is not None:
         ready = work / "recorder.ready"
         topics = [f"{topic}:{msgtype}" for topic, msgtype in RECORDED_TOPICS.items()]
-        # Ready once it hears the controller, and both publishers of markers: the controller sends its
-        # reference line strip only once, when the Path arrives.
         recorder = [py, "-m", "maarco_bringup_scripts.cli", "record", *topics, "--bag", str(config.bag),
                     "--storage", config.storage, "--use-sim-time", "--stamp-from-header",
                     "--latched", *LATCHED_TOPICS, "--ready-file", str(ready),
-                    "--ready-when-matched", *CONTROLLER_TOPICS, f"{absolute(names.MARKERS)}=2"]  # fmt: skip
+                    "--ready-when-matched", *CONTROLLER_TOPICS]  # fmt: skip
         if config.scenario is not None:  # a run ends when the last step is recorded
             recorder += ["--until-stamp", str(START_TIME + config.scenario.duration), "--until-topics", *STEP_TOPICS,
                          *last_sensor_samples(config), "--reached-file", str(work / REACHED_FILE)]  # fmt: skip

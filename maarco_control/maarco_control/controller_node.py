@@ -5,6 +5,7 @@ Subscribes  odom       (nav_msgs/Odometry)
 Publishes   drive_cmd  (maarco_msgs/DriveCommand, stamped with the odometry it answers)
             tracking   (maarco_msgs/TrackingStatus)
             /diagnostics (diagnostic_msgs/DiagnosticArray, 1 Hz of sim time: maarco_control.health)
+            reference_marker (visualization_msgs/MarkerArray, latched: the reference as a line strip)
 
 Parameters: `maarco_control.parameters.CONTROLLER_NODE_PARAMETERS` (docs/parameters.md).
 Runs on sim time (use_sim_time) at control_rate: it answers odometry whose stamp is at least one
@@ -60,7 +61,7 @@ class ControllerNode(Node):
         self.status_pub = self.create_publisher(TrackingStatus, names.TRACKING, qos.PUBLISH)
         self.health = ControllerHealth(self.tracker, p["position_error_warn"])
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, names.DIAGNOSTICS, qos.PUBLISH)
-        self.markers_pub = self.create_publisher(MarkerArray, names.MARKERS, qos.PUBLISH)
+        self.markers_pub = self.create_publisher(MarkerArray, names.REFERENCE_MARKER, qos.LATCHED)
         # Odometry in, commands and status out, go serialized (raw): see maarco_ros.wire for why.
         self.create_subscription(Odometry, names.ODOM, self.on_odometry, qos.SUBSCRIBE, raw=True)
         # A Path arrives serialized and is decoded and interpolated by a worker thread, off the
