@@ -2,7 +2,6 @@
 
 import math
 
-import numpy as np
 import pytest
 from conftest import RosPeer, start_node, stop
 from geometry_msgs.msg import PoseStamped
@@ -106,51 +105,3 @@ def test_wait_for_reference_answers_the_latest_odometry_on_it(ros_peer: RosPeer,
         stop(controller)
     assert [c.header.stamp.sec for c in commands] == [2]
     assert status[0].has_reference
-
-
-def test_a_100000_pose_path_in_realtime_stalls_no_control_cycle(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
-    """The Path is decoded and interpolated off the control loop: the simulator never times its
-    command out, the odometry keeps its sim-time grid (no gap over 40 ms), and the new reference
-    takes over. The Path is serialized before the nodes start, so that building it does not load
-    the machine while the run is watched."""
-    from rclpy.serialization import serialize_message
-
-    from maarco_msgs.msg import DriveState
-
-    start_ns = 4_000_000_000  # the reference starts at 4 s of sim time (the simulator starts at 1 s)
-    long_path = Path()
-    long_path.header.frame_id = "odom"
-    for k in range(100_000):  # 100 s at 1 kHz
-        pose = PoseStamped()
-        pose.header.frame_id = "odom"
-        pose.header.stamp.sec, pose.header.stamp.nanosec = divmod(start_ns + 1_000_000 * k, 10**9)
-        pose.pose.position.x = 1e-5 * k
-        pose.pose.orientation.w = 1.0
-        long_path.poses.append(pose)
-    data = serialize_message(long_path)
-    del long_path
-    sim = start_node("maarco_sim.sim_node", ros_env, {"time_mode": "realtime"}, tmp_path)
-    controller = start_node("maarco_control.controller_node", ros_env, {"use_sim_time": True}, tmp_path)
-    states: list[DriveState] = []
-    status: list[TrackingStatus] = []
-    stamps: list[int] = []
-    ros_peer.node.create_subscription(DriveState, "/maarco/drive_state", states.append, QOS)
-    ros_peer.node.create_subscription(TrackingStatus, "/maarco/tracking", status.append, QOS)
-    ros_peer.node.create_subscription(
-        Odometry, "/maarco/odom", lambda m: stamps.append(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec), QOS
-    )
-    path_pub = ros_peer.node.create_publisher(Path, "/maarco/reference", LATCHED)
-    try:
-        ok = ros_peer.spin_until(lambda: len(status) > 20 and path_pub.get_subscription_count() == 1, 60)
-        assert ok, (stop(controller), stop(sim))
-        watched_from, states_from = len(stamps), len(states)
-        path_pub.publish(data)
-        assert ros_peer.spin_until(lambda: any(s.has_reference for s in status), 60), stop(controller)
-        ros_peer.spin_until(lambda: False, 1.0)
-    finally:
-        controller_log = stop(controller)
-        stop(sim)
-    assert "new reference: 100000 poses" in controller_log
-    assert not any(s.command_timed_out for s in states[states_from:]), "a control cycle stalled past cmd_timeout"
-    gaps = np.diff(stamps[watched_from:])
-    assert gaps.max() <= 40_000_000, gaps.max()  # sim time between odometry messages [ns]

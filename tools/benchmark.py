@@ -88,6 +88,36 @@ def integrator_accuracy() -> None:
         print(f"  {dt * 1e3:>5.1f} ms{closed_error:>30.1e}{open_error:>34.1e}")
 
 
+def path_ingest() -> None:
+    """What the controller's worker spends on a Path: decoding its bytes and building the spline,
+    against rclpy's conversion of the message (what the control loop used to pay)."""
+    from geometry_msgs.msg import PoseStamped
+    from nav_msgs.msg import Path
+    from rclpy.serialization import deserialize_message, serialize_message
+
+    from maarco_control.conversions import reference_from_path_bytes
+
+    print("path ingest (the controller's worker thread; rclpy's message conversion for comparison)")
+    print(f"  {'poses':>8}{'decode + spline':>17}{'rclpy deserialize':>19}")
+    for count in (1_000, 10_000, 100_000):
+        path = Path()
+        path.header.frame_id = "odom"
+        for k in range(count):
+            pose = PoseStamped()
+            pose.header.frame_id = "odom"
+            pose.header.stamp.sec, pose.header.stamp.nanosec = divmod(1_000_000_000 + 1_000_000 * k, 10**9)
+            pose.pose.position.x, pose.pose.orientation.w = 1e-4 * k, 1.0
+            path.poses.append(pose)
+        data = serialize_message(path)
+        start = time.perf_counter()
+        reference_from_path_bytes(data)
+        ours = time.perf_counter() - start
+        start = time.perf_counter()
+        deserialize_message(data, Path)
+        theirs = time.perf_counter() - start
+        print(f"  {count:>8}{ours * 1e3:>14.1f} ms{theirs * 1e3:>16.1f} ms")
+
+
 def wall_times(run_once: Callable[[TwinConfig], RunTiming], config: TwinConfig, repeats: int) -> list[float]:
     """The scenario loop's wall times [s] of `repeats` runs, each to its own bag, fastest first."""
     assert config.bag is not None
@@ -129,6 +159,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     libraries()
     integrator_accuracy()
+    path_ingest()
     if not args.libraries:
         scenarios(args.repeats)
     return 0

@@ -30,11 +30,12 @@ class Reference:
         self.times = np.asarray(times, dtype=float)
         self.etas = np.asarray(etas, dtype=float)
         self._breaks = self.times.tolist()
-        # Per segment k and DOF: the cubic's coefficients (c3, c2, c1, c0), highest power first.
-        self._segments: list[list[tuple[float, float, float, float]]] = []
-        if len(self.times) >= 2:
-            c = CubicSpline(self.times, self.etas, axis=0, bc_type="not-a-knot").c  # (4, N-1, 6)
-            self._segments = [[tuple(c[:, k, i].tolist()) for i in range(6)] for k in range(c.shape[1])]
+        # The cubic's coefficients (c3, c2, c1, c0) per segment and DOF, (4, N-1, 6); each segment's
+        # as plain floats once it is first sampled (a long Path has many that are never used).
+        self._coefficients = (
+            CubicSpline(self.times, self.etas, axis=0, bc_type="not-a-knot").c if len(self.times) >= 2 else None
+        )
+        self._segments: dict[int, list[list[float]]] = {}
 
     @classmethod
     def from_poses(cls, times: Sequence[float] | Array, positions: Array, quaternions: Array) -> Reference:
@@ -91,7 +92,10 @@ class Reference:
             return self.etas[-1].copy(), np.zeros(6), np.zeros(6)
         k = bisect.bisect_right(breaks, t) - 1
         dt = t - breaks[k]
-        segment = self._segments[k]
+        segment = self._segments.get(k)
+        if segment is None:
+            assert self._coefficients is not None
+            segment = self._segments[k] = self._coefficients[:, k, :].T.tolist()
         position = [((c3 * dt + c2) * dt + c1) * dt + c0 for c3, c2, c1, c0 in segment]
         velocity = [(3.0 * c3 * dt + 2.0 * c2) * dt + c1 for c3, c2, c1, _ in segment]
         acceleration = [6.0 * c3 * dt + 2.0 * c2 for c3, c2, _, _ in segment]
