@@ -17,8 +17,9 @@ QOS = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST, reliability=Reliab
 
 def test_a_100000_pose_path_in_realtime_stalls_no_control_cycle(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
     """The Path is decoded and interpolated off the control loop: the simulator never times its
-    command out, the odometry keeps its sim-time grid, and the new reference takes over. The Path is serialized before the nodes start, so that building it does not load
-    the machine while the run is watched."""
+    command out, the odometry keeps its sim-time grid, and the new reference takes over. The Path
+    is serialized before the nodes start, so that building it does not load the machine while the
+    run is watched."""
     from rclpy.serialization import serialize_message
 
     from maarco_msgs.msg import DriveState
