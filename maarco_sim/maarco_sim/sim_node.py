@@ -34,21 +34,16 @@ from visualization_msgs.msg import MarkerArray
 
 from maarco_msgs.msg import DriveCommand, DriveState
 from maarco_ros import names, qos
-from maarco_ros.diagnostics import diagnostic_array
 from maarco_ros.parameters import DeclaredParameters
-from maarco_ros.ros_time import from_ros_time, seconds_to_ns, to_ros_time
+from maarco_ros.ros_time import from_ros_time, seconds_to_ns
 from maarco_ros.runtime import run_node
 from maarco_ros.wire import WireError, decode_drive_command
-from maarco_sim.conversions import SENSOR_TOPICS, serialized_readings, serialized_state, serialized_static_tf
-from maarco_sim.frames import SENSORS, FrameNames
-from maarco_sim.health import SimulatorHealth
-from maarco_sim.markers import MARKER_PERIOD_NS, vehicle_markers
+from maarco_sim.conversions import SENSOR_TOPICS
 from maarco_sim.model import ActuatorDynamics, NonFiniteStateError, VehicleModel, VehicleParams
+from maarco_sim.outputs import SimulatorOutputs
 from maarco_sim.parameters import ACTUATOR_DYNAMICS_KEYS, SIM_NODE_PARAMETERS
-from maarco_sim.sensors import SensorConfig, SensorSuite
 from maarco_sim.simulator import Simulator
 from maarco_sim.stepping import Decision, SteppingPolicy
-from maarco_sim.urdf import robot_description
 
 LOCKSTEP_TICK_MAX = 0.05  # wall [s]: the lockstep watchdog runs at least this often
 SENSOR_MESSAGES: dict[str, type] = {
@@ -86,32 +81,23 @@ class SimNode(Node):
             last_publish=time.monotonic(),
         )
         self.parameters.on_change["paused"] = self.on_paused
+        self.outputs = SimulatorOutputs(self.sim, p, p["time_mode"], time.monotonic())
         self.odom_pub = self.create_publisher(Odometry, names.ODOM, qos.PUBLISH)
-        self.state_pub = self.create_publisher(DriveState, names.DRIVE_STATE, qos.PUBLISH)
-        self.clock_pub = self.create_publisher(Clock, names.CLOCK, qos.PUBLISH) if p["publish_clock"] else None
-        self.frames = FrameNames(p["world_frame"], p["body_frame"])
-        self.publish_tf = p["publish_tf"]
-        self.tf_pub = self.create_publisher(TFMessage, names.TF, qos.PUBLISH) if self.publish_tf else None
-        self.tf_static_pub = self.create_publisher(TFMessage, names.TF_STATIC, qos.LATCHED)
-        mounts = {sensor: p[f"{sensor}_mount"] for sensor in SENSORS}
-        self.tf_static_pub.publish(
-            serialized_static_tf(to_ros_time(self.sim.time_ns), params.d_hd, mounts, self.frames)
-        )
-        self.sensors = SensorSuite(self.sim.model, SensorConfig.from_parameters(p), self.sim.time_ns)
-        self.sim.observers.append(self.sensors.observe)
-        self.health = SimulatorHealth(self.sim, p["time_mode"], time.monotonic())
-        self.diagnostics_pub = self.create_publisher(DiagnosticArray, names.DIAGNOSTICS, qos.PUBLISH)
-        self.markers_pub = self.create_publisher(MarkerArray, names.MARKERS, qos.PUBLISH)
-        self.next_markers_ns = self.sim.time_ns
-        self.surface_z = p["surface_z"]
-        self.create_publisher(String, names.ROBOT_DESCRIPTION, qos.LATCHED).publish(
-            String(data=robot_description(params, mounts, self.frames))
-        )
-        self.sensor_pubs = {
-            topic: self.create_publisher(SENSOR_MESSAGES[msgtype], topic, qos.PUBLISH)
-            for sensor, (topic, msgtype, _) in SENSOR_TOPICS.items()
-            if p[f"{sensor}_rate"] > 0
-        }
+        self.publishers_by_topic = {  # what SimulatorOutputs.step gives, by topic
+            names.ODOM: self.odom_pub,
+            names.DRIVE_STATE: self.create_publisher(DriveState, names.DRIVE_STATE, qos.PUBLISH),
+            names.DIAGNOSTICS: self.create_publisher(DiagnosticArray, names.DIAGNOSTICS, qos.PUBLISH),
+            names.MARKERS: self.create_publisher(MarkerArray, names.MARKERS, qos.PUBLISH),
+            **{topic: self.create_publisher(SENSOR_MESSAGES[msgtype], topic, qos.PUBLISH)
+               for sensor, (topic, msgtype, _) in SENSOR_TOPICS.items() if p[f"{sensor}_rate"] > 0},
+        }  # fmt: skip
+        if p["publish_tf"]:
+            self.publishers_by_topic[names.TF] = self.create_publisher(TFMessage, names.TF, qos.PUBLISH)
+        if p["publish_clock"]:  # the node owns sim time
+            self.publishers_by_topic[names.CLOCK] = self.create_publisher(Clock, names.CLOCK, qos.PUBLISH)
+        latched = {names.TF_STATIC: TFMessage, names.ROBOT_DESCRIPTION: String}
+        for topic, _, data in self.outputs.static():
+            self.create_publisher(latched[topic], topic, qos.LATCHED).publish(data)
         # Messages go in and out serialized (raw): see maarco_ros.wire for why.
         self.create_subscription(DriveCommand, names.DRIVE_CMD, self.on_command, qos.SUBSCRIBE, raw=True)
         if p["time_mode"] == "lockstep":
@@ -175,30 +161,15 @@ class SimNode(Node):
             self.sim.time_ns += duration_ns
         if self.sim.timed_out and not was_timed_out:
             self.get_logger().warn("no valid drive command for cmd_timeout: thrust set to zero, ballast held")
-        self.health.stepped()
+        self.outputs.stepped()
         self.publish_state()
 
     def publish_state(self) -> None:
-        """The step's odometry first (the controller answers it), then drive state, /tf and clock."""
-        messages = serialized_state(self.sim, self.frames, self.publish_tf)
-        self.odom_pub.publish(messages.odom)
-        self.state_pub.publish(messages.drive_state)
-        if self.tf_pub is not None and messages.tf is not None:
-            self.tf_pub.publish(messages.tf)
-        for topic, _, data in serialized_readings(self.sensors.take(), self.frames):
-            self.sensor_pubs[topic].publish(data)
-        if self.sim.time_ns >= self.next_markers_ns:
-            self.next_markers_ns += MARKER_PERIOD_NS * (
-                (self.sim.time_ns - self.next_markers_ns) // MARKER_PERIOD_NS + 1
-            )
-            self.markers_pub.publish(
-                vehicle_markers(to_ros_time(self.sim.time_ns), self.sim, self.surface_z, self.frames)
-            )
-        if self.health.due():
-            statuses = self.health.report(time.monotonic(), self.policy.paused)
-            self.diagnostics_pub.publish(diagnostic_array(to_ros_time(self.sim.time_ns), statuses))
-        if self.clock_pub is not None:
-            self.clock_pub.publish(messages.clock)
+        """The step's messages, in the order of SimulatorOutputs.step (odometry first, clock last)."""
+        for topic, _, data in self.outputs.step(time.monotonic(), self.policy.paused):
+            publisher = self.publishers_by_topic.get(topic)
+            if publisher is not None:
+                publisher.publish(data)
         self.policy.published(time.monotonic())
 
 

@@ -1,0 +1,77 @@
+"""Everything the simulator publishes, serialized, in the order it publishes it: one place for
+sim_node and for headless runs, so that both write the same streams on the same schedule.
+
+Once: /tf_static and robot_description. After each step: odometry (the controller answers it), drive
+state, /tf, the sensors' readings of the step, the markers (10 Hz of sim time), /diagnostics (1 Hz),
+and /clock last.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from rclpy.serialization import serialize_message
+from std_msgs.msg import String
+
+from maarco_ros import names
+from maarco_ros.diagnostics import diagnostic_array
+from maarco_ros.ros_time import to_ros_time
+from maarco_sim.conversions import serialized_readings, serialized_state, serialized_static_tf
+from maarco_sim.frames import SENSORS, FrameNames
+from maarco_sim.health import SimulatorHealth
+from maarco_sim.markers import MARKER_PERIOD_NS, vehicle_markers
+from maarco_sim.sensors import SensorConfig, SensorSuite
+from maarco_sim.simulator import Simulator
+from maarco_sim.urdf import robot_description
+
+Message = tuple[str, int, bytes]  # topic (relative unless absolute), stamp [ns], serialized message
+
+
+class SimulatorOutputs:
+    """The messages of one simulator, from its resolved sim_node parameters `p`; attaches the
+    sensors to it."""
+
+    def __init__(self, sim: Simulator, p: Mapping[str, Any], mode: str, wall_now: float) -> None:
+        self.sim = sim
+        self.frames = FrameNames(p["world_frame"], p["body_frame"])
+        self.publish_tf = p["publish_tf"]
+        self.surface_z = p["surface_z"]
+        self.mounts = {sensor: p[f"{sensor}_mount"] for sensor in SENSORS}
+        self.sensors = SensorSuite(sim.model, SensorConfig.from_parameters(p), sim.time_ns)
+        sim.observers.append(self.sensors.observe)
+        self.health = SimulatorHealth(sim, mode, wall_now)
+        self.next_markers_ns = sim.time_ns
+
+    def static(self) -> list[Message]:
+        """/tf_static and robot_description (both latched), stamped with the start."""
+        sim, stamp = self.sim, to_ros_time(self.sim.time_ns)
+        params = sim.model.params
+        urdf = String(data=robot_description(params, self.mounts, self.frames))
+        return [
+            (names.TF_STATIC, sim.time_ns, serialized_static_tf(stamp, params.d_hd, self.mounts, self.frames)),
+            (names.ROBOT_DESCRIPTION, sim.time_ns, serialize_message(urdf)),
+        ]
+
+    def stepped(self) -> None:
+        """After each step the simulator advanced (the health report counts them)."""
+        self.health.stepped()
+
+    def step(self, wall_now: float, paused: bool) -> list[Message]:
+        """What the current state publishes, in order."""
+        sim = self.sim
+        t = sim.time_ns
+        stamp = to_ros_time(t)
+        state = serialized_state(sim, self.frames, self.publish_tf)
+        out: list[Message] = [(names.ODOM, t, state.odom), (names.DRIVE_STATE, t, state.drive_state)]
+        if state.tf is not None:
+            out.append((names.TF, t, state.tf))
+        out += serialized_readings(self.sensors.take(), self.frames)
+        if t >= self.next_markers_ns:
+            self.next_markers_ns += MARKER_PERIOD_NS * ((t - self.next_markers_ns) // MARKER_PERIOD_NS + 1)
+            out.append((names.MARKERS, t, serialize_message(vehicle_markers(stamp, sim, self.surface_z, self.frames))))
+        if self.health.due():
+            statuses = self.health.report(wall_now, paused)
+            out.append((names.DIAGNOSTICS, t, serialize_message(diagnostic_array(stamp, statuses))))
+        out.append((names.CLOCK, t, state.clock))
+        return out
