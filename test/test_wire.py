@@ -76,7 +76,16 @@ def test_drive_state_and_clock(frame_id: str) -> None:
 def test_tracking_status(frame_id: str) -> None:
     six = [[float(10 * k + i) for i in range(6)] for k in range(7)]
     fields = wire.TrackingFields(
-        *six[:3], 0.5, -0.25, *six[3:], [1.0, 2.0, 3.0, 4.0], [False, True, True, False], True, False, 9.75
+        *six[:3],
+        0.5,
+        -0.25,
+        *six[3:],
+        [1.0, 2.0, 3.0, 4.0],
+        [False, True, True, False],
+        True,
+        False,
+        9.75,
+        TrackingStatus.MODE_WRENCH,
     )
     msg = deserialize_message(wire.encode_tracking_status((3, 4), frame_id, fields), TrackingStatus)
     arrays = [msg.desired_pose, msg.desired_velocity, msg.pose_error, msg.composite_error, msg.commanded_wrench]
@@ -84,6 +93,7 @@ def test_tracking_status(frame_id: str) -> None:
     assert (msg.position_error_norm, msg.heading_error, msg.reference_time) == (0.5, -0.25, 9.75)
     assert msg.drive_command.tolist() == [1.0, 2.0, 3.0, 4.0] and msg.saturated == [False, True, True, False]
     assert (msg.allocation_singular, msg.has_reference, msg.header.frame_id) == (True, False, frame_id)
+    assert msg.mode == TrackingStatus.MODE_WRENCH == 4
 
 
 def test_malformed_bytes_are_a_clear_error() -> None:
@@ -195,3 +205,19 @@ def test_path_decodes_as_rclpy_writes_it_and_a_cut_one_is_rejected() -> None:
     assert decoded.quaternions_wxyz == [(0.6, 0.0, 0.0, 0.8)] * len(FRAMES)
     with pytest.raises(wire.WireError, match="cut short"):
         wire.decode_path(data[:-9])
+
+
+@pytest.mark.parametrize("frame_id", FRAMES)
+def test_path_encodes_as_rclpy_reads_it(frame_id: str) -> None:
+    from nav_msgs.msg import Path
+
+    poses = wire.PathPoses(frame_id, [1_500_000_000 + k for k in range(3)], [(0.5 * k, -0.25, -1.0) for k in range(3)],
+                           [(0.6, 0.0, 0.0, 0.8)] * 3)  # fmt: skip
+    data = wire.encode_path(poses)
+    path = deserialize_message(data, Path)
+    assert (path.header.frame_id, path.header.stamp.sec, path.header.stamp.nanosec) == (frame_id, 1, 500_000_000)
+    assert [p.header.stamp.nanosec for p in path.poses] == [500_000_000 + k for k in range(3)]
+    assert {p.header.frame_id for p in path.poses} == {frame_id}
+    assert [(p.pose.position.x, p.pose.position.y, p.pose.position.z) for p in path.poses] == poses.positions
+    assert {(p.pose.orientation.w, p.pose.orientation.z) for p in path.poses} == {(0.6, 0.8)}
+    assert wire.decode_path(data) == poses

@@ -62,6 +62,9 @@ RECORDED_TOPICS = {
     absolute(names.MARKERS): "visualization_msgs/msg/MarkerArray",
     absolute(names.REFERENCE_MARKER): "visualization_msgs/msg/MarkerArray",
     absolute(names.ROBOT_DESCRIPTION): "std_msgs/msg/String",
+    absolute(names.GOAL_POSE): "geometry_msgs/msg/PoseStamped",
+    absolute(names.CMD_VEL): "geometry_msgs/msg/Twist",
+    absolute(names.CMD_WRENCH): "geometry_msgs/msg/WrenchStamped",
     **{absolute(topic): msgtype for topic, msgtype, _ in SENSOR_TOPICS.values()},
     names.CLOCK: "rosgraph_msgs/msg/Clock",
 }

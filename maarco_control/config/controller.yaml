@@ -23,4 +23,10 @@
     k_gain: [10.0, 10.0, 10.0, 1.0, 1.0, 1.0]      # each > 0 [N s/m, N m s/rad]
     odom_timeout: 1.0                              # > 0 [s]
     position_error_warn: 0.1                       # > 0 [m]
+    max_speed: 0.2                                 # > 0 [m/s]
+    max_angular_rate: 0.2                          # > 0 [rad/s]
+    goal_min_duration: 1.0                         # > 0 [s]
+    goal_turn_distance: 0.05                       # >= 0 [m]
+    goal_sample_period: 0.1                        # >= 0.001 [s]
+    input_timeout: 0.5                             # > 0 [s]
     wait_for_reference: false                      # true or false

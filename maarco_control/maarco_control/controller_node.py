@@ -2,46 +2,56 @@
 
 Subscribes  odom       (nav_msgs/Odometry)
             reference  (nav_msgs/Path, reliable + transient-local: a late controller still gets it)
-Publishes   drive_cmd  (maarco_msgs/DriveCommand, stamped with the odometry it answers)
+            goal_pose  (geometry_msgs/PoseStamped, odom: a minimum-jerk plan to it, published on reference)
+            cmd_vel    (geometry_msgs/Twist, body FLU: surge, heave, yaw rate; held input_timeout)
+            cmd_wrench (geometry_msgs/WrenchStamped, body: allocated only, held input_timeout)
+Publishes   reference  (the plans to goals; latched)
+            drive_cmd  (maarco_msgs/DriveCommand, stamped with the odometry it answers)
             tracking   (maarco_msgs/TrackingStatus)
             /diagnostics (diagnostic_msgs/DiagnosticArray, 1 Hz of sim time: maarco_control.health)
             reference_marker (visualization_msgs/MarkerArray, latched: the reference as a line strip)
 
 Parameters: `maarco_control.parameters.CONTROLLER_NODE_PARAMETERS` (docs/parameters.md).
 Runs on sim time (use_sim_time) at control_rate: it answers odometry whose stamp is at least one
-control period after the last one answered (in lockstep, every odometry message, once). Until a
-reference comes it holds station, or with `wait_for_reference` answers nothing: the latest
-odometry is then answered as soon as the reference arrives (a scenario run starts on its reference
-even if the Path is delivered after the first odometry).
+control period after the last one answered (in lockstep, every odometry message, once). Until the
+first input comes it holds station, or with `wait_for_reference` answers nothing: the latest
+odometry is then answered as soon as the input arrives (a scenario run starts on its reference
+even if the Path is delivered after the first odometry). The newest input wins: a Path, a goal,
+cmd_vel or cmd_wrench replaces whatever the controller followed before (maarco_control.tracker).
+Bad input on any of them is a WARN naming the problem, and the previous input is kept.
 """
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, Twist, WrenchStamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from visualization_msgs.msg import MarkerArray
 
-from maarco_control.conversions import marker_points, serialized_outputs
+from maarco_control import inputs
+from maarco_control.conversions import marker_points, plan_path_bytes, serialized_outputs
+from maarco_control.goal_planner import GoalLimits, plan_to_goal
 from maarco_control.health import ControllerHealth
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.reference_builder import ReferenceBuilder
-from maarco_control.tracker import Tracker
+from maarco_control.tracker import Mode, Tracker
 from maarco_msgs.msg import DriveCommand, TrackingStatus
 from maarco_ros import names, qos
 from maarco_ros.diagnostics import diagnostic_array
 from maarco_ros.parameters import DeclaredParameters
 from maarco_ros.ros_time import from_ros_time, to_ros_time
 from maarco_ros.runtime import run_node
-from maarco_ros.wire import WireError, decode_odometry
+from maarco_ros.wire import PathPoses, WireError, decode_odometry
 from maarco_sim.markers import reference_marker
 from maarco_sim.model import VehicleModel, VehicleParams
-from maarco_sim.model.kinematics import euler_from_quaternion
+from maarco_sim.model.kinematics import Array, euler_from_quaternion, jacobian
 
 WATCHDOG_PERIOD = 0.25  # wall [s]
 REFERENCE_POLL = 0.01  # wall [s]: how often a reference the worker built is looked for
@@ -56,7 +66,14 @@ class ControllerNode(Node):
         self.odom_timeout = p["odom_timeout"]
         self.wait_for_reference = p["wait_for_reference"]
         self.unanswered: bytes | None = None  # the latest odometry while waiting for a reference
-        self.tracker = Tracker(VehicleModel(VehicleParams.from_mapping(p)), p["lambda_gain"], p["k_gain"])
+        model = VehicleModel(VehicleParams.from_mapping(p))
+        self.tracker = Tracker(model, p["lambda_gain"], p["k_gain"], p["input_timeout"])
+        self.max_speed, self.max_angular_rate = p["max_speed"], p["max_angular_rate"]
+        self.goal_limits = GoalLimits(p["max_speed"], p["max_angular_rate"], p["goal_min_duration"],
+                                      p["goal_turn_distance"], p["goal_sample_period"])  # fmt: skip
+        self.latest: tuple[int, Array, Array] | None = None  # the newest odometry: stamp [ns], eta, nu
+        self.own_plan: bytes | None = None  # the goal plan this node published on reference
+        self.warned: dict[str, float] = {}  # per kind of rejected input: when last shown (wall)
         self.cmd_pub = self.create_publisher(DriveCommand, names.DRIVE_CMD, qos.PUBLISH)
         self.status_pub = self.create_publisher(TrackingStatus, names.TRACKING, qos.PUBLISH)
         self.health = ControllerHealth(self.tracker, p["position_error_warn"])
@@ -68,15 +85,81 @@ class ControllerNode(Node):
         # control loop (a 100,000-pose Path takes seconds); on_reference_poll installs the result.
         self.create_subscription(Path, names.REFERENCE, self.on_reference, qos.LATCHED, raw=True)
         self.reference_builder = ReferenceBuilder(names.WORLD_FRAME)
+        self.plan_pub = self.create_publisher(Path, names.REFERENCE, qos.LATCHED)
+        self.create_subscription(PoseStamped, names.GOAL_POSE, self.on_goal, qos.SUBSCRIBE)
+        self.create_subscription(Twist, names.CMD_VEL, self.on_cmd_vel, qos.INPUT)
+        self.create_subscription(WrenchStamped, names.CMD_WRENCH, self.on_cmd_wrench, qos.INPUT)
         self.create_timer(REFERENCE_POLL, self.on_reference_poll, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.last_answered_ns: int | None = None
         self.last_odom_wall: float | None = None  # the watchdog is armed by the first odometry
         self.odom_lost = False
         self.create_timer(WATCHDOG_PERIOD, self.on_watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))  # wall time
-        self.get_logger().info(f"controller at {rate} Hz, waiting for odometry and a reference Path")
+        self.get_logger().info(f"controller at {rate} Hz, waiting for odometry and a reference Path, goal or command")
 
     def on_reference(self, data: bytes) -> None:
-        self.reference_builder.submit(data)
+        if data != self.own_plan:  # a goal's plan is installed when it is made, not when it comes back
+            self.reference_builder.submit(data)
+
+    def on_goal(self, msg: PoseStamped) -> None:
+        """Plan from the newest odometry to the goal, follow the plan and publish it on reference."""
+        p, q = msg.pose.position, msg.pose.orientation
+        try:
+            goal = inputs.goal_pose(msg.header.frame_id, (p.x, p.y, p.z), (q.x, q.y, q.z, q.w), names.WORLD_FRAME)
+            if self.latest is None:
+                raise inputs.InvalidInputError("no odometry yet to plan from")
+        except inputs.InvalidInputError as error:
+            self.reject("goal_pose", error)
+            return
+        stamp_ns, eta, nu = self.latest
+        plan = plan_to_goal(stamp_ns * 1e-9, eta, jacobian(eta) @ nu, goal, self.goal_limits)
+        self.own_plan, reference, poses = plan_path_bytes(plan, names.WORLD_FRAME)
+        self.tracker.set_reference(reference, Mode.GOAL)
+        self.plan_pub.publish(self.own_plan)
+        self.publish_reference_marker(poses)
+        x, y, z = goal[:3]
+        self.get_logger().info(
+            f"goal ({x:.3f}, {y:.3f}, {z:.3f}) m, yaw {goal[5]:.3f} rad: {len(plan.legs)} legs, "
+            f"{plan.duration:.2f} s, ending at t = {reference.end_time:.3f} s"
+        )
+
+    def reject(self, topic: str, error: Exception) -> None:
+        problem = str(error).split(":")[0]  # the kind of problem, without the values
+        self.warn_at_most_every_second(f"rejected {topic}: {error}; keeping the previous input", f"{topic} {problem}")
+
+    def warn_at_most_every_second(self, text: str, kind: str) -> None:
+        """A WARN, shown at most once per wall second for each kind of problem: a stream of bad
+        inputs does not flood the console, and every different problem is shown."""
+        now = time.monotonic()
+        if now - self.warned.get(kind, -math.inf) >= 1.0:
+            self.warned[kind] = now
+            self.get_logger().warn(text)
+
+    def on_cmd_vel(self, msg: Twist) -> None:
+        """Follow a body velocity (surge, heave, yaw rate) for input_timeout of sim time."""
+        linear, angular = msg.linear, msg.angular
+        try:
+            velocity, notes = inputs.body_velocity((linear.x, linear.y, linear.z), (angular.x, angular.y, angular.z),
+                                                   self.max_speed, self.max_angular_rate)  # fmt: skip
+            if self.latest is None:
+                raise inputs.InvalidInputError("no odometry yet")
+        except inputs.InvalidInputError as error:
+            self.reject("cmd_vel", error)
+            return
+        for note in notes:
+            self.warn_at_most_every_second(f"cmd_vel: {note}", f"cmd_vel {note.split()[0]}")
+        self.tracker.command_velocity(self.latest[0] * 1e-9, velocity)
+
+    def on_cmd_wrench(self, msg: WrenchStamped) -> None:
+        """Allocate a body wrench, bypassing the tracking law, for input_timeout of sim time."""
+        f, m = msg.wrench.force, msg.wrench.torque
+        try:
+            wrench = inputs.body_wrench(msg.header.frame_id, (f.x, f.y, f.z), (m.x, m.y, m.z), names.BODY_FRAME)
+            if self.latest is None:
+                raise inputs.InvalidInputError("no odometry yet")
+        except inputs.InvalidInputError as error:
+            self.reject("cmd_wrench", error)
+            return
+        self.tracker.command_wrench(self.latest[0] * 1e-9, wrench)
 
     def on_reference_poll(self) -> None:
         """Install what the worker has built: the newest valid reference; a WARN for each rejected."""
@@ -85,9 +168,8 @@ class ControllerNode(Node):
                 self.get_logger().warn(f"rejected reference Path: {built.error}; keeping the previous reference")
                 continue
             reference, poses = built.reference, built.poses
-            self.tracker.set_reference(reference)
-            stamp = to_ros_time(poses.stamps_ns[0])
-            self.markers_pub.publish(reference_marker(stamp, poses.frame_id, marker_points(poses.positions)))
+            self.tracker.set_reference(reference, Mode.PATH)
+            self.publish_reference_marker(poses)
             self.get_logger().info(
                 f"new reference: {len(poses.stamps_ns)} poses from t = {reference.start_time:.3f} s "
                 f"to {reference.end_time:.3f} s"
@@ -96,33 +178,38 @@ class ControllerNode(Node):
             data, self.unanswered = self.unanswered, None
             self.on_odometry(data)
 
+    def publish_reference_marker(self, poses: PathPoses) -> None:
+        stamp = to_ros_time(poses.stamps_ns[0])
+        self.markers_pub.publish(reference_marker(stamp, poses.frame_id, marker_points(poses.positions)))
+
     def destroy_node(self) -> None:
         self.reference_builder.close()
         super().destroy_node()  # type: ignore[no-untyped-call]
 
     def on_odometry(self, data: bytes) -> None:
         self.last_odom_wall = time.monotonic()  # (held odometry counts: it is not lost)
-        if self.wait_for_reference and not self.tracker.has_reference:
-            self.unanswered = data
-            return
         try:
             msg = decode_odometry(data)
         except WireError as error:
             self.get_logger().warn(f"rejected odometry: {error}", throttle_duration_sec=1.0)
             return
         stamp_ns = from_ros_time(*msg.stamp)
-        if self.odom_lost:
-            self.odom_lost = False
-            self.get_logger().info("odometry is back: commanding again")
-        last = self.last_answered_ns
-        if last is not None and stamp_ns != last and stamp_ns - last < self.period_ns * 0.999:
-            return  # not yet due at control_rate (the same stamp again is answered: a re-published step)
         x, y, z, w = msg.orientation_xyzw
         eta = np.array([*msg.position, *euler_from_quaternion([w, x, y, z])])
         nu = np.array(msg.twist)
         if not (np.all(np.isfinite(eta)) and np.all(np.isfinite(nu))):
             self.get_logger().warn("ignored odometry with non-finite values", throttle_duration_sec=1.0)
             return
+        self.latest = (stamp_ns, eta, nu)
+        if self.wait_for_reference and not self.tracker.has_reference:
+            self.unanswered = data
+            return
+        if self.odom_lost:
+            self.odom_lost = False
+            self.get_logger().info("odometry is back: commanding again")
+        last = self.last_answered_ns
+        if last is not None and stamp_ns != last and stamp_ns - last < self.period_ns * 0.999:
+            return  # not yet due at control_rate (the same stamp again is answered: a re-published step)
         step = self.tracker.update(stamp_ns * 1e-9, eta, nu)
         if not np.all(np.isfinite(step.u)):
             self.get_logger().error("control law gave non-finite commands; not commanding", throttle_duration_sec=1.0)

@@ -1,5 +1,6 @@
 """Between the controller's library types and its messages, for the node and for headless runs
-alike: a nav_msgs/Path to a `Reference`, a `ControlStep` to DriveCommand and TrackingStatus."""
+alike: a nav_msgs/Path to a `Reference` and a goal's plan to a Path, a `ControlStep` to
+DriveCommand and TrackingStatus."""
 
 from __future__ import annotations
 
@@ -7,11 +8,19 @@ import math
 
 import numpy as np
 
+from maarco_control.goal_planner import GoalPlan
 from maarco_control.reference import InvalidReferenceError, Reference
 from maarco_control.tracker import ControlStep, Tracker
 from maarco_ros import names
 from maarco_ros.ros_time import Stamp
-from maarco_ros.wire import PathPoses, TrackingFields, decode_path, encode_drive_command, encode_tracking_status
+from maarco_ros.wire import (
+    PathPoses,
+    TrackingFields,
+    decode_path,
+    encode_drive_command,
+    encode_path,
+    encode_tracking_status,
+)
 
 
 def reference_from_path_bytes(data: bytes, world_frame: str = names.WORLD_FRAME) -> tuple[Reference, PathPoses]:
@@ -24,6 +33,20 @@ def reference_from_path_bytes(data: bytes, world_frame: str = names.WORLD_FRAME)
     reference = Reference.from_poses(times, np.array(poses.positions).reshape(-1, 3),
                                      np.array(poses.quaternions_wxyz).reshape(-1, 4))  # fmt: skip
     return reference, poses
+
+
+def plan_path_bytes(plan: GoalPlan, world_frame: str = names.WORLD_FRAME) -> tuple[bytes, Reference, PathPoses]:
+    """A goal's plan as a serialized nav_msgs/Path (stamps rounded to the nanosecond), and the
+    reference and poses that Path gives: what is followed is exactly what is published and recorded."""
+    poses = PathPoses(
+        world_frame,
+        [round(t * 1e9) for t in plan.times.tolist()],
+        [(x, y, z) for x, y, z in plan.positions.tolist()],
+        [(w, x, y, z) for w, x, y, z in plan.quaternions.tolist()],
+    )
+    data = encode_path(poses)
+    reference, decoded = reference_from_path_bytes(data, world_frame)
+    return data, reference, decoded
 
 
 MAX_MARKER_POINTS = 2000  # a long Path is drawn with every n-th pose
@@ -66,4 +89,5 @@ def tracking_fields(step: ControlStep, tracker: Tracker) -> TrackingFields:
         allocation_singular=allocation.singular,
         has_reference=step.has_reference,
         reference_time=step.time - reference.start_time if reference is not None else 0.0,
+        mode=int(step.mode),
     )

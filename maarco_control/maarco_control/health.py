@@ -1,6 +1,6 @@
 """The controller's health, as /diagnostics reports it (ROS-free), once per second of sim time:
 
-`maarco: controller`: whether a reference is active, finished or missing, the tracking errors, and
+`maarco: controller`: what it follows (a Path, a goal's plan, cmd_vel, cmd_wrench or nothing), the tracking errors, and
 the steps with a singular allocation or a saturated drive; WARN when the position error exceeds
 `position_error_warn` or the allocation was singular in the interval.
 """
@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import math
 
-from maarco_control.tracker import ControlStep, Tracker
+from maarco_control.tracker import ControlStep, Mode, Tracker
+from maarco_control.velocity_reference import VelocityReference
 from maarco_sim.health import REPORT_PERIOD_NS, Status
 
 
@@ -24,6 +25,20 @@ class ControllerHealth:
         self.singular = 0
         self.saturated = 0
 
+    def state(self, step: ControlStep) -> str:
+        """What the controller is doing, in words."""
+        reference = self.tracker.reference
+        if step.mode == Mode.HOLD:
+            return "holding station" if step.has_reference else "no input yet: holding station"
+        if step.mode == Mode.WRENCH:
+            return "allocating cmd_wrench (tracking law bypassed)"
+        if isinstance(reference, VelocityReference):
+            return "following cmd_vel" if reference.active else "cmd_vel timed out: holding the reached pose"
+        source = "goal_pose plan" if step.mode == Mode.GOAL else "reference Path"
+        if reference is not None and step.time > reference.end_time:
+            return f"{source} finished: holding its last pose"
+        return f"tracking the {source}"
+
     def update(self, time_ns: int, step: ControlStep) -> Status | None:
         """After each control cycle at time_ns; the status of the last second when one is due."""
         error = math.hypot(*step.law.error[:3].tolist())
@@ -34,13 +49,7 @@ class ControllerHealth:
             self.next_report_ns = time_ns + REPORT_PERIOD_NS
         if time_ns < self.next_report_ns:
             return None
-        reference = self.tracker.reference
-        if not step.has_reference or reference is None:
-            state = "no reference: holding station"
-        elif step.time > reference.end_time:
-            state = "reference finished: holding its last pose"
-        else:
-            state = "tracking the reference"
+        state = self.state(step)
         problems = []
         if self.worst_error > self.position_error_warn:
             problems.append(f"position error {self.worst_error:.3g} m over {self.position_error_warn:g} m")

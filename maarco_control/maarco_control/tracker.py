@@ -1,22 +1,47 @@
-"""The tracking controller of one vehicle: reference + law + allocation, one call per control cycle.
+"""The tracking controller of one vehicle: its inputs, the law and the allocation, one call per
+control cycle.
 
     from maarco_control.tracker import Tracker
     tracker = Tracker(VehicleModel())            # the controller's own model of the plant
     tracker.set_reference(Reference.from_poses(times, positions, quaternions))
     step = tracker.update(t, eta, nu)           # step.u = [T_L, T_R, b_L, b_R] [N]
 
-With no reference yet it holds the first pose it is given (station keeping).
+What it follows is its `mode` (the same numbers as maarco_msgs/TrackingStatus.MODE_*):
+
+- HOLD: station keeping on the first pose it is given, before any input, or where the vehicle was
+  when a wrench command timed out;
+- PATH, GOAL: a `Reference` (a Path it was sent, or the plan to a goal pose);
+- VELOCITY: a `VelocityReference` moved by velocity commands (which holds its pose once they time out);
+- WRENCH: a body wrench, only allocated (the law is bypassed), until it times out.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import enum
+import math
+
+import numpy as np
 
 from maarco_control.allocation import Allocation, allocate
 from maarco_control.law import DEFAULT_K, DEFAULT_LAMBDA, LawOutput, TrackingLaw
+from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.reference import Reference
+from maarco_control.velocity_reference import BodyVelocity, VelocityReference
 from maarco_sim.model import VehicleModel
 from maarco_sim.model.kinematics import Array
+
+DEFAULT_INPUT_TIMEOUT: float = CONTROLLER_NODE_PARAMETERS.default("input_timeout")  # [s]
+
+
+class Mode(enum.IntEnum):
+    """What the tracker follows (maarco_msgs/TrackingStatus.MODE_*)."""
+
+    HOLD = 0
+    PATH = 1
+    GOAL = 2
+    VELOCITY = 3
+    WRENCH = 4
 
 
 @dataclasses.dataclass(frozen=True)
@@ -25,9 +50,10 @@ class ControlStep:
 
     time: float  # [s]
     desired: tuple[Array, Array, Array]  # eta_d, eta_d_dot, eta_d_ddot
-    law: LawOutput
+    law: LawOutput  # in WRENCH mode: the commanded wrench, with zero errors
     allocation: Allocation
-    has_reference: bool  # False while holding station without a reference
+    has_reference: bool  # False until the first input (holding station on the first pose)
+    mode: Mode
 
     @property
     def u(self) -> Array:
@@ -36,30 +62,67 @@ class ControlStep:
 
 
 class Tracker:
-    """Stateful controller: keeps the current reference (or station-keeping pose)."""
+    """Stateful controller: keeps the current input (or the station-keeping pose)."""
 
     def __init__(
         self,
         model: VehicleModel,
         lambda_gain: float | tuple[float, ...] | Array = DEFAULT_LAMBDA,
         k_gain: float | tuple[float, ...] | Array = DEFAULT_K,
+        input_timeout: float = DEFAULT_INPUT_TIMEOUT,
     ) -> None:
+        """input_timeout [s] (sim time): how long a velocity or wrench command stays in force."""
         self.model = model
         self.law = TrackingLaw(model, lambda_gain, k_gain)
-        self.reference: Reference | None = None
+        self.input_timeout = input_timeout
+        self.reference: Reference | VelocityReference | None = None
         self.has_reference = False
+        self.mode = Mode.HOLD
+        self.wrench = np.zeros(6)
+        self.wrench_time = -math.inf
 
-    def set_reference(self, reference: Reference) -> None:
-        """Replace the reference at once."""
+    def set_reference(self, reference: Reference, mode: Mode = Mode.PATH) -> None:
+        """Follow a reference (a Path's, or a goal's plan) from now on."""
         self.reference = reference
         self.has_reference = True
+        self.mode = mode
+
+    def command_velocity(self, time: float, velocity: BodyVelocity) -> None:
+        """A velocity command at time [s]; the first starts from the pose of the next update."""
+        if self.mode != Mode.VELOCITY:
+            self.reference = None  # the next update starts a VelocityReference at the vehicle's pose
+            self.mode = Mode.VELOCITY
+        self.has_reference = True
+        self._velocity_command = (time, velocity)
+        if isinstance(self.reference, VelocityReference):
+            self.reference.command(time, velocity)
+
+    def command_wrench(self, time: float, wrench: Array) -> None:
+        """A body wrench [X, Y, Z, K, M, N] [N, N m] at time [s], to be allocated until it times out."""
+        self.wrench = np.asarray(wrench, dtype=float).copy()
+        self.wrench_time = time
+        self.has_reference = True
+        self.mode = Mode.WRENCH
 
     def update(self, t: float, eta: Array, nu: Array) -> ControlStep:
         """Commands for the state (eta [m, rad] in odom, nu [m/s, rad/s] in base_link) at t [s]."""
+        coeff = self.model.coeff
+        d_hd = self.model.params.d_hd
+        if self.mode == Mode.WRENCH:
+            if t - self.wrench_time <= self.input_timeout:
+                allocation = allocate(self.wrench, eta[3], eta[4], d_hd, coeff.thrust_max, coeff.ballast_max)
+                zeros = np.zeros(6)
+                law = LawOutput(tau=self.wrench.copy(), error=zeros, error_rate=zeros, composite_error=zeros)
+                desired = (np.asarray(eta, dtype=float).copy(), np.zeros(6), np.zeros(6))
+                return ControlStep(t, desired, law, allocation, self.has_reference, self.mode)
+            self.mode, self.reference = Mode.HOLD, Reference.hold(eta, t)
         if self.reference is None:
-            self.reference = Reference.hold(eta, t)
+            if self.mode == Mode.VELOCITY:
+                self.reference = VelocityReference(t, eta, self.input_timeout)
+                self.reference.command(*self._velocity_command)
+            else:
+                self.reference = Reference.hold(eta, t)
         desired = self.reference.sample(t)
         law = self.law.body_form(eta, nu, *desired)
-        coeff = self.model.coeff
-        allocation = allocate(law.tau, eta[3], eta[4], self.model.params.d_hd, coeff.thrust_max, coeff.ballast_max)
-        return ControlStep(t, desired, law, allocation, self.has_reference)
+        allocation = allocate(law.tau, eta[3], eta[4], d_hd, coeff.thrust_max, coeff.ballast_max)
+        return ControlStep(t, desired, law, allocation, self.has_reference, self.mode)

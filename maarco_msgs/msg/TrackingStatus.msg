@@ -33,7 +33,16 @@ bool[4] saturated
 # True when |cos(pitch) cos(roll)| < 0.1 and the damped least-squares allocation was used.
 bool allocation_singular
 
-# True once a valid reference Path has been received; false while holding the start pose.
+# True once the first input (a valid Path, goal, cmd_vel or cmd_wrench) has been received; false
+# while holding the start pose.
 bool has_reference
 # Time since the start of the current reference (negative before it starts). [s]
 float64 reference_time
+
+# What the controller follows: one of the MODE_ constants.
+uint8 MODE_HOLD = 0      # station keeping: before any input, or after a cmd_wrench timed out
+uint8 MODE_PATH = 1      # a Path received on reference
+uint8 MODE_GOAL = 2      # the minimum-jerk plan to a goal_pose (also published on reference)
+uint8 MODE_VELOCITY = 3  # cmd_vel (holding the reached pose once it times out)
+uint8 MODE_WRENCH = 4    # cmd_wrench, allocated only (the tracking law is bypassed)
+uint8 mode

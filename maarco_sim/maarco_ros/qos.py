@@ -23,3 +23,8 @@ RECORD = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_ALL, reliability=Reli
 
 # What a bag player offers for a recorded, non-latched topic.
 PLAY = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
+
+# The controller's direct inputs (goal_pose, cmd_vel, cmd_wrench): best effort, so that they match
+# any publisher, reliable (RViz, Foxglove, teleop_twist_keyboard) or best effort (sensor-style
+# teleops); on one machine nothing is lost either way.
+INPUT = QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.BEST_EFFORT)

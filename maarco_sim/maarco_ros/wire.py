@@ -88,6 +88,7 @@ TRACKING_STATUS = (
     Field("allocation_singular", "bool"),
     Field("has_reference", "bool"),
     Field("reference_time", "float64"),
+    Field("mode", "uint8"),
 )
 TRANSFORM_STAMPED = (
     *HEADER,
@@ -301,6 +302,7 @@ class TrackingFields(NamedTuple):
     allocation_singular: bool
     has_reference: bool
     reference_time: float  # [s] since the reference's start
+    mode: int  # TrackingStatus.MODE_*
 
 
 def encode_tracking_status(stamp: Stamp, frame_id: str, fields: TrackingFields) -> bytes:
@@ -311,7 +313,7 @@ def encode_tracking_status(stamp: Stamp, frame_id: str, fields: TrackingFields) 
         stamp[0], stamp[1], len(frame), frame,
         *f.desired_pose, *f.desired_velocity, *f.pose_error, f.position_error_norm, f.heading_error,
         *f.composite_error, *f.commanded_wrench, *f.realised_wrench, *f.unrealised_wrench, *f.drive_command,
-        *f.saturated, f.allocation_singular, f.has_reference, f.reference_time,
+        *f.saturated, f.allocation_singular, f.has_reference, f.reference_time, f.mode,
     )  # fmt: skip
 
 
@@ -397,6 +399,33 @@ _POSE = struct.Struct("<7d")
 _TIME = struct.Struct("<iI")
 _LENGTH = struct.Struct("<I")
 _MIN_POSE_BYTES = 8 + 4 + 1 + 56  # stamp, frame_id length, its NUL, 7 doubles
+
+
+def encode_path(poses: PathPoses) -> bytes:
+    """nav_msgs/Path stamped with its first pose (every pose in the Path's frame)."""
+    frame = poses.frame_id.encode()
+    stamp = poses.stamps_ns[0] if poses.stamps_ns else 0
+    header = _header_bytes(stamp, frame)
+    chunks = [CDR_LE, header, bytes(-len(header) % 4), _LENGTH.pack(len(poses.stamps_ns))]
+    offset = sum(len(c) for c in chunks) - len(CDR_LE)
+    for stamp_ns, position, (qw, qx, qy, qz) in zip(poses.stamps_ns, poses.positions, poses.quaternions_wxyz,
+                                                    strict=True):  # fmt: skip
+        chunks.append(bytes(-offset % 4))
+        offset += -offset % 4
+        header = _header_bytes(stamp_ns, frame)
+        chunks.append(header)
+        offset += len(header)
+        chunks.append(bytes(-offset % 8))
+        offset += -offset % 8
+        chunks.append(_POSE.pack(*position, qx, qy, qz, qw))
+        offset += 56
+    return b"".join(chunks)
+
+
+def _header_bytes(stamp_ns: int, frame: bytes) -> bytes:
+    """A std_msgs/Header at a 4-aligned offset: stamp, frame_id length (NUL included), frame_id, NUL."""
+    sec, nanosec = divmod(stamp_ns, 1_000_000_000)
+    return _TIME.pack(sec, nanosec) + _LENGTH.pack(len(frame) + 1) + frame + b"\x00"
 
 
 def decode_path(data: bytes) -> PathPoses:
