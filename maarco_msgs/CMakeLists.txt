@@ -8,6 +8,7 @@ find_package(geometry_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/DriveCommand.msg"
+  "msg/DriveFaults.msg"
   "msg/DriveState.msg"
   "msg/TrackingStatus.msg"
   DEPENDENCIES std_msgs geometry_msgs

@@ -313,3 +313,35 @@ def test_markers_and_a_robot_description_whose_links_are_those_of_tf_static(ros_
     links = {link.get("name") for link in ET.fromstring(descriptions[0].data).iter("link")}
     under_body = {t.child_frame_id for t in static[0].transforms if t.header.frame_id == "base_link"}
     assert links == {"base_link"} | under_body
+
+
+def test_an_injected_fault_acts_and_shows_in_drive_state_and_as_a_diagnostics_error(ros_peer: RosPeer, ros_env,
+                                                                                    tmp_path) -> None:  # type: ignore[no-untyped-def]  # fmt: skip
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+
+    from maarco_msgs.msg import DriveFaults
+    from maarco_ros.qos import LATCHED
+
+    arrays: list[DiagnosticArray] = []
+    ros_peer.node.create_subscription(DiagnosticArray, "/diagnostics", arrays.append, QOS)
+    faults_pub = ros_peer.node.create_publisher(DriveFaults, "/maarco/faults", LATCHED)
+    bad, good = DriveFaults(), DriveFaults()
+    bad.thrust_efficiency = [2.0, 1.0]
+    good.thrust_efficiency, good.ballast_leak = [0.5, 1.0], [0.0, 1e-6]
+
+    def command(k: int) -> tuple[float, ...]:
+        if k in (5, 10):
+            faults_pub.publish(bad if k == 5 else good)
+        return (1.0, 1.0, 0.0, 0.0)
+
+    driver, log = _run(ros_peer, ros_env, tmp_path, command, 160)
+    ros_peer.spin_until(lambda: len(arrays) >= 2, 5)
+    last = driver.states[-1]
+    assert last.thrust_efficiency.tolist() == [0.5, 1.0] and last.ballast_leak.tolist() == [0.0, 1e-6]
+    assert (last.thrust_left, last.thrust_right) == (0.5, 1.0) and last.ballast_right < 0.0
+    drives = {s.name: s for s in arrays[-1].status}
+    left, right = drives["maarco: drive left"], drives["maarco: drive right"]
+    assert left.level == DiagnosticStatus.ERROR and left.message == "fault: thrust efficiency 0.5"
+    assert right.level == DiagnosticStatus.ERROR and right.message == "fault: ballast leak 1e-06 m^3/s"
+    assert "rejected faults: thrust_efficiency must be in [0, 1], got 2.0" in log
+    assert "faults injected at t = " in log and "left: thrust efficiency 0.5; right: ballast leak" in log

@@ -22,3 +22,13 @@ bool command_timed_out
 
 # Commands rejected since start because a value was not finite (NaN or infinite).
 uint32 rejected_commands
+
+# Faults injected into each drive, [left, right] (sim_node's `faults` topic; the controller is not told).
+# Factor on the thrust the drive gives [-]: 1 healthy, 0 no thrust.
+float64[2] thrust_efficiency
+# The screw does not turn: no thrust.
+bool[2] drive_stopped
+# The ballast fill is frozen: the ballast force stays where it was when the fault came.
+bool[2] ballast_stuck
+# Water leaking into the drum [m^3/s]: the ballast force falls by rho g times this per second. 0 = none.
+float64[2] ballast_leak

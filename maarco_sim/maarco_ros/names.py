@@ -13,6 +13,7 @@ TRACKING = "tracking"  # maarco_msgs/TrackingStatus, controller
 REFERENCE = "reference"  # nav_msgs/Path, latched, from the user, the orchestrator or a goal's plan
 GOAL_POSE = "goal_pose"  # geometry_msgs/PoseStamped, world frame: plan a minimum-jerk path to it
 CMD_VEL = "cmd_vel"  # geometry_msgs/Twist, body FLU: surge, heave and yaw rate to follow
+FAULTS = "faults"  # maarco_msgs/DriveFaults, latched: drive faults to inject into the simulator
 CMD_WRENCH = "cmd_wrench"  # geometry_msgs/WrenchStamped, body: allocated only (your own controller)
 IMU = "imu/data"  # sensor_msgs/Imu, frame imu_link
 PRESSURE = "pressure"  # sensor_msgs/FluidPressure, absolute [Pa], frame pressure_link

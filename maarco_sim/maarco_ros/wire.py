@@ -28,6 +28,9 @@ CDR_LE = b"\x00\x01\x00\x00"  # encapsulation: plain CDR, little endian
 CDR_BE = b"\x00\x00\x00\x00"
 
 
+DriveFaultFields = tuple[Sequence[float], Sequence[bool], Sequence[bool], Sequence[float]]
+
+
 class WireError(ValueError):
     """A serialized message that is not the expected type or is cut short."""
 
@@ -70,6 +73,10 @@ DRIVE_STATE = (
     *(Field(f"{name}_saturated", "bool") for name in _DRIVES),
     Field("command_timed_out", "bool"),
     Field("rejected_commands", "uint32"),
+    Field("thrust_efficiency", "float64", 2),
+    Field("drive_stopped", "bool", 2),
+    Field("ballast_stuck", "bool", 2),
+    Field("ballast_leak", "float64", 2),
 )
 CLOCK = (Field("clock.sec", "int32"), Field("clock.nanosec", "uint32"))
 TRACKING_STATUS = (
@@ -223,12 +230,16 @@ def encode_drive_state(
     saturated: Sequence[bool],
     command_timed_out: bool,
     rejected_commands: int,
+    faults: DriveFaultFields = ((1.0, 1.0), (False, False), (False, False), (0.0, 0.0)),
 ) -> bytes:
-    """maarco_msgs/DriveState: applied [N] and saturation flags in [T_L, T_R, b_L, b_R] order."""
+    """maarco_msgs/DriveState: applied [N] and saturation flags in [T_L, T_R, b_L, b_R] order, and
+    the injected faults [left, right]: thrust efficiency, stopped, ballast stuck, leak [m^3/s]."""
     packer, frame = _header_layout("maarco_msgs/msg/DriveState", frame_id)
+    efficiency, stopped, stuck, leak = faults
     return CDR_LE + packer.pack(
-        stamp[0], stamp[1], len(frame), frame, *applied, *saturated, command_timed_out, rejected_commands
-    )
+        stamp[0], stamp[1], len(frame), frame, *applied, *saturated, command_timed_out, rejected_commands,
+        *efficiency, *stopped, *stuck, *leak,
+    )  # fmt: skip
 
 
 def encode_stamped(msgtype: str, stamp: Stamp, frame_id: str, values: Sequence[Any]) -> bytes:

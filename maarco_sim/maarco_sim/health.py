@@ -4,7 +4,8 @@ of sim time, a status per component with a level, a message and key values.
 - `maarco: simulator`: the step rate and real-time factor over the last report interval, commands
   rejected, the mode; WARN while the command has timed out (thrust forced to zero).
 - `maarco: drive left` / `maarco: drive right`: applied thrust and ballast, the ballast's fill, the
-  steps in which the simulator clipped the command; WARN when it clipped in the interval.
+  steps in which the simulator clipped the command, the injected faults; WARN when it clipped in
+  the interval, ERROR while a fault is injected (maarco_sim.faults).
 """
 
 from __future__ import annotations
@@ -67,17 +68,24 @@ class SimulatorHealth:
             ("command timed out", str(sim.timed_out).lower()),
         ))]  # fmt: skip
         ballast_max = sim.model.coeff.ballast_max
-        for side, (thrust, ballast) in (("left", (0, 2)), ("right", (1, 3))):
+        for drive, side in enumerate(("left", "right")):
+            thrust, ballast = drive, 2 + drive
             clipped = self.clipped[thrust] + self.clipped[ballast]
             applied_b = sim.applied[ballast]
             fill = 0.5 - applied_b / (2.0 * ballast_max)  # lighter (b > 0) = emptier; neutral half full
+            faults = sim.faults.describe(drive)
+            if faults:
+                level, message = "ERROR", "fault: " + ", ".join(faults)
+            elif clipped:
+                level, message = "WARN", f"command clipped to the limits in {clipped} steps"
+            else:
+                level, message = "OK", "within limits"
             statuses.append(Status(
-                f"maarco: drive {side}",
-                "WARN" if clipped else "OK",
-                f"command clipped to the limits in {clipped} steps" if clipped else "within limits",
+                f"maarco: drive {side}", level, message,
                 (("thrust applied [N]", f"{sim.applied[thrust]:.4f}"), ("ballast applied [N]", f"{applied_b:.4f}"),
                  ("ballast fill [-]", f"{fill:.3f}"), ("thrust clipped [steps]", str(self.clipped[thrust])),
-                 ("ballast clipped [steps]", str(self.clipped[ballast]))),
+                 ("ballast clipped [steps]", str(self.clipped[ballast])),
+                 ("faults", ", ".join(faults) if faults else "none")),
             ))  # fmt: skip
         self.next_report_ns += REPORT_PERIOD_NS * max(1, (sim.time_ns - self.next_report_ns) // REPORT_PERIOD_NS + 1)
         self.window_start = (wall_now, sim.time_ns)

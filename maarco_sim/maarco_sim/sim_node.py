@@ -2,6 +2,7 @@
 `SteppingPolicy` (when to step and publish).
 
 Subscribes  drive_cmd   (maarco_msgs/DriveCommand)
+            faults      (maarco_msgs/DriveFaults, latched: faults to inject, from the next step; maarco_sim.faults)
 Publishes   odom        (nav_msgs/Odometry: pose in `odom`, twist in `base_link`, REP-103/105)
             drive_state (maarco_msgs/DriveState: what is applied after limits)
             /tf         (tf2_msgs/TFMessage: odom -> base_link, ground truth, every step; publish_tf)
@@ -32,13 +33,14 @@ from std_msgs.msg import String
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
-from maarco_msgs.msg import DriveCommand, DriveState
+from maarco_msgs.msg import DriveCommand, DriveFaults, DriveState
 from maarco_ros import names, qos
 from maarco_ros.parameters import DeclaredParameters
 from maarco_ros.ros_time import from_ros_time, seconds_to_ns
 from maarco_ros.runtime import run_node
 from maarco_ros.wire import WireError, decode_drive_command
 from maarco_sim.conversions import SENSOR_TOPICS
+from maarco_sim.faults import DriveFaults as Faults
 from maarco_sim.model import ActuatorDynamics, NonFiniteStateError, VehicleModel, VehicleParams
 from maarco_sim.outputs import SimulatorOutputs
 from maarco_sim.parameters import ACTUATOR_DYNAMICS_KEYS, SIM_NODE_PARAMETERS
@@ -100,6 +102,7 @@ class SimNode(Node):
             self.create_publisher(latched[topic], topic, qos.LATCHED).publish(data)
         # Messages go in and out serialized (raw): see maarco_ros.wire for why.
         self.create_subscription(DriveCommand, names.DRIVE_CMD, self.on_command, qos.SUBSCRIBE, raw=True)
+        self.create_subscription(DriveFaults, names.FAULTS, self.on_faults, qos.LATCHED)
         if p["time_mode"] == "lockstep":
             tick = min(p["control_period"], p["lockstep_timeout"] / 2, LOCKSTEP_TICK_MAX)
             self.create_timer(tick, self.on_lockstep_tick)
@@ -128,6 +131,25 @@ class SimNode(Node):
                 throttle_duration_sec=1.0,
             )
         self.apply(decision)
+
+    def on_faults(self, msg: DriveFaults) -> None:
+        try:
+            faults = Faults(
+                thrust_efficiency=tuple(msg.thrust_efficiency.tolist()),
+                drive_stopped=tuple(msg.drive_stopped),
+                ballast_stuck=tuple(msg.ballast_stuck),
+                ballast_leak=tuple(msg.ballast_leak.tolist()),
+            )
+        except ValueError as error:
+            self.get_logger().warn(f"rejected faults: {error}; keeping the previous ones")
+            return
+        self.sim.set_faults(faults)
+        described = [f"{side}: {', '.join(faults.describe(i))}" for i, side in enumerate(("left", "right"))
+                     if faults.describe(i)]  # fmt: skip
+        if described:
+            self.get_logger().warn(f"faults injected at t = {self.sim.time_ns * 1e-9:.3f} s: {'; '.join(described)}")
+        else:
+            self.get_logger().info(f"faults cleared at t = {self.sim.time_ns * 1e-9:.3f} s")
 
     def on_lockstep_tick(self) -> None:
         self.apply(self.policy.on_lockstep_tick(time.monotonic(), self.subscribers(), self.sim.time_ns))

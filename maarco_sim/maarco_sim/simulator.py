@@ -1,11 +1,13 @@
 """The simulated vehicle as the simulator node runs it, without ROS: held commands, limits,
-command timeout, actuator dynamics and the integrator, on an integer-nanosecond sim clock."""
+command timeout, actuator dynamics, injected drive faults and the integrator, on an
+integer-nanosecond sim clock."""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
 
+from maarco_sim.faults import HEALTHY, DriveFaults, FaultyDrives
 from maarco_sim.model import (
     ActuatorDynamics,
     Actuators,
@@ -47,6 +49,19 @@ class Simulator:
         self.rejected_commands = 0
         self.timed_out = False
         self.observers: list[Observer] = []  # called after every integrator step: the sensors
+        self.faults = HEALTHY
+        self._faulty: FaultyDrives | None = None  # None while healthy: the input goes through untouched
+        self._faulty_applied = [0.0, 0.0, 0.0, 0.0]
+
+    def set_faults(self, faults: DriveFaults) -> None:
+        """Inject faults (all healthy clears them), acting from the next step on."""
+        self.faults = faults
+        if not faults.active:
+            self._faulty = None
+            return
+        p = self.model.params
+        self._faulty = FaultyDrives(faults, self.applied, p.rho, p.g, self.model.coeff.ballast_max)
+        self._faulty_applied = self._faulty.apply(self.actuators.applied, 0.0)
 
     def command(self, u: list[float]) -> bool:
         """Hold a new command [T_L, T_R, b_L, b_R] [N], clipped to the limits; a non-finite one is
@@ -71,8 +86,11 @@ class Simulator:
         steps = max(1, math.ceil(duration_ns * 1e-9 / dt - 1e-9))
         h = duration_ns * 1e-9 / steps
         x = self._x
+        faulty = self._faulty
         for k in range(steps):
             u = self.actuators.update(self.command_u, h)
+            if faulty is not None:
+                u = self._faulty_applied = faulty.apply(u, h)
             x = self.integrator.step_list(x, u, h)
             if self.observers:
                 time_ns = self.time_ns + duration_ns * (k + 1) // steps
@@ -84,5 +102,5 @@ class Simulator:
 
     @property
     def applied(self) -> list[float]:
-        """The input the drives apply now [N]."""
-        return self.actuators.applied
+        """The input the drives apply now [N], faults included."""
+        return self._faulty_applied if self._faulty is not None else self.actuators.applied
