@@ -7,7 +7,9 @@
 - every scenario through the real nodes in lockstep over DDS with recording, and headless (best
   and median of `--repeats` runs): wall time, real-time factor and (lockstep) the wall time of
   one lockstep step (simulator -> controller -> simulator, the recorder taking every message),
-  also as a ratio to the ping-pong round trip; and headless with a 10 ms integrator step.
+  also as a ratio to the ping-pong round trip; and headless with a 10 ms integrator step;
+- realtime mode: sim seconds per wall second and the odometry's wall intervals (median, jitter,
+  worst), with every topic on and, as the baseline in the same run, without the sensors and /tf.
 `--libraries` runs the first two parts only.
 """
 
@@ -24,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 from pingpong import round_trip_ms  # tools/, beside this script
+from realtime_pacing import pacing  # tools/, beside this script
 
 from maarco_bringup_scripts.headless import run_headless
 from maarco_bringup_scripts.orchestrator import RunTiming, TwinConfig, run
@@ -152,6 +155,15 @@ def scenarios(repeats: int) -> None:
               f"{scenario.duration / statistics.median(walls):.0f}x median")  # fmt: skip
 
 
+def realtime() -> None:
+    print("realtime mode, 15 s of odometry timed as it arrives (sim_node + controller_node)")
+    print(f"  {'topics':<34}{'sim s / wall s':>15}{'interval':>10}{'jitter':>9}{'worst':>9}")
+    for surface, label in ((False, "without the sensors and /tf"), (True, "everything on")):
+        result = pacing(surface)
+        print(f"  {label:<34}{result.real_time_factor:>15.4f}{result.interval_ms:>7.2f} ms"
+              f"{result.jitter_ms:>6.2f} ms{result.worst_ms:>6.1f} ms")  # fmt: skip
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--libraries", action="store_true", help="only the library figures (no ROS)")
@@ -162,6 +174,7 @@ def main(argv: list[str] | None = None) -> int:
     path_ingest()
     if not args.libraries:
         scenarios(args.repeats)
+        realtime()
     return 0
 
 

@@ -11,8 +11,6 @@ from pathlib import Path
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
-MAARCO_TYPES = ("DriveCommand", "DriveState", "TrackingStatus")
-
 
 def maarco_msg_dir() -> Path:
     """The folder of maarco_msgs' `.msg` files: installed (ament prefixes), else the source tree."""
@@ -30,7 +28,6 @@ def typestore() -> Typestore:
     """Jazzy's types with maarco_msgs/msg/* added."""
     store = get_typestore(Stores.ROS2_JAZZY)
     msg_dir = maarco_msg_dir()
-    for name in MAARCO_TYPES:
-        text = (msg_dir / f"{name}.msg").read_text()
-        store.register(get_types_from_msg(text, f"maarco_msgs/msg/{name}"))
+    for path in sorted(msg_dir.glob("*.msg")):
+        store.register(get_types_from_msg(path.read_text(), f"maarco_msgs/msg/{path.stem}"))
     return store
