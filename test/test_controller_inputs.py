@@ -122,8 +122,8 @@ def test_cmd_wrench_is_allocated_and_a_bad_one_keeps_the_previous(ros_peer: RosP
     node = ros_peer.node
     commands: list[DriveCommand] = []
     status: list[TrackingStatus] = []
-    node.create_subscription(DriveCommand, "/maarco/drive_cmd", commands.append, QOS)
-    node.create_subscription(TrackingStatus, "/maarco/tracking", status.append, QOS)
+    command_sub = node.create_subscription(DriveCommand, "/maarco/drive_cmd", commands.append, QOS)
+    status_sub = node.create_subscription(TrackingStatus, "/maarco/tracking", status.append, QOS)
     odom_pub = node.create_publisher(Odometry, "/maarco/odom", QOS)
     wrench_pub = node.create_publisher(WrenchStamped, "/maarco/cmd_wrench", 10)
     controller = start_node("maarco_control.controller_node", ros_env, {"use_sim_time": False}, tmp_path)
@@ -149,7 +149,13 @@ def test_cmd_wrench_is_allocated_and_a_bad_one_keeps_the_previous(ros_peer: RosP
         ros_peer.spin_until(lambda: False, 0.3)  # delivered before the next odometry
 
     try:
-        matched = lambda: odom_pub.get_subscription_count() == 1 and wrench_pub.get_subscription_count() == 1  # noqa: E731
+        pubs, subs = (odom_pub, wrench_pub), (command_sub, status_sub)
+
+        def matched() -> bool:
+            return all(p.get_subscription_count() == 1 for p in pubs) and all(
+                s.get_publisher_count() == 1 for s in subs
+            )
+
         assert ros_peer.spin_until(matched, 30), stop(controller)
         send_odometry(1, 0)
         send_wrench("base_link", (2.0, 0.0, 0.5), (0.02, 0.0, -0.05))

@@ -31,6 +31,7 @@ from maarco_ros.names import absolute
 from maarco_ros.ros_time import seconds_to_ns, to_ros_time
 from maarco_sim.markers import reference_marker
 from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleParams
+from maarco_sim.model.realism import RealismSettings
 from maarco_sim.outputs import SimulatorOutputs
 from maarco_sim.parameters import ACTUATOR_DYNAMICS_KEYS, SIM_NODE_PARAMETERS
 from maarco_sim.simulator import Simulator
@@ -46,9 +47,8 @@ def run_headless(config: TwinConfig) -> RunTiming:
         parameters[f"/**/{CONTROLLER_NODE_PARAMETERS.node}"]["ros__parameters"]
     )
     plant = VehicleModel(VehicleParams.from_mapping(sim_params))
-    tracker = Tracker(
-        VehicleModel(VehicleParams.from_mapping(ctrl_params)), ctrl_params["lambda_gain"], ctrl_params["k_gain"]
-    )
+    tracker = Tracker(VehicleModel(VehicleParams.from_mapping(ctrl_params)), ctrl_params["lambda_gain"],
+                      ctrl_params["k_gain"], ctrl_params["input_timeout"])  # fmt: skip
     dynamics = ActuatorDynamics(**{key: sim_params[key] for key in ACTUATOR_DYNAMICS_KEYS})
     writer = BagWriter(config.bag, config.storage)
     try:
@@ -96,6 +96,7 @@ def run_headless(config: TwinConfig) -> RunTiming:
             reference=reference,
             actuator_dynamics=dynamics,
             cmd_timeout=sim_params["cmd_timeout"],
+            realism=RealismSettings.from_mapping(sim_params),
         )
         return RunTiming(startup_s=started - launch, loop_s=time.monotonic() - started)
     finally:

@@ -19,6 +19,7 @@ from maarco_control.scenarios import PATH_RATE, Scenario
 from maarco_control.tracker import ControlStep, Tracker
 from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleState
 from maarco_sim.model.kinematics import Array, quaternion_from_euler
+from maarco_sim.model.realism import RealismSettings
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 from maarco_sim.simulator import Simulator
 
@@ -53,12 +54,14 @@ def run_closed_loop(
     reference: Reference | None = None,
     actuator_dynamics: ActuatorDynamics | None = None,
     cmd_timeout: float = SIM_NODE_PARAMETERS.default("cmd_timeout"),
+    realism: RealismSettings | None = None,
 ) -> ClosedLoopLog:
     """Run the scenario to its end; `on_step` sees every control cycle (e.g. to write a bag)
-    before its command is applied. The reference defaults to the scenario sampled at PATH_RATE."""
+    before its command is applied. The reference defaults to the scenario sampled at PATH_RATE;
+    `realism` switches on the real vehicle's effects in the plant (docs/realism.md)."""
     tracker.set_reference(reference or scenario_reference(scenario, start_time))
     period_ns = round(1e9 / control_rate)
-    sim = Simulator(plant, np.zeros(6), round(start_time * 1e9), integrator_dt, cmd_timeout, actuator_dynamics)
+    sim = Simulator(plant, np.zeros(6), round(start_time * 1e9), integrator_dt, cmd_timeout, actuator_dynamics, realism)
     cycles = round(scenario.duration * control_rate)
     log = ClosedLoopLog()
     for k in range(cycles + 1):

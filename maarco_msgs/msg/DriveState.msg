@@ -32,3 +32,7 @@ bool[2] drive_stopped
 bool[2] ballast_stuck
 # Water leaking into the drum [m^3/s]: the ballast force falls by rho g times this per second. 0 = none.
 float64[2] ballast_leak
+
+# Water in each drum, [left, right], 0 empty to 1 full (0.5 neutral): the state with water_ballast,
+# else what the ideal ballast force stands for (0.5 - ballast / (2 ballast_max)).
+float64[2] ballast_fill

@@ -79,6 +79,12 @@ class FaultyDrives:
         self.leak_rate = [rho * g * q for q in faults.ballast_leak]  # [N/s]
         self.ballast_max = ballast_max
 
+    def thrusts(self, u: list[float]) -> list[float]:
+        """u with the thrust faults applied and the ballast as commanded (with water ballast the
+        stuck fills and the leaks act on the water itself)."""
+        f = self.faults
+        return [0.0 if f.drive_stopped[i] else u[i] * f.thrust_efficiency[i] for i in (0, 1)] + list(u[2:])
+
     def apply(self, u: list[float], h: float) -> list[float]:
         """The input [N] the faulty drives give for the healthy input u over the step h [s]."""
         f = self.faults

@@ -67,12 +67,11 @@ class SimulatorHealth:
             ("rejected commands", str(sim.rejected_commands)),
             ("command timed out", str(sim.timed_out).lower()),
         ))]  # fmt: skip
-        ballast_max = sim.model.coeff.ballast_max
         for drive, side in enumerate(("left", "right")):
             thrust, ballast = drive, 2 + drive
             clipped = self.clipped[thrust] + self.clipped[ballast]
             applied_b = sim.applied[ballast]
-            fill = 0.5 - applied_b / (2.0 * ballast_max)  # lighter (b > 0) = emptier; neutral half full
+            fill = sim.fills[drive]
             faults = sim.faults.describe(drive)
             if faults:
                 level, message = "ERROR", "fault: " + ", ".join(faults)

@@ -16,6 +16,8 @@ from maarco_sim.parameter_table import ParameterSpec, ParameterTable
 from maarco_sim.sensors import STREAMS, SensorConfig
 
 TimeMode = Literal["lockstep", "realtime"]
+# What each preset switches on of the real vehicle (docs/realism.md); off in default and paper.
+REALISM_PRESETS: dict[str, dict[str, Any]] = {"realistic": {"water_ballast": True}}
 # Default sensor mounts [x, y, z, roll, pitch, yaw] in base_link: the IMU at the CM, the pressure port
 # on top of the console, the DVL below it looking down along -z, the GPS antenna on a 20 cm mast.
 SENSOR_MOUNTS = ((0.0,) * 6, (0.05, 0.0, 0.06, 0.0, 0.0, 0.0), (0.0, 0.0, -0.08, 0.0, 0.0, 0.0),
@@ -176,6 +178,54 @@ SIM_NODE_PARAMETERS = ParameterTable(
             maximum=180.0,
         ),
         ParameterSpec(
+            "water_ballast",
+            "bool",
+            False,
+            "",
+            "ballast as water in the drums: its mass, CG shift and inertia, and pumps of finite flow "
+            "(docs/realism.md); false: the paper's ideal ballast force",
+        ),
+        _seconds("fill_time_constant", 0.5, "water_ballast: the pump's time constant toward the target fill (assumed)"),
+        ParameterSpec(
+            "pump_flow_max",
+            "double",
+            5e-5,
+            "m^3/s",
+            "water_ballast: the pump's largest flow, in or out (3 L/min; assumed)",
+            minimum=0.0,
+            minimum_exclusive=True,
+        ),
+        ParameterSpec(
+            "initial_fill",
+            "double_array",
+            (0.5, 0.5),
+            "-",
+            "water_ballast: each drum's fill at the start, [left, right], 0 empty to 1 full (0.5 neutral)",
+            minimum=0.0,
+            maximum=1.0,
+            length=2,
+        ),
+        ParameterSpec(
+            "current_mean",
+            "double_array",
+            (0.0, 0.0, 0.0),
+            "m/s",
+            "the water current's mean velocity in the world frame [x, y, z]; settable at run time",
+            length=3,
+            runtime=True,
+        ),
+        ParameterSpec(
+            "current_sigma",
+            "double_array",
+            (0.0, 0.0, 0.0),
+            "m/s",
+            "standard deviation of the current's Ornstein-Uhlenbeck fluctuation per axis (0: constant)",
+            minimum=0.0,
+            length=3,
+        ),
+        _seconds("current_time_constant", 10.0, "time constant of the current's fluctuation"),
+        ParameterSpec("current_seed", "integer", 0, "-", "seed of the current's fluctuation", minimum=0),
+        ParameterSpec(
             "paused",
             "bool",
             False,
@@ -184,7 +234,7 @@ SIM_NODE_PARAMETERS = ParameterTable(
             runtime=True,
         ),
     ],
-    VEHICLE_PARAMETERS.presets,
+    {name: {**overrides, **REALISM_PRESETS.get(name, {})} for name, overrides in VEHICLE_PARAMETERS.presets.items()},
 )
 """Every parameter of sim_node."""
 

@@ -42,6 +42,7 @@ from maarco_ros.wire import WireError, decode_drive_command
 from maarco_sim.conversions import SENSOR_TOPICS
 from maarco_sim.faults import DriveFaults as Faults
 from maarco_sim.model import ActuatorDynamics, NonFiniteStateError, VehicleModel, VehicleParams
+from maarco_sim.model.realism import RealismSettings
 from maarco_sim.outputs import SimulatorOutputs
 from maarco_sim.parameters import ACTUATOR_DYNAMICS_KEYS, SIM_NODE_PARAMETERS
 from maarco_sim.simulator import Simulator
@@ -70,7 +71,9 @@ class SimNode(Node):
             integrator_dt=p["integrator_dt"],
             cmd_timeout=p["cmd_timeout"],
             actuator_dynamics=ActuatorDynamics(**{key: p[key] for key in ACTUATOR_DYNAMICS_KEYS}),
+            realism=RealismSettings.from_mapping(p),
         )
+        self.parameters.on_change["current_mean"] = self.on_current_mean
         self.policy = SteppingPolicy(
             mode=p["time_mode"],
             period_ns=seconds_to_ns(p["control_period"]),
@@ -156,6 +159,14 @@ class SimNode(Node):
 
     def on_realtime_tick(self) -> None:
         self.apply(self.policy.on_realtime_tick(time.monotonic(), self.subscribers(), self.sim.time_ns))
+
+    def on_current_mean(self, mean: list[float]) -> None:
+        if self.sim.current is None:
+            self.get_logger().warn("current_mean set at run time, but the simulator was started without realism: "
+                                   "start it with a current_mean or current_sigma (or preset realistic)")  # fmt: skip
+            return
+        self.sim.current.set_mean(mean)
+        self.get_logger().info(f"current mean now {list(mean)} m/s")
 
     def on_paused(self, paused: bool) -> None:
         self.get_logger().info("paused: sim time held" if paused else "resumed")

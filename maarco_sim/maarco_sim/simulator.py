@@ -7,6 +7,8 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
+import numpy as np
+
 from maarco_sim.faults import HEALTHY, DriveFaults, FaultyDrives
 from maarco_sim.model import (
     ActuatorDynamics,
@@ -16,7 +18,10 @@ from maarco_sim.model import (
     VehicleState,
     clip_command,
 )
+from maarco_sim.model.current import Current
 from maarco_sim.model.kinematics import Array
+from maarco_sim.model.realism import RealismSettings
+from maarco_sim.model.water_ballast import WaterBallastIntegrator, WaterBallastModel
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 
 Observer = Callable[[int, list[float], list[float]], None]  # (time [ns], state list [p, q, nu], applied u [N])
@@ -33,7 +38,10 @@ class Simulator:
         integrator_dt: float = SIM_NODE_PARAMETERS.default("integrator_dt"),
         cmd_timeout: float = SIM_NODE_PARAMETERS.default("cmd_timeout"),
         actuator_dynamics: ActuatorDynamics | None = None,
+        realism: RealismSettings | None = None,
     ) -> None:
+        """The paper's model, or with `realism` active the real vehicle's effects it switches on
+        (maarco_sim.model.water_ballast: the state then also holds the drums' water [m^3])."""
         if not (math.isfinite(cmd_timeout) and cmd_timeout > 0.0):
             raise ValueError(f"cmd_timeout must be a positive number of seconds, got {cmd_timeout!r}")
         self.model = model
@@ -41,6 +49,15 @@ class Simulator:
         self.actuators = Actuators(model.coeff, actuator_dynamics)
         self.state = VehicleState.from_pose(initial_pose)
         self._x = self.state.as_list()
+        self.realism = realism if realism is not None else RealismSettings()
+        self._realistic: WaterBallastIntegrator | None = None  # None: the paper's integrator
+        self.current: Current | None = None
+        if self.realism.active:
+            plant = WaterBallastModel(model, self.realism.pumps, water=self.realism.water_ballast)
+            self._realistic = WaterBallastIntegrator(plant, integrator_dt)
+            fills = self.realism.initial_fill if self.realism.water_ballast else (0.5, 0.5)
+            self._x += [fill * plant.v_cyl for fill in fills]
+            self.current = Current(self.realism.current)
         self.time_ns = start_time_ns
         self.cmd_timeout_ns = round(cmd_timeout * 1e9)
         self.command_u = [0.0, 0.0, 0.0, 0.0]  # clipped, held
@@ -87,11 +104,15 @@ class Simulator:
         h = duration_ns * 1e-9 / steps
         x = self._x
         faulty = self._faulty
+        realistic = self._realistic
         for k in range(steps):
             u = self.actuators.update(self.command_u, h)
-            if faulty is not None:
-                u = self._faulty_applied = faulty.apply(u, h)
-            x = self.integrator.step_list(x, u, h)
+            if realistic is not None:
+                x = self._realistic_step(realistic, x, u, h)
+            else:
+                if faulty is not None:
+                    u = self._faulty_applied = faulty.apply(u, h)
+                x = self.integrator.step_list(x, u, h)
             if self.observers:
                 time_ns = self.time_ns + duration_ns * (k + 1) // steps
                 for observe in self.observers:
@@ -100,7 +121,39 @@ class Simulator:
         self.state = VehicleState.from_list(x)
         self.time_ns += duration_ns
 
+    def _realistic_step(
+        self, integrator: WaterBallastIntegrator, x: list[float], u: list[float], h: float
+    ) -> list[float]:
+        """One step of the real vehicle's model: the current held over it, then stepped."""
+        assert self.current is not None
+        faulty, plant = self._faulty, integrator.plant
+        stuck, leak = (False, False), (0.0, 0.0)
+        if faulty is not None:
+            if plant.water:  # the water itself sticks or leaks; the thrust faults act on u
+                u = faulty.thrusts(u)
+                stuck, leak = faulty.faults.ballast_stuck, faulty.faults.ballast_leak
+            else:
+                u = faulty.apply(u, h)
+        self._faulty_applied = u
+        y = integrator.step_list(x, u, h, self.current.velocity, stuck, leak)
+        self.current.step(h)
+        return y
+
+    @property
+    def fills(self) -> list[float]:
+        """Each drum's water, 0 empty to 1 full: the state with water ballast, else what the ideal
+        ballast force stands for (neutral half full, lighter emptier)."""
+        if self._realistic is not None and self._realistic.plant.water:
+            return [v / self._realistic.plant.v_cyl for v in self._x[13:15]]
+        ballast_max = self.model.coeff.ballast_max
+        return [0.5 - b / (2.0 * ballast_max) for b in self.applied[2:]]
+
     @property
     def applied(self) -> list[float]:
-        """The input the drives apply now [N], faults included."""
+        """The input the drives apply now [N], faults included; with water ballast the ballast is
+        the drums' static net buoyancy -rho g (V_i - V_cyl / 2)."""
+        realistic = self._realistic
+        if realistic is not None and realistic.plant.water:
+            thrusts = self._faulty_applied[:2] if self._faulty is not None else self.actuators.applied[:2]
+            return [*thrusts, *realistic.plant.ballast_forces(np.array(self._x[13:15])).tolist()]
         return self._faulty_applied if self._faulty is not None else self.actuators.applied

@@ -51,7 +51,7 @@ class VehicleState:
 
     @classmethod
     def from_list(cls, x: list[float]) -> VehicleState:
-        return cls(np.array(x[:3]), np.array(x[3:7]), np.array(x[7:]))
+        return cls(np.array(x[:3]), np.array(x[3:7]), np.array(x[7:13]))  # (water fills may follow)
 
 
 class Integrator:

@@ -16,10 +16,11 @@ from typing import Any, Literal, get_args
 
 from maarco_sim.parameter_table import ParameterError, ParameterSpec, ParameterTable, load_ros_parameters
 
-Preset = Literal["default", "paper"]
+Preset = Literal["default", "paper", "realistic"]
 PRESETS: dict[str, dict[str, Any]] = {
     "default": {},
     "paper": {"z_b": 0.0},  # the CB at the CM, as the paper: pitch is then unstable in surge
+    "realistic": {},  # the vehicle's figures are the default's; sim_node's realism switches go on
 }
 assert tuple(PRESETS) == get_args(Preset)
 
@@ -122,7 +123,8 @@ class VehicleParams:
 
     @classmethod
     def preset(cls, name: str) -> VehicleParams:
-        """A named parameter set: `default` (z_b = 1 cm) or `paper` (z_b = 0, as the paper)."""
+        """A named parameter set: `default` (z_b = 1 cm), `paper` (z_b = 0, as the paper) or
+        `realistic` (the default's figures: the realism switches are sim_node's)."""
         try:
             return cls(**PRESETS[name])
         except KeyError:

@@ -1,0 +1,43 @@
+"""Which of the real vehicle's effects the simulator runs (docs/realism.md), ROS-free: every one a
+separate switch, all off in the `default` and `paper` presets (the paper's code path then runs
+untouched, bit for bit) and on in `realistic`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from typing import Any
+
+from maarco_sim.model.current import CurrentSettings
+from maarco_sim.model.water_ballast import PumpSettings
+
+
+@dataclasses.dataclass(frozen=True)
+class RealismSettings:
+    """The switches and figures of sim_node's realism parameters."""
+
+    water_ballast: bool = False  # ballast as water in the drums (mass, CG, inertia, pumps)
+    pumps: PumpSettings = dataclasses.field(default_factory=PumpSettings)
+    initial_fill: tuple[float, float] = (0.5, 0.5)  # [-] of each drum, with water_ballast
+    current: CurrentSettings = dataclasses.field(default_factory=CurrentSettings)
+
+    @property
+    def active(self) -> bool:
+        """Anything beyond the paper's model is on."""
+        return self.water_ballast or self.current.active
+
+    @classmethod
+    def from_mapping(cls, p: Mapping[str, Any]) -> RealismSettings:
+        """From sim_node's resolved parameters (SIM_NODE_PARAMETERS.resolve)."""
+        return cls(
+            water_ballast=bool(p["water_ballast"]),
+            pumps=PumpSettings(p["fill_time_constant"], p["pump_flow_max"]),
+            initial_fill=(float(p["initial_fill"][0]), float(p["initial_fill"][1])),
+            current=CurrentSettings(
+                mean=tuple(p["current_mean"]),
+                sigma=tuple(p["current_sigma"]),
+                time_constant=float(p["current_time_constant"]),
+                seed=int(p["current_seed"]),
+            ),
+        )
