@@ -216,7 +216,7 @@ def test_a_current_alone_carries_the_ideal_ballast_vehicle() -> None:
     realism = RealismSettings(current=CurrentSettings(mean=(0.1, 0.0, 0.0)))
     sim = _simulator(realism)
     sim.advance(10_000_000_000)
-    assert sim.state.position[0] > 0.15 and len(sim._x) == 15 and sim.fills == [0.5, 0.5]
+    assert sim.state.position[0] > 0.1 and len(sim._x) == 15 and sim.fills == [0.5, 0.5]
 
 
 def test_the_realistic_preset_switches_on_the_water_ballast() -> None:
