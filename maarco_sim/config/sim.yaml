@@ -2,7 +2,7 @@
 # `maarco params --yaml sim_node` from the node's table; docs/parameters.md describes each.
 /**/sim_node:
   ros__parameters:
-    # preset: default                                # one of: default, paper
+    # preset: default                                # one of: default, paper, realistic
     # r_hd: 0.0318                                   # > 0 [m]
     # l_hd: 0.3175                                   # > 0 [m]
     # a_cc: 0.1619                                   # > 0 [m]
@@ -64,4 +64,12 @@
     gps_sigma: 1.5                                 # >= 0 [m]
     gps_datum_latitude: 78.92                      # >= -90 and <= 90 [deg]
     gps_datum_longitude: 11.93                     # >= -180 and <= 180 [deg]
+    water_ballast: false                           # true or false
+    fill_time_constant: 0.5                        # > 0 [s]
+    pump_flow_max: 5e-05                           # > 0 [m^3/s]
+    initial_fill: [0.5, 0.5]                       # each >= 0 and <= 1 [-]
+    current_mean: [0.0, 0.0, 0.0]                  # any [m/s]
+    current_sigma: [0.0, 0.0, 0.0]                 # each >= 0 [m/s]
+    current_time_constant: 10.0                    # > 0 [s]
+    current_seed: 0                                # >= 0 [-]
     paused: false                                  # true or false
