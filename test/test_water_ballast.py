@@ -224,3 +224,25 @@ def test_the_realistic_preset_switches_on_the_water_ballast() -> None:
     assert realistic["water_ballast"] and not SIM_NODE_PARAMETERS.defaults("default")["water_ballast"]
     assert RealismSettings.from_mapping(realistic).active
     assert not RealismSettings.from_mapping(SIM_NODE_PARAMETERS.defaults("paper")).active
+
+
+@pytest.mark.parametrize("water", [True, False])
+def test_the_scalar_form_is_the_matrix_form(water: bool) -> None:
+    plant = WaterBallastModel(VehicleModel(VehicleParams(linear_damping=(-1.0, -2.0, -3.0, -0.1, -0.2, -0.3))),
+                              PumpSettings(), water)  # fmt: skip
+    rng = np.random.default_rng(5)
+    for fills in FILLS:
+        e = rng.normal(size=3)
+        e /= np.linalg.norm(e)
+        nu, current, rates = (
+            rng.normal(scale=0.3, size=6),
+            rng.normal(scale=0.1, size=3),
+            rng.normal(scale=1e-5, size=2),
+        )
+        u = rng.normal(size=4)
+        fills_used = fills if water else np.array([0.5, 0.5]) * V_CYL
+        rates_used = rates if water else np.zeros(2)
+        matrix = plant.acceleration(e, nu, fills_used, rates_used, u[:2], current, None if water else u[2:])
+        scalar = plant.body_acceleration(tuple(e), nu.tolist(), fills_used.tolist(), rates_used.tolist(), u.tolist(),
+                                         tuple(current))  # fmt: skip
+        np.testing.assert_allclose(scalar, matrix, rtol=1e-10, atol=1e-12)

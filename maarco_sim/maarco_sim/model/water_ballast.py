@@ -173,6 +173,98 @@ class WaterBallastModel:
         )
         return np.linalg.solve(self.mass_matrix(fills), rhs)
 
+    def body_acceleration(
+        self,
+        up: tuple[float, float, float],
+        nu: list[float],
+        fills: list[float],
+        rates: list[float],
+        u: list[float],
+        current_body: tuple[float, float, float],
+    ) -> list[float]:
+        """The same as `acceleration`, in scalars (what the integrator runs). u = [T_L, T_R, b_L,
+        b_R]: b the ideal ballast forces when `water` is off, else unused. r_g lies along body y,
+        so M couples only (u, r) and (w, p): two 2x2 systems and two scalars."""
+        p, c = self.model.params, self.model.coeff
+        e1, e2, e3 = up
+        uu, vv, ww, pp, qq, rr = nu
+        cu, cv, cw = current_body
+        ur, vr, wr = uu - cu, vv - cv, ww - cw  # relative to the water
+        rho, g, d = self.rho, self.g, self.d
+        dm_l, dm_r = rho * (fills[0] - 0.5 * self.v_cyl), rho * (fills[1] - 0.5 * self.v_cyl)
+        m = self.m_T + dm_l + dm_r
+        my = d * (dm_l - dm_r)  # m y_g
+        hd_x = p.r_hd**2 / 2.0 + p.d_hd**2
+        hd_y = (3.0 * p.r_hd**2 + p.l_hd**2) / 12.0
+        i_x = self.console_inertia[0] + (2.0 * p.m_hd + dm_l + dm_r) * hd_x
+        i_y = self.console_inertia[1] + (2.0 * p.m_hd + dm_l + dm_r) * hd_y
+        i_z = self.console_inertia[2] + (2.0 * p.m_hd + dm_l + dm_r) * (hd_y + p.d_hd**2)
+        xa, ya, za, ka, ma, na = -c.X_udot, -c.Y_vdot, -c.Z_wdot, -c.K_pdot, -c.M_qdot, -c.N_rdot
+        # tau: thrusts along x at (0, +-d, 0), the ideal ballast along world up
+        t_l, t_r, b_l, b_r = u
+        fx, fy, fz = t_l + t_r, 0.0, 0.0
+        mx, my_, mz = 0.0, 0.0, d * (t_r - t_l)
+        if not self.water:
+            b_sum = b_l + b_r
+            fx, fy, fz = fx + e1 * b_sum, e2 * b_sum, e3 * b_sum
+            mx, mz = d * e3 * (b_l - b_r), mz + d * e1 * (b_r - b_l)
+        for side, rate in ((1.0, rates[0]), (-1.0, rates[1])):
+            if rate > 0.0:  # intake: F = -rho Vdot (v_r + w x r_i) at r_i = (0, side d, 0)
+                k = -rho * rate
+                gx, gy, gz = k * (ur - rr * side * d), k * vr, k * (wr + pp * side * d)
+                fx, fy, fz = fx + gx, fy + gy, fz + gz
+                mx, mz = mx + side * d * gz, mz - side * d * gx  # r_i x F
+        # - C_RB(nu) nu: linear -m (w x v) + m w x (r_g x w); angular -m r_g x (w x v) - w x (I w)
+        wxv = (qq * ww - rr * vv, rr * uu - pp * ww, pp * vv - qq * uu)
+        rgxw = (my * rr / m, 0.0, -my * pp / m)  # r_g x w with r_g = (0, y_g, 0): (y r, 0, -y p)
+        fx += -m * wxv[0] + m * (qq * rgxw[2] - rr * rgxw[1])
+        fy += -m * wxv[1] + m * (rr * rgxw[0] - pp * rgxw[2])
+        fz += -m * wxv[2] + m * (pp * rgxw[1] - qq * rgxw[0])
+        mx += -my * wxv[2] - (qq * i_z * rr - rr * i_y * qq)
+        my_ += -(rr * i_x * pp - pp * i_z * rr)
+        mz += my * wxv[0] - (pp * i_y * qq - qq * i_x * pp)
+        # - C_A(nu_r) nu_r: linear -(w x A1), angular -(v_r x A1) - (w x A2); A1 = M_A,lin v_r, A2 = M_A,ang w
+        a1 = (xa * ur, ya * vr, za * wr)
+        a2 = (ka * pp, ma * qq, na * rr)
+        fx -= qq * a1[2] - rr * a1[1]
+        fy -= rr * a1[0] - pp * a1[2]
+        fz -= pp * a1[1] - qq * a1[0]
+        mx -= (vr * a1[2] - wr * a1[1]) + (qq * a2[2] - rr * a2[1])
+        my_ -= (wr * a1[0] - ur * a1[2]) + (rr * a2[0] - pp * a2[2])
+        mz -= (ur * a1[1] - vr * a1[0]) + (pp * a2[1] - qq * a2[0])
+        # - D(nu_r) nu_r
+        qd, ld = self.model._quadratic_drag, self.model._linear_drag
+        fx += (qd[0] * abs(ur) + ld[0]) * ur
+        fy += (qd[1] * abs(vr) + ld[1]) * vr
+        fz += (qd[2] * abs(wr) + ld[2]) * wr
+        mx += (qd[3] * abs(pp) + ld[3]) * pp
+        my_ += (qd[4] * abs(qq) + ld[4]) * qq
+        mz += (qd[5] * abs(rr) + ld[5]) * rr
+        # - g(eta): (B - W) e; -W r_g x e + B r_b x e
+        weight, buoyancy, zb = m * g, self.buoyancy, p.z_b
+        fx += (buoyancy - weight) * e1
+        fy += (buoyancy - weight) * e2
+        fz += (buoyancy - weight) * e3
+        mx += -g * my * e3 - buoyancy * zb * e2
+        my_ += buoyancy * zb * e1
+        mz += g * my * e1
+        # + M_A nu_c_dot, nu_c_dot = v_c x w
+        fx += xa * (cv * rr - cw * qq)
+        fy += ya * (cw * pp - cu * rr)
+        fz += za * (cu * qq - cv * pp)
+        # M nu_dot = f: (u, r) and (w, p) coupled by m y_g, v and q alone
+        m00, m55, m22, m33 = m + xa, i_z + na, m + za, i_x + ka
+        det_ur = m00 * m55 - my * my
+        det_wp = m22 * m33 - my * my
+        return [
+            (m55 * fx + my * mz) / det_ur,
+            fy / (m + ya),
+            (m33 * fz - my * mx) / det_wp,
+            (m22 * mx - my * fz) / det_wp,
+            my_ / (i_y + ma),
+            (m00 * mz + my * fx) / det_ur,
+        ]
+
     def energy(self, height: float, up: Array, nu: Array, fills: Array) -> float:
         """Kinetic 1/2 nu^T M nu plus the potential of the weight and the buoyancy [J], for constant
         fills: height z [m] of the origin in odom, e = world up in body axes (the third row of R)."""
@@ -192,51 +284,75 @@ class WaterBallastIntegrator:
         self.plant = plant
         self.dt = dt
 
-    def derivative(self, x: Array, u: list[float], current: Array, stuck: tuple[bool, bool] = (False, False),
-                   leak: tuple[float, float] = (0.0, 0.0)) -> Array:  # fmt: skip
+    def derivative(
+        self,
+        x: list[float],
+        u: list[float],
+        current: tuple[float, float, float],
+        stuck: tuple[bool, bool] = (False, False),
+        leak: tuple[float, float] = (0.0, 0.0),
+    ) -> list[float]:
         """d/dt of the 15-element state under u [N] and the world current [m/s]; a stuck drum's fill
         does not move, a leak [m^3/s] adds to the pump's flow."""
         plant = self.plant
-        qw, qx, qy, qz = x[3:7]
-        rotation = np.array([
-            [1.0 - 2.0 * (qy * qy + qz * qz), 2.0 * (qx * qy - qw * qz), 2.0 * (qx * qz + qw * qy)],
-            [2.0 * (qx * qy + qw * qz), 1.0 - 2.0 * (qx * qx + qz * qz), 2.0 * (qy * qz - qw * qx)],
-            [2.0 * (qx * qz - qw * qy), 2.0 * (qy * qz + qw * qx), 1.0 - 2.0 * (qx * qx + qy * qy)],
-        ])  # fmt: skip
-        nu, fills = x[7:13], x[13:15]
-        wp, wq, wr = nu[3:]
+        _, _, _, qw, qx, qy, qz, vu, vv, vw, wp, wq, wr, fill_l, fill_r = x
+        r00 = 1.0 - 2.0 * (qy * qy + qz * qz)
+        r01 = 2.0 * (qx * qy - qw * qz)
+        r02 = 2.0 * (qx * qz + qw * qy)
+        r10 = 2.0 * (qx * qy + qw * qz)
+        r11 = 1.0 - 2.0 * (qx * qx + qz * qz)
+        r12 = 2.0 * (qy * qz - qw * qx)
+        r20 = 2.0 * (qx * qz - qw * qy)
+        r21 = 2.0 * (qy * qz + qw * qx)
+        r22 = 1.0 - 2.0 * (qx * qx + qy * qy)
+        rates = [0.0, 0.0]
         if plant.water:
-            rates = plant.fill_rates(fills, plant.target_fills(np.asarray(u[2:])))
-            rates = np.where(stuck, 0.0, rates) + np.asarray(leak)
-            rates = np.where((fills <= 0.0) & (rates < 0.0) | (fills >= plant.v_cyl) & (rates > 0.0), 0.0, rates)
-            ideal = None
-        else:
-            rates, ideal = np.zeros(2), np.asarray(u[2:])
-        nu_dot = plant.acceleration(rotation[2], nu, fills, rates, np.asarray(u[:2]), rotation.T @ current, ideal)
-        quaternion_dot = 0.5 * np.array([-qx * wp - qy * wq - qz * wr, qw * wp + qy * wr - qz * wq,
-                                         qw * wq - qx * wr + qz * wp, qw * wr + qx * wq - qy * wp])  # fmt: skip
-        return np.concatenate([rotation @ nu[:3], quaternion_dot, nu_dot, rates])
+            q_max, tau = plant.pumps.pump_flow_max, plant.pumps.fill_time_constant
+            for i, (fill, ballast) in enumerate(((fill_l, u[2]), (fill_r, u[3]))):
+                target = min(max(0.5 * plant.v_cyl - ballast / (plant.rho * plant.g), 0.0), plant.v_cyl)
+                rate = 0.0 if stuck[i] else min(max((target - fill) / tau, -q_max), q_max)
+                rate += leak[i]
+                if (fill <= 0.0 and rate < 0.0) or (fill >= plant.v_cyl and rate > 0.0):
+                    rate = 0.0
+                rates[i] = rate
+        cx, cy, cz = current
+        current_body = (r00 * cx + r10 * cy + r20 * cz, r01 * cx + r11 * cy + r21 * cz, r02 * cx + r12 * cy + r22 * cz)
+        nu_dot = plant.body_acceleration((r20, r21, r22), x[7:13], [fill_l, fill_r], rates, u, current_body)
+        return [
+            r00 * vu + r01 * vv + r02 * vw,
+            r10 * vu + r11 * vv + r12 * vw,
+            r20 * vu + r21 * vv + r22 * vw,
+            0.5 * (-qx * wp - qy * wq - qz * wr),
+            0.5 * (qw * wp + qy * wr - qz * wq),
+            0.5 * (qw * wq - qx * wr + qz * wp),
+            0.5 * (qw * wr + qx * wq - qy * wp),
+            *nu_dot,
+            *rates,
+        ]
 
     def step_list(
         self,
         x: list[float],
         u: list[float],
         h: float,
-        current: Array,
+        current: Array | tuple[float, float, float],
         stuck: tuple[bool, bool] = (False, False),
         leak: tuple[float, float] = (0.0, 0.0),
     ) -> list[float]:
         """One RK4 step of h [s]; raises NonFiniteStateError on a non-finite result."""
         f = self.derivative
-        y0 = np.array(x)
-        k1 = f(y0, u, current, stuck, leak)
-        k2 = f(y0 + 0.5 * h * k1, u, current, stuck, leak)
-        k3 = f(y0 + 0.5 * h * k2, u, current, stuck, leak)
-        k4 = f(y0 + h * k3, u, current, stuck, leak)
-        y = y0 + h / 6.0 * (k1 + 2.0 * (k2 + k3) + k4)
-        norm = float(np.linalg.norm(y[3:7]))
-        if not (np.all(np.isfinite(y)) and norm > 0.0):
+        c = (float(current[0]), float(current[1]), float(current[2]))
+        half = 0.5 * h
+        k1 = f(x, u, c, stuck, leak)
+        k2 = f([xi + half * ki for xi, ki in zip(x, k1, strict=True)], u, c, stuck, leak)
+        k3 = f([xi + half * ki for xi, ki in zip(x, k2, strict=True)], u, c, stuck, leak)
+        k4 = f([xi + h * ki for xi, ki in zip(x, k3, strict=True)], u, c, stuck, leak)
+        h6 = h / 6.0
+        y = [xi + h6 * (a + 2.0 * (b + cc) + d) for xi, a, b, cc, d in zip(x, k1, k2, k3, k4, strict=True)]
+        norm = math.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6])
+        if not math.isfinite(norm + sum(y)) or norm == 0.0:
             raise NonFiniteStateError(f"integration step of {h} s gave a non-finite state from x={x} under u={u}")
-        y[3:7] /= norm
-        y[13:15] = np.clip(y[13:15], 0.0, self.plant.v_cyl)
-        return y.tolist()  # type: ignore[no-any-return]
+        y[3:7] = [qi / norm for qi in y[3:7]]
+        v_cyl = self.plant.v_cyl
+        y[13:15] = [min(max(v, 0.0), v_cyl) for v in y[13:15]]
+        return y
