@@ -68,6 +68,8 @@
     fill_time_constant: 0.5                        # > 0 [s]
     pump_flow_max: 5e-05                           # > 0 [m^3/s]
     initial_fill: [0.5, 0.5]                       # each >= 0 and <= 1 [-]
+    surface: false                                 # true or false
+    hydrostatic_slices: 24                         # >= 1 [-]
     current_mean: [0.0, 0.0, 0.0]                  # any [m/s]
     current_sigma: [0.0, 0.0, 0.0]                 # each >= 0 [m/s]
     current_time_constant: 10.0                    # > 0 [s]

@@ -17,7 +17,7 @@ from maarco_sim.sensors import STREAMS, SensorConfig
 
 TimeMode = Literal["lockstep", "realtime"]
 # What each preset switches on of the real vehicle (docs/realism.md); off in default and paper.
-REALISM_PRESETS: dict[str, dict[str, Any]] = {"realistic": {"water_ballast": True}}
+REALISM_PRESETS: dict[str, dict[str, Any]] = {"realistic": {"water_ballast": True, "surface": True}}
 # Default sensor mounts [x, y, z, roll, pitch, yaw] in base_link: the IMU at the CM, the pressure port
 # on top of the console, the DVL below it looking down along -z, the GPS antenna on a 20 cm mast.
 SENSOR_MOUNTS = ((0.0,) * 6, (0.05, 0.0, 0.06, 0.0, 0.0, 0.0), (0.0, 0.0, -0.08, 0.0, 0.0, 0.0),
@@ -204,6 +204,17 @@ SIM_NODE_PARAMETERS = ParameterTable(
             minimum=0.0,
             maximum=1.0,
             length=2,
+        ),
+        ParameterSpec(
+            "surface",
+            "bool",
+            False,
+            "",
+            "the water surface at surface_z: sliced hydrostatics, added mass, drag and thrust scaled with "
+            "each body's immersion, drives flood only under water (docs/realism.md); false: always deep",
+        ),
+        ParameterSpec(
+            "hydrostatic_slices", "integer", 24, "-", "surface: discs per body of the sliced hydrostatics", minimum=1
         ),
         ParameterSpec(
             "current_mean",

@@ -53,7 +53,7 @@ class Simulator:
         self._realistic: WaterBallastIntegrator | None = None  # None: the paper's integrator
         self.current: Current | None = None
         if self.realism.active:
-            plant = WaterBallastModel(model, self.realism.pumps, water=self.realism.water_ballast)
+            plant = WaterBallastModel(model, self.realism.pumps, self.realism.water_ballast, self.realism.surface)
             self._realistic = WaterBallastIntegrator(plant, integrator_dt)
             fills = self.realism.initial_fill if self.realism.water_ballast else (0.5, 0.5)
             self._x += [fill * plant.v_cyl for fill in fills]

@@ -63,18 +63,20 @@ UNITS: dict[str, str] = {
 """Unit of each field of Coefficients."""
 
 
-def derive(p: VehicleParams) -> Coefficients:
-    """All derived coefficients of the parameter set `p`."""
+@dataclasses.dataclass(frozen=True)
+class BodyHydrodynamics:
+    """One body's share of the added mass and the quadratic drag, per DOF [X, Y, Z, K, M, N]
+    (Fossen's signs, <= 0): the console's, or one drive's. The vehicle's are console + 2 drives."""
+
+    added_mass: tuple[float, float, float, float, float, float]  # [kg, kg m^2]
+    quadratic_drag: tuple[float, float, float, float, float, float]  # [kg/m, kg m^2]
+
+
+def body_hydrodynamics(p: VehicleParams) -> tuple[BodyHydrodynamics, BodyHydrodynamics]:
+    """(console, one drive): the terms `derive` sums, each body's own (docs/model.md)."""
     rho = p.rho
     a, b = p.a_cc, p.b_cc
     r, l, d = p.r_hd, p.l_hd, p.d_hd
-
-    # "Geometry and mass": M_RB of paper eq. 3. CC a uniform solid ellipsoid, HDs uniform solid
-    # cylinders along body x, moved to the CM by parallel axes.
-    m_T = p.m_cc + 2.0 * p.m_hd
-    I_xx = p.m_cc * 2.0 * b**2 / 5.0 + 2.0 * (p.m_hd * r**2 / 2.0 + p.m_hd * d**2)
-    I_yy = p.m_cc * (a**2 + b**2) / 5.0 + 2.0 * p.m_hd * (3.0 * r**2 + l**2) / 12.0
-    I_zz = I_yy + 2.0 * p.m_hd * d**2
 
     # "Added mass" (M_A of paper eq. 6): the CC, a prolate spheroid (Fossen 2011 ch. 6, after Imlay 1961).
     e = math.sqrt(1.0 - (b / a) ** 2)
@@ -95,37 +97,64 @@ def derive(p: VehicleParams) -> Coefficients:
     K_pdot_hd = -hd_line_mass * l * d**2  # rolling sweeps each HD sideways at d p
 
     # "Quadratic drag": X_u|u| from eqs. 9-10 at alpha = 0 (correction 1), Y_v|v| = Z_w|w| from
-    # eqs. 8, 10 at alpha = 90 deg plus eq. 12 for both HDs, K_p|p| from the HDs sweeping at d p.
+    # eqs. 8, 10 at alpha = 90 deg plus eq. 12 for each HD, K_p|p| from the HDs sweeping at d p.
     area_frontal_cc = math.pi * b**2
     area_planform_cc = math.pi * a * b
     area_planform_hd = 2.0 * r * l
     hd_cross_flow = 0.5 * rho * p.c_d_hd  # [kg/m^3]
-    X_uu = -0.5 * rho * area_frontal_cc * p.c_ao
-    Y_vv = -0.5 * rho * area_planform_cc * p.c_dn - 2.0 * hd_cross_flow * area_planform_hd
+    X_uu_cc = -0.5 * rho * area_frontal_cc * p.c_ao
+    Y_vv_cc = -0.5 * rho * area_planform_cc * p.c_dn
+    Y_vv_hd = -(hd_cross_flow * area_planform_hd)
     # M_q|q| = N_r|r|: eq. 13 with v_norm = c q (eq. 14) over strips of full local width w (eq. 15,
     # correction 2): the integrals of w(c) |c|^3 dc over each body's length.
     strip_cc = 2.0 * b * 4.0 * a**4 / 15.0
     strip_hd = 2.0 * r * 2.0 * (l / 2.0) ** 4 / 4.0
-    M_qq = -0.5 * rho * p.c_dn * strip_cc - 2.0 * hd_cross_flow * strip_hd
-    K_pp = -2.0 * hd_cross_flow * area_planform_hd * d**3
+    M_qq_cc = -0.5 * rho * p.c_dn * strip_cc
+    M_qq_hd = -(hd_cross_flow * strip_hd)
+    K_pp_hd = -(hd_cross_flow * area_planform_hd * d**3)
+    console = BodyHydrodynamics(
+        (X_udot_cc, Y_vdot_cc, Y_vdot_cc, 0.0, M_qdot_cc, M_qdot_cc), (X_uu_cc, Y_vv_cc, Y_vv_cc, 0.0, M_qq_cc, M_qq_cc)
+    )
+    drive = BodyHydrodynamics(
+        (0.0, Y_vdot_hd, Y_vdot_hd, K_pdot_hd, M_qdot_hd, M_qdot_hd), (0.0, Y_vv_hd, Y_vv_hd, K_pp_hd, M_qq_hd, M_qq_hd)
+    )
+    return console, drive
+
+
+def derive(p: VehicleParams) -> Coefficients:
+    """All derived coefficients of the parameter set `p`."""
+    rho = p.rho
+    a, b = p.a_cc, p.b_cc
+    r, l, d = p.r_hd, p.l_hd, p.d_hd
+
+    # "Geometry and mass": M_RB of paper eq. 3. CC a uniform solid ellipsoid, HDs uniform solid
+    # cylinders along body x, moved to the CM by parallel axes.
+    m_T = p.m_cc + 2.0 * p.m_hd
+    I_xx = p.m_cc * 2.0 * b**2 / 5.0 + 2.0 * (p.m_hd * r**2 / 2.0 + p.m_hd * d**2)
+    I_yy = p.m_cc * (a**2 + b**2) / 5.0 + 2.0 * p.m_hd * (3.0 * r**2 + l**2) / 12.0
+    I_zz = I_yy + 2.0 * p.m_hd * d**2
+
+    console, drive = body_hydrodynamics(p)
+    added = [cc + 2.0 * hd for cc, hd in zip(console.added_mass, drive.added_mass, strict=True)]
+    drag = [cc + 2.0 * hd for cc, hd in zip(console.quadratic_drag, drive.quadratic_drag, strict=True)]
 
     return Coefficients(
         m_T=m_T,
         I_xx=I_xx,
         I_yy=I_yy,
         I_zz=I_zz,
-        X_udot=X_udot_cc,
-        Y_vdot=Y_vdot_cc + 2.0 * Y_vdot_hd,
-        Z_wdot=Y_vdot_cc + 2.0 * Y_vdot_hd,
-        K_pdot=2.0 * K_pdot_hd,
-        M_qdot=M_qdot_cc + 2.0 * M_qdot_hd,
-        N_rdot=M_qdot_cc + 2.0 * M_qdot_hd,
-        X_uu=X_uu,
-        Y_vv=Y_vv,
-        Z_ww=Y_vv,
-        K_pp=K_pp,
-        M_qq=M_qq,
-        N_rr=M_qq,
+        X_udot=added[0],
+        Y_vdot=added[1],
+        Z_wdot=added[2],
+        K_pdot=added[3],
+        M_qdot=added[4],
+        N_rdot=added[5],
+        X_uu=drag[0],
+        Y_vv=drag[1],
+        Z_ww=drag[2],
+        K_pp=drag[3],
+        M_qq=drag[4],
+        N_rr=drag[5],
         weight=m_T * p.g,
         thrust_max=p.thrust_max,
         ballast_max=0.5 * rho * p.g * math.pi * r**2 * l,

@@ -10,7 +10,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from maarco_sim.model.current import CurrentSettings
-from maarco_sim.model.water_ballast import PumpSettings
+from maarco_sim.model.water_ballast import PumpSettings, SurfaceSettings
 
 
 @dataclasses.dataclass(frozen=True)
@@ -20,12 +20,13 @@ class RealismSettings:
     water_ballast: bool = False  # ballast as water in the drums (mass, CG, inertia, pumps)
     pumps: PumpSettings = dataclasses.field(default_factory=PumpSettings)
     initial_fill: tuple[float, float] = (0.5, 0.5)  # [-] of each drum, with water_ballast
+    surface: SurfaceSettings | None = None  # the sliced hydrostatics near the surface; None: always deep
     current: CurrentSettings = dataclasses.field(default_factory=CurrentSettings)
 
     @property
     def active(self) -> bool:
         """Anything beyond the paper's model is on."""
-        return self.water_ballast or self.current.active
+        return self.water_ballast or self.current.active or self.surface is not None
 
     @classmethod
     def from_mapping(cls, p: Mapping[str, Any]) -> RealismSettings:
@@ -34,6 +35,7 @@ class RealismSettings:
             water_ballast=bool(p["water_ballast"]),
             pumps=PumpSettings(p["fill_time_constant"], p["pump_flow_max"]),
             initial_fill=(float(p["initial_fill"][0]), float(p["initial_fill"][1])),
+            surface=SurfaceSettings(float(p["surface_z"]), int(p["hydrostatic_slices"])) if p["surface"] else None,
             current=CurrentSettings(
                 mean=tuple(p["current_mean"]),
                 sigma=tuple(p["current_sigma"]),

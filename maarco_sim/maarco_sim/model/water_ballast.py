@@ -32,9 +32,20 @@ import math
 
 import numpy as np
 
+from maarco_sim.model.coefficients import body_hydrodynamics
 from maarco_sim.model.dynamics import VehicleModel, input_wrench
+from maarco_sim.model.hydrostatics import SUBMERGED_FRACTIONS as SUBMERGED
+from maarco_sim.model.hydrostatics import Immersion, SlicedHull
 from maarco_sim.model.integrator import NonFiniteStateError
 from maarco_sim.model.kinematics import Array, skew
+
+
+@dataclasses.dataclass(frozen=True)
+class SurfaceSettings:
+    """The water surface (sim_node's surface_z and hydrostatic_slices)."""
+
+    surface_z: float = 2.0  # the plane z = surface_z of odom [m]
+    slices: int = 24  # discs per body
 
 
 @dataclasses.dataclass(frozen=True)
@@ -50,11 +61,18 @@ class WaterBallastModel:
     `water=False` the fills stay at half and the ballast is the paper's ideal force (a current
     without water ballast)."""
 
-    def __init__(self, model: VehicleModel, pumps: PumpSettings, water: bool = True) -> None:
+    def __init__(
+        self, model: VehicleModel, pumps: PumpSettings, water: bool = True, surface: SurfaceSettings | None = None
+    ) -> None:
+        """With `surface`, the sliced hydrostatics near it (maarco_sim.model.hydrostatics): the
+        scalar form then scales each body's added mass, drag and thrust with its immersion."""
         self.model = model
         self.pumps = pumps
         self.water = water
         p, c = model.params, model.coeff
+        self.surface = surface
+        self.hull = SlicedHull(p, surface.slices) if surface is not None else None
+        self.console_hydro, self.drive_hydro = body_hydrodynamics(p)
         self.v_cyl = math.pi * p.r_hd**2 * p.l_hd  # [m^3]
         self.rho, self.g, self.d = p.rho, p.g, p.d_hd
         self.m_T = c.m_T
@@ -181,10 +199,13 @@ class WaterBallastModel:
         rates: list[float],
         u: list[float],
         current_body: tuple[float, float, float],
+        immersion: Immersion | None = None,
     ) -> list[float]:
         """The same as `acceleration`, in scalars (what the integrator runs). u = [T_L, T_R, b_L,
         b_R]: b the ideal ballast forces when `water` is off, else unused. r_g lies along body y,
-        so M couples only (u, r) and (w, p): two 2x2 systems and two scalars."""
+        so M couples only (u, r) and (w, p): two 2x2 systems and two scalars. With an `immersion`
+        (near the surface) each body's added mass, drag and thrust scale with its immersed
+        fraction, and the buoyancy with the immersed volume, at its centroid."""
         p, c = self.model.params, self.model.coeff
         e1, e2, e3 = up
         uu, vv, ww, pp, qq, rr = nu
@@ -199,9 +220,23 @@ class WaterBallastModel:
         i_x = self.console_inertia[0] + (2.0 * p.m_hd + dm_l + dm_r) * hd_x
         i_y = self.console_inertia[1] + (2.0 * p.m_hd + dm_l + dm_r) * hd_y
         i_z = self.console_inertia[2] + (2.0 * p.m_hd + dm_l + dm_r) * (hd_y + p.d_hd**2)
-        xa, ya, za, ka, ma, na = -c.X_udot, -c.Y_vdot, -c.Z_wdot, -c.K_pdot, -c.M_qdot, -c.N_rdot
-        # tau: thrusts along x at (0, +-d, 0), the ideal ballast along world up
+        qd: tuple[float, ...] = self.model._quadratic_drag
+        ld: tuple[float, ...] = self.model._linear_drag
+        buoyancy, (bx, by, bz) = self.buoyancy, (0.0, 0.0, p.z_b)
         t_l, t_r, b_l, b_r = u
+        if immersion is None or immersion.fractions == SUBMERGED:
+            xa, ya, za, ka, ma, na = -c.X_udot, -c.Y_vdot, -c.Z_wdot, -c.K_pdot, -c.M_qdot, -c.N_rdot
+        else:
+            f_cc, f_l, f_r = immersion.fractions
+            f_hd = f_l + f_r
+            cc, hd = self.console_hydro, self.drive_hydro
+            xa, ya, za, ka, ma, na = (-(f_cc * a + f_hd * b) for a, b in zip(cc.added_mass, hd.added_mass, strict=True))
+            qd = tuple(f_cc * a + f_hd * b for a, b in zip(cc.quadratic_drag, hd.quadratic_drag, strict=True))
+            ld = tuple(immersion.volume_fraction * a for a in ld)
+            buoyancy *= immersion.volume_fraction
+            bx, by, bz = immersion.centre
+            t_l, t_r = t_l * f_l, t_r * f_r  # a screw in air gives no thrust
+        # tau: thrusts along x at (0, +-d, 0), the ideal ballast along world up
         fx, fy, fz = t_l + t_r, 0.0, 0.0
         mx, my_, mz = 0.0, 0.0, d * (t_r - t_l)
         if not self.water:
@@ -233,7 +268,6 @@ class WaterBallastModel:
         my_ -= (wr * a1[0] - ur * a1[2]) + (rr * a2[0] - pp * a2[2])
         mz -= (ur * a1[1] - vr * a1[0]) + (pp * a2[1] - qq * a2[0])
         # - D(nu_r) nu_r
-        qd, ld = self.model._quadratic_drag, self.model._linear_drag
         fx += (qd[0] * abs(ur) + ld[0]) * ur
         fy += (qd[1] * abs(vr) + ld[1]) * vr
         fz += (qd[2] * abs(wr) + ld[2]) * wr
@@ -241,13 +275,13 @@ class WaterBallastModel:
         my_ += (qd[4] * abs(qq) + ld[4]) * qq
         mz += (qd[5] * abs(rr) + ld[5]) * rr
         # - g(eta): (B - W) e; -W r_g x e + B r_b x e
-        weight, buoyancy, zb = m * g, self.buoyancy, p.z_b
+        weight = m * g
         fx += (buoyancy - weight) * e1
         fy += (buoyancy - weight) * e2
         fz += (buoyancy - weight) * e3
-        mx += -g * my * e3 - buoyancy * zb * e2
-        my_ += buoyancy * zb * e1
-        mz += g * my * e1
+        mx += -g * my * e3 + buoyancy * (by * e3 - bz * e2)
+        my_ += buoyancy * (bz * e1 - bx * e3)
+        mz += g * my * e1 + buoyancy * (bx * e2 - by * e1)
         # + M_A nu_c_dot, nu_c_dot = v_c x w
         fx += xa * (cv * rr - cw * qq)
         fy += ya * (cw * pp - cu * rr)
@@ -305,6 +339,9 @@ class WaterBallastIntegrator:
         r20 = 2.0 * (qx * qz - qw * qy)
         r21 = 2.0 * (qy * qz + qw * qx)
         r22 = 1.0 - 2.0 * (qx * qx + qy * qy)
+        immersion = None
+        if plant.hull is not None and plant.surface is not None:
+            immersion = plant.hull.immersion(x[2], (r20, r21, r22), plant.surface.surface_z)
         rates = [0.0, 0.0]
         if plant.water:
             q_max, tau = plant.pumps.pump_flow_max, plant.pumps.fill_time_constant
@@ -312,12 +349,14 @@ class WaterBallastIntegrator:
                 target = min(max(0.5 * plant.v_cyl - ballast / (plant.rho * plant.g), 0.0), plant.v_cyl)
                 rate = 0.0 if stuck[i] else min(max((target - fill) / tau, -q_max), q_max)
                 rate += leak[i]
+                if immersion is not None and not immersion.drive_centres_wet[i]:
+                    rate = min(rate, 0.0)  # a drive floods only while under water; it can always pump out
                 if (fill <= 0.0 and rate < 0.0) or (fill >= plant.v_cyl and rate > 0.0):
                     rate = 0.0
                 rates[i] = rate
         cx, cy, cz = current
         current_body = (r00 * cx + r10 * cy + r20 * cz, r01 * cx + r11 * cy + r21 * cz, r02 * cx + r12 * cy + r22 * cz)
-        nu_dot = plant.body_acceleration((r20, r21, r22), x[7:13], [fill_l, fill_r], rates, u, current_body)
+        nu_dot = plant.body_acceleration((r20, r21, r22), x[7:13], [fill_l, fill_r], rates, u, current_body, immersion)
         return [
             r00 * vu + r01 * vv + r02 * vw,
             r10 * vu + r11 * vv + r12 * vw,
