@@ -70,6 +70,11 @@
     initial_fill: [0.5, 0.5]                       # each >= 0 and <= 1 [-]
     surface: false                                 # true or false
     hydrostatic_slices: 24                         # >= 1 [-]
+    screw_drives: false                            # true or false
+    screw_n_max: 5.0                               # > 0 [rev/s]
+    screw_motor_time_constant: 0.15                # > 0 [s]
+    screw_lead: 0.1                                # > 0 [m]
+    screw_efficiency: 0.4                          # > 0 and <= 1 [-]
     current_mean: [0.0, 0.0, 0.0]                  # any [m/s]
     current_sigma: [0.0, 0.0, 0.0]                 # each >= 0 [m/s]
     current_time_constant: 10.0                    # > 0 [s]

@@ -17,7 +17,9 @@ from maarco_sim.sensors import STREAMS, SensorConfig
 
 TimeMode = Literal["lockstep", "realtime"]
 # What each preset switches on of the real vehicle (docs/realism.md); off in default and paper.
-REALISM_PRESETS: dict[str, dict[str, Any]] = {"realistic": {"water_ballast": True, "surface": True}}
+REALISM_PRESETS: dict[str, dict[str, Any]] = {
+    "realistic": {"water_ballast": True, "surface": True, "screw_drives": True}
+}
 # Default sensor mounts [x, y, z, roll, pitch, yaw] in base_link: the IMU at the CM, the pressure port
 # on top of the console, the DVL below it looking down along -z, the GPS antenna on a 20 cm mast.
 SENSOR_MOUNTS = ((0.0,) * 6, (0.05, 0.0, 0.06, 0.0, 0.0, 0.0), (0.0, 0.0, -0.08, 0.0, 0.0, 0.0),
@@ -215,6 +217,43 @@ SIM_NODE_PARAMETERS = ParameterTable(
         ),
         ParameterSpec(
             "hydrostatic_slices", "integer", 24, "-", "surface: discs per body of the sliced hydrostatics", minimum=1
+        ),
+        ParameterSpec(
+            "screw_drives",
+            "bool",
+            False,
+            "",
+            "thrust from the screws' rotation and slip, with motor lag and reaction torque "
+            "(docs/realism.md); false: ideal force drives",
+        ),
+        ParameterSpec(
+            "screw_n_max",
+            "double",
+            5.0,
+            "rev/s",
+            "screw_drives: largest rotation rate",
+            minimum=0.0,
+            minimum_exclusive=True,
+        ),
+        _seconds("screw_motor_time_constant", 0.15, "screw_drives: the motor's time constant (assumed)"),
+        ParameterSpec(
+            "screw_lead",
+            "double",
+            0.1,
+            "m",
+            "screw_drives: the screw's advance per revolution (assumed)",
+            minimum=0.0,
+            minimum_exclusive=True,
+        ),
+        ParameterSpec(
+            "screw_efficiency",
+            "double",
+            0.4,
+            "-",
+            "screw_drives: efficiency, for the reaction torque (assumed)",
+            minimum=0.0,
+            maximum=1.0,
+            minimum_exclusive=True,
         ),
         ParameterSpec(
             "current_mean",

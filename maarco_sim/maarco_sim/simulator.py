@@ -53,7 +53,8 @@ class Simulator:
         self._realistic: WaterBallastIntegrator | None = None  # None: the paper's integrator
         self.current: Current | None = None
         if self.realism.active:
-            plant = WaterBallastModel(model, self.realism.pumps, self.realism.water_ballast, self.realism.surface)
+            plant = WaterBallastModel(model, self.realism.pumps, self.realism.water_ballast, self.realism.surface,
+                                      self.realism.screws)  # fmt: skip
             self._realistic = WaterBallastIntegrator(plant, integrator_dt)
             fills = self.realism.initial_fill if self.realism.water_ballast else (0.5, 0.5)
             self._x += [fill * plant.v_cyl for fill in fills]
@@ -135,7 +136,12 @@ class Simulator:
             else:
                 u = faulty.apply(u, h)
         self._faulty_applied = u
-        y = integrator.step_list(x, u, h, self.current.velocity, stuck, leak)
+        current = self.current.velocity
+        y = integrator.step_list(x, u, h, current, stuck, leak)
+        if plant.screws is not None:  # the motors follow their set-points over the step, exactly
+            axial = integrator.axial_speeds(x, current)
+            stopped = faulty.faults.drive_stopped if faulty is not None else (False, False)
+            plant.screws.step(h, (u[0], u[1]), axial, stopped)
         self.current.step(h)
         return y
 
@@ -149,11 +155,23 @@ class Simulator:
         return [0.5 - b / (2.0 * ballast_max) for b in self.applied[2:]]
 
     @property
+    def screw_rates(self) -> list[float]:
+        """The screws' rotation rates [rev/s], [left, right] (0 with ideal force drives)."""
+        screws = self._realistic.plant.screws if self._realistic is not None else None
+        return list(screws.rates) if screws is not None else [0.0, 0.0]
+
+    @property
     def applied(self) -> list[float]:
         """The input the drives apply now [N], faults included; with water ballast the ballast is
         the drums' static net buoyancy -rho g (V_i - V_cyl / 2)."""
         realistic = self._realistic
-        if realistic is not None and realistic.plant.water:
+        if realistic is not None:
+            plant = realistic.plant
             thrusts = self._faulty_applied[:2] if self._faulty is not None else self.actuators.applied[:2]
-            return [*thrusts, *realistic.plant.ballast_forces(np.array(self._x[13:15])).tolist()]
+            if plant.screws is not None:
+                axial = realistic.axial_speeds(self._x, self.current.velocity if self.current is not None else None)
+                thrusts = [plant.screws.thrust(n, a) for n, a in zip(plant.screws.rates, axial, strict=True)]
+            if plant.water:
+                return [*thrusts, *plant.ballast_forces(np.array(self._x[13:15])).tolist()]
+            return [*thrusts, *(self._faulty_applied[2:] if self._faulty is not None else self.actuators.applied[2:])]
         return self._faulty_applied if self._faulty is not None else self.actuators.applied

@@ -10,6 +10,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from maarco_sim.model.current import CurrentSettings
+from maarco_sim.model.screw_drives import ScrewSettings
 from maarco_sim.model.water_ballast import PumpSettings, SurfaceSettings
 
 
@@ -22,11 +23,12 @@ class RealismSettings:
     initial_fill: tuple[float, float] = (0.5, 0.5)  # [-] of each drum, with water_ballast
     surface: SurfaceSettings | None = None  # the sliced hydrostatics near the surface; None: always deep
     current: CurrentSettings = dataclasses.field(default_factory=CurrentSettings)
+    screws: ScrewSettings | None = None  # thrust from the screws' rotation; None: ideal force drives
 
     @property
     def active(self) -> bool:
         """Anything beyond the paper's model is on."""
-        return self.water_ballast or self.current.active or self.surface is not None
+        return self.water_ballast or self.current.active or self.surface is not None or self.screws is not None
 
     @classmethod
     def from_mapping(cls, p: Mapping[str, Any]) -> RealismSettings:
@@ -42,4 +44,6 @@ class RealismSettings:
                 time_constant=float(p["current_time_constant"]),
                 seed=int(p["current_seed"]),
             ),
-        )
+            screws=ScrewSettings(float(p["screw_n_max"]), float(p["screw_motor_time_constant"]),
+                                 float(p["screw_lead"]), float(p["screw_efficiency"])) if p["screw_drives"] else None,
+        )  # fmt: skip

@@ -38,6 +38,7 @@ from maarco_sim.model.hydrostatics import SUBMERGED_FRACTIONS as SUBMERGED
 from maarco_sim.model.hydrostatics import Immersion, SlicedHull
 from maarco_sim.model.integrator import NonFiniteStateError
 from maarco_sim.model.kinematics import Array, skew
+from maarco_sim.model.screw_drives import ScrewDrives, ScrewSettings
 
 
 @dataclasses.dataclass(frozen=True)
@@ -62,11 +63,18 @@ class WaterBallastModel:
     without water ballast)."""
 
     def __init__(
-        self, model: VehicleModel, pumps: PumpSettings, water: bool = True, surface: SurfaceSettings | None = None
+        self,
+        model: VehicleModel,
+        pumps: PumpSettings,
+        water: bool = True,
+        surface: SurfaceSettings | None = None,
+        screws: ScrewSettings | None = None,
     ) -> None:
         """With `surface`, the sliced hydrostatics near it (maarco_sim.model.hydrostatics): the
-        scalar form then scales each body's added mass, drag and thrust with its immersion."""
+        scalar form then scales each body's added mass, drag and thrust with its immersion. With
+        `screws`, the thrust comes from the screws' rotation (maarco_sim.model.screw_drives)."""
         self.model = model
+        self.screws = ScrewDrives(screws, model.coeff.thrust_max) if screws is not None else None
         self.pumps = pumps
         self.water = water
         p, c = model.params, model.coeff
@@ -235,10 +243,21 @@ class WaterBallastModel:
             ld = tuple(immersion.volume_fraction * a for a in ld)
             buoyancy *= immersion.volume_fraction
             bx, by, bz = immersion.centre
-            t_l, t_r = t_l * f_l, t_r * f_r  # a screw in air gives no thrust
+            if self.screws is None:
+                t_l, t_r = t_l * f_l, t_r * f_r  # a screw in air gives no thrust
+        screw_torque = 0.0
+        if self.screws is not None:  # thrust and reaction torque from the screws' rotation and slip
+            n = (self.screws.rates[0], self.screws.rates[1])
+            axial = (ur - rr * d, ur + rr * d)  # each drive centre's surge through the water
+            t_l_screw, t_r_screw = self.screws.thrust(n[0], axial[0]), self.screws.thrust(n[1], axial[1])
+            q_l, q_r = self.screws.torques(n, axial)
+            if immersion is not None and immersion.fractions != SUBMERGED:
+                _, f_l, f_r = immersion.fractions
+                t_l_screw, t_r_screw, q_l, q_r = t_l_screw * f_l, t_r_screw * f_r, q_l * f_l, q_r * f_r
+            t_l, t_r, screw_torque = t_l_screw, t_r_screw, q_l + q_r
         # tau: thrusts along x at (0, +-d, 0), the ideal ballast along world up
         fx, fy, fz = t_l + t_r, 0.0, 0.0
-        mx, my_, mz = 0.0, 0.0, d * (t_r - t_l)
+        mx, my_, mz = screw_torque, 0.0, d * (t_r - t_l)
         if not self.water:
             b_sum = b_l + b_r
             fx, fy, fz = fx + e1 * b_sum, e2 * b_sum, e3 * b_sum
@@ -368,6 +387,19 @@ class WaterBallastIntegrator:
             *nu_dot,
             *rates,
         ]
+
+    def axial_speeds(self, x: list[float], current: Array | tuple[float, float, float] | None) -> tuple[float, float]:
+        """Each drive centre's surge through the water [m/s], [left, right], at the state x."""
+        _, _, _, qw, qx, qy, qz, vu, _, _, _, _, wr = x[:13]
+        surge = vu
+        if current is not None:
+            cx, cy, cz = (float(c) for c in current)
+            r00 = 1.0 - 2.0 * (qy * qy + qz * qz)
+            r10 = 2.0 * (qx * qy + qw * qz)
+            r20 = 2.0 * (qx * qz - qw * qy)
+            surge -= r00 * cx + r10 * cy + r20 * cz
+        d = self.plant.d
+        return (surge - wr * d, surge + wr * d)
 
     def step_list(
         self,

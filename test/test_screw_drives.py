@@ -1,0 +1,76 @@
+"""The screw drives (docs/realism.md): thrust from rotation and slip, no ROS."""
+
+import math
+
+import numpy as np
+import pytest
+
+from maarco_sim.model import VehicleModel
+from maarco_sim.model.realism import RealismSettings
+from maarco_sim.model.screw_drives import ScrewDrives, ScrewSettings
+from maarco_sim.simulator import Simulator
+
+SETTINGS = ScrewSettings()
+SCREWS = ScrewDrives(SETTINGS, thrust_max=10.0)
+
+
+@pytest.mark.parametrize("axial_speed", [-0.3, 0.0, 0.2])
+def test_zero_thrust_at_zero_slip_and_none_at_rest(axial_speed: float) -> None:
+    slip_free = axial_speed / SETTINGS.lead
+    assert SCREWS.thrust(slip_free, axial_speed) == 0.0
+    assert SCREWS.thrust(0.0, axial_speed) == 0.0  # no singularity at n = 0
+
+
+def test_full_thrust_at_full_rate_standing_still() -> None:
+    assert SCREWS.thrust(SETTINGS.n_max, 0.0) == pytest.approx(10.0)
+    assert SCREWS.thrust(-SETTINGS.n_max, 0.0) == pytest.approx(-10.0)
+
+
+def test_equal_thrusts_give_equal_and_opposite_reaction_torques() -> None:
+    q_l, q_r = SCREWS.torques((3.0, 3.0), (0.1, 0.1))
+    assert q_l == -q_r and q_l > 0.0
+    assert q_l == pytest.approx(SCREWS.thrust(3.0, 0.1) * SETTINGS.lead / (2 * math.pi * SETTINGS.efficiency))
+    turning = SCREWS.torques((4.0, 2.0), (0.1, 0.1))
+    assert turning[0] + turning[1] > 0.0  # in a turn they do not cancel
+
+
+@pytest.mark.parametrize("thrust", [-8.0, -0.5, 0.0, 0.3, 6.0])
+@pytest.mark.parametrize("axial_speed", [-0.2, 0.0, 0.15])
+def test_the_set_point_gives_the_commanded_thrust(thrust: float, axial_speed: float) -> None:
+    n = SCREWS.set_point(thrust, axial_speed)
+    if abs(n) < SETTINGS.n_max:
+        assert SCREWS.thrust(n, axial_speed) == pytest.approx(thrust, abs=1e-12)
+    else:  # beyond the motor: the most it can give
+        assert abs(SCREWS.thrust(n, axial_speed)) < abs(thrust)
+
+
+def test_the_motor_follows_its_set_point_with_its_time_constant_whatever_the_step() -> None:
+    for h, steps in ((0.005, 30), (0.15, 1)):
+        screws = ScrewDrives(SETTINGS, 10.0)
+        for _ in range(steps):
+            screws.step(h, (10.0, -10.0), (0.0, 0.0))
+        assert screws.rates[0] == pytest.approx(SETTINGS.n_max * (1 - math.exp(-1)), rel=1e-12)
+        assert screws.rates[1] == pytest.approx(-SETTINGS.n_max * (1 - math.exp(-1)), rel=1e-12)
+    screws.step(0.1, (5.0, 5.0), (0.0, 0.0), stopped=(True, False))
+    assert screws.rates[0] == 0.0
+
+
+def test_the_screws_cap_the_speed_at_their_slip_free_rate() -> None:
+    sim = Simulator(VehicleModel(), np.zeros(6), 0, 0.005, 100.0, None, RealismSettings(screws=SETTINGS))
+    sim.command([10.0, 10.0, 0.0, 0.0])
+    sim.advance(20_000_000_000)
+    assert sim.screw_rates == pytest.approx([SETTINGS.n_max] * 2)
+    assert sim.state.velocity[0] < SETTINGS.n_max * SETTINGS.lead  # 0.5 m/s at the defaults
+
+
+def test_the_simulator_with_screws_settles_on_the_commanded_thrust() -> None:
+    model = VehicleModel()
+    sim = Simulator(model, np.zeros(6), 0, 0.005, 100.0, None, RealismSettings(screws=SETTINGS))
+    sim.command([0.05, 0.05, 0.0, 0.0])
+    sim.advance(60_000_000_000)  # to the terminal speed: thrust = drag
+    assert sim.applied[:2] == pytest.approx([0.05, 0.05], rel=5e-3)  # (still closing in as 1/t)
+    drag = -model.coeff.X_uu * sim.state.velocity[0] ** 2
+    assert drag == pytest.approx(0.1, rel=1e-2)
+    n = sim.screw_rates
+    assert n[0] == n[1] and n[0] > sim.state.velocity[0] / SETTINGS.lead  # it slips
+    assert abs(sim.state.velocity[3]) < 1e-9  # the reaction torques cancel
