@@ -345,3 +345,31 @@ def test_an_injected_fault_acts_and_shows_in_drive_state_and_as_a_diagnostics_er
     assert right.level == DiagnosticStatus.ERROR and right.message == "fault: ballast leak 1e-06 m^3/s"
     assert "rejected faults: thrust_efficiency must be in [0, 1], got 2.0" in log
     assert "faults injected at t = " in log and "left: thrust efficiency 0.5; right: ballast leak" in log
+
+
+def test_the_realistic_preset_reports_fills_screw_rates_and_the_water_current(ros_peer: RosPeer, ros_env,
+                                                                               tmp_path) -> None:  # type: ignore[no-untyped-def]  # fmt: skip
+    from geometry_msgs.msg import Vector3Stamped
+
+    from maarco_ros.qos import LATCHED
+
+    currents: list[Vector3Stamped] = []
+    ros_peer.node.create_subscription(Vector3Stamped, "/maarco/water_current", currents.append, QOS)
+    mean_pub = ros_peer.node.create_publisher(Vector3Stamped, "/maarco/water_current/mean", LATCHED)
+    new_mean, bad_mean = Vector3Stamped(), Vector3Stamped()
+    new_mean.header.frame_id, new_mean.vector.y = "odom", 0.05
+    bad_mean.header.frame_id = "map"
+
+    def command(k: int) -> tuple[float, ...]:
+        if k in (5, 10):
+            mean_pub.publish(bad_mean if k == 5 else new_mean)
+        return (0.5, 0.5, -0.5, -0.5)  # forward, and heavier: the pumps fill the drums
+
+    driver, log = _run(ros_peer, ros_env, tmp_path, command, 120, preset="realistic", current_mean=[0.02, 0.0, 0.0])
+    ros_peer.spin_until(lambda: len(currents) >= 10, 5)
+    last = driver.states[-1]
+    assert min(last.rotation_rate) > 0.0 and last.ballast_fill[0] > 0.5 and last.ballast_fill[1] > 0.5
+    assert last.ballast_left < 0.0  # heavier: the static net buoyancy of the water taken in
+    assert currents[0].header.frame_id == "odom" and currents[0].vector.x == pytest.approx(0.02)
+    assert (currents[-1].vector.x, currents[-1].vector.y) == pytest.approx((0.0, 0.05))  # the new mean
+    assert "rejected water current mean" in log

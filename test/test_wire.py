@@ -64,11 +64,11 @@ def test_nan_survives_the_round_trip_for_the_node_to_reject() -> None:
 def test_drive_state_and_clock(frame_id: str) -> None:
     faults = ((0.5, 1.0), (False, True), (True, False), (0.0, 2e-6))
     data = wire.encode_drive_state((1, 2), frame_id, [0.1, 0.2, 0.3, 0.4], [True, False, False, True], True, 2**32 - 1,
-                                   faults, (0.25, 1.0))  # fmt: skip
+                                   faults, (0.25, 1.0), (3.5, -1.0))  # fmt: skip
     msg = deserialize_message(data, DriveState)
     assert msg.thrust_efficiency.tolist() == [0.5, 1.0] and msg.ballast_leak.tolist() == [0.0, 2e-6]
     assert (msg.drive_stopped, msg.ballast_stuck) == ([False, True], [True, False])
-    assert msg.ballast_fill.tolist() == [0.25, 1.0]
+    assert msg.ballast_fill.tolist() == [0.25, 1.0] and msg.rotation_rate.tolist() == [3.5, -1.0]
     assert [msg.thrust_left, msg.thrust_right, msg.ballast_left, msg.ballast_right] == [0.1, 0.2, 0.3, 0.4]
     flags = [msg.thrust_left_saturated, msg.thrust_right_saturated, msg.ballast_left_saturated]
     assert [*flags, msg.ballast_right_saturated, msg.command_timed_out] == [True, False, False, True, True]

@@ -66,11 +66,19 @@ RECORDED_TOPICS = {
     absolute(names.CMD_VEL): "geometry_msgs/msg/Twist",
     absolute(names.CMD_WRENCH): "geometry_msgs/msg/WrenchStamped",
     absolute(names.FAULTS): "maarco_msgs/msg/DriveFaults",
+    absolute(names.WATER_CURRENT): "geometry_msgs/msg/Vector3Stamped",
+    absolute(names.WATER_CURRENT_MEAN): "geometry_msgs/msg/Vector3Stamped",
     **{absolute(topic): msgtype for topic, msgtype, _ in SENSOR_TOPICS.values()},
     names.CLOCK: "rosgraph_msgs/msg/Clock",
 }
-LATCHED_TOPICS = {absolute(names.REFERENCE), names.TF_STATIC, absolute(names.ROBOT_DESCRIPTION),
-                  absolute(names.REFERENCE_MARKER), absolute(names.FAULTS)}  # fmt: skip
+LATCHED_TOPICS = {
+    absolute(names.REFERENCE),
+    names.TF_STATIC,
+    absolute(names.ROBOT_DESCRIPTION),
+    absolute(names.REFERENCE_MARKER),
+    absolute(names.FAULTS),
+    absolute(names.WATER_CURRENT_MEAN),
+}
 CONTROLLER_TOPICS = (absolute(names.DRIVE_CMD), absolute(names.TRACKING))
 # A run ends once each of these has its last step in the bag (the sensors, at their own rates, need
 # not have a sample at the very end; they are in before the step's /clock and the recorder's drain).

@@ -36,3 +36,7 @@ float64[2] ballast_leak
 # Water in each drum, [left, right], 0 empty to 1 full (0.5 neutral): the state with water_ballast,
 # else what the ideal ballast force stands for (0.5 - ballast / (2 ballast_max)).
 float64[2] ballast_fill
+
+# The screws' rotation rates, [left, right] [rev/s], positive in the sense that gives forward thrust
+# (sim_node's screw_drives; 0 with the paper's ideal force drives).
+float64[2] rotation_rate

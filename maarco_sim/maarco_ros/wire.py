@@ -78,6 +78,7 @@ DRIVE_STATE = (
     Field("ballast_stuck", "bool", 2),
     Field("ballast_leak", "float64", 2),
     Field("ballast_fill", "float64", 2),
+    Field("rotation_rate", "float64", 2),
 )
 CLOCK = (Field("clock.sec", "int32"), Field("clock.nanosec", "uint32"))
 TRACKING_STATUS = (
@@ -233,15 +234,16 @@ def encode_drive_state(
     rejected_commands: int,
     faults: DriveFaultFields = ((1.0, 1.0), (False, False), (False, False), (0.0, 0.0)),
     fills: Sequence[float] = (0.5, 0.5),
+    rotation_rates: Sequence[float] = (0.0, 0.0),
 ) -> bytes:
     """maarco_msgs/DriveState: applied [N] and saturation flags in [T_L, T_R, b_L, b_R] order, and
     the injected faults [left, right]: thrust efficiency, stopped, ballast stuck, leak [m^3/s], and
-    the drums' fills [-]."""
+    the drums' fills [-] and the screws' rotation rates [rev/s]."""
     packer, frame = _header_layout("maarco_msgs/msg/DriveState", frame_id)
     efficiency, stopped, stuck, leak = faults
     return CDR_LE + packer.pack(
         stamp[0], stamp[1], len(frame), frame, *applied, *saturated, command_timed_out, rejected_commands,
-        *efficiency, *stopped, *stuck, *leak, *fills,
+        *efficiency, *stopped, *stuck, *leak, *fills, *rotation_rates,
     )  # fmt: skip
 
 

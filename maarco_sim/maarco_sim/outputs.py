@@ -2,8 +2,8 @@
 sim_node and for headless runs, so that both write the same streams on the same schedule.
 
 Once: /tf_static and robot_description. After each step: odometry (the controller answers it), drive
-state, /tf, the sensors' readings of the step, the markers (10 Hz of sim time), /diagnostics (1 Hz),
-and /clock last.
+state, /tf, the sensors' readings of the step, the markers and (with realism) the water current
+(10 Hz of sim time), /diagnostics (1 Hz), and /clock last.
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from geometry_msgs.msg import Vector3Stamped
 from rclpy.serialization import serialize_message
 from std_msgs.msg import String
 
@@ -38,7 +39,8 @@ class SimulatorOutputs:
         self.publish_tf = p["publish_tf"]
         self.surface_z = p["surface_z"]
         self.mounts = {sensor: p[f"{sensor}_mount"] for sensor in SENSORS}
-        self.sensors = SensorSuite(sim.model, SensorConfig.from_parameters(p), sim.time_ns)
+        acceleration = sim.body_acceleration if sim.realistic else None
+        self.sensors = SensorSuite(sim.model, SensorConfig.from_parameters(p), sim.time_ns, acceleration)
         sim.observers.append(self.sensors.observe)
         self.health = SimulatorHealth(sim, mode, wall_now)
         self.next_markers_ns = sim.time_ns
@@ -70,6 +72,14 @@ class SimulatorOutputs:
         if t >= self.next_markers_ns:
             self.next_markers_ns += MARKER_PERIOD_NS * ((t - self.next_markers_ns) // MARKER_PERIOD_NS + 1)
             out.append((names.MARKERS, t, serialize_message(vehicle_markers(stamp, sim, self.surface_z, self.frames))))
+            if sim.current is not None:
+                current = Vector3Stamped()
+                (current.header.stamp.sec, current.header.stamp.nanosec), current.header.frame_id = (
+                    stamp,
+                    self.frames.world,
+                )
+                current.vector.x, current.vector.y, current.vector.z = sim.current.velocity.tolist()
+                out.append((names.WATER_CURRENT, t, serialize_message(current)))
         if self.health.due():
             statuses = self.health.report(wall_now, paused)
             out.append((names.DIAGNOSTICS, t, serialize_message(diagnostic_array(stamp, statuses))))

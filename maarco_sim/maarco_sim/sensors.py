@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -161,8 +161,17 @@ class SensorSuite:
     after each integrator step with the time, the state list [p, q, nu] and the applied u.
     Written in scalars: at 100 Hz the IMU is on the lockstep's critical path."""
 
-    def __init__(self, model: VehicleModel, config: SensorConfig, start_time_ns: int) -> None:
+    def __init__(
+        self,
+        model: VehicleModel,
+        config: SensorConfig,
+        start_time_ns: int,
+        acceleration: Callable[[list[float], list[float]], list[float]] | None = None,
+    ) -> None:
+        """`acceleration(x, u)` gives nu_dot for the IMU when the plant is not the paper's model
+        (the real vehicle's, maarco_sim.model.water_ballast); by default model.body_acceleration."""
         self.model, self.config = model, config
+        self.acceleration = acceleration
         streams = np.random.SeedSequence(config.seed).spawn(len(STREAMS))
         self.normals = {s: _Normals(np.random.default_rng(seq)) for s, seq in zip(STREAMS, streams, strict=True)}
         self.period_ns = {s: round(1e9 / r) for s, r in config.rates.items() if r > 0}
@@ -210,8 +219,8 @@ class SensorSuite:
         self.last_imu_ns = time_ns
         rotation = _rotation(x[3:7])
         up = rotation[2]  # e = R^T z, world up in body axes
-        nu = x[7:]
-        nu_dot = self.model.body_acceleration(up, nu, u)
+        nu = x[7:13]
+        nu_dot = self.model.body_acceleration(up, nu, u) if self.acceleration is None else self.acceleration(x, u)
         v, w, w_dot = nu[:3], nu[3:], nu_dot[3:]
         r = self.mount_position["imu"]
         # specific force at the mount, body axes: a_CM + w_dot x r + w x (w x r) - g, with -g = g e

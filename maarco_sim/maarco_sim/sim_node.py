@@ -2,6 +2,7 @@
 `SteppingPolicy` (when to step and publish).
 
 Subscribes  drive_cmd   (maarco_msgs/DriveCommand)
+            water_current/mean (geometry_msgs/Vector3Stamped, odom, latched: the current's mean; with realism)
             faults      (maarco_msgs/DriveFaults, latched: faults to inject, from the next step; maarco_sim.faults)
 Publishes   odom        (nav_msgs/Odometry: pose in `odom`, twist in `base_link`, REP-103/105)
             drive_state (maarco_msgs/DriveState: what is applied after limits)
@@ -11,6 +12,7 @@ Publishes   odom        (nav_msgs/Odometry: pose in `odom`, twist in `base_link`
             /diagnostics (diagnostic_msgs/DiagnosticArray, 1 Hz of sim time: simulator, drives; maarco_sim.health)
             markers     (visualization_msgs/MarkerArray, 10 Hz of sim time: console, drives, fill, thrust, surface)
             robot_description (std_msgs/String, latched: the URDF of maarco_sim.urdf)
+            water_current (geometry_msgs/Vector3Stamped, odom, 10 Hz: the current; with realism)
             /clock      (rosgraph_msgs/Clock, when publish_clock: the node owns sim time)
 
 Parameters: `maarco_sim.parameters.SIM_NODE_PARAMETERS` (docs/parameters.md). `paused` may be set
@@ -20,11 +22,12 @@ install); the others are read at start-up.
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped
+from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
@@ -96,6 +99,11 @@ class SimNode(Node):
             **{topic: self.create_publisher(SENSOR_MESSAGES[msgtype], topic, qos.PUBLISH)
                for sensor, (topic, msgtype, _) in SENSOR_TOPICS.items() if p[f"{sensor}_rate"] > 0},
         }  # fmt: skip
+        if self.sim.current is not None:
+            self.publishers_by_topic[names.WATER_CURRENT] = self.create_publisher(
+                Vector3Stamped, names.WATER_CURRENT, qos.PUBLISH
+            )
+            self.create_subscription(Vector3Stamped, names.WATER_CURRENT_MEAN, self.on_current_mean_msg, qos.LATCHED)
         if p["publish_tf"]:
             self.publishers_by_topic[names.TF] = self.create_publisher(TFMessage, names.TF, qos.PUBLISH)
         if p["publish_clock"]:  # the node owns sim time
@@ -167,6 +175,17 @@ class SimNode(Node):
             return
         self.sim.current.set_mean(mean)
         self.get_logger().info(f"current mean now {list(mean)} m/s")
+
+    def on_current_mean_msg(self, msg: Vector3Stamped) -> None:
+        v = msg.vector
+        mean = [v.x, v.y, v.z]
+        if msg.header.frame_id not in ("", names.WORLD_FRAME) or not all(math.isfinite(c) for c in mean):
+            self.get_logger().warn(
+                f"rejected water current mean {mean} in frame {msg.header.frame_id!r}: "
+                f"expected finite values in {names.WORLD_FRAME!r}; keeping the previous one"
+            )
+            return
+        self.on_current_mean(mean)
 
     def on_paused(self, paused: bool) -> None:
         self.get_logger().info("paused: sim time held" if paused else "resumed")

@@ -146,6 +146,17 @@ class Simulator:
         return y
 
     @property
+    def realistic(self) -> bool:
+        """The real vehicle's model runs (some realism switch is on), not the paper's."""
+        return self._realistic is not None
+
+    def body_acceleration(self, x: list[float], u: list[float]) -> list[float]:
+        """nu_dot [m/s^2, rad/s^2] of the real vehicle's model at the state list x under u (the IMU's)."""
+        assert self._realistic is not None and self.current is not None
+        velocity = self.current.velocity
+        return self._realistic.derivative(x, u, (float(velocity[0]), float(velocity[1]), float(velocity[2])))[7:13]
+
+    @property
     def fills(self) -> list[float]:
         """Each drum's water, 0 empty to 1 full: the state with water ballast, else what the ideal
         ballast force stands for (neutral half full, lighter emptier)."""
