@@ -9,7 +9,7 @@ from maarco_control.allocation import allocate
 from maarco_control.closed_loop import run_closed_loop, scenario_reference
 from maarco_control.law import TrackingLaw
 from maarco_control.reference import InvalidReferenceError, Reference
-from maarco_control.scenarios import SCENARIOS
+from maarco_control.scenarios import PAPER_SCENARIOS, SCENARIOS
 from maarco_control.tracker import Tracker
 from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.model.kinematics import jacobian, quaternion_from_euler, wrap_angle
@@ -112,7 +112,7 @@ def _errors(name: str, preset: str = "default") -> tuple[float, float, float, fl
     )
 
 
-@pytest.mark.parametrize("name", list(SCENARIOS))
+@pytest.mark.parametrize("name", list(PAPER_SCENARIOS))
 def test_closed_loop_tracks_every_scenario(name: str) -> None:
     rms, worst, heading, _, saturated = _errors(name)
     assert rms <= 1e-3 and worst <= 3e-3 and heading <= 2e-3

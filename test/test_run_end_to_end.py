@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from maarco_bringup_scripts.bag_reader import read_run
-from maarco_control.scenarios import SCENARIOS
+from maarco_control.scenarios import PAPER_SCENARIOS, SCENARIOS
 
 pytestmark = pytest.mark.ros
 
@@ -37,7 +37,7 @@ def _run_with_output(name: str, tmp_path: Path, env: dict[str, str], *extra: str
     return json.loads(summary.read_text()), bag, result.stderr
 
 
-@pytest.mark.parametrize("name", list(SCENARIOS))
+@pytest.mark.parametrize("name", list(PAPER_SCENARIOS))
 def test_every_scenario_tracks_through_dds(name: str, tmp_path: Path, ros_env: dict[str, str]) -> None:
     summary, _ = _run(name, tmp_path, ros_env)
     assert summary["pos_rms_m"] <= 1e-3 and summary["pos_max_m"] <= 3e-3 and summary["heading_max_rad"] <= 2e-3
@@ -135,3 +135,19 @@ def test_truncated_bag_is_a_clear_error(tmp_path: Path, ros_env: dict[str, str])
     (bag / "metadata.yaml").write_text("rosbag2_bagfile_information: [")
     result = maarco("bag", "info", str(bag), env=ros_env)
     assert result.returncode == 2 and "not a readable rosbag2 bag" in result.stderr
+
+
+def test_dive_and_surface_runs_through_the_nodes_and_headless_with_identical_odometry(
+    tmp_path: Path, ros_env: dict[str, str]
+) -> None:
+    """The real vehicle's scenario (water ballast, the surface, screw drives) end to end."""
+    summary, lockstep = _run("dive-and-surface", tmp_path / "dds", ros_env)
+    _, headless = _run("dive-and-surface", tmp_path / "headless", ros_env, "--headless", "--no-plots")
+    a, b = read_run(lockstep), read_run(headless)
+    np.testing.assert_array_equal(a.odom_t, b.odom_t)
+    np.testing.assert_array_equal(a.eta, b.eta)
+    np.testing.assert_array_equal(a.nu, b.nu)
+    assert summary["sim_time_s"] == pytest.approx(95.0) and summary["pos_max_m"] < 0.1
+    depth = 2.0 - a.eta[:, 2]
+    assert depth.min() < 0.05 and depth.max() > 0.95  # it floats, dives to 1 m, and floats again
+    assert depth[-1] < 0.1

@@ -31,7 +31,7 @@ from realtime_pacing import pacing  # tools/, beside this script
 from maarco_bringup_scripts.headless import run_headless
 from maarco_bringup_scripts.orchestrator import RunTiming, TwinConfig, run
 from maarco_control.closed_loop import run_closed_loop, scenario_reference
-from maarco_control.scenarios import SCENARIOS
+from maarco_control.scenarios import PAPER_SCENARIOS, SCENARIOS
 from maarco_control.tracker import Tracker
 from maarco_sim.model import Integrator, VehicleModel, VehicleState
 
@@ -138,7 +138,7 @@ def scenarios(repeats: int) -> None:
     print(f"  {'scenario':<18}{'lockstep wall':>14}{'RTF best':>10}{'median':>8}{'step':>9}{'/ping-pong':>11}"
           f"{'headless wall':>15}{'RTF best':>10}{'median':>8}")  # fmt: skip
     with tempfile.TemporaryDirectory(prefix="maarco-bench-") as tmp:
-        for name, scenario in SCENARIOS.items():
+        for name, scenario in PAPER_SCENARIOS.items():
             lockstep = wall_times(run, TwinConfig(Path(tmp) / f"{name}-dds", scenario), repeats)
             headless = wall_times(run_headless, TwinConfig(Path(tmp) / f"{name}-headless", scenario), repeats)
             step_ms = lockstep[0] / round(scenario.duration * 50) * 1e3

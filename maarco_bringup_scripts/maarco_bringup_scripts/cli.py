@@ -1,7 +1,7 @@
 """The `maarco` command: run scenarios through the real nodes, record, inspect bags.
 
-maarco run SCENARIO [--bag DIR] [--storage mcap|sqlite3] [--mode lockstep|realtime]
-                    [--preset default|paper] [--params FILE] [--summary FILE]
+maarco run SCENARIO|FILE.yaml [--bag DIR] [--storage mcap|sqlite3] [--mode lockstep|realtime]
+                    [--preset default|paper|realistic] [--params FILE] [--summary FILE]
 maarco scenarios
 maarco record TOPIC... --bag DIR [--storage ...] [--use-sim-time]
 maarco bag info BAG
@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from maarco_control.scenarios import SCENARIOS
+from maarco_control.scenarios import SCENARIOS, Scenario
 
 if TYPE_CHECKING:
     from maarco_bringup_scripts.orchestrator import TwinConfig
@@ -39,12 +39,12 @@ def _run(args: argparse.Namespace) -> int:
     from maarco_control.scoring import score
     from maarco_sim.model import ParameterError, VehicleModel
 
-    if args.scenario not in SCENARIOS:
-        raise CliError(f"unknown scenario {args.scenario!r}; known: {', '.join(SCENARIOS)}")
-    args.bag = args.bag or RUNS_DIR / f"{args.scenario}-{time.strftime('%Y%m%d-%H%M%S')}"
+    scenario = _scenario(args.scenario)
+    args.preset = args.preset or scenario.preset or "default"
+    args.bag = args.bag or RUNS_DIR / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
     _check_common(args)
     bag = args.bag
-    config = TwinConfig(bag, SCENARIOS[args.scenario], args.storage, args.mode, args.preset, args.params, args.verbose)
+    config = TwinConfig(bag, scenario, args.storage, args.mode, args.preset, args.params, args.verbose)
     try:
         _warn_about_params(config, "run")
         limits = VehicleModel(plant_params(config)).coeff
@@ -68,7 +68,7 @@ def _run(args: argparse.Namespace) -> int:
         return 1
     if figures is not None:
         figures.request(bag, figures_dir(bag), (limits.thrust_max, limits.ballast_max))
-    summary = score(read_run(bag), SCENARIOS[args.scenario], START_TIME)
+    summary = score(read_run(bag), scenario, START_TIME)
     summary.update(
         mode="headless" if args.headless else args.mode,
         storage=args.storage,
@@ -116,6 +116,7 @@ def _up(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts.processes import RunError
     from maarco_sim.model import ParameterError
 
+    args.preset = args.preset or "default"
     _check_common(args)
     config = TwinConfig(args.bag, None, args.storage, args.mode, args.preset, args.params, args.verbose)
     try:
@@ -159,6 +160,20 @@ def _pause(args: argparse.Namespace) -> int:
     return 0
 
 
+def _scenario(name_or_file: str) -> Scenario:
+    """A built-in scenario by name, or a scenario file (a path ending in .yaml or .yml)."""
+    if name_or_file.endswith((".yaml", ".yml")):
+        from maarco_control.scenario_files import ScenarioFileError, load_scenario
+
+        try:
+            return load_scenario(name_or_file)
+        except ScenarioFileError as error:
+            raise CliError(str(error)) from None
+    if name_or_file not in SCENARIOS:
+        raise CliError(f"unknown scenario {name_or_file!r}; known: {', '.join(SCENARIOS)} (or a scenario .yaml file)")
+    return SCENARIOS[name_or_file]
+
+
 def _check_common(args: argparse.Namespace) -> None:
     """The checks `run` and `up` share: preset, params file, bag folder."""
     from maarco_sim.model import PRESETS
@@ -176,7 +191,8 @@ def _check_common(args: argparse.Namespace) -> None:
 
 def _scenarios(_args: argparse.Namespace) -> int:
     for scenario in SCENARIOS.values():
-        print(f"{scenario.name:<18}{scenario.duration:>5.0f} s  {scenario.description}")
+        preset = f" [{scenario.preset}]" if scenario.preset else ""
+        print(f"{scenario.name:<18}{scenario.duration:>5.0f} s  {scenario.description}{preset}")
     return 0
 
 
@@ -311,7 +327,9 @@ def _add_twin_arguments(parser: argparse.ArgumentParser, bag_help: str, modes: t
     parser.add_argument("--bag", type=Path, help=bag_help)
     parser.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
     parser.add_argument("--mode", choices=modes, default=modes[0])
-    parser.add_argument("--preset", default="default", help="default | paper (z_b = 0)")
+    parser.add_argument(
+        "--preset", help="default | paper (z_b = 0) | realistic (docs/realism.md); default: the scenario's or default"
+    )
     parser.add_argument("--params", type=Path, help="--params-file YAML for the nodes")
     parser.add_argument("--verbose", action="store_true", help="show the nodes' INFO lines too (WARN and ERROR always)")
 
@@ -321,7 +339,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     run = sub.add_parser("run", help="run a scenario through the real nodes, recorded to a bag")
-    run.add_argument("scenario")
+    run.add_argument("scenario", help="a built-in scenario (maarco scenarios) or a scenario file, FILE.yaml")
     _add_twin_arguments(run, "new bag folder (default: runs/<scenario>-<time>)", ("lockstep", "realtime"))
     run.add_argument("--summary", type=Path, help="also write the summary as JSON here")
     run.add_argument("--no-plots", action="store_true", help="skip the figures")

@@ -29,6 +29,7 @@ from maarco_ros import names
 from maarco_ros.diagnostics import diagnostic_array
 from maarco_ros.names import absolute
 from maarco_ros.ros_time import seconds_to_ns, to_ros_time
+from maarco_sim.faults import parse_fault_schedule
 from maarco_sim.markers import reference_marker
 from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleParams
 from maarco_sim.model.realism import RealismSettings
@@ -97,6 +98,9 @@ def run_headless(config: TwinConfig) -> RunTiming:
             actuator_dynamics=dynamics,
             cmd_timeout=sim_params["cmd_timeout"],
             realism=RealismSettings.from_mapping(sim_params),
+            initial_pose=list(sim_params["initial_pose"]),
+            initial_velocity=list(sim_params["initial_velocity"]),
+            fault_events=parse_fault_schedule(sim_params["fault_schedule"]),
         )
         return RunTiming(startup_s=started - launch, loop_s=time.monotonic() - started)
     finally:

@@ -41,10 +41,11 @@ from maarco_ros.names import NAMESPACE, absolute
 from maarco_ros.ros_time import seconds_to_ns, to_ros_time
 from maarco_ros.runtime import RclpySpinner, StopRequest
 from maarco_sim.conversions import SENSOR_TOPICS
+from maarco_sim.faults import parse_fault_schedule
 from maarco_sim.model import VehicleParams
 from maarco_sim.model.kinematics import quaternion_from_euler
 from maarco_sim.model.params import Preset
-from maarco_sim.parameter_table import ParameterTable, node_values, read_sections, unknown_keys
+from maarco_sim.parameter_table import ParameterError, ParameterTable, node_values, read_sections, unknown_keys
 from maarco_sim.parameters import SIM_NODE_PARAMETERS, TimeMode
 
 Storage = Literal["mcap", "sqlite3"]
@@ -116,8 +117,9 @@ def params_file_warnings(config: TwinConfig) -> list[str]:
 
 
 def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
-    """The parameters of both nodes: what the user's file gives each (only keys the node knows),
-    then what the run sets; checked against the nodes' tables.
+    """The parameters of both nodes: what the scenario sets (its initial state, environment, faults
+    and parameters), then what the user's file gives each (only keys the node knows), then what the
+    run sets; checked against the nodes' tables.
 
     Raises ParameterError for an unreadable file or a bad value, before anything starts.
     """
@@ -126,15 +128,22 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
         {k: v for k, v in node_values(sections, table.node).items() if not table.unknown([k])} for table in NODE_TABLES
     )
     subscribers = 1 + (config.bag is not None)  # the controller, and the recorder
-    sim = {**user_sim, "preset": config.preset, "time_mode": config.mode, "start_time": START_TIME,
+    scenario = config.scenario
+    scenario_sim = scenario.sim_parameters() if scenario is not None else {}
+    scenario_ctrl = scenario.controller_parameters() if scenario is not None else {}
+    sim = {**scenario_sim, **user_sim, "preset": config.preset, "time_mode": config.mode, "start_time": START_TIME,
            "wait_for_subscribers": subscribers, "publish_clock": True, "paused": True}  # fmt: skip
     if config.scenario is not None:
         sim["stop_time"] = START_TIME + config.scenario.duration
-    ctrl = {"preset": config.preset, **user_ctrl, "use_sim_time": True}
+    ctrl = {"preset": config.preset, **scenario_ctrl, **user_ctrl, "use_sim_time": True}
     if config.scenario is not None:  # a run answers its first step with the scenario's reference
         ctrl["wait_for_reference"] = True
     for table, values in zip(NODE_TABLES, (sim, ctrl), strict=True):
         VehicleParams.from_mapping(table.resolve(values))
+    try:
+        parse_fault_schedule(str(sim.get("fault_schedule", "")))
+    except ValueError as error:
+        raise ParameterError(str(error)) from None
     # "/**/name" matches the node in any namespace (a bare "name" only matches it at the root).
     return {f"/**/{SIM_NODE_PARAMETERS.node}": {"ros__parameters": sim},
             f"/**/{CONTROLLER_NODE_PARAMETERS.node}": {"ros__parameters": ctrl}}  # fmt: skip

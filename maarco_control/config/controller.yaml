@@ -2,7 +2,7 @@
 # `maarco params --yaml controller_node` from the node's table; docs/parameters.md describes each.
 /**/controller_node:
   ros__parameters:
-    # preset: default                                # one of: default, paper, realistic
+    # preset: "default"                              # one of: default, paper, realistic
     # r_hd: 0.0318                                   # > 0 [m]
     # l_hd: 0.3175                                   # > 0 [m]
     # a_cc: 0.1619                                   # > 0 [m]

@@ -17,6 +17,7 @@ from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.reference import Reference
 from maarco_control.scenarios import PATH_RATE, Scenario
 from maarco_control.tracker import ControlStep, Tracker
+from maarco_sim.faults import DriveFaults
 from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleState
 from maarco_sim.model.kinematics import Array, quaternion_from_euler
 from maarco_sim.model.realism import RealismSettings
@@ -55,13 +56,22 @@ def run_closed_loop(
     actuator_dynamics: ActuatorDynamics | None = None,
     cmd_timeout: float = SIM_NODE_PARAMETERS.default("cmd_timeout"),
     realism: RealismSettings | None = None,
+    initial_pose: Array | list[float] | None = None,
+    initial_velocity: Array | list[float] | None = None,
+    fault_events: list[tuple[float, DriveFaults]] | None = None,
 ) -> ClosedLoopLog:
     """Run the scenario to its end; `on_step` sees every control cycle (e.g. to write a bag)
     before its command is applied. The reference defaults to the scenario sampled at PATH_RATE;
-    `realism` switches on the real vehicle's effects in the plant (docs/realism.md)."""
+    `realism` switches on the real vehicle's effects in the plant (docs/realism.md). The initial
+    state and the fault events ([s] after start_time) default to the scenario's."""
     tracker.set_reference(reference or scenario_reference(scenario, start_time))
     period_ns = round(1e9 / control_rate)
-    sim = Simulator(plant, np.zeros(6), round(start_time * 1e9), integrator_dt, cmd_timeout, actuator_dynamics, realism)
+    pose = scenario.initial_pose if initial_pose is None else initial_pose
+    velocity = scenario.initial_velocity if initial_velocity is None else initial_velocity
+    sim = Simulator(plant, list(pose), round(start_time * 1e9), integrator_dt, cmd_timeout, actuator_dynamics, realism,
+                    list(velocity))  # fmt: skip
+    events = [(e.time, e.faults) for e in scenario.faults] if fault_events is None else fault_events
+    sim.schedule_faults(events, sim.time_ns)
     cycles = round(scenario.duration * control_rate)
     log = ClosedLoopLog()
     for k in range(cycles + 1):

@@ -1,17 +1,22 @@
-"""The five reference scenarios (docs/scenarios.md) as analytic trajectories.
+"""Scenarios (docs/scenarios.md): a reference trajectory, and where and in what water it runs.
 
-Each is a sequence of segments from the previous pose to a target, with the minimum-jerk profile
-s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5; a hold keeps the pose. Poses are [x, y, z, yaw] in `odom`
-(roll = pitch = 0), time from the scenario start [s]. Start: at rest at the origin.
+The reference is a sequence of segments from the previous pose to a target, with the minimum-jerk
+profile s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5; a hold keeps the pose. Poses are [x, y, z, yaw] in
+`odom` (roll = pitch = 0), time from the scenario start [s]. A scenario may also set the vehicle's
+initial state, the environment (the current), fault events and parameters; the built-ins are the
+YAML files of `scenario_library/` (maarco_control.scenario_files reads them), the paper's five
+starting at rest at the origin.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import math
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
+from maarco_sim.faults import DriveFaults, fault_schedule_text
 from maarco_sim.model.kinematics import Array
 
 PATH_RATE = 20.0  # [Hz]: a scenario reaches the controller as a Path sampled at this rate
@@ -24,10 +29,43 @@ class Segment:
 
 
 @dataclasses.dataclass(frozen=True)
+class FaultEvent:
+    """From `time` [s] of scenario time on, the drives' faults are `faults`."""
+
+    time: float
+    faults: DriveFaults
+
+
+@dataclasses.dataclass(frozen=True)
 class Scenario:
     name: str
     description: str
     segments: tuple[Segment, ...]
+    start: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)  # the reference's first pose
+    preset: str | None = None  # the preset it is meant for (a run's --preset wins)
+    initial_pose: tuple[float, ...] = (0.0,) * 6  # [x, y, z, roll, pitch, yaw] [m, rad] in odom
+    initial_velocity: tuple[float, ...] = (0.0,) * 6  # nu [m/s, rad/s] in base_link
+    initial_fill: tuple[float, float] | None = None  # the drums' fills [-] (water ballast)
+    environment: Mapping[str, Any] = dataclasses.field(default_factory=dict)  # sim_node's current_* keys
+    faults: tuple[FaultEvent, ...] = ()
+    parameters: Mapping[str, Mapping[str, Any]] = dataclasses.field(default_factory=dict)  # node -> overrides
+
+    def sim_parameters(self) -> dict[str, Any]:
+        """What the scenario sets of sim_node's parameters (initial state, environment, faults)."""
+        values: dict[str, Any] = {
+            "initial_pose": list(self.initial_pose),
+            "initial_velocity": list(self.initial_velocity),
+        }
+        if self.initial_fill is not None:
+            values["initial_fill"] = list(self.initial_fill)
+        values.update(self.environment)
+        if self.faults:
+            values["fault_schedule"] = fault_schedule_text(self.faults)
+        return {**values, **self.parameters.get("sim_node", {})}
+
+    def controller_parameters(self) -> dict[str, Any]:
+        """What the scenario sets of controller_node's parameters."""
+        return dict(self.parameters.get("controller_node", {}))
 
     @property
     def duration(self) -> float:
@@ -36,7 +74,7 @@ class Scenario:
 
     def pose(self, t: float) -> Array:
         """eta_d(t) = [x, y, z, roll, pitch, yaw] [m, rad] at scenario time t [s] (held outside)."""
-        start = np.zeros(4)
+        start = np.asarray(self.start, dtype=float)
         elapsed = 0.0
         for segment in self.segments:
             target = start if segment.target is None else np.asarray(segment.target, dtype=float)
@@ -56,44 +94,18 @@ class Scenario:
         return times, np.array([self.pose(t) for t in times])
 
 
-def _hold(duration: float) -> Segment:
-    return Segment(duration, None)
+def _builtin_scenarios() -> dict[str, Scenario]:
+    from maarco_control.scenario_files import builtin_scenarios  # (it imports this module)
+
+    return builtin_scenarios()
 
 
-_DIAG = (2.0 * math.cos(-math.pi / 4), 2.0 * math.sin(-math.pi / 4))
-
-SCENARIOS: dict[str, Scenario] = {
-    s.name: s
-    for s in (
-        Scenario("surge", "20 s forward to x = 2 m, hold 5 s", (Segment(20, (2, 0, 0, 0)), _hold(5))),
-        Scenario("heave", "20 s up to z = +1 m, hold 5 s", (Segment(20, (0, 0, 1, 0)), _hold(5))),
-        Scenario("yaw", "20 s turn to yaw = +pi/2, hold 5 s", (Segment(20, (0, 0, 0, math.pi / 2)), _hold(5))),
-        Scenario(
-            "sink-surge-heave",
-            "sink 1 m, surge 2 m, rise back to z = 0 (57 s)",
-            (
-                Segment(15, (0, 0, -1, 0)),
-                _hold(2),
-                Segment(20, (2, 0, -1, 0)),
-                _hold(2),
-                Segment(15, (2, 0, 0, 0)),
-                _hold(3),
-            ),
-        ),
-        Scenario(
-            "sink-yaw-surge",
-            "sink 1 m, turn to yaw = -pi/4, surge 2 m along the new heading (57 s)",
-            (
-                Segment(15, (0, 0, -1, 0)),
-                _hold(2),
-                Segment(15, (0, 0, -1, -math.pi / 4)),
-                _hold(2),
-                Segment(20, (_DIAG[0], _DIAG[1], -1, -math.pi / 4)),
-                _hold(3),
-            ),
-        ),
-    )
+SCENARIOS: dict[str, Scenario] = _builtin_scenarios()
+"""The built-in scenarios, from the files of scenario_library/, by name."""
+PAPER_SCENARIOS: dict[str, Scenario] = {
+    name: SCENARIOS[name] for name in ("surge", "heave", "yaw", "sink-surge-heave", "sink-yaw-surge")
 }
+"""The paper's five tests (ideal model and drives): the ones the twin tracks to a millimetre."""
 
 
 def get_scenario(name: str) -> Scenario:

@@ -2,7 +2,7 @@
 # `maarco params --yaml sim_node` from the node's table; docs/parameters.md describes each.
 /**/sim_node:
   ros__parameters:
-    # preset: default                                # one of: default, paper, realistic
+    # preset: "default"                              # one of: default, paper, realistic
     # r_hd: 0.0318                                   # > 0 [m]
     # l_hd: 0.3175                                   # > 0 [m]
     # a_cc: 0.1619                                   # > 0 [m]
@@ -18,7 +18,7 @@
     # c_d_hd: 1.1                                    # >= 0 [-]
     # linear_damping: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0] # each <= 0 [N s/m, N m s/rad]
     # thrust_max: 10.0                               # > 0 [N]
-    time_mode: lockstep                            # one of: lockstep, realtime
+    time_mode: "lockstep"                          # one of: lockstep, realtime
     control_period: 0.02                           # > 0 [s]
     integrator_dt: 0.005                           # > 0 [s]
     real_time_factor: 1.0                          # > 0 [-]
@@ -35,8 +35,8 @@
     stop_time: 0.0                                 # >= 0 [s]
     wait_for_subscribers: 0                        # >= 0 [-]
     publish_tf: true                               # true or false
-    world_frame: odom                              # any
-    body_frame: base_link                          # any
+    world_frame: "odom"                            # any
+    body_frame: "base_link"                        # any
     imu_mount: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]      # any [m, rad]
     pressure_mount: [0.05, 0.0, 0.06, 0.0, 0.0, 0.0] # any [m, rad]
     dvl_mount: [0.0, 0.0, -0.08, 0.0, 0.0, 0.0]    # any [m, rad]
@@ -64,9 +64,11 @@
     gps_sigma: 1.5                                 # >= 0 [m]
     gps_datum_latitude: 78.92                      # >= -90 and <= 90 [deg]
     gps_datum_longitude: 11.93                     # >= -180 and <= 180 [deg]
+    initial_velocity: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0] # any [m/s, rad/s]
+    fault_schedule: ""                             # any
     water_ballast: false                           # true or false
     fill_time_constant: 0.5                        # > 0 [s]
-    pump_flow_max: 5e-05                           # > 0 [m^3/s]
+    pump_flow_max: 5.0e-05                         # > 0 [m^3/s]
     initial_fill: [0.5, 0.5]                       # each >= 0 and <= 1 [-]
     surface: false                                 # true or false
     hydrostatic_slices: 24                         # >= 1 [-]

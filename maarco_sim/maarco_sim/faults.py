@@ -19,7 +19,10 @@ bit for bit.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
+from collections.abc import Sequence
+from typing import Any
 
 Pair = tuple[float, float]
 
@@ -96,3 +99,33 @@ class FaultyDrives:
                 self.leaked[i] = min(self.leaked[i] + self.leak_rate[i] * h, 2.0 * self.ballast_max)
             out[2 + i] = max(ballast - self.leaked[i], -self.ballast_max)
         return out
+
+
+def fault_schedule_text(events: Sequence[Any]) -> str:
+    """sim_node's `fault_schedule`: JSON, a list of [time [s of scenario time], {field: [left, right]}]
+    for FaultEvent-like events (a `time` and a DriveFaults `faults`)."""
+    return json.dumps([[event.time, dataclasses.asdict(event.faults)] for event in events])
+
+
+def parse_fault_schedule(text: str) -> list[tuple[float, DriveFaults]]:
+    """The events of a `fault_schedule` string, in time order; ValueError naming what is wrong."""
+    if not text.strip():
+        return []
+    try:
+        raw = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise ValueError(f"fault_schedule is not JSON: {error}") from None
+    if not isinstance(raw, list):
+        raise ValueError("fault_schedule: expected a list of [time, {faults}]")
+    events = []
+    for k, item in enumerate(raw):
+        if not (isinstance(item, list) and len(item) == 2 and isinstance(item[1], dict)):
+            raise ValueError(f"fault_schedule[{k}]: expected [time, {{faults}}], got {item!r}")
+        time, fields = item
+        if not (isinstance(time, int | float) and math.isfinite(time) and time >= 0.0):
+            raise ValueError(f"fault_schedule[{k}]: time must be a number of seconds >= 0, got {time!r}")
+        unknown = set(fields) - {f.name for f in dataclasses.fields(DriveFaults)}
+        if unknown:
+            raise ValueError(f"fault_schedule[{k}]: unknown field(s) {', '.join(sorted(unknown))}")
+        events.append((float(time), DriveFaults(**{name: tuple(value) for name, value in fields.items()})))
+    return sorted(events, key=lambda event: event[0])

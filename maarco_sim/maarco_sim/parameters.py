@@ -180,6 +180,22 @@ SIM_NODE_PARAMETERS = ParameterTable(
             maximum=180.0,
         ),
         ParameterSpec(
+            "initial_velocity",
+            "double_array",
+            (0.0,) * 6,
+            "m/s, rad/s",
+            "initial nu = [u, v, w, p, q, r] in the body frame",
+            length=6,
+        ),
+        ParameterSpec(
+            "fault_schedule",
+            "string",
+            "",
+            "",
+            'drive faults at sim times after start_time, JSON: [[seconds, {"thrust_efficiency": [0.5, 1.0]}], ...] '
+            "(a scenario file's faults; maarco_sim.faults)",
+        ),
+        ParameterSpec(
             "water_ballast",
             "bool",
             False,

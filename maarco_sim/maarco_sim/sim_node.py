@@ -44,7 +44,8 @@ from maarco_ros.runtime import run_node
 from maarco_ros.wire import WireError, decode_drive_command
 from maarco_sim.conversions import SENSOR_TOPICS
 from maarco_sim.faults import DriveFaults as Faults
-from maarco_sim.model import ActuatorDynamics, NonFiniteStateError, VehicleModel, VehicleParams
+from maarco_sim.faults import parse_fault_schedule
+from maarco_sim.model import ActuatorDynamics, NonFiniteStateError, ParameterError, VehicleModel, VehicleParams
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.outputs import SimulatorOutputs
 from maarco_sim.parameters import ACTUATOR_DYNAMICS_KEYS, SIM_NODE_PARAMETERS
@@ -75,7 +76,12 @@ class SimNode(Node):
             cmd_timeout=p["cmd_timeout"],
             actuator_dynamics=ActuatorDynamics(**{key: p[key] for key in ACTUATOR_DYNAMICS_KEYS}),
             realism=RealismSettings.from_mapping(p),
+            initial_velocity=list(p["initial_velocity"]),
         )
+        try:
+            self.sim.schedule_faults(parse_fault_schedule(p["fault_schedule"]), self.sim.time_ns)
+        except ValueError as error:
+            raise ParameterError(str(error)) from None
         self.parameters.on_change["current_mean"] = self.on_current_mean
         self.policy = SteppingPolicy(
             mode=p["time_mode"],

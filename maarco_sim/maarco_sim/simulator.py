@@ -39,6 +39,7 @@ class Simulator:
         cmd_timeout: float = SIM_NODE_PARAMETERS.default("cmd_timeout"),
         actuator_dynamics: ActuatorDynamics | None = None,
         realism: RealismSettings | None = None,
+        initial_velocity: Array | list[float] | None = None,
     ) -> None:
         """The paper's model, or with `realism` active the real vehicle's effects it switches on
         (maarco_sim.model.water_ballast: the state then also holds the drums' water [m^3])."""
@@ -47,7 +48,7 @@ class Simulator:
         self.model = model
         self.integrator = Integrator(model, integrator_dt)
         self.actuators = Actuators(model.coeff, actuator_dynamics)
-        self.state = VehicleState.from_pose(initial_pose)
+        self.state = VehicleState.from_pose(initial_pose, initial_velocity)
         self._x = self.state.as_list()
         self.realism = realism if realism is not None else RealismSettings()
         self._realistic: WaterBallastIntegrator | None = None  # None: the paper's integrator
@@ -68,8 +69,14 @@ class Simulator:
         self.timed_out = False
         self.observers: list[Observer] = []  # called after every integrator step: the sensors
         self.faults = HEALTHY
+        self.fault_schedule: list[tuple[int, DriveFaults]] = []  # (sim time [ns], faults), in time order
         self._faulty: FaultyDrives | None = None  # None while healthy: the input goes through untouched
         self._faulty_applied = [0.0, 0.0, 0.0, 0.0]
+
+    def schedule_faults(self, events: list[tuple[float, DriveFaults]], origin_ns: int) -> None:
+        """Faults that act from given times: (seconds after origin_ns, faults), applied at the first
+        integrator step that starts at or after each (the same in lockstep, realtime and headless)."""
+        self.fault_schedule = sorted(((origin_ns + round(t * 1e9), f) for t, f in events), key=lambda e: e[0])
 
     def set_faults(self, faults: DriveFaults) -> None:
         """Inject faults (all healthy clears them), acting from the next step on."""
@@ -104,9 +111,13 @@ class Simulator:
         steps = max(1, math.ceil(duration_ns * 1e-9 / dt - 1e-9))
         h = duration_ns * 1e-9 / steps
         x = self._x
-        faulty = self._faulty
         realistic = self._realistic
         for k in range(steps):
+            if self.fault_schedule:
+                step_start_ns = self.time_ns + duration_ns * k // steps
+                while self.fault_schedule and self.fault_schedule[0][0] <= step_start_ns:
+                    self.set_faults(self.fault_schedule.pop(0)[1])
+            faulty = self._faulty
             u = self.actuators.update(self.command_u, h)
             if realistic is not None:
                 x = self._realistic_step(realistic, x, u, h)

@@ -65,10 +65,12 @@ class SlicedHull:
                 bodies.append(body)
         self.centres = np.array(centres)
         self.radii = np.array(radii)
+        self.radii_squared = self.radii**2
+        self.full_areas = math.pi * self.radii_squared
         self.volumes = math.pi * self.radii**2 * np.array(lengths)  # each disc's full volume [m^3]
         self.lengths = np.array(lengths)
         self.bodies = np.array(bodies)
-        self.body_volumes = np.array([self.volumes[self.bodies == b].sum() for b in range(3)])
+        self.body_volumes = self.volumes.reshape(3, -1).sum(axis=1)  # the bodies' discs are contiguous
         self.total_volume = float(self.volumes.sum())
         self.drive_centres = (np.array([0.0, p.d_hd, p.z_b]), np.array([0.0, -p.d_hd, p.z_b]))
         # no point of the hull is further than this from the origin: beyond it, fully wet or dry
@@ -87,25 +89,23 @@ class SlicedHull:
         s = math.hypot(e[1], e[2])  # the disc plane's share of the vertical
         r = self.radii
         if s < 1e-9:  # standing on end: each disc is wholly wet or dry
-            wet = (depth > 0.0).astype(float)
-            area = math.pi * r**2 * wet
-            xi = np.zeros_like(r)
+            area = self.full_areas * (depth > 0.0)
+            xi_volume = 0.0
         else:
-            delta = np.clip(depth / s, -r, r)
-            root = np.sqrt(np.maximum(r * r - delta * delta, 0.0))
-            area = r * r * np.arccos(np.clip(-delta / np.where(r > 0, r, 1.0), -1.0, 1.0)) + delta * root
-            with np.errstate(invalid="ignore", divide="ignore"):
-                xi = np.where(area > 0.0, -2.0 / 3.0 * root**3 / np.where(area > 0.0, area, 1.0), 0.0)
+            delta = np.minimum(np.maximum(depth / s, -r), r)
+            root = np.sqrt(np.maximum(self.radii_squared - delta * delta, 0.0))
+            area = self.radii_squared * np.arccos(-delta / r) + delta * root
+            # sum over the discs of xi * volume, xi = -2/3 root^3 / area: the area cancels
+            xi_volume = float(-2.0 / 3.0 * (root**3 @ self.lengths))
         volume = area * self.lengths
-        fractions = tuple(float(volume[self.bodies == b].sum() / self.body_volumes[b]) for b in range(3))
+        fractions_array = volume.reshape(3, -1).sum(axis=1) / self.body_volumes
         immersed = float(volume.sum())
         if immersed <= 0.0:
             centre = (0.0, 0.0, self.z_b)
         else:
-            offset = np.zeros((len(r), 3))
-            if s >= 1e-9:
-                offset[:, 1], offset[:, 2] = xi * e[1] / s, xi * e[2] / s
-            centroid = ((self.centres + offset) * volume[:, None]).sum(axis=0) / immersed
-            centre = (float(centroid[0]), float(centroid[1]), float(centroid[2]))
-        wet = tuple(bool(depth_of_origin - float(c @ e) > 0.0) for c in self.drive_centres)
-        return Immersion(fractions, immersed / self.total_volume, centre, (wet[0], wet[1]))  # type: ignore[arg-type]
+            cx, cy, cz = (volume @ self.centres).tolist()
+            lift = xi_volume / s if s >= 1e-9 else 0.0  # along the discs' in-plane up, (0, e1, e2) / s
+            centre = (cx / immersed, (cy + lift * e[1]) / immersed, (cz + lift * e[2]) / immersed)
+        fractions = (float(fractions_array[0]), float(fractions_array[1]), float(fractions_array[2]))
+        wet = [bool(depth_of_origin - float(c @ e) > 0.0) for c in self.drive_centres]
+        return Immersion(fractions, immersed / self.total_volume, centre, (wet[0], wet[1]))

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -90,6 +91,11 @@ class WaterBallastModel:
         self.console_inertia = np.array([p.m_cc * 2.0 * p.b_cc**2 / 5.0, p.m_cc * (p.a_cc**2 + p.b_cc**2) / 5.0,
                                          p.m_cc * (p.a_cc**2 + p.b_cc**2) / 5.0])  # fmt: skip
         self.m_a = -np.diag([c.X_udot, c.Y_vdot, c.Z_wdot, c.K_pdot, c.M_qdot, c.N_rdot])
+        # for the scalar form: the console's inertia and each drive's per kg of its mass
+        self._console_inertia = tuple(float(i) for i in self.console_inertia)
+        self._drives_mass = 2.0 * p.m_hd
+        hd_y = (3.0 * p.r_hd**2 + p.l_hd**2) / 12.0
+        self._drive_inertia_per_kg = (p.r_hd**2 / 2.0 + p.d_hd**2, hd_y, hd_y + p.d_hd**2)
 
     # --- mass properties ------------------------------------------------------------------------
     def excess_masses(self, fills: Array) -> Array:
@@ -223,13 +229,13 @@ class WaterBallastModel:
         dm_l, dm_r = rho * (fills[0] - 0.5 * self.v_cyl), rho * (fills[1] - 0.5 * self.v_cyl)
         m = self.m_T + dm_l + dm_r
         my = d * (dm_l - dm_r)  # m y_g
-        hd_x = p.r_hd**2 / 2.0 + p.d_hd**2
-        hd_y = (3.0 * p.r_hd**2 + p.l_hd**2) / 12.0
-        i_x = self.console_inertia[0] + (2.0 * p.m_hd + dm_l + dm_r) * hd_x
-        i_y = self.console_inertia[1] + (2.0 * p.m_hd + dm_l + dm_r) * hd_y
-        i_z = self.console_inertia[2] + (2.0 * p.m_hd + dm_l + dm_r) * (hd_y + p.d_hd**2)
-        qd: tuple[float, ...] = self.model._quadratic_drag
-        ld: tuple[float, ...] = self.model._linear_drag
+        drives_mass = self._drives_mass + dm_l + dm_r  # both drives with their water [kg]
+        hd_x, hd_y, hd_z = self._drive_inertia_per_kg  # each drive's (solid cylinder + parallel axis) per kg
+        i_x = self._console_inertia[0] + drives_mass * hd_x
+        i_y = self._console_inertia[1] + drives_mass * hd_y
+        i_z = self._console_inertia[2] + drives_mass * hd_z
+        qd: Sequence[float] = self.model._quadratic_drag
+        ld: Sequence[float] = self.model._linear_drag
         buoyancy, (bx, by, bz) = self.buoyancy, (0.0, 0.0, p.z_b)
         t_l, t_r, b_l, b_r = u
         if immersion is None or immersion.fractions == SUBMERGED:
@@ -238,9 +244,10 @@ class WaterBallastModel:
             f_cc, f_l, f_r = immersion.fractions
             f_hd = f_l + f_r
             cc, hd = self.console_hydro, self.drive_hydro
-            xa, ya, za, ka, ma, na = (-(f_cc * a + f_hd * b) for a, b in zip(cc.added_mass, hd.added_mass, strict=True))
-            qd = tuple(f_cc * a + f_hd * b for a, b in zip(cc.quadratic_drag, hd.quadratic_drag, strict=True))
-            ld = tuple(immersion.volume_fraction * a for a in ld)
+            xa, ya, za, ka, ma, na = [-(f_cc * a + f_hd * b) for a, b in zip(cc.added_mass, hd.added_mass, strict=True)]
+            qd = [f_cc * a + f_hd * b for a, b in zip(cc.quadratic_drag, hd.quadratic_drag, strict=True)]
+            vf = immersion.volume_fraction
+            ld = (vf * ld[0], vf * ld[1], vf * ld[2], vf * ld[3], vf * ld[4], vf * ld[5])  # fmt: skip
             buoyancy *= immersion.volume_fraction
             bx, by, bz = immersion.centre
             if self.screws is None:

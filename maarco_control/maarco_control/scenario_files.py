@@ -1,0 +1,281 @@
+"""Scenario files (docs/scenarios.md, Scenario files): YAML that users write, read into a `Scenario`,
+ROS-free. The built-ins are such files, in `scenario_library/`.
+
+    name: drive-fault                       # required
+    description: sink-yaw-surge, the left drive at half thrust from t = 30 s
+    preset: default                         # default | paper | realistic (a run's --preset wins)
+    initial:                                # all optional
+      pose: [0, 0, 0, 0, 0, 0]              # [x, y, z, roll, pitch, yaw] in odom [m, rad]
+      velocity: [0, 0, 0, 0, 0, 0]          # nu in base_link [m/s, rad/s]
+      fill: [0.5, 0.5]                      # the drums' water, 0 empty to 1 full (water ballast)
+    environment:                            # optional: the water current (docs/realism.md)
+      current_mean: [0, 0.1, 0]             # [m/s] in odom
+      current_sigma: [0.02, 0.02, 0]        # [m/s]
+      current_time_constant: 10             # [s]
+      current_seed: 0
+    waypoints:                              # required: reached at `time` [s] from the start
+      - {time: 15, pose: [0, 0, -1, 0]}     # [x, y, z, yaw]; from the previous one, minimum jerk
+      - {time: 17, pose: [0, 0, -1, 0]}     # the same pose again: a hold
+    faults:                                 # optional: from `time` on, for `drive` (left | right | both)
+      - {time: 30, drive: left, thrust_efficiency: 0.5}   # also drive_stopped, ballast_stuck, ballast_leak
+    parameters:                             # optional: any node parameter, by node
+      sim_node: {integrator_dt: 0.005}
+      controller_node: {k_gain: [10, 10, 10, 1, 1, 1]}
+
+The reference starts at the initial pose's [x, y, z, yaw]. A number may be written as an
+expression of pi ("-pi/4"). A bad file raises ScenarioFileError naming the key, with the line.
+"""
+
+from __future__ import annotations
+
+import ast
+import dataclasses
+import math
+import operator
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
+from maarco_control.scenarios import FaultEvent, Scenario, Segment
+from maarco_sim.faults import DriveFaults
+from maarco_sim.model.params import PRESETS
+from maarco_sim.parameter_table import ParameterError
+from maarco_sim.parameters import SIM_NODE_PARAMETERS
+
+LIBRARY = "scenario_library"
+TOP_KEYS = {"name", "description", "preset", "initial", "environment", "waypoints", "faults", "parameters"}
+INITIAL_KEYS = {"pose": 6, "velocity": 6, "fill": 2}
+ENVIRONMENT_KEYS = {"current_mean", "current_sigma", "current_time_constant", "current_seed"}
+FAULT_FIELDS = {"thrust_efficiency": float, "drive_stopped": bool, "ballast_stuck": bool, "ballast_leak": float}
+DRIVES = {"left": (0,), "right": (1,), "both": (0, 1)}
+NODE_TABLES = {table.node: table for table in (SIM_NODE_PARAMETERS, CONTROLLER_NODE_PARAMETERS)}
+
+
+class ScenarioFileError(ValueError):
+    """A scenario file that cannot be run; the message names the file, the key and the line."""
+
+
+class _Lines:
+    """The line of each key of the YAML document, by its path of keys and indices."""
+
+    def __init__(self, node: yaml.Node | None) -> None:
+        self.lines: dict[tuple[Any, ...], int] = {}
+        if node is not None:
+            self._walk(node, ())
+
+    def _walk(self, node: yaml.Node, path: tuple[Any, ...]) -> None:
+        self.lines[path] = node.start_mark.line + 1
+        if isinstance(node, yaml.MappingNode):
+            for key, value in node.value:
+                self.lines[(*path, key.value)] = key.start_mark.line + 1
+                self._walk(value, (*path, key.value))
+        elif isinstance(node, yaml.SequenceNode):
+            for k, item in enumerate(node.value):
+                self._walk(item, (*path, k))
+
+    def of(self, path: tuple[Any, ...]) -> int | None:
+        while path and path not in self.lines:
+            path = path[:-1]
+        return self.lines.get(path)
+
+
+_OPERATORS: dict[type, Callable[..., float]] = {
+    ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv,
+    ast.USub: operator.neg, ast.UAdd: operator.pos,
+}  # fmt: skip
+
+
+def _expression(text: str) -> float:
+    """A number written as an arithmetic expression of numbers and pi ("-pi/4", "2*pi")."""
+
+    def value(node: ast.AST) -> float:
+        if isinstance(node, ast.Constant) and isinstance(node.value, int | float):
+            return float(node.value)
+        if isinstance(node, ast.Name) and node.id == "pi":
+            return math.pi
+        if isinstance(node, ast.BinOp) and type(node.op) in _OPERATORS:
+            return _OPERATORS[type(node.op)](value(node.left), value(node.right))
+        if isinstance(node, ast.UnaryOp) and type(node.op) in _OPERATORS:
+            return _OPERATORS[type(node.op)](value(node.operand))
+        raise ValueError(text)
+
+    return value(ast.parse(text, mode="eval").body)
+
+
+class _Reader:
+    """Checks the document's values, each error naming the key and its line."""
+
+    def __init__(self, source: str, lines: _Lines) -> None:
+        self.source = source
+        self.lines = lines
+
+    def fail(self, path: tuple[Any, ...], message: str) -> ScenarioFileError:
+        key = ".".join(str(p) if isinstance(p, str) else f"[{p}]" for p in path).replace(".[", "[")
+        line = self.lines.of(path)
+        where = f"{self.source}, line {line}" if line is not None else self.source
+        return ScenarioFileError(f"{where}: {key or 'the file'}: {message}")
+
+    def number(self, value: Any, path: tuple[Any, ...]) -> float:
+        if isinstance(value, bool):
+            raise self.fail(path, f"expected a number, got {value!r}")
+        if isinstance(value, int | float):
+            number = float(value)
+        elif isinstance(value, str):
+            try:
+                number = _expression(value)
+            except (ValueError, SyntaxError, ZeroDivisionError):
+                raise self.fail(path, f"expected a number (or an expression of pi), got {value!r}") from None
+        else:
+            raise self.fail(path, f"expected a number, got {value!r}")
+        if not math.isfinite(number):
+            raise self.fail(path, f"expected a finite number, got {value!r}")
+        return number
+
+    def numbers(self, value: Any, path: tuple[Any, ...], length: int) -> tuple[float, ...]:
+        if not isinstance(value, list) or len(value) != length:
+            raise self.fail(path, f"expected a list of {length} numbers, got {value!r}")
+        return tuple(self.number(v, (*path, k)) for k, v in enumerate(value))
+
+    def mapping(self, value: Any, path: tuple[Any, ...], allowed: set[str]) -> dict[str, Any]:
+        if not isinstance(value, dict):
+            raise self.fail(path, f"expected a mapping, got {value!r}")
+        for key in value:
+            if key not in allowed:
+                raise self.fail((*path, key), f"unknown key; expected one of: {', '.join(sorted(allowed))}")
+        return value
+
+
+def read_scenario(text: str, source: str = "<scenario>") -> Scenario:
+    """The scenario of a YAML document; ScenarioFileError naming the key and line if it is bad."""
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        line = f", line {mark.line + 1}" if mark is not None else ""
+        raise ScenarioFileError(f"{source}{line}: not valid YAML: {getattr(error, 'problem', error)}") from None
+    r = _Reader(source, _Lines(node))
+    data = r.mapping(data, (), TOP_KEYS)
+    for key in ("name", "waypoints"):
+        if key not in data:
+            raise r.fail((key,), "missing (required)")
+    name = data["name"]
+    if not isinstance(name, str) or not name:
+        raise r.fail(("name",), f"expected a name, got {name!r}")
+    description = data.get("description", "")
+    preset = data.get("preset")
+    if preset is not None and preset not in PRESETS:
+        raise r.fail(("preset",), f"unknown preset {preset!r}; known: {', '.join(PRESETS)}")
+    initial = r.mapping(data.get("initial", {}), ("initial",), set(INITIAL_KEYS))
+    values = {key: r.numbers(initial[key], ("initial", key), n) for key, n in INITIAL_KEYS.items() if key in initial}
+    fill = values.get("fill")
+    if fill is not None and not all(0.0 <= f <= 1.0 for f in fill):
+        raise r.fail(("initial", "fill"), f"each fill must be in [0, 1], got {list(fill)}")
+    pose = values.get("pose", (0.0,) * 6)
+    environment = r.mapping(data.get("environment", {}), ("environment",), ENVIRONMENT_KEYS)
+    for key, value in environment.items():
+        try:
+            SIM_NODE_PARAMETERS[key].coerce(value)
+        except ParameterError as error:
+            raise r.fail(("environment", key), str(error)) from None
+    segments = _segments(r, data["waypoints"])
+    faults = _faults(r, data.get("faults", []))
+    parameters = _parameters(r, data.get("parameters", {}))
+    return Scenario(
+        name, str(description), segments, start=(pose[0], pose[1], pose[2], pose[5]), preset=preset,
+        initial_pose=pose, initial_velocity=values.get("velocity", (0.0,) * 6),
+        initial_fill=None if fill is None else (fill[0], fill[1]), environment=dict(environment), faults=faults,
+        parameters=parameters,
+    )  # fmt: skip
+
+
+def _segments(r: _Reader, waypoints: Any) -> tuple[Segment, ...]:
+    if not isinstance(waypoints, list) or not waypoints:
+        raise r.fail(("waypoints",), "expected a list of {time, pose}")
+    segments, previous = [], 0.0
+    for k, raw in enumerate(waypoints):
+        path = ("waypoints", k)
+        item = r.mapping(raw, path, {"time", "pose"})
+        for key in ("time", "pose"):
+            if key not in item:
+                raise r.fail((*path, key), "missing (required)")
+        time = r.number(item["time"], (*path, "time"))
+        if time <= previous:
+            raise r.fail((*path, "time"), f"times must increase from 0: {time} s after {previous} s")
+        x, y, z, yaw = r.numbers(item["pose"], (*path, "pose"), 4)
+        segments.append(Segment(time - previous, (x, y, z, yaw)))
+        previous = time
+    return tuple(segments)
+
+
+def _faults(r: _Reader, events: Any) -> tuple[FaultEvent, ...]:
+    if not isinstance(events, list):
+        raise r.fail(("faults",), "expected a list of {time, drive, ...}")
+    active = DriveFaults()
+    out, previous = [], -math.inf
+    for k, raw in enumerate(events):
+        path = ("faults", k)
+        item = r.mapping(raw, path, {"time", "drive", *FAULT_FIELDS})
+        if "time" not in item or "drive" not in item:
+            raise r.fail((*path, "time" if "time" not in item else "drive"), "missing (required)")
+        time = r.number(item["time"], (*path, "time"))
+        if time < max(previous, 0.0):
+            raise r.fail((*path, "time"), f"fault times must not decrease and start at 0 or later, got {time}")
+        drives = DRIVES.get(item["drive"])
+        if drives is None:
+            raise r.fail((*path, "drive"), f"expected left, right or both, got {item['drive']!r}")
+        changes: dict[str, tuple[Any, Any]] = {}
+        for field, kind in FAULT_FIELDS.items():
+            if field not in item:
+                continue
+            value = item[field]
+            if kind is bool and not isinstance(value, bool):
+                raise r.fail((*path, field), f"expected true or false, got {value!r}")
+            value = value if kind is bool else r.number(value, (*path, field))
+            pair = list(getattr(active, field))
+            for drive in drives:
+                pair[drive] = value
+            changes[field] = (pair[0], pair[1])
+        try:
+            active = dataclasses.replace(active, **changes)
+        except ValueError as error:
+            raise r.fail(path, str(error)) from None
+        out.append(FaultEvent(time, active))
+        previous = time
+    return tuple(out)
+
+
+def _parameters(r: _Reader, parameters: Any) -> dict[str, dict[str, Any]]:
+    parameters = r.mapping(parameters, ("parameters",), set(NODE_TABLES))
+    out: dict[str, dict[str, Any]] = {}
+    for node, raw in parameters.items():
+        table = NODE_TABLES[node]
+        values = r.mapping(raw, ("parameters", node), set(table.specs))
+        for key, value in values.items():
+            try:
+                table[key].coerce(value)
+            except ParameterError as error:
+                raise r.fail(("parameters", node, key), str(error)) from None
+        out[node] = dict(values)
+    return out
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """The scenario of a file; ScenarioFileError if it is missing or bad."""
+    file = Path(path)
+    try:
+        text = file.read_text()
+    except OSError as error:
+        raise ScenarioFileError(f"{file}: cannot read: {error.strerror}") from None
+    return read_scenario(text, str(file))
+
+
+def builtin_scenarios() -> dict[str, Scenario]:
+    """The scenarios of scenario_library/ (installed beside this module), by name, in the order of
+    their file names' number prefixes."""
+    files = sorted((Path(__file__).parent / LIBRARY).glob("*.yaml"))
+    scenarios = [read_scenario(f.read_text(), f"{LIBRARY}/{f.name}") for f in files]
+    return {s.name: s for s in scenarios}

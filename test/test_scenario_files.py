@@ -1,0 +1,112 @@
+"""Scenario files (maarco_control.scenario_files), no ROS: the built-ins, the format, its errors."""
+
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from maarco_control.closed_loop import run_closed_loop
+from maarco_control.scenario_files import ScenarioFileError, load_scenario, read_scenario
+from maarco_control.scenarios import PAPER_SCENARIOS, SCENARIOS
+from maarco_control.tracker import Tracker
+from maarco_sim.faults import DriveFaults, parse_fault_schedule
+from maarco_sim.model import VehicleModel
+from maarco_sim.parameters import SIM_NODE_PARAMETERS
+
+FULL = """
+name: everything
+description: every section
+preset: realistic
+initial: {pose: [1, 2, 1.5, 0, 0, pi/2], velocity: [0.1, 0, 0, 0, 0, 0], fill: [0.2, 0.3]}
+environment: {current_mean: [0, 0.1, 0], current_sigma: [0.01, 0.01, 0], current_time_constant: 5, current_seed: 3}
+waypoints:
+  - {time: 10, pose: [2, 2, 1.5, pi/2]}
+  - {time: 12, pose: [2, 2, 1.5, pi/2]}
+faults:
+  - {time: 3, drive: both, thrust_efficiency: 0.8}
+  - {time: 6, drive: right, drive_stopped: true, ballast_leak: 1e-6}
+parameters:
+  sim_node: {integrator_dt: 0.0025}
+  controller_node: {k_gain: [5, 5, 5, 1, 1, 1]}
+"""
+
+
+def test_the_builtins_are_the_papers_five_and_three_of_the_real_vehicle() -> None:
+    assert list(SCENARIOS) == [*PAPER_SCENARIOS, "dive-and-surface", "current-hold", "drive-fault"]
+    assert SCENARIOS["yaw"].segments[0].target == (0.0, 0.0, 0.0, math.pi / 2)
+    assert SCENARIOS["dive-and-surface"].preset == "realistic" and SCENARIOS["dive-and-surface"].initial_fill == (0, 0)
+    assert SCENARIOS["drive-fault"].faults[0].faults.thrust_efficiency == (0.5, 1.0)
+    assert SCENARIOS["current-hold"].environment["current_mean"] == [0, 0.1, 0]
+
+
+def test_every_section_is_read_and_becomes_the_nodes_parameters() -> None:
+    s = read_scenario(FULL)
+    assert s.duration == 12.0 and s.start == (1.0, 2.0, 1.5, math.pi / 2) and s.preset == "realistic"
+    np.testing.assert_allclose(s.pose(0.0), [1, 2, 1.5, 0, 0, math.pi / 2])
+    np.testing.assert_allclose(s.pose(11.0), [2, 2, 1.5, 0, 0, math.pi / 2])
+    sim = s.sim_parameters()
+    assert sim["initial_fill"] == [0.2, 0.3] and sim["initial_velocity"][0] == 0.1 and sim["integrator_dt"] == 0.0025
+    assert sim["current_time_constant"] == 5 and s.controller_parameters() == {"k_gain": [5, 5, 5, 1, 1, 1]}
+    events = parse_fault_schedule(sim["fault_schedule"])
+    assert events == [(3.0, DriveFaults(thrust_efficiency=(0.8, 0.8))),
+                      (6.0, DriveFaults(thrust_efficiency=(0.8, 0.8), drive_stopped=(False, True),
+                                        ballast_leak=(0.0, 1e-6)))]  # fmt: skip
+    SIM_NODE_PARAMETERS.resolve({"preset": s.preset, **sim})  # every value is one sim_node takes
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("name: x\n", "line 1: waypoints: missing (required)"),
+        ("name: x\nwaypoints: []\nwind: 3\n", "line 3: wind: unknown key"),
+        ("name: x\nwaypoints:\n  - {time: 2, pose: [0, 0, 0]}\n", "line 3: waypoints[0].pose: expected a list of 4"),
+        (
+            "name: x\nwaypoints:\n  - {time: 2, pose: [0, 0, 0, 0]}\n  - {time: 1, pose: [0, 0, 0, 0]}\n",
+            "line 4: waypoints[1].time: times must increase",
+        ),
+        ("name: x\nwaypoints:\n  - {time: 2, pose: [0, 0, 0, pie]}\n", "waypoints[0].pose[3]: expected a number"),
+        ("name: x\npreset: wet\nwaypoints:\n  - {time: 2, pose: [0, 0, 0, 0]}\n", "line 2: preset: unknown preset"),
+        (
+            "name: x\ninitial: {fill: [0.5, 1.5]}\nwaypoints:\n  - {time: 2, pose: [0, 0, 0, 0]}\n",
+            "line 2: initial.fill: each fill must be in [0, 1]",
+        ),
+        (
+            "name: x\nwaypoints:\n  - {time: 2, pose: [0, 0, 0, 0]}\nfaults:\n"
+            "  - {time: 1, drive: left, thrust_efficiency: 2}\n",
+            "line 5: faults[0]: thrust_efficiency must be in [0, 1]",
+        ),
+        (
+            "name: x\nwaypoints:\n  - {time: 2, pose: [0, 0, 0, 0]}\nparameters:\n  sim_node: {integrator_dtt: 1}\n",
+            "line 5: parameters.sim_node.integrator_dtt: unknown key",
+        ),
+        (
+            "name: x\nwaypoints:\n  - {time: 2, pose: [0, 0, 0, 0]}\nenvironment: {current_sigma: [-1, 0, 0]}\n",
+            "line 4: environment.current_sigma:",
+        ),
+        ("name: x\n  waypoints: [\n", "line 2: not valid YAML"),
+    ],
+)
+def test_a_bad_file_is_one_error_naming_the_key_and_the_line(text: str, message: str) -> None:
+    with pytest.raises(ScenarioFileError, match=re.escape(message)):
+        read_scenario(text)
+
+
+def test_a_missing_file_is_a_clear_error(tmp_path: Path) -> None:
+    with pytest.raises(ScenarioFileError, match="cannot read"):
+        load_scenario(tmp_path / "none.yaml")
+    file = tmp_path / "mine.yaml"
+    file.write_text(FULL)
+    assert load_scenario(file).name == "everything"
+
+
+def test_the_drive_fault_acts_at_30_s_and_not_before() -> None:
+    model = VehicleModel()
+    healthy = run_closed_loop(SCENARIOS["sink-yaw-surge"], model, Tracker(model))
+    faulty = run_closed_loop(SCENARIOS["drive-fault"], model, Tracker(model))
+    before = [k for k, t in enumerate(healthy.times) if t - 1.0 <= 30.0]
+    after = [k for k, t in enumerate(healthy.times) if t - 1.0 > 30.1]
+    assert all(healthy.states[k].as_list() == faulty.states[k].as_list() for k in before)
+    assert all(healthy.states[k].as_list() != faulty.states[k].as_list() for k in after)
+    assert faulty.steps[after[-1]].u[0] > faulty.steps[after[-1]].u[1]  # the controller leans on the weak drive
