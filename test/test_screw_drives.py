@@ -74,3 +74,9 @@ def test_the_simulator_with_screws_settles_on_the_commanded_thrust() -> None:
     n = sim.screw_rates
     assert n[0] == n[1] and n[0] > sim.state.velocity[0] / SETTINGS.lead  # it slips
     assert abs(sim.state.velocity[3]) < 1e-9  # the reaction torques cancel
+
+
+def test_the_set_point_moves_continuously_through_zero_thrust() -> None:
+    """Moving forward at 0.2 m/s (slip-free at 2 rev/s), a small braking thrust slows the screw."""
+    rates = [SCREWS.set_point(thrust, 0.2) for thrust in (-0.01, 0.0, 0.01)]
+    assert rates[0] < rates[1] < rates[2] and rates[1] == pytest.approx(2.0) and rates[2] - rates[0] < 0.05

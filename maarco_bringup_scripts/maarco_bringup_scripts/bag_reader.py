@@ -64,7 +64,7 @@ def read_run(path: Path, namespace: str = NAMESPACE) -> RunSeries:
     """The series of a run's bag (BagError when missing, truncated or without odometry). The
     per-step messages are decoded with the twin's codec (`maarco_ros.wire`), the rest not at all."""
     wanted = {absolute(name, namespace): name for name in (names.ODOM, names.DRIVE_STATE, names.DRIVE_CMD,
-                                                           names.TRACKING)}  # fmt: skip
+                                                           names.TRACKING, names.WATER_CURRENT)}  # fmt: skip
     rows: dict[str, list[tuple[float, list[float]]]] = {name: [] for name in wanted.values()}
     reader = open_bag(path)
     try:
@@ -72,7 +72,7 @@ def read_run(path: Path, namespace: str = NAMESPACE) -> RunSeries:
         connections = [c for c in reader.connections if c.topic in wanted and c.msgtype in LAYOUTS]
         for connection, _, raw in reader.messages(connections=connections) if connections else ():
             name = wanted[connection.topic]
-            fields = decode_fields(connection.msgtype, raw)
+            fields = decode_fields(connection.msgtype, raw, older=True)
             stamp = fields["header.stamp.sec"] + fields["header.stamp.nanosec"] * 1e-9
             rows[name].append((stamp, _ROW[name](fields)))
     except (ReaderError, OSError, ValueError) as error:
@@ -87,12 +87,14 @@ def read_run(path: Path, namespace: str = NAMESPACE) -> RunSeries:
         return times, np.array([r for _, r in rows[name]], dtype=float).reshape(-1, width)
 
     odom_t, odom = series(names.ODOM, 12)
-    drive_t, drive = series(names.DRIVE_STATE, 8)
     command_t, commands = series(names.DRIVE_CMD, 4)
+    drive_t, drive = series(names.DRIVE_STATE, 12)
     tracking_t, tracking = series(names.TRACKING, 22)
-    return RunSeries(odom_t, odom[:, :6], odom[:, 6:], drive_t, drive[:, :4], drive[:, 4:].astype(bool),
+    current_t, current = series(names.WATER_CURRENT, 3)
+    return RunSeries(odom_t, odom[:, :6], odom[:, 6:], drive_t, drive[:, :4], drive[:, 4:8].astype(bool),
                      command_t, commands, tracking_t, tracking[:, :6], tracking[:, 6:12], tracking[:, 12:18],
-                     tracking[:, 18:].astype(bool), counts)  # fmt: skip
+                     tracking[:, 18:].astype(bool), counts, drive[:, 8:10], drive[:, 10:12],
+                     current_t if len(current_t) else None, current if len(current_t) else None)  # fmt: skip
 
 
 def _odometry_row(f: dict[str, Any]) -> list[float]:
@@ -105,7 +107,13 @@ def _odometry_row(f: dict[str, Any]) -> list[float]:
 _DRIVES = ("thrust_left", "thrust_right", "ballast_left", "ballast_right")
 _ROW: dict[str, Callable[[dict[str, Any]], list[float]]] = {
     names.ODOM: _odometry_row,
-    names.DRIVE_STATE: lambda f: [*(f[d] for d in _DRIVES), *(f[f"{d}_saturated"] for d in _DRIVES)],
+    names.DRIVE_STATE: lambda f: [
+        *(f[d] for d in _DRIVES),
+        *(f[f"{d}_saturated"] for d in _DRIVES),
+        *f.get("ballast_fill", (0.5, 0.5)),
+        *f.get("rotation_rate", (0.0, 0.0)),
+    ],
+    names.WATER_CURRENT: lambda f: [f["vector.x"], f["vector.y"], f["vector.z"]],
     names.DRIVE_CMD: lambda f: [f[d] for d in _DRIVES],
     names.TRACKING: lambda f: [*f["desired_pose"], *f["desired_velocity"], *f["pose_error"], *f["saturated"]],
 }

@@ -67,7 +67,8 @@ def plot_bag(bag: Path, out_dir: Path, limits: Limits | None = None) -> list[Pat
 
 
 def figures(s: RunSeries, run: str, limits: Limits) -> dict[str, Figure]:
-    """The run's figures by name: pose, errors, velocities, drives, path3d."""
+    """The run's figures by name: pose, errors, velocities, drives, environment (when the run had
+    any of the real vehicle's effects on: docs/realism.md), path3d."""
     t0 = s.odom_t[0]
     t, tt, tc, tds = s.odom_t - t0, s.tracking_t - t0, s.command_t - t0, s.drive_t - t0
     built = {}
@@ -120,6 +121,9 @@ def figures(s: RunSeries, run: str, limits: Limits) -> dict[str, Figure]:
         _finish(axis, f"{'thrust' if i < 2 else 'ballast (up)'} [N]")
     built["drives"] = _titled(fig, axes, run, "drives: commanded by the controller, applied by the simulator (symlog)")
 
+    if s.current is not None:  # the simulator ran the real vehicle's model (it records the current then)
+        built["environment"] = _environment(s, run, t0)
+
     fig = plt.figure(figsize=(8, 7))
     axis3d = fig.add_subplot(projection="3d")
     axis3d.plot(*s.desired[:, :3].T, **DESIRED, label="desired")
@@ -133,6 +137,26 @@ def figures(s: RunSeries, run: str, limits: Limits) -> dict[str, Figure]:
     fig.subplots_adjust(left=0.02, right=0.95, bottom=0.05, top=0.93)
     built["path3d"] = fig
     return built
+
+
+def _environment(s: RunSeries, run: str, t0: float) -> Figure:
+    """The real vehicle's state (docs/realism.md): the water current, the drums' fills, the screws."""
+    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    if s.current is not None and s.current_t is not None:
+        for i, name in enumerate("xyz"):
+            axes[0].plot(s.current_t - t0, s.current[:, i], f"C{i}", lw=1.0, label=f"v_c,{name}")
+    _finish(axes[0], "current in odom [m/s]")
+    if s.fills is not None:
+        for i, side in enumerate(("left", "right")):
+            axes[1].plot(s.drive_t - t0, s.fills[:, i], f"C{i}", lw=1.0, label=f"{side} drum")
+        axes[1].axhline(0.5, **LIMIT, label="neutral")
+        axes[1].set_ylim(-0.05, 1.05)
+    _finish(axes[1], "fill [-]")
+    if s.rotation_rates is not None:
+        for i, side in enumerate(("left", "right")):
+            axes[2].plot(s.drive_t - t0, s.rotation_rates[:, i], f"C{i}", lw=1.0, label=f"{side} screw")
+    _finish(axes[2], "screw rate [rev/s]")
+    return _titled(fig, axes, run, "environment and drives: the water current, the drums' fills, the screws")
 
 
 def _world_rates(eta: np.ndarray, nu: np.ndarray) -> np.ndarray:

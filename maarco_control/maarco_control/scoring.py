@@ -32,6 +32,10 @@ class RunSeries:
     pose_error: np.ndarray  # N x 6 eta - eta_d the controller saw [m, rad]
     allocation_saturated: np.ndarray  # N x 4 bool: the controller clipped its allocation (TrackingStatus)
     counts: dict[str, int]  # messages per topic
+    fills: np.ndarray | None = None  # N x 2 the drums' fills [-] at drive_t (None: a bag from before them)
+    rotation_rates: np.ndarray | None = None  # N x 2 the screws' rates [rev/s] at drive_t
+    current_t: np.ndarray | None = None  # the water current's stamps (None: no current in the run)
+    current: np.ndarray | None = None  # N x 3 the current [m/s] in odom
 
 
 @dataclasses.dataclass(frozen=True)

@@ -137,7 +137,9 @@ NAV_SAT_FIX = (
     Field("position_covariance", "float64", 9),
     Field("position_covariance_type", "uint8"),
 )
+VECTOR3_STAMPED = (*HEADER, *_xyz("vector"))
 LAYOUTS: dict[str, tuple[Field, ...]] = {
+    "geometry_msgs/msg/Vector3Stamped": VECTOR3_STAMPED,
     "sensor_msgs/msg/Imu": IMU,
     "sensor_msgs/msg/FluidPressure": FLUID_PRESSURE,
     "geometry_msgs/msg/PoseWithCovarianceStamped": POSE_WITH_COVARIANCE_STAMPED,
@@ -473,13 +475,16 @@ def decode_path(data: bytes) -> PathPoses:
     return PathPoses(frame_id, stamps, positions, quaternions)
 
 
-def decode_fields(msgtype: str, data: bytes) -> dict[str, Any]:
+def decode_fields(msgtype: str, data: bytes, older: bool = False) -> dict[str, Any]:
     """Every field of a message of LAYOUTS by its dotted path (a fixed array as a tuple), read in
     .msg order; WireError if malformed. For reading bags fast (rosbags' generic deserialization
-    costs several times as much per message)."""
+    costs several times as much per message). With `older`, a message that ends early (recorded
+    before fields were added at the end of its type) gives the fields it has."""
     reader = _Reader(data, msgtype)
     values: dict[str, Any] = {}
     for field in LAYOUTS[msgtype]:
+        if older and len(reader.data) - reader.offset < 8:  # only the padding of an older type is left
+            break
         if field.type == "string":
             values[field.path] = reader.string()
             continue

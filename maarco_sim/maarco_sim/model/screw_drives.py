@@ -54,12 +54,17 @@ class ScrewDrives:
 
     def set_point(self, thrust: float, axial_speed: float) -> float:
         """The rotation rate [rev/s] whose steady thrust at this axial speed is `thrust` [N],
-        within +-n_max."""
+        within +-n_max: of the rates that give it, the nearest the slip-free rate u_a / p, so that
+        the set-point moves continuously through zero thrust (a small braking thrust slows the
+        screw a little rather than reversing it)."""
         slip_free = axial_speed / self.settings.lead  # [rev/s]
-        if thrust >= 0.0:
-            n = 0.5 * (slip_free + math.sqrt(slip_free * slip_free + 4.0 * thrust / self.k_t))
-        else:
-            n = 0.5 * (slip_free - math.sqrt(slip_free * slip_free - 4.0 * thrust / self.k_t))
+        tau = thrust / self.k_t
+        roots = []
+        for sign, discriminant in ((1.0, slip_free * slip_free + 4.0 * tau), (-1.0, slip_free * slip_free - 4.0 * tau)):
+            if discriminant >= 0.0:  # sign: the branch n >= 0 (n^2 - s n = tau) or n < 0 (-n^2 + s n = tau)
+                root = math.sqrt(discriminant)
+                roots += [n for n in (0.5 * (slip_free + root), 0.5 * (slip_free - root)) if (n >= 0.0) == (sign > 0)]
+        n = min(roots, key=lambda r: abs(r - slip_free)) if roots else 0.0
         n_max = self.settings.n_max
         return min(max(n, -n_max), n_max)
 
