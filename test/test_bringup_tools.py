@@ -139,10 +139,10 @@ def test_recorder_notes_when_it_reached_the_last_stamp(tmp_path: Path, ros_env, 
     for sec in (1, 2):
         msg = Clock()
         msg.clock.sec = sec
+        before_last = time.monotonic()  # (the recorder may note it before publish() returns here)
         pub.publish(msg)
-    last_sent = time.monotonic()
     assert recorder.wait(30) == 0
-    assert last_sent < float(reached.read_text()) < time.monotonic()
+    assert before_last < float(reached.read_text()) < time.monotonic()
     with Reader(bag) as reader:
         assert reader.message_count == 2
 
