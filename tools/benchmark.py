@@ -8,6 +8,8 @@
   and median of `--repeats` runs): wall time, real-time factor and (lockstep) the wall time of
   one lockstep step (simulator -> controller -> simulator, the recorder taking every message),
   also as a ratio to the ping-pong round trip; and headless with a 10 ms integrator step;
+- headless with the real vehicle's model (`realistic`: water ballast, the surface, screws) against
+  the paper's, and with a drive fault;
 - realtime mode: sim seconds per wall second and the odometry's wall intervals (median, jitter,
   worst), with every topic on and, as the baseline in the same run, without the sensors and /tf.
 `--libraries` runs the first two parts only.
@@ -155,6 +157,20 @@ def scenarios(repeats: int) -> None:
               f"{scenario.duration / statistics.median(walls):.0f}x median")  # fmt: skip
 
 
+def realistic(repeats: int) -> None:
+    """The real vehicle's model headless against the paper's in the same run (docs/realism.md)."""
+    print(f"headless, the real vehicle's model against the paper's (best and median of {repeats} runs)")
+    with tempfile.TemporaryDirectory(prefix="maarco-bench-") as tmp:
+        rows = (("sink-yaw-surge", "default"), ("drive-fault", "default"), ("sink-yaw-surge", "realistic"),
+                ("dive-and-surface", "realistic"))  # fmt: skip
+        for name, preset in rows:
+            scenario = SCENARIOS[name]
+            config = TwinConfig(Path(tmp) / f"{name}-{preset}", scenario, preset=preset)  # type: ignore[arg-type]
+            walls = wall_times(run_headless, config, repeats)
+            print(f"  {name:<18}{preset:<11}{scenario.duration / walls[0]:>7.1f}x best"
+                  f"{scenario.duration / statistics.median(walls):>7.1f}x median")  # fmt: skip
+
+
 def realtime() -> None:
     print("realtime mode, 15 s of odometry timed as it arrives (sim_node + controller_node)")
     print(f"  {'topics':<34}{'sim s / wall s':>15}{'interval':>10}{'jitter':>9}{'worst':>9}")
@@ -174,6 +190,7 @@ def main(argv: list[str] | None = None) -> int:
     path_ingest()
     if not args.libraries:
         scenarios(args.repeats)
+        realistic(args.repeats)
         realtime()
     return 0
 
