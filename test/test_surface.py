@@ -8,6 +8,7 @@ import pytest
 from maarco_sim.model import VehicleModel
 from maarco_sim.model.hydrostatics import SlicedHull
 from maarco_sim.model.realism import RealismSettings
+from maarco_sim.model.sea_floor import SeaFloor, SeaFloorSettings
 from maarco_sim.model.water_ballast import SurfaceSettings
 from maarco_sim.simulator import Simulator
 
@@ -85,3 +86,32 @@ def test_a_drive_out_of_the_water_gives_no_thrust_and_does_not_flood() -> None:
     sim.advance(20_000_000)
     assert sim.state.velocity[0] == pytest.approx(0.0, abs=1e-12)  # no thrust in air
     assert sim.fills == [0.5, 0.5]  # nothing to flood with
+
+
+def test_a_heavy_vehicle_comes_to_rest_on_the_sea_floor_and_does_not_pass_it() -> None:
+    floor_z = 0.0
+    realism = RealismSettings(water_ballast=True, initial_fill=(1.0, 1.0), floor=SeaFloorSettings(floor_z))
+    sim = Simulator(MODEL, [0.0, 0.0, 0.5, 0.0, 0.0, 0.3], 0, 0.005, 1000.0, None, realism)
+    full = -0.5 * P.rho * P.g * math.pi * P.r_hd**2 * P.l_hd  # keeps the drums full [N]
+    sim.command([0.0, 0.0, full, full])
+    lowest = math.inf
+    floor = SeaFloor(P, SeaFloorSettings(floor_z))
+    for _ in range(300):  # 30 s
+        sim.advance(100_000_000)
+        eta = sim.state.eta()
+        up = (-math.sin(eta[4]), math.cos(eta[4]) * math.sin(eta[3]), math.cos(eta[4]) * math.cos(eta[3]))
+        lowest = min(lowest, *(eta[2] + float(np.dot(up, point)) for point in floor.lowest_points(up)))
+    assert lowest > floor_z - 0.02  # it lands at its sinking speed, in by 1.5 cm at most, and settles
+    assert sim.state.eta()[2] + min(float(np.dot(LEVEL, p)) for p in floor.lowest_points(LEVEL)) > floor_z - 0.002
+    assert np.linalg.norm(sim.state.velocity) < 1e-3  # at rest
+    eta = sim.state.eta()
+    assert abs(eta[3]) < 0.01 and abs(eta[4]) < 0.01  # resting level on its three bodies
+
+
+def test_the_lowest_points_are_the_bodies_bottoms() -> None:
+    floor = SeaFloor(P, SeaFloorSettings(0.0))
+    console, left, right = floor.lowest_points(LEVEL)
+    assert console == pytest.approx((0.0, 0.0, P.z_b - P.b_cc))
+    assert left[1:] == pytest.approx((P.d_hd, P.z_b - P.r_hd)) and right[1:] == pytest.approx((-P.d_hd, P.z_b - P.r_hd))
+    console, left, _ = floor.lowest_points((math.sin(0.3), 0.0, math.cos(0.3)))  # nose up (pitch -0.3): e_x > 0
+    assert console[0] < 0.0 and left[0] == -P.l_hd / 2  # the lowest points are aft

@@ -72,6 +72,9 @@
     initial_fill: [0.5, 0.5]                       # each >= 0 and <= 1 [-]
     surface: false                                 # true or false
     hydrostatic_slices: 24                         # >= 1 [-]
+    sea_floor_depth: 0.0                           # >= 0 [m]
+    floor_stiffness: 5000.0                        # > 0 [N/m]
+    floor_damping: 200.0                           # >= 0 [N s/m]
     screw_drives: false                            # true or false
     screw_n_max: 5.0                               # > 0 [rev/s]
     screw_motor_time_constant: 0.15                # > 0 [s]

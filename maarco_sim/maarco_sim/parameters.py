@@ -235,6 +235,31 @@ SIM_NODE_PARAMETERS = ParameterTable(
             "hydrostatic_slices", "integer", 24, "-", "surface: discs per body of the sliced hydrostatics", minimum=1
         ),
         ParameterSpec(
+            "sea_floor_depth",
+            "double",
+            0.0,
+            "m",
+            "the sea floor, a plane this far below surface_z that the vehicle rests on (docs/realism.md); 0 = none",
+            minimum=0.0,
+        ),
+        ParameterSpec(
+            "floor_stiffness",
+            "double",
+            5000.0,
+            "N/m",
+            "sea floor: the contact's stiffness, per body (assumed)",
+            minimum=0.0,
+            minimum_exclusive=True,
+        ),
+        ParameterSpec(
+            "floor_damping",
+            "double",
+            200.0,
+            "N s/m",
+            "sea floor: the contact's damping, per body (assumed)",
+            minimum=0.0,
+        ),
+        ParameterSpec(
             "screw_drives",
             "bool",
             False,

@@ -55,7 +55,7 @@ class Simulator:
         self.current: Current | None = None
         if self.realism.active:
             plant = WaterBallastModel(model, self.realism.pumps, self.realism.water_ballast, self.realism.surface,
-                                      self.realism.screws)  # fmt: skip
+                                      self.realism.screws, self.realism.floor)  # fmt: skip
             self._realistic = WaterBallastIntegrator(plant, integrator_dt)
             fills = self.realism.initial_fill if self.realism.water_ballast else (0.5, 0.5)
             self._x += [fill * plant.v_cyl for fill in fills]

@@ -11,6 +11,7 @@ from typing import Any
 
 from maarco_sim.model.current import CurrentSettings
 from maarco_sim.model.screw_drives import ScrewSettings
+from maarco_sim.model.sea_floor import SeaFloorSettings
 from maarco_sim.model.water_ballast import PumpSettings, SurfaceSettings
 
 
@@ -24,11 +25,13 @@ class RealismSettings:
     surface: SurfaceSettings | None = None  # the sliced hydrostatics near the surface; None: always deep
     current: CurrentSettings = dataclasses.field(default_factory=CurrentSettings)
     screws: ScrewSettings | None = None  # thrust from the screws' rotation; None: ideal force drives
+    floor: SeaFloorSettings | None = None  # the sea floor; None: none
 
     @property
     def active(self) -> bool:
         """Anything beyond the paper's model is on."""
-        return self.water_ballast or self.current.active or self.surface is not None or self.screws is not None
+        return (self.water_ballast or self.current.active or self.surface is not None or self.screws is not None
+                or self.floor is not None)  # fmt: skip
 
     @classmethod
     def from_mapping(cls, p: Mapping[str, Any]) -> RealismSettings:
@@ -46,4 +49,6 @@ class RealismSettings:
             ),
             screws=ScrewSettings(float(p["screw_n_max"]), float(p["screw_motor_time_constant"]),
                                  float(p["screw_lead"]), float(p["screw_efficiency"])) if p["screw_drives"] else None,
+            floor=SeaFloorSettings(float(p["surface_z"]) - float(p["sea_floor_depth"]), float(p["floor_stiffness"]),
+                                   float(p["floor_damping"])) if p["sea_floor_depth"] > 0 else None,
         )  # fmt: skip

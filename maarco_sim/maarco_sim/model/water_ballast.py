@@ -40,6 +40,7 @@ from maarco_sim.model.hydrostatics import Immersion, SlicedHull
 from maarco_sim.model.integrator import NonFiniteStateError
 from maarco_sim.model.kinematics import Array, skew
 from maarco_sim.model.screw_drives import ScrewDrives, ScrewSettings
+from maarco_sim.model.sea_floor import SeaFloor, SeaFloorSettings, Wrench
 
 
 @dataclasses.dataclass(frozen=True)
@@ -70,12 +71,15 @@ class WaterBallastModel:
         water: bool = True,
         surface: SurfaceSettings | None = None,
         screws: ScrewSettings | None = None,
+        floor: SeaFloorSettings | None = None,
     ) -> None:
         """With `surface`, the sliced hydrostatics near it (maarco_sim.model.hydrostatics): the
         scalar form then scales each body's added mass, drag and thrust with its immersion. With
-        `screws`, the thrust comes from the screws' rotation (maarco_sim.model.screw_drives)."""
+        `screws`, the thrust comes from the screws' rotation (maarco_sim.model.screw_drives); with
+        `floor`, the sea floor holds it up (maarco_sim.model.sea_floor)."""
         self.model = model
         self.screws = ScrewDrives(screws, model.coeff.thrust_max) if screws is not None else None
+        self.floor = SeaFloor(model.params, floor) if floor is not None else None
         self.pumps = pumps
         self.water = water
         p, c = model.params, model.coeff
@@ -214,6 +218,7 @@ class WaterBallastModel:
         u: list[float],
         current_body: tuple[float, float, float],
         immersion: Immersion | None = None,
+        contact: Wrench | None = None,
     ) -> list[float]:
         """The same as `acceleration`, in scalars (what the integrator runs). u = [T_L, T_R, b_L,
         b_R]: b the ideal ballast forces when `water` is off, else unused. r_g lies along body y,
@@ -308,6 +313,9 @@ class WaterBallastModel:
         mx += -g * my * e3 + buoyancy * (by * e3 - bz * e2)
         my_ += buoyancy * (bz * e1 - bx * e3)
         mz += g * my * e1 + buoyancy * (bx * e2 - by * e1)
+        if contact is not None:  # the sea floor's push (maarco_sim.model.sea_floor)
+            fx, fy, fz = fx + contact[0], fy + contact[1], fz + contact[2]
+            mx, my_, mz = mx + contact[3], my_ + contact[4], mz + contact[5]
         # + M_A nu_c_dot, nu_c_dot = v_c x w
         fx += xa * (cv * rr - cw * qq)
         fy += ya * (cw * pp - cu * rr)
@@ -382,7 +390,9 @@ class WaterBallastIntegrator:
                 rates[i] = rate
         cx, cy, cz = current
         current_body = (r00 * cx + r10 * cy + r20 * cz, r01 * cx + r11 * cy + r21 * cz, r02 * cx + r12 * cy + r22 * cz)
-        nu_dot = plant.body_acceleration((r20, r21, r22), x[7:13], [fill_l, fill_r], rates, u, current_body, immersion)
+        contact = plant.floor.wrench(x[2], (r20, r21, r22), x[7:13]) if plant.floor is not None else None
+        nu_dot = plant.body_acceleration((r20, r21, r22), x[7:13], [fill_l, fill_r], rates, u, current_body, immersion,
+                                         contact)  # fmt: skip
         return [
             r00 * vu + r01 * vv + r02 * vw,
             r10 * vu + r11 * vv + r12 * vw,
