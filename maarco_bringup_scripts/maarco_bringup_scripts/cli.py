@@ -3,6 +3,7 @@
 maarco run SCENARIO|FILE.yaml [--bag DIR] [--storage mcap|sqlite3] [--mode lockstep|realtime]
                     [--preset default|paper|realistic] [--params FILE] [--summary FILE]
 maarco scenarios
+maarco replay BAG [--params FILE] [--preset ...] [--bag OUT] [--summary FILE]
 maarco record TOPIC... --bag DIR [--storage ...] [--use-sim-time]
 maarco bag info BAG
 """
@@ -304,6 +305,33 @@ def _plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def _replay(args: argparse.Namespace) -> int:
+    from maarco_bringup_scripts.bag_reader import BagError
+    from maarco_bringup_scripts.replay import format_summary, plot, replay_bag, summary, write_bag
+    from maarco_sim.model import PRESETS, ParameterError
+    from maarco_sim.replay import ReplayError
+
+    if args.preset not in PRESETS:
+        raise CliError(f"unknown preset {args.preset!r}; known: {', '.join(PRESETS)}")
+    if args.bag is not None and args.bag.exists():
+        raise CliError(f"{args.bag} exists already; not overwriting it (choose another --bag)")
+    try:
+        result = replay_bag(args.source, args.preset, args.params, args.threshold, args.namespace)
+    except (BagError, ReplayError, ParameterError) as error:
+        raise CliError(str(error)) from None
+    print(format_summary(args.source, result))
+    if args.bag is not None:
+        write_bag(args.bag, args.source, result, args.namespace)
+        print(f"  bag              {args.bag}")
+    if not args.no_plots:
+        figure = args.source.parent / f"{args.source.name}-replay.png"
+        plot(figure, args.source, result, args.namespace)
+        print(f"  figure           {figure}")
+    if args.summary is not None:
+        args.summary.write_text(json.dumps(summary(result), indent=2) + "\n")
+    return 0
+
+
 def _params(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts import parameter_docs
 
@@ -362,6 +390,17 @@ def build_parser() -> argparse.ArgumentParser:
 
     scenarios = sub.add_parser("scenarios", help="list the scenarios")
     scenarios.set_defaults(handler=_scenarios)
+
+    replay = sub.add_parser("replay", help="a bag's recorded inputs through the model, open loop, against its state")
+    replay.add_argument("source", type=Path, metavar="BAG")
+    replay.add_argument("--params", type=Path, help="--params-file YAML: the model's parameters (its sim_node keys)")
+    replay.add_argument("--preset", default="default", help="default | paper | realistic (the paper's model is used)")
+    replay.add_argument("--bag", type=Path, help="also write a bag with the recorded and the replayed odometry")
+    replay.add_argument("--summary", type=Path, help="also write the divergence as JSON here")
+    replay.add_argument("--threshold", type=float, default=0.05, help="position divergence reported [m] (0.05)")
+    replay.add_argument("--namespace", default="/maarco", help="of the bag's odom and drive_state (/maarco)")
+    replay.add_argument("--no-plots", action="store_true", help="skip the figure")
+    replay.set_defaults(handler=_replay)
 
     params = sub.add_parser("params", help="the nodes' parameter tables (Markdown), or a node's params file")
     params.add_argument("--yaml", metavar="NODE", help="print NODE's params file (sim_node, controller_node)")
