@@ -10,6 +10,7 @@
   also as a ratio to the ping-pong round trip; and headless with a 10 ms integrator step;
 - headless with the real vehicle's model (`realistic`: water ballast, the surface, screws) against
   the paper's, and with a drive fault;
+- `maarco replay` of a 57 s bag: reading it and simulating it open loop;
 - realtime mode: sim seconds per wall second and the odometry's wall intervals (median, jitter,
   worst), with every topic on and, as the baseline in the same run, without the sensors and /tf.
 `--libraries` runs the first two parts only.
@@ -171,6 +172,23 @@ def realistic(repeats: int) -> None:
                   f"{scenario.duration / statistics.median(walls):>7.1f}x median")  # fmt: skip
 
 
+def replay_timing() -> None:
+    """`maarco replay` of a 57 s headless bag: reading it, and the open-loop simulation."""
+    from maarco_bringup_scripts.bag_reader import read_run
+    from maarco_sim.replay import replay
+
+    with tempfile.TemporaryDirectory(prefix="maarco-bench-") as tmp:
+        bag = Path(tmp) / "run"
+        run_headless(TwinConfig(bag, SCENARIOS["sink-yaw-surge"]))
+        started = time.perf_counter()
+        series = read_run(bag)
+        read_s = time.perf_counter() - started
+        started = time.perf_counter()
+        replay(VehicleModel(), series.odom_t, series.eta, series.nu, series.drive_t, series.applied)
+        replay_s = time.perf_counter() - started
+    print(f"replay of a 57 s bag (sink-yaw-surge, headless): read {read_s:.2f} s, simulate {replay_s:.2f} s")
+
+
 def realtime() -> None:
     print("realtime mode, 15 s of odometry timed as it arrives (sim_node + controller_node)")
     print(f"  {'topics':<34}{'sim s / wall s':>15}{'interval':>10}{'jitter':>9}{'worst':>9}")
@@ -191,6 +209,7 @@ def main(argv: list[str] | None = None) -> int:
     if not args.libraries:
         scenarios(args.repeats)
         realistic(args.repeats)
+        replay_timing()
         realtime()
     return 0
 
