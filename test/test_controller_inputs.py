@@ -176,3 +176,47 @@ def test_cmd_wrench_is_allocated_and_a_bad_one_keeps_the_previous(ros_peer: RosP
                                         TrackingStatus.MODE_WRENCH, TrackingStatus.MODE_HOLD]  # fmt: skip
     assert "rejected cmd_wrench: frame_id is 'odom', expected 'base_link'" in log
     assert "rejected cmd_wrench: force is not finite" in log
+
+
+def test_with_water_ballast_mass_the_controller_takes_the_fills_from_drive_state(ros_peer: RosPeer, ros_env,
+                                                                                 tmp_path) -> None:  # type: ignore[no-untyped-def]  # fmt: skip
+    from maarco_msgs.msg import DriveState
+
+    node = ros_peer.node
+    commands: list[DriveCommand] = []
+    command_sub = node.create_subscription(DriveCommand, "/maarco/drive_cmd", commands.append, QOS)
+    odom_pub = node.create_publisher(Odometry, "/maarco/odom", QOS)
+    state_pub = node.create_publisher(DriveState, "/maarco/drive_state", QOS)
+    params = {"use_sim_time": False, "water_ballast_mass": True}
+    controller = start_node("maarco_control.controller_node", ros_env, params, tmp_path)
+
+    def answer(sec: int) -> DriveCommand:
+        msg = Odometry()
+        msg.header.stamp.sec = sec
+        msg.pose.pose.orientation.w = 1.0
+        msg.twist.twist.linear.x = 0.1  # moving: the law's inertial terms matter
+        count = len(commands)
+        odom_pub.publish(msg)
+        assert ros_peer.spin_until(lambda: len(commands) > count, 30), stop(controller)
+        return commands[-1]
+
+    try:
+
+        def matched() -> bool:
+            return (
+                odom_pub.get_subscription_count() == 1
+                and state_pub.get_subscription_count() == 1
+                and (command_sub.get_publisher_count() == 1)
+            )
+
+        assert ros_peer.spin_until(matched, 30), stop(controller)
+        answer(1)  # the hold pose is taken here
+        trim = answer(2)
+        full = DriveState()
+        full.ballast_fill = [1.0, 1.0]
+        state_pub.publish(full)
+        ros_peer.spin_until(lambda: False, 0.3)
+        heavier = answer(3)
+    finally:
+        stop(controller)
+    assert heavier.thrust_left != trim.thrust_left  # the law's model now carries a litre more per drum

@@ -197,3 +197,16 @@ def test_the_plan_starts_from_the_world_rates() -> None:
     nu = np.array([0.1, 0.0, 0.0, 0.0, 0.0, 0.0])
     plan = plan_to_goal(0.0, eta, jacobian(eta) @ nu, np.array([2.0, 1.0, 0.0, 0.0, 0.0, 0.4]), LIMITS)
     assert plan.legs[0].start_rate[:2].tolist() == pytest.approx([0.1 * math.cos(0.4), 0.1 * math.sin(0.4)])
+
+
+def test_the_controller_can_carry_the_drums_water_in_its_model() -> None:
+    tracker = Tracker(MODEL)
+    tracker.set_water_fill(0.5)
+    assert tracker.law.model.coeff == MODEL.coeff  # half full: the paper's trim
+    tracker.set_water_fill(1.0)
+    p = MODEL.params
+    litre = p.rho * math.pi * p.r_hd**2 * p.l_hd  # a full drum's water [kg]
+    heavier = tracker.law.model
+    assert heavier.coeff.m_T == pytest.approx(MODEL.coeff.m_T + litre)
+    assert heavier.coeff.weight * heavier.params.z_b == pytest.approx(MODEL.coeff.weight * p.z_b)  # B z_b kept
+    assert tracker.model is MODEL  # the allocation's limits and arm stay

@@ -101,6 +101,7 @@ def run_headless(config: TwinConfig) -> RunTiming:
             initial_pose=list(sim_params["initial_pose"]),
             initial_velocity=list(sim_params["initial_velocity"]),
             fault_events=parse_fault_schedule(sim_params["fault_schedule"]),
+            water_ballast_mass=ctrl_params["water_ballast_mass"],
         )
         return RunTiming(startup_s=started - launch, loop_s=time.monotonic() - started)
     finally:

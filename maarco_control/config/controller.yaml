@@ -29,4 +29,5 @@
     goal_turn_distance: 0.05                       # >= 0 [m]
     goal_sample_period: 0.1                        # >= 0.001 [s]
     input_timeout: 0.5                             # > 0 [s]
+    water_ballast_mass: false                      # true or false
     wait_for_reference: false                      # true or false

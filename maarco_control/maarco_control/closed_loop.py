@@ -59,6 +59,7 @@ def run_closed_loop(
     initial_pose: Array | list[float] | None = None,
     initial_velocity: Array | list[float] | None = None,
     fault_events: list[tuple[float, DriveFaults]] | None = None,
+    water_ballast_mass: bool = False,
 ) -> ClosedLoopLog:
     """Run the scenario to its end; `on_step` sees every control cycle (e.g. to write a bag)
     before its command is applied. The reference defaults to the scenario sampled at PATH_RATE;
@@ -74,9 +75,13 @@ def run_closed_loop(
     sim.schedule_faults(events, sim.time_ns)
     cycles = round(scenario.duration * control_rate)
     log = ClosedLoopLog()
+    last_fills = sim.fills
     for k in range(cycles + 1):
         state = sim.state
         t = sim.time_ns * 1e-9
+        if water_ballast_mass:
+            tracker.set_water_fill(0.5 * (last_fills[0] + last_fills[1]))
+            last_fills = sim.fills
         step = tracker.update(t, state.eta(), state.velocity)
         log.times.append(t)
         log.states.append(state)

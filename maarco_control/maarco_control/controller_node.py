@@ -5,6 +5,7 @@ Subscribes  odom       (nav_msgs/Odometry)
             goal_pose  (geometry_msgs/PoseStamped, odom: a minimum-jerk plan to it, published on reference)
             cmd_vel    (geometry_msgs/Twist, body FLU: surge, heave, yaw rate; held input_timeout)
             cmd_wrench (geometry_msgs/WrenchStamped, body: allocated only, held input_timeout)
+            drive_state (maarco_msgs/DriveState, with water_ballast_mass: the drums' fills for its model)
 Publishes   reference  (the plans to goals; latched)
             drive_cmd  (maarco_msgs/DriveCommand, stamped with the odometry it answers)
             tracking   (maarco_msgs/TrackingStatus)
@@ -42,13 +43,13 @@ from maarco_control.health import ControllerHealth
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.reference_builder import ReferenceBuilder
 from maarco_control.tracker import Mode, Tracker
-from maarco_msgs.msg import DriveCommand, TrackingStatus
+from maarco_msgs.msg import DriveCommand, DriveState, TrackingStatus
 from maarco_ros import names, qos
 from maarco_ros.diagnostics import diagnostic_array
 from maarco_ros.parameters import DeclaredParameters
 from maarco_ros.ros_time import from_ros_time, to_ros_time
 from maarco_ros.runtime import run_node
-from maarco_ros.wire import PathPoses, WireError, decode_odometry
+from maarco_ros.wire import PathPoses, WireError, decode_fields, decode_odometry
 from maarco_sim.markers import reference_marker
 from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.model.kinematics import Array, euler_from_quaternion, jacobian
@@ -89,6 +90,8 @@ class ControllerNode(Node):
         self.create_subscription(PoseStamped, names.GOAL_POSE, self.on_goal, qos.SUBSCRIBE)
         self.create_subscription(Twist, names.CMD_VEL, self.on_cmd_vel, qos.INPUT)
         self.create_subscription(WrenchStamped, names.CMD_WRENCH, self.on_cmd_wrench, qos.INPUT)
+        if p["water_ballast_mass"]:  # the drums' water in the law's model, from the simulator's drive state
+            self.create_subscription(DriveState, names.DRIVE_STATE, self.on_drive_state, qos.SUBSCRIBE, raw=True)
         self.create_timer(REFERENCE_POLL, self.on_reference_poll, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.last_answered_ns: int | None = None
         self.last_odom_wall: float | None = None  # the watchdog is armed by the first odometry
@@ -99,6 +102,15 @@ class ControllerNode(Node):
     def on_reference(self, data: bytes) -> None:
         if data != self.own_plan:  # a goal's plan is installed when it is made, not when it comes back
             self.reference_builder.submit(data)
+
+    def on_drive_state(self, data: bytes) -> None:
+        try:
+            fills = decode_fields("maarco_msgs/msg/DriveState", data, older=True).get("ballast_fill", (0.5, 0.5))
+        except WireError as error:
+            self.get_logger().warn(f"rejected drive state: {error}", throttle_duration_sec=1.0)
+            return
+        if all(math.isfinite(f) and 0.0 <= f <= 1.0 for f in fills):
+            self.tracker.set_water_fill(0.5 * (fills[0] + fills[1]))
 
     def on_goal(self, msg: PoseStamped) -> None:
         """Plan from the newest odometry to the goal, follow the plan and publish it on reference."""

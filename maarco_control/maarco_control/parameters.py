@@ -109,6 +109,14 @@ CONTROLLER_NODE_PARAMETERS = ParameterTable(
             minimum_exclusive=True,
         ),
         ParameterSpec(
+            "water_ballast_mass",
+            "bool",
+            False,
+            "",
+            "the controller's model carries the water its drums hold (drive_state's ballast_fill, the "
+            "mean of the two), in its mass and inertia; false: the paper's trimmed mass (docs/realism.md)",
+        ),
+        ParameterSpec(
             "wait_for_reference",
             "bool",
             False,

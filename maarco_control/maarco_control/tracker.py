@@ -74,12 +74,29 @@ class Tracker:
         """input_timeout [s] (sim time): how long a velocity or wrench command stays in force."""
         self.model = model
         self.law = TrackingLaw(model, lambda_gain, k_gain)
+        self._dry_model = model
+        self._water_models: dict[float, VehicleModel] = {}
         self.input_timeout = input_timeout
         self.reference: Reference | VelocityReference | None = None
         self.has_reference = False
         self.mode = Mode.HOLD
         self.wrench = np.zeros(6)
         self.wrench_time = -math.inf
+
+    def set_water_fill(self, fill: float) -> None:
+        """Carry the water of drums filled to `fill` (0 empty to 1 full, the mean of the two) in the
+        law's model: each drive's mass m_hd gains rho (fill - 1/2) V_cyl (the paper's masses are
+        the trim at half fill), with z_b scaled so that the buoyancy's moment B z_b stays the
+        trim's (the water sits on the centre line). The allocation is unchanged."""
+        key = round(fill, 4)  # the fills change slowly: a model per 1e-4 of fill
+        model = self._water_models.get(key)
+        if model is None:
+            p = self._dry_model.params
+            water = p.rho * (key - 0.5) * math.pi * p.r_hd**2 * p.l_hd  # [kg] per drive
+            m_t = self._dry_model.coeff.m_T
+            model = VehicleModel(p.replace(m_hd=p.m_hd + water, z_b=p.z_b * m_t / (m_t + 2.0 * water)))
+            self._water_models[key] = model
+        self.law.model = model
 
     def set_reference(self, reference: Reference, mode: Mode = Mode.PATH) -> None:
         """Follow a reference (a Path's, or a goal's plan) from now on."""
