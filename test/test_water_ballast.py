@@ -8,7 +8,7 @@ import pytest
 from maarco_sim.faults import DriveFaults
 from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.model.current import Current, CurrentSettings
-from maarco_sim.model.kinematics import quaternion_from_euler
+from maarco_sim.model.kinematics import quaternion_from_euler, rotation_from_quaternion
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.model.water_ballast import PumpSettings, WaterBallastIntegrator, WaterBallastModel
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
@@ -18,15 +18,6 @@ MODEL = VehicleModel()
 PLANT = WaterBallastModel(MODEL, PumpSettings())
 V_CYL = PLANT.v_cyl
 FILLS = [np.array([a, b]) * V_CYL for a in (0.0, 0.2, 0.5, 0.9, 1.0) for b in (0.0, 0.5, 0.7, 1.0)]
-
-
-def _rotation(q: list[float]) -> np.ndarray:
-    qw, qx, qy, qz = q
-    return np.array([
-        [1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qw * qz), 2 * (qx * qz + qw * qy)],
-        [2 * (qx * qy + qw * qz), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qw * qx)],
-        [2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx * qx + qy * qy)],
-    ])  # fmt: skip
 
 
 def _state(eta: list[float], nu: list[float], fills: np.ndarray) -> list[float]:
@@ -125,7 +116,7 @@ def test_a_dive_with_one_drum_filling_at_the_pump_limit_matches_its_analytic_sta
 
 def test_the_static_result_is_the_ideal_models_once_the_fill_settles() -> None:
     ballast = np.array([0.3, -0.2])
-    targets = PLANT.target_fills(ballast)
+    targets = np.array([PLANT.target_fill(b) for b in ballast])
     np.testing.assert_allclose(PLANT.ballast_forces(targets), ballast, rtol=1e-12)
 
 
@@ -137,7 +128,9 @@ def test_an_unactuated_vehicle_is_carried_at_the_currents_velocity() -> None:
     x = _state([0.0] * 6, [0.0] * 6, np.array([0.5, 0.5]) * V_CYL)
     for _ in range(1200):  # 60 s
         x = integrator.step_list(x, [0.0, 0.0, 0.0, 0.0], 0.05, current)
-    world_velocity = _rotation(x[3:7]) @ np.array(x[7:10])  # (it turns in the flow: the Munk moment)
+    world_velocity = np.array(rotation_from_quaternion(x[3:7])) @ np.array(
+        x[7:10]
+    )  # (it turns in the flow: the Munk moment)
     np.testing.assert_allclose(world_velocity, current, atol=2e-3)
 
 

@@ -28,7 +28,7 @@ import numpy as np
 
 from maarco_sim.frames import SENSORS as MOUNTED
 from maarco_sim.model.dynamics import VehicleModel
-from maarco_sim.model.kinematics import quaternion_from_euler
+from maarco_sim.model.kinematics import quaternion_from_euler, rotation_from_quaternion
 
 STREAMS = ("imu", "pressure", "depth", "dvl", "gps")  # the sensors' outputs; MOUNTED of them have a frame
 EARTH_RADIUS = 6_378_137.0  # WGS-84 equatorial radius [m], for the local tangent plane
@@ -124,16 +124,6 @@ Vector = tuple[float, float, float]
 Matrix = tuple[Vector, Vector, Vector]
 
 
-def _rotation(q: Sequence[float]) -> Matrix:
-    """R (body to world) of a unit quaternion [w, x, y, z], by rows."""
-    w, x, y, z = q
-    return (
-        (1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)),
-        (2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)),
-        (2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)),
-    )
-
-
 def _apply(m: Matrix, v: Sequence[float]) -> Vector:
     return (m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2], m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
             m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2])  # fmt: skip
@@ -183,7 +173,7 @@ class SensorSuite:
         self.accel_bias = _GaussMarkov(imu, c.accel_bias_sigma, c.accel_bias_tau, c.accel_turn_on_sigma)
         self.mount_position: dict[str, Vector] = {s: (m[0], m[1], m[2]) for s, m in c.mounts.items()}
         self.mount_quaternion = {s: tuple(quaternion_from_euler(*m[3:]).tolist()) for s, m in c.mounts.items()}
-        self.mount_rotation = {s: _rotation(q) for s, q in self.mount_quaternion.items()}
+        self.mount_rotation = {s: rotation_from_quaternion(q) for s, q in self.mount_quaternion.items()}
         self.readings: list[Reading] = []
         rates = c.rates
         self.sigma_gyro = c.gyro_noise_density * math.sqrt(rates["imu"])
@@ -210,14 +200,14 @@ class SensorSuite:
 
     def _point(self, x: list[float], sensor: str) -> Vector:
         """The world position of a sensor's mount."""
-        offset = _apply(_rotation(x[3:7]), self.mount_position[sensor])
+        offset = _apply(rotation_from_quaternion(x[3:7]), self.mount_position[sensor])
         return (x[0] + offset[0], x[1] + offset[1], x[2] + offset[2])
 
     def _imu(self, time_ns: int, x: list[float], u: list[float]) -> tuple[float, ...]:
         c = self.config
         dt = (time_ns - self.last_imu_ns) * 1e-9
         self.last_imu_ns = time_ns
-        rotation = _rotation(x[3:7])
+        rotation = rotation_from_quaternion(x[3:7])
         up = rotation[2]  # e = R^T z, world up in body axes
         nu = x[7:13]
         nu_dot = self.model.body_acceleration(up, nu, u) if self.acceleration is None else self.acceleration(x, u)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -54,6 +55,23 @@ class VehicleState:
         return cls(np.array(x[:3]), np.array(x[3:7]), np.array(x[7:13]))  # (water fills may follow)
 
 
+def rk4_step(derivative: Callable[[list[float]], list[float]], x: list[float], h: float, u: list[float]) -> list[float]:
+    """One classic RK4 step of h [s] of the state list x = [p, q, nu, ...] (the quaternion at 3:7
+    normalised after it) under the input u held; NonFiniteStateError if the result is not finite."""
+    half = 0.5 * h
+    k1 = derivative(x)
+    k2 = derivative([xi + half * ki for xi, ki in zip(x, k1, strict=True)])
+    k3 = derivative([xi + half * ki for xi, ki in zip(x, k2, strict=True)])
+    k4 = derivative([xi + h * ki for xi, ki in zip(x, k3, strict=True)])
+    h6 = h / 6.0
+    y = [xi + h6 * (a + 2.0 * (b + c) + d) for xi, a, b, c, d in zip(x, k1, k2, k3, k4, strict=True)]
+    norm = math.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6])
+    if not math.isfinite(norm + sum(y)) or norm == 0.0:
+        raise NonFiniteStateError(f"integration step of {h} s gave a non-finite state from x={x} under u={u}")
+    y[3:7] = [qi / norm for qi in y[3:7]]
+    return y
+
+
 class Integrator:
     """RK4 of one VehicleModel with a fixed step `dt` [s]."""
 
@@ -90,20 +108,7 @@ class Integrator:
 
     def step_list(self, x: list[float], u: list[float], dt: float | None = None) -> list[float]:
         """One RK4 step of the state list x under u held constant; raises on a non-finite result."""
-        h = self.dt if dt is None else dt
-        f = self.derivative
-        half = 0.5 * h
-        k1 = f(x, u)
-        k2 = f([xi + half * ki for xi, ki in zip(x, k1, strict=True)], u)  # (all lists of 13)
-        k3 = f([xi + half * ki for xi, ki in zip(x, k2, strict=True)], u)
-        k4 = f([xi + h * ki for xi, ki in zip(x, k3, strict=True)], u)
-        h6 = h / 6.0
-        y = [xi + h6 * (a + 2.0 * (b + c) + d) for xi, a, b, c, d in zip(x, k1, k2, k3, k4, strict=True)]
-        norm = math.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6])
-        if not math.isfinite(norm + sum(y)) or norm == 0.0:
-            raise NonFiniteStateError(f"integration step of {h} s gave a non-finite state from x={x} under u={u}")
-        y[3:7] = [qi / norm for qi in y[3:7]]
-        return y
+        return rk4_step(lambda y: self.derivative(y, u), x, self.dt if dt is None else dt, u)
 
     def step(self, state: VehicleState, u: Array | list[float], duration: float | None = None) -> VehicleState:
         """The state after `duration` [s] (default one step dt) under u held; a whole number of

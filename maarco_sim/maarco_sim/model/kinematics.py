@@ -7,6 +7,7 @@ world; quaternions are [w, x, y, z] of the same rotation. eta_dot = J(eta) nu (F
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -80,6 +81,20 @@ def jacobian_derivative(eta: Array, eta_dot: Array) -> Array:
 def skew(v: Array) -> Array:
     """S(v), 3x3, with S(v) x = v x x."""
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+Rows = tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float]]
+
+
+def rotation_from_quaternion(q: Sequence[float]) -> Rows:
+    """R (body to world) of a unit quaternion [w, x, y, z], by rows, as plain floats (its third
+    row is e = R^T z, the world up in body axes)."""
+    w, x, y, z = q
+    return (
+        (1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)),
+        (2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)),
+        (2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)),
+    )
 
 
 def quaternion_from_euler(phi: float, theta: float, psi: float) -> Array:

@@ -37,8 +37,8 @@ from maarco_sim.model.coefficients import body_hydrodynamics
 from maarco_sim.model.dynamics import VehicleModel, input_wrench
 from maarco_sim.model.hydrostatics import SUBMERGED_FRACTIONS as SUBMERGED
 from maarco_sim.model.hydrostatics import Immersion, SlicedHull
-from maarco_sim.model.integrator import NonFiniteStateError
-from maarco_sim.model.kinematics import Array, skew
+from maarco_sim.model.integrator import rk4_step
+from maarco_sim.model.kinematics import Array, rotation_from_quaternion, skew
 from maarco_sim.model.screw_drives import ScrewDrives, ScrewSettings
 from maarco_sim.model.sea_floor import SeaFloor, SeaFloorSettings, Wrench
 
@@ -165,16 +165,14 @@ class WaterBallastModel:
         moment = np.cross(r_g, -weight * e) + np.cross(self.r_b, self.buoyancy * e)
         return -np.concatenate([force, moment])
 
-    def target_fills(self, ballast: Array) -> Array:
-        """V_i* [m^3] for commanded net buoyancies b_i [N] (positive lighter)."""
-        target = 0.5 * self.v_cyl - np.asarray(ballast, dtype=float) / (self.rho * self.g)
-        return np.clip(target, 0.0, self.v_cyl)
+    def target_fill(self, ballast: float) -> float:
+        """V_i* [m^3] for a commanded net buoyancy b_i [N] (positive lighter)."""
+        return min(max(0.5 * self.v_cyl - ballast / (self.rho * self.g), 0.0), self.v_cyl)
 
-    def fill_rates(self, fills: Array, targets: Array) -> Array:
+    def fill_rate(self, fill: float, target: float) -> float:
         """V_i_dot [m^3/s]: first order toward the target, limited by the pump."""
-        q = self.pumps.pump_flow_max
-        rates: Array = np.clip((targets - np.asarray(fills, dtype=float)) / self.pumps.fill_time_constant, -q, q)
-        return rates
+        q_max = self.pumps.pump_flow_max
+        return min(max((target - fill) / self.pumps.fill_time_constant, -q_max), q_max)
 
     def ballast_forces(self, fills: Array) -> Array:
         """The static net buoyancy of each drive, -rho g (V_i - V_cyl / 2) [N] (what DriveState reports)."""
@@ -364,24 +362,14 @@ class WaterBallastIntegrator:
         does not move, a leak [m^3/s] adds to the pump's flow."""
         plant = self.plant
         _, _, _, qw, qx, qy, qz, vu, vv, vw, wp, wq, wr, fill_l, fill_r = x
-        r00 = 1.0 - 2.0 * (qy * qy + qz * qz)
-        r01 = 2.0 * (qx * qy - qw * qz)
-        r02 = 2.0 * (qx * qz + qw * qy)
-        r10 = 2.0 * (qx * qy + qw * qz)
-        r11 = 1.0 - 2.0 * (qx * qx + qz * qz)
-        r12 = 2.0 * (qy * qz - qw * qx)
-        r20 = 2.0 * (qx * qz - qw * qy)
-        r21 = 2.0 * (qy * qz + qw * qx)
-        r22 = 1.0 - 2.0 * (qx * qx + qy * qy)
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rotation_from_quaternion(x[3:7])
         immersion = None
         if plant.hull is not None and plant.surface is not None:
             immersion = plant.hull.immersion(x[2], (r20, r21, r22), plant.surface.surface_z)
         rates = [0.0, 0.0]
         if plant.water:
-            q_max, tau = plant.pumps.pump_flow_max, plant.pumps.fill_time_constant
             for i, (fill, ballast) in enumerate(((fill_l, u[2]), (fill_r, u[3]))):
-                target = min(max(0.5 * plant.v_cyl - ballast / (plant.rho * plant.g), 0.0), plant.v_cyl)
-                rate = 0.0 if stuck[i] else min(max((target - fill) / tau, -q_max), q_max)
+                rate = 0.0 if stuck[i] else plant.fill_rate(fill, plant.target_fill(ballast))
                 rate += leak[i]
                 if immersion is not None and not immersion.drive_centres_wet[i]:
                     rate = min(rate, 0.0)  # a drive floods only while under water; it can always pump out
@@ -407,16 +395,13 @@ class WaterBallastIntegrator:
 
     def axial_speeds(self, x: list[float], current: Array | tuple[float, float, float] | None) -> tuple[float, float]:
         """Each drive centre's surge through the water [m/s], [left, right], at the state x."""
-        _, _, _, qw, qx, qy, qz, vu, _, _, _, _, wr = x[:13]
-        surge = vu
+        surge, yaw_rate = x[7], x[12]
         if current is not None:
             cx, cy, cz = (float(c) for c in current)
-            r00 = 1.0 - 2.0 * (qy * qy + qz * qz)
-            r10 = 2.0 * (qx * qy + qw * qz)
-            r20 = 2.0 * (qx * qz - qw * qy)
-            surge -= r00 * cx + r10 * cy + r20 * cz
+            rows = rotation_from_quaternion(x[3:7])
+            surge -= rows[0][0] * cx + rows[1][0] * cy + rows[2][0] * cz  # the current's body x
         d = self.plant.d
-        return (surge - wr * d, surge + wr * d)
+        return (surge - yaw_rate * d, surge + yaw_rate * d)
 
     def step_list(
         self,
@@ -427,20 +412,10 @@ class WaterBallastIntegrator:
         stuck: tuple[bool, bool] = (False, False),
         leak: tuple[float, float] = (0.0, 0.0),
     ) -> list[float]:
-        """One RK4 step of h [s]; raises NonFiniteStateError on a non-finite result."""
-        f = self.derivative
+        """One RK4 step of h [s] (integrator.rk4_step), the fills kept within the drums; raises
+        NonFiniteStateError on a non-finite result."""
         c = (float(current[0]), float(current[1]), float(current[2]))
-        half = 0.5 * h
-        k1 = f(x, u, c, stuck, leak)
-        k2 = f([xi + half * ki for xi, ki in zip(x, k1, strict=True)], u, c, stuck, leak)
-        k3 = f([xi + half * ki for xi, ki in zip(x, k2, strict=True)], u, c, stuck, leak)
-        k4 = f([xi + h * ki for xi, ki in zip(x, k3, strict=True)], u, c, stuck, leak)
-        h6 = h / 6.0
-        y = [xi + h6 * (a + 2.0 * (b + cc) + d) for xi, a, b, cc, d in zip(x, k1, k2, k3, k4, strict=True)]
-        norm = math.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6])
-        if not math.isfinite(norm + sum(y)) or norm == 0.0:
-            raise NonFiniteStateError(f"integration step of {h} s gave a non-finite state from x={x} under u={u}")
-        y[3:7] = [qi / norm for qi in y[3:7]]
+        y = rk4_step(lambda s: self.derivative(s, u, c, stuck, leak), x, h, u)
         v_cyl = self.plant.v_cyl
         y[13:15] = [min(max(v, 0.0), v_cyl) for v in y[13:15]]
         return y
