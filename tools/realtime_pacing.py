@@ -19,9 +19,8 @@ import tempfile
 import time
 from pathlib import Path
 
-import rclpy
 from nav_msgs.msg import Odometry
-from rclpy.executors import SingleThreadedExecutor
+from pingpong import benchmark_node  # tools/, beside this script
 
 from maarco_bringup_scripts.ros_env import reserved_domain_id, ros_environment, use_in_this_process
 from maarco_ros import qos
@@ -54,28 +53,23 @@ def pacing(surface: bool, seconds: float = 15.0) -> Pacing:
                               str(params)], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
             for module in ("maarco_control.controller_node", "maarco_sim.sim_node")
         ]  # fmt: skip
-        context = rclpy.Context()
-        rclpy.init(args=["--ros-args"], context=context, domain_id=domain)
         try:
-            node = rclpy.create_node("pacing", context=context)
-            executor = SingleThreadedExecutor(context=context)
-            executor.add_node(node)
-            arrivals: list[tuple[float, float]] = []  # (wall [s], stamp [s])
+            with benchmark_node("pacing", domain) as (node, executor):
+                arrivals: list[tuple[float, float]] = []  # (wall [s], stamp [s])
 
-            def on_odometry(msg: Odometry) -> None:
-                arrivals.append((time.perf_counter(), msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9))
+                def on_odometry(msg: Odometry) -> None:
+                    arrivals.append((time.perf_counter(), msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9))
 
-            node.create_subscription(Odometry, "/maarco/odom", on_odometry, qos.SUBSCRIBE)
-            deadline = time.monotonic() + 60.0
-            while not arrivals and time.monotonic() < deadline:
-                executor.spin_once(timeout_sec=0.05)
-            if not arrivals:
-                raise RuntimeError("no odometry from the realtime twin within 60 s")
-            end = time.monotonic() + WARM_UP + seconds
-            while time.monotonic() < end:
-                executor.spin_once(timeout_sec=0.05)
+                node.create_subscription(Odometry, "/maarco/odom", on_odometry, qos.SUBSCRIBE)
+                deadline = time.monotonic() + 60.0
+                while not arrivals and time.monotonic() < deadline:
+                    executor.spin_once(timeout_sec=0.05)
+                if not arrivals:
+                    raise RuntimeError("no odometry from the realtime twin within 60 s")
+                end = time.monotonic() + WARM_UP + seconds
+                while time.monotonic() < end:
+                    executor.spin_once(timeout_sec=0.05)
         finally:
-            rclpy.shutdown(context=context)
             for child in children:
                 child.send_signal(signal.SIGINT)
             for child in children:
