@@ -151,3 +151,20 @@ def test_dive_and_surface_runs_through_the_nodes_and_headless_with_identical_odo
     depth = 2.0 - a.eta[:, 2]
     assert depth.min() < 0.05 and depth.max() > 0.95  # it floats, dives to 1 m, and floats again
     assert depth[-1] < 0.1
+
+
+def test_a_calibrated_params_file_reaches_both_nodes_as_it_does_headless(
+    tmp_path: Path, ros_env: dict[str, str]
+) -> None:
+    """`coefficients:` overrides and drive gains, nested in a /** section, for the plant and the
+    controller's model alike: the nodes' odometry is the headless run's, and not the default's."""
+    params = tmp_path / "calibrated.yaml"
+    params.write_text("/**:\n  ros__parameters:\n    thrust_gain: [0.8, 1.1]\n"
+                      "    coefficients:\n      X_uu: -20.0\n      N_rr: -0.2\n")  # fmt: skip
+    _, nodes = _run("surge", tmp_path / "dds", ros_env, "--params", str(params), "--no-plots")
+    _, headless = _run("surge", tmp_path / "headless", ros_env, "--params", str(params), "--headless", "--no-plots")
+    _, default = _run("surge", tmp_path / "default", ros_env, "--headless", "--no-plots")
+    a, b, c = read_run(nodes), read_run(headless), read_run(default)
+    np.testing.assert_array_equal(a.eta, b.eta)
+    np.testing.assert_array_equal(a.commands, b.commands)
+    assert np.abs(a.commands - c.commands).max() > 0.2  # the controller compensates the weaker left drive

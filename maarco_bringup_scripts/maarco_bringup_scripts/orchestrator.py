@@ -22,7 +22,6 @@ from pathlib import Path
 from typing import Any, Literal
 
 import rclpy
-import yaml
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path as PathMsg
 from rclpy.node import Node
@@ -45,7 +44,14 @@ from maarco_sim.faults import parse_fault_schedule
 from maarco_sim.model import VehicleParams
 from maarco_sim.model.kinematics import quaternion_from_euler
 from maarco_sim.model.params import Preset
-from maarco_sim.parameter_table import ParameterError, ParameterTable, node_values, read_sections, unknown_keys
+from maarco_sim.parameter_table import (
+    ParameterError,
+    ParameterTable,
+    dump_params_file,
+    node_values,
+    read_sections,
+    unknown_keys,
+)
 from maarco_sim.parameters import SIM_NODE_PARAMETERS, TimeMode
 
 Storage = Literal["mcap", "sqlite3"]
@@ -251,7 +257,7 @@ def set_paused(sim_node: str, paused: bool, timeout: float) -> None:
 
 def _write_params(config: TwinConfig, work: Path) -> Path:
     params_file = work / "params.yaml"
-    params_file.write_text(yaml.safe_dump(node_parameters(config)))
+    params_file.write_text(dump_params_file(node_parameters(config)))
     return params_file
 
 

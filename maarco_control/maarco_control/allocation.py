@@ -3,7 +3,8 @@ Allocation).
 
 tau = B(eta) u. The four actuated rows (X, Z, K, N) are solved exactly; where |e3| = |cos(theta)
 cos(phi)| < 0.1 (on its side or nose) the system is near singular and a damped least-squares
-solution is used instead. Then each actuator is clipped to its limits. Sway Y and pitch M are not
+solution is used instead. With calibrated drive gains G (force per newton commanded) the commands are
+G^-1 of those forces. Then each command is clipped to its limits. Sway Y and pitch M are not
 actuated: what B(eta) u does not realise of tau is reported, not treated as an error.
 """
 
@@ -33,8 +34,17 @@ class Allocation:
     unrealised: Array  # tau - realised: Y, M and anything clipped [N, N m]
 
 
-def allocate(tau: Array, phi: float, theta: float, d_hd: float, thrust_max: float, ballast_max: float) -> Allocation:
-    """u for the wrench tau [N, N m] at roll phi and pitch theta [rad]; d_hd [m], limits [N]."""
+def allocate(
+    tau: Array,
+    phi: float,
+    theta: float,
+    d_hd: float,
+    thrust_max: float,
+    ballast_max: float,
+    gains: tuple[float, float, float, float] | None = None,
+) -> Allocation:
+    """u for the wrench tau [N, N m] at roll phi and pitch theta [rad]; d_hd [m], limits [N], the
+    drives' gains [T_L, T_R, b_L, b_R] [-] (None: all 1)."""
     ct = math.cos(theta)
     up = (-math.sin(theta), ct * math.sin(phi), ct * math.cos(phi))
     e1, _, e3 = up
@@ -56,10 +66,13 @@ def allocate(tau: Array, phi: float, theta: float, d_hd: float, thrust_max: floa
             0.5 * (ballast_sum + ballast_diff),
             0.5 * (ballast_sum - ballast_diff),
         ]
+    if gains is not None:
+        u = [ui / gain for ui, gain in zip(u, gains, strict=True)]
     limits = (thrust_max, thrust_max, ballast_max, ballast_max)
     clipped = [min(max(ui, -limit), limit) for ui, limit in zip(u, limits, strict=True)]
     saturated = (clipped[0] != u[0], clipped[1] != u[1], clipped[2] != u[2], clipped[3] != u[3])
-    realised = np.array(input_wrench(up, d, clipped))
+    produced = clipped if gains is None else [ui * gain for ui, gain in zip(clipped, gains, strict=True)]
+    realised = np.array(input_wrench(up, d, produced))
     return Allocation(
         u=np.array(clipped),
         saturated=saturated,

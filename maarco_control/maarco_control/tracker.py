@@ -125,9 +125,10 @@ class Tracker:
         """Commands for the state (eta [m, rad] in odom, nu [m/s, rad/s] in base_link) at t [s]."""
         coeff = self.model.coeff
         d_hd = self.model.params.d_hd
+        gains = self.model.gains
         if self.mode == Mode.WRENCH:
             if t - self.wrench_time <= self.input_timeout:
-                allocation = allocate(self.wrench, eta[3], eta[4], d_hd, coeff.thrust_max, coeff.ballast_max)
+                allocation = allocate(self.wrench, eta[3], eta[4], d_hd, coeff.thrust_max, coeff.ballast_max, gains)
                 zeros = np.zeros(6)
                 law = LawOutput(tau=self.wrench.copy(), error=zeros, error_rate=zeros, composite_error=zeros)
                 desired = (np.asarray(eta, dtype=float).copy(), np.zeros(6), np.zeros(6))
@@ -141,5 +142,5 @@ class Tracker:
                 self.reference = Reference.hold(eta, t)
         desired = self.reference.sample(t)
         law = self.law.body_form(eta, nu, *desired)
-        allocation = allocate(law.tau, eta[3], eta[4], d_hd, coeff.thrust_max, coeff.ballast_max)
+        allocation = allocate(law.tau, eta[3], eta[4], d_hd, coeff.thrust_max, coeff.ballast_max, gains)
         return ControlStep(t, desired, law, allocation, self.has_reference, self.mode)

@@ -18,6 +18,26 @@
     # c_d_hd: 1.1                                    # >= 0 [-]
     # linear_damping: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0] # each <= 0 [N s/m, N m s/rad]
     # thrust_max: 10.0                               # > 0 [N]
+    # thrust_gain: [1.0, 1.0]                        # each > 0 [-]
+    # ballast_gain: [1.0, 1.0]                       # each > 0 [-]
+    # coefficients.m_T: 6.457                        # > 0 [kg]; unset: derived (the default geometry's shown)
+    # coefficients.I_xx: 0.301328                    # > 0 [kg m^2]; unset: derived (the default geometry's shown)
+    # coefficients.I_yy: 0.0477434                   # > 0 [kg m^2]; unset: derived (the default geometry's shown)
+    # coefficients.I_zz: 0.337598                    # > 0 [kg m^2]; unset: derived (the default geometry's shown)
+    # coefficients.X_udot: -0.935204                 # <= 0 [kg]; unset: derived (the default geometry's shown)
+    # coefficients.Y_vdot: -5.14993                  # <= 0 [kg]; unset: derived (the default geometry's shown)
+    # coefficients.Z_wdot: -5.14993                  # <= 0 [kg]; unset: derived (the default geometry's shown)
+    # coefficients.K_pdot: -0.226395                 # <= 0 [kg m^2]; unset: derived (the default geometry's shown)
+    # coefficients.M_qdot: -0.0239192                # <= 0 [kg m^2]; unset: derived (the default geometry's shown)
+    # coefficients.N_rdot: -0.0239192                # <= 0 [kg m^2]; unset: derived (the default geometry's shown)
+    # coefficients.X_uu: -2.5765                     # <= 0 [kg/m]; unset: derived (the default geometry's shown)
+    # coefficients.Y_vv: -46.9314                    # <= 0 [kg/m]; unset: derived (the default geometry's shown)
+    # coefficients.Z_ww: -46.9314                    # <= 0 [kg/m]; unset: derived (the default geometry's shown)
+    # coefficients.K_pp: -0.83508                    # <= 0 [kg m^2]; unset: derived (the default geometry's shown)
+    # coefficients.M_qq: -0.0400248                  # <= 0 [kg m^2]; unset: derived (the default geometry's shown)
+    # coefficients.N_rr: -0.0400248                  # <= 0 [kg m^2]; unset: derived (the default geometry's shown)
+    # coefficients.weight: 63.3432                   # > 0 [N]; unset: derived (the default geometry's shown)
+    # coefficients.ballast_max: 4.94751              # > 0 [N]; unset: derived (the default geometry's shown)
     time_mode: "lockstep"                          # one of: lockstep, realtime
     control_period: 0.02                           # > 0 [s]
     integrator_dt: 0.005                           # > 0 [s]

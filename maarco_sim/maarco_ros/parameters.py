@@ -4,7 +4,8 @@ Each parameter gets a ParameterDescriptor with its description, unit, range and 
 change at run time, so `ros2 param describe` shows the table. Values are checked by the table's
 `coerce`, at start-up and on every set: an integer is accepted where a float is expected (rclpy
 would refuse `thrust_max: 5` for a float), a value out of range is refused with the table's reason,
-and a parameter read only at start-up refuses changes. Keys of the node's own sections in its
+a parameter read only at start-up refuses changes, and an optional one (a coefficient override)
+is declared unset unless a params file sets it. Keys of the node's own sections in its
 `--params-file` files that the table does not know are logged as warnings that name them.
 """
 
@@ -83,7 +84,7 @@ class DeclaredParameters:
             if spec.name == table.PRESET_KEY and table.presets:  # the preset's defaults for what follows
                 defaults = table.defaults(spec.coerce(value))
             self.values[spec.name] = coerced = spec.coerce(value)
-            if spec.kind in ("double", "double_array") and not _floats(value):
+            if value is not None and spec.kind in ("double", "double_array") and not _floats(value):
                 # an integer given for a float: store it as the float it is
                 node.set_parameters([Parameter(spec.name, value=_ros_value(coerced))])
         self._declaring = False

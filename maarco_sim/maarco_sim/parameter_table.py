@@ -45,13 +45,19 @@ class ParameterSpec:
     choices: tuple[str, ...] = ()  # for strings
     length: int | None = None  # for arrays
     runtime: bool = False  # may be changed while the node runs (else read at start-up)
+    optional: bool = False  # may be left unset (None, the default then): "derived" where it is
 
     def __post_init__(self) -> None:
+        if self.default is None and not self.optional:
+            raise ValueError(f"{self.name}: only an optional parameter may default to None")
         object.__setattr__(self, "default", self.coerce(self.default))
 
     def coerce(self, value: Any) -> Any:
-        """The value in this parameter's type (int accepted for float, a list for an array), or
-        ParameterError naming the parameter and the rule it breaks."""
+        """The value in this parameter's type (int accepted for float, a list for an array; None
+        for an optional one left unset), or ParameterError naming the parameter and the rule it
+        breaks."""
+        if value is None and self.optional:
+            return None
         if self.kind == "double":
             return self._number(value)
         if self.kind == "double_array":
@@ -171,7 +177,7 @@ class ParameterTable:
         rows = [f"### `{self.node}`", "", "| name | type | default | unit | range | description |",
                 "|---|---|---|---|---|---|"]  # fmt: skip
         for spec in self:
-            default = yaml_value(spec.default)
+            default = "unset" if spec.default is None else yaml_value(spec.default)
             note = "; settable at run time" if spec.runtime else ""
             cells = [f"`{spec.name}`", spec.kind, f"`{default}`", spec.unit, spec.range_text(), spec.description + note]
             rows.append("| " + " | ".join(cell.replace("|", "\\|") for cell in cells) + " |")
@@ -211,6 +217,18 @@ class Section:
     @property
     def is_wildcard(self) -> bool:
         return self.node_name == "**"
+
+
+class _ParamsFileDumper(yaml.SafeDumper):  # type: ignore[misc]
+    """rcl's params-file parser refuses YAML aliases: every value is written out in full."""
+
+    def ignore_aliases(self, data: Any) -> bool:
+        return True
+
+
+def dump_params_file(document: Mapping[str, Any]) -> str:
+    """A `--params-file` YAML ({section: {"ros__parameters": {...}}}) as rcl reads it."""
+    return str(yaml.dump(dict(document), Dumper=_ParamsFileDumper, sort_keys=False))
 
 
 def read_sections(path: str | Path) -> list[Section]:

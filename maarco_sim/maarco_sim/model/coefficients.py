@@ -4,14 +4,18 @@ Rigid-body mass and inertia (CC a solid ellipsoid, each HD a solid cylinder), ad
 prolate spheroid after Imlay 1961; each HD by strip theory), quadratic drag derivatives (paper
 eqs. 8-15 with corrections 1 and 2 of docs/model.md) and actuator limits. Hydrodynamic derivatives
 follow Fossen's sign convention: all <= 0. The comments name the sections of docs/model.md.
+A parameter set's `coefficients` (calibrated values, by name) replace the derived ones here, and
+nowhere else: every model built from the set sees them.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+from typing import TYPE_CHECKING
 
-from maarco_sim.model.params import VehicleParams
+if TYPE_CHECKING:
+    from maarco_sim.model.params import VehicleParams
 
 
 @dataclasses.dataclass(frozen=True)
@@ -62,6 +66,24 @@ UNITS: dict[str, str] = {
 }
 """Unit of each field of Coefficients."""
 
+ADDED_MASS = ("X_udot", "Y_vdot", "Z_wdot", "K_pdot", "M_qdot", "N_rdot")
+QUADRATIC_DRAG = ("X_uu", "Y_vv", "Z_ww", "K_pp", "M_qq", "N_rr")
+
+
+@dataclasses.dataclass(frozen=True)
+class Overridable:
+    """The coefficients a parameter set may replace by name, and which must be > 0 (the rest,
+    hydrodynamic derivatives, <= 0). thrust_max is itself a parameter, so it is not among them."""
+
+    names: tuple[str, ...]
+    positive: frozenset[str]
+
+
+OVERRIDABLE = Overridable(
+    tuple(name for name in UNITS if name != "thrust_max"),
+    frozenset({"m_T", "I_xx", "I_yy", "I_zz", "weight", "ballast_max"}),
+)
+
 
 @dataclasses.dataclass(frozen=True)
 class BodyHydrodynamics:
@@ -73,7 +95,31 @@ class BodyHydrodynamics:
 
 
 def body_hydrodynamics(p: VehicleParams) -> tuple[BodyHydrodynamics, BodyHydrodynamics]:
-    """(console, one drive): the terms `derive` sums, each body's own (docs/model.md)."""
+    """(console, one drive): each body's share of the added mass and drag (docs/model.md). Where
+    `p.coefficients` replaces a total, both shares scale to it (all on the console where the
+    geometry gives none)."""
+    console, drive = _geometric_body_hydrodynamics(p)
+    if not p.coefficients:
+        return console, drive
+    shares = []
+    for names, c_terms, d_terms in ((ADDED_MASS, console.added_mass, drive.added_mass),
+                                    (QUADRATIC_DRAG, console.quadratic_drag, drive.quadratic_drag)):  # fmt: skip
+        c_new, d_new = list(c_terms), list(d_terms)
+        for i, name in enumerate(names):
+            if name in p.coefficients:
+                total = c_terms[i] + 2.0 * d_terms[i]
+                wanted = p.coefficients[name]
+                if total == 0.0:
+                    c_new[i], d_new[i] = wanted, 0.0
+                else:
+                    c_new[i], d_new[i] = c_terms[i] * wanted / total, d_terms[i] * wanted / total
+        shares.append((tuple(c_new), tuple(d_new)))
+    (c_added, d_added), (c_drag, d_drag) = shares
+    return BodyHydrodynamics(c_added, c_drag), BodyHydrodynamics(d_added, d_drag)  # type: ignore[arg-type]
+
+
+def _geometric_body_hydrodynamics(p: VehicleParams) -> tuple[BodyHydrodynamics, BodyHydrodynamics]:
+    """(console, one drive) from the geometry alone: the terms `derive` sums."""
     rho = p.rho
     a, b = p.a_cc, p.b_cc
     r, l, d = p.r_hd, p.l_hd, p.d_hd
@@ -122,7 +168,19 @@ def body_hydrodynamics(p: VehicleParams) -> tuple[BodyHydrodynamics, BodyHydrody
 
 
 def derive(p: VehicleParams) -> Coefficients:
-    """All derived coefficients of the parameter set `p`."""
+    """All coefficients of the parameter set `p`: derived from its geometry, then those named in
+    `p.coefficients` replaced (the weight follows an overridden m_T unless it is given too)."""
+    geometric = _derive_geometric(p)
+    if not p.coefficients:
+        return geometric
+    changes = dict(p.coefficients)
+    if "m_T" in changes and "weight" not in changes:
+        changes["weight"] = changes["m_T"] * p.g
+    return dataclasses.replace(geometric, **changes)
+
+
+def _derive_geometric(p: VehicleParams) -> Coefficients:
+    """The coefficients from the geometry alone (docs/model.md)."""
     rho = p.rho
     a, b = p.a_cc, p.b_cc
     r, l, d = p.r_hd, p.l_hd, p.d_hd
@@ -134,7 +192,7 @@ def derive(p: VehicleParams) -> Coefficients:
     I_yy = p.m_cc * (a**2 + b**2) / 5.0 + 2.0 * p.m_hd * (3.0 * r**2 + l**2) / 12.0
     I_zz = I_yy + 2.0 * p.m_hd * d**2
 
-    console, drive = body_hydrodynamics(p)
+    console, drive = _geometric_body_hydrodynamics(p)
     added = [cc + 2.0 * hd for cc, hd in zip(console.added_mass, drive.added_mass, strict=True)]
     drag = [cc + 2.0 * hd for cc, hd in zip(console.quadratic_drag, drive.quadratic_drag, strict=True)]
 

@@ -34,6 +34,9 @@ class VehicleModel:
         self._linear_drag = self.params.linear_damping
         self._buoyancy_moment = c.weight * self.params.z_b  # B z_b [N m]
         self._inertial = (c.m_T, c.X_udot, c.Y_vdot, c.Z_wdot, c.K_pdot, c.M_qdot, c.N_rdot, c.I_xx, c.I_yy, c.I_zz)
+        gains = (*self.params.thrust_gain, *self.params.ballast_gain)
+        self.gains: tuple[float, float, float, float] | None = None if gains == (1.0,) * 4 else gains
+        """Force produced per newton commanded, [T_L, T_R, b_L, b_R]; None when all are 1."""
 
     # --- the textbook terms -------------------------------------------------------------------
     def coefficients(self) -> dict[str, float]:
@@ -73,8 +76,15 @@ class VehicleModel:
         return self._restoring(_world_up_in_body(eta[3], eta[4]))
 
     def input_matrix(self, eta: Array) -> Array:
-        """B(eta), 6x4, with tau = B(eta) u for u = [T_L, T_R, b_L, b_R] (docs/control.md, Allocation)."""
-        return input_matrix(_world_up_in_body(eta[3], eta[4]), self.params.d_hd)
+        """B(eta) G, 6x4, with tau = B(eta) G u for u = [T_L, T_R, b_L, b_R] (docs/control.md,
+        Allocation) and G the drives' gains (the identity unless calibrated)."""
+        matrix = input_matrix(_world_up_in_body(eta[3], eta[4]), self.params.d_hd)
+        return matrix if self.gains is None else matrix * np.array(self.gains)
+
+    def produced(self, u: list[float]) -> list[float]:
+        """G u: the forces the drives produce for the commands u [N] (u itself unless calibrated)."""
+        gains = self.gains
+        return list(u) if gains is None else [gains[0] * u[0], gains[1] * u[1], gains[2] * u[2], gains[3] * u[3]]
 
     def potential_energy(self, eta: Array) -> float:
         """Restoring potential B z_b (1 - cos(theta) cos(phi)) whose gradient is g(eta) [J]."""
@@ -85,7 +95,7 @@ class VehicleModel:
         """nu_dot = M^-1 (tau(eta, u) - C(nu) nu - D(nu) nu - g(eta)), 6, body frame.
 
         eta: [x, y, z, phi, theta, psi] [m, rad]; nu: [u, v, w, p, q, r] [m/s, rad/s];
-        u: [T_L, T_R, b_L, b_R] [N], applied as given (no limits).
+        u: [T_L, T_R, b_L, b_R] [N], applied as given (no limits; times the gains, if any).
         """
         up = _world_up_in_body(float(eta[3]), float(eta[4]))
         nu_list = np.asarray(nu, dtype=float).tolist()
@@ -99,7 +109,7 @@ class VehicleModel:
         """
         e1, e2, e3 = up
         uu, vv, ww, pp, qq, rr = nu
-        t_l, t_r, b_l, b_r = u
+        t_l, t_r, b_l, b_r = u if self.gains is None else self.produced(u)
         m, x_ud, y_vd, z_wd, k_pd, m_qd, n_rd, i_xx, i_yy, i_zz = self._inertial
         d = self.params.d_hd
         # a1 = [X_udot u, Y_vdot v, Z_wdot w], a2 = [K_pdot p, M_qdot q, N_rdot r], I w

@@ -3,17 +3,21 @@
 `VEHICLE_PARAMETERS` is the table (name, type, default, unit, range, description) of docs/model.md
 "Geometry and mass" and of the drag and limit figures; `VehicleParams` is the validated, immutable
 set the model is built from, with the table's defaults. Derived values are computed in
-`maarco_sim.model.coefficients`, never typed in. Both nodes declare these keys (with `preset`), so
-one `--params-file` section configures the plant and the controller's model alike.
+`maarco_sim.model.coefficients`, never typed in; the `coefficients.<name>` keys override any of them
+by name (a calibration, e.g. `maarco identify`'s output). Both nodes declare these keys (with
+`preset`), so one `--params-file` section configures the plant and the controller's model alike.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import difflib
+import types
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal, get_args
 
+from maarco_sim.model.coefficients import OVERRIDABLE, UNITS
 from maarco_sim.parameter_table import ParameterError, ParameterSpec, ParameterTable, load_ros_parameters
 
 Preset = Literal["default", "paper", "realistic"]
@@ -31,6 +35,26 @@ def _length(name: str, default: float, description: str) -> ParameterSpec:
 
 def _coefficient(name: str, default: float, description: str) -> ParameterSpec:
     return ParameterSpec(name, "double", default, "-", description, minimum=0.0)
+
+
+def _gain(name: str, what: str) -> ParameterSpec:
+    description = f"{what} each drive produces per newton commanded, [left, right] (a drive's calibration)"
+    return ParameterSpec(name, "double_array", (1.0, 1.0), "-", description, minimum=0.0, minimum_exclusive=True,
+                         length=2)  # fmt: skip
+
+
+OVERRIDE_PREFIX = "coefficients."
+
+
+def _override(name: str) -> ParameterSpec:
+    """`coefficients.<name>`: unset, the coefficient is derived; set, it replaces the derived value."""
+    positive = name in OVERRIDABLE.positive
+    return ParameterSpec(
+        OVERRIDE_PREFIX + name, "double", None, UNITS[name],
+        f"replaces the derived {name} (unset: from the geometry, docs/model.md)",
+        minimum=0.0 if positive else None, minimum_exclusive=positive, maximum=None if positive else 0.0,
+        optional=True,
+    )  # fmt: skip
 
 
 VEHICLE_PARAMETERS = ParameterTable(
@@ -77,6 +101,9 @@ VEHICLE_PARAMETERS = ParameterTable(
         ParameterSpec(
             "thrust_max", "double", 10.0, "N", "|T_i| limit of each drive", minimum=0.0, minimum_exclusive=True
         ),
+        _gain("thrust_gain", "thrust"),
+        _gain("ballast_gain", "net buoyancy"),
+        *(_override(name) for name in OVERRIDABLE.names),
     ],
     PRESETS,
 )
@@ -104,10 +131,22 @@ class VehicleParams:
     c_d_hd: float = _V.default("c_d_hd")  # [-]
     linear_damping: tuple[float, float, float, float, float, float] = _V.default("linear_damping")
     thrust_max: float = _V.default("thrust_max")  # [N]
+    thrust_gain: tuple[float, float] = _V.default("thrust_gain")  # [-], [left, right]
+    ballast_gain: tuple[float, float] = _V.default("ballast_gain")  # [-], [left, right]
+    coefficients: Mapping[str, float] = dataclasses.field(default_factory=dict)
+    """Derived coefficients replaced by value, by name (`coefficients.<name>` in a params file)."""
 
     def __post_init__(self) -> None:
         for field in dataclasses.fields(self):
-            object.__setattr__(self, field.name, _V[field.name].coerce(getattr(self, field.name)))
+            if field.name != "coefficients":
+                object.__setattr__(self, field.name, _V[field.name].coerce(getattr(self, field.name)))
+        overrides = {}
+        for name, value in dict(self.coefficients).items():
+            if name not in OVERRIDABLE.names:
+                raise ParameterError(f"unknown coefficient {name!r}{_did_you_mean(name)}; overridable: "
+                                     f"{', '.join(OVERRIDABLE.names)}")  # fmt: skip
+            overrides[name] = _V[OVERRIDE_PREFIX + name].coerce(value)
+        object.__setattr__(self, "coefficients", types.MappingProxyType(dict(sorted(overrides.items()))))
         if not self.a_cc > self.b_cc:
             raise ParameterError(
                 f"a_cc ({self.a_cc} m) must exceed b_cc ({self.b_cc} m): the central console is a"
@@ -134,10 +173,24 @@ class VehicleParams:
     def from_mapping(cls, values: Mapping[str, Any]) -> VehicleParams:
         """Parameters from flat keys: an optional `preset`, then any field overriding it.
 
-        Keys that are not vehicle parameters (rates, modes of a node) are ignored.
+        `coefficients.<name>` keys (None: unset) override derived coefficients; an unknown name is
+        a ParameterError. Keys that are not vehicle parameters (rates, modes of a node) are ignored.
         """
         base = cls.preset(_V["preset"].coerce(values.get("preset", _V.default("preset"))))
-        return base.replace(**{k: v for k, v in values.items() if k in PARAMETER_NAMES})
+        fields = {k: v for k, v in values.items() if k in PARAMETER_NAMES and k != "coefficients"}
+        overrides = {k.removeprefix(OVERRIDE_PREFIX): v for k, v in values.items()
+                     if k.startswith(OVERRIDE_PREFIX) and v is not None}  # fmt: skip
+        return base.replace(**fields, coefficients=overrides) if overrides else base.replace(**fields)
+
+    def as_mapping(self) -> dict[str, Any]:
+        """The flat params-file keys that `from_mapping` reads back to this set: every field, and each override as
+        `coefficients.<name>` (what `maarco identify` writes)."""
+        values: dict[str, Any] = {}
+        for field in dataclasses.fields(self):
+            if field.name != "coefficients":
+                values[field.name] = getattr(self, field.name)
+        values.update({OVERRIDE_PREFIX + name: value for name, value in self.coefficients.items()})
+        return values
 
     @classmethod
     def from_yaml(cls, path: str | Path, node_name: str | None = None) -> VehicleParams:
@@ -149,7 +202,22 @@ class VehicleParams:
         return cls.from_mapping(load_ros_parameters(path, node_name))
 
 
-PARAMETER_NAMES = frozenset(f.name for f in dataclasses.fields(VehicleParams))
-assert PARAMETER_NAMES | {"preset"} == set(VEHICLE_PARAMETERS.specs), "VehicleParams and its table differ"
+def _did_you_mean(name: str) -> str:
+    close = difflib.get_close_matches(name, OVERRIDABLE.names, n=1)
+    return f" (did you mean {close[0]}?)" if close else ""
 
-__all__ = ["PRESETS", "VEHICLE_PARAMETERS", "ParameterError", "Preset", "VehicleParams", "load_ros_parameters"]
+
+PARAMETER_NAMES = frozenset(f.name for f in dataclasses.fields(VehicleParams))
+assert (PARAMETER_NAMES - {"coefficients"}) | {"preset"} | {OVERRIDE_PREFIX + n for n in OVERRIDABLE.names} == set(
+    VEHICLE_PARAMETERS.specs
+), "VehicleParams and its table differ"
+
+__all__ = [
+    "OVERRIDE_PREFIX",
+    "PRESETS",
+    "VEHICLE_PARAMETERS",
+    "ParameterError",
+    "Preset",
+    "VehicleParams",
+    "load_ros_parameters",
+]

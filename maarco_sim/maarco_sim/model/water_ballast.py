@@ -92,14 +92,17 @@ class WaterBallastModel:
         self.buoyancy = c.weight  # B = m_T g [N]
         self.r_b = np.array([0.0, 0.0, p.z_b])
         self.drive_positions = (np.array([0.0, p.d_hd, 0.0]), np.array([0.0, -p.d_hd, 0.0]))
-        self.console_inertia = np.array([p.m_cc * 2.0 * p.b_cc**2 / 5.0, p.m_cc * (p.a_cc**2 + p.b_cc**2) / 5.0,
-                                         p.m_cc * (p.a_cc**2 + p.b_cc**2) / 5.0])  # fmt: skip
         self.m_a = -np.diag([c.X_udot, c.Y_vdot, c.Z_wdot, c.K_pdot, c.M_qdot, c.N_rdot])
         # for the scalar form: the console's inertia and each drive's per kg of its mass
-        self._console_inertia = tuple(float(i) for i in self.console_inertia)
-        self._drives_mass = 2.0 * p.m_hd
         hd_y = (3.0 * p.r_hd**2 + p.l_hd**2) / 12.0
         self._drive_inertia_per_kg = (p.r_hd**2 / 2.0 + p.d_hd**2, hd_y, hd_y + p.d_hd**2)
+        self.console_inertia = np.array([p.m_cc * 2.0 * p.b_cc**2 / 5.0, p.m_cc * (p.a_cc**2 + p.b_cc**2) / 5.0,
+                                         p.m_cc * (p.a_cc**2 + p.b_cc**2) / 5.0])  # fmt: skip
+        for i, name in enumerate(("I_xx", "I_yy", "I_zz")):
+            if name in p.coefficients:  # a calibrated total: the console has what the drives leave
+                self.console_inertia[i] = p.coefficients[name] - 2.0 * p.m_hd * self._drive_inertia_per_kg[i]
+        self._console_inertia = tuple(float(i) for i in self.console_inertia)
+        self._drives_mass = 2.0 * p.m_hd
 
     # --- mass properties ------------------------------------------------------------------------
     def excess_masses(self, fills: Array) -> Array:
@@ -112,11 +115,7 @@ class WaterBallastModel:
         dm = self.excess_masses(fills)
         m = self.m_T + float(dm.sum())
         r_g = (dm[0] * self.drive_positions[0] + dm[1] * self.drive_positions[1]) / m
-        inertia = self.console_inertia.copy()
-        for drive_mass in p.m_hd + dm:
-            inertia += [drive_mass * (p.r_hd**2 / 2.0 + p.d_hd**2),
-                        drive_mass * (3.0 * p.r_hd**2 + p.l_hd**2) / 12.0,
-                        drive_mass * ((3.0 * p.r_hd**2 + p.l_hd**2) / 12.0 + p.d_hd**2)]  # fmt: skip
+        inertia = self.console_inertia + float((p.m_hd + dm).sum()) * np.array(self._drive_inertia_per_kg)
         return m, r_g, np.diag(inertia)
 
     def rigid_body_mass(self, fills: Array) -> Array:
@@ -415,7 +414,8 @@ class WaterBallastIntegrator:
         """One RK4 step of h [s] (integrator.rk4_step), the fills kept within the drums; raises
         NonFiniteStateError on a non-finite result."""
         c = (float(current[0]), float(current[1]), float(current[2]))
-        y = rk4_step(lambda s: self.derivative(s, u, c, stuck, leak), x, h, u)
+        produced = self.plant.model.produced(u)  # the drives' gains: what they make of the commands
+        y = rk4_step(lambda s: self.derivative(s, produced, c, stuck, leak), x, h, u)
         v_cyl = self.plant.v_cyl
         y[13:15] = [min(max(v, 0.0), v_cyl) for v in y[13:15]]
         return y
