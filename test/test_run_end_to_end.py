@@ -168,3 +168,26 @@ def test_a_calibrated_params_file_reaches_both_nodes_as_it_does_headless(
     np.testing.assert_array_equal(a.eta, b.eta)
     np.testing.assert_array_equal(a.commands, b.commands)
     assert np.abs(a.commands - c.commands).max() > 0.2  # the controller compensates the weaker left drive
+
+
+def test_an_input_schedule_plays_open_loop_through_the_nodes_as_headless(
+    tmp_path: Path, ros_env: dict[str, str]
+) -> None:
+    """`maarco run --inputs FILE.csv`: the schedule's commands reach the simulator as they are, in
+    lockstep through the nodes and headless alike, and the summary says nothing was tracked."""
+    schedule = tmp_path / "steps.csv"
+    schedule.write_text("time,T_L,T_R,b_L,b_R\n0,1.0,1.0,0,0\n2,0.5,-0.5,0.2,0.2\n4,0,0,0,0\n")
+    bags = {}
+    for mode in ("lockstep", "headless"):
+        bags[mode], summary_file = tmp_path / f"{mode}-bag", tmp_path / f"{mode}.json"
+        extra = ["--headless"] if mode == "headless" else []
+        result = maarco("run", "--inputs", str(schedule), "--bag", str(bags[mode]), "--summary", str(summary_file),
+                        "--no-plots", *extra, env=ros_env)  # fmt: skip
+        assert result.returncode == 0, result.stderr + result.stdout
+    summary = json.loads(summary_file.read_text())
+    a, b = read_run(bags["lockstep"]), read_run(bags["headless"])
+    np.testing.assert_array_equal(a.eta, b.eta)
+    assert summary["open_loop"] and summary["sim_time_s"] == pytest.approx(4.0) and a.open_loop
+    t = a.command_t - a.command_t[0]
+    np.testing.assert_array_equal(a.commands[t < 1.99], [[1.0, 1.0, 0.0, 0.0]] * int((t < 1.99).sum()))
+    np.testing.assert_array_equal(a.commands[(t > 2.01) & (t < 3.99)][0], [0.5, -0.5, 0.2, 0.2])

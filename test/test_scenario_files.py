@@ -33,8 +33,8 @@ parameters:
 """
 
 
-def test_the_builtins_are_the_papers_five_and_three_of_the_real_vehicle() -> None:
-    assert list(SCENARIOS) == [*PAPER_SCENARIOS, "dive-and-surface", "current-hold", "drive-fault"]
+def test_the_builtins_are_the_papers_five_three_of_the_real_vehicle_and_the_excitation() -> None:
+    assert list(SCENARIOS) == [*PAPER_SCENARIOS, "dive-and-surface", "current-hold", "drive-fault", "excite"]
     assert SCENARIOS["yaw"].segments[0].target == (0.0, 0.0, 0.0, math.pi / 2)
     assert SCENARIOS["dive-and-surface"].preset == "realistic" and SCENARIOS["dive-and-surface"].initial_fill == (0, 0)
     assert SCENARIOS["drive-fault"].faults[0].faults.thrust_efficiency == (0.5, 1.0)
@@ -59,7 +59,7 @@ def test_every_section_is_read_and_becomes_the_nodes_parameters() -> None:
 @pytest.mark.parametrize(
     ("text", "message"),
     [
-        ("name: x\n", "line 1: waypoints: missing (required)"),
+        ("name: x\n", "line 1: waypoints: give waypoints (tracked) or inputs (open loop), one of the two"),
         ("name: x\nwaypoints: []\nwind: 3\n", "line 3: wind: unknown key"),
         ("name: x\nwaypoints:\n  - {time: 2, pose: [0, 0, 0]}\n", "line 3: waypoints[0].pose: expected a list of 4"),
         (

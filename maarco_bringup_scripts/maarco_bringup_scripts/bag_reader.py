@@ -89,12 +89,13 @@ def read_run(path: Path, namespace: str = NAMESPACE) -> RunSeries:
     odom_t, odom = series(names.ODOM, 12)
     command_t, commands = series(names.DRIVE_CMD, 4)
     drive_t, drive = series(names.DRIVE_STATE, 12)
-    tracking_t, tracking = series(names.TRACKING, 22)
+    tracking_t, tracking = series(names.TRACKING, 23)
     current_t, current = series(names.WATER_CURRENT, 3)
     return RunSeries(odom_t, odom[:, :6], odom[:, 6:], drive_t, drive[:, :4], drive[:, 4:8].astype(bool),
                      command_t, commands, tracking_t, tracking[:, :6], tracking[:, 6:12], tracking[:, 12:18],
-                     tracking[:, 18:].astype(bool), counts, drive[:, 8:10], drive[:, 10:12],
-                     current_t if len(current_t) else None, current if len(current_t) else None)  # fmt: skip
+                     tracking[:, 18:22].astype(bool), counts, drive[:, 8:10], drive[:, 10:12],
+                     current_t if len(current_t) else None, current if len(current_t) else None,
+                     tracking[:, 22].astype(int))  # fmt: skip
 
 
 def _odometry_row(f: dict[str, Any]) -> list[float]:
@@ -115,5 +116,11 @@ _ROW: dict[str, Callable[[dict[str, Any]], list[float]]] = {
     ],
     names.WATER_CURRENT: lambda f: [f["vector.x"], f["vector.y"], f["vector.z"]],
     names.DRIVE_CMD: lambda f: [f[d] for d in _DRIVES],
-    names.TRACKING: lambda f: [*f["desired_pose"], *f["desired_velocity"], *f["pose_error"], *f["saturated"]],
+    names.TRACKING: lambda f: [
+        *f["desired_pose"],
+        *f["desired_velocity"],
+        *f["pose_error"],
+        *f["saturated"],
+        f.get("mode", 0),
+    ],
 }

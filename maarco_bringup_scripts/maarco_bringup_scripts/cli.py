@@ -40,7 +40,19 @@ def _run(args: argparse.Namespace) -> int:
     from maarco_control.scoring import score
     from maarco_sim.model import ParameterError, VehicleModel
 
-    scenario = _scenario(args.scenario)
+    if args.scenario is None and args.inputs is None:
+        raise CliError("give a scenario (maarco scenarios), a scenario file FILE.yaml, or --inputs FILE.csv")
+    if args.scenario is not None:
+        scenario = _scenario(args.scenario)
+    else:
+        scenario = Scenario(args.inputs.stem, f"{args.inputs.name} played open loop from rest at the origin", ())
+    if args.inputs is not None:
+        from maarco_control.input_schedule import InputScheduleError, read_csv
+
+        try:
+            scenario = scenario.with_inputs(read_csv(args.inputs))
+        except InputScheduleError as error:
+            raise CliError(str(error)) from None
     args.preset = args.preset or scenario.preset or "default"
     args.bag = args.bag or RUNS_DIR / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
     _check_common(args)
@@ -367,7 +379,18 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     run = sub.add_parser("run", help="run a scenario through the real nodes, recorded to a bag")
-    run.add_argument("scenario", help="a built-in scenario (maarco scenarios) or a scenario file, FILE.yaml")
+    run.add_argument(
+        "scenario",
+        nargs="?",
+        help="a built-in scenario (maarco scenarios) or a scenario file, "
+        "FILE.yaml; with --inputs, its initial state and environment (default: at rest at the origin)",
+    )
+    run.add_argument(
+        "--inputs",
+        type=Path,
+        metavar="FILE.csv",
+        help="play this drive schedule open loop instead of tracking (time,T_L,T_R,b_L,b_R; docs/identification.md)",
+    )
     _add_twin_arguments(run, "new bag folder (default: runs/<scenario>-<time>)", ("lockstep", "realtime"))
     run.add_argument("--summary", type=Path, help="also write the summary as JSON here")
     run.add_argument("--no-plots", action="store_true", help="skip the figures")

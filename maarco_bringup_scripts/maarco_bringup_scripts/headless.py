@@ -23,6 +23,7 @@ from maarco_bringup_scripts.orchestrator import (
 from maarco_control.closed_loop import run_closed_loop
 from maarco_control.conversions import marker_points, reference_from_path_bytes, serialized_outputs
 from maarco_control.health import ControllerHealth
+from maarco_control.input_schedule import InputScheduleError, read_csv
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.tracker import ControlStep, Tracker
 from maarco_ros import names
@@ -31,7 +32,7 @@ from maarco_ros.names import absolute
 from maarco_ros.ros_time import seconds_to_ns, to_ros_time
 from maarco_sim.faults import parse_fault_schedule
 from maarco_sim.markers import reference_marker
-from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleParams
+from maarco_sim.model import ActuatorDynamics, ParameterError, VehicleModel, VehicleParams
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.outputs import SimulatorOutputs
 from maarco_sim.parameters import ACTUATOR_DYNAMICS_KEYS, SIM_NODE_PARAMETERS
@@ -50,6 +51,13 @@ def run_headless(config: TwinConfig) -> RunTiming:
     plant = VehicleModel(VehicleParams.from_mapping(sim_params))
     tracker = Tracker(VehicleModel(VehicleParams.from_mapping(ctrl_params)), ctrl_params["lambda_gain"],
                       ctrl_params["k_gain"], ctrl_params["input_timeout"])  # fmt: skip
+    if config.scenario.inputs is not None:  # open loop, as controller_node plays input_schedule
+        tracker.play_schedule(config.scenario.inputs)
+    elif ctrl_params["input_schedule"]:
+        try:
+            tracker.play_schedule(read_csv(ctrl_params["input_schedule"]))
+        except InputScheduleError as error:
+            raise ParameterError(f"input_schedule: {error}") from None
     dynamics = ActuatorDynamics(**{key: sim_params[key] for key in ACTUATOR_DYNAMICS_KEYS})
     writer = BagWriter(config.bag, config.storage)
     try:

@@ -256,8 +256,14 @@ def set_paused(sim_node: str, paused: bool, timeout: float) -> None:
 
 
 def _write_params(config: TwinConfig, work: Path) -> Path:
+    """The nodes' params file in `work`; an open-loop scenario's schedule beside it, for the controller."""
+    parameters = node_parameters(config)
+    if config.scenario is not None and config.scenario.inputs is not None:
+        schedule = work / "input_schedule.csv"
+        config.scenario.inputs.write_csv(schedule)
+        parameters[f"/**/{CONTROLLER_NODE_PARAMETERS.node}"]["ros__parameters"]["input_schedule"] = str(schedule)
     params_file = work / "params.yaml"
-    params_file.write_text(dump_params_file(node_parameters(config)))
+    params_file.write_text(dump_params_file(parameters))
     return params_file
 
 

@@ -67,8 +67,8 @@ def plot_bag(bag: Path, out_dir: Path, limits: Limits | None = None) -> list[Pat
 
 
 def figures(s: RunSeries, run: str, limits: Limits) -> dict[str, Figure]:
-    """The run's figures by name: pose, errors, velocities, drives, environment (when the run had
-    any of the real vehicle's effects on: docs/realism.md), path3d."""
+    """The run's figures by name: pose, errors (not for an open-loop run), velocities, drives,
+    environment (when the run had any of the real vehicle's effects on: docs/realism.md), path3d."""
     t0 = s.odom_t[0]
     t, tt, tc, tds = s.odom_t - t0, s.tracking_t - t0, s.command_t - t0, s.drive_t - t0
     built = {}
@@ -76,11 +76,13 @@ def figures(s: RunSeries, run: str, limits: Limits) -> dict[str, Figure]:
     fig, axes = plt.subplots(3, 2, figsize=(11, 8), sharex=True)
     labels = ("x [m]", "y [m]", "z (up) [m]", "roll φ [rad]", "pitch θ [rad]", "yaw ψ [rad]")
     for i, (axis, label) in enumerate(zip(axes.T.flat, labels, strict=True)):  # x, y, z left; angles right
-        axis.plot(tt, s.desired[:, i], **DESIRED, label="desired")
+        if not s.open_loop:  # (open loop, the "desired" pose is the vehicle's own)
+            axis.plot(tt, s.desired[:, i], **DESIRED, label="desired")
         axis.plot(t, s.eta[:, i], "C0", lw=1.0, label="actual")
         _finish(axis, label)
     axes[0, 0].legend(loc="best")
-    built["pose"] = _titled(fig, axes, run, "pose in odom, desired and actual")
+    what = " (open loop)" if s.open_loop else ", desired and actual"
+    built["pose"] = _titled(fig, axes, run, f"pose in odom{what}")
 
     fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
     axes[0].plot(tt, np.linalg.norm(s.pose_error[:, :3], axis=1), "C0", label="|p - p_d|")
@@ -91,17 +93,22 @@ def figures(s: RunSeries, run: str, limits: Limits) -> dict[str, Figure]:
     for i, angle in ((3, "roll"), (4, "pitch"), (5, "heading")):
         axes[2].plot(tt, s.pose_error[:, i], f"C{i - 3}", label=f"e_{angle}")
     _finish(axes[2], "attitude errors [rad]")
-    built["errors"] = _titled(fig, axes, run, "tracking errors (the controller's e = η − η_d)")
+    if s.open_loop:  # an input schedule: nothing was tracked, the errors are zero by construction
+        plt.close(fig)
+    else:
+        built["errors"] = _titled(fig, axes, run, "tracking errors (the controller's e = η − η_d)")
 
     world = _world_rates(s.eta, s.nu)
     fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
     for i, name in enumerate(("ẋ", "ẏ", "ż")):
         axes[0].plot(t, world[:, i], f"C{i}", lw=1.0, label=name)
-        axes[0].plot(tt, s.desired_velocity[:, i], color=f"C{i}", ls="--", lw=1.2, label=f"{name} desired")
+        if not s.open_loop:
+            axes[0].plot(tt, s.desired_velocity[:, i], color=f"C{i}", ls="--", lw=1.2, label=f"{name} desired")
     _finish(axes[0], "world linear [m/s]")
     for i, name in zip((3, 4, 5), ("φ̇", "θ̇", "ψ̇"), strict=True):
         axes[1].plot(t, world[:, i], f"C{i - 3}", lw=1.0, label=name)
-        axes[1].plot(tt, s.desired_velocity[:, i], color=f"C{i - 3}", ls="--", lw=1.2, label=f"{name} desired")
+        if not s.open_loop:
+            axes[1].plot(tt, s.desired_velocity[:, i], color=f"C{i - 3}", ls="--", lw=1.2, label=f"{name} desired")
     _finish(axes[1], "Euler rates [rad/s]")
     for i, name in enumerate(("u (surge)", "v (sway)", "w (heave)")):
         axes[2].plot(t, s.nu[:, i], f"C{i}", lw=1.0, label=name)

@@ -8,10 +8,16 @@ from typing import Any
 def format_summary(summary: dict[str, Any]) -> str:
     """The summary of a run as the terminal shows it (the timing and figure lines follow it)."""
     s = summary
-    lines = [
-        f"scenario {s['scenario']} ({s['mode']}, {s['storage']}): {s['sim_time_s']:.2f} s simulated",
+    tracked = [
         f"  position error   RMS {s['pos_rms_m']:.3e} m, max {s['pos_max_m']:.3e} m",
         f"  heading error    max {s['heading_max_rad']:.3e} rad",
+    ]
+    if s.get("open_loop"):
+        tracked = [f"  open loop        inputs played, nothing tracked: {s['pos_max_m']:.3f} m, "
+                   f"{s['heading_max_rad']:.3f} rad at most from the start pose"]  # fmt: skip
+    lines = [
+        f"scenario {s['scenario']} ({s['mode']}, {s['storage']}): {s['sim_time_s']:.2f} s simulated",
+        *tracked,
         f"  peak thrust      left {s['peak_thrust_n']['left']:.3f} N, right {s['peak_thrust_n']['right']:.3f} N",
         f"  peak ballast     left {s['peak_ballast_n']['left']:.3f} N, right {s['peak_ballast_n']['right']:.3f} N",
         f"  saturation       controller {_counts(s['saturation_steps']['controller'])}; "

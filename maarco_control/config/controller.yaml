@@ -51,3 +51,4 @@
     input_timeout: 0.5                             # > 0 [s]
     water_ballast_mass: false                      # true or false
     wait_for_reference: false                      # true or false
+    input_schedule: ""                             # any

@@ -19,7 +19,8 @@ first input comes it holds station, or with `wait_for_reference` answers nothing
 odometry is then answered as soon as the input arrives (a scenario run starts on its reference
 even if the Path is delivered after the first odometry). The newest input wins: a Path, a goal,
 cmd_vel or cmd_wrench replaces whatever the controller followed before (maarco_control.tracker).
-Bad input on any of them is a WARN naming the problem, and the previous input is kept.
+Bad input on any of them is a WARN naming the problem, and the previous input is kept. With
+`input_schedule`, it plays that file's commands open loop instead, and ignores the other inputs.
 """
 
 from __future__ import annotations
@@ -40,6 +41,7 @@ from maarco_control import inputs
 from maarco_control.conversions import marker_points, plan_path_bytes, serialized_outputs
 from maarco_control.goal_planner import GoalLimits, plan_to_goal
 from maarco_control.health import ControllerHealth
+from maarco_control.input_schedule import InputScheduleError, read_csv
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.reference_builder import ReferenceBuilder
 from maarco_control.tracker import Mode, Tracker
@@ -51,7 +53,7 @@ from maarco_ros.ros_time import from_ros_time, to_ros_time
 from maarco_ros.runtime import run_node
 from maarco_ros.wire import PathPoses, WireError, decode_fields, decode_odometry
 from maarco_sim.markers import reference_marker
-from maarco_sim.model import VehicleModel, VehicleParams
+from maarco_sim.model import ParameterError, VehicleModel, VehicleParams
 from maarco_sim.model.kinematics import Array, euler_from_quaternion, jacobian
 
 WATCHDOG_PERIOD = 0.25  # wall [s]
@@ -69,6 +71,13 @@ class ControllerNode(Node):
         self.unanswered: bytes | None = None  # the latest odometry while waiting for a reference
         model = VehicleModel(VehicleParams.from_mapping(p))
         self.tracker = Tracker(model, p["lambda_gain"], p["k_gain"], p["input_timeout"])
+        if p["input_schedule"]:
+            try:
+                schedule = read_csv(p["input_schedule"])
+            except InputScheduleError as error:
+                raise ParameterError(f"input_schedule: {error}") from None
+            self.tracker.play_schedule(schedule)
+            self.get_logger().info(f"playing {p['input_schedule']} open loop ({schedule.duration:g} s)")
         self.max_speed, self.max_angular_rate = p["max_speed"], p["max_angular_rate"]
         self.goal_limits = GoalLimits(p["max_speed"], p["max_angular_rate"], p["goal_min_duration"],
                                       p["goal_turn_distance"], p["goal_sample_period"])  # fmt: skip
@@ -112,8 +121,17 @@ class ControllerNode(Node):
         if all(math.isfinite(f) and 0.0 <= f <= 1.0 for f in fills):
             self.tracker.set_water_fill(0.5 * (fills[0] + fills[1]))
 
+    def ignored_while_open_loop(self, topic: str) -> bool:
+        """True (with a WARN) when an input schedule plays: it has the drives to itself."""
+        if self.tracker.mode != Mode.OPEN_LOOP:
+            return False
+        self.warn_at_most_every_second(f"ignored {topic}: playing the input_schedule open loop", f"{topic} open loop")
+        return True
+
     def on_goal(self, msg: PoseStamped) -> None:
         """Plan from the newest odometry to the goal, follow the plan and publish it on reference."""
+        if self.ignored_while_open_loop("goal_pose"):
+            return
         p, q = msg.pose.position, msg.pose.orientation
         try:
             goal = inputs.goal_pose(msg.header.frame_id, (p.x, p.y, p.z), (q.x, q.y, q.z, q.w), names.WORLD_FRAME)
@@ -148,6 +166,8 @@ class ControllerNode(Node):
 
     def on_cmd_vel(self, msg: Twist) -> None:
         """Follow a body velocity (surge, heave, yaw rate) for input_timeout of sim time."""
+        if self.ignored_while_open_loop("cmd_vel"):
+            return
         linear, angular = msg.linear, msg.angular
         try:
             velocity, notes = inputs.body_velocity((linear.x, linear.y, linear.z), (angular.x, angular.y, angular.z),
@@ -163,6 +183,8 @@ class ControllerNode(Node):
 
     def on_cmd_wrench(self, msg: WrenchStamped) -> None:
         """Allocate a body wrench, bypassing the tracking law, for input_timeout of sim time."""
+        if self.ignored_while_open_loop("cmd_wrench"):
+            return
         f, m = msg.wrench.force, msg.wrench.torque
         try:
             wrench = inputs.body_wrench(msg.header.frame_id, (f.x, f.y, f.z), (m.x, m.y, m.z), names.BODY_FRAME)
@@ -180,7 +202,7 @@ class ControllerNode(Node):
                 self.get_logger().warn(f"rejected reference Path: {built.error}; keeping the previous reference")
                 continue
             reference, poses = built.reference, built.poses
-            self.tracker.set_reference(reference, Mode.PATH)
+            self.tracker.set_reference(reference, Mode.PATH)  # (kept as a record only while open loop)
             self.publish_reference_marker(poses)
             self.get_logger().info(
                 f"new reference: {len(poses.stamps_ns)} poses from t = {reference.start_time:.3f} s "

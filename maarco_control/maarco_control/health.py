@@ -32,6 +32,14 @@ class ControllerHealth:
             return "holding station" if step.has_reference else "no input yet: holding station"
         if step.mode == Mode.WRENCH:
             return "allocating cmd_wrench (tracking law bypassed)"
+        if step.mode == Mode.OPEN_LOOP:
+            schedule = self.tracker.schedule
+            done = schedule is not None and step.time - (self.tracker.schedule_start or 0.0) > schedule.duration
+            return (
+                "input schedule finished: holding its last commands"
+                if done
+                else "playing the input schedule (open loop)"
+            )
         if isinstance(reference, VelocityReference):
             return "following cmd_vel" if reference.active else "cmd_vel timed out: holding the reached pose"
         source = "goal_pose plan" if step.mode == Mode.GOAL else "reference Path"

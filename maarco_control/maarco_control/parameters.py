@@ -124,6 +124,15 @@ CONTROLLER_NODE_PARAMETERS = ParameterTable(
             "true: answer no odometry before the first input (a Path, goal_pose, cmd_vel or cmd_wrench); "
             "false: hold station until then",
         ),
+        ParameterSpec(
+            "input_schedule",
+            "string",
+            "",
+            "",
+            "a CSV file of drive commands (time,T_L,T_R,b_L,b_R; docs/identification.md) played open loop "
+            "from the first odometry on, instead of the tracking law; every other input is then ignored. "
+            "Empty: off",
+        ),
     ],
     VEHICLE_PARAMETERS.presets,
 )

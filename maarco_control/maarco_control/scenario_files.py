@@ -13,16 +13,20 @@ ROS-free. The built-ins are such files, in `scenario_library/`.
       current_sigma: [0.02, 0.02, 0]        # [m/s]
       current_time_constant: 10             # [s]
       current_seed: 0
-    waypoints:                              # required: reached at `time` [s] from the start
+    waypoints:                              # reached at `time` [s] from the start
       - {time: 15, pose: [0, 0, -1, 0]}     # [x, y, z, yaw]; from the previous one, minimum jerk
       - {time: 17, pose: [0, 0, -1, 0]}     # the same pose again: a hold
+    inputs:                                 # instead of waypoints: drive commands played open loop
+      file: schedule.csv                    # time,T_L,T_R,b_L,b_R (relative to this file), or
+      excite: {duration: 60, seed: 1}       # the built-in excitation (maarco_control.input_schedule)
     faults:                                 # optional: from `time` on, for `drive` (left | right | both)
       - {time: 30, drive: left, thrust_efficiency: 0.5}   # also drive_stopped, ballast_stuck, ballast_leak
     parameters:                             # optional: any node parameter, by node
       sim_node: {integrator_dt: 0.005}
       controller_node: {k_gain: [10, 10, 10, 1, 1, 1]}
 
-The reference starts at the initial pose's [x, y, z, yaw]. A number may be written as an
+A scenario has `waypoints` (tracked by the controller) or `inputs` (no feedback), not both. The
+reference starts at the initial pose's [x, y, z, yaw]. A number may be written as an
 expression of pi ("-pi/4"). A bad file raises ScenarioFileError naming the key, with the line.
 """
 
@@ -38,15 +42,18 @@ from typing import Any
 
 import yaml
 
+from maarco_control.input_schedule import Excitation, InputSchedule, InputScheduleError, excitation, read_csv
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.scenarios import FaultEvent, Scenario, Segment
 from maarco_sim.faults import DriveFaults
+from maarco_sim.model import VehicleModel
 from maarco_sim.model.params import PRESETS
 from maarco_sim.parameter_table import ParameterError
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 
 LIBRARY = "scenario_library"
-TOP_KEYS = {"name", "description", "preset", "initial", "environment", "waypoints", "faults", "parameters"}
+TOP_KEYS = {"name", "description", "preset", "initial", "environment", "waypoints", "inputs", "faults", "parameters"}
+INPUT_KEYS = {"file", "excite"}
 INITIAL_KEYS = {"pose": 6, "velocity": 6, "fill": 2}
 ENVIRONMENT_KEYS = {"current_mean", "current_sigma", "current_time_constant", "current_seed"}
 FAULT_FIELDS = {"thrust_efficiency": float, "drive_stopped": bool, "ballast_stuck": bool, "ballast_leak": float}
@@ -148,8 +155,9 @@ class _Reader:
         return value
 
 
-def read_scenario(text: str, source: str = "<scenario>") -> Scenario:
-    """The scenario of a YAML document; ScenarioFileError naming the key and line if it is bad."""
+def read_scenario(text: str, source: str = "<scenario>", base: Path | None = None) -> Scenario:
+    """The scenario of a YAML document; ScenarioFileError naming the key and line if it is bad.
+    An `inputs: {file: ...}` is relative to `base` (the scenario file's folder)."""
     try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)
         data = yaml.safe_load(text)
@@ -159,9 +167,10 @@ def read_scenario(text: str, source: str = "<scenario>") -> Scenario:
         raise ScenarioFileError(f"{source}{line}: not valid YAML: {getattr(error, 'problem', error)}") from None
     r = _Reader(source, _Lines(node))
     data = r.mapping(data, (), TOP_KEYS)
-    for key in ("name", "waypoints"):
-        if key not in data:
-            raise r.fail((key,), "missing (required)")
+    if "name" not in data:
+        raise r.fail(("name",), "missing (required)")
+    if ("waypoints" in data) == ("inputs" in data):
+        raise r.fail(("waypoints",), "give waypoints (tracked) or inputs (open loop), one of the two")
     name = data["name"]
     if not isinstance(name, str) or not name:
         raise r.fail(("name",), f"expected a name, got {name!r}")
@@ -181,14 +190,15 @@ def read_scenario(text: str, source: str = "<scenario>") -> Scenario:
             SIM_NODE_PARAMETERS[key].coerce(value)
         except ParameterError as error:
             raise r.fail(("environment", key), str(error)) from None
-    segments = _segments(r, data["waypoints"])
+    inputs = _inputs(r, data["inputs"], base) if "inputs" in data else None
+    segments = (Segment(inputs.duration, None),) if inputs is not None else _segments(r, data["waypoints"])
     faults = _faults(r, data.get("faults", []))
     parameters = _parameters(r, data.get("parameters", {}))
     return Scenario(
         name, str(description), segments, start=(pose[0], pose[1], pose[2], pose[5]), preset=preset,
         initial_pose=pose, initial_velocity=values.get("velocity", (0.0,) * 6),
         initial_fill=None if fill is None else (fill[0], fill[1]), environment=dict(environment), faults=faults,
-        parameters=parameters,
+        parameters=parameters, inputs=inputs,
     )  # fmt: skip
 
 
@@ -248,6 +258,33 @@ def _faults(r: _Reader, events: Any) -> tuple[FaultEvent, ...]:
     return tuple(out)
 
 
+def _inputs(r: _Reader, raw: Any, base: Path | None) -> InputSchedule:
+    inputs = r.mapping(raw, ("inputs",), INPUT_KEYS)
+    if len(inputs) != 1:
+        raise r.fail(("inputs",), "expected one of: file (a CSV schedule) or excite (the built-in excitation)")
+    if "file" in inputs:
+        file = Path(str(inputs["file"]))
+        try:
+            return read_csv(file if file.is_absolute() or base is None else base / file)
+        except InputScheduleError as error:
+            raise r.fail(("inputs", "file"), str(error)) from None
+    fields = {f.name: f.type for f in dataclasses.fields(Excitation)}
+    spec = r.mapping(inputs["excite"] or {}, ("inputs", "excite"), set(fields))
+    values: dict[str, Any] = {}
+    for key, value in spec.items():
+        if key == "seed":
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise r.fail(("inputs", "excite", key), f"expected an integer, got {value!r}")
+            values[key] = value
+        else:
+            values[key] = r.number(value, ("inputs", "excite", key))
+    limits = VehicleModel().coeff
+    try:
+        return excitation(Excitation(**values), limits.thrust_max, limits.ballast_max)
+    except InputScheduleError as error:
+        raise r.fail(("inputs", "excite"), str(error)) from None
+
+
 def _parameters(r: _Reader, parameters: Any) -> dict[str, dict[str, Any]]:
     parameters = r.mapping(parameters, ("parameters",), set(NODE_TABLES))
     out: dict[str, dict[str, Any]] = {}
@@ -270,7 +307,7 @@ def load_scenario(path: str | Path) -> Scenario:
         text = file.read_text()
     except OSError as error:
         raise ScenarioFileError(f"{file}: cannot read: {error.strerror}") from None
-    return read_scenario(text, str(file))
+    return read_scenario(text, str(file), file.parent)
 
 
 def builtin_scenarios() -> dict[str, Scenario]:

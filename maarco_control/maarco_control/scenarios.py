@@ -3,7 +3,8 @@
 The reference is a sequence of segments from the previous pose to a target, with the minimum-jerk
 profile s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5; a hold keeps the pose. Poses are [x, y, z, yaw] in
 `odom` (roll = pitch = 0), time from the scenario start [s]. A scenario may also set the vehicle's
-initial state, the environment (the current), fault events and parameters; the built-ins are the
+initial state, the environment (the current), fault events and parameters, or play drive
+commands open loop instead of a reference (`inputs`, for identification); the built-ins are the
 YAML files of `scenario_library/` (maarco_control.scenario_files reads them), the paper's five
 starting at rest at the origin.
 """
@@ -11,11 +12,13 @@ starting at rest at the origin.
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
+from maarco_control.input_schedule import InputSchedule
 from maarco_sim.faults import DriveFaults, fault_schedule_text
 from maarco_sim.model.kinematics import Array
 
@@ -49,6 +52,12 @@ class Scenario:
     environment: Mapping[str, Any] = dataclasses.field(default_factory=dict)  # sim_node's current_* keys
     faults: tuple[FaultEvent, ...] = ()
     parameters: Mapping[str, Mapping[str, Any]] = dataclasses.field(default_factory=dict)  # node -> overrides
+    inputs: InputSchedule | None = None  # drive commands played open loop instead of tracking
+
+    def with_inputs(self, inputs: InputSchedule) -> Scenario:
+        """This scenario (its initial state, environment, faults) open loop: the schedule's commands
+        instead of the tracked reference, which becomes a hold of the start pose as long as the schedule."""
+        return dataclasses.replace(self, inputs=inputs, segments=(Segment(inputs.duration, None),))
 
     def sim_parameters(self) -> dict[str, Any]:
         """What the scenario sets of sim_node's parameters (initial state, environment, faults)."""
@@ -94,23 +103,28 @@ class Scenario:
         return times, np.array([self.pose(t) for t in times])
 
 
-def _builtin_scenarios() -> dict[str, Scenario]:
+@functools.cache
+def _builtin_scenarios() -> dict[str, dict[str, Scenario]]:
     from maarco_control.scenario_files import builtin_scenarios  # (it imports this module)
 
-    return builtin_scenarios()
+    scenarios = builtin_scenarios()
+    paper = ("surge", "heave", "yaw", "sink-surge-heave", "sink-yaw-surge")
+    return {"SCENARIOS": scenarios, "PAPER_SCENARIOS": {name: scenarios[name] for name in paper}}
 
 
-SCENARIOS: dict[str, Scenario] = _builtin_scenarios()
-"""The built-in scenarios, from the files of scenario_library/, by name."""
-PAPER_SCENARIOS: dict[str, Scenario] = {
-    name: SCENARIOS[name] for name in ("surge", "heave", "yaw", "sink-surge-heave", "sink-yaw-surge")
-}
-"""The paper's five tests (ideal model and drives): the ones the twin tracks to a millimetre."""
+def __getattr__(name: str) -> dict[str, Scenario]:
+    """SCENARIOS: the built-in scenarios, from the files of scenario_library/, by name;
+    PAPER_SCENARIOS: the paper's five tests (ideal model and drives), the ones the twin tracks to
+    a millimetre. Read on first use, so that scenario_files may import this module first."""
+    if name not in ("SCENARIOS", "PAPER_SCENARIOS"):
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return _builtin_scenarios()[name]
 
 
 def get_scenario(name: str) -> Scenario:
     """The scenario called `name`; KeyError with the known names otherwise."""
+    scenarios = _builtin_scenarios()["SCENARIOS"]
     try:
-        return SCENARIOS[name]
+        return scenarios[name]
     except KeyError:
-        raise KeyError(f"unknown scenario {name!r}; known: {', '.join(SCENARIOS)}") from None
+        raise KeyError(f"unknown scenario {name!r}; known: {', '.join(scenarios)}") from None

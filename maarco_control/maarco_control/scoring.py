@@ -36,6 +36,12 @@ class RunSeries:
     rotation_rates: np.ndarray | None = None  # N x 2 the screws' rates [rev/s] at drive_t
     current_t: np.ndarray | None = None  # the water current's stamps (None: no current in the run)
     current: np.ndarray | None = None  # N x 3 the current [m/s] in odom
+    tracking_mode: np.ndarray | None = None  # N, TrackingStatus.mode at tracking_t (MODE_OPEN_LOOP = 5)
+
+    @property
+    def open_loop(self) -> bool:
+        """The controller played an input schedule throughout (nothing was tracked)."""
+        return self.tracking_mode is not None and len(self.tracking_mode) > 0 and bool(np.all(self.tracking_mode == 5))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -61,19 +67,20 @@ def score(series: RunSeries, scenario: Scenario, start_time: float, envelope: En
     controller = _steps(series.allocation_saturated)
     simulator = _steps(series.clipped)
     roll, pitch = np.abs(series.eta[:, 3]), np.abs(series.eta[:, 4])
+    open_loop = scenario.inputs is not None  # nothing is tracked: the "errors" are from the start pose
+    checked = [("pitch", pitch, "rad", envelope.max_tilt_rad), ("roll", roll, "rad", envelope.max_tilt_rad)]
+    if not open_loop:
+        checked += [("the position error", position, "m", envelope.max_position_error_m),
+                    ("the heading error", heading, "rad", envelope.max_heading_error_rad)]  # fmt: skip
     warnings = [
         f"{what} reached {values.max():.3g} {unit} at t = {t[int(values.argmax())] - start_time:.1f} s "
         f"(envelope {limit:g} {unit}): the run diverged"
-        for what, values, unit, limit in (
-            ("pitch", pitch, "rad", envelope.max_tilt_rad),
-            ("roll", roll, "rad", envelope.max_tilt_rad),
-            ("the position error", position, "m", envelope.max_position_error_m),
-            ("the heading error", heading, "rad", envelope.max_heading_error_rad),
-        )
+        for what, values, unit, limit in checked
         if values.max() > limit
     ]
     return {
         "scenario": scenario.name,
+        "open_loop": open_loop,
         "sim_time_s": float(t[-1] - t[0]),
         "pos_rms_m": float(np.sqrt(np.mean(position**2))),
         "pos_max_m": float(position.max()),

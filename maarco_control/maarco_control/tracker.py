@@ -12,7 +12,9 @@ What it follows is its `mode` (the same numbers as maarco_msgs/TrackingStatus.MO
   when a wrench command timed out;
 - PATH, GOAL: a `Reference` (a Path it was sent, or the plan to a goal pose);
 - VELOCITY: a `VelocityReference` moved by velocity commands (which holds its pose once they time out);
-- WRENCH: a body wrench, only allocated (the law is bypassed), until it times out.
+- WRENCH: a body wrench, only allocated (the law is bypassed), until it times out;
+- OPEN_LOOP: an `InputSchedule` played as it is (no feedback, no law) to its end; while one plays,
+  every other input is ignored.
 """
 
 from __future__ import annotations
@@ -24,11 +26,12 @@ import math
 import numpy as np
 
 from maarco_control.allocation import Allocation, allocate
+from maarco_control.input_schedule import InputSchedule
 from maarco_control.law import DEFAULT_K, DEFAULT_LAMBDA, LawOutput, TrackingLaw
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.reference import Reference
 from maarco_control.velocity_reference import BodyVelocity, VelocityReference
-from maarco_sim.model import VehicleModel
+from maarco_sim.model import VehicleModel, input_wrench
 from maarco_sim.model.kinematics import Array
 
 DEFAULT_INPUT_TIMEOUT: float = CONTROLLER_NODE_PARAMETERS.default("input_timeout")  # [s]
@@ -42,6 +45,7 @@ class Mode(enum.IntEnum):
     GOAL = 2
     VELOCITY = 3
     WRENCH = 4
+    OPEN_LOOP = 5
 
 
 @dataclasses.dataclass(frozen=True)
@@ -82,6 +86,15 @@ class Tracker:
         self.mode = Mode.HOLD
         self.wrench = np.zeros(6)
         self.wrench_time = -math.inf
+        self.schedule: InputSchedule | None = None
+        self.schedule_start: float | None = None
+
+    def play_schedule(self, schedule: InputSchedule, start_time: float | None = None) -> None:
+        """Send the schedule's commands from start_time [s] (None: the next update's time) on,
+        open loop (mode OPEN_LOOP); the other inputs are ignored from now on."""
+        self.schedule, self.schedule_start = schedule, start_time
+        self.has_reference = True
+        self.mode = Mode.OPEN_LOOP
 
     def set_water_fill(self, fill: float) -> None:
         """Carry the water of drums filled to `fill` (0 empty to 1 full, the mean of the two) in the
@@ -100,12 +113,16 @@ class Tracker:
 
     def set_reference(self, reference: Reference, mode: Mode = Mode.PATH) -> None:
         """Follow a reference (a Path's, or a goal's plan) from now on."""
+        if self.schedule is not None:
+            return
         self.reference = reference
         self.has_reference = True
         self.mode = mode
 
     def command_velocity(self, time: float, velocity: BodyVelocity) -> None:
         """A velocity command at time [s]; the first starts from the pose of the next update."""
+        if self.schedule is not None:
+            return
         if self.mode != Mode.VELOCITY:
             self.reference = None  # the next update starts a VelocityReference at the vehicle's pose
             self.mode = Mode.VELOCITY
@@ -116,6 +133,8 @@ class Tracker:
 
     def command_wrench(self, time: float, wrench: Array) -> None:
         """A body wrench [X, Y, Z, K, M, N] [N, N m] at time [s], to be allocated until it times out."""
+        if self.schedule is not None:
+            return
         self.wrench = np.asarray(wrench, dtype=float).copy()
         self.wrench_time = time
         self.has_reference = True
@@ -126,6 +145,8 @@ class Tracker:
         coeff = self.model.coeff
         d_hd = self.model.params.d_hd
         gains = self.model.gains
+        if self.schedule is not None:
+            return self._open_loop(t, eta)
         if self.mode == Mode.WRENCH:
             if t - self.wrench_time <= self.input_timeout:
                 allocation = allocate(self.wrench, eta[3], eta[4], d_hd, coeff.thrust_max, coeff.ballast_max, gains)
@@ -144,3 +165,22 @@ class Tracker:
         law = self.law.body_form(eta, nu, *desired)
         allocation = allocate(law.tau, eta[3], eta[4], d_hd, coeff.thrust_max, coeff.ballast_max, gains)
         return ControlStep(t, desired, law, allocation, self.has_reference, self.mode)
+
+    def _open_loop(self, t: float, eta: Array) -> ControlStep:
+        """The schedule's commands at t, within the limits; the errors are zero (nothing is tracked)."""
+        assert self.schedule is not None
+        if self.schedule_start is None:
+            self.schedule_start = t
+        coeff = self.model.coeff
+        wanted = self.schedule.command_at(t - self.schedule_start)
+        limits = (coeff.thrust_max, coeff.thrust_max, coeff.ballast_max, coeff.ballast_max)
+        u = [min(max(ui, -limit), limit) for ui, limit in zip(wanted, limits, strict=True)]
+        ct = math.cos(eta[4])
+        up = (-math.sin(eta[4]), ct * math.sin(eta[3]), ct * math.cos(eta[3]))
+        realised = np.array(input_wrench(up, self.model.params.d_hd, self.model.produced(u)))
+        saturated = (u[0] != wanted[0], u[1] != wanted[1], u[2] != wanted[2], u[3] != wanted[3])
+        allocation = Allocation(np.array(u), saturated, False, realised, np.zeros(6))
+        zeros = np.zeros(6)
+        law = LawOutput(tau=realised, error=zeros, error_rate=zeros, composite_error=zeros)
+        desired = (np.asarray(eta, dtype=float).copy(), zeros, zeros)
+        return ControlStep(t, desired, law, allocation, self.has_reference, Mode.OPEN_LOOP)

@@ -45,4 +45,5 @@ uint8 MODE_PATH = 1      # a Path received on reference
 uint8 MODE_GOAL = 2      # the minimum-jerk plan to a goal_pose (also published on reference)
 uint8 MODE_VELOCITY = 3  # cmd_vel (holding the reached pose once it times out)
 uint8 MODE_WRENCH = 4    # cmd_wrench, allocated only (the tracking law is bypassed)
+uint8 MODE_OPEN_LOOP = 5 # an input schedule played as it is (no feedback; errors are zero)
 uint8 mode

@@ -483,12 +483,12 @@ def decode_fields(msgtype: str, data: bytes, older: bool = False) -> dict[str, A
     reader = _Reader(data, msgtype)
     values: dict[str, Any] = {}
     for field in LAYOUTS[msgtype]:
-        if older and len(reader.data) - reader.offset < 8:  # only the padding of an older type is left
-            break
         if field.type == "string":
             values[field.path] = reader.string()
             continue
         code, size = _STRUCT_CODES[field.type]
+        if older and reader.offset + -reader.offset % size + size * field.length > len(reader.data):
+            break  # the message ends before this field: an older type (at most its end padding is left)
         read = reader.read(code, size, field.length)
         values[field.path] = read[0] if field.length == 1 else read
     return values
