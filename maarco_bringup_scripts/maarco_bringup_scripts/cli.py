@@ -344,6 +344,37 @@ def _replay(args: argparse.Namespace) -> int:
     return 0
 
 
+def _identify(args: argparse.Namespace) -> int:
+    from maarco_bringup_scripts.bag_reader import BagError
+    from maarco_bringup_scripts.identify import dump_summary, format_result, run_identify, summary, write_params
+    from maarco_bringup_scripts.replay import sim_parameters
+    from maarco_sim.identification import IdentificationError, Settings, check_names
+    from maarco_sim.model import PRESETS, ParameterError
+    from maarco_sim.parameter_table import node_values, read_sections
+
+    if args.preset not in PRESETS:
+        raise CliError(f"unknown preset {args.preset!r}; known: {', '.join(PRESETS)}")
+    fit = [name for item in args.fit for name in item.split(",") if name]
+    try:
+        check_names(fit)
+        base = sim_parameters(args.preset, args.params)
+        settings = Settings(window=args.window, equation_error_only=args.equation_error_only)
+        started = time.monotonic()
+        result = run_identify(args.bags, fit, base, args.source, args.namespace, settings, args.add_noise)
+    except (BagError, IdentificationError, ParameterError) as error:
+        raise CliError(str(error)) from None
+    elapsed = time.monotonic() - started
+    print(format_result(result, elapsed))
+    user = node_values(read_sections(args.params), "sim_node") if args.params is not None else {}
+    if args.preset != "default":
+        user["preset"] = args.preset
+    write_params(args.out, result, user, [str(b) for b in args.bags])
+    print(f"  params file      {args.out} (maarco run --params {args.out}; maarco replay --params {args.out})")
+    if args.summary is not None:
+        dump_summary(args.summary, summary(result, [str(b) for b in args.bags], elapsed))
+    return 0
+
+
 def _params(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts import parameter_docs
 
@@ -424,6 +455,28 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--namespace", default="/maarco", help="of the bag's odom and drive_state (/maarco)")
     replay.add_argument("--no-plots", action="store_true", help="skip the figure")
     replay.set_defaults(handler=_replay)
+
+    ident = sub.add_parser("identify", help="fit the model's coefficients to bags; writes a params file")
+    ident.add_argument("bags", type=Path, nargs="+", metavar="BAG")
+    ident.add_argument("--fit", nargs="+", required=True, metavar="NAMES",
+                       help="what to estimate, e.g. X_uu,Z_ww,N_rr,z_b: any derived coefficient (maarco-model), z_b, "
+                       "thrust_gain_left/right, ballast_gain_left/right")  # fmt: skip
+    ident.add_argument("--out", type=Path, required=True, metavar="FILE.yaml", help="the params file to write")
+    ident.add_argument("--params", type=Path, help="--params-file YAML: the starting model (its sim_node keys)")
+    ident.add_argument("--preset", default="default", help="default | paper | realistic (the paper's model is fitted)")
+    ident.add_argument("--source", choices=("odom", "sensors"), default="odom",
+                       help="odom: the odometry (the twin's ground truth); sensors: IMU, depth and DVL")  # fmt: skip
+    ident.add_argument("--window", type=float, default=5.0, help="output-error windows [s] (5)")
+    ident.add_argument("--equation-error-only", action="store_true", help="stop after the first (linear) estimate")
+    ident.add_argument(
+        "--add-noise",
+        type=int,
+        metavar="SEED",
+        help="add the twin's sensor noise to each channel first (to test a fit on noisy data)",
+    )
+    ident.add_argument("--summary", type=Path, help="also write the estimates and statistics as JSON here")
+    ident.add_argument("--namespace", default="/maarco", help="of the bag's topics (/maarco)")
+    ident.set_defaults(handler=_identify)
 
     params = sub.add_parser("params", help="the nodes' parameter tables (Markdown), or a node's params file")
     params.add_argument("--yaml", metavar="NODE", help="print NODE's params file (sim_node, controller_node)")

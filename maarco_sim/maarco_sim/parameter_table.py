@@ -226,9 +226,14 @@ class _ParamsFileDumper(yaml.SafeDumper):  # type: ignore[misc]
         return True
 
 
+_ParamsFileDumper.add_representer(
+    list, lambda dumper, data: dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=True)
+)  # arrays on one line, as ROS params files write them
+
+
 def dump_params_file(document: Mapping[str, Any]) -> str:
     """A `--params-file` YAML ({section: {"ros__parameters": {...}}}) as rcl reads it."""
-    return str(yaml.dump(dict(document), Dumper=_ParamsFileDumper, sort_keys=False))
+    return str(yaml.dump(dict(document), Dumper=_ParamsFileDumper, sort_keys=False, default_flow_style=False))
 
 
 def read_sections(path: str | Path) -> list[Section]:
