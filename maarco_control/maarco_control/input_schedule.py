@@ -108,7 +108,7 @@ class Excitation:
     duration: float = 60.0  # [s]
     rate: float = 50.0  # rows per second [Hz]: the control rate
     surge: float = 1.0  # T_L + T_R
-    yaw: float = 0.1  # T_R - T_L
+    yaw: float = 0.25  # T_R - T_L
     heave: float = 0.6  # b_L + b_R
     roll: float = 0.2  # b_L - b_R
     seed: int = 1

@@ -6,4 +6,4 @@ description: open-loop excitation of surge, yaw, heave and roll for 60 s (identi
 initial:
   pose: [0, 0, -3, 0, 0, 0]
 inputs:
-  excite: {duration: 60, surge: 1.0, yaw: 0.1, heave: 0.6, roll: 0.2, seed: 1}
+  excite: {duration: 60, surge: 1.0, yaw: 0.25, heave: 0.6, roll: 0.2, seed: 1}
