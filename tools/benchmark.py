@@ -172,21 +172,45 @@ def realistic(repeats: int) -> None:
                   f"{scenario.duration / statistics.median(walls):>7.1f}x median")  # fmt: skip
 
 
-def replay_timing() -> None:
-    """`maarco replay` of a 57 s headless bag: reading it, and the open-loop simulation."""
+IDENTIFIED = {"X_uu": -3.35, "Z_ww": -37.5, "K_pp": -1.0, "N_rr": -0.03, "X_udot": -1.1, "Z_wdot": -4.3,
+              "K_pdot": -0.26}  # fmt: skip
+
+
+def twin_loop() -> None:
+    """The twin loop on one 60 s excite bag of a plant with other coefficients: `maarco replay` of
+    it (reading, simulating), and `maarco identify` of 8 coefficients (these 7 and z_b) from its
+    odometry and from its sensors."""
     from maarco_bringup_scripts.bag_reader import read_run
+    from maarco_bringup_scripts.identify import recording_from_odometry, recording_from_sensors
+    from maarco_sim.identification import identify, parameter_values
+    from maarco_sim.model import VehicleParams
     from maarco_sim.replay import replay
 
+    names = [*IDENTIFIED, "z_b"]
+    truth = VehicleParams(z_b=0.015, coefficients=IDENTIFIED)
     with tempfile.TemporaryDirectory(prefix="maarco-bench-") as tmp:
-        bag = Path(tmp) / "run"
-        run_headless(TwinConfig(bag, SCENARIOS["sink-yaw-surge"]))
+        params = Path(tmp) / "truth.yaml"
+        lines = "".join(f"      {k}: {v}\n" for k, v in IDENTIFIED.items())
+        params.write_text(f"/**/sim_node:\n  ros__parameters:\n    z_b: 0.015\n    coefficients:\n{lines}")
+        bag = Path(tmp) / "excite"
+        run_headless(TwinConfig(bag, SCENARIOS["excite"], params_file=params))
         started = time.perf_counter()
         series = read_run(bag)
         read_s = time.perf_counter() - started
         started = time.perf_counter()
-        replay(VehicleModel(), series.odom_t, series.eta, series.nu, series.drive_t, series.applied)
+        replay(VehicleModel(truth), series.odom_t, series.eta, series.nu, series.drive_t, series.applied)
         replay_s = time.perf_counter() - started
-    print(f"replay of a 57 s bag (sink-yaw-surge, headless): read {read_s:.2f} s, simulate {replay_s:.2f} s")
+        print(f"replay of a 60 s excite bag: read {read_s:.2f} s, simulate {replay_s:.2f} s")
+        for source, read in (("odometry", recording_from_odometry), ("sensors", recording_from_sensors)):
+            started = time.perf_counter()
+            result = identify([read(bag)], names, VehicleParams())
+            elapsed = time.perf_counter() - started
+            errors = [abs(result.estimates[n] / t - 1.0) for n, t in zip(names, parameter_values(truth, names),
+                                                                           strict=True)]  # fmt: skip
+            print(
+                f"identify 8 coefficients from a 60 s excite bag ({source}): {elapsed:.1f} s, "
+                f"{result.evaluations} residual evaluations, largest error {100 * max(errors):.2g} %"
+            )
 
 
 def realtime() -> None:
@@ -209,7 +233,7 @@ def main(argv: list[str] | None = None) -> int:
     if not args.libraries:
         scenarios(args.repeats)
         realistic(args.repeats)
-        replay_timing()
+        twin_loop()
         realtime()
     return 0
 
