@@ -262,8 +262,10 @@ def test_missing_or_truncated_bag(command: str, tmp_path: Path, ros_env) -> None
 
 def test_scenarios_are_listed(ros_env) -> None:  # type: ignore[no-untyped-def]
     lines = maarco("scenarios", env=ros_env).stdout.splitlines()
-    assert [line.split()[0] for line in lines] == ["surge", "heave", "yaw", "sink-surge-heave", "sink-yaw-surge",
-                                                   "dive-and-surface", "current-hold", "drive-fault", "excite"]  # fmt: skip
+    assert [line.split()[0] for line in lines] == [
+        "surge", "heave", "yaw", "sink-surge-heave", "sink-yaw-surge", "dive-and-surface", "current-hold",
+        "drive-fault", "excite",
+    ]  # fmt: skip
     assert lines[5].endswith("[realistic]")
 
 

@@ -96,3 +96,34 @@ def test_a_bag_without_inputs_is_a_clear_error(tmp_path: Path, ros_env: dict[str
     assert result.returncode == 2 and "no /maarco/drive_state or /maarco/drive_cmd messages" in result.stderr
     missing = _maarco("replay", str(tmp_path / "none"), env=ros_env)
     assert missing.returncode == 2 and "no such bag" in missing.stderr
+
+
+@pytest.mark.ros
+def test_a_bag_with_other_topic_names_replays_with_the_topics_given(tmp_path: Path, ros_env: dict[str, str]) -> None:
+    """A vehicle's bag with its own names: the odometry on /robot/odometry, the commands (a
+    DriveCommand, so taken as commanded) on /robot/commands."""
+    from rosbags.rosbag2 import Reader
+
+    bag = tmp_path / "run"
+    assert _maarco("run", "surge", "--headless", "--no-plots", "--bag", str(bag), env=ros_env).returncode == 0
+    renamed = tmp_path / "robot"
+    writer = BagWriter(renamed)
+    names = {"/maarco/odom": "/robot/odometry", "/maarco/drive_cmd": "/robot/commands"}
+    with Reader(bag) as reader:
+        connections = [c for c in reader.connections if c.topic in names]
+        for c in connections:
+            writer.add_topic(names[c.topic], c.msgtype)
+        for connection, stamp, raw in reader.messages(connections=connections):
+            writer.write(names[connection.topic], stamp, raw)
+    writer.close()
+    summary = tmp_path / "replay.json"
+    result = _maarco("replay", str(renamed), "--odom-topic", "/robot/odometry", "--inputs-topic", "/robot/commands",
+                     "--no-plots", "--summary", str(summary), env=ros_env)  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert json.loads(summary.read_text())["inputs"] == "/robot/commands"
+    wrong = _maarco("replay", str(renamed), "--odom-topic", "/robot/odometry", "--inputs-topic", "/robot/odometry",
+                    env=ros_env)  # fmt: skip
+    assert wrong.returncode == 2 and "/robot/odometry is a nav_msgs/msg/Odometry, not a maarco_msgs" in wrong.stderr
+    absent = _maarco("replay", str(renamed), "--odom-topic", "/robot/odom", env=ros_env)
+    assert absent.returncode == 2
+    assert "no topic /robot/odom; its topics: /robot/commands, /robot/odometry" in absent.stderr

@@ -60,11 +60,38 @@ def storage_identifier(path: Path) -> str:
     return str(info["storage_identifier"])
 
 
-def read_run(path: Path, namespace: str = NAMESPACE) -> RunSeries:
+INPUT_TYPES = {"maarco_msgs/msg/DriveState": names.DRIVE_STATE, "maarco_msgs/msg/DriveCommand": names.DRIVE_CMD}
+
+
+def topic_remap(path: Path, odom: str | None = None, inputs: str | None = None) -> dict[str, str]:
+    """read_run's `topics` for a bag whose odometry or drive inputs are on other topics: the input
+    topic is taken as applied (DriveState) or commanded (DriveCommand) by its type in the bag.
+    BagError naming a topic the bag lacks or one of the wrong type."""
+    reader = open_bag(path)
+    try:
+        types = {c.topic: c.msgtype for c in reader.connections}
+    finally:
+        reader.close()
+    remap = {}
+    for topic, allowed in ((odom, {"nav_msgs/msg/Odometry": names.ODOM}), (inputs, INPUT_TYPES)):
+        if topic is None:
+            continue
+        if topic not in types:
+            raise BagError(f"{path}: no topic {topic}; its topics: {', '.join(sorted(types))}")
+        if types[topic] not in allowed:
+            raise BagError(f"{path}: {topic} is a {types[topic]}, not a {' or '.join(allowed)}")
+        remap[allowed[types[topic]]] = topic
+    return remap
+
+
+def read_run(path: Path, namespace: str = NAMESPACE, topics: dict[str, str] | None = None) -> RunSeries:
     """The series of a run's bag (BagError when missing, truncated or without odometry). The
-    per-step messages are decoded with the twin's codec (`maarco_ros.wire`), the rest not at all."""
+    per-step messages are decoded with the twin's codec (`maarco_ros.wire`), the rest not at all.
+    The topics are `namespace`'s, except those `topics` maps elsewhere (names.ODOM -> /x/odom)."""
     wanted = {absolute(name, namespace): name for name in (names.ODOM, names.DRIVE_STATE, names.DRIVE_CMD,
                                                            names.TRACKING, names.WATER_CURRENT)}  # fmt: skip
+    for name, topic in (topics or {}).items():
+        wanted = {t: n for t, n in wanted.items() if n != name} | {topic: name}
     rows: dict[str, list[tuple[float, list[float]]]] = {name: [] for name in wanted.values()}
     reader = open_bag(path)
     try:
@@ -80,7 +107,8 @@ def read_run(path: Path, namespace: str = NAMESPACE) -> RunSeries:
     finally:
         reader.close()
     if not rows[names.ODOM]:
-        raise BagError(f"{path}: no {absolute(names.ODOM, namespace)} messages")
+        odom_topic = (topics or {}).get(names.ODOM, absolute(names.ODOM, namespace))
+        raise BagError(f"{path}: no {odom_topic} messages")
 
     def series(name: str, width: int) -> tuple[np.ndarray, np.ndarray]:
         times = np.array([t for t, _ in rows[name]])
@@ -124,3 +152,17 @@ _ROW: dict[str, Callable[[dict[str, Any]], list[float]]] = {
         f.get("mode", 0),
     ],
 }
+
+
+def drive_inputs(run: RunSeries, path: Path, namespace: str = NAMESPACE,
+                 topics: dict[str, str] | None = None) -> tuple[np.ndarray, np.ndarray, str]:  # fmt: skip
+    """(stamps [s], inputs N x 4 [N], topic) of a run: the drives' applied inputs (DriveState),
+    else the commands (DriveCommand); BagError naming both topics when the bag has neither."""
+    topics = topics or {}
+    state = topics.get(names.DRIVE_STATE, absolute(names.DRIVE_STATE, namespace))
+    command = topics.get(names.DRIVE_CMD, absolute(names.DRIVE_CMD, namespace))
+    if len(run.drive_t):
+        return run.drive_t, run.applied, state
+    if len(run.command_t):
+        return run.command_t, run.commands, command
+    raise BagError(f"{path}: no {state} or {command} messages: the drives' inputs are needed")

@@ -318,7 +318,7 @@ def _plot(args: argparse.Namespace) -> int:
 
 
 def _replay(args: argparse.Namespace) -> int:
-    from maarco_bringup_scripts.bag_reader import BagError
+    from maarco_bringup_scripts.bag_reader import BagError, topic_remap
     from maarco_bringup_scripts.replay import format_summary, plot, replay_bag, summary, write_bag
     from maarco_sim.model import PRESETS, ParameterError
     from maarco_sim.replay import ReplayError
@@ -328,16 +328,17 @@ def _replay(args: argparse.Namespace) -> int:
     if args.bag is not None and args.bag.exists():
         raise CliError(f"{args.bag} exists already; not overwriting it (choose another --bag)")
     try:
-        result = replay_bag(args.source, args.preset, args.params, args.threshold, args.namespace)
+        topics = topic_remap(args.source, args.odom_topic, args.inputs_topic)
+        result = replay_bag(args.source, args.preset, args.params, args.threshold, args.namespace, topics)
     except (BagError, ReplayError, ParameterError) as error:
         raise CliError(str(error)) from None
     print(format_summary(args.source, result))
     if args.bag is not None:
-        write_bag(args.bag, args.source, result, args.namespace)
+        write_bag(args.bag, result, args.namespace)
         print(f"  bag              {args.bag}")
     if not args.no_plots:
         figure = args.source.parent / f"{args.source.name}-replay.png"
-        plot(figure, args.source, result, args.namespace)
+        plot(figure, args.source, result)
         print(f"  figure           {figure}")
     if args.summary is not None:
         args.summary.write_text(json.dumps(summary(result), indent=2) + "\n")
@@ -360,7 +361,8 @@ def _identify(args: argparse.Namespace) -> int:
         base = sim_parameters(args.preset, args.params)
         settings = Settings(window=args.window, equation_error_only=args.equation_error_only)
         started = time.monotonic()
-        result = run_identify(args.bags, fit, base, args.source, args.namespace, settings, args.add_noise)
+        result = run_identify(args.bags, fit, base, args.source, args.namespace, settings, args.add_noise,
+                              args.odom_topic, args.inputs_topic)  # fmt: skip
     except (BagError, IdentificationError, ParameterError) as error:
         raise CliError(str(error)) from None
     elapsed = time.monotonic() - started
@@ -452,6 +454,12 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--bag", type=Path, help="also write a bag with the recorded and the replayed odometry")
     replay.add_argument("--summary", type=Path, help="also write the divergence as JSON here")
     replay.add_argument("--threshold", type=float, default=0.05, help="position divergence reported [m] (0.05)")
+    replay.add_argument("--odom-topic", help="the odometry (nav_msgs/Odometry) if not NAMESPACE/odom")
+    replay.add_argument(
+        "--inputs-topic",
+        help="the drives' inputs if not NAMESPACE/drive_state or drive_cmd: a "
+        "maarco_msgs DriveState (applied) or DriveCommand (commanded), by its type in the bag",
+    )
     replay.add_argument("--namespace", default="/maarco", help="of the bag's odom and drive_state (/maarco)")
     replay.add_argument("--no-plots", action="store_true", help="skip the figure")
     replay.set_defaults(handler=_replay)
@@ -475,6 +483,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="add the twin's sensor noise to each channel first (to test a fit on noisy data)",
     )
     ident.add_argument("--summary", type=Path, help="also write the estimates and statistics as JSON here")
+    ident.add_argument("--odom-topic", help="the odometry (nav_msgs/Odometry) if not NAMESPACE/odom")
+    ident.add_argument(
+        "--inputs-topic",
+        help="the drives' inputs if not NAMESPACE/drive_state or drive_cmd: a "
+        "maarco_msgs DriveState (applied) or DriveCommand (commanded), by its type in the bag",
+    )
     ident.add_argument("--namespace", default="/maarco", help="of the bag's topics (/maarco)")
     ident.set_defaults(handler=_identify)
 

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from maarco_bringup_scripts.bag_reader import BagError, open_bag, read_run
+from maarco_bringup_scripts.bag_reader import BagError, drive_inputs, open_bag, read_run, topic_remap
 from maarco_bringup_scripts.typestore import typestore
 from maarco_ros import names
 from maarco_ros.names import absolute
@@ -32,19 +32,11 @@ SOURCES = ("odom", "sensors")
 SENSOR_STREAMS = {"imu": names.IMU, "depth": names.DEPTH, "dvl": names.DVL}
 
 
-def _inputs(bag: Path, namespace: str) -> tuple[np.ndarray, np.ndarray, Any]:
-    run = read_run(bag, namespace)
-    if len(run.drive_t):
-        return run.drive_t, run.applied, run
-    if len(run.command_t):
-        return run.command_t, run.commands, run
-    raise BagError(f"{bag}: no {absolute(names.DRIVE_STATE, namespace)} or {absolute(names.DRIVE_CMD, namespace)} "
-                   "messages: identification needs the drives' inputs")  # fmt: skip
-
-
-def recording_from_odometry(bag: Path, namespace: str = names.NAMESPACE) -> Recording:
-    """The bag's odometry (ground truth in the twin's bags) and applied inputs."""
-    input_t, inputs, run = _inputs(bag, namespace)
+def recording_from_odometry(bag: Path, namespace: str = names.NAMESPACE,
+                            topics: dict[str, str] | None = None) -> Recording:  # fmt: skip
+    """The bag's odometry (ground truth in the twin's bags) and applied inputs (topics as in read_run)."""
+    run = read_run(bag, namespace, topics)
+    input_t, inputs, _ = drive_inputs(run, bag, namespace, topics)
     return Recording.from_states(bag.name, run.odom_t, run.eta, run.nu, input_t, inputs)
 
 
@@ -87,12 +79,16 @@ def _stamp(fields: dict[str, Any]) -> float:
     return float(fields["header.stamp.sec"] + fields["header.stamp.nanosec"] * 1e-9)
 
 
-def recording_from_sensors(bag: Path, namespace: str = names.NAMESPACE) -> Recording:
-    """The bag's IMU, depth and DVL, moved to base_link, and its applied inputs."""
-    input_t, inputs, _ = _inputs(bag, namespace)
-    topics = {key: absolute(topic, namespace) for key, topic in SENSOR_STREAMS.items()}
-    messages = _messages(bag, topics)
-    missing = [topics[key] for key in SENSOR_STREAMS if not messages[key]]
+def recording_from_sensors(bag: Path, namespace: str = names.NAMESPACE,
+                           topics: dict[str, str] | None = None) -> Recording:  # fmt: skip
+    """The bag's IMU, depth and DVL, moved to base_link, and its applied inputs (topics as in
+    read_run: the sensors' under `namespace`, or `topics` maps them by their sensor names imu,
+    depth, dvl)."""
+    run = read_run(bag, namespace, topics)
+    input_t, inputs, _ = drive_inputs(run, bag, namespace, topics)
+    streams = {key: (topics or {}).get(key, absolute(topic, namespace)) for key, topic in SENSOR_STREAMS.items()}
+    messages = _messages(bag, streams)
+    missing = [streams[key] for key in SENSOR_STREAMS if not messages[key]]
     if missing:
         raise BagError(f"{bag}: no {', '.join(missing)} messages: the sensors source needs the IMU, depth and DVL")
     _, imu_rotation = _mount(messages["tf_static"], "imu_link")
@@ -214,14 +210,15 @@ def format_result(result: Identification, elapsed: float) -> str:
 
 
 def run_identify(bags: list[Path], fit: list[str], base_values: dict[str, Any], source: str, namespace: str,
-                 settings: Settings, noise_seed: int | None = None) -> Identification:  # fmt: skip
-    """Read the bags (the source's topics) and identify; BagError / IdentificationError say what is wrong."""
+                 settings: Settings, noise_seed: int | None = None, odom_topic: str | None = None,
+                 inputs_topic: str | None = None) -> Identification:  # fmt: skip
+    """Read the bags (the source's topics; the odometry and the inputs perhaps on topics of their
+    own) and identify; BagError / IdentificationError say what is wrong."""
     sim_params = SIM_NODE_PARAMETERS.resolve({k: v for k, v in base_values.items() if k in SIM_NODE_PARAMETERS})
+    read = recording_from_sensors if source == "sensors" else recording_from_odometry
     recordings = []
     for number, bag in enumerate(bags):
-        recording = (
-            recording_from_sensors(bag, namespace) if source == "sensors" else recording_from_odometry(bag, namespace)
-        )
+        recording = read(bag, namespace, topic_remap(bag, odom_topic, inputs_topic))
         if noise_seed is not None:
             recording = with_noise(recording, sensor_noise_sigmas(sim_params), noise_seed + number)
         recordings.append(recording)

@@ -12,8 +12,9 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
-from maarco_bringup_scripts.bag_reader import BagError, read_run
+from maarco_bringup_scripts.bag_reader import drive_inputs, read_run
 from maarco_bringup_scripts.bag_writer import BagWriter
+from maarco_control.scoring import RunSeries
 from maarco_ros import names
 from maarco_ros.names import absolute
 from maarco_ros.ros_time import seconds_to_ns, to_ros_time
@@ -29,6 +30,7 @@ REPLAY_ODOM = "replay/odom"  # the replayed trajectory in the output bag, beside
 
 @dataclasses.dataclass(frozen=True)
 class ReplayResult:
+    run: RunSeries  # what the bag recorded
     replayed: Replayed
     divergence: Divergence
     inputs_topic: str
@@ -42,25 +44,20 @@ def sim_parameters(preset: str, params_file: Path | None) -> dict[str, Any]:
 
 
 def replay_bag(bag: Path, preset: str, params_file: Path | None, threshold: float,
-               namespace: str = names.NAMESPACE) -> ReplayResult:  # fmt: skip
-    """Replay the bag; BagError when it lacks what a replay needs."""
-    run = read_run(bag, namespace)
-    if len(run.drive_t):
-        input_t, inputs, topic = run.drive_t, run.applied, absolute(names.DRIVE_STATE, namespace)
-    elif len(run.command_t):
-        input_t, inputs, topic = run.command_t, run.commands, absolute(names.DRIVE_CMD, namespace)
-    else:
-        raise BagError(f"{bag}: no {absolute(names.DRIVE_STATE, namespace)} or {absolute(names.DRIVE_CMD, namespace)}"
-                       " messages: nothing to replay")  # fmt: skip
+               namespace: str = names.NAMESPACE, topics: dict[str, str] | None = None) -> ReplayResult:  # fmt: skip
+    """Replay the bag (its topics under `namespace`, or as `topics` maps them: bag_reader.topic_remap);
+    BagError when it lacks what a replay needs."""
+    run = read_run(bag, namespace, topics)
+    input_t, inputs, topic = drive_inputs(run, bag, namespace, topics)
     p = sim_parameters(preset, params_file)
     model = VehicleModel(VehicleParams.from_mapping(p))
     replayed = replay(model, run.odom_t, run.eta, run.nu, input_t, inputs, p["integrator_dt"])
-    return ReplayResult(replayed, divergence(run.odom_t, run.eta, replayed, threshold), topic)
+    return ReplayResult(run, replayed, divergence(run.odom_t, run.eta, replayed, threshold), topic)
 
 
-def write_bag(out: Path, bag: Path, result: ReplayResult, namespace: str = names.NAMESPACE) -> None:
+def write_bag(out: Path, result: ReplayResult, namespace: str = names.NAMESPACE) -> None:
     """A bag with the recorded odometry and the replayed one (REPLAY_ODOM)."""
-    run = read_run(bag, namespace)
+    run = result.run
     writer = BagWriter(out)
     try:
         for topic in (absolute(names.ODOM, namespace), absolute(REPLAY_ODOM, namespace)):
@@ -78,14 +75,14 @@ def write_bag(out: Path, bag: Path, result: ReplayResult, namespace: str = names
         writer.close()
 
 
-def plot(path: Path, bag: Path, result: ReplayResult, namespace: str = names.NAMESPACE) -> None:
+def plot(path: Path, bag: Path, result: ReplayResult) -> None:
     """Recorded against replayed for every DOF, one PNG."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    run = read_run(bag, namespace)
+    run = result.run
     t = run.odom_t - run.odom_t[0]
     fig, axes = plt.subplots(3, 2, figsize=(11, 8), sharex=True)
     units = ("m", "m", "m", "rad", "rad", "rad")
