@@ -43,15 +43,17 @@ class BatchModel:
         self.bz = column([x.weight * m.params.z_b for x, m in zip(c, self.models, strict=True)])
         self.d = column([m.params.d_hd for m in self.models])
         self.gains = np.array([m.gains or (1.0, 1.0, 1.0, 1.0) for m in self.models]).T  # (4, N)
+        self.any_gains = any(m.gains is not None for m in self.models)
 
     def __len__(self) -> int:
         return len(self.models)
 
-    def body_acceleration(self, up: Array, nu: Array, u: Array) -> Array:
-        """nu_dot (6, N) for world up in body axes e (3, N), nu (6, N), commands u (4, N) [N]."""
+    def body_acceleration(self, up: Array, nu: Array, u: Array, out: Array | None = None) -> Array:
+        """nu_dot (6, N) for world up in body axes e (3, N), nu (6, N), commands u (4, N) [N];
+        written into `out` (6, N) when given."""
         e1, e2, e3 = up
         uu, vv, ww, pp, qq, rr = nu
-        t_l, t_r, b_l, b_r = u * self.gains
+        t_l, t_r, b_l, b_r = u * self.gains if self.any_gains else u
         m = self.m
         x_ud, y_vd, z_wd, k_pd, m_qd, n_rd = self.added
         a1x, a1y, a1z = x_ud * uu, y_vd * vv, z_wd * ww
@@ -59,40 +61,70 @@ class BatchModel:
         ix, iy, iz = self.inertia[0] * pp, self.inertia[1] * qq, self.inertia[2] * rr
         b_sum = b_l + b_r
         bz, d = self.bz, self.d
-        qd, ld = self.quadratic, self.linear
-        m0, m1, m2, m3, m4, m5 = self.mass_diag
-        return np.array([
-            (t_l + t_r + e1 * b_sum - m * (qq * ww - rr * vv) - (a1y * rr - a1z * qq)
-             + (qd[0] * np.abs(uu) + ld[0]) * uu) / m0,
-            (e2 * b_sum - m * (rr * uu - pp * ww) - (a1z * pp - a1x * rr) + (qd[1] * np.abs(vv) + ld[1]) * vv) / m1,
-            (e3 * b_sum - m * (pp * vv - qq * uu) - (a1x * qq - a1y * pp) + (qd[2] * np.abs(ww) + ld[2]) * ww) / m2,
-            (d * e3 * (b_l - b_r) - (qq * iz - rr * iy) - (a1y * ww - a1z * vv) - (a2y * rr - a2z * qq)
-             + (qd[3] * np.abs(pp) + ld[3]) * pp - bz * e2) / m3,
-            (-(rr * ix - pp * iz) - (a1z * uu - a1x * ww) - (a2z * pp - a2x * rr)
-             + (qd[4] * np.abs(qq) + ld[4]) * qq + bz * e1) / m4,
-            (d * (t_r - t_l) + d * e1 * (b_r - b_l) - (pp * iy - qq * ix) - (a1x * vv - a1y * uu)
-             - (a2x * qq - a2y * pp) + (qd[5] * np.abs(rr) + ld[5]) * rr) / m5,
+        drag = (self.quadratic * np.abs(nu) + self.linear) * nu  # -D(nu) nu, per axis
+        out = np.empty_like(nu) if out is None else out
+        out[0] = t_l + t_r + e1 * b_sum - m * (qq * ww - rr * vv) - (a1y * rr - a1z * qq) + drag[0]
+        out[1] = e2 * b_sum - m * (rr * uu - pp * ww) - (a1z * pp - a1x * rr) + drag[1]
+        out[2] = e3 * b_sum - m * (pp * vv - qq * uu) - (a1x * qq - a1y * pp) + drag[2]
+        out[3] = (
+            d * e3 * (b_l - b_r)
+            - (qq * iz - rr * iy)
+            - (a1y * ww - a1z * vv)
+            - (a2y * rr - a2z * qq)
+            + drag[3]
+            - bz * e2
+        )
+        out[4] = -(rr * ix - pp * iz) - (a1z * uu - a1x * ww) - (a2z * pp - a2x * rr) + drag[4] + bz * e1
+        out[5] = (d * (t_r - t_l) + d * e1 * (b_r - b_l) - (pp * iy - qq * ix) - (a1x * vv - a1y * uu)
+                  - (a2x * qq - a2y * pp) + drag[5])  # fmt: skip
+        out /= self.mass_diag
+        return out
+
+    def inverse_dynamics(self, up: Array, nu: Array, nu_r: Array, nu_r_dot: Array) -> Array:
+        """tau (6, N) = M nu_r_dot + C(nu) nu_r + D(nu) nu + g(e) [N, N m]: VehicleModel.inverse_dynamics
+        of each column (the controller's term), for e (3, N), nu, nu_r, nu_r_dot (6, N)."""
+        e1, e2, _ = up
+        uu, vv, ww, pp, qq, rr = nu
+        xu, xv, xw, xp, xq, xr = nu_r
+        m = self.m
+        x_ud, y_vd, z_wd, k_pd, m_qd, n_rd = self.added
+        a1x, a1y, a1z = x_ud * uu, y_vd * vv, z_wd * ww
+        a2x, a2y, a2z = k_pd * pp, m_qd * qq, n_rd * rr
+        ix, iy, iz = self.inertia[0] * pp, self.inertia[1] * qq, self.inertia[2] * rr
+        cx = np.array([
+            m * (qq * xw - rr * xv) + (a1y * xr - a1z * xq),
+            m * (rr * xu - pp * xw) + (a1z * xp - a1x * xr),
+            m * (pp * xv - qq * xu) + (a1x * xq - a1y * xp),
+            (xq * iz - xr * iy) + (a1y * xw - a1z * xv) + (a2y * xr - a2z * xq),
+            (xr * ix - xp * iz) + (a1z * xu - a1x * xw) + (a2z * xp - a2x * xr),
+            (xp * iy - xq * ix) + (a1x * xv - a1y * xu) + (a2x * xq - a2y * xp),
         ])  # fmt: skip
+        drag = (self.quadratic * np.abs(nu) + self.linear) * nu
+        tau = self.mass_diag * nu_r_dot + cx - drag
+        tau[3] += self.bz * e2
+        tau[4] -= self.bz * e1
+        return tau
 
     def derivative(self, x: Array, u: Array) -> Array:
         """d/dt of the states x (13, N) = [p, q, nu] under u (4, N) (Integrator.derivative's)."""
         _, _, _, qw, qx, qy, qz, vu, vv, vw, wp, wq, wr = x
-        r00 = 1.0 - 2.0 * (qy * qy + qz * qz)
-        r01 = 2.0 * (qx * qy - qw * qz)
-        r02 = 2.0 * (qx * qz + qw * qy)
-        r10 = 2.0 * (qx * qy + qw * qz)
-        r11 = 1.0 - 2.0 * (qx * qx + qz * qz)
-        r12 = 2.0 * (qy * qz - qw * qx)
         r20 = 2.0 * (qx * qz - qw * qy)
         r21 = 2.0 * (qy * qz + qw * qx)
         r22 = 1.0 - 2.0 * (qx * qx + qy * qy)
-        nu_dot = self.body_acceleration(np.array([r20, r21, r22]), x[7:13], u)
-        return np.concatenate([
-            [r00 * vu + r01 * vv + r02 * vw, r10 * vu + r11 * vv + r12 * vw, r20 * vu + r21 * vv + r22 * vw,
-             0.5 * (-qx * wp - qy * wq - qz * wr), 0.5 * (qw * wp + qy * wr - qz * wq),
-             0.5 * (qw * wq - qx * wr + qz * wp), 0.5 * (qw * wr + qx * wq - qy * wp)],
-            nu_dot,
-        ])  # fmt: skip
+        out = np.empty_like(x)
+        out[0] = (
+            (1.0 - 2.0 * (qy * qy + qz * qz)) * vu + 2.0 * (qx * qy - qw * qz) * vv + 2.0 * (qx * qz + qw * qy) * vw
+        )
+        out[1] = (
+            2.0 * (qx * qy + qw * qz) * vu + (1.0 - 2.0 * (qx * qx + qz * qz)) * vv + 2.0 * (qy * qz - qw * qx) * vw
+        )
+        out[2] = r20 * vu + r21 * vv + r22 * vw
+        out[3] = 0.5 * (-qx * wp - qy * wq - qz * wr)
+        out[4] = 0.5 * (qw * wp + qy * wr - qz * wq)
+        out[5] = 0.5 * (qw * wq - qx * wr + qz * wp)
+        out[6] = 0.5 * (qw * wr + qx * wq - qy * wp)
+        self.body_acceleration((r20, r21, r22), x[7:13], u, out[7:13])  # type: ignore[arg-type]
+        return out
 
     def step(self, x: Array, u: Array, h: float) -> Array:
         """One classic RK4 step of h [s] under u held, the quaternions normalised; NonFiniteStateError

@@ -1,0 +1,67 @@
+"""The batch closed loop (maarco_control.batch) against single headless runs (closed_loop), no ROS."""
+
+import numpy as np
+import pytest
+
+from maarco_control.batch import VehicleConfig, run_batch
+from maarco_control.closed_loop import run_closed_loop
+from maarco_control.scenarios import SCENARIOS
+from maarco_control.scoring import RunSeries, score
+from maarco_control.tracker import Tracker
+from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleParams
+
+CONFIGS = [
+    VehicleConfig(),
+    VehicleConfig(plant=VehicleParams(c_dn=0.9, z_b=0.02, thrust_gain=(0.9, 1.0)), lambda_gain=(1.5,) * 6,
+                  initial_offset=(0.05, -0.03, 0.02, 0.05, -0.02, 0.1)),
+    VehicleConfig(plant=VehicleParams(coefficients={"X_uu": -4.0, "N_rdot": -0.05}), controller=VehicleParams(),
+                  k_gain=(8.0, 8.0, 8.0, 2.0, 2.0, 2.0), actuator_dynamics=ActuatorDynamics(0.2, 0.5, 5.0, 1.0)),
+    VehicleConfig(plant=VehicleParams(thrust_max=0.05)),  # saturates
+]  # fmt: skip
+
+
+def _single(config: VehicleConfig, scenario_name: str):  # type: ignore[no-untyped-def]
+    scenario = SCENARIOS[scenario_name]
+    controller = VehicleModel(config.controller or config.plant)
+    tracker = Tracker(controller, config.lambda_gain, config.k_gain)
+    pose = np.asarray(scenario.initial_pose, dtype=float) + config.initial_offset
+    return run_closed_loop(scenario, VehicleModel(config.plant), tracker, actuator_dynamics=config.actuator_dynamics,
+                           initial_pose=pose)  # fmt: skip
+
+
+@pytest.mark.parametrize("scenario", ["sink-yaw-surge", "heave"])
+def test_the_batch_follows_each_single_run_to_a_nanometre(scenario: str) -> None:
+    result = run_batch(SCENARIOS[scenario], CONFIGS, keep_trajectories=True)
+    assert result.etas is not None
+    for j, config in enumerate(CONFIGS):
+        log = _single(config, scenario)
+        single = log.etas()
+        assert single.shape == result.etas[:, :, j].shape
+        np.testing.assert_allclose(result.etas[:, :3, j], single[:, :3], rtol=0, atol=1e-9)
+        np.testing.assert_allclose(result.etas[:, 3:, j], single[:, 3:], rtol=0, atol=1e-9)
+
+
+def test_the_batch_scores_are_the_single_runs() -> None:
+    scenario = SCENARIOS["sink-yaw-surge"]
+    result = run_batch(scenario, CONFIGS)
+    for j, config in enumerate(CONFIGS):
+        log = _single(config, "sink-yaw-surge")
+        t = np.array(log.times)
+        applied = np.array([s.allocation.u for s in log.steps])  # ideal drives in the single score's stead
+        series = RunSeries(t, log.etas(), np.array([s.velocity for s in log.states]), t, applied,
+                           np.zeros((len(t), 4), bool), t, applied, t, np.zeros((len(t), 6)), np.zeros((len(t), 6)),
+                           np.zeros((len(t), 6)), np.array([s.allocation.saturated for s in log.steps]), {})  # fmt: skip
+        expected = score(series, scenario, log.times[0])
+        assert result.scores["pos_max_m"][j] == pytest.approx(expected["pos_max_m"], abs=1e-9)
+        assert result.scores["pos_rms_m"][j] == pytest.approx(expected["pos_rms_m"], abs=1e-9)
+        assert result.scores["heading_max_rad"][j] == pytest.approx(expected["heading_max_rad"], abs=1e-9)
+        assert result.scores["pitch_max_rad"][j] == pytest.approx(expected["pitch_max_rad"], abs=1e-9)
+        assert result.scores["saturated_steps"][j] == sum(expected["saturation_steps"]["controller"].values())
+    assert result.scores["saturated_steps"][3] > 0 and result.scores["saturated_steps"][0] == 0
+
+
+def test_what_the_batch_does_not_run_is_refused() -> None:
+    with pytest.raises(ValueError, match="without faults"):
+        run_batch(SCENARIOS["drive-fault"], CONFIGS[:1])
+    with pytest.raises(ValueError, match="at least one vehicle"):
+        run_batch(SCENARIOS["surge"], [])
