@@ -48,9 +48,10 @@ def test_the_batch_scores_are_the_single_runs() -> None:
         log = _single(config, "sink-yaw-surge")
         t = np.array(log.times)
         applied = np.array([s.allocation.u for s in log.steps])  # ideal drives in the single score's stead
+        zeros = np.zeros((len(t), 6))
+        saturated = np.array([s.allocation.saturated for s in log.steps])
         series = RunSeries(t, log.etas(), np.array([s.velocity for s in log.states]), t, applied,
-                           np.zeros((len(t), 4), bool), t, applied, t, np.zeros((len(t), 6)), np.zeros((len(t), 6)),
-                           np.zeros((len(t), 6)), np.array([s.allocation.saturated for s in log.steps]), {})  # fmt: skip
+                           np.zeros((len(t), 4), bool), t, applied, t, zeros, zeros, zeros, saturated, {})  # fmt: skip
         expected = score(series, scenario, log.times[0])
         assert result.scores["pos_max_m"][j] == pytest.approx(expected["pos_max_m"], abs=1e-9)
         assert result.scores["pos_rms_m"][j] == pytest.approx(expected["pos_rms_m"], abs=1e-9)

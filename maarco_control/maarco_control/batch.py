@@ -156,9 +156,10 @@ def run_batch(
     integrator_dt: float = SIM_NODE_PARAMETERS.default("integrator_dt"),
     start_time: float = SIM_NODE_PARAMETERS.default("start_time"),
     keep_trajectories: bool = False,
-    envelope: Envelope = Envelope(),
+    envelope: Envelope | None = None,
 ) -> BatchResult:
-    """Run every configuration on the scenario to its end, as run_closed_loop runs one."""
+    """Run every configuration on the scenario to its end, as run_closed_loop runs one; `envelope`
+    (default scoring.Envelope()) says when a run counts as diverged."""
     if scenario.inputs is not None or scenario.faults:
         raise ValueError(f"{scenario.name}: the batch runs tracked scenarios without faults (not open-loop inputs)")
     if not configs:
@@ -181,7 +182,7 @@ def run_batch(
     cycles = round(scenario.duration * control_rate)
     start_ns = round(start_time * 1e9)
     applied = np.zeros((4, n))
-    stats = _Scores(n, envelope)
+    stats = _Scores(n, envelope or Envelope())
     etas, applied_log, times = [], [], []
     for k in range(cycles + 1):
         t = (start_ns + k * period_ns) * 1e-9
