@@ -100,7 +100,7 @@ class BatchModel:
             (xp * iy - xq * ix) + (a1x * xv - a1y * xu) + (a2x * xq - a2y * xp),
         ])  # fmt: skip
         drag = (self.quadratic * np.abs(nu) + self.linear) * nu
-        tau = self.mass_diag * nu_r_dot + cx - drag
+        tau: Array = self.mass_diag * nu_r_dot + cx - drag
         tau[3] += self.bz * e2
         tau[4] -= self.bz * e1
         return tau
