@@ -377,6 +377,45 @@ def _identify(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from maarco_bringup_scripts.sweep import SweepError, figures, run_sweep, worst_bags
+    from maarco_control.sweep import SweepSpecError, read_spec
+
+    try:
+        spec = read_spec(args.spec.read_text(), str(args.spec))
+    except OSError as error:
+        raise CliError(f"cannot read sweep spec {args.spec}: {error.strerror or error}") from None
+    except SweepSpecError as error:
+        raise CliError(f"{args.spec}: {error}") from None
+    if args.workers is not None and args.workers < 1:
+        raise CliError(f"--workers must be at least 1, got {args.workers}")
+    started = time.monotonic()
+    try:
+        rows = run_sweep(spec, args.out, args.workers, args.scheduler)
+    except (SweepError, SweepSpecError) as error:
+        raise CliError(str(error)) from None
+    elapsed = time.monotonic() - started
+    report = json.loads((args.out / "summary.json").read_text())
+    sim_seconds = sum(get_scenario_duration(str(row["scenario"])) for row in rows)
+    print(f"sweep {spec.name}: {len(rows)} runs in {elapsed:.1f} s ({sim_seconds / elapsed:.0f} vehicle-sim-s per s)")
+    pos = report["scores"]["pos_max_m"]
+    print(f"  pos_max_m        median {pos['median']:.3e} m, p95 {pos['p95']:.3e} m, max {pos['max']:.3e} m")
+    print(f"  diverged         {report['diverged']} runs ({report['flipped']} flipped)")
+    for name, rate in report["pass_rate"].items():
+        print(f"  pass {name:<12}{100 * rate:.1f} % (<= {spec.thresholds[name]:g})")
+    print(f"  results          {args.out / 'results.csv'}, {args.out / 'summary.json'}")
+    if not args.no_plots:
+        print(f"  figures          {', '.join(str(p) for p in figures(spec, rows, args.out))}")
+    if args.bags:
+        bags = worst_bags(spec, rows, args.out, args.bags)
+        print(f"  worst runs       {', '.join(str(b) for b in bags)} (bags, re-run headless)")
+    return 0
+
+
+def get_scenario_duration(name: str) -> float:
+    return SCENARIOS[name].duration
+
+
 def _params(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts import parameter_docs
 
@@ -491,6 +530,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ident.add_argument("--namespace", default="/maarco", help="of the bag's topics (/maarco)")
     ident.set_defaults(handler=_identify)
+
+    sweep = sub.add_parser("sweep", help="many runs at once: a grid or Monte Carlo over parameters, gains, scenarios")
+    sweep.add_argument("spec", type=Path, metavar="SPEC.yaml", help="the sweep (docs/sweeps.md)")
+    sweep.add_argument("--out", type=Path, required=True, metavar="DIR", help="results here; a rerun resumes")
+    sweep.add_argument("--workers", type=int, help="local worker processes (default: every core)")
+    sweep.add_argument("--scheduler", metavar="ADDRESS", help="a Dask distributed scheduler, tcp://HOST:8786")
+    sweep.add_argument("--bags", type=int, default=0, metavar="WORST_K", help="re-run the K worst runs as bags")
+    sweep.add_argument("--no-plots", action="store_true", help="skip the figures")
+    sweep.set_defaults(handler=_sweep)
 
     params = sub.add_parser("params", help="the nodes' parameter tables (Markdown), or a node's params file")
     params.add_argument("--yaml", metavar="NODE", help="print NODE's params file (sim_node, controller_node)")

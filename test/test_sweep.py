@@ -1,0 +1,113 @@
+"""`maarco sweep`: the spec, seeded sampling, local processes against a real Dask LocalCluster,
+resuming a killed sweep, and bad specs. The runs themselves are the batch's (test_batch_loop.py)."""
+
+import csv
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from maarco_bringup_scripts.sweep import SweepError, run_sweep
+from maarco_control.sweep import SweepSpecError, read_spec, samples
+
+SPEC = """
+name: small
+scenario: surge
+samples: 8
+seed: 4
+chunk: 4
+parameters:
+  plant.c_dn: {uniform: [0.8, 1.6]}
+  vehicle.coefficients.X_uu: {normal: [-2.6, 0.2]}
+  k_gain.x: {grid: [5, 20]}
+  initial_offset.x: {normal: [0, 0.03]}
+thresholds: {pos_max_m: 0.05}
+"""
+
+
+def _rows(path: Path) -> list[dict[str, str]]:
+    with path.open(newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+def test_seeded_sampling_is_reproducible_and_the_seed_changes_it() -> None:
+    spec = read_spec(SPEC)
+    assert samples(spec) == samples(read_spec(SPEC))
+    assert samples(spec) != samples(read_spec(SPEC.replace("seed: 4", "seed: 5")))
+    grid = read_spec("scenario: {grid: [surge, heave]}\nsampling: grid\nparameters:\n  k_gain: {grid: [5, 10, 20]}\n")
+    assert len(samples(grid)) == 6 and {r["scenario"] for r in samples(grid)} == {"surge", "heave"}
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("parameters:\n  plant.nonsense: {uniform: [0, 1]}\n", "plant.nonsense is not a vehicle parameter"),
+        ("parameters:\n  gains: {uniform: [0, 1]}\n", "gains: unknown sweep parameter"),
+        ("parameters:\n  plant.c_dn: {uniform: [2, 1]}\n", "uniform needs low < high, got [2, 1]"),
+        ("parameters:\n  plant.c_dn: {normal: [1, 0]}\n", "normal needs a standard deviation > 0"),
+        ("parameters:\n  plant.z_b: {loguniform: [0, 0.02]}\n", "loguniform needs 0 < low < high"),
+        ("parameters:\n  plant.c_dn: {beta: [1, 2]}\n", "expected one of {uniform, normal"),
+        ("scenario: nowhere\n", "unknown scenario 'nowhere'"),
+        ("scenario: dive-and-surface\n", "dive-and-surface is not a tracked paper-model scenario"),
+        ("sampling: grid\nparameters:\n  plant.c_dn: {uniform: [1, 2]}\n", "a grid sweep takes only {grid"),
+        ("samples: 0\n", "samples: a positive integer"),
+        ("colour: red\n", "unknown key(s) colour"),
+    ],
+)
+def test_a_bad_spec_names_what_is_wrong(text: str, message: str) -> None:
+    with pytest.raises(SweepSpecError, match=message.replace("(", r"\(").replace(")", r"\)").replace("[", r"\[")
+                       .replace("]", r"\]").replace("{", r"\{")):  # fmt: skip
+        read_spec(text)
+
+
+def test_a_value_out_of_range_fails_its_run_with_the_run_named(tmp_path: Path) -> None:
+    spec = read_spec("scenario: surge\nsamples: 2\nchunk: 2\nparameters:\n  plant.c_dn: {normal: [-5, 0.1]}\n")
+    with pytest.raises(SweepSpecError, match=r"run 0: c_dn: -\d\.\d+ is invalid; it must be >= 0"):
+        run_sweep(spec, tmp_path / "out", workers=1, progress=False)
+
+
+def test_local_processes_and_a_dask_local_cluster_give_the_same_results(tmp_path: Path) -> None:
+    from distributed import LocalCluster
+
+    spec = read_spec(SPEC)
+    local = run_sweep(spec, tmp_path / "local", workers=2, progress=False)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        dask = run_sweep(spec, tmp_path / "dask", scheduler=cluster.scheduler_address, progress=False)
+    assert (tmp_path / "local" / "results.csv").read_bytes() == (tmp_path / "dask" / "results.csv").read_bytes()
+    assert len(local) == len(dask) == 8
+    assert (tmp_path / "local" / "summary.json").read_text() == (tmp_path / "dask" / "summary.json").read_text()
+
+
+def test_an_unreachable_scheduler_is_a_clear_error(tmp_path: Path) -> None:
+    with pytest.raises(SweepError, match=r"cannot reach the Dask scheduler at tcp://127\.0\.0\.1:9"):
+        run_sweep(read_spec(SPEC), tmp_path / "out", scheduler="tcp://127.0.0.1:9", progress=False)
+
+
+def test_a_directory_of_another_sweep_is_refused(tmp_path: Path) -> None:
+    run_sweep(read_spec(SPEC.replace("samples: 8", "samples: 2")), tmp_path / "out", workers=1, progress=False)
+    with pytest.raises(SweepError, match="holds another sweep"):
+        run_sweep(read_spec(SPEC), tmp_path / "out", workers=1, progress=False)
+
+
+def test_a_killed_sweep_resumes_without_losing_or_duplicating_a_row(tmp_path: Path) -> None:
+    spec_file = tmp_path / "spec.yaml"
+    spec_file.write_text(SPEC.replace("chunk: 4", "chunk: 2"))
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "maarco_bringup_scripts.cli", "sweep", str(spec_file), "--out", str(out),
+               "--workers", "1", "--no-plots"]  # fmt: skip
+    first = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while not list((out / "chunks").glob("chunk-*.csv")) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    first.kill()
+    first.wait()
+    kept = sorted(p.name for p in (out / "chunks").glob("chunk-*.csv"))
+    assert 1 <= len(kept) < 4 and not (out / "results.csv").exists()
+    assert subprocess.run(command, check=False, capture_output=True, timeout=300).returncode == 0
+    rows = _rows(out / "results.csv")
+    assert [int(r["run"]) for r in rows] == list(range(8))
+    fresh = run_sweep(read_spec(spec_file.read_text()), tmp_path / "fresh", workers=1, progress=False)
+    assert (out / "results.csv").read_bytes() == (tmp_path / "fresh" / "results.csv").read_bytes()
+    assert len(fresh) == 8
