@@ -111,3 +111,24 @@ def test_a_killed_sweep_resumes_without_losing_or_duplicating_a_row(tmp_path: Pa
     fresh = run_sweep(read_spec(spec_file.read_text()), tmp_path / "fresh", workers=1, progress=False)
     assert (out / "results.csv").read_bytes() == (tmp_path / "fresh" / "results.csv").read_bytes()
     assert len(fresh) == 8
+
+
+def test_a_worker_that_dies_loses_only_its_chunk_which_runs_again(tmp_path: Path) -> None:
+    import psutil
+
+    spec_file = tmp_path / "spec.yaml"
+    spec_file.write_text(SPEC.replace("chunk: 4", "chunk: 1"))
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "maarco_bringup_scripts.cli", "sweep", str(spec_file), "--out", str(out),
+               "--workers", "2", "--no-plots"]  # fmt: skip
+    sweep = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not list((out / "chunks").glob("chunk-*.csv")) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    workers = psutil.Process(sweep.pid).children()
+    assert workers, "no worker processes"
+    workers[-1].kill()
+    _, stderr = sweep.communicate(timeout=300)
+    assert sweep.returncode == 0, stderr
+    assert "a worker died; running its" in stderr
+    assert [int(r["run"]) for r in _rows(out / "results.csv")] == list(range(8))

@@ -213,6 +213,41 @@ def twin_loop() -> None:
             )
 
 
+def sweeps(sizes: tuple[int, ...] = (1, 100, 1000, 10000)) -> None:
+    """The batch closed loop's throughput on sink-yaw-surge (default preset) at each size N, in
+    vehicle-sim-seconds per wall second, and a 1,000-run `maarco sweep` end to end on 1 and on 2
+    local workers."""
+    from maarco_bringup_scripts.sweep import run_sweep
+    from maarco_control.batch import VehicleConfig, run_batch
+    from maarco_control.sweep import read_spec
+
+    scenario = SCENARIOS["sink-yaw-surge"]
+    print("batch closed loop, sink-yaw-surge (57 s), default preset, one process")
+    print(f"  {'N':>6}{'wall':>10}{'vehicle-sim-s / s':>20}")
+    for n in sizes:
+        started = time.perf_counter()
+        run_batch(scenario, [VehicleConfig()] * n)
+        wall = time.perf_counter() - started
+        print(f"  {n:>6}{wall:>9.1f}s{n * scenario.duration / wall:>20.0f}")
+    started = time.perf_counter()
+    run_batch(scenario, [VehicleConfig()] * 1000, integrator_dt=0.02)
+    wall = time.perf_counter() - started
+    print(f"  {1000:>6}{wall:>9.1f}s{1000 * scenario.duration / wall:>20.0f}   integrator_dt = 20 ms (a spec's option)")
+    spec = read_spec("name: bench\nscenario: sink-yaw-surge\nsamples: 1000\nseed: 1\nchunk: 250\nparameters:\n"
+                     "  plant.c_dn: {uniform: [0.8, 1.6]}\n  k_gain: {loguniform: [3, 30]}\n")  # fmt: skip
+    walls = {}
+    for workers in (1, 2):
+        with tempfile.TemporaryDirectory(prefix="maarco-bench-") as tmp:
+            started = time.perf_counter()
+            run_sweep(spec, Path(tmp) / "sweep", workers=workers, progress=False)
+            walls[workers] = time.perf_counter() - started
+        print(
+            f"maarco sweep of 1,000 runs (4 chunks of 250), {workers} worker(s): {walls[workers]:.1f} s end to end, "
+            f"{1000 * scenario.duration / walls[workers]:.0f} vehicle-sim-s / s"
+        )
+    print(f"  speed-up from 1 to 2 workers: {walls[1] / walls[2]:.2f}x")
+
+
 def realtime() -> None:
     print("realtime mode, 15 s of odometry timed as it arrives (sim_node + controller_node)")
     print(f"  {'topics':<34}{'sim s / wall s':>15}{'interval':>10}{'jitter':>9}{'worst':>9}")
@@ -234,6 +269,7 @@ def main(argv: list[str] | None = None) -> int:
         scenarios(args.repeats)
         realistic(args.repeats)
         twin_loop()
+        sweeps()
         realtime()
     return 0
 
