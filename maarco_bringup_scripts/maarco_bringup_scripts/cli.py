@@ -446,6 +446,13 @@ def _add_twin_arguments(parser: argparse.ArgumentParser, bag_help: str, modes: t
     parser.add_argument("--verbose", action="store_true", help="show the nodes' INFO lines too (WARN and ERROR always)")
 
 
+def _add_topic_arguments(parser: argparse.ArgumentParser) -> None:
+    """A bag's own topic names, for `replay` and `identify`."""
+    parser.add_argument("--odom-topic", help="the odometry (nav_msgs/Odometry) if not NAMESPACE/odom")
+    parser.add_argument("--inputs-topic", help="the drives' inputs if not NAMESPACE/drive_state or drive_cmd: "
+                        "a DriveState (applied) or a DriveCommand (commanded), by its type in the bag")  # fmt: skip
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="maarco", description="The MAARCO digital twin.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -493,12 +500,7 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--bag", type=Path, help="also write a bag with the recorded and the replayed odometry")
     replay.add_argument("--summary", type=Path, help="also write the divergence as JSON here")
     replay.add_argument("--threshold", type=float, default=0.05, help="position divergence reported [m] (0.05)")
-    replay.add_argument("--odom-topic", help="the odometry (nav_msgs/Odometry) if not NAMESPACE/odom")
-    replay.add_argument(
-        "--inputs-topic",
-        help="the drives' inputs if not NAMESPACE/drive_state or drive_cmd: a "
-        "maarco_msgs DriveState (applied) or DriveCommand (commanded), by its type in the bag",
-    )
+    _add_topic_arguments(replay)
     replay.add_argument("--namespace", default="/maarco", help="of the bag's odom and drive_state (/maarco)")
     replay.add_argument("--no-plots", action="store_true", help="skip the figure")
     replay.set_defaults(handler=_replay)
@@ -522,12 +524,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="add the twin's sensor noise to each channel first (to test a fit on noisy data)",
     )
     ident.add_argument("--summary", type=Path, help="also write the estimates and statistics as JSON here")
-    ident.add_argument("--odom-topic", help="the odometry (nav_msgs/Odometry) if not NAMESPACE/odom")
-    ident.add_argument(
-        "--inputs-topic",
-        help="the drives' inputs if not NAMESPACE/drive_state or drive_cmd: a "
-        "maarco_msgs DriveState (applied) or DriveCommand (commanded), by its type in the bag",
-    )
+    _add_topic_arguments(ident)
     ident.add_argument("--namespace", default="/maarco", help="of the bag's topics (/maarco)")
     ident.set_defaults(handler=_identify)
 
