@@ -66,3 +66,21 @@ def test_what_the_batch_does_not_run_is_refused() -> None:
         run_batch(SCENARIOS["drive-fault"], CONFIGS[:1])
     with pytest.raises(ValueError, match="at least one vehicle"):
         run_batch(SCENARIOS["surge"], [])
+
+
+def test_a_steady_current_per_vehicle_is_the_real_vehicles_model_at_half_fill() -> None:
+    """sim_node's current_mean alone (realism on, drums at half fill, ideal drives) in single runs."""
+    from maarco_sim.model.current import CurrentSettings
+    from maarco_sim.model.realism import RealismSettings
+
+    scenario = SCENARIOS["sink-yaw-surge"]
+    currents = [(0.0, 0.05, 0.0), (0.03, -0.02, 0.01), (0.0, 0.0, 0.0)]
+    configs = [VehicleConfig(plant=VehicleParams(c_dn=1.0 + 0.1 * j), current=c) for j, c in enumerate(currents)]
+    result = run_batch(scenario, configs, keep_trajectories=True)
+    assert result.etas is not None
+    for j, config in enumerate(configs):
+        realism = RealismSettings(current=CurrentSettings(mean=config.current))
+        log = run_closed_loop(scenario, VehicleModel(config.plant), Tracker(VehicleModel(config.plant)),
+                              realism=realism)  # fmt: skip
+        np.testing.assert_allclose(result.etas[:, :, j], log.etas(), rtol=0, atol=1e-9)
+    assert result.scores["pos_max_m"][0] > 2 * result.scores["pos_max_m"][2]  # a cross current pushes it off

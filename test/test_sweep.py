@@ -23,6 +23,7 @@ parameters:
   vehicle.coefficients.X_uu: {normal: [-2.6, 0.2]}
   k_gain.x: {grid: [5, 20]}
   initial_offset.x: {normal: [0, 0.03]}
+  current.y: {uniform: [-0.02, 0.02]}
 thresholds: {pos_max_m: 0.05}
 """
 

@@ -9,9 +9,11 @@ initial pose offset; they share the scenario's reference, which is sampled once 
 It is the same closed loop as `maarco_control.closed_loop.run_closed_loop` (a single headless
 run): the tracker's body-form law, the allocation, the simulator's held and clipped commands, the
 actuator dynamics and the RK4 integrator, written over (k, N) arrays (maarco_sim.model.batch).
-test_batch_loop.py holds it to single runs within 1e-9 m. What it does not have: the real
-vehicle's effects (water ballast, surface, screws, current: docs/realism.md), faults, and inputs
-other than the scenario's Path.
+A steady current per vehicle is the real vehicle's model with its drums at half fill and the
+ideal drives (sim_node's `current_mean` alone). test_batch_loop.py holds it to single runs within
+1e-9 m. What it does not have: the rest of the real vehicle's effects (water ballast, surface,
+screws, the current's fluctuation: docs/realism.md), faults, and inputs other than the scenario's
+Path.
 """
 
 from __future__ import annotations
@@ -46,6 +48,7 @@ class VehicleConfig:
     k_gain: tuple[float, ...] = DEFAULT_K  # [N s/m, N m s/rad]
     actuator_dynamics: ActuatorDynamics = dataclasses.field(default_factory=ActuatorDynamics)
     initial_offset: tuple[float, ...] = (0.0,) * 6  # added to the scenario's initial pose [m, rad]
+    current: tuple[float, float, float] = (0.0, 0.0, 0.0)  # a steady water current in odom [m/s]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -172,6 +175,8 @@ def run_batch(
     plant = BatchModel(plants)
     limits = np.array([[m.coeff.thrust_max] * 2 + [m.coeff.ballast_max] * 2 for m in plants]).T
     dynamics = _ActuatorArrays([c.actuator_dynamics for c in configs])
+    currents = np.array([c.current for c in configs], dtype=float).T  # (3, N) in odom
+    current = currents if currents.any() else None
     reference = scenario_reference(scenario, start_time)
     period_ns = round(1e9 / control_rate)
     period = period_ns * 1e-9
@@ -201,7 +206,7 @@ def run_batch(
             break
         for _ in range(substeps):
             applied = dynamics.update(applied, clipped, h)
-            x = plant.step(x, applied, h)
+            x = plant.step(x, applied, h, current)
     return BatchResult(stats.scores(), np.array(times), np.array(etas) if keep_trajectories else None,
                        np.array(applied_log) if keep_trajectories else None)  # fmt: skip
 

@@ -14,6 +14,7 @@ over processes or a Dask cluster; docs/sweeps.md describes the spec:
       k_gain: {grid: [5, 10, 20]}                   # all six; k_gain.yaw one of them
       initial_offset.x: {normal: [0, 0.05]}
       actuator.thrust_time_constant: {uniform: [0, 0.3]}
+      current.y: {normal: [0, 0.03]}                # a steady current in odom [m/s]
     thresholds: {pos_max_m: 0.05, heading_max_rad: 0.05}
 """
 
@@ -125,8 +126,11 @@ def _check_parameter(key: str) -> None:
         raise _fail(key, f"give {head}" + ("" if head == "initial_offset" else " or") + f" {head}.<{'|'.join(DOFS)}>")
     if head == "actuator" and rest in {f.name for f in dataclasses.fields(ActuatorDynamics)}:
         return
+    if head == "current" and rest in ("x", "y", "z"):
+        return
     raise _fail(key, "unknown sweep parameter; give plant.<name>, controller.<name>, vehicle.<name>, "
-                "lambda_gain[.dof], k_gain[.dof], initial_offset.<dof> or actuator.<name>")  # fmt: skip
+                "lambda_gain[.dof], k_gain[.dof], initial_offset.<dof>, actuator.<name> or "
+                "current.<x|y|z>")  # fmt: skip
 
 
 def read_spec(text: str, source: str = "<spec>") -> SweepSpec:
@@ -206,6 +210,7 @@ def vehicle_config(row: Mapping[str, Any]) -> VehicleConfig:
     controller: dict[str, Any] = {}
     lam, k = list(DEFAULT_LAMBDA), list(DEFAULT_K)
     offset = [0.0] * 6
+    current = [0.0, 0.0, 0.0]
     actuator: dict[str, float] = {}
     for key, value in row.items():
         head, _, rest = key.partition(".")
@@ -221,6 +226,8 @@ def vehicle_config(row: Mapping[str, Any]) -> VehicleConfig:
             offset[DOFS.index(rest)] = float(value)
         elif head == "actuator":
             actuator[rest] = float(value)
+        elif head == "current":
+            current["xyz".index(rest)] = float(value)
     try:
         plant_params = VehicleParams.from_mapping(plant)
         controller_params = VehicleParams.from_mapping(
@@ -231,7 +238,8 @@ def vehicle_config(row: Mapping[str, Any]) -> VehicleConfig:
         raise SweepSpecError(f"run {row.get('run')}: {error}") from None
     if min(lam) <= 0.0 or min(k) <= 0.0:
         raise SweepSpecError(f"run {row.get('run')}: the gains must be > 0, got lambda {lam}, k {k}")
-    return VehicleConfig(plant_params, controller_params, tuple(lam), tuple(k), dynamics, tuple(offset))
+    return VehicleConfig(plant_params, controller_params, tuple(lam), tuple(k), dynamics, tuple(offset),
+                         (current[0], current[1], current[2]))  # fmt: skip
 
 
 def typed(spec: SweepSpec, row: Mapping[str, Any]) -> dict[str, Any]:

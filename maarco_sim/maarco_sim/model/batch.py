@@ -48,20 +48,30 @@ class BatchModel:
     def __len__(self) -> int:
         return len(self.models)
 
-    def body_acceleration(self, up: Array, nu: Array, u: Array, out: Array | None = None) -> Array:
+    def body_acceleration(self, up: Array, nu: Array, u: Array, out: Array | None = None,
+                          current_body: Array | None = None) -> Array:  # fmt: skip
         """nu_dot (6, N) for world up in body axes e (3, N), nu (6, N), commands u (4, N) [N];
-        written into `out` (6, N) when given."""
+        written into `out` (6, N) when given. With `current_body` (3, N), the water's velocity in
+        body axes [m/s], the added-mass and drag terms act on the velocity relative to the water and
+        M_A (v_c x w) is added: WaterBallastModel.body_acceleration's form, drums at half fill."""
         e1, e2, e3 = up
         uu, vv, ww, pp, qq, rr = nu
         t_l, t_r, b_l, b_r = u * self.gains if self.any_gains else u
         m = self.m
         x_ud, y_vd, z_wd, k_pd, m_qd, n_rd = self.added
-        a1x, a1y, a1z = x_ud * uu, y_vd * vv, z_wd * ww
+        if current_body is None:
+            ur, vr, wr = uu, vv, ww
+            relative = nu
+        else:
+            cu, cv, cw = current_body
+            ur, vr, wr = uu - cu, vv - cv, ww - cw
+            relative = np.concatenate([[ur, vr, wr], nu[3:]])
+        a1x, a1y, a1z = x_ud * ur, y_vd * vr, z_wd * wr
         a2x, a2y, a2z = k_pd * pp, m_qd * qq, n_rd * rr
         ix, iy, iz = self.inertia[0] * pp, self.inertia[1] * qq, self.inertia[2] * rr
         b_sum = b_l + b_r
         bz, d = self.bz, self.d
-        drag = (self.quadratic * np.abs(nu) + self.linear) * nu  # -D(nu) nu, per axis
+        drag = (self.quadratic * np.abs(relative) + self.linear) * relative  # -D(nu_r) nu_r, per axis
         out = np.empty_like(nu) if out is None else out
         out[0] = t_l + t_r + e1 * b_sum - m * (qq * ww - rr * vv) - (a1y * rr - a1z * qq) + drag[0]
         out[1] = e2 * b_sum - m * (rr * uu - pp * ww) - (a1z * pp - a1x * rr) + drag[1]
@@ -69,14 +79,18 @@ class BatchModel:
         out[3] = (
             d * e3 * (b_l - b_r)
             - (qq * iz - rr * iy)
-            - (a1y * ww - a1z * vv)
+            - (a1y * wr - a1z * vr)
             - (a2y * rr - a2z * qq)
             + drag[3]
             - bz * e2
         )
-        out[4] = -(rr * ix - pp * iz) - (a1z * uu - a1x * ww) - (a2z * pp - a2x * rr) + drag[4] + bz * e1
-        out[5] = (d * (t_r - t_l) + d * e1 * (b_r - b_l) - (pp * iy - qq * ix) - (a1x * vv - a1y * uu)
+        out[4] = -(rr * ix - pp * iz) - (a1z * ur - a1x * wr) - (a2z * pp - a2x * rr) + drag[4] + bz * e1
+        out[5] = (d * (t_r - t_l) + d * e1 * (b_r - b_l) - (pp * iy - qq * ix) - (a1x * vr - a1y * ur)
                   - (a2x * qq - a2y * pp) + drag[5])  # fmt: skip
+        if current_body is not None:  # + M_A nu_c_dot, nu_c_dot = v_c x w
+            out[0] -= x_ud * (cv * rr - cw * qq)
+            out[1] -= y_vd * (cw * pp - cu * rr)
+            out[2] -= z_wd * (cu * qq - cv * pp)
         out /= self.mass_diag
         return out
 
@@ -105,34 +119,42 @@ class BatchModel:
         tau[4] -= self.bz * e1
         return tau
 
-    def derivative(self, x: Array, u: Array) -> Array:
-        """d/dt of the states x (13, N) = [p, q, nu] under u (4, N) (Integrator.derivative's)."""
+    def derivative(self, x: Array, u: Array, current: Array | None = None) -> Array:
+        """d/dt of the states x (13, N) = [p, q, nu] under u (4, N) (Integrator.derivative's), and
+        the world current (3, N) [m/s] in odom if given (WaterBallastIntegrator.derivative's)."""
         _, _, _, qw, qx, qy, qz, vu, vv, vw, wp, wq, wr = x
+        r00 = 1.0 - 2.0 * (qy * qy + qz * qz)
+        r01 = 2.0 * (qx * qy - qw * qz)
+        r02 = 2.0 * (qx * qz + qw * qy)
+        r10 = 2.0 * (qx * qy + qw * qz)
+        r11 = 1.0 - 2.0 * (qx * qx + qz * qz)
+        r12 = 2.0 * (qy * qz - qw * qx)
         r20 = 2.0 * (qx * qz - qw * qy)
         r21 = 2.0 * (qy * qz + qw * qx)
         r22 = 1.0 - 2.0 * (qx * qx + qy * qy)
         out = np.empty_like(x)
-        out[0] = (
-            (1.0 - 2.0 * (qy * qy + qz * qz)) * vu + 2.0 * (qx * qy - qw * qz) * vv + 2.0 * (qx * qz + qw * qy) * vw
-        )
-        out[1] = (
-            2.0 * (qx * qy + qw * qz) * vu + (1.0 - 2.0 * (qx * qx + qz * qz)) * vv + 2.0 * (qy * qz - qw * qx) * vw
-        )
+        out[0] = r00 * vu + r01 * vv + r02 * vw
+        out[1] = r10 * vu + r11 * vv + r12 * vw
         out[2] = r20 * vu + r21 * vv + r22 * vw
         out[3] = 0.5 * (-qx * wp - qy * wq - qz * wr)
         out[4] = 0.5 * (qw * wp + qy * wr - qz * wq)
         out[5] = 0.5 * (qw * wq - qx * wr + qz * wp)
         out[6] = 0.5 * (qw * wr + qx * wq - qy * wp)
-        self.body_acceleration((r20, r21, r22), x[7:13], u, out[7:13])  # type: ignore[arg-type]
+        current_body = None
+        if current is not None:
+            cx, cy, cz = current
+            current_body = np.array([r00 * cx + r10 * cy + r20 * cz, r01 * cx + r11 * cy + r21 * cz,
+                                     r02 * cx + r12 * cy + r22 * cz])  # fmt: skip
+        self.body_acceleration((r20, r21, r22), x[7:13], u, out[7:13], current_body)  # type: ignore[arg-type]
         return out
 
-    def step(self, x: Array, u: Array, h: float) -> Array:
-        """One classic RK4 step of h [s] under u held, the quaternions normalised; NonFiniteStateError
-        naming the vehicles whose state is not finite."""
-        k1 = self.derivative(x, u)
-        k2 = self.derivative(x + 0.5 * h * k1, u)
-        k3 = self.derivative(x + 0.5 * h * k2, u)
-        k4 = self.derivative(x + h * k3, u)
+    def step(self, x: Array, u: Array, h: float, current: Array | None = None) -> Array:
+        """One classic RK4 step of h [s] under u (and the world current, if any) held, the
+        quaternions normalised; NonFiniteStateError naming the vehicles whose state is not finite."""
+        k1 = self.derivative(x, u, current)
+        k2 = self.derivative(x + 0.5 * h * k1, u, current)
+        k3 = self.derivative(x + 0.5 * h * k2, u, current)
+        k4 = self.derivative(x + h * k3, u, current)
         y = x + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
         norm = np.sqrt(np.sum(y[3:7] ** 2, axis=0))
         bad = ~np.isfinite(norm + y.sum(axis=0)) | (norm == 0.0)
