@@ -68,19 +68,21 @@ def test_what_the_batch_does_not_run_is_refused() -> None:
         run_batch(SCENARIOS["surge"], [])
 
 
-def test_a_steady_current_per_vehicle_is_the_real_vehicles_model_at_half_fill() -> None:
-    """sim_node's current_mean alone (realism on, drums at half fill, ideal drives) in single runs."""
+def test_a_current_per_vehicle_is_the_real_vehicles_model_at_half_fill() -> None:
+    """sim_node's current_* alone (realism on, drums at half fill, ideal drives) in single runs: a
+    steady cross current, one with fluctuation (its own seed), and none."""
     from maarco_sim.model.current import CurrentSettings
     from maarco_sim.model.realism import RealismSettings
 
     scenario = SCENARIOS["sink-yaw-surge"]
-    currents = [(0.0, 0.05, 0.0), (0.03, -0.02, 0.01), (0.0, 0.0, 0.0)]
+    currents = [CurrentSettings(mean=(0.0, 0.05, 0.0)),
+                CurrentSettings(mean=(0.03, -0.02, 0.01), sigma=(0.02, 0.02, 0.005), time_constant=5.0, seed=3),
+                CurrentSettings(sigma=(0.01, 0.0, 0.0), seed=8), CurrentSettings()]  # fmt: skip
     configs = [VehicleConfig(plant=VehicleParams(c_dn=1.0 + 0.1 * j), current=c) for j, c in enumerate(currents)]
     result = run_batch(scenario, configs, keep_trajectories=True)
     assert result.etas is not None
     for j, config in enumerate(configs):
-        realism = RealismSettings(current=CurrentSettings(mean=config.current))
         log = run_closed_loop(scenario, VehicleModel(config.plant), Tracker(VehicleModel(config.plant)),
-                              realism=realism)  # fmt: skip
+                              realism=RealismSettings(current=config.current))  # fmt: skip
         np.testing.assert_allclose(result.etas[:, :, j], log.etas(), rtol=0, atol=1e-9)
-    assert result.scores["pos_max_m"][0] > 2 * result.scores["pos_max_m"][2]  # a cross current pushes it off
+    assert result.scores["pos_max_m"][0] > 2 * result.scores["pos_max_m"][3]  # a cross current pushes it off

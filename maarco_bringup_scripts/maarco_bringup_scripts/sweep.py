@@ -211,7 +211,9 @@ def node_parameters(row: dict[str, Any]) -> dict[str, Any]:
     }
     sim |= {k: getattr(config.actuator_dynamics, k) for k in ("thrust_time_constant", "ballast_time_constant",
                                                               "thrust_rate_limit", "ballast_rate_limit")}  # fmt: skip
-    sim["current_mean"] = list(config.current)
+    water = config.current
+    sim |= {"current_mean": list(water.mean), "current_sigma": list(water.sigma),
+            "current_time_constant": water.time_constant, "current_seed": water.seed}  # fmt: skip
     assert config.controller is not None and len(DOFS) == 6
     ctrl = {**config.controller.as_mapping(), "lambda_gain": list(config.lambda_gain), "k_gain": list(config.k_gain)}
     clean = {key: _plain(value) for key, value in sim.items()}

@@ -9,11 +9,11 @@ initial pose offset; they share the scenario's reference, which is sampled once 
 It is the same closed loop as `maarco_control.closed_loop.run_closed_loop` (a single headless
 run): the tracker's body-form law, the allocation, the simulator's held and clipped commands, the
 actuator dynamics and the RK4 integrator, written over (k, N) arrays (maarco_sim.model.batch).
-A steady current per vehicle is the real vehicle's model with its drums at half fill and the
-ideal drives (sim_node's `current_mean` alone). test_batch_loop.py holds it to single runs within
-1e-9 m. What it does not have: the rest of the real vehicle's effects (water ballast, surface,
-screws, the current's fluctuation: docs/realism.md), faults, and inputs other than the scenario's
-Path.
+A current per vehicle (its mean and Ornstein-Uhlenbeck fluctuation, seeded per vehicle) is the
+real vehicle's model with its drums at half fill and the ideal drives (sim_node's current_*
+alone). test_batch_loop.py holds it to single runs within 1e-9 m. What it does not have: the rest
+of the real vehicle's effects (water ballast, surface, screws: docs/realism.md), faults, and
+inputs other than the scenario's Path.
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ from maarco_control.scenarios import Scenario
 from maarco_control.scoring import Envelope
 from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleParams, input_matrix
 from maarco_sim.model.batch import BatchModel
+from maarco_sim.model.current import CurrentSettings
 from maarco_sim.model.kinematics import Array
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 
@@ -48,7 +49,7 @@ class VehicleConfig:
     k_gain: tuple[float, ...] = DEFAULT_K  # [N s/m, N m s/rad]
     actuator_dynamics: ActuatorDynamics = dataclasses.field(default_factory=ActuatorDynamics)
     initial_offset: tuple[float, ...] = (0.0,) * 6  # added to the scenario's initial pose [m, rad]
-    current: tuple[float, float, float] = (0.0, 0.0, 0.0)  # a steady water current in odom [m/s]
+    current: CurrentSettings = dataclasses.field(default_factory=CurrentSettings)  # the water's, in odom
 
 
 @dataclasses.dataclass(frozen=True)
@@ -175,8 +176,7 @@ def run_batch(
     plant = BatchModel(plants)
     limits = np.array([[m.coeff.thrust_max] * 2 + [m.coeff.ballast_max] * 2 for m in plants]).T
     dynamics = _ActuatorArrays([c.actuator_dynamics for c in configs])
-    currents = np.array([c.current for c in configs], dtype=float).T  # (3, N) in odom
-    current = currents if currents.any() else None
+    water = _CurrentArrays([c.current for c in configs])
     reference = scenario_reference(scenario, start_time)
     period_ns = round(1e9 / control_rate)
     period = period_ns * 1e-9
@@ -206,9 +206,43 @@ def run_batch(
             break
         for _ in range(substeps):
             applied = dynamics.update(applied, clipped, h)
-            x = plant.step(x, applied, h, current)
+            x = plant.step(x, applied, h, water.velocity if water.active else None)
+            water.step(h)
     return BatchResult(stats.scores(), np.array(times), np.array(etas) if keep_trajectories else None,
                        np.array(applied_log) if keep_trajectories else None)  # fmt: skip
+
+
+class _CurrentArrays:
+    """maarco_sim.model.current.Current over the columns: each vehicle's mean and fluctuation, its
+    own seeded stream (drawn in blocks: the same numbers as one draw of 3 per step)."""
+
+    BLOCK = 256  # steps of normal draws made at once per fluctuating vehicle
+
+    def __init__(self, settings: Sequence[CurrentSettings]) -> None:
+        self.mean = np.array([s.mean for s in settings], dtype=float).T  # (3, N) [m/s]
+        self.sigma = np.array([s.sigma for s in settings], dtype=float).T
+        self.tau = np.array([s.time_constant for s in settings], dtype=float)
+        self.velocity = self.mean.copy()
+        self.active = any(s.active for s in settings)
+        self.fluctuating = np.flatnonzero((self.sigma > 0.0).any(axis=0))
+        self.streams = [np.random.default_rng(settings[int(j)].seed) for j in self.fluctuating]
+        self.draws = np.zeros((0, 3, len(self.fluctuating)))
+        self.next = 0
+
+    def step(self, h: float) -> None:
+        """Advance h [s] (the exact discretisation of Current.step)."""
+        if not len(self.fluctuating):
+            return
+        if self.next == len(self.draws):
+            self.draws = np.stack([s.standard_normal((self.BLOCK, 3)) for s in self.streams], axis=2)
+            self.next = 0
+        xi = self.draws[self.next]
+        self.next += 1
+        f = self.fluctuating
+        decay = np.exp(-h / self.tau[f])
+        spread = self.sigma[:, f] * np.sqrt(1.0 - decay * decay)
+        mean = self.mean[:, f]
+        self.velocity[:, f] = mean + (self.velocity[:, f] - mean) * decay + spread * xi
 
 
 class _ActuatorArrays:

@@ -14,7 +14,8 @@ over processes or a Dask cluster; docs/sweeps.md describes the spec:
       k_gain: {grid: [5, 10, 20]}                   # all six; k_gain.yaw one of them
       initial_offset.x: {normal: [0, 0.05]}
       actuator.thrust_time_constant: {uniform: [0, 0.3]}
-      current.y: {normal: [0, 0.03]}                # a steady current in odom [m/s]
+      current.y: {normal: [0, 0.03]}                # the current's mean in odom [m/s]
+      current_sigma.y: {uniform: [0, 0.02]}         # its fluctuation (seeded with the run's number)
     thresholds: {pos_max_m: 0.05, heading_max_rad: 0.05}
 """
 
@@ -36,6 +37,7 @@ from maarco_control.batch import VehicleConfig, run_batch
 from maarco_control.law import DEFAULT_K, DEFAULT_LAMBDA
 from maarco_control.scenarios import Scenario, get_scenario
 from maarco_sim.model import ActuatorDynamics, ParameterError, VehicleParams
+from maarco_sim.model.current import CurrentSettings
 from maarco_sim.model.params import OVERRIDE_PREFIX, PARAMETER_NAMES, VEHICLE_PARAMETERS
 
 DOFS = ("x", "y", "z", "roll", "pitch", "yaw")
@@ -126,11 +128,13 @@ def _check_parameter(key: str) -> None:
         raise _fail(key, f"give {head}" + ("" if head == "initial_offset" else " or") + f" {head}.<{'|'.join(DOFS)}>")
     if head == "actuator" and rest in {f.name for f in dataclasses.fields(ActuatorDynamics)}:
         return
-    if head == "current" and rest in ("x", "y", "z"):
+    if head in ("current", "current_sigma") and rest in ("x", "y", "z"):
+        return
+    if key == "current_time_constant":
         return
     raise _fail(key, "unknown sweep parameter; give plant.<name>, controller.<name>, vehicle.<name>, "
                 "lambda_gain[.dof], k_gain[.dof], initial_offset.<dof>, actuator.<name> or "
-                "current.<x|y|z>")  # fmt: skip
+                "current[_sigma].<x|y|z>, current_time_constant")  # fmt: skip
 
 
 def read_spec(text: str, source: str = "<spec>") -> SweepSpec:
@@ -210,7 +214,7 @@ def vehicle_config(row: Mapping[str, Any]) -> VehicleConfig:
     controller: dict[str, Any] = {}
     lam, k = list(DEFAULT_LAMBDA), list(DEFAULT_K)
     offset = [0.0] * 6
-    current = [0.0, 0.0, 0.0]
+    current, sigma, time_constant = [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], 10.0
     actuator: dict[str, float] = {}
     for key, value in row.items():
         head, _, rest = key.partition(".")
@@ -228,6 +232,10 @@ def vehicle_config(row: Mapping[str, Any]) -> VehicleConfig:
             actuator[rest] = float(value)
         elif head == "current":
             current["xyz".index(rest)] = float(value)
+        elif head == "current_sigma":
+            sigma["xyz".index(rest)] = float(value)
+        elif head == "current_time_constant":
+            time_constant = float(value)
     try:
         plant_params = VehicleParams.from_mapping(plant)
         controller_params = VehicleParams.from_mapping(
@@ -238,8 +246,11 @@ def vehicle_config(row: Mapping[str, Any]) -> VehicleConfig:
         raise SweepSpecError(f"run {row.get('run')}: {error}") from None
     if min(lam) <= 0.0 or min(k) <= 0.0:
         raise SweepSpecError(f"run {row.get('run')}: the gains must be > 0, got lambda {lam}, k {k}")
-    return VehicleConfig(plant_params, controller_params, tuple(lam), tuple(k), dynamics, tuple(offset),
-                         (current[0], current[1], current[2]))  # fmt: skip
+    if min(sigma) < 0.0 or time_constant <= 0.0:
+        raise SweepSpecError(f"run {row.get('run')}: the current's sigma must be >= 0 and its time constant > 0")
+    water = CurrentSettings((current[0], current[1], current[2]), (sigma[0], sigma[1], sigma[2]), time_constant,
+                            int(row.get("run", 0)))  # fmt: skip
+    return VehicleConfig(plant_params, controller_params, tuple(lam), tuple(k), dynamics, tuple(offset), water)
 
 
 def typed(spec: SweepSpec, row: Mapping[str, Any]) -> dict[str, Any]:
