@@ -54,7 +54,7 @@ def _environment() -> dict[str, str]:
 def _colcon(ws: Path, *args: str) -> subprocess.CompletedProcess[str]:
     env = _environment()
     colcon = Path(env["PYTHONPATH"]) / "bin" / "colcon"
-    return subprocess.run([str(colcon), *args], cwd=ws, env=env, capture_output=True, text=True, timeout=1200,
+    return subprocess.run([str(colcon), *args], cwd=ws, env=env, capture_output=True, text=True, timeout=1400,
                           check=False)  # fmt: skip
 
 
@@ -90,6 +90,7 @@ def test_the_sourced_install_runs_the_twin(workspace: Path, tmp_path: Path) -> N
     assert model.returncode == 0 and "z_b = 0.0 m" in model.stdout, model.stderr
 
 
+@pytest.mark.timeout(1500)  # the unit tier, serially: the identification and sweep round trips take minutes
 def test_colcon_test_runs_the_projects_tests(workspace: Path) -> None:
     tested = _colcon(workspace, "test", "--packages-select", "maarco_bringup_scripts", "--event-handlers",
                      "console_direct-", "--pytest-args", "-m", "unit", "-q")  # fmt: skip
