@@ -396,7 +396,7 @@ def _sweep(args: argparse.Namespace) -> int:
         raise CliError(str(error)) from None
     elapsed = time.monotonic() - started
     report = json.loads((args.out / "summary.json").read_text())
-    sim_seconds = sum(get_scenario_duration(str(row["scenario"])) for row in rows)
+    sim_seconds = sum(SCENARIOS[str(row["scenario"])].duration for row in rows)
     print(f"sweep {spec.name}: {len(rows)} runs in {elapsed:.1f} s ({sim_seconds / elapsed:.0f} vehicle-sim-s per s)")
     pos = report["scores"]["pos_max_m"]
     print(f"  pos_max_m        median {pos['median']:.3e} m, p95 {pos['p95']:.3e} m, max {pos['max']:.3e} m")
@@ -410,10 +410,6 @@ def _sweep(args: argparse.Namespace) -> int:
         bags = worst_bags(spec, rows, args.out, args.bags)
         print(f"  worst runs       {', '.join(str(b) for b in bags)} (bags, re-run headless)")
     return 0
-
-
-def get_scenario_duration(name: str) -> float:
-    return SCENARIOS[name].duration
 
 
 def _params(args: argparse.Namespace) -> int:

@@ -201,7 +201,7 @@ def _numeric(rows: Sequence[dict[str, Any]], key: str) -> bool:
 
 def node_parameters(row: dict[str, Any]) -> dict[str, Any]:
     """A params file document for one run: what the batch varied, as the nodes' parameters."""
-    from maarco_control.sweep import DOFS, vehicle_config
+    from maarco_control.sweep import vehicle_config
 
     config = vehicle_config(row)
     scenario = get_scenario(str(row["scenario"]))
@@ -214,7 +214,7 @@ def node_parameters(row: dict[str, Any]) -> dict[str, Any]:
     water = config.current
     sim |= {"current_mean": list(water.mean), "current_sigma": list(water.sigma),
             "current_time_constant": water.time_constant, "current_seed": water.seed}  # fmt: skip
-    assert config.controller is not None and len(DOFS) == 6
+    assert config.controller is not None
     ctrl = {**config.controller.as_mapping(), "lambda_gain": list(config.lambda_gain), "k_gain": list(config.k_gain)}
     clean = {key: _plain(value) for key, value in sim.items()}
     return {"/**/sim_node": {"ros__parameters": clean},

@@ -167,6 +167,7 @@ class _Smoothed:
     eta: Array  # (K + 1, 6) on the grid
     nu: Array  # (K + 1, 6)
     nu_dot: Array  # (K + 1, 6)
+    inputs: Array  # (K + 1, 4): at each stamp the input ending there, smoothed alike (equation error)
 
 
 def _smoothed(recording: Recording, settings: Settings) -> _Smoothed:
@@ -189,16 +190,17 @@ def _smoothed(recording: Recording, settings: Settings) -> _Smoothed:
     states = np.column_stack(columns)
     smooth = savgol_filter(states, window, 3, axis=0)
     nu_dot = savgol_filter(states[:, 6:], window, 3, deriv=1, delta=step, axis=0)
-    return _Smoothed(smooth[:, :6], smooth[:, 6:], nu_dot)
+    held = np.vstack([recording.inputs[:1], recording.inputs])
+    return _Smoothed(smooth[:, :6], smooth[:, 6:], nu_dot, savgol_filter(held, window, 3, axis=0))
 
 
 # --- stage 1: equation error ---------------------------------------------------------------------
 
 
-def _equation_residuals(model: VehicleModel, s: _Smoothed, u: Array, bias: Array) -> Array:
+def _equation_residuals(model: VehicleModel, s: _Smoothed) -> Array:
     """inverse dynamics - B(eta) G u at each grid sample (K + 1, 6) [N, N m]."""
-    out = np.empty((len(u), 6))
-    for k, (eta, nu, nu_dot, uk) in enumerate(zip(s.eta, s.nu - bias, s.nu_dot, u, strict=True)):
+    out = np.empty((len(s.inputs), 6))
+    for k, (eta, nu, nu_dot, uk) in enumerate(zip(s.eta, s.nu, s.nu_dot, s.inputs, strict=True)):
         up = _world_up_in_body(float(eta[3]), float(eta[4]))
         nu_list = nu.tolist()
         tau = model.inverse_dynamics(up, nu_list, nu_list, nu_dot.tolist())
@@ -206,20 +208,14 @@ def _equation_residuals(model: VehicleModel, s: _Smoothed, u: Array, bias: Array
     return out
 
 
-def _equation_error(recordings: Sequence[Recording], smoothed: Sequence[_Smoothed], names: Sequence[str],
-                    base: VehicleParams, reference: Array, settings: Settings) -> Array:  # fmt: skip
+def _equation_error(smoothed: Sequence[_Smoothed], names: Sequence[str], base: VehicleParams,
+                    reference: Array) -> Array:  # fmt: skip
     """The first estimate, relative to `reference`: linear least squares on the smoothed equation."""
-    inputs = []
-    for recording in recordings:
-        step = float(np.median(np.diff(recording.grid)))
-        window = max(5, 2 * round(settings.smoothing / step / 2) + 1)
-        held = np.vstack([recording.inputs[:1], recording.inputs])  # at each stamp: the input ending there
-        inputs.append(savgol_filter(held, window, 3, axis=0))
     ones = np.ones(len(names))
 
     def residuals(relative: Array) -> Array:
         model = VehicleModel(with_values(base, names, (relative * reference).tolist()))
-        parts = [_equation_residuals(model, s, u, np.zeros(6)) for s, u in zip(smoothed, inputs, strict=True)]
+        parts = [_equation_residuals(model, s) for s in smoothed]
         return np.vstack(parts)
 
     r0 = residuals(ones)
@@ -365,7 +361,7 @@ def identify(recordings: Sequence[Recording], names: Sequence[str], base: Vehicl
     )
     smoothed = [_smoothed(r, settings) for r in recordings]
     windows = _windows(recordings, smoothed, settings)
-    first = _equation_error(recordings, smoothed, names, base, reference, settings)
+    first = _equation_error(smoothed, names, base, reference)
     layout = _Layout(names, recordings, windows)
     p = len(names)
     lower, upper = np.array([_bounds(n, r) for n, r in zip(names, reference, strict=True)]).T
