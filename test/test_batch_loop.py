@@ -78,11 +78,12 @@ def test_a_current_per_vehicle_is_the_real_vehicles_model_at_half_fill() -> None
     currents = [CurrentSettings(mean=(0.0, 0.05, 0.0)),
                 CurrentSettings(mean=(0.03, -0.02, 0.01), sigma=(0.02, 0.02, 0.005), time_constant=5.0, seed=3),
                 CurrentSettings(sigma=(0.01, 0.0, 0.0), seed=8), CurrentSettings()]  # fmt: skip
-    configs = [VehicleConfig(plant=VehicleParams(c_dn=1.0 + 0.1 * j), current=c) for j, c in enumerate(currents)]
+    configs = [VehicleConfig(plant=VehicleParams(c_dn=1.0 + 0.1 * j), realism=RealismSettings(current=c))
+               for j, c in enumerate(currents)]  # fmt: skip
     result = run_batch(scenario, configs, keep_trajectories=True)
     assert result.etas is not None
     for j, config in enumerate(configs):
         log = run_closed_loop(scenario, VehicleModel(config.plant), Tracker(VehicleModel(config.plant)),
-                              realism=RealismSettings(current=config.current))  # fmt: skip
+                              realism=config.realism)  # fmt: skip
         np.testing.assert_allclose(result.etas[:, :, j], log.etas(), rtol=0, atol=1e-9)
     assert result.scores["pos_max_m"][0] > 2 * result.scores["pos_max_m"][3]  # a cross current pushes it off

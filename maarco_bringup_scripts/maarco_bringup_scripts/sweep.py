@@ -12,6 +12,7 @@ from __future__ import annotations
 import concurrent.futures
 import csv
 import json
+import multiprocessing
 import os
 import sys
 import time
@@ -21,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from maarco_bringup_scripts.orchestrator import TwinConfig
+from maarco_control.batch import compile_kernels
 from maarco_control.scenarios import get_scenario
 from maarco_control.sweep import SweepSpec, chunks, run_chunk, samples, summary, typed
 from maarco_sim.parameter_table import dump_params_file
@@ -77,15 +79,18 @@ def _progress(done: int, total: int, runs: int, started: float) -> None:
 
 
 Rows = list[dict[str, Any]]
+SPAWN = multiprocessing.get_context("spawn")
 
 
-def _local(todo: dict[int, Rows], workers: int, dt: float) -> Iterator[tuple[int, Rows]]:
-    """Each chunk's rows as a local process finishes it; a dead worker's chunks are run again."""
+def _local(todo: dict[int, Rows], workers: int, threads: int, dt: float) -> Iterator[tuple[int, Rows]]:
+    """Each chunk's rows as a local process (of `threads` threads) finishes it; a dead worker's
+    chunks are run again."""
     attempts = dict.fromkeys(todo, 0)
     pending = dict(todo)
     while pending:
-        with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = {pool.submit(run_chunk, rows, dt): index for index, rows in pending.items()}
+        # spawned, not forked: a fork of a process whose Numba threads run (OpenMP) is not safe
+        with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=SPAWN) as pool:
+            futures = {pool.submit(run_chunk, rows, dt, threads): index for index, rows in pending.items()}
             try:
                 for future in concurrent.futures.as_completed(futures):
                     index = futures[future]
@@ -110,8 +115,10 @@ def _dask(todo: dict[int, Rows], address: str, dt: float) -> Iterator[tuple[int,
     except (OSError, TimeoutError) as error:
         raise SweepError(f"cannot reach the Dask scheduler at {address}: {error}") from None
     try:
-        futures = {client.submit(run_chunk, rows, dt, key=f"maarco-chunk-{index}", retries=RETRIES, pure=False): index
-                   for index, rows in todo.items()}  # fmt: skip
+        futures = {
+            client.submit(run_chunk, rows, dt, 1, key=f"maarco-chunk-{index}", retries=RETRIES, pure=False): index
+            for index, rows in todo.items()
+        }  # fmt: skip (a chunk per worker thread: one thread each)
         for future in as_completed(futures):  # type: ignore[no-untyped-call]
             yield futures[future], future.result()
     finally:
@@ -119,9 +126,11 @@ def _dask(todo: dict[int, Rows], address: str, dt: float) -> Iterator[tuple[int,
 
 
 def run_sweep(spec: SweepSpec, out: Path, workers: int | None = None, scheduler: str | None = None,
-              progress: bool = True) -> list[dict[str, Any]]:  # fmt: skip
-    """Run what DIR does not hold yet, merge, write results.csv and summary.json; the rows."""
+              progress: bool = True, threads: int | None = None) -> list[dict[str, Any]]:  # fmt: skip
+    """Run what DIR does not hold yet, merge, write results.csv and summary.json; the rows. Local
+    workers default to one per core, each of `threads` threads (default: the cores shared out)."""
     all_chunks = prepare(spec, out)
+    compile_kernels()  # once here, so that the workers load them from the cache
     todo = {i: rows for i, rows in enumerate(all_chunks) if not _chunk_path(out, i).exists()}
     started = time.monotonic()
     done = len(all_chunks) - len(todo)
@@ -130,7 +139,9 @@ def run_sweep(spec: SweepSpec, out: Path, workers: int | None = None, scheduler:
     if scheduler is not None:
         source = lambda: _dask(todo, scheduler, spec.integrator_dt)  # noqa: E731
     else:
-        source = lambda: _local(todo, workers or os.cpu_count() or 1, spec.integrator_dt)  # noqa: E731
+        processes = workers or os.cpu_count() or 1
+        share = threads or max(1, (os.cpu_count() or 1) // processes)
+        source = lambda: _local(todo, processes, share, spec.integrator_dt)  # noqa: E731
     if progress:
         _progress(done, len(all_chunks), runs, started)
     for index, rows in source() if todo else ():
@@ -211,7 +222,7 @@ def node_parameters(row: dict[str, Any]) -> dict[str, Any]:
     }
     sim |= {k: getattr(config.actuator_dynamics, k) for k in ("thrust_time_constant", "ballast_time_constant",
                                                               "thrust_rate_limit", "ballast_rate_limit")}  # fmt: skip
-    water = config.current
+    water = config.realism.current
     sim |= {"current_mean": list(water.mean), "current_sigma": list(water.sigma),
             "current_time_constant": water.time_constant, "current_seed": water.seed}  # fmt: skip
     assert config.controller is not None

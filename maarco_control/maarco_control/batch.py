@@ -22,18 +22,22 @@ import dataclasses
 import math
 from collections.abc import Sequence
 
+import numba
 import numpy as np
 
+from maarco_control import batch_kernel as kernel
 from maarco_control.allocation import DAMPING, SINGULAR_E3
+from maarco_control.batch_kernel import Col
 from maarco_control.closed_loop import scenario_reference
 from maarco_control.law import DEFAULT_K, DEFAULT_LAMBDA
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.scenarios import Scenario
 from maarco_control.scoring import Envelope
 from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleParams, input_matrix
-from maarco_sim.model.batch import BatchModel
+from maarco_sim.model.batch import BatchModel, euler_angles
 from maarco_sim.model.current import CurrentSettings
 from maarco_sim.model.kinematics import Array
+from maarco_sim.model.realism import RealismSettings
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 
 ACTUATED_ROWS = [0, 2, 3, 5]  # X, Z, K, N
@@ -49,7 +53,7 @@ class VehicleConfig:
     k_gain: tuple[float, ...] = DEFAULT_K  # [N s/m, N m s/rad]
     actuator_dynamics: ActuatorDynamics = dataclasses.field(default_factory=ActuatorDynamics)
     initial_offset: tuple[float, ...] = (0.0,) * 6  # added to the scenario's initial pose [m, rad]
-    current: CurrentSettings = dataclasses.field(default_factory=CurrentSettings)  # the water's, in odom
+    realism: RealismSettings = dataclasses.field(default_factory=RealismSettings)  # the real vehicle's effects
 
 
 @dataclasses.dataclass(frozen=True)
@@ -69,88 +73,48 @@ def _wrap(angle: Array) -> Array:
 
 
 class _BatchController:
-    """The tracker's PATH mode over N vehicles: the body-form law, then the allocation."""
+    """The tracker's PATH mode over N vehicles: the body-form law, then the allocation
+    (maarco_control.batch_kernel), with the damped least squares near the singularity here."""
 
     def __init__(self, models: Sequence[VehicleModel], lambdas: Array, ks: Array) -> None:
-        self.model = BatchModel(models)
-        self.lam, self.k = lambdas, ks  # (6, N)
-        coeff = [m.coeff for m in models]
-        self.limits = np.array([[c.thrust_max, c.thrust_max, c.ballast_max, c.ballast_max] for c in coeff]).T
-        self.d = self.model.d
-        self.gains = self.model.gains
+        self.table = np.array([_controller_row(m, lam, k) for m, lam, k in zip(models, lambdas.T, ks.T, strict=True)])
+        self.d = self.table[:, Col.D]
+        self.gains = self.table[:, Col.GAINS : Col.GAINS + 4].T
+        self.limits = self.table[:, Col.LIMITS : Col.LIMITS + 4].T
         self.any_gains = any(m.gains is not None for m in models)
 
-    def update(self, eta: Array, nu: Array, desired: tuple[Array, Array, Array]) -> tuple[Array, Array]:
-        """(u (4, N) within the controller's limits, saturated (4, N)) for eta, nu (6, N)."""
-        x, y, z, phi, theta, psi = eta
-        uu, vv, ww, pp, qq, rr = nu
-        cf, sf, ct, st = np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta)
-        cp, sp = np.cos(psi), np.sin(psi)
-        tt = st / ct
-        r00, r01, r02 = cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st
-        r10, r11, r12 = sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf
-        r20, r21, r22 = -st, ct * sf, ct * cf
-        dphi = pp + sf * tt * qq + cf * tt * rr
-        dtheta = cf * qq - sf * rr
-        dpsi = (sf * qq + cf * rr) / ct
-        eta_dot = np.array([r00 * uu + r01 * vv + r02 * ww, r10 * uu + r11 * vv + r12 * ww,
-                            r20 * uu + r21 * vv + r22 * ww, dphi, dtheta, dpsi])  # fmt: skip
-        d, d_dot, d_ddot = (np.asarray(v, dtype=float)[:, None] for v in desired)
-        e = np.array([x - d[0], y - d[1], z - d[2], _wrap(phi - d[3]), theta - d[4], _wrap(psi - d[5])])
-        e_dot = eta_dot - d_dot
-        lam, k = self.lam, self.k
-        s = e_dot + lam * e
-        a = d_dot - lam * e
-        b = d_ddot - lam * e_dot
-        vr = np.array([r00 * a[0] + r10 * a[1] + r20 * a[2], r01 * a[0] + r11 * a[1] + r21 * a[2],
-                       r02 * a[0] + r12 * a[1] + r22 * a[2]])  # fmt: skip
-        wr = np.array([a[3] - st * a[5], cf * a[4] + ct * sf * a[5], -sf * a[4] + ct * cf * a[5]])
-        sec2 = 1.0 / (ct * ct)
-        t01 = cf * tt * dphi + sf * sec2 * dtheta
-        t02 = -sf * tt * dphi + cf * sec2 * dtheta
-        t21 = (cf * dphi + sf * tt * dtheta) / ct
-        t22 = (-sf * dphi + cf * tt * dtheta) / ct
-        ba3 = b[3] - (t01 * wr[1] + t02 * wr[2])
-        ba4 = b[4] - (-sf * dphi * wr[1] - cf * dphi * wr[2])
-        ba5 = b[5] - (t21 * wr[1] + t22 * wr[2])
-        nu_r_dot = np.array([
-            r00 * b[0] + r10 * b[1] + r20 * b[2] - (qq * vr[2] - rr * vr[1]),
-            r01 * b[0] + r11 * b[1] + r21 * b[2] - (rr * vr[0] - pp * vr[2]),
-            r02 * b[0] + r12 * b[1] + r22 * b[2] - (pp * vr[1] - qq * vr[0]),
-            ba3 - st * ba5, cf * ba4 + ct * sf * ba5, -sf * ba4 + ct * cf * ba5,
-        ])  # fmt: skip
-        up = np.array([r20, r21, r22])
-        tau = self.model.inverse_dynamics(up, nu, np.concatenate([vr, wr]), nu_r_dot)
-        ks = k * s
-        tau[0] -= r00 * ks[0] + r10 * ks[1] + r20 * ks[2]
-        tau[1] -= r01 * ks[0] + r11 * ks[1] + r21 * ks[2]
-        tau[2] -= r02 * ks[0] + r12 * ks[1] + r22 * ks[2]
-        tau[3] -= ks[3]
-        tau[4] -= sf * tt * ks[3] + cf * ks[4] + sf / ct * ks[5]
-        tau[5] -= cf * tt * ks[3] - sf * ks[4] + cf / ct * ks[5]
-        return self._allocate(tau, phi, theta)
-
-    def _allocate(self, tau: Array, phi: Array, theta: Array) -> tuple[Array, Array]:
-        """maarco_control.allocation.allocate over the columns."""
-        ct = np.cos(theta)
-        e1, e3 = -np.sin(theta), ct * np.cos(phi)
-        d = self.d
-        X, Z, K, N = tau[ACTUATED_ROWS]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ballast_sum = Z / e3
-            ballast_diff = K / (d * e3)
-        thrust_sum = X - e1 * ballast_sum
-        thrust_diff = N / d + e1 * ballast_diff
-        u = np.array([0.5 * (thrust_sum - thrust_diff), 0.5 * (thrust_sum + thrust_diff),
-                      0.5 * (ballast_sum + ballast_diff), 0.5 * (ballast_sum - ballast_diff)])  # fmt: skip
-        for j in np.flatnonzero(np.abs(e3) < SINGULAR_E3):  # near the singularity: damped least squares
-            up = (float(e1[j]), float(ct[j] * np.sin(phi[j])), float(e3[j]))
-            rows = input_matrix(up, float(d[j]))[ACTUATED_ROWS]
-            u[:, j] = np.linalg.solve(rows.T @ rows + DAMPING**2 * np.eye(4), rows.T @ tau[ACTUATED_ROWS, j])
+    def update(self, x: Array, desired: tuple[Array, Array, Array]) -> tuple[Array, Array]:
+        """(u (4, N) within the controller's limits, saturated (4, N)) for the states x (17, N)."""
+        wanted, near = kernel.control(self.table, x, np.array(desired, dtype=float), SINGULAR_E3,
+                                      numba.get_num_threads())  # fmt: skip
+        u = wanted[:4]
+        for j in np.flatnonzero(near):  # near the singularity: damped least squares
+            phi, theta = euler_angles(x[3:7, j : j + 1])[:2, 0]
+            up = (-math.sin(theta), math.cos(theta) * math.sin(phi), math.cos(theta) * math.cos(phi))
+            rows = input_matrix(up, float(self.d[j]))[ACTUATED_ROWS]
+            u[:, j] = np.linalg.solve(rows.T @ rows + DAMPING**2 * np.eye(4), rows.T @ wanted[4:, j])
         if self.any_gains:
             u = u / self.gains
         clipped = np.clip(u, -self.limits, self.limits)
         return clipped, clipped != u
+
+
+def _controller_row(model: VehicleModel, lambda_gain: Array, k_gain: Array) -> Array:
+    """One vehicle's row of the controller kernel's table (batch_kernel.Col)."""
+    c = model.coeff
+    row = np.zeros(Col.COUNT)
+    row[Col.M] = c.m_T
+    row[Col.ADDED : Col.ADDED + 6] = [c.X_udot, c.Y_vdot, c.Z_wdot, c.K_pdot, c.M_qdot, c.N_rdot]
+    row[Col.INERTIA : Col.INERTIA + 3] = [c.I_xx, c.I_yy, c.I_zz]
+    row[Col.MASS_DIAG : Col.MASS_DIAG + 6] = np.diag(model.mass_matrix())
+    row[Col.QUADRATIC : Col.QUADRATIC + 6] = [c.X_uu, c.Y_vv, c.Z_ww, c.K_pp, c.M_qq, c.N_rr]
+    row[Col.LINEAR : Col.LINEAR + 6] = model.params.linear_damping
+    row[Col.BZ], row[Col.D] = c.weight * model.params.z_b, model.params.d_hd
+    row[Col.GAINS : Col.GAINS + 4] = model.gains or (1.0, 1.0, 1.0, 1.0)
+    row[Col.LIMITS : Col.LIMITS + 4] = [c.thrust_max, c.thrust_max, c.ballast_max, c.ballast_max]
+    row[Col.LAMBDA : Col.LAMBDA + 6] = lambda_gain
+    row[Col.K : Col.K + 6] = k_gain
+    return row
 
 
 def run_batch(
@@ -173,10 +137,10 @@ def run_batch(
     controller = _BatchController([VehicleModel(c.controller or c.plant) for c in configs],
                                   np.array([c.lambda_gain for c in configs], dtype=float).T,
                                   np.array([c.k_gain for c in configs], dtype=float).T)  # fmt: skip
-    plant = BatchModel(plants)
+    plant = BatchModel(plants, [c.realism for c in configs])
     limits = np.array([[m.coeff.thrust_max] * 2 + [m.coeff.ballast_max] * 2 for m in plants]).T
     dynamics = _ActuatorArrays([c.actuator_dynamics for c in configs])
-    water = _CurrentArrays([c.current for c in configs])
+    water = _CurrentArrays([c.realism.current for c in configs])
     reference = scenario_reference(scenario, start_time)
     period_ns = round(1e9 / control_rate)
     period = period_ns * 1e-9
@@ -192,14 +156,14 @@ def run_batch(
     for k in range(cycles + 1):
         t = (start_ns + k * period_ns) * 1e-9
         eta = plant.etas(x)
-        nu = x[7:13]
         desired = scenario.pose(t - start_time)
-        stats.observe(eta, desired, applied)
+        drives = plant.applied(x, applied, water.velocity if water.active else None)
+        stats.observe(eta, desired, drives)
         times.append(t - start_time)
         if keep_trajectories:
             etas.append(eta)
-            applied_log.append(applied.copy())
-        command, allocation_saturated = controller.update(eta, nu, reference.sample(t))
+            applied_log.append(drives)
+        command, allocation_saturated = controller.update(x, reference.sample(t))
         clipped = np.clip(command, -limits, limits)
         stats.saturation(allocation_saturated, clipped != command)  # (the last cycle's too, as a run records it)
         if k == cycles:
@@ -210,6 +174,20 @@ def run_batch(
             water.step(h)
     return BatchResult(stats.scores(), np.array(times), np.array(etas) if keep_trajectories else None,
                        np.array(applied_log) if keep_trajectories else None)  # fmt: skip
+
+
+def compile_kernels() -> None:
+    """Compile the batch kernels (maarco_sim.model.batch_kernel, batch_kernel here) into Numba's
+    on-disk cache, or load them from it (a second or two): set-up and `maarco sweep` call it once,
+    so that worker processes load them rather than each compiling them at once."""
+    plant = BatchModel([VehicleModel()])
+    x = plant.initial_state(np.zeros((1, 6)), np.zeros((1, 6)))
+    u = np.zeros((4, 1))
+    plant.derivative(x, u)
+    plant.applied(x, u)
+    plant.step(x, u, 0.005)
+    controller = _BatchController([VehicleModel()], np.ones((6, 1)), np.ones((6, 1)))
+    controller.update(x, (np.zeros(6), np.zeros(6), np.zeros(6)))
 
 
 class _CurrentArrays:

@@ -30,6 +30,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import numba
 import numpy as np
 import yaml
 
@@ -39,6 +40,7 @@ from maarco_control.scenarios import Scenario, get_scenario
 from maarco_sim.model import ActuatorDynamics, ParameterError, VehicleParams
 from maarco_sim.model.current import CurrentSettings
 from maarco_sim.model.params import OVERRIDE_PREFIX, PARAMETER_NAMES, VEHICLE_PARAMETERS
+from maarco_sim.model.realism import RealismSettings
 
 DOFS = ("x", "y", "z", "roll", "pitch", "yaw")
 DISTRIBUTIONS = ("uniform", "normal", "loguniform", "grid", "choice")
@@ -250,7 +252,8 @@ def vehicle_config(row: Mapping[str, Any]) -> VehicleConfig:
         raise SweepSpecError(f"run {row.get('run')}: the current's sigma must be >= 0 and its time constant > 0")
     water = CurrentSettings((current[0], current[1], current[2]), (sigma[0], sigma[1], sigma[2]), time_constant,
                             int(row.get("run", 0)))  # fmt: skip
-    return VehicleConfig(plant_params, controller_params, tuple(lam), tuple(k), dynamics, tuple(offset), water)
+    return VehicleConfig(plant_params, controller_params, tuple(lam), tuple(k), dynamics, tuple(offset),
+                         RealismSettings(current=water))  # fmt: skip
 
 
 def typed(spec: SweepSpec, row: Mapping[str, Any]) -> dict[str, Any]:
@@ -274,8 +277,11 @@ def chunks(spec: SweepSpec, rows: Sequence[dict[str, Any]]) -> list[list[dict[st
     return out
 
 
-def run_chunk(rows: Sequence[dict[str, Any]], integrator_dt: float) -> list[dict[str, Any]]:
-    """Run one chunk (one scenario) as a batch: each row with its scores added."""
+def run_chunk(rows: Sequence[dict[str, Any]], integrator_dt: float, threads: int | None = None) -> list[dict[str, Any]]:
+    """Run one chunk (one scenario) as a batch: each row with its scores added; on `threads` of
+    Numba's threads if given (else as many as the process has)."""
+    if threads is not None:
+        numba.set_num_threads(max(1, min(threads, getattr(numba.config, "NUMBA_NUM_THREADS"))))  # noqa: B009
     scenario: Scenario = get_scenario(str(rows[0]["scenario"]))
     result = run_batch(scenario, [vehicle_config(row) for row in rows], integrator_dt=integrator_dt)
     out = []

@@ -296,14 +296,14 @@ def _simulate(
     width = len(windows.eta0)
     batch = BatchModel([m for m in models for _ in range(width)])
     starts = np.concatenate([np.column_stack([windows.eta0, windows.nu0]) + offset for offset in offsets])
-    x = BatchModel.initial_state(starts[:, :6], starts[:, 6:])
+    x = batch.initial_state(starts[:, :6], starts[:, 6:])
     substeps = max(1, math.ceil(float(windows.steps.max()) / integrator_dt - 1e-9))
     states = [x]
     for k in range(windows.inputs.shape[0]):
         u = np.tile(windows.inputs[k], sets)
         h = np.tile(windows.steps[k], sets) / substeps
         for _ in range(substeps):
-            x = batch.step(x, u, h)  # type: ignore[arg-type]
+            x = batch.step(x, u, h)
         states.append(x)
     return np.array(states)
 

@@ -1,38 +1,62 @@
-"""Many vehicles at once: the paper's equation of motion and its RK4 integrator over arrays.
+"""Many vehicles at once: the real vehicle's equation of motion and RK4 over the columns of arrays.
 
-    batch = BatchModel([VehicleModel(p) for p in parameter_sets])
-    x = batch.initial_state(etas, nus)          # (13, N): [p, q, nu] per column
+    batch = BatchModel([VehicleModel(p) for p in parameter_sets])       # the paper's model
+    batch = BatchModel(models, [RealismSettings(water_ballast=True)] * n)  # or the real vehicle's
+    x = batch.initial_state(etas, nus)          # (17, N): [p, q, nu, V_L, V_R, n_L, n_R] per column
     x = batch.step(x, u, h)                     # u (4, N) [N], one RK4 step of h [s]
 
-The same equations as `VehicleModel.body_acceleration` and `Integrator` (maarco_sim.model.dynamics,
-.integrator), written on rows of (k, N) arrays so that one numpy operation advances every vehicle:
-vehicle j has its own coefficients (column j). It is a second implementation of the same physics,
-kept equal to the scalar one to rounding by test_batch_model.py; identification simulates all
-its windows and parameter perturbations in one batch.
+Vehicle j is column j, with its own coefficients and realism switches. The equations are those of
+`WaterBallastModel.body_acceleration` (maarco_sim.model.water_ballast: the drums' water, the
+current, the surface's sliced hydrostatics, the screws), which with the switches off, at half fill
+and in still water are the paper's `VehicleModel.body_acceleration`; each vehicle's step runs as
+compiled scalar code (maarco_sim.model.batch_kernel, Numba). It is a second implementation of the
+same physics, kept equal to the scalar ones to rounding by test_batch_model.py; the batch closed
+loop (maarco_control.batch) and identification (every window and parameter perturbation at once)
+run on it.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import NamedTuple
 
+import numba
 import numpy as np
+from numpy.typing import NDArray
 
+from maarco_sim.model import batch_kernel as kernel
+from maarco_sim.model.batch_kernel import Col
 from maarco_sim.model.dynamics import VehicleModel
+from maarco_sim.model.hydrostatics import SlicedHull
 from maarco_sim.model.integrator import NonFiniteStateError
 from maarco_sim.model.kinematics import Array, quaternion_from_euler
+from maarco_sim.model.realism import RealismSettings
+from maarco_sim.model.water_ballast import WaterBallastModel
 
 
 class BatchModel:
-    """The dynamics of N parameter sets (one column each)."""
+    """The dynamics of N vehicles (one column each): a parameter set and what of the real vehicle
+    it runs (`realism`, default none: the paper's model). The current is given per step (its
+    fluctuation is stepped by the caller); the sea floor is not in the batch."""
 
-    def __init__(self, models: Sequence[VehicleModel]) -> None:
+    def __init__(self, models: Sequence[VehicleModel], realism: Sequence[RealismSettings] | None = None) -> None:
         if not models:
             raise ValueError("a batch needs at least one model")
         self.models = list(models)
+        self.realism = list(realism) if realism is not None else [RealismSettings()] * len(self.models)
+        if len(self.realism) != len(self.models):
+            raise ValueError(f"{len(self.realism)} realism settings for {len(self.models)} models")
+        if any(r.floor is not None for r in self.realism):
+            raise ValueError("the sea floor is not in the batch simulator (sea_floor_depth must be 0)")
+        hulls = [SlicedHull(m.params, r.surface.slices) if r.surface is not None else None
+                 for m, r in zip(self.models, self.realism, strict=True)]  # fmt: skip
+        self.table = np.array([_row(m, r, hull) for m, r, hull in zip(self.models, self.realism, hulls, strict=True)])
+        self.discs = Discs.of(hulls)
 
         def column(values: Sequence[float]) -> Array:
             return np.array(values, dtype=float)
 
+        # the paper's terms, for the controller's inverse dynamics
         c = [m.coeff for m in self.models]
         self.m = column([x.m_T for x in c])
         self.added = np.array([[x.X_udot, x.Y_vdot, x.Z_wdot, x.K_pdot, x.M_qdot, x.N_rdot] for x in c]).T  # (6, N)
@@ -48,51 +72,44 @@ class BatchModel:
     def __len__(self) -> int:
         return len(self.models)
 
-    def body_acceleration(self, up: Array, nu: Array, u: Array, out: Array | None = None,
-                          current_body: Array | None = None) -> Array:  # fmt: skip
-        """nu_dot (6, N) for world up in body axes e (3, N), nu (6, N), commands u (4, N) [N];
-        written into `out` (6, N) when given. With `current_body` (3, N), the water's velocity in
-        body axes [m/s], the added-mass and drag terms act on the velocity relative to the water and
-        M_A (v_c x w) is added: WaterBallastModel.body_acceleration's form, drums at half fill."""
-        e1, e2, e3 = up
-        uu, vv, ww, pp, qq, rr = nu
-        t_l, t_r, b_l, b_r = u * self.gains if self.any_gains else u
-        m = self.m
-        x_ud, y_vd, z_wd, k_pd, m_qd, n_rd = self.added
-        if current_body is None:
-            ur, vr, wr = uu, vv, ww
-            relative = nu
-        else:
-            cu, cv, cw = current_body
-            ur, vr, wr = uu - cu, vv - cv, ww - cw
-            relative = np.concatenate([[ur, vr, wr], nu[3:]])
-        a1x, a1y, a1z = x_ud * ur, y_vd * vr, z_wd * wr
-        a2x, a2y, a2z = k_pd * pp, m_qd * qq, n_rd * rr
-        ix, iy, iz = self.inertia[0] * pp, self.inertia[1] * qq, self.inertia[2] * rr
-        b_sum = b_l + b_r
-        bz, d = self.bz, self.d
-        drag = (self.quadratic * np.abs(relative) + self.linear) * relative  # -D(nu_r) nu_r, per axis
-        out = np.empty_like(nu) if out is None else out
-        out[0] = t_l + t_r + e1 * b_sum - m * (qq * ww - rr * vv) - (a1y * rr - a1z * qq) + drag[0]
-        out[1] = e2 * b_sum - m * (rr * uu - pp * ww) - (a1z * pp - a1x * rr) + drag[1]
-        out[2] = e3 * b_sum - m * (pp * vv - qq * uu) - (a1x * qq - a1y * pp) + drag[2]
-        out[3] = (
-            d * e3 * (b_l - b_r)
-            - (qq * iz - rr * iy)
-            - (a1y * wr - a1z * vr)
-            - (a2y * rr - a2z * qq)
-            + drag[3]
-            - bz * e2
+    def initial_state(self, etas: Array, nus: Array) -> Array:
+        """(17, N) states from eta (N, 6) [m, rad] and nu (N, 6) [m/s, rad/s]: the drums at their
+        initial fill (half without water ballast), the screws at rest."""
+        etas, nus = np.atleast_2d(etas), np.atleast_2d(nus)
+        quaternions = np.array([quaternion_from_euler(*eta[3:]) for eta in etas])
+        v_cyl = self.table[:, Col.V_CYL]
+        fills = np.array([r.initial_fill if r.water_ballast else (0.5, 0.5) for r in self.realism]).T * v_cyl
+        return np.concatenate([etas[:, :3].T, quaternions.T, nus.T, fills, np.zeros((2, len(self)))])
+
+    def derivative(self, x: Array, u: Array, current: Array | None = None) -> Array:
+        """(15, N) d/dt of the states x (17, N) under the commands u (4, N) [N] and the world
+        current (3, N) [m/s] in odom (none if not given)."""
+        derivatives: Array = kernel.derivatives(
+            self.table, *self.discs.arrays(), _float(x), _float(u), self._current(current)
         )
-        out[4] = -(rr * ix - pp * iz) - (a1z * ur - a1x * wr) - (a2z * pp - a2x * rr) + drag[4] + bz * e1
-        out[5] = (d * (t_r - t_l) + d * e1 * (b_r - b_l) - (pp * iy - qq * ix) - (a1x * vr - a1y * ur)
-                  - (a2x * qq - a2y * pp) + drag[5])  # fmt: skip
-        if current_body is not None:  # + M_A nu_c_dot, nu_c_dot = v_c x w
-            out[0] -= x_ud * (cv * rr - cw * qq)
-            out[1] -= y_vd * (cw * pp - cu * rr)
-            out[2] -= z_wd * (cu * qq - cv * pp)
-        out /= self.mass_diag
-        return out
+        return derivatives
+
+    def step(self, x: Array, u: Array, h: float | Array, current: Array | None = None) -> Array:
+        """One classic RK4 step of h [s] (a number, or one per vehicle) under u (4, N) [N] and the
+        world current (3, N) [m/s] held, the quaternions normalised and the fills kept in the
+        drums; NonFiniteStateError naming the vehicles whose state is not finite."""
+        steps = np.full(len(self), h) if np.ndim(h) == 0 else np.array(h, dtype=float)
+        y, bad = kernel.rk4_steps(self.table, *self.discs.arrays(), _float(x), _float(u), steps, self._current(current),
+                                  numba.get_num_threads())  # fmt: skip
+        if bad.any():
+            raise NonFiniteStateError(f"integration step of {h} s gave a non-finite state for vehicles "
+                                      f"{np.flatnonzero(bad).tolist()}")  # fmt: skip
+        states: Array = y
+        return states
+
+    def applied(self, x: Array, u: Array, current: Array | None = None) -> Array:
+        """(4, N) [N] what the drives apply at the states x (17, N) with the actuators at u (4, N):
+        the screws' thrusts and the drums' static net buoyancy where those are on (Simulator.applied)."""
+        drives: Array = kernel.applied(self.table, _float(x), self._current(current), _float(u))
+        return drives
+
+    def _current(self, current: Array | None) -> Array:
+        return np.zeros((3, len(self))) if current is None else _float(current)
 
     def inverse_dynamics(self, up: Array, nu: Array, nu_r: Array, nu_r_dot: Array) -> Array:
         """tau (6, N) = M nu_r_dot + C(nu) nu_r + D(nu) nu + g(e) [N, N m]: VehicleModel.inverse_dynamics
@@ -119,61 +136,9 @@ class BatchModel:
         tau[4] -= self.bz * e1
         return tau
 
-    def derivative(self, x: Array, u: Array, current: Array | None = None) -> Array:
-        """d/dt of the states x (13, N) = [p, q, nu] under u (4, N) (Integrator.derivative's), and
-        the world current (3, N) [m/s] in odom if given (WaterBallastIntegrator.derivative's)."""
-        _, _, _, qw, qx, qy, qz, vu, vv, vw, wp, wq, wr = x
-        r00 = 1.0 - 2.0 * (qy * qy + qz * qz)
-        r01 = 2.0 * (qx * qy - qw * qz)
-        r02 = 2.0 * (qx * qz + qw * qy)
-        r10 = 2.0 * (qx * qy + qw * qz)
-        r11 = 1.0 - 2.0 * (qx * qx + qz * qz)
-        r12 = 2.0 * (qy * qz - qw * qx)
-        r20 = 2.0 * (qx * qz - qw * qy)
-        r21 = 2.0 * (qy * qz + qw * qx)
-        r22 = 1.0 - 2.0 * (qx * qx + qy * qy)
-        out = np.empty_like(x)
-        out[0] = r00 * vu + r01 * vv + r02 * vw
-        out[1] = r10 * vu + r11 * vv + r12 * vw
-        out[2] = r20 * vu + r21 * vv + r22 * vw
-        out[3] = 0.5 * (-qx * wp - qy * wq - qz * wr)
-        out[4] = 0.5 * (qw * wp + qy * wr - qz * wq)
-        out[5] = 0.5 * (qw * wq - qx * wr + qz * wp)
-        out[6] = 0.5 * (qw * wr + qx * wq - qy * wp)
-        current_body = None
-        if current is not None:
-            cx, cy, cz = current
-            current_body = np.array([r00 * cx + r10 * cy + r20 * cz, r01 * cx + r11 * cy + r21 * cz,
-                                     r02 * cx + r12 * cy + r22 * cz])  # fmt: skip
-        self.body_acceleration((r20, r21, r22), x[7:13], u, out[7:13], current_body)  # type: ignore[arg-type]
-        return out
-
-    def step(self, x: Array, u: Array, h: float, current: Array | None = None) -> Array:
-        """One classic RK4 step of h [s] under u (and the world current, if any) held, the
-        quaternions normalised; NonFiniteStateError naming the vehicles whose state is not finite."""
-        k1 = self.derivative(x, u, current)
-        k2 = self.derivative(x + 0.5 * h * k1, u, current)
-        k3 = self.derivative(x + 0.5 * h * k2, u, current)
-        k4 = self.derivative(x + h * k3, u, current)
-        y = x + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
-        norm = np.sqrt(np.sum(y[3:7] ** 2, axis=0))
-        bad = ~np.isfinite(norm + y.sum(axis=0)) | (norm == 0.0)
-        if bad.any():
-            raise NonFiniteStateError(f"integration step of {h} s gave a non-finite state for vehicles "
-                                      f"{np.flatnonzero(bad).tolist()}")  # fmt: skip
-        y[3:7] /= norm
-        return y
-
-    @staticmethod
-    def initial_state(etas: Array, nus: Array) -> Array:
-        """(13, N) states from eta (N, 6) [m, rad] and nu (N, 6) [m/s, rad/s]."""
-        etas, nus = np.atleast_2d(etas), np.atleast_2d(nus)
-        quaternions = np.array([quaternion_from_euler(*eta[3:]) for eta in etas])
-        return np.concatenate([etas[:, :3].T, quaternions.T, nus.T])
-
     @staticmethod
     def etas(x: Array) -> Array:
-        """(6, N) [x, y, z, roll, pitch, yaw] of the states x (13, N) (ZYX Euler, as
+        """(6, N) [x, y, z, roll, pitch, yaw] of the states x (13 or 17, N) (ZYX Euler, as
         kinematics.euler_from_quaternion)."""
         return np.concatenate([x[:3], euler_angles(x[3:7])])
 
@@ -186,3 +151,66 @@ def euler_angles(q: Array) -> Array:
         np.arcsin(np.clip(2.0 * (w * y - z * x), -1.0, 1.0)),
         np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)),
     ])  # fmt: skip
+
+
+def _float(a: Array) -> Array:
+    return np.ascontiguousarray(a, dtype=float)
+
+
+def _row(model: VehicleModel, realism: RealismSettings, hull: SlicedHull | None) -> Array:
+    """One vehicle's row of the kernel's table (batch_kernel.Col), every figure from the scalar
+    model's own derivation (WaterBallastModel, SlicedHull, ScrewDrives)."""
+    plant = WaterBallastModel(model, realism.pumps, realism.water_ballast, realism.surface, realism.screws)
+    p, c = model.params, model.coeff
+    row = np.zeros(Col.COUNT)
+    row[Col.M_T], row[Col.BUOYANCY], row[Col.RHO], row[Col.G], row[Col.D] = c.m_T, c.weight, p.rho, p.g, p.d_hd
+    # the paper's hull is neutral as given; the real vehicle's weight is its mass's
+    row[Col.WEIGHT] = c.m_T * p.g if realism.active else c.weight
+    row[Col.Z_B], row[Col.V_CYL], row[Col.DRIVES_MASS] = p.z_b, plant.v_cyl, 2.0 * p.m_hd
+    row[Col.CONSOLE_IXX : Col.CONSOLE_IZZ + 1] = plant.console_inertia
+    row[Col.DRIVE_IX_PER_KG : Col.DRIVE_IZ_PER_KG + 1] = plant._drive_inertia_per_kg
+    row[Col.ADDED : Col.ADDED + 6] = [-c.X_udot, -c.Y_vdot, -c.Z_wdot, -c.K_pdot, -c.M_qdot, -c.N_rdot]
+    row[Col.QUADRATIC : Col.QUADRATIC + 6] = model._quadratic_drag
+    row[Col.LINEAR : Col.LINEAR + 6] = model._linear_drag
+    row[Col.CONSOLE_ADDED : Col.CONSOLE_ADDED + 6] = plant.console_hydro.added_mass
+    row[Col.DRIVE_ADDED : Col.DRIVE_ADDED + 6] = plant.drive_hydro.added_mass
+    row[Col.CONSOLE_QUADRATIC : Col.CONSOLE_QUADRATIC + 6] = plant.console_hydro.quadratic_drag
+    row[Col.DRIVE_QUADRATIC : Col.DRIVE_QUADRATIC + 6] = plant.drive_hydro.quadratic_drag
+    row[Col.GAINS : Col.GAINS + 4] = model.gains or (1.0, 1.0, 1.0, 1.0)
+    row[Col.WATER] = realism.water_ballast
+    row[Col.FILL_TIME_CONSTANT], row[Col.PUMP_FLOW_MAX] = realism.pumps.fill_time_constant, realism.pumps.pump_flow_max
+    if hull is not None and realism.surface is not None:
+        row[Col.SURFACE], row[Col.SURFACE_Z], row[Col.REACH] = 1.0, realism.surface.surface_z, hull.reach
+        row[Col.CONSOLE_VOLUME : Col.DRIVE_RIGHT_VOLUME + 1] = hull.body_volumes
+        row[Col.HULL_VOLUME] = hull.total_volume
+    if plant.screws is not None:
+        screws = plant.screws
+        row[Col.SCREWS], row[Col.K_T], row[Col.K_Q] = 1.0, screws.k_t, screws.k_q
+        row[Col.LEAD], row[Col.N_MAX] = screws.settings.lead, screws.settings.n_max
+        row[Col.MOTOR_TIME_CONSTANT] = screws.settings.motor_time_constant
+    return row
+
+
+class Discs(NamedTuple):
+    """Each vehicle's hydrostatic discs (SlicedHull), padded to the most with discs of no length."""
+
+    centres: Array  # (N, D, 3) in base_link [m]
+    radii: Array  # (N, D) [m]
+    lengths: Array  # (N, D) [m]
+    bodies: NDArray[np.int64]  # (N, D): 0 the console, 1 the left drive, 2 the right
+
+    def arrays(self) -> tuple[Array, Array, Array, Array]:
+        return self.centres, self.radii, self.lengths, self.bodies  # type: ignore[return-value]
+
+    @classmethod
+    def of(cls, hulls: Sequence[SlicedHull | None]) -> Discs:
+        n, most = len(hulls), max((len(h.radii) for h in hulls if h is not None), default=0)
+        discs = cls(
+            np.zeros((n, most, 3)), np.ones((n, most)), np.zeros((n, most)), np.zeros((n, most), dtype=np.int64)
+        )
+        for j, hull in enumerate(hulls):
+            if hull is not None:
+                k = len(hull.radii)
+                discs.centres[j, :k], discs.radii[j, :k] = hull.centres, hull.radii
+                discs.lengths[j, :k], discs.bodies[j, :k] = hull.lengths, hull.bodies
+        return discs

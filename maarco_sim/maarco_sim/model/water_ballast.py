@@ -270,7 +270,7 @@ class WaterBallastModel:
         if not self.water:
             b_sum = b_l + b_r
             fx, fy, fz = fx + e1 * b_sum, e2 * b_sum, e3 * b_sum
-            mx, mz = d * e3 * (b_l - b_r), mz + d * e1 * (b_r - b_l)
+            mx, mz = mx + d * e3 * (b_l - b_r), mz + d * e1 * (b_r - b_l)
         for side, rate in ((1.0, rates[0]), (-1.0, rates[1])):
             if rate > 0.0:  # intake: F = -rho Vdot (v_r + w x r_i) at r_i = (0, side d, 0)
                 k = -rho * rate

@@ -1,0 +1,434 @@
+"""The real vehicle's equation of motion for one column of a batch, compiled with Numba (ROS-free).
+
+The same equations, in the same order, as the scalar `WaterBallastModel.body_acceleration` and
+`WaterBallastIntegrator` (maarco_sim.model.water_ballast), the sliced hydrostatics of
+`SlicedHull.immersion` (.hydrostatics) and the screws of `ScrewDrives` (.screw_drives): at half
+fill, in still water and deep, they are the paper's model. `batch.BatchModel` builds the tables
+these read and is the interface; test_batch_model.py holds them to the scalar forms to rounding.
+
+A vehicle's figures are one row of `table` (N, len(Col)); its hull's discs are rows of the
+(N, D) disc arrays (zero-length discs pad a vehicle with fewer). The state of column j is
+x[:, j] = [p (3), q (4), nu (6), V_L, V_R, n_L, n_R]: position in odom [m], the body-to-odom
+quaternion, body velocities [m/s, rad/s], the drums' water [m^3] and the screws' rates [rev/s].
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+
+from maarco_sim.model.compiled import compiled
+from maarco_sim.model.kinematics import Array
+
+Flags = NDArray[np.bool_]
+Immersion = tuple[float, float, float, float, float, float, float, bool, bool]  # see _immersion
+STATE_ROWS = 17  # p, q, nu, V_L, V_R, n_L, n_R
+DERIVATIVE_ROWS = 15  # the screws' rates are stepped after RK4, exactly (ScrewDrives.step)
+
+
+class Col(enum.IntEnum):
+    """The columns of a vehicle's row of the table."""
+
+    M_T = 0  # mass at half fill [kg]
+    BUOYANCY = 1  # B [N]
+    WEIGHT = 2  # the weight at half fill [N]: B in the paper's model, m_T g in the real vehicle's
+    RHO = 3  # [kg/m^3]
+    G = 4  # [m/s^2]
+    D = 5  # d_hd [m]
+    Z_B = 6  # [m]
+    V_CYL = 7  # a drum's volume [m^3]
+    DRIVES_MASS = 8  # both drives at half fill [kg]
+    CONSOLE_IXX = 9  # [kg m^2]
+    CONSOLE_IYY = 10
+    CONSOLE_IZZ = 11
+    DRIVE_IX_PER_KG = 12  # a drive's inertia about the origin per kg of it [m^2]
+    DRIVE_IY_PER_KG = 13
+    DRIVE_IZ_PER_KG = 14
+    ADDED = 15  # 6: -X_udot ... -N_rdot [kg, kg m^2]
+    QUADRATIC = 21  # 6: X_uu ... N_rr [kg/m, kg m^2]
+    LINEAR = 27  # 6: the linear damping [N s/m, N m s/rad]
+    CONSOLE_ADDED = 33  # 6: the console's share of the added mass (Fossen's signs)
+    DRIVE_ADDED = 39  # 6: one drive's
+    CONSOLE_QUADRATIC = 45  # 6: the console's share of the quadratic drag
+    DRIVE_QUADRATIC = 51  # 6: one drive's
+    GAINS = 57  # 4: force produced per newton commanded [T_L, T_R, b_L, b_R]
+    WATER = 61  # the ballast is water in the drums (1) or the ideal force (0)
+    FILL_TIME_CONSTANT = 62  # tau_fill [s]
+    PUMP_FLOW_MAX = 63  # Q_max [m^3/s]
+    SURFACE = 64  # (1) the sliced hydrostatics near the surface
+    SURFACE_Z = 65  # [m] in odom
+    REACH = 66  # no hull point is further from the origin [m]
+    CONSOLE_VOLUME = 67  # the sliced bodies' volumes [m^3]
+    DRIVE_LEFT_VOLUME = 68
+    DRIVE_RIGHT_VOLUME = 69
+    HULL_VOLUME = 70
+    SCREWS = 71  # (1) thrust from the screws' rotation
+    K_T = 72  # [N s^2]
+    K_Q = 73  # [N m s^2]
+    LEAD = 74  # [m/rev]
+    N_MAX = 75  # [rev/s]
+    MOTOR_TIME_CONSTANT = 76  # [s]
+    COUNT = 77
+
+
+@compiled()
+def _immersion(v: Array, centres: Array, radii: Array, lengths: Array, bodies: Array, height: float,
+               e1: float, e2: float, e3: float) -> Immersion:  # fmt: skip
+    """SlicedHull.immersion: (console, left, right fractions, volume fraction, centre x, y, z of
+    buoyancy in base_link [m], left and right drive centres wet)."""
+    depth_of_origin = v[Col.SURFACE_Z] - height
+    z_b = v[Col.Z_B]
+    if depth_of_origin >= v[Col.REACH]:
+        return 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, z_b, True, True
+    if depth_of_origin <= -v[Col.REACH]:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, z_b, False, False
+    s = math.hypot(e2, e3)
+    console = left = right = 0.0  # the bodies' immersed volumes [m^3]
+    immersed = cx = cy = cz = xi_volume = 0.0
+    for k in range(len(radii)):
+        c0, c1, c2 = centres[k, 0], centres[k, 1], centres[k, 2]
+        depth = depth_of_origin - (c0 * e1 + c1 * e2 + c2 * e3)
+        r = radii[k]
+        if s < 1e-9:  # standing on end: each disc is wholly wet or dry
+            area = math.pi * r * r if depth > 0.0 else 0.0
+        else:
+            delta = min(max(depth / s, -r), r)
+            root = math.sqrt(max(r * r - delta * delta, 0.0))
+            area = r * r * math.acos(-delta / r) + delta * root
+            xi_volume += -2.0 / 3.0 * root**3 * lengths[k]
+        volume = area * lengths[k]
+        if bodies[k] == 0:
+            console += volume
+        elif bodies[k] == 1:
+            left += volume
+        else:
+            right += volume
+        immersed += volume
+        cx += volume * c0
+        cy += volume * c1
+        cz += volume * c2
+    if immersed <= 0.0:
+        bx, by, bz = 0.0, 0.0, z_b
+    else:
+        lift = xi_volume / s if s >= 1e-9 else 0.0  # along the discs' in-plane up, (0, e2, e3) / s
+        bx, by, bz = cx / immersed, (cy + lift * e2) / immersed, (cz + lift * e3) / immersed
+    d = v[Col.D]
+    wet_left = depth_of_origin - (d * e2 + z_b * e3) > 0.0
+    wet_right = depth_of_origin - (-d * e2 + z_b * e3) > 0.0
+    f_cc, f_l, f_r = console / v[Col.CONSOLE_VOLUME], left / v[Col.DRIVE_LEFT_VOLUME], right / v[Col.DRIVE_RIGHT_VOLUME]
+    return f_cc, f_l, f_r, immersed / v[Col.HULL_VOLUME], bx, by, bz, wet_left, wet_right
+
+
+@compiled()
+def _screw_thrust(v: Array, n: float, axial_speed: float) -> float:
+    """ScrewDrives.thrust: T [N] at rate n [rev/s] and axial speed through the water [m/s]."""
+    thrust: float = v[Col.K_T] * abs(n) * (n - axial_speed / v[Col.LEAD])
+    return thrust
+
+
+@compiled()
+def _screw_set_point(v: Array, thrust: float, axial_speed: float) -> float:
+    """ScrewDrives.set_point: the rate [rev/s] giving `thrust` [N] at the axial speed, nearest slip-free."""
+    slip_free = axial_speed / v[Col.LEAD]
+    tau = thrust / v[Col.K_T]
+    best, found = 0.0, False
+    for sign in (1.0, -1.0):  # the branch n >= 0 (n^2 - s n = tau) or n < 0 (-n^2 + s n = tau)
+        discriminant = slip_free * slip_free + sign * 4.0 * tau
+        if discriminant >= 0.0:
+            root = math.sqrt(discriminant)
+            for n in (0.5 * (slip_free + root), 0.5 * (slip_free - root)):
+                if (n >= 0.0) == (sign > 0.0) and (not found or abs(n - slip_free) < abs(best - slip_free)):
+                    best, found = n, True
+    n_max: float = v[Col.N_MAX]
+    return min(max(best, -n_max), n_max)
+
+
+@compiled(inline=True)
+def _derivative(v: Array, centres: Array, radii: Array, lengths: Array, bodies: Array, x: Array, u: Array,
+                c0: float, c1: float, c2: float, out: Array, hydro: Array) -> None:  # fmt: skip
+    """WaterBallastIntegrator.derivative and WaterBallastModel.body_acceleration of one vehicle:
+    d/dt of x[:15] into out[:15], for the inputs u (4) [N] as produced (gains applied) and the
+    world current (c0, c1, c2) [m/s] in odom; a vehicle's row of each table; `hydro` (18) is scratch space."""
+    qw, qx, qy, qz = x[3], x[4], x[5], x[6]
+    uu, vv, ww, pp, qq, rr = x[7], x[8], x[9], x[10], x[11], x[12]
+    fill_l, fill_r = x[13], x[14]
+    r00 = 1.0 - 2.0 * (qy * qy + qz * qz)
+    r01 = 2.0 * (qx * qy - qw * qz)
+    r02 = 2.0 * (qx * qz + qw * qy)
+    r10 = 2.0 * (qx * qy + qw * qz)
+    r11 = 1.0 - 2.0 * (qx * qx + qz * qz)
+    r12 = 2.0 * (qy * qz - qw * qx)
+    r20 = 2.0 * (qx * qz - qw * qy)
+    r21 = 2.0 * (qy * qz + qw * qx)
+    r22 = 1.0 - 2.0 * (qx * qx + qy * qy)
+    e1, e2, e3 = r20, r21, r22  # world up in body axes
+    surface = v[Col.SURFACE] != 0.0
+    submerged = True
+    f_cc = f_l = f_r = volume_fraction = 1.0
+    bx, by, bz = 0.0, 0.0, v[Col.Z_B]
+    wet_l = wet_r = True
+    if surface:
+        f_cc, f_l, f_r, volume_fraction, bx, by, bz, wet_l, wet_r = _immersion(v, centres, radii, lengths, bodies,
+                                                                               x[2], e1, e2, e3)  # fmt: skip
+        submerged = f_cc == 1.0 and f_l == 1.0 and f_r == 1.0
+    # the pumps: first order toward the fill of the commanded net buoyancy, within the drum
+    rho, g, d, v_cyl = v[Col.RHO], v[Col.G], v[Col.D], v[Col.V_CYL]
+    water = v[Col.WATER] != 0.0
+    rate_l = rate_r = 0.0
+    if water:
+        q_max = v[Col.PUMP_FLOW_MAX]
+        for i in range(2):
+            fill = fill_l if i == 0 else fill_r
+            target = min(max(0.5 * v_cyl - u[2 + i] / (rho * g), 0.0), v_cyl)
+            rate = min(max((target - fill) / v[Col.FILL_TIME_CONSTANT], -q_max), q_max)
+            if surface and not (wet_l if i == 0 else wet_r):
+                rate = min(rate, 0.0)  # a drive floods only while under water; it can always pump out
+            if (fill <= 0.0 and rate < 0.0) or (fill >= v_cyl and rate > 0.0):
+                rate = 0.0
+            if i == 0:
+                rate_l = rate
+            else:
+                rate_r = rate
+    cu = r00 * c0 + r10 * c1 + r20 * c2  # the current in body axes
+    cv = r01 * c0 + r11 * c1 + r21 * c2
+    cw = r02 * c0 + r12 * c1 + r22 * c2
+    ur, vr, wr = uu - cu, vv - cv, ww - cw  # relative to the water
+    dm_l, dm_r = rho * (fill_l - 0.5 * v_cyl), rho * (fill_r - 0.5 * v_cyl)
+    m = v[Col.M_T] + dm_l + dm_r
+    my = d * (dm_l - dm_r)  # m y_g
+    drives_mass = v[Col.DRIVES_MASS] + dm_l + dm_r
+    i_x = v[Col.CONSOLE_IXX] + drives_mass * v[Col.DRIVE_IX_PER_KG]
+    i_y = v[Col.CONSOLE_IYY] + drives_mass * v[Col.DRIVE_IY_PER_KG]
+    i_z = v[Col.CONSOLE_IZZ] + drives_mass * v[Col.DRIVE_IZ_PER_KG]
+    buoyancy = v[Col.BUOYANCY]
+    t_l, t_r, b_l, b_r = u[0], u[1], u[2], u[3]
+    # hydro: the added mass [0:6], the quadratic [6:12] and the linear drag [12:18]
+    if submerged:
+        for i in range(6):
+            hydro[i], hydro[6 + i], hydro[12 + i] = (
+                v[Col.ADDED + i],
+                v[Col.QUADRATIC + i],
+                v[Col.LINEAR + i],
+            )
+    else:  # each body's share scales with its immersion
+        f_hd = f_l + f_r
+        for i in range(6):
+            hydro[i] = -(f_cc * v[Col.CONSOLE_ADDED + i] + f_hd * v[Col.DRIVE_ADDED + i])
+            hydro[6 + i] = f_cc * v[Col.CONSOLE_QUADRATIC + i] + f_hd * v[Col.DRIVE_QUADRATIC + i]
+            hydro[12 + i] = volume_fraction * v[Col.LINEAR + i]
+        buoyancy *= volume_fraction
+        if v[Col.SCREWS] == 0.0:
+            t_l, t_r = t_l * f_l, t_r * f_r  # a screw in air gives no thrust
+    xa, ya, za, ka, ma, na = hydro[0], hydro[1], hydro[2], hydro[3], hydro[4], hydro[5]
+    screw_torque = 0.0
+    if v[Col.SCREWS] != 0.0:  # thrust and reaction torque from the screws' rotation and slip
+        n_l, n_r = x[15], x[16]
+        axial_l, axial_r = ur - rr * d, ur + rr * d
+        slip_l, slip_r = n_l - axial_l / v[Col.LEAD], n_r - axial_r / v[Col.LEAD]
+        t_l, t_r = v[Col.K_T] * abs(n_l) * slip_l, v[Col.K_T] * abs(n_r) * slip_r
+        q_l, q_r = v[Col.K_Q] * abs(n_l) * slip_l, -v[Col.K_Q] * abs(n_r) * slip_r
+        if not submerged:
+            t_l, t_r, q_l, q_r = t_l * f_l, t_r * f_r, q_l * f_l, q_r * f_r
+        screw_torque = q_l + q_r
+    # tau: thrusts along x at (0, +-d, 0), the ideal ballast along world up
+    fx, fy, fz = t_l + t_r, 0.0, 0.0
+    mx, m_y, mz = screw_torque, 0.0, d * (t_r - t_l)
+    if not water:
+        b_sum = b_l + b_r
+        fx, fy, fz = fx + e1 * b_sum, e2 * b_sum, e3 * b_sum
+        mx, mz = mx + d * e3 * (b_l - b_r), mz + d * e1 * (b_r - b_l)
+    for side, rate in ((1.0, rate_l), (-1.0, rate_r)):
+        if rate > 0.0:  # intake: F = -rho Vdot (v_r + w x r_i) at r_i = (0, side d, 0)
+            k = -rho * rate
+            gx, gy, gz = k * (ur - rr * side * d), k * vr, k * (wr + pp * side * d)
+            fx, fy, fz = fx + gx, fy + gy, fz + gz
+            mx, mz = mx + side * d * gz, mz - side * d * gx
+    # - C_RB(nu) nu
+    wxv0, wxv1, wxv2 = qq * ww - rr * vv, rr * uu - pp * ww, pp * vv - qq * uu
+    rgxw0, rgxw2 = my * rr / m, -my * pp / m
+    fx += -m * wxv0 + m * (qq * rgxw2 - rr * 0.0)
+    fy += -m * wxv1 + m * (rr * rgxw0 - pp * rgxw2)
+    fz += -m * wxv2 + m * (pp * 0.0 - qq * rgxw0)
+    mx += -my * wxv2 - (qq * i_z * rr - rr * i_y * qq)
+    m_y += -(rr * i_x * pp - pp * i_z * rr)
+    mz += my * wxv0 - (pp * i_y * qq - qq * i_x * pp)
+    # - C_A(nu_r) nu_r
+    a10, a11, a12 = xa * ur, ya * vr, za * wr
+    a20, a21, a22 = ka * pp, ma * qq, na * rr
+    fx -= qq * a12 - rr * a11
+    fy -= rr * a10 - pp * a12
+    fz -= pp * a11 - qq * a10
+    mx -= (vr * a12 - wr * a11) + (qq * a22 - rr * a21)
+    m_y -= (wr * a10 - ur * a12) + (rr * a20 - pp * a22)
+    mz -= (ur * a11 - vr * a10) + (pp * a21 - qq * a20)
+    # - D(nu_r) nu_r
+    fx += (hydro[6] * abs(ur) + hydro[12]) * ur
+    fy += (hydro[7] * abs(vr) + hydro[13]) * vr
+    fz += (hydro[8] * abs(wr) + hydro[14]) * wr
+    mx += (hydro[9] * abs(pp) + hydro[15]) * pp
+    m_y += (hydro[10] * abs(qq) + hydro[16]) * qq
+    mz += (hydro[11] * abs(rr) + hydro[17]) * rr
+    # - g(eta): (B - W) e; -W r_g x e + B r_b x e
+    weight = v[Col.WEIGHT] + g * (dm_l + dm_r)
+    fx += (buoyancy - weight) * e1
+    fy += (buoyancy - weight) * e2
+    fz += (buoyancy - weight) * e3
+    mx += -g * my * e3 + buoyancy * (by * e3 - bz * e2)
+    m_y += buoyancy * (bz * e1 - bx * e3)
+    mz += g * my * e1 + buoyancy * (bx * e2 - by * e1)
+    # + M_A nu_c_dot, nu_c_dot = v_c x w
+    fx += xa * (cv * rr - cw * qq)
+    fy += ya * (cw * pp - cu * rr)
+    fz += za * (cu * qq - cv * pp)
+    # M nu_dot = f: (u, r) and (w, p) coupled by m y_g, v and q alone
+    m00, m55, m22, m33 = m + xa, i_z + na, m + za, i_x + ka
+    det_ur = m00 * m55 - my * my
+    det_wp = m22 * m33 - my * my
+    out[0] = r00 * uu + r01 * vv + r02 * ww
+    out[1] = r10 * uu + r11 * vv + r12 * ww
+    out[2] = r20 * uu + r21 * vv + r22 * ww
+    out[3] = 0.5 * (-qx * pp - qy * qq - qz * rr)
+    out[4] = 0.5 * (qw * pp + qy * rr - qz * qq)
+    out[5] = 0.5 * (qw * qq - qx * rr + qz * pp)
+    out[6] = 0.5 * (qw * rr + qx * qq - qy * pp)
+    out[7] = (m55 * fx + my * mz) / det_ur
+    out[8] = fy / (m + ya)
+    out[9] = (m33 * fz - my * mx) / det_wp
+    out[10] = (m22 * mx - my * fz) / det_wp
+    out[11] = m_y / (i_y + ma)
+    out[12] = (m00 * mz + my * fx) / det_ur
+    out[13] = rate_l
+    out[14] = rate_r
+
+
+@compiled()
+def derivatives(table: Array, centres: Array, radii: Array, lengths: Array, bodies: Array, x: Array, u: Array,
+                current: Array) -> Array:  # fmt: skip
+    """(15, N) d/dt of the states x (17, N) under the commands u (4, N) [N] (the gains applied
+    here) and the world current (3, N) [m/s]."""
+    n = x.shape[1]
+    out = np.empty((DERIVATIVE_ROWS, n))
+    xj, uj, dx, hydro = np.empty(STATE_ROWS), np.empty(4), np.empty(DERIVATIVE_ROWS), np.empty(18)
+    for j in range(n):
+        for i in range(STATE_ROWS):
+            xj[i] = x[i, j]
+        for i in range(4):
+            uj[i] = u[i, j] * table[j, Col.GAINS + i]
+        _derivative(
+            table[j],
+            centres[j],
+            radii[j],
+            lengths[j],
+            bodies[j],
+            xj,
+            uj,
+            current[0, j],
+            current[1, j],
+            current[2, j],
+            dx,
+            hydro,
+        )
+        for i in range(DERIVATIVE_ROWS):
+            out[i, j] = dx[i]
+    return out
+
+
+@compiled(parallel=True)
+def rk4_steps(table: Array, centres: Array, radii: Array, lengths: Array, bodies: Array, x: Array, u: Array,
+              h: Array, current: Array, threads: int) -> tuple[Array, Flags]:  # fmt: skip
+    """One RK4 step of h[j] [s] of every column of x (17, N) under u (4, N) [N] and the world
+    current (3, N) [m/s] held: the quaternion normalised, the fills kept within the drums, then
+    the screws' motors stepped toward their set-points exactly (as Simulator._realistic_step).
+    Returns (the new states, which vehicles' steps were not finite; their states are left as
+    they were). The columns are shared out over `threads` of Numba's threads."""
+    n = x.shape[1]
+    y = np.empty_like(x)
+    bad = np.zeros(n, dtype=np.bool_)
+    threads = max(1, min(threads, n))
+    for t in numba.prange(threads):
+        _rk4_columns(table, centres, radii, lengths, bodies, x, u, h, current, t * n // threads,
+                     (t + 1) * n // threads, y, bad)  # fmt: skip
+    return y, bad
+
+
+@compiled()
+def _rk4_columns(table: Array, centres: Array, radii: Array, lengths: Array, bodies: Array, x: Array, u: Array,
+                 h: Array, current: Array, first: int, end: int, y: Array, bad: Flags) -> None:  # fmt: skip
+    """rk4_steps of the columns first to end - 1, into y and bad."""
+    x0, xs, uj, hydro = np.empty(STATE_ROWS), np.empty(STATE_ROWS), np.empty(4), np.empty(18)
+    k1, k2, k3, k4 = (np.empty(DERIVATIVE_ROWS), np.empty(DERIVATIVE_ROWS), np.empty(DERIVATIVE_ROWS),
+                      np.empty(DERIVATIVE_ROWS))  # fmt: skip
+    for j in range(first, end):
+        v, c, r, ln, b = table[j], centres[j], radii[j], lengths[j], bodies[j]
+        c0, c1, c2 = current[0, j], current[1, j], current[2, j]
+        hj = h[j]
+        for i in range(STATE_ROWS):
+            x0[i] = xs[i] = x[i, j]
+        for i in range(4):
+            uj[i] = u[i, j] * v[Col.GAINS + i]
+        _derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k1, hydro)
+        for i in range(DERIVATIVE_ROWS):
+            xs[i] = x0[i] + 0.5 * hj * k1[i]
+        _derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k2, hydro)
+        for i in range(DERIVATIVE_ROWS):
+            xs[i] = x0[i] + 0.5 * hj * k2[i]
+        _derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k3, hydro)
+        for i in range(DERIVATIVE_ROWS):
+            xs[i] = x0[i] + hj * k3[i]
+        _derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k4, hydro)
+        h6 = hj / 6.0
+        total = 0.0
+        for i in range(DERIVATIVE_ROWS):
+            xs[i] = x0[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
+            total += xs[i]
+        norm = math.sqrt(xs[3] * xs[3] + xs[4] * xs[4] + xs[5] * xs[5] + xs[6] * xs[6])
+        if not math.isfinite(norm + total) or norm == 0.0:
+            bad[j] = True
+            for i in range(STATE_ROWS):
+                y[i, j] = x0[i]
+            continue
+        for i in range(3, 7):
+            xs[i] /= norm
+        v_cyl = v[Col.V_CYL]
+        xs[13], xs[14] = min(max(xs[13], 0.0), v_cyl), min(max(xs[14], 0.0), v_cyl)
+        if v[Col.SCREWS] != 0.0:  # the motors toward the set-points of the (unscaled) thrusts
+            axial_l, axial_r = _axial_speeds(v, x0, c0, c1, c2)
+            decay = math.exp(-hj / v[Col.MOTOR_TIME_CONSTANT])
+            target = _screw_set_point(v, u[0, j], axial_l)
+            xs[15] = target + (x0[15] - target) * decay
+            target = _screw_set_point(v, u[1, j], axial_r)
+            xs[16] = target + (x0[16] - target) * decay
+        for i in range(STATE_ROWS):
+            y[i, j] = xs[i]
+
+
+@compiled(inline=True)
+def _axial_speeds(v: Array, x: Array, c0: float, c1: float, c2: float) -> tuple[float, float]:
+    """WaterBallastIntegrator.axial_speeds: each drive centre's surge through the water [m/s]."""
+    qw, qx, qy, qz = x[3], x[4], x[5], x[6]
+    current_x = (1.0 - 2.0 * (qy * qy + qz * qz)) * c0 + 2.0 * (qx * qy + qw * qz) * c1 + 2.0 * (qx * qz - qw * qy) * c2
+    surge, yaw_rate, d = x[7] - current_x, x[12], v[Col.D]
+    return surge - yaw_rate * d, surge + yaw_rate * d
+
+
+@compiled()
+def applied(table: Array, x: Array, current: Array, u: Array) -> Array:
+    """(4, N) [N] what the drives apply at the states x under the held inputs u (4, N) as the
+    actuators give them (Simulator.applied): the screws' thrusts at their rates and the drums'
+    static net buoyancy -rho g (V_i - V_cyl / 2) where those are on, else u."""
+    n = x.shape[1]
+    out = u.copy()
+    for j in range(n):
+        v = table[j]
+        if v[Col.SCREWS] != 0.0:
+            axial_l, axial_r = _axial_speeds(v, x[:, j], current[0, j], current[1, j], current[2, j])
+            out[0, j] = _screw_thrust(v, x[15, j], axial_l)
+            out[1, j] = _screw_thrust(v, x[16, j], axial_r)
+        if v[Col.WATER] != 0.0:
+            for i in range(2):
+                out[2 + i, j] = -v[Col.G] * (v[Col.RHO] * (x[13 + i, j] - 0.5 * v[Col.V_CYL]))
+    return out

@@ -1,0 +1,27 @@
+"""Numba's njit with the options every batch kernel uses, typed as the function it compiles.
+
+The kernels (maarco_sim.model.batch_kernel, maarco_control.batch_kernel) are cached on disk beside
+their modules (__pycache__), compiled once per machine and Python; they release the GIL and
+divide by zero as numpy does (inf or nan, caught by the non-finite checks), never raising.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, TypeVar, cast
+
+import numba
+
+Function = TypeVar("Function", bound=Callable[..., Any])
+
+
+def compiled(inline: bool = False, parallel: bool = False) -> Callable[[Function], Function]:
+    """numba.njit(cache, nogil, numpy's error model); `inline` into the callers (the per-vehicle
+    pieces), `parallel` for the functions that share columns out over threads (numba.prange)."""
+
+    def wrap(function: Function) -> Function:
+        jit = numba.njit(cache=True, nogil=True, error_model="numpy", inline="always" if inline else "never",
+                         parallel=parallel)  # fmt: skip
+        return cast(Function, jit(function))
+
+    return wrap
