@@ -87,3 +87,30 @@ def test_a_current_per_vehicle_is_the_real_vehicles_model_at_half_fill() -> None
                               realism=config.realism)  # fmt: skip
         np.testing.assert_allclose(result.etas[:, :, j], log.etas(), rtol=0, atol=1e-9)
     assert result.scores["pos_max_m"][0] > 2 * result.scores["pos_max_m"][3]  # a cross current pushes it off
+
+
+def test_the_real_vehicle_in_the_batch_is_each_single_realistic_run() -> None:
+    """The realistic preset (water ballast, the surface, the screws) through the sweep's rows: the
+    dive from floating through the surface and back, with a pump, a screw and a drag changed, and
+    one without screws in a current; the poses and what the drives applied, against single runs."""
+    from maarco_control.sweep import vehicle_config
+
+    scenario = SCENARIOS["dive-and-surface"]
+    rows = [{"run": 0, "scenario": scenario.name},
+            {"run": 1, "scenario": scenario.name, "sim.pump_flow_max": 3e-5, "sim.screw_lead": 0.12, "plant.c_dn": 1.2},
+            {"run": 2, "scenario": scenario.name, "sim.screw_drives": False, "current.x": 0.05}]  # fmt: skip
+    configs = [vehicle_config(row) for row in rows]
+    assert all(c.realism.water_ballast and c.realism.surface is not None for c in configs)
+    result = run_batch(scenario, configs, keep_trajectories=True)
+    assert result.etas is not None and result.applied is not None
+    for j, config in enumerate(configs):
+        assert config.controller is not None
+        applied: list[list[float]] = []
+        log = run_closed_loop(scenario, VehicleModel(config.plant),
+                              Tracker(VehicleModel(config.controller), config.lambda_gain, config.k_gain),
+                              actuator_dynamics=config.actuator_dynamics, realism=config.realism,
+                              on_step=lambda sim, _, seen=applied: seen.append(sim.applied))  # fmt: skip
+        np.testing.assert_allclose(result.etas[:, :, j], log.etas(), rtol=0, atol=1e-9)
+        np.testing.assert_allclose(result.applied[:, :, j], applied, rtol=0, atol=1e-9)
+    assert result.scores["pos_max_m"][1] > 3 * result.scores["pos_max_m"][0]  # the slow pump lags the dive
+    assert np.ptp(result.applied[:, 2:, 0]) > 1.0  # the drums flooded and drained: the ballast moved

@@ -51,7 +51,9 @@ def test_seeded_sampling_is_reproducible_and_the_seed_changes_it() -> None:
         ("parameters:\n  plant.z_b: {loguniform: [0, 0.02]}\n", "loguniform needs 0 < low < high"),
         ("parameters:\n  plant.c_dn: {beta: [1, 2]}\n", "expected one of {uniform, normal"),
         ("scenario: nowhere\n", "unknown scenario 'nowhere'"),
-        ("scenario: dive-and-surface\n", "dive-and-surface is not a tracked paper-model scenario"),
+        ("scenario: drive-fault\n", "drive-fault is not a tracked scenario without faults"),
+        ("preset: sunny\n", "preset: a preset is one of default, paper, realistic"),
+        ("parameters:\n  sim.sea_floor_depth: {uniform: [1, 2]}\n", "sim.sea_floor_depth: unknown sweep parameter"),
         ("sampling: grid\nparameters:\n  plant.c_dn: {uniform: [1, 2]}\n", "a grid sweep takes only {grid"),
         ("samples: 0\n", "samples: a positive integer"),
         ("colour: red\n", "unknown key(s) colour"),
@@ -133,3 +135,25 @@ def test_a_worker_that_dies_loses_only_its_chunk_which_runs_again(tmp_path: Path
     assert sweep.returncode == 0, stderr
     assert "a worker died; running its" in stderr
     assert [int(r["run"]) for r in _rows(out / "results.csv")] == list(range(8))
+
+
+def test_a_realistic_sweep_and_its_worst_run_as_a_bag_score_alike(tmp_path: Path) -> None:
+    """The realistic preset with its pumps and screws swept (a bool among them, read back from the
+    CSV on resume), and the worst run re-run headless through the bag pipeline: same error."""
+    from maarco_bringup_scripts.bag_reader import read_run
+    from maarco_bringup_scripts.orchestrator import START_TIME
+    from maarco_bringup_scripts.sweep import worst_bags
+    from maarco_control.scenarios import SCENARIOS
+    from maarco_control.scoring import score
+
+    spec = read_spec("scenario: heave\npreset: realistic\nsamples: 3\nchunk: 3\nseed: 2\nparameters:\n"
+                     "  sim.pump_flow_max: {uniform: [0.00002, 0.0001]}\n  sim.screw_drives: {choice: [true, false]}\n"
+                     "  plant.c_dn: {uniform: [0.8, 1.6]}\n")  # fmt: skip
+    rows = run_sweep(spec, tmp_path / "out", workers=1, progress=False)
+    assert [row["preset"] for row in rows] == ["realistic"] * 3
+    assert len({row["pos_max_m"] for row in rows}) == 3 and min(float(row["peak_ballast_left_n"]) for row in rows) > 0.1
+    assert run_sweep(spec, tmp_path / "out", workers=1, progress=False) == rows  # resumed: every chunk read back
+    [bag] = worst_bags(spec, rows, tmp_path / "out", 1)
+    worst = max(rows, key=lambda row: float(row["pos_max_m"]))
+    scores = score(read_run(bag), SCENARIOS["heave"], START_TIME)
+    assert scores["pos_max_m"] == pytest.approx(float(worst["pos_max_m"]), abs=1e-9)

@@ -19,12 +19,13 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from maarco_bringup_scripts.orchestrator import TwinConfig
 from maarco_control.batch import compile_kernels
 from maarco_control.scenarios import get_scenario
 from maarco_control.sweep import SweepSpec, chunks, run_chunk, samples, summary, typed
+from maarco_sim.model.params import Preset
 from maarco_sim.parameter_table import dump_params_file
 
 RETRIES = 2  # a chunk whose worker died is run again this many times
@@ -211,8 +212,9 @@ def _numeric(rows: Sequence[dict[str, Any]], key: str) -> bool:
 
 
 def node_parameters(row: dict[str, Any]) -> dict[str, Any]:
-    """A params file document for one run: what the batch varied, as the nodes' parameters."""
-    from maarco_control.sweep import vehicle_config
+    """A params file document for one run: what the batch varied, as the nodes' parameters (the
+    preset is the run's: worst_bags passes it)."""
+    from maarco_control.sweep import REALISM_KEYS, vehicle_config
 
     config = vehicle_config(row)
     scenario = get_scenario(str(row["scenario"]))
@@ -225,6 +227,7 @@ def node_parameters(row: dict[str, Any]) -> dict[str, Any]:
     water = config.realism.current
     sim |= {"current_mean": list(water.mean), "current_sigma": list(water.sigma),
             "current_time_constant": water.time_constant, "current_seed": water.seed}  # fmt: skip
+    sim |= {key.removeprefix("sim."): value for key, value in row.items() if key.removeprefix("sim.") in REALISM_KEYS}
     assert config.controller is not None
     ctrl = {**config.controller.as_mapping(), "lambda_gain": list(config.lambda_gain), "k_gain": list(config.k_gain)}
     clean = {key: _plain(value) for key, value in sim.items()}
@@ -248,6 +251,8 @@ def worst_bags(spec: SweepSpec, rows: Sequence[dict[str, Any]], out: Path, count
         params.write_text(dump_params_file(node_parameters(row)))
         bag = out / "worst" / f"run-{int(row['run']):05d}"
         if not bag.exists():
-            run_headless(TwinConfig(bag, get_scenario(str(row["scenario"])), params_file=params))
+            scenario = get_scenario(str(row["scenario"]))
+            preset = cast(Preset, row.get("preset") or scenario.preset or "default")
+            run_headless(TwinConfig(bag, scenario, params_file=params, preset=preset))
         bags.append(bag)
     return bags

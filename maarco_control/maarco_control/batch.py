@@ -4,16 +4,16 @@
     result = run_batch(SCENARIOS["sink-yaw-surge"], configs)
     result.scores["pos_max_m"]              # (N,) one score per vehicle
 
-Each vehicle has its own plant and controller-model parameters, gains, actuator dynamics and
-initial pose offset; they share the scenario's reference, which is sampled once per control cycle.
-It is the same closed loop as `maarco_control.closed_loop.run_closed_loop` (a single headless
-run): the tracker's body-form law, the allocation, the simulator's held and clipped commands, the
-actuator dynamics and the RK4 integrator, written over (k, N) arrays (maarco_sim.model.batch).
-A current per vehicle (its mean and Ornstein-Uhlenbeck fluctuation, seeded per vehicle) is the
-real vehicle's model with its drums at half fill and the ideal drives (sim_node's current_*
-alone). test_batch_loop.py holds it to single runs within 1e-9 m. What it does not have: the rest
-of the real vehicle's effects (water ballast, surface, screws: docs/realism.md), faults, and
-inputs other than the scenario's Path.
+Each vehicle has its own plant and controller-model parameters, gains, actuator dynamics, initial
+pose offset and what of the real vehicle it runs (`realism`: water ballast and its pumps, the
+surface, the current with its seeded fluctuation, the screws); they share the scenario's
+reference, sampled once per control cycle. It is the same closed loop as
+`maarco_control.closed_loop.run_closed_loop` (a single headless run): the tracker's body-form law
+and allocation (batch_kernel here), the simulator's held and clipped commands, the actuator
+dynamics, and the plant's RK4 (maarco_sim.model.batch), each vehicle's step compiled with Numba
+and the columns shared over the cores. test_batch_loop.py holds it to single runs within 1e-9 m.
+What it does not have: faults, the sea floor, the controller's water_ballast_mass, and inputs
+other than the scenario's Path.
 """
 
 from __future__ import annotations

@@ -36,18 +36,34 @@ import yaml
 
 from maarco_control.batch import VehicleConfig, run_batch
 from maarco_control.law import DEFAULT_K, DEFAULT_LAMBDA
+from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.scenarios import Scenario, get_scenario
 from maarco_sim.model import ActuatorDynamics, ParameterError, VehicleParams
-from maarco_sim.model.current import CurrentSettings
-from maarco_sim.model.params import OVERRIDE_PREFIX, PARAMETER_NAMES, VEHICLE_PARAMETERS
+from maarco_sim.model.params import OVERRIDE_PREFIX, PARAMETER_NAMES, PRESETS, VEHICLE_PARAMETERS
 from maarco_sim.model.realism import RealismSettings
+from maarco_sim.parameters import ACTUATOR_DYNAMICS_KEYS, SIM_NODE_PARAMETERS
 
 DOFS = ("x", "y", "z", "roll", "pitch", "yaw")
 DISTRIBUTIONS = ("uniform", "normal", "loguniform", "grid", "choice")
 SCORES = ("pos_rms_m", "pos_max_m", "heading_max_rad", "roll_max_rad", "pitch_max_rad", "peak_thrust_left_n",
           "peak_thrust_right_n", "peak_ballast_left_n", "peak_ballast_right_n", "saturated_steps", "clipped_steps",
           "flipped", "diverged")  # fmt: skip
-TOP_KEYS = {"name", "scenario", "sampling", "samples", "seed", "parameters", "thresholds", "chunk", "integrator_dt"}
+TOP_KEYS = {"name", "scenario", "preset", "sampling", "samples", "seed", "parameters", "thresholds", "chunk",
+            "integrator_dt"}  # fmt: skip
+# sim_node's realism parameters a spec may sweep as sim.<name> (docs/realism.md)
+REALISM_KEYS = (
+    "water_ballast",
+    "surface",
+    "screw_drives",
+    "fill_time_constant",
+    "pump_flow_max",
+    "surface_z",
+    "hydrostatic_slices",
+    "screw_n_max",
+    "screw_motor_time_constant",
+    "screw_lead",
+    "screw_efficiency",
+)
 
 
 class SweepSpecError(ValueError):
@@ -74,6 +90,7 @@ class Distribution:
 class SweepSpec:
     name: str
     scenario: Distribution  # choice of scenario names
+    preset: Distribution | None  # choice of presets; None: each scenario's own (else default)
     sampling: str
     samples: int
     seed: int
@@ -132,11 +149,13 @@ def _check_parameter(key: str) -> None:
         return
     if head in ("current", "current_sigma") and rest in ("x", "y", "z"):
         return
+    if head == "sim" and rest in REALISM_KEYS:
+        return
     if key == "current_time_constant":
         return
     raise _fail(key, "unknown sweep parameter; give plant.<name>, controller.<name>, vehicle.<name>, "
-                "lambda_gain[.dof], k_gain[.dof], initial_offset.<dof>, actuator.<name> or "
-                "current[_sigma].<x|y|z>, current_time_constant")  # fmt: skip
+                "lambda_gain[.dof], k_gain[.dof], initial_offset.<dof>, actuator.<name>, "
+                "current[_sigma].<x|y|z>, current_time_constant or sim.<" + "|".join(REALISM_KEYS) + ">")  # fmt: skip
 
 
 def read_spec(text: str, source: str = "<spec>") -> SweepSpec:
@@ -162,9 +181,17 @@ def read_spec(text: str, source: str = "<spec>") -> SweepSpec:
             found = get_scenario(str(name))
         except KeyError as error:
             raise _fail("scenario", str(error.args[0])) from None
-        if found.inputs is not None or found.faults or found.preset == "realistic":
-            raise _fail("scenario", f"{name} is not a tracked paper-model scenario (the batch has no realism, faults or"
-                        " open-loop inputs)")  # fmt: skip
+        if found.inputs is not None or found.faults:
+            raise _fail("scenario", f"{name} is not a tracked scenario without faults (the batch has no faults or "
+                        "open-loop inputs)")  # fmt: skip
+    preset = None
+    if "preset" in data:
+        raw_preset = data["preset"]
+        preset = _distribution("preset", raw_preset) if isinstance(raw_preset, dict) else Distribution(
+            "choice", (raw_preset,))  # fmt: skip
+        if preset.kind not in ("choice", "grid") or not set(preset.values) <= set(PRESETS):
+            raise _fail("preset", f"a preset is one of {', '.join(PRESETS)}, or {{choice: [...]}} of them, "
+                        f"got {raw_preset!r}")  # fmt: skip
     sampling = data.get("sampling", "random")
     if sampling not in ("random", "grid"):
         raise _fail("sampling", f"random or grid, got {sampling!r}")
@@ -191,39 +218,43 @@ def read_spec(text: str, source: str = "<spec>") -> SweepSpec:
     seed = data.get("seed", 0)
     if not isinstance(seed, int):
         raise _fail("seed", f"an integer, got {seed!r}")
-    return SweepSpec(str(data.get("name", Path(source).stem)), scenario, sampling, int(samples), seed, parameters,
-                     thresholds, chunk, float(integrator_dt))  # fmt: skip
+    return SweepSpec(str(data.get("name", Path(source).stem)), scenario, preset, sampling, int(samples), seed,
+                     parameters, thresholds, chunk, float(integrator_dt))  # fmt: skip
 
 
 def samples(spec: SweepSpec) -> list[dict[str, Any]]:
     """The runs: {"run": index, "scenario": name, <parameter>: value, ...}, seeded (the same spec
     gives the same rows)."""
     keys = list(spec.parameters)
+    fixed = {"scenario": spec.scenario} | ({"preset": spec.preset} if spec.preset is not None else {})
     if spec.sampling == "grid":
-        axes = [spec.scenario.values, *(spec.parameters[k].values for k in keys)]
-        rows = [dict(zip(["scenario", *keys], combo, strict=True)) for combo in itertools.product(*axes)]
+        axes = [*(d.values for d in fixed.values()), *(spec.parameters[k].values for k in keys)]
+        rows = [dict(zip([*fixed, *keys], combo, strict=True)) for combo in itertools.product(*axes)]
     else:
         rng = np.random.default_rng(spec.seed)
-        columns = {"scenario": spec.scenario.sample(rng, spec.samples)}
+        columns = {name: d.sample(rng, spec.samples) for name, d in fixed.items()}
         columns |= {k: spec.parameters[k].sample(rng, spec.samples) for k in keys}
         rows = [{k: columns[k][i] for k in columns} for i in range(spec.samples)]
     return [{"run": i, **row} for i, row in enumerate(rows)]
 
 
 def vehicle_config(row: Mapping[str, Any]) -> VehicleConfig:
-    """The batch vehicle of one sample row; SweepSpecError if its values are out of range."""
-    plant: dict[str, Any] = {}
-    controller: dict[str, Any] = {}
+    """The batch vehicle of one sample row, as a single run of its scenario and preset builds it
+    (the scenario's initial state, environment and node parameters, then the row's values);
+    SweepSpecError if its values are out of range."""
+    scenario = get_scenario(str(row["scenario"]))
+    preset = str(row.get("preset") or scenario.preset or "default")
+    sim: dict[str, Any] = {**scenario.sim_parameters(), "preset": preset}
+    ctrl: dict[str, Any] = {"preset": preset, **scenario.controller_parameters()}
     lam, k = list(DEFAULT_LAMBDA), list(DEFAULT_K)
     offset = [0.0] * 6
-    current, sigma, time_constant = [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], 10.0
-    actuator: dict[str, float] = {}
+    current: dict[str, list[float | None]] = {}  # the row's axes of the current's mean and sigma
     for key, value in row.items():
         head, _, rest = key.partition(".")
-        if head in ("plant", "vehicle"):
-            plant[rest] = value
+        if head in ("plant", "vehicle", "sim"):
+            sim[rest] = value
         if head in ("controller", "vehicle"):
-            controller[rest] = value
+            ctrl[rest] = value
         if head in ("lambda_gain", "k_gain"):
             gains = lam if head == "lambda_gain" else k
             for i in range(6) if rest == "" else [DOFS.index(rest)]:
@@ -231,40 +262,48 @@ def vehicle_config(row: Mapping[str, Any]) -> VehicleConfig:
         elif head == "initial_offset":
             offset[DOFS.index(rest)] = float(value)
         elif head == "actuator":
-            actuator[rest] = float(value)
-        elif head == "current":
-            current["xyz".index(rest)] = float(value)
-        elif head == "current_sigma":
-            sigma["xyz".index(rest)] = float(value)
+            sim[rest] = float(value)
+        elif head in ("current", "current_sigma"):
+            current.setdefault(head, [None, None, None])["xyz".index(rest)] = float(value)
         elif head == "current_time_constant":
-            time_constant = float(value)
+            sim["current_time_constant"] = float(value)
     try:
-        plant_params = VehicleParams.from_mapping(plant)
-        controller_params = VehicleParams.from_mapping(
-            controller
-        )  # plant.* changes only the plant, as a sim_node section
-        dynamics = ActuatorDynamics(**actuator)
+        resolved = SIM_NODE_PARAMETERS.resolve(sim)
+        for head, name in (("current", "current_mean"), ("current_sigma", "current_sigma")):
+            if head in current:  # the row's axes replace the scenario's
+                resolved[name] = [s if v is None else v for s, v in zip(resolved[name], current[head], strict=True)]
+        resolved["current_seed"] = int(row.get("run", 0))  # each run's own fluctuation
+        plant_params = VehicleParams.from_mapping(resolved)
+        resolved_ctrl = CONTROLLER_NODE_PARAMETERS.resolve(ctrl)
+        controller_params = VehicleParams.from_mapping(resolved_ctrl)
+        dynamics = ActuatorDynamics(**{key: resolved[key] for key in ACTUATOR_DYNAMICS_KEYS})
+        realism = RealismSettings.from_mapping(resolved)
     except (ParameterError, ValueError) as error:
         raise SweepSpecError(f"run {row.get('run')}: {error}") from None
     if min(lam) <= 0.0 or min(k) <= 0.0:
         raise SweepSpecError(f"run {row.get('run')}: the gains must be > 0, got lambda {lam}, k {k}")
-    if min(sigma) < 0.0 or time_constant <= 0.0:
+    if min(realism.current.sigma) < 0.0 or realism.current.time_constant <= 0.0:
         raise SweepSpecError(f"run {row.get('run')}: the current's sigma must be >= 0 and its time constant > 0")
-    water = CurrentSettings((current[0], current[1], current[2]), (sigma[0], sigma[1], sigma[2]), time_constant,
-                            int(row.get("run", 0)))  # fmt: skip
-    return VehicleConfig(plant_params, controller_params, tuple(lam), tuple(k), dynamics, tuple(offset),
-                         RealismSettings(current=water))  # fmt: skip
+    if resolved_ctrl["water_ballast_mass"]:
+        raise SweepSpecError(f"run {row.get('run')}: the batch's controller has no water_ballast_mass")
+    if realism.floor is not None:
+        raise SweepSpecError(f"run {row.get('run')}: the batch has no sea floor (sea_floor_depth must be 0)")
+    start = np.asarray(resolved["initial_pose"], dtype=float) - np.asarray(scenario.initial_pose, dtype=float)
+    return VehicleConfig(plant_params, controller_params, tuple(lam), tuple(k), dynamics,
+                         tuple(float(v) for v in start + offset), realism)  # fmt: skip
 
 
 def typed(spec: SweepSpec, row: Mapping[str, Any]) -> dict[str, Any]:
     """A row read back from a CSV (strings) with its inputs as the spec made them."""
     out: dict[str, Any] = {"run": int(row["run"]), "scenario": str(row["scenario"])}
-    for key in spec.parameters:
+    if spec.preset is not None:
+        out["preset"] = str(row["preset"])
+    for key, distribution in spec.parameters.items():
         value = row[key]
-        try:
-            out[key] = float(value)
-        except (TypeError, ValueError):
-            out[key] = value
+        if distribution.kind in ("grid", "choice"):  # the listed value it was (a bool, an integer, a name)
+            out[key] = next((v for v in distribution.values if str(v) == str(value)), value)
+            continue
+        out[key] = float(value)
     return out
 
 
