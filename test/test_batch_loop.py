@@ -68,6 +68,18 @@ def test_what_the_batch_does_not_run_is_refused() -> None:
         run_batch(SCENARIOS["surge"], [])
 
 
+def test_a_vehicle_whose_step_is_not_finite_stops_there_scored_diverged_and_the_rest_run_on() -> None:
+    """A yaw damping far too stiff for the 5 ms RK4 step blows the second vehicle up, not the first."""
+    scenario = SCENARIOS["sink-yaw-surge"]
+    stiff = VehicleParams(linear_damping=(0.0, 0.0, 0.0, 0.0, 0.0, -1e5))
+    configs = [VehicleConfig(), VehicleConfig(plant=stiff, controller=VehicleParams())]
+    result = run_batch(scenario, configs, keep_trajectories=True)
+    assert result.etas is not None
+    assert result.scores["non_finite"].tolist() == [False, True]
+    assert result.scores["diverged"][1] and np.isnan(result.etas[-1, :, 1]).all()
+    assert np.isfinite(result.etas[:, :, 0]).all() and np.isfinite(result.scores["pos_max_m"]).all()
+
+
 def test_a_current_per_vehicle_is_the_real_vehicles_model_at_half_fill() -> None:
     """sim_node's current_* alone (realism on, drums at half fill, ideal drives) in single runs: a
     steady cross current, one with fluctuation (its own seed), and none."""

@@ -215,37 +215,44 @@ def twin_loop() -> None:
 
 def sweeps(sizes: tuple[int, ...] = (1, 100, 1000, 10000)) -> None:
     """The batch closed loop's throughput on sink-yaw-surge (default preset) at each size N, in
-    vehicle-sim-seconds per wall second, and a 1,000-run `maarco sweep` end to end on 1 and on 2
-    local workers."""
-    from maarco_bringup_scripts.sweep import run_sweep
-    from maarco_control.batch import VehicleConfig, run_batch
-    from maarco_control.sweep import read_spec
+    vehicle-sim-seconds per wall second, on all cores (Numba's threads), then the realistic
+    preset; and a 1,000-run `maarco sweep` end to end on 1 and on 2 local workers."""
+    import numba
 
+    from maarco_bringup_scripts.sweep import run_sweep
+    from maarco_control.batch import VehicleConfig, compile_kernels, run_batch
+    from maarco_control.sweep import read_spec, vehicle_config
+
+    compile_kernels()
     scenario = SCENARIOS["sink-yaw-surge"]
-    print("batch closed loop, sink-yaw-surge (57 s), default preset, one process")
+    print(f"batch closed loop, sink-yaw-surge (57 s), one process on {numba.get_num_threads()} threads")
     print(f"  {'N':>6}{'wall':>10}{'vehicle-sim-s / s':>20}")
-    for n in sizes:
+
+    def timed(configs: list[VehicleConfig], note: str = "", integrator_dt: float = 0.005) -> None:
         started = time.perf_counter()
-        run_batch(scenario, [VehicleConfig()] * n)
+        run_batch(scenario, configs, integrator_dt=integrator_dt)
         wall = time.perf_counter() - started
-        print(f"  {n:>6}{wall:>9.1f}s{n * scenario.duration / wall:>20.0f}")
-    started = time.perf_counter()
-    run_batch(scenario, [VehicleConfig()] * 1000, integrator_dt=0.02)
-    wall = time.perf_counter() - started
-    print(f"  {1000:>6}{wall:>9.1f}s{1000 * scenario.duration / wall:>20.0f}   integrator_dt = 20 ms (a spec's option)")
+        print(f"  {len(configs):>6}{wall:>9.1f}s{len(configs) * scenario.duration / wall:>20.0f}{note}")
+
+    for n in sizes:
+        timed([VehicleConfig()] * n, "   default preset")
+    timed([VehicleConfig()] * 1000, "   default, integrator_dt = 20 ms (a spec's option)", integrator_dt=0.02)
+    realistic = vehicle_config({"run": 0, "scenario": scenario.name, "preset": "realistic"})
+    timed([realistic] * 1000, "   realistic preset (water ballast, surface, screws)")
     spec = read_spec("name: bench\nscenario: sink-yaw-surge\nsamples: 1000\nseed: 1\nchunk: 250\nparameters:\n"
                      "  plant.c_dn: {uniform: [0.8, 1.6]}\n  k_gain: {loguniform: [3, 30]}\n")  # fmt: skip
     walls = {}
-    for workers in (1, 2):
+    for workers, threads in ((1, 1), (2, 1), (1, 2)):
         with tempfile.TemporaryDirectory(prefix="maarco-bench-") as tmp:
             started = time.perf_counter()
-            run_sweep(spec, Path(tmp) / "sweep", workers=workers, progress=False)
-            walls[workers] = time.perf_counter() - started
+            run_sweep(spec, Path(tmp) / "sweep", workers=workers, threads=threads, progress=False)
+            walls[workers, threads] = time.perf_counter() - started
         print(
-            f"maarco sweep of 1,000 runs (4 chunks of 250), {workers} worker(s): {walls[workers]:.1f} s end to end, "
-            f"{1000 * scenario.duration / walls[workers]:.0f} vehicle-sim-s / s"
+            f"maarco sweep of 1,000 runs (4 chunks of 250), {workers} worker(s) of {threads} thread(s): "
+            f"{walls[workers, threads]:.1f} s end to end, {1000 * scenario.duration / walls[workers, threads]:.0f} "
+            "vehicle-sim-s / s"
         )
-    print(f"  speed-up from 1 to 2 workers: {walls[1] / walls[2]:.2f}x")
+    print(f"  speed-up from 1 to 2 workers (a thread each): {walls[1, 1] / walls[2, 1]:.2f}x")
 
 
 def realtime() -> None:

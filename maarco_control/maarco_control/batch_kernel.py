@@ -15,7 +15,8 @@ import math
 import numba
 import numpy as np
 
-from maarco_sim.model.batch_kernel import Flags
+from maarco_control.allocation import DAMPING
+from maarco_sim.model.batch_kernel import STATE_ROWS, Flags, drive_applied, rk4_column
 from maarco_sim.model.compiled import compiled
 from maarco_sim.model.kinematics import Array
 
@@ -54,12 +55,15 @@ def euler(qw: float, qx: float, qy: float, qz: float) -> tuple[float, float, flo
 
 
 @compiled(inline=True)
-def _control(p: Array, x: Array, j: int, desired: Array, singular_e3: float, u: Array) -> bool:
-    """The law and the allocation for column j: u (8) = [T_L, T_R, b_L, b_R] before the gains and
+def _control(p: Array, x: Array, desired: Array, singular_e3: float, u: Array, s: Array, a: Array, b: Array,
+             tau: Array, ks: Array) -> bool:  # fmt: skip
+    """The law and the allocation for the state x (17) and the reference `desired` (3, 6) =
+    [eta_d, eta_d_dot, eta_d_ddot]: u (8) = [T_L, T_R, b_L, b_R] before the gains and
     limits, then the wanted [X, Z, K, N]; True when the vehicle is near the allocation's
-    singularity (|e3| < singular_e3), where the caller solves it by damped least squares."""
-    phi, theta, psi = euler(x[3, j], x[4, j], x[5, j], x[6, j])
-    uu, vv, ww, pp, qq, rr = x[7, j], x[8, j], x[9, j], x[10, j], x[11, j], x[12, j]
+    singularity (|e3| < singular_e3), where the caller solves it by damped least squares. s, a, b,
+    tau and ks (6 each) are scratch space: the sliding variable, the reference terms and the wrench."""
+    phi, theta, psi = euler(x[3], x[4], x[5], x[6])
+    uu, vv, ww, pp, qq, rr = x[7], x[8], x[9], x[10], x[11], x[12]
     cf, sf, ct, st = math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta)
     cp, sp = math.cos(psi), math.sin(psi)
     tt = st / ct
@@ -71,10 +75,7 @@ def _control(p: Array, x: Array, j: int, desired: Array, singular_e3: float, u: 
     dpsi = (sf * qq + cf * rr) / ct
     eta_dot = (r00 * uu + r01 * vv + r02 * ww, r10 * uu + r11 * vv + r12 * ww, r20 * uu + r21 * vv + r22 * ww,
                dphi, dtheta, dpsi)  # fmt: skip
-    eta = (x[0, j], x[1, j], x[2, j], phi, theta, psi)
-    s = np.empty(6)
-    a = np.empty(6)
-    b = np.empty(6)
+    eta = (x[0], x[1], x[2], phi, theta, psi)
     for i in range(6):
         e = eta[i] - desired[0, i]
         if i in (3, 5):  # roll and yaw
@@ -112,13 +113,11 @@ def _control(p: Array, x: Array, j: int, desired: Array, singular_e3: float, u: 
           (wr2 * ix - wr0 * iz) + (a1z * vr0 - a1x * vr2) + (a2z * wr0 - a2x * wr2),
           (wr0 * iy - wr1 * ix) + (a1x * vr1 - a1y * vr0) + (a2x * wr1 - a2y * wr0))  # fmt: skip
     nu = (uu, vv, ww, pp, qq, rr)
-    tau = np.empty(6)
     for i in range(6):
         drag = (p[Col.QUADRATIC + i] * abs(nu[i]) + p[Col.LINEAR + i]) * nu[i]
         tau[i] = p[Col.MASS_DIAG + i] * nu_r_dot[i] + cx[i] - drag
     tau[3] += p[Col.BZ] * r21
     tau[4] -= p[Col.BZ] * r20
-    ks = np.empty(6)
     for i in range(6):
         ks[i] = p[Col.K + i] * s[i]
     tau[0] -= r00 * ks[0] + r10 * ks[1] + r20 * ks[2]
@@ -141,25 +140,142 @@ def _control(p: Array, x: Array, j: int, desired: Array, singular_e3: float, u: 
     return abs(e3) < singular_e3
 
 
+class Stat(enum.IntEnum):
+    """The columns of a vehicle's row of the score accumulators (scoring.score's figures)."""
+
+    SUM_SQ = 0  # the sum of the squared position errors [m^2]
+    POS_MAX = 1  # [m]
+    HEADING_MAX = 2  # [rad]
+    PEAK = 3  # 4: the largest |applied| of each drive [N]
+    TILT = 7  # 2: the largest |roll|, |pitch| [rad]
+    SATURATED = 9  # 4: the cycles the controller clipped each input
+    CLIPPED = 13  # 4: the cycles the plant clipped each command
+    COUNT = 17
+
+
 @compiled(parallel=True)
-def control(table: Array, x: Array, desired: Array, singular_e3: float, threads: int) -> tuple[Array, Flags]:
-    """(u (8, N): the allocated [T_L, T_R, b_L, b_R] before the gains and limits, then the wanted
-    [X, Z, K, N]; near (N,): |e3| < singular_e3) for the states x (17, N) and the reference
-    `desired` (3, 6): [eta_d, eta_d_dot, eta_d_ddot] [m, rad, m/s, rad/s, ...]."""
+def run_cycles(plant: Array, centres: Array, radii: Array, lengths: Array, bodies: Array, ctrl: Array,
+               limits: Array, actuators: Array, water: Array, x: Array, applied: Array, current: Array, draws: Array,
+               desired: Array, poses: Array, step_last: bool, substeps: int, h: float, singular_e3: float,
+               stats: Array, etas: Array, drives: Array, stopped: Flags, threads: int) -> None:  # fmt: skip
+    """Control cycles of every vehicle, in place: each observed (scores into `stats` (N, Stat),
+    and with `etas` (K, 6, N), `drives` (K, 4, N) of K cycles the pose and what the drives apply),
+    controlled, then its plant stepped `substeps` RK4 steps of h [s] (all but the last cycle
+    unless `step_last`), as run_closed_loop does one vehicle. Per vehicle j: the plant's rows of
+    the plant tables (maarco_sim.model.batch_kernel), its controller's row of `ctrl` (Col), the
+    plant's limits (4) [N], the actuators' time constants and rate limits (8) [s, N/s], the
+    current's mean, sigma, time constant and column of `draws` (8) [m/s, s] (-1: it does not
+    fluctuate), the state x (17), the actuators' output applied (4) [N] and the current's velocity
+    (3) [m/s]. draws (steps, 3, F) are the normal draws of the F fluctuating vehicles, `desired`
+    (K, 3, 6) the reference at each cycle and `poses` (K, 6) the scenario's pose for the scores.
+    A vehicle whose step is not finite is `stopped` (its state that before the step) and from then
+    on left out (its kept poses nan)."""
     n = x.shape[1]
-    u = np.empty((8, n))
-    near = np.zeros(n, dtype=np.bool_)
     threads = max(1, min(threads, n))
     for t in numba.prange(threads):
-        _control_columns(table, x, desired, singular_e3, t * n // threads, (t + 1) * n // threads, u, near)
-    return u, near
+        _run_columns(plant, centres, radii, lengths, bodies, ctrl, limits, actuators, water, x, applied, current, draws,
+                     desired, poses, step_last, substeps, h, singular_e3, stats, etas, drives,
+                     t * n // threads, (t + 1) * n // threads, stopped)  # fmt: skip
 
 
 @compiled()
-def _control_columns(table: Array, x: Array, desired: Array, singular_e3: float, first: int, end: int, u: Array,
-                     near: Flags) -> None:  # fmt: skip
-    uj = np.empty(8)
+def _run_columns(plant: Array, centres: Array, radii: Array, lengths: Array, bodies: Array, ctrl: Array,
+                 limits: Array, actuators: Array, water: Array, x: Array, applied: Array, current: Array,
+                 draws: Array, desired: Array, poses: Array, step_last: bool, substeps: int, h: float,
+                 singular_e3: float, stats: Array, etas: Array, drives: Array, first: int, end: int,
+                 stopped: Flags) -> None:  # fmt: skip
+    """run_cycles of the columns first to end - 1."""
+    cycles = poses.shape[0]
+    keep = etas.shape[0] == cycles
+    x0, xs, scratch = np.empty(STATE_ROWS), np.empty(STATE_ROWS), np.empty((6, 18))
+    uj, s, a, b, tau, ks = np.empty(8), np.empty(6), np.empty(6), np.empty(6), np.empty(6), np.empty(6)
+    app, command, cur, drive = np.empty(4), np.empty(4), np.empty(3), np.empty(4)
     for j in range(first, end):
-        near[j] = _control(table[j], x, j, desired, singular_e3, uj)
-        for i in range(8):
-            u[i, j] = uj[i]
+        if stopped[j]:
+            if keep:
+                etas[:, :, j], drives[:, :, j] = np.nan, np.nan
+            continue
+        v, c, r, ln, bd, p, w = plant[j], centres[j], radii[j], lengths[j], bodies[j], ctrl[j], water[j]
+        for i in range(STATE_ROWS):
+            x0[i] = x[i, j]
+        for i in range(4):
+            app[i] = applied[i, j]
+        for i in range(3):
+            cur[i] = current[i, j]
+        slot = int(w[7])  # its column of the draws; -1: it does not fluctuate
+        decay = math.exp(-h / w[6])
+        step = 0
+        for k in range(cycles):
+            # observe, as scoring.score does from a run's series
+            phi, theta, psi = euler(x0[3], x0[4], x0[5], x0[6])
+            drive_applied(v, x0, cur, app, drive)
+            dx, dy, dz = x0[0] - poses[k, 0], x0[1] - poses[k, 1], x0[2] - poses[k, 2]
+            position = math.sqrt(dx * dx + dy * dy + dz * dz)
+            stats[j, Stat.SUM_SQ] += position * position
+            stats[j, Stat.POS_MAX] = max(stats[j, Stat.POS_MAX], position)
+            stats[j, Stat.HEADING_MAX] = max(stats[j, Stat.HEADING_MAX], abs(wrap(psi - poses[k, 5])))
+            for i in range(4):
+                stats[j, Stat.PEAK + i] = max(stats[j, Stat.PEAK + i], abs(drive[i]))
+            stats[j, Stat.TILT] = max(stats[j, Stat.TILT], abs(phi))
+            stats[j, Stat.TILT + 1] = max(stats[j, Stat.TILT + 1], abs(theta))
+            if keep:
+                etas[k, 0, j], etas[k, 1, j], etas[k, 2, j] = x0[0], x0[1], x0[2]
+                etas[k, 3, j], etas[k, 4, j], etas[k, 5, j] = phi, theta, psi
+                for i in range(4):
+                    drives[k, i, j] = drive[i]
+            # control: the law, the allocation (damped near the singularity), the gains and limits
+            if _control(p, x0, desired[k], singular_e3, uj, s, a, b, tau, ks):
+                _damped_allocation(p, phi, theta, uj)
+            for i in range(4):
+                u = uj[i] / p[Col.GAINS + i]
+                held = min(max(u, -p[Col.LIMITS + i]), p[Col.LIMITS + i])
+                stats[j, Stat.SATURATED + i] += held != u
+                command[i] = min(max(held, -limits[j, i]), limits[j, i])
+                stats[j, Stat.CLIPPED + i] += command[i] != held
+            if k == cycles - 1 and not step_last:
+                break
+            for _ in range(substeps):
+                for i in range(4):
+                    app[i] = _actuator(app[i], command[i], h, actuators[j, i], actuators[j, 4 + i])
+                if not rk4_column(v, c, r, ln, bd, x0, app, h, cur[0], cur[1], cur[2], xs, scratch):
+                    stopped[j] = True
+                    break
+                for i in range(STATE_ROWS):
+                    x0[i] = xs[i]
+                if slot >= 0:  # the current's Ornstein-Uhlenbeck step (Current.step)
+                    for i in range(3):
+                        spread = w[3 + i] * math.sqrt(1.0 - decay * decay)
+                        cur[i] = w[i] + (cur[i] - w[i]) * decay + spread * draws[step, i, slot]
+                step += 1
+            if stopped[j]:
+                if keep:
+                    etas[k + 1 :, :, j], drives[k + 1 :, :, j] = np.nan, np.nan
+                break
+        for i in range(STATE_ROWS):
+            x[i, j] = x0[i]
+        for i in range(4):
+            applied[i, j] = app[i]
+        for i in range(3):
+            current[i, j] = cur[i]
+
+
+@compiled(inline=True)
+def _actuator(current: float, target: float, dt: float, time_constant: float, rate_limit: float) -> float:
+    """Actuators.update of one input: the first-order lag toward the target, then the rate limit."""
+    goal = target if time_constant == 0.0 else current + (target - current) * (1.0 - math.exp(-dt / time_constant))
+    if rate_limit > 0.0:
+        return current + min(max(goal - current, -rate_limit * dt), rate_limit * dt)
+    return goal
+
+
+@compiled()
+def _damped_allocation(p: Array, phi: float, theta: float, u: Array) -> None:
+    """allocation.allocate near the singularity: u[:4] = (B^T B + damping^2 I)^-1 B^T [X, Z, K, N]
+    (u[4:8]) for the actuated rows of B (dynamics.input_matrix)."""
+    ct = math.cos(theta)
+    e1, e3, d = -math.sin(theta), ct * math.cos(phi), p[Col.D]
+    rows = np.array([[1.0, 1.0, e1, e1], [0.0, 0.0, e3, e3], [0.0, 0.0, d * e3, -d * e3], [-d, d, -d * e1, d * e1]])
+    wanted = np.array([u[4], u[5], u[6], u[7]])
+    solution = np.linalg.solve(rows.T @ rows + DAMPING**2 * np.eye(4), rows.T @ wanted)
+    for i in range(4):
+        u[i] = solution[i]

@@ -47,7 +47,7 @@ DOFS = ("x", "y", "z", "roll", "pitch", "yaw")
 DISTRIBUTIONS = ("uniform", "normal", "loguniform", "grid", "choice")
 SCORES = ("pos_rms_m", "pos_max_m", "heading_max_rad", "roll_max_rad", "pitch_max_rad", "peak_thrust_left_n",
           "peak_thrust_right_n", "peak_ballast_left_n", "peak_ballast_right_n", "saturated_steps", "clipped_steps",
-          "flipped", "diverged")  # fmt: skip
+          "flipped", "non_finite", "diverged")  # fmt: skip
 TOP_KEYS = {"name", "scenario", "preset", "sampling", "samples", "seed", "parameters", "thresholds", "chunk",
             "integrator_dt"}  # fmt: skip
 # sim_node's realism parameters a spec may sweep as sim.<name> (docs/realism.md)
@@ -326,7 +326,8 @@ def run_chunk(rows: Sequence[dict[str, Any]], integrator_dt: float, threads: int
     out = []
     for j, row in enumerate(rows):
         scores = {name: result.scores[name][j].item() for name in SCORES}
-        scores["flipped"], scores["diverged"] = int(scores["flipped"]), int(scores["diverged"])  # 0 or 1 in a CSV
+        for flag in ("flipped", "non_finite", "diverged"):
+            scores[flag] = int(scores[flag])  # 0 or 1 in a CSV
         out.append({**row, **scores})
     return out
 
@@ -345,4 +346,5 @@ def summary(spec: SweepSpec, rows: Sequence[Mapping[str, Any]]) -> dict[str, Any
     return {"name": spec.name, "runs": len(rows), "scores": aggregates, "thresholds": spec.thresholds,
             "pass_rate": passes, "pass_rate_all": every if spec.thresholds else None,
             "diverged": int(sum(float(row["diverged"]) for row in rows)),
-            "flipped": int(sum(float(row["flipped"]) for row in rows))}  # fmt: skip
+            "flipped": int(sum(float(row["flipped"]) for row in rows)),
+            "non_finite": int(sum(float(row["non_finite"]) for row in rows))}  # fmt: skip

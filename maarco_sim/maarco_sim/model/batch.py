@@ -53,22 +53,6 @@ class BatchModel:
         self.table = np.array([_row(m, r, hull) for m, r, hull in zip(self.models, self.realism, hulls, strict=True)])
         self.discs = Discs.of(hulls)
 
-        def column(values: Sequence[float]) -> Array:
-            return np.array(values, dtype=float)
-
-        # the paper's terms, for the controller's inverse dynamics
-        c = [m.coeff for m in self.models]
-        self.m = column([x.m_T for x in c])
-        self.added = np.array([[x.X_udot, x.Y_vdot, x.Z_wdot, x.K_pdot, x.M_qdot, x.N_rdot] for x in c]).T  # (6, N)
-        self.inertia = np.array([[x.I_xx, x.I_yy, x.I_zz] for x in c]).T  # (3, N)
-        self.mass_diag = np.array([np.diag(m.mass_matrix()) for m in self.models]).T  # (6, N)
-        self.quadratic = np.array([[x.X_uu, x.Y_vv, x.Z_ww, x.K_pp, x.M_qq, x.N_rr] for x in c]).T
-        self.linear = np.array([m.params.linear_damping for m in self.models]).T
-        self.bz = column([x.weight * m.params.z_b for x, m in zip(c, self.models, strict=True)])
-        self.d = column([m.params.d_hd for m in self.models])
-        self.gains = np.array([m.gains or (1.0, 1.0, 1.0, 1.0) for m in self.models]).T  # (4, N)
-        self.any_gains = any(m.gains is not None for m in self.models)
-
     def __len__(self) -> int:
         return len(self.models)
 
@@ -110,31 +94,6 @@ class BatchModel:
 
     def _current(self, current: Array | None) -> Array:
         return np.zeros((3, len(self))) if current is None else _float(current)
-
-    def inverse_dynamics(self, up: Array, nu: Array, nu_r: Array, nu_r_dot: Array) -> Array:
-        """tau (6, N) = M nu_r_dot + C(nu) nu_r + D(nu) nu + g(e) [N, N m]: VehicleModel.inverse_dynamics
-        of each column (the controller's term), for e (3, N), nu, nu_r, nu_r_dot (6, N)."""
-        e1, e2, _ = up
-        uu, vv, ww, pp, qq, rr = nu
-        xu, xv, xw, xp, xq, xr = nu_r
-        m = self.m
-        x_ud, y_vd, z_wd, k_pd, m_qd, n_rd = self.added
-        a1x, a1y, a1z = x_ud * uu, y_vd * vv, z_wd * ww
-        a2x, a2y, a2z = k_pd * pp, m_qd * qq, n_rd * rr
-        ix, iy, iz = self.inertia[0] * pp, self.inertia[1] * qq, self.inertia[2] * rr
-        cx = np.array([
-            m * (qq * xw - rr * xv) + (a1y * xr - a1z * xq),
-            m * (rr * xu - pp * xw) + (a1z * xp - a1x * xr),
-            m * (pp * xv - qq * xu) + (a1x * xq - a1y * xp),
-            (xq * iz - xr * iy) + (a1y * xw - a1z * xv) + (a2y * xr - a2z * xq),
-            (xr * ix - xp * iz) + (a1z * xu - a1x * xw) + (a2z * xp - a2x * xr),
-            (xp * iy - xq * ix) + (a1x * xv - a1y * xu) + (a2x * xq - a2y * xp),
-        ])  # fmt: skip
-        drag = (self.quadratic * np.abs(nu) + self.linear) * nu
-        tau: Array = self.mass_diag * nu_r_dot + cx - drag
-        tau[3] += self.bz * e2
-        tau[4] -= self.bz * e1
-        return tau
 
     @staticmethod
     def etas(x: Array) -> Array:

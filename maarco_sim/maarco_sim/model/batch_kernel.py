@@ -123,8 +123,8 @@ def _immersion(v: Array, centres: Array, radii: Array, lengths: Array, bodies: A
     return f_cc, f_l, f_r, immersed / v[Col.HULL_VOLUME], bx, by, bz, wet_left, wet_right
 
 
-@compiled()
-def _screw_thrust(v: Array, n: float, axial_speed: float) -> float:
+@compiled(inline=True)
+def screw_thrust(v: Array, n: float, axial_speed: float) -> float:
     """ScrewDrives.thrust: T [N] at rate n [rev/s] and axial speed through the water [m/s]."""
     thrust: float = v[Col.K_T] * abs(n) * (n - axial_speed / v[Col.LEAD])
     return thrust
@@ -359,55 +359,65 @@ def rk4_steps(table: Array, centres: Array, radii: Array, lengths: Array, bodies
 def _rk4_columns(table: Array, centres: Array, radii: Array, lengths: Array, bodies: Array, x: Array, u: Array,
                  h: Array, current: Array, first: int, end: int, y: Array, bad: Flags) -> None:  # fmt: skip
     """rk4_steps of the columns first to end - 1, into y and bad."""
-    x0, xs, uj, hydro = np.empty(STATE_ROWS), np.empty(STATE_ROWS), np.empty(4), np.empty(18)
-    k1, k2, k3, k4 = (np.empty(DERIVATIVE_ROWS), np.empty(DERIVATIVE_ROWS), np.empty(DERIVATIVE_ROWS),
-                      np.empty(DERIVATIVE_ROWS))  # fmt: skip
+    x0, xs, scratch = np.empty(STATE_ROWS), np.empty(STATE_ROWS), np.empty((6, 18))
     for j in range(first, end):
-        v, c, r, ln, b = table[j], centres[j], radii[j], lengths[j], bodies[j]
-        c0, c1, c2 = current[0, j], current[1, j], current[2, j]
-        hj = h[j]
         for i in range(STATE_ROWS):
-            x0[i] = xs[i] = x[i, j]
-        for i in range(4):
-            uj[i] = u[i, j] * v[Col.GAINS + i]
-        _derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k1, hydro)
-        for i in range(DERIVATIVE_ROWS):
-            xs[i] = x0[i] + 0.5 * hj * k1[i]
-        _derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k2, hydro)
-        for i in range(DERIVATIVE_ROWS):
-            xs[i] = x0[i] + 0.5 * hj * k2[i]
-        _derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k3, hydro)
-        for i in range(DERIVATIVE_ROWS):
-            xs[i] = x0[i] + hj * k3[i]
-        _derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k4, hydro)
-        h6 = hj / 6.0
-        total = 0.0
-        for i in range(DERIVATIVE_ROWS):
-            xs[i] = x0[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
-            total += xs[i]
-        norm = math.sqrt(xs[3] * xs[3] + xs[4] * xs[4] + xs[5] * xs[5] + xs[6] * xs[6])
-        if not math.isfinite(norm + total) or norm == 0.0:
-            bad[j] = True
-            for i in range(STATE_ROWS):
-                y[i, j] = x0[i]
-            continue
-        for i in range(3, 7):
-            xs[i] /= norm
-        v_cyl = v[Col.V_CYL]
-        xs[13], xs[14] = min(max(xs[13], 0.0), v_cyl), min(max(xs[14], 0.0), v_cyl)
-        if v[Col.SCREWS] != 0.0:  # the motors toward the set-points of the (unscaled) thrusts
-            axial_l, axial_r = _axial_speeds(v, x0, c0, c1, c2)
-            decay = math.exp(-hj / v[Col.MOTOR_TIME_CONSTANT])
-            target = _screw_set_point(v, u[0, j], axial_l)
-            xs[15] = target + (x0[15] - target) * decay
-            target = _screw_set_point(v, u[1, j], axial_r)
-            xs[16] = target + (x0[16] - target) * decay
+            x0[i] = x[i, j]
+        finite = rk4_column(table[j], centres[j], radii[j], lengths[j], bodies[j], x0, u[:, j], h[j], current[0, j],
+                            current[1, j], current[2, j], xs, scratch)  # fmt: skip
+        bad[j] = not finite
         for i in range(STATE_ROWS):
-            y[i, j] = xs[i]
+            y[i, j] = xs[i] if finite else x0[i]
 
 
 @compiled(inline=True)
-def _axial_speeds(v: Array, x: Array, c0: float, c1: float, c2: float) -> tuple[float, float]:
+def rk4_column(v: Array, c: Array, r: Array, ln: Array, b: Array, x0: Array, u: Array, h: float, c0: float,
+               c1: float, c2: float, xs: Array, scratch: Array) -> bool:  # fmt: skip
+    """One RK4 step of h [s] of one vehicle (its rows of the tables): the state x0 (17) under the
+    commands u (4) [N] and the world current (c0, c1, c2) [m/s] held, into xs (17): the quaternion
+    normalised, the fills kept within the drums, then the screws' motors stepped toward their
+    set-points exactly (as Simulator._realistic_step). False if the step is not finite (xs is
+    then not a state). `scratch` (6, 18) is working space."""
+    uj, hydro = scratch[0], scratch[1]
+    k1, k2, k3, k4 = scratch[2], scratch[3], scratch[4], scratch[5]
+    for i in range(STATE_ROWS):
+        xs[i] = x0[i]
+    for i in range(4):
+        uj[i] = u[i] * v[Col.GAINS + i]
+    _derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k1, hydro)
+    for i in range(DERIVATIVE_ROWS):
+        xs[i] = x0[i] + 0.5 * h * k1[i]
+    _derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k2, hydro)
+    for i in range(DERIVATIVE_ROWS):
+        xs[i] = x0[i] + 0.5 * h * k2[i]
+    _derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k3, hydro)
+    for i in range(DERIVATIVE_ROWS):
+        xs[i] = x0[i] + h * k3[i]
+    _derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k4, hydro)
+    h6 = h / 6.0
+    total = 0.0
+    for i in range(DERIVATIVE_ROWS):
+        xs[i] = x0[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
+        total += xs[i]
+    norm = math.sqrt(xs[3] * xs[3] + xs[4] * xs[4] + xs[5] * xs[5] + xs[6] * xs[6])
+    if not math.isfinite(norm + total) or norm == 0.0:
+        return False
+    for i in range(3, 7):
+        xs[i] /= norm
+    v_cyl = v[Col.V_CYL]
+    xs[13], xs[14] = min(max(xs[13], 0.0), v_cyl), min(max(xs[14], 0.0), v_cyl)
+    if v[Col.SCREWS] != 0.0:  # the motors toward the set-points of the (unscaled) thrusts
+        axial_l, axial_r = axial_speeds(v, x0, c0, c1, c2)
+        decay = math.exp(-h / v[Col.MOTOR_TIME_CONSTANT])
+        target = _screw_set_point(v, u[0], axial_l)
+        xs[15] = target + (x0[15] - target) * decay
+        target = _screw_set_point(v, u[1], axial_r)
+        xs[16] = target + (x0[16] - target) * decay
+    return True
+
+
+@compiled(inline=True)
+def axial_speeds(v: Array, x: Array, c0: float, c1: float, c2: float) -> tuple[float, float]:
     """WaterBallastIntegrator.axial_speeds: each drive centre's surge through the water [m/s]."""
     qw, qx, qy, qz = x[3], x[4], x[5], x[6]
     current_x = (1.0 - 2.0 * (qy * qy + qz * qz)) * c0 + 2.0 * (qx * qy + qw * qz) * c1 + 2.0 * (qx * qz - qw * qy) * c2
@@ -421,14 +431,32 @@ def applied(table: Array, x: Array, current: Array, u: Array) -> Array:
     actuators give them (Simulator.applied): the screws' thrusts at their rates and the drums'
     static net buoyancy -rho g (V_i - V_cyl / 2) where those are on, else u."""
     n = x.shape[1]
-    out = u.copy()
+    out = np.empty_like(u)
+    xj, cj, uj, drive = np.empty(STATE_ROWS), np.empty(3), np.empty(4), np.empty(4)
     for j in range(n):
-        v = table[j]
-        if v[Col.SCREWS] != 0.0:
-            axial_l, axial_r = _axial_speeds(v, x[:, j], current[0, j], current[1, j], current[2, j])
-            out[0, j] = _screw_thrust(v, x[15, j], axial_l)
-            out[1, j] = _screw_thrust(v, x[16, j], axial_r)
-        if v[Col.WATER] != 0.0:
-            for i in range(2):
-                out[2 + i, j] = -v[Col.G] * (v[Col.RHO] * (x[13 + i, j] - 0.5 * v[Col.V_CYL]))
+        for i in range(STATE_ROWS):
+            xj[i] = x[i, j]
+        for i in range(3):
+            cj[i] = current[i, j]
+        for i in range(4):
+            uj[i] = u[i, j]
+        drive_applied(table[j], xj, cj, uj, drive)
+        for i in range(4):
+            out[i, j] = drive[i]
     return out
+
+
+@compiled(inline=True)
+def drive_applied(v: Array, x: Array, current: Array, u: Array, out: Array) -> None:
+    """Simulator.applied of one vehicle into out (4) [N]: the actuators' output u (4) but for the
+    screws' thrusts at their rates (in the current (3) [m/s]) and the drums' static net buoyancy
+    -rho g (V_i - V_cyl / 2), where those are on."""
+    for i in range(4):
+        out[i] = u[i]
+    if v[Col.SCREWS] != 0.0:
+        axial_l, axial_r = axial_speeds(v, x, current[0], current[1], current[2])
+        out[0] = screw_thrust(v, x[15], axial_l)
+        out[1] = screw_thrust(v, x[16], axial_r)
+    if v[Col.WATER] != 0.0:
+        for i in range(2):
+            out[2 + i] = -v[Col.G] * (v[Col.RHO] * (x[13 + i] - 0.5 * v[Col.V_CYL]))
