@@ -61,7 +61,7 @@ class BatchResult:
     scores: dict[str, Array]
     times: Array  # the control cycles' times [s from the scenario start]
     etas: Array | None  # (cycles, 6, N) [m, rad] at the cycles, with keep_trajectories
-    applied: Array | None  # (cycles, 4, N) [N], the inputs applied over the step ending at each cycle
+    applied: Array | None  # (cycles, 4, N) [N], what the drives apply at each cycle (Simulator.applied)
 
 
 BLOCK_CYCLES = 64  # control cycles per call of the kernel (the current's draws are made per block)
@@ -182,6 +182,5 @@ def compile_kernels() -> None:
     x = plant.initial_state(np.zeros((1, 6)), np.zeros((1, 6)))
     u = np.zeros((4, 1))
     plant.derivative(x, u)
-    plant.applied(x, u)
     plant.step(x, u, 0.005)
     run_batch(SCENARIOS["surge"], [VehicleConfig()], control_rate=1.0 / SCENARIOS["surge"].duration)

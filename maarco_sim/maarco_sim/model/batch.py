@@ -86,12 +86,6 @@ class BatchModel:
         states: Array = y
         return states
 
-    def applied(self, x: Array, u: Array, current: Array | None = None) -> Array:
-        """(4, N) [N] what the drives apply at the states x (17, N) with the actuators at u (4, N):
-        the screws' thrusts and the drums' static net buoyancy where those are on (Simulator.applied)."""
-        drives: Array = kernel.applied(self.table, _float(x), self._current(current), _float(u))
-        return drives
-
     def _current(self, current: Array | None) -> Array:
         return np.zeros((3, len(self))) if current is None else _float(current)
 

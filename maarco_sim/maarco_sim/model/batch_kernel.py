@@ -425,27 +425,6 @@ def axial_speeds(v: Array, x: Array, c0: float, c1: float, c2: float) -> tuple[f
     return surge - yaw_rate * d, surge + yaw_rate * d
 
 
-@compiled()
-def applied(table: Array, x: Array, current: Array, u: Array) -> Array:
-    """(4, N) [N] what the drives apply at the states x under the held inputs u (4, N) as the
-    actuators give them (Simulator.applied): the screws' thrusts at their rates and the drums'
-    static net buoyancy -rho g (V_i - V_cyl / 2) where those are on, else u."""
-    n = x.shape[1]
-    out = np.empty_like(u)
-    xj, cj, uj, drive = np.empty(STATE_ROWS), np.empty(3), np.empty(4), np.empty(4)
-    for j in range(n):
-        for i in range(STATE_ROWS):
-            xj[i] = x[i, j]
-        for i in range(3):
-            cj[i] = current[i, j]
-        for i in range(4):
-            uj[i] = u[i, j]
-        drive_applied(table[j], xj, cj, uj, drive)
-        for i in range(4):
-            out[i, j] = drive[i]
-    return out
-
-
 @compiled(inline=True)
 def drive_applied(v: Array, x: Array, current: Array, u: Array, out: Array) -> None:
     """Simulator.applied of one vehicle into out (4) [N]: the actuators' output u (4) but for the
