@@ -94,16 +94,27 @@ def test_a_directory_of_another_sweep_is_refused(tmp_path: Path) -> None:
         run_sweep(read_spec(SPEC), tmp_path / "out", workers=1, progress=False)
 
 
-def test_a_killed_sweep_resumes_without_losing_or_duplicating_a_row(tmp_path: Path) -> None:
+def _sweep_command(tmp_path: Path, chunk: int, workers: int) -> tuple[Path, Path, list[str]]:
+    """(the spec file, the output folder, the `maarco sweep` command) of SPEC in chunks of `chunk`."""
     spec_file = tmp_path / "spec.yaml"
-    spec_file.write_text(SPEC.replace("chunk: 4", "chunk: 2"))
+    spec_file.write_text(SPEC.replace("chunk: 4", f"chunk: {chunk}"))
     out = tmp_path / "out"
     command = [sys.executable, "-m", "maarco_bringup_scripts.cli", "sweep", str(spec_file), "--out", str(out),
-               "--workers", "1", "--no-plots"]  # fmt: skip
-    first = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.monotonic() + 120
+               "--workers", str(workers), "--no-plots"]  # fmt: skip
+    return spec_file, out, command
+
+
+def _wait_for_a_chunk(out: Path, timeout: float = 120.0) -> None:
+    """Until the sweep into `out` has written its first chunk file."""
+    deadline = time.monotonic() + timeout
     while not list((out / "chunks").glob("chunk-*.csv")) and time.monotonic() < deadline:
-        time.sleep(0.1)
+        time.sleep(0.05)
+
+
+def test_a_killed_sweep_resumes_without_losing_or_duplicating_a_row(tmp_path: Path) -> None:
+    spec_file, out, command = _sweep_command(tmp_path, chunk=2, workers=1)
+    first = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _wait_for_a_chunk(out)
     first.kill()
     first.wait()
     kept = sorted(p.name for p in (out / "chunks").glob("chunk-*.csv"))
@@ -119,15 +130,9 @@ def test_a_killed_sweep_resumes_without_losing_or_duplicating_a_row(tmp_path: Pa
 def test_a_worker_that_dies_loses_only_its_chunk_which_runs_again(tmp_path: Path) -> None:
     import psutil
 
-    spec_file = tmp_path / "spec.yaml"
-    spec_file.write_text(SPEC.replace("chunk: 4", "chunk: 1"))
-    out = tmp_path / "out"
-    command = [sys.executable, "-m", "maarco_bringup_scripts.cli", "sweep", str(spec_file), "--out", str(out),
-               "--workers", "2", "--no-plots"]  # fmt: skip
+    _, out, command = _sweep_command(tmp_path, chunk=1, workers=2)
     sweep = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 120
-    while not list((out / "chunks").glob("chunk-*.csv")) and time.monotonic() < deadline:
-        time.sleep(0.05)
+    _wait_for_a_chunk(out)
     workers = psutil.Process(sweep.pid).children()
     assert workers, "no worker processes"
     workers[-1].kill()

@@ -27,7 +27,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from maarco_control import batch_kernel as kernel
-from maarco_control.allocation import SINGULAR_E3
 from maarco_control.batch_kernel import Col, Stat
 from maarco_control.closed_loop import scenario_reference
 from maarco_control.law import DEFAULT_K, DEFAULT_LAMBDA
@@ -86,7 +85,8 @@ def run_batch(
     n = len(configs)
     plants = [VehicleModel(c.plant) for c in configs]
     plant = BatchModel(plants, [c.realism for c in configs])
-    ctrl = np.array([_controller_row(VehicleModel(c.controller or c.plant), c.lambda_gain, c.k_gain) for c in configs])
+    ctrl = np.array([_controller_row(VehicleModel(c.controller) if c.controller is not None else model, c.lambda_gain,
+                                     c.k_gain) for c, model in zip(configs, plants, strict=True)])  # fmt: skip
     limits = np.array([[m.coeff.thrust_max] * 2 + [m.coeff.ballast_max] * 2 for m in plants])
     actuators = np.array([[d.thrust_time_constant] * 2 + [d.ballast_time_constant] * 2 + [d.thrust_rate_limit] * 2
                           + [d.ballast_rate_limit] * 2 for d in (c.actuator_dynamics for c in configs)])  # fmt: skip
@@ -120,8 +120,8 @@ def run_batch(
         kept = len(block) if keep_trajectories else 0
         block_etas, block_drives = np.zeros((kept, 6, n)), np.zeros((kept, 4, n))
         kernel.run_cycles(plant.table, *plant.discs.arrays(), ctrl, limits, actuators, water, x, applied, current,
-                          draws, desired, poses, not last, substeps, h, SINGULAR_E3, stats, block_etas, block_drives,
-                          stopped, numba.get_num_threads())  # fmt: skip
+                          draws, desired, poses, not last, substeps, h, stats, block_etas, block_drives, stopped,
+                          numba.get_num_threads())  # fmt: skip
         etas.append(block_etas)
         drives.append(block_drives)
     return BatchResult(_scores(stats, cycles + 1, stopped, envelope or Envelope()), times - start_time,
@@ -149,7 +149,7 @@ def _controller_row(model: VehicleModel, lambda_gain: Sequence[float], k_gain: S
 
 def _scores(stats: Array, count: int, stopped: NDArray[np.bool_], envelope: Envelope) -> dict[str, Array]:
     """scoring.score's figures of each vehicle from the kernel's accumulators over `count` cycles
-    (those of a vehicle that was stopped, over the cycles it ran)."""
+    (a vehicle that was stopped: its peaks over the cycles it ran, its RMS over all `count`)."""
     s = stats.T
     tilt = s[Stat.TILT : Stat.TILT + 2]
     flipped = (tilt > envelope.max_tilt_rad).any(axis=0)

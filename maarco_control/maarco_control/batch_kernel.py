@@ -15,7 +15,7 @@ import math
 import numba
 import numpy as np
 
-from maarco_control.allocation import DAMPING
+from maarco_control.allocation import DAMPING, SINGULAR_E3
 from maarco_sim.model.batch_kernel import STATE_ROWS, Flags, drive_applied, rk4_column
 from maarco_sim.model.compiled import compiled
 from maarco_sim.model.kinematics import Array
@@ -55,12 +55,12 @@ def euler(qw: float, qx: float, qy: float, qz: float) -> tuple[float, float, flo
 
 
 @compiled(inline=True)
-def _control(p: Array, x: Array, desired: Array, singular_e3: float, u: Array, s: Array, a: Array, b: Array,
-             tau: Array, ks: Array) -> bool:  # fmt: skip
+def _control(p: Array, x: Array, desired: Array, u: Array, s: Array, a: Array, b: Array, tau: Array,
+             ks: Array) -> bool:  # fmt: skip
     """The law and the allocation for the state x (17) and the reference `desired` (3, 6) =
     [eta_d, eta_d_dot, eta_d_ddot]: u (8) = [T_L, T_R, b_L, b_R] before the gains and
     limits, then the wanted [X, Z, K, N]; True when the vehicle is near the allocation's
-    singularity (|e3| < singular_e3), where the caller solves it by damped least squares. s, a, b,
+    singularity (|e3| < SINGULAR_E3), where the caller solves it by damped least squares. s, a, b,
     tau and ks (6 each) are scratch space: the sliding variable, the reference terms and the wrench."""
     phi, theta, psi = euler(x[3], x[4], x[5], x[6])
     uu, vv, ww, pp, qq, rr = x[7], x[8], x[9], x[10], x[11], x[12]
@@ -137,7 +137,7 @@ def _control(p: Array, x: Array, desired: Array, singular_e3: float, u: Array, s
     u[2] = 0.5 * (ballast_sum + ballast_diff)
     u[3] = 0.5 * (ballast_sum - ballast_diff)
     u[4], u[5], u[6], u[7] = tau[0], tau[2], tau[3], tau[5]  # for the caller's damped solution
-    return abs(e3) < singular_e3
+    return abs(e3) < SINGULAR_E3
 
 
 class Stat(enum.IntEnum):
@@ -156,8 +156,8 @@ class Stat(enum.IntEnum):
 @compiled(parallel=True)
 def run_cycles(plant: Array, centres: Array, radii: Array, lengths: Array, bodies: Array, ctrl: Array,
                limits: Array, actuators: Array, water: Array, x: Array, applied: Array, current: Array, draws: Array,
-               desired: Array, poses: Array, step_last: bool, substeps: int, h: float, singular_e3: float,
-               stats: Array, etas: Array, drives: Array, stopped: Flags, threads: int) -> None:  # fmt: skip
+               desired: Array, poses: Array, step_last: bool, substeps: int, h: float, stats: Array, etas: Array,
+               drives: Array, stopped: Flags, threads: int) -> None:  # fmt: skip
     """Control cycles of every vehicle, in place: each observed (scores into `stats` (N, Stat),
     and with `etas` (K, 6, N), `drives` (K, 4, N) of K cycles the pose and what the drives apply),
     controlled, then its plant stepped `substeps` RK4 steps of h [s] (all but the last cycle
@@ -174,7 +174,7 @@ def run_cycles(plant: Array, centres: Array, radii: Array, lengths: Array, bodie
     threads = max(1, min(threads, n))
     for t in numba.prange(threads):
         _run_columns(plant, centres, radii, lengths, bodies, ctrl, limits, actuators, water, x, applied, current, draws,
-                     desired, poses, step_last, substeps, h, singular_e3, stats, etas, drives,
+                     desired, poses, step_last, substeps, h, stats, etas, drives,
                      t * n // threads, (t + 1) * n // threads, stopped)  # fmt: skip
 
 
@@ -182,7 +182,7 @@ def run_cycles(plant: Array, centres: Array, radii: Array, lengths: Array, bodie
 def _run_columns(plant: Array, centres: Array, radii: Array, lengths: Array, bodies: Array, ctrl: Array,
                  limits: Array, actuators: Array, water: Array, x: Array, applied: Array, current: Array,
                  draws: Array, desired: Array, poses: Array, step_last: bool, substeps: int, h: float,
-                 singular_e3: float, stats: Array, etas: Array, drives: Array, first: int, end: int,
+                 stats: Array, etas: Array, drives: Array, first: int, end: int,
                  stopped: Flags) -> None:  # fmt: skip
     """run_cycles of the columns first to end - 1."""
     cycles = poses.shape[0]
@@ -204,6 +204,7 @@ def _run_columns(plant: Array, centres: Array, radii: Array, lengths: Array, bod
             cur[i] = current[i, j]
         slot = int(w[7])  # its column of the draws; -1: it does not fluctuate
         decay = math.exp(-h / w[6])
+        spread = math.sqrt(1.0 - decay * decay)  # times sigma: the step's standard deviation
         step = 0
         for k in range(cycles):
             # observe, as scoring.score does from a run's series
@@ -224,7 +225,7 @@ def _run_columns(plant: Array, centres: Array, radii: Array, lengths: Array, bod
                 for i in range(4):
                     drives[k, i, j] = drive[i]
             # control: the law, the allocation (damped near the singularity), the gains and limits
-            if _control(p, x0, desired[k], singular_e3, uj, s, a, b, tau, ks):
+            if _control(p, x0, desired[k], uj, s, a, b, tau, ks):
                 _damped_allocation(p, phi, theta, uj)
             for i in range(4):
                 u = uj[i] / p[Col.GAINS + i]
@@ -244,8 +245,7 @@ def _run_columns(plant: Array, centres: Array, radii: Array, lengths: Array, bod
                     x0[i] = xs[i]
                 if slot >= 0:  # the current's Ornstein-Uhlenbeck step (Current.step)
                     for i in range(3):
-                        spread = w[3 + i] * math.sqrt(1.0 - decay * decay)
-                        cur[i] = w[i] + (cur[i] - w[i]) * decay + spread * draws[step, i, slot]
+                        cur[i] = w[i] + (cur[i] - w[i]) * decay + w[3 + i] * spread * draws[step, i, slot]
                 step += 1
             if stopped[j]:
                 if keep:

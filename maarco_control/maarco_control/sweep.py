@@ -130,6 +130,14 @@ def _distribution(key: str, raw: Any) -> Distribution:
     return Distribution(kind, (low, high))
 
 
+def _names(key: str, raw: Any) -> Distribution:
+    """A name, or {choice: [...]} / {grid: [...]} of names (the scenario, the preset)."""
+    names = _distribution(key, raw) if isinstance(raw, dict) else Distribution("choice", (raw,))
+    if names.kind not in ("choice", "grid"):
+        raise _fail(key, f"a {key} is a name, or {{choice: [...]}} / {{grid: [...]}} of names")
+    return names
+
+
 def _check_parameter(key: str) -> None:
     """SweepSpecError unless `key` names something a batch vehicle has."""
     head, _, rest = key.partition(".")
@@ -171,11 +179,7 @@ def read_spec(text: str, source: str = "<spec>") -> SweepSpec:
         raise SweepSpecError(
             f"{source}: unknown key(s) {', '.join(sorted(unknown))}; known: {', '.join(sorted(TOP_KEYS))}"
         )
-    raw_scenario = data.get("scenario", "sink-yaw-surge")
-    scenario = _distribution("scenario", raw_scenario) if isinstance(raw_scenario, dict) else Distribution(
-        "choice", (raw_scenario,))  # fmt: skip
-    if scenario.kind not in ("choice", "grid"):
-        raise _fail("scenario", "a scenario is a name, or {choice: [...]} / {grid: [...]} of names")
+    scenario = _names("scenario", data.get("scenario", "sink-yaw-surge"))
     for name in scenario.values:
         try:
             found = get_scenario(str(name))
@@ -184,14 +188,10 @@ def read_spec(text: str, source: str = "<spec>") -> SweepSpec:
         if found.inputs is not None or found.faults:
             raise _fail("scenario", f"{name} is not a tracked scenario without faults (the batch has no faults or "
                         "open-loop inputs)")  # fmt: skip
-    preset = None
-    if "preset" in data:
-        raw_preset = data["preset"]
-        preset = _distribution("preset", raw_preset) if isinstance(raw_preset, dict) else Distribution(
-            "choice", (raw_preset,))  # fmt: skip
-        if preset.kind not in ("choice", "grid") or not set(preset.values) <= set(PRESETS):
-            raise _fail("preset", f"a preset is one of {', '.join(PRESETS)}, or {{choice: [...]}} of them, "
-                        f"got {raw_preset!r}")  # fmt: skip
+    preset = _names("preset", data["preset"]) if "preset" in data else None
+    if preset is not None and not set(preset.values) <= set(PRESETS):
+        raise _fail("preset", f"a preset is one of {', '.join(PRESETS)}, or {{choice: [...]}} of them, "
+                    f"got {data['preset']!r}")  # fmt: skip
     sampling = data.get("sampling", "random")
     if sampling not in ("random", "grid"):
         raise _fail("sampling", f"random or grid, got {sampling!r}")
@@ -267,12 +267,13 @@ def vehicle_config(row: Mapping[str, Any]) -> VehicleConfig:
             current.setdefault(head, [None, None, None])["xyz".index(rest)] = float(value)
         elif head == "current_time_constant":
             sim["current_time_constant"] = float(value)
+    for head, name in (("current", "current_mean"), ("current_sigma", "current_sigma")):
+        if head in current:  # the row's axes replace the scenario's
+            base = sim.get(name, SIM_NODE_PARAMETERS.default(name))
+            sim[name] = [b if v is None else v for b, v in zip(base, current[head], strict=True)]
+    sim["current_seed"] = int(row.get("run", 0))  # each run's own fluctuation
     try:
         resolved = SIM_NODE_PARAMETERS.resolve(sim)
-        for head, name in (("current", "current_mean"), ("current_sigma", "current_sigma")):
-            if head in current:  # the row's axes replace the scenario's
-                resolved[name] = [s if v is None else v for s, v in zip(resolved[name], current[head], strict=True)]
-        resolved["current_seed"] = int(row.get("run", 0))  # each run's own fluctuation
         plant_params = VehicleParams.from_mapping(resolved)
         resolved_ctrl = CONTROLLER_NODE_PARAMETERS.resolve(ctrl)
         controller_params = VehicleParams.from_mapping(resolved_ctrl)
@@ -282,8 +283,6 @@ def vehicle_config(row: Mapping[str, Any]) -> VehicleConfig:
         raise SweepSpecError(f"run {row.get('run')}: {error}") from None
     if min(lam) <= 0.0 or min(k) <= 0.0:
         raise SweepSpecError(f"run {row.get('run')}: the gains must be > 0, got lambda {lam}, k {k}")
-    if min(realism.current.sigma) < 0.0 or realism.current.time_constant <= 0.0:
-        raise SweepSpecError(f"run {row.get('run')}: the current's sigma must be >= 0 and its time constant > 0")
     if resolved_ctrl["water_ballast_mass"]:
         raise SweepSpecError(f"run {row.get('run')}: the batch's controller has no water_ballast_mass")
     if realism.floor is not None:

@@ -48,10 +48,10 @@ class BatchModel:
             raise ValueError(f"{len(self.realism)} realism settings for {len(self.models)} models")
         if any(r.floor is not None for r in self.realism):
             raise ValueError("the sea floor is not in the batch simulator (sea_floor_depth must be 0)")
-        hulls = [SlicedHull(m.params, r.surface.slices) if r.surface is not None else None
-                 for m, r in zip(self.models, self.realism, strict=True)]  # fmt: skip
-        self.table = np.array([_row(m, r, hull) for m, r, hull in zip(self.models, self.realism, hulls, strict=True)])
-        self.discs = Discs.of(hulls)
+        plants = [WaterBallastModel(m, r.pumps, r.water_ballast, r.surface, r.screws)
+                  for m, r in zip(self.models, self.realism, strict=True)]  # fmt: skip
+        self.table = np.array([_row(plant, r) for plant, r in zip(plants, self.realism, strict=True)])
+        self.discs = Discs.of([plant.hull for plant in plants])
 
     def __len__(self) -> int:
         return len(self.models)
@@ -110,10 +110,10 @@ def _float(a: Array) -> Array:
     return np.ascontiguousarray(a, dtype=float)
 
 
-def _row(model: VehicleModel, realism: RealismSettings, hull: SlicedHull | None) -> Array:
+def _row(plant: WaterBallastModel, realism: RealismSettings) -> Array:
     """One vehicle's row of the kernel's table (batch_kernel.Col), every figure from the scalar
-    model's own derivation (WaterBallastModel, SlicedHull, ScrewDrives)."""
-    plant = WaterBallastModel(model, realism.pumps, realism.water_ballast, realism.surface, realism.screws)
+    model's own derivation (WaterBallastModel, its SlicedHull and ScrewDrives)."""
+    model = plant.model
     p, c = model.params, model.coeff
     row = np.zeros(Col.COUNT)
     row[Col.M_T], row[Col.BUOYANCY], row[Col.RHO], row[Col.G], row[Col.D] = c.m_T, c.weight, p.rho, p.g, p.d_hd
@@ -123,8 +123,8 @@ def _row(model: VehicleModel, realism: RealismSettings, hull: SlicedHull | None)
     row[Col.CONSOLE_IXX : Col.CONSOLE_IZZ + 1] = plant.console_inertia
     row[Col.DRIVE_IX_PER_KG : Col.DRIVE_IZ_PER_KG + 1] = plant._drive_inertia_per_kg
     row[Col.ADDED : Col.ADDED + 6] = [-c.X_udot, -c.Y_vdot, -c.Z_wdot, -c.K_pdot, -c.M_qdot, -c.N_rdot]
-    row[Col.QUADRATIC : Col.QUADRATIC + 6] = model._quadratic_drag
-    row[Col.LINEAR : Col.LINEAR + 6] = model._linear_drag
+    row[Col.QUADRATIC : Col.QUADRATIC + 6] = [c.X_uu, c.Y_vv, c.Z_ww, c.K_pp, c.M_qq, c.N_rr]
+    row[Col.LINEAR : Col.LINEAR + 6] = p.linear_damping
     row[Col.CONSOLE_ADDED : Col.CONSOLE_ADDED + 6] = plant.console_hydro.added_mass
     row[Col.DRIVE_ADDED : Col.DRIVE_ADDED + 6] = plant.drive_hydro.added_mass
     row[Col.CONSOLE_QUADRATIC : Col.CONSOLE_QUADRATIC + 6] = plant.console_hydro.quadratic_drag
@@ -132,6 +132,7 @@ def _row(model: VehicleModel, realism: RealismSettings, hull: SlicedHull | None)
     row[Col.GAINS : Col.GAINS + 4] = model.gains or (1.0, 1.0, 1.0, 1.0)
     row[Col.WATER] = realism.water_ballast
     row[Col.FILL_TIME_CONSTANT], row[Col.PUMP_FLOW_MAX] = realism.pumps.fill_time_constant, realism.pumps.pump_flow_max
+    hull = plant.hull
     if hull is not None and realism.surface is not None:
         row[Col.SURFACE], row[Col.SURFACE_Z], row[Col.REACH] = 1.0, realism.surface.surface_z, hull.reach
         row[Col.CONSOLE_VOLUME : Col.DRIVE_RIGHT_VOLUME + 1] = hull.body_volumes

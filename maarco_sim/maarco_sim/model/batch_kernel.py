@@ -228,9 +228,9 @@ def _derivative(v: Array, centres: Array, radii: Array, lengths: Array, bodies: 
     if v[Col.SCREWS] != 0.0:  # thrust and reaction torque from the screws' rotation and slip
         n_l, n_r = x[15], x[16]
         axial_l, axial_r = ur - rr * d, ur + rr * d
-        slip_l, slip_r = n_l - axial_l / v[Col.LEAD], n_r - axial_r / v[Col.LEAD]
-        t_l, t_r = v[Col.K_T] * abs(n_l) * slip_l, v[Col.K_T] * abs(n_r) * slip_r
-        q_l, q_r = v[Col.K_Q] * abs(n_l) * slip_l, -v[Col.K_Q] * abs(n_r) * slip_r
+        t_l, t_r = screw_thrust(v, n_l, axial_l), screw_thrust(v, n_r, axial_r)
+        q_l = v[Col.K_Q] * abs(n_l) * (n_l - axial_l / v[Col.LEAD])  # + for the left drum, - for the right
+        q_r = -v[Col.K_Q] * abs(n_r) * (n_r - axial_r / v[Col.LEAD])
         if not submerged:
             t_l, t_r, q_l, q_r = t_l * f_l, t_r * f_r, q_l * f_l, q_r * f_r
         screw_torque = q_l + q_r
@@ -250,9 +250,9 @@ def _derivative(v: Array, centres: Array, radii: Array, lengths: Array, bodies: 
     # - C_RB(nu) nu
     wxv0, wxv1, wxv2 = qq * ww - rr * vv, rr * uu - pp * ww, pp * vv - qq * uu
     rgxw0, rgxw2 = my * rr / m, -my * pp / m
-    fx += -m * wxv0 + m * (qq * rgxw2 - rr * 0.0)
+    fx += -m * wxv0 + m * (qq * rgxw2)  # r_g x w = (rgxw0, 0, rgxw2)
     fy += -m * wxv1 + m * (rr * rgxw0 - pp * rgxw2)
-    fz += -m * wxv2 + m * (pp * 0.0 - qq * rgxw0)
+    fz += -m * wxv2 + m * (-qq * rgxw0)
     mx += -my * wxv2 - (qq * i_z * rr - rr * i_y * qq)
     m_y += -(rr * i_x * pp - pp * i_z * rr)
     mz += my * wxv0 - (pp * i_y * qq - qq * i_x * pp)
