@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from maarco_bringup_scripts.sweep import SweepError, run_sweep
-from maarco_control.sweep import SweepSpecError, read_spec, samples
+from maarco_control.sweep import SweepSpecError, read_spec, samples, vehicle_config
 
 SPEC = """
 name: small
@@ -69,6 +69,15 @@ def test_a_value_out_of_range_fails_its_run_with_the_run_named(tmp_path: Path) -
     spec = read_spec("scenario: surge\nsamples: 2\nchunk: 2\nparameters:\n  plant.c_dn: {normal: [-5, 0.1]}\n")
     with pytest.raises(SweepSpecError, match=r"run 0: c_dn: -\d\.\d+ is invalid; it must be >= 0"):
         run_sweep(spec, tmp_path / "out", workers=1, progress=False)
+
+
+def test_a_current_axis_out_of_range_fails_its_run_by_sim_nodes_own_check() -> None:
+    """A row's current axis goes through sim_node's table like any parameter: a negative sigma is
+    refused with the run named, the scenario's other axes kept."""
+    with pytest.raises(SweepSpecError, match=r"run 7: current_sigma: -0\.1 is invalid; it must be each >= 0"):
+        vehicle_config({"run": 7, "scenario": "current-hold", "current_sigma.y": -0.1})
+    kept = vehicle_config({"run": 7, "scenario": "current-hold", "current.x": 0.2}).realism.current
+    assert kept.mean == (0.2, 0.1, 0.0) and kept.sigma == (0.02, 0.02, 0.0) and kept.seed == 7
 
 
 def test_local_processes_and_a_dask_local_cluster_give_the_same_results(tmp_path: Path) -> None:
