@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 export AMENT_PREFIX_PATH := $(CURDIR)/$(VENV)
 export PYTHONUNBUFFERED := 1
 
-.PHONY: setup demo test lint typecheck unit native bench clean
+.PHONY: setup demo test lint typecheck unit system native bench clean
 
 setup:
 	@bash tools/setup.sh
@@ -24,7 +24,10 @@ test: setup lint typecheck
 	$(PY) -m pytest -m "not slow" -n 2
 
 unit: setup
-	$(PY) -m pytest -m unit -q
+	$(PY) -m pytest -m unit -n 2 -q
+
+system: setup
+	$(PY) -m pytest -m system -n 2 -q
 
 native: setup
 	$(PY) -m pytest -m slow

@@ -53,6 +53,11 @@ def _run(args: argparse.Namespace) -> int:
             scenario = scenario.with_inputs(read_csv(args.inputs))
         except InputScheduleError as error:
             raise CliError(str(error)) from None
+    if args.until is not None:
+        try:
+            scenario = scenario.cut(args.until)
+        except ValueError as error:
+            raise CliError(f"--until: {error}") from None
     args.preset = args.preset or scenario.preset or "default"
     args.bag = args.bag or RUNS_DIR / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
     _check_common(args)
@@ -467,6 +472,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="play this drive schedule open loop instead of tracking (time,T_L,T_R,b_L,b_R; docs/identification.md)",
     )
     _add_twin_arguments(run, "new bag folder (default: runs/<scenario>-<time>)", ("lockstep", "realtime"))
+    run.add_argument("--until", type=float, metavar="SECONDS",
+                     help="end the run after this much of the scenario (its reference unchanged)")  # fmt: skip
     run.add_argument("--summary", type=Path, help="also write the summary as JSON here")
     run.add_argument("--no-plots", action="store_true", help="skip the figures")
     run.add_argument(

@@ -144,6 +144,7 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
     ctrl = {"preset": config.preset, **scenario_ctrl, **user_ctrl, "use_sim_time": True}
     if config.scenario is not None:  # a run answers its first step with the scenario's reference
         ctrl["wait_for_reference"] = True
+    sim, ctrl = (table.typed(values) for table, values in zip(NODE_TABLES, (sim, ctrl), strict=True))
     for table, values in zip(NODE_TABLES, (sim, ctrl), strict=True):
         VehicleParams.from_mapping(table.resolve(values))
     try:
@@ -291,7 +292,7 @@ def run(config: TwinConfig) -> RunTiming:
         params_file = _write_params(config, work)
         env = ros_environment(domain, work)
         use_in_this_process(env)  # this process's own participant too
-        children = Children(env, work, stop, verbose=config.verbose)
+        children = Children(env, work, stop, verbose=config.verbose, kept_logs=logs_dir(config.bag))
         try:
             with _own_node(domain) as (node, spin):  # joins the graph with the children
                 timing = _drive(config, children, node, spin, params_file, work, launch)
@@ -299,7 +300,8 @@ def run(config: TwinConfig) -> RunTiming:
             children.stop_all()
             children.keep_logs(logs_dir(config.bag))
         if not config.bag.exists():
-            raise RunError(f"the recorder wrote no bag ({children.log_tail('recorder')})")
+            raise RunError(f"the recorder wrote no bag: {children.failure('recorder')} "
+                           f"(full log: {logs_dir(config.bag) / 'recorder.log'})")  # fmt: skip
         return timing
 
 
@@ -342,7 +344,7 @@ def _drive(
             finished |= {"controller_node"}
         children.check(allow=finished)
     if recorder.returncode != 0:
-        raise RunError(f"the recorder failed (code {recorder.returncode}): {children.log_tail('recorder')}")
+        raise RunError(f"the recorder failed (code {recorder.returncode}): {children.failure('recorder')}")
     end = float(reached.read_text()) if reached.exists() else time.monotonic()
     return RunTiming(startup_s=first_clock[0] - launch, loop_s=end - first_clock[0])
 
@@ -354,7 +356,10 @@ def up(config: TwinConfig) -> float:
     with tempfile.TemporaryDirectory(prefix="maarco-up-") as tmp, stop.catching():
         work = Path(tmp)
         params_file = _write_params(config, work)
-        children = Children(ros_environment(None), work, stop, verbose=config.verbose)  # ROS logs: the user's
+        kept = logs_dir(config.bag) if config.bag is not None else None
+        children = Children(
+            ros_environment(None), work, stop, verbose=config.verbose, kept_logs=kept
+        )  # ROS logs: the user's
         try:
             with _own_node(None) as (node, spin):  # joins the graph with the children
                 _start_nodes(children, config, params_file, work)

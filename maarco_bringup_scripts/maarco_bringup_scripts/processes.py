@@ -24,6 +24,9 @@ from maarco_ros.runtime import EXIT_WITH_PARENT, StopRequest
 
 GRACE = 5.0  # wall seconds per stop signal
 CONSOLE_LEVELS = re.compile(r"^\[(WARN|ERROR|FATAL)\]")  # rcutils' console format: [LEVEL] [time] [name]: text
+# The line that says why a child died: a Python exception's last line ("ValueError: ..."), else an
+# rcutils ERROR or FATAL line.
+EXCEPTION_LINE = re.compile(r"^([A-Za-z_][\w.]*(Error|Exception|Exit|Interrupt|Warning)|\[(ERROR|FATAL)\])\b")
 _CONSOLE_LOCK = threading.Lock()
 
 
@@ -48,9 +51,12 @@ class Children:
         stop: StopRequest,
         console: Callable[[str], None] | None = to_console,
         verbose: bool = False,
+        kept_logs: Path | None = None,
     ) -> None:
+        """`kept_logs`: where `keep_logs` will copy the logs, named in a failure's message."""
         self.env = env
         self.log_dir = log_dir
+        self.kept_logs = kept_logs
         self.stop_request = stop
         self.console = console
         self.verbose = verbose
@@ -86,7 +92,8 @@ class Children:
             raise RunError("interrupted (Ctrl-C): the nodes were stopped")
         for name, process in self.processes.items():
             if name not in allow and process.poll() is not None:
-                raise RunError(f"{name} exited early (code {process.returncode}): {self.log_tail(name)}")
+                where = f" (full log: {self.kept_logs / f'{name}.log'})" if self.kept_logs is not None else ""
+                raise RunError(f"{name} exited early (code {process.returncode}): {self.failure(name)}{where}")
 
     def wait_for(
         self,
@@ -129,6 +136,12 @@ class Children:
         for name in self.processes:
             shutil.copyfile(self.log_dir / f"{name}.log", folder / f"{name}.log")
 
-    def log_tail(self, name: str, lines: int = 5) -> str:
-        text = (self.log_dir / f"{name}.log").read_text(errors="replace").strip().splitlines()
-        return " | ".join(text[-lines:])
+    def failure(self, name: str) -> str:
+        """Why a child died, in one line: the last exception or ERROR line of its log, else its
+        last line."""
+        lines = [line.strip() for line in (self.log_dir / f"{name}.log").read_text(errors="replace").splitlines()]
+        lines = [line for line in lines if line and line.strip("^~ ")]  # without the traceback's markers
+        for line in reversed(lines):
+            if EXCEPTION_LINE.match(line):
+                return line
+        return lines[-1] if lines else "no output"

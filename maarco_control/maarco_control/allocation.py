@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from maarco_sim.model import input_matrix, input_wrench
+from maarco_sim.model import input_wrench
 from maarco_sim.model.kinematics import Array
 
 SINGULAR_E3 = 0.1  # below this |cos(theta) cos(phi)| the damped solution is used [-]
@@ -32,6 +32,31 @@ class Allocation:
     singular: bool  # the damped least-squares solution was used
     realised: Array  # B(eta) u [N, N m]
     unrealised: Array  # tau - realised: Y, M and anything clipped [N, N m]
+
+
+def damped_allocation(
+    X: float, Z: float, K: float, N: float, e1: float, e3: float, d: float
+) -> tuple[float, float, float, float]:
+    """The damped least-squares u = (B^T B + DAMPING^2 I)^-1 B^T [X, Z, K, N] for the four actuated
+    rows of B (dynamics.input_matrix), with e1, e3 of world up in body axes and d = d_hd [m].
+
+    In the sums and differences a = T_L + T_R, t = T_R - T_L, s = b_L + b_R, v = b_L - b_R (an
+    orthogonal change of variables, scaled by sqrt 2, so |u|^2 = (a^2 + t^2 + s^2 + v^2) / 2) the
+    rows split in two: X = a + e1 s, Z = e3 s, and K = d e3 v, N = d t - d e1 v. Each pair is a
+    2x2 damped problem with the damping mu = DAMPING^2 / 2, solved in closed form. Scalar arithmetic
+    only (no LAPACK), so the result is the same to the last bit on every CPU (docs/runtime.md)."""
+    mu = 0.5 * DAMPING * DAMPING
+    p, q, r = 1.0 + mu, e1, e1 * e1 + e3 * e3 + mu  # the normal matrix of (a, s)
+    f, g = X, e1 * X + e3 * Z
+    det = p * r - q * q
+    thrust_sum, ballast_sum = (r * f - q * g) / det, (p * g - q * f) / det
+    dd = d * d
+    p, q, r = dd + mu, -dd * e1, dd * (e1 * e1 + e3 * e3) + mu  # the normal matrix of (t, v)
+    f, g = d * N, d * e3 * K - d * e1 * N
+    det = p * r - q * q
+    thrust_diff, ballast_diff = (r * f - q * g) / det, (p * g - q * f) / det
+    return (0.5 * (thrust_sum - thrust_diff), 0.5 * (thrust_sum + thrust_diff),
+            0.5 * (ballast_sum + ballast_diff), 0.5 * (ballast_sum - ballast_diff))  # fmt: skip
 
 
 def allocate(
@@ -52,9 +77,7 @@ def allocate(
     X, Z, K, N = (float(tau[i]) for i in ACTUATED_ROWS)
     singular = abs(e3) < SINGULAR_E3
     if singular:
-        rows = input_matrix(up, d)[list(ACTUATED_ROWS)]
-        wanted = np.array([X, Z, K, N])
-        u = np.linalg.solve(rows.T @ rows + DAMPING**2 * np.eye(4), rows.T @ wanted).tolist()
+        u = list(damped_allocation(X, Z, K, N, e1, e3, d))
     else:  # the four actuated rows of the B(eta) table, solved exactly
         ballast_sum = Z / e3  # b_L + b_R
         ballast_diff = K / (d * e3)  # b_L - b_R

@@ -15,7 +15,7 @@ import math
 import numba
 import numpy as np
 
-from maarco_control.allocation import DAMPING, SINGULAR_E3
+from maarco_control.allocation import SINGULAR_E3, damped_allocation
 from maarco_sim.model.batch_kernel import STATE_ROWS, Flags, drive_applied, rk4_column
 from maarco_sim.model.compiled import compiled
 from maarco_sim.model.kinematics import Array
@@ -268,14 +268,12 @@ def _actuator(current: float, target: float, dt: float, time_constant: float, ra
     return goal
 
 
+_damped = compiled(inline=True)(damped_allocation)
+
+
 @compiled()
 def _damped_allocation(p: Array, phi: float, theta: float, u: Array) -> None:
-    """allocation.allocate near the singularity: u[:4] = (B^T B + damping^2 I)^-1 B^T [X, Z, K, N]
-    (u[4:8]) for the actuated rows of B (dynamics.input_matrix)."""
+    """allocation.allocate near the singularity: u[:4] from the wanted [X, Z, K, N] in u[4:8], by
+    allocation.damped_allocation (the same function, compiled)."""
     ct = math.cos(theta)
-    e1, e3, d = -math.sin(theta), ct * math.cos(phi), p[Col.D]
-    rows = np.array([[1.0, 1.0, e1, e1], [0.0, 0.0, e3, e3], [0.0, 0.0, d * e3, -d * e3], [-d, d, -d * e1, d * e1]])
-    wanted = np.array([u[4], u[5], u[6], u[7]])
-    solution = np.linalg.solve(rows.T @ rows + DAMPING**2 * np.eye(4), rows.T @ wanted)
-    for i in range(4):
-        u[i] = solution[i]
+    u[0], u[1], u[2], u[3] = _damped(u[4], u[5], u[6], u[7], -math.sin(theta), ct * math.cos(phi), p[Col.D])

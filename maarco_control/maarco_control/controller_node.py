@@ -104,7 +104,9 @@ class ControllerNode(Node):
         self.create_timer(REFERENCE_POLL, self.on_reference_poll, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.last_answered_ns: int | None = None
         self.last_odom_wall: float | None = None  # the watchdog is armed by the first odometry
+        self.last_odom_stamp_ns: int | None = None
         self.odom_lost = False
+        self.use_sim_time = bool(self.get_parameter("use_sim_time").value)
         self.create_timer(WATCHDOG_PERIOD, self.on_watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))  # wall time
         self.get_logger().info(f"controller at {rate} Hz, waiting for odometry and a reference Path, goal or command")
 
@@ -235,6 +237,7 @@ class ControllerNode(Node):
             self.get_logger().warn("ignored odometry with non-finite values", throttle_duration_sec=1.0)
             return
         self.latest = (stamp_ns, eta, nu)
+        self.last_odom_stamp_ns = stamp_ns
         if self.wait_for_reference and not self.tracker.has_reference:
             self.unanswered = data
             return
@@ -257,10 +260,20 @@ class ControllerNode(Node):
             self.diagnostics_pub.publish(diagnostic_array(msg.stamp, [health]))
 
     def on_watchdog(self) -> None:
-        last = self.last_odom_wall
-        if last is not None and not self.odom_lost and time.monotonic() - last > self.odom_timeout:
+        """WARN once the odometry has been missing for odom_timeout on this node's clock: under
+        use_sim_time the simulator's clock (a paused or finished simulation, whose clock stands,
+        has lost nothing), else wall time."""
+        if self.odom_lost or self.last_odom_wall is None:
+            return
+        if self.use_sim_time:
+            last = self.last_odom_stamp_ns
+            missing = (self.get_clock().now().nanoseconds - last) * 1e-9 if last is not None else 0.0
+            clock = " of sim time"
+        else:
+            missing, clock = time.monotonic() - self.last_odom_wall, ""
+        if missing > self.odom_timeout:
             self.odom_lost = True
-            self.get_logger().warn(f"no odometry for {self.odom_timeout} s: not commanding until it returns")
+            self.get_logger().warn(f"no odometry for {self.odom_timeout} s{clock}: not commanding until it returns")
 
 
 def main(argv: list[str] | None = None) -> int:

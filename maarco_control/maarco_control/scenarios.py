@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -53,11 +54,19 @@ class Scenario:
     faults: tuple[FaultEvent, ...] = ()
     parameters: Mapping[str, Mapping[str, Any]] = dataclasses.field(default_factory=dict)  # node -> overrides
     inputs: InputSchedule | None = None  # drive commands played open loop instead of tracking
+    until: float | None = None  # [s]: the run ends here, before the segments do (`maarco run --until`)
 
     def with_inputs(self, inputs: InputSchedule) -> Scenario:
         """This scenario (its initial state, environment, faults) open loop: the schedule's commands
         instead of the tracked reference, which becomes a hold of the start pose as long as the schedule."""
         return dataclasses.replace(self, inputs=inputs, segments=(Segment(inputs.duration, None),))
+
+    def cut(self, seconds: float) -> Scenario:
+        """Its first `seconds` [s] only: the same reference, initial state and faults, ending early
+        (ValueError unless 0 < seconds)."""
+        if not (math.isfinite(seconds) and seconds > 0.0):
+            raise ValueError(f"a scenario can be cut only after a positive time, not {seconds!r} s")
+        return dataclasses.replace(self, until=min(seconds, self.until or math.inf))
 
     def sim_parameters(self) -> dict[str, Any]:
         """What the scenario sets of sim_node's parameters (initial state, environment, faults)."""
@@ -78,8 +87,9 @@ class Scenario:
 
     @property
     def duration(self) -> float:
-        """Total duration [s]."""
-        return sum(s.duration for s in self.segments)
+        """Total duration [s]: the segments', or `until` where it comes first."""
+        total = sum(s.duration for s in self.segments)
+        return total if self.until is None else min(total, self.until)
 
     def pose(self, t: float) -> Array:
         """eta_d(t) = [x, y, z, roll, pitch, yaw] [m, rad] at scenario time t [s] (held outside)."""

@@ -160,6 +160,16 @@ class ParameterTable:
                 resolved[name] = self.specs[name].coerce(value)
         return resolved
 
+    def typed(self, values: Mapping[str, Any]) -> dict[str, Any]:
+        """`values` as a params file must give them to rcl: each known one in its declared type (an
+        integer written as a float where a double is declared, arrays as lists of one type: rcl
+        refuses `[10, 10.5]`); ParameterError for a bad value. Unknown keys pass unchanged."""
+        typed = {}
+        for name, value in values.items():
+            coerced = self.specs[name].coerce(value) if name in self.specs else value
+            typed[name] = list(coerced) if isinstance(coerced, tuple) else coerced
+        return typed
+
     def unknown(self, keys: Iterator[str] | Sequence[str] | set[str]) -> list[str]:
         """The keys that are neither in this table nor standard ROS node parameters."""
         return [

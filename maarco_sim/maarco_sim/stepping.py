@@ -76,6 +76,8 @@ class SteppingPolicy:
             return NOTHING
         if not self.started:
             return self.try_start(now, subscribers, sim_time_ns)
+        if self.stop_time_ns is not None and sim_time_ns >= self.stop_time_ns:
+            return NOTHING  # the run is over: no command is due, the node waits to be stopped
         if not self.overdue and now - self.last_publish < self.lockstep_timeout:
             return NOTHING
         if not self.had_controller:

@@ -6,12 +6,11 @@ import numpy as np
 import pytest
 
 from maarco_control.allocation import allocate
-from maarco_control.closed_loop import run_closed_loop, scenario_reference
+from maarco_control.closed_loop import scenario_reference
 from maarco_control.law import TrackingLaw
 from maarco_control.reference import InvalidReferenceError, Reference
-from maarco_control.scenarios import PAPER_SCENARIOS, SCENARIOS
-from maarco_control.tracker import Tracker
-from maarco_sim.model import VehicleModel, VehicleParams
+from maarco_control.scenarios import SCENARIOS
+from maarco_sim.model import VehicleModel
 from maarco_sim.model.kinematics import jacobian, quaternion_from_euler, wrap_angle
 
 RNG = np.random.default_rng(3)
@@ -92,36 +91,6 @@ def test_reference_rejects_bad_samples(times: list[float], quaternion: list[floa
     q = np.tile(quaternion or [1.0, 0, 0, 0], (len(times), 1))
     with pytest.raises(InvalidReferenceError, match=message):
         Reference.from_poses(times, np.zeros((len(times), 3)), q)
-
-
-def _errors(name: str, preset: str = "default") -> tuple[float, float, float, float, bool]:
-    scenario = SCENARIOS[name]
-    params = VehicleParams.preset(preset)
-    log = run_closed_loop(scenario, VehicleModel(params), Tracker(VehicleModel(params)), start_time=1.0)
-    etas = log.etas()
-    desired = np.array([scenario.pose(t - 1.0) for t in log.times])
-    position = np.linalg.norm(etas[:, :3] - desired[:, :3], axis=1)
-    heading = np.array([abs(wrap_angle(a - b)) for a, b in zip(etas[:, 5], desired[:, 5], strict=True)])
-    saturated = any(any(step.allocation.saturated) for step in log.steps)
-    return (
-        float(np.sqrt(np.mean(position**2))),
-        float(position.max()),
-        float(heading.max()),
-        float(np.abs(etas[:, 4]).max()),
-        saturated,
-    )
-
-
-@pytest.mark.parametrize("name", list(PAPER_SCENARIOS))
-def test_closed_loop_tracks_every_scenario(name: str) -> None:
-    rms, worst, heading, _, saturated = _errors(name)
-    assert rms <= 1e-3 and worst <= 3e-3 and heading <= 2e-3
-    assert not saturated
-
-
-def test_paper_preset_loses_pitch_in_sink_surge_heave() -> None:
-    _, _, _, pitch, _ = _errors("sink-surge-heave", "paper")
-    assert pitch > 0.5  # the paper's z_b = 0 leaves pitch unstable in forward motion
 
 
 def test_scenario_reference_matches_the_analytic_trajectory() -> None:

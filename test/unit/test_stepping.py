@@ -105,3 +105,15 @@ def test_realtime_started_at_once_counts_from_its_start() -> None:
     p = policy(mode="realtime")
     assert p.try_start(500.0, 0, START) == Decision(publish=True)
     assert p.on_realtime_tick(500.05, 0, START) == Decision(step_ns=40 * MS)
+
+
+def test_at_the_stop_time_the_lockstep_timeout_neither_steps_nor_warns() -> None:
+    """A finished run waits to be stopped (the recorder catching up): nothing is overdue."""
+    stop = START + 40 * MS
+    p = policy(stop_time_ns=stop)
+    p.try_start(0.0, 0, START)
+    p.on_command(START, START)
+    p.on_command(START + 20 * MS, START + 20 * MS)  # the last step, to the stop time
+    p.published(0.1)
+    assert p.on_lockstep_tick(5.0, 0, stop) == Decision()
+    assert not p.overdue

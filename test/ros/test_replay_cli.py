@@ -5,58 +5,13 @@ import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from maarco_bringup_scripts.bag_writer import BagWriter
-from maarco_control.closed_loop import run_closed_loop
-from maarco_control.scenarios import SCENARIOS
-from maarco_control.tracker import Tracker
 from maarco_ros.wire import encode_odometry
-from maarco_sim.model import VehicleModel, VehicleParams
-from maarco_sim.replay import ReplayError, divergence, replay
+from maarco_sim.model import VehicleModel
 
 MODEL = VehicleModel()
-
-
-def _recorded(model: VehicleModel) -> tuple[np.ndarray, ...]:
-    """A closed-loop run's states at the control cycles and the inputs applied over each cycle."""
-    log = run_closed_loop(SCENARIOS["sink-surge-heave"], model, Tracker(VehicleModel()), start_time=1.0)
-    times = np.array(log.times)
-    eta = np.array([s.eta() for s in log.states])
-    nu = np.array([s.velocity for s in log.states])
-    inputs = np.array([step.u for step in log.steps])  # the command of cycle k is applied until cycle k+1
-    return times, eta, nu, times[1:], inputs[:-1]
-
-
-def test_a_run_replayed_against_its_own_model_follows_it_to_rounding() -> None:
-    times, eta, nu, input_t, inputs = _recorded(MODEL)
-    replayed = replay(MODEL, times, eta, nu, input_t, inputs)
-    report = divergence(times, eta, replayed, threshold=0.01)
-    assert report.position_max < 1e-9 and report.diverged_at is None and report.duration == pytest.approx(57.0)
-
-
-def test_a_run_replayed_against_another_model_departs_and_says_when() -> None:
-    times, eta, nu, input_t, inputs = _recorded(VehicleModel(VehicleParams(c_dn=0.9)))
-    report = divergence(times, eta, replay(MODEL, times, eta, nu, input_t, inputs), threshold=0.01)
-    assert report.position_max > 0.01 and report.diverged_at is not None and 0.0 < report.diverged_at < 57.0
-
-
-@pytest.mark.parametrize(
-    ("cut", "message"),
-    [("odometry", "at least two odometry"), ("inputs", "no recorded inputs"), ("nan", "non-finite")],
-)
-def test_what_cannot_be_replayed_is_a_clear_error(cut: str, message: str) -> None:
-    times, eta, nu, input_t, inputs = _recorded(MODEL)
-    if cut == "odometry":
-        times, eta, nu = times[:1], eta[:1], nu[:1]
-    elif cut == "inputs":
-        input_t, inputs = input_t[:0], inputs[:0]
-    else:
-        inputs = inputs.copy()
-        inputs[3, 0] = np.nan
-    with pytest.raises(ReplayError, match=message):
-        replay(MODEL, times, eta, nu, input_t, inputs)
 
 
 def _maarco(*args: str, env: dict[str, str]) -> subprocess.CompletedProcess[str]:
@@ -64,7 +19,6 @@ def _maarco(*args: str, env: dict[str, str]) -> subprocess.CompletedProcess[str]
                           capture_output=True, text=True, timeout=300)  # fmt: skip
 
 
-@pytest.mark.ros
 @pytest.mark.parametrize("mode", ["--headless", "--mode=lockstep"])
 def test_maarco_replay_follows_a_bag_to_a_micrometre(mode: str, tmp_path: Path, ros_env: dict[str, str]) -> None:
     bag = tmp_path / "run"
@@ -82,7 +36,6 @@ def test_maarco_replay_follows_a_bag_to_a_micrometre(mode: str, tmp_path: Path, 
         assert {c.topic for c in reader.connections} == {"/maarco/odom", "/maarco/replay/odom"}
 
 
-@pytest.mark.ros
 def test_a_bag_without_inputs_is_a_clear_error(tmp_path: Path, ros_env: dict[str, str]) -> None:
     bag = tmp_path / "odom-only"
     writer = BagWriter(bag)
@@ -98,7 +51,6 @@ def test_a_bag_without_inputs_is_a_clear_error(tmp_path: Path, ros_env: dict[str
     assert missing.returncode == 2 and "no such bag" in missing.stderr
 
 
-@pytest.mark.ros
 def test_a_bag_with_other_topic_names_replays_with_the_topics_given(tmp_path: Path, ros_env: dict[str, str]) -> None:
     """A vehicle's bag with its own names: the odometry on /robot/odometry, the commands (a
     DriveCommand, so taken as commanded) on /robot/commands."""

@@ -3,15 +3,15 @@
 import math
 
 import pytest
-from conftest import RosPeer, start_node, stop
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from support import RosPeer, start_node, stop
 
 from maarco_msgs.msg import DriveCommand, TrackingStatus
 from maarco_ros.qos import LATCHED
 
-pytestmark = [pytest.mark.ros, pytest.mark.usefixtures("executor")]  # under both spinners
+pytestmark = pytest.mark.usefixtures("executor")  # under both spinners
 QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
 
 

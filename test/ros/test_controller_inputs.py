@@ -5,10 +5,10 @@ import math
 
 import numpy as np
 import pytest
-from conftest import RosPeer, start_node, stop
 from geometry_msgs.msg import PoseStamped, Twist, WrenchStamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from support import RosPeer, start_node, stop
 
 from maarco_control.allocation import allocate
 from maarco_msgs.msg import DriveCommand, TrackingStatus
@@ -16,7 +16,6 @@ from maarco_ros.qos import LATCHED
 from maarco_sim.model import VehicleModel
 from maarco_sim.model.kinematics import euler_from_quaternion, quaternion_from_euler
 
-pytestmark = pytest.mark.ros
 QOS = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
 
 

@@ -12,8 +12,7 @@ from pathlib import Path
 
 import pytest
 
-pytestmark = pytest.mark.slow
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 VENV = Path(sys.prefix)
 PACKAGES = ("maarco_msgs", "maarco_sim", "maarco_control", "maarco_bringup_scripts")
 EXECUTABLES = {
@@ -90,13 +89,17 @@ def test_the_sourced_install_runs_the_twin(workspace: Path, tmp_path: Path) -> N
     assert model.returncode == 0 and "z_b = 0.0 m" in model.stdout, model.stderr
 
 
-@pytest.mark.timeout(1500)  # the unit tier, serially: the identification and sweep round trips take minutes
+# What `colcon test` runs: a smoke test that it finds the project's suite from the package and runs
+# it from the install (the whole unit tier already ran in `make test`).
+SMOKE = "test_model_coefficients or test_parameters or test_scenario_files"
+
+
 def test_colcon_test_runs_the_projects_tests(workspace: Path) -> None:
     tested = _colcon(workspace, "test", "--packages-select", "maarco_bringup_scripts", "--event-handlers",
-                     "console_direct-", "--pytest-args", "-m", "unit", "-q")  # fmt: skip
+                     "console_direct-", "--pytest-args", "-m", "unit", "-k", SMOKE, "-q")  # fmt: skip
     assert tested.returncode == 0, tested.stdout[-3000:] + tested.stderr[-3000:]
     result = _colcon(workspace, "test-result", "--all")
     summary = re.search(r"Summary: (\d+) tests, (\d+) errors, (\d+) failures", result.stdout)
     assert summary is not None, result.stdout
     tests, errors, failures = (int(n) for n in summary.groups())
-    assert tests > 100 and errors == 0 and failures == 0, result.stdout
+    assert tests >= 30 and errors == 0 and failures == 0, result.stdout

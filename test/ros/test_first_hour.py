@@ -9,13 +9,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import start_node, stop
 from rclpy.parameter_client import AsyncParameterClient
+from support import start_node, stop
 
 from maarco_bringup_scripts.bag_reader import read_run
 from maarco_bringup_scripts.plot import figures
 
-pytestmark = pytest.mark.ros
 CLI = [sys.executable, "-m", "maarco_bringup_scripts.cli"]
 
 

@@ -43,7 +43,7 @@ def test_stuck_ballast_holds_and_a_leak_makes_the_drive_heavier_at_rho_g_q() -> 
     left, right = sim.applied[2:]
     assert left == 0.5  # stuck where it was
     assert right == pytest.approx(0.5 - MODEL.params.rho * MODEL.params.g * leak * 1.0, rel=1e-12)
-    sim.advance(1000 * 1_000_000_000)  # the drum fills up
+    sim.advance(100 * 1_000_000_000)  # the drum fills up (5.4 N at 0.098 N/s: 55 s)
     assert sim.applied[3] == -MODEL.coeff.ballast_max
 
 

@@ -11,8 +11,6 @@ import pytest
 from maarco_bringup_scripts.bag_writer import BagWriter
 from maarco_ros.wire import encode_odometry
 
-pytestmark = pytest.mark.ros
-
 TRUTH = {"X_uu": -3.35, "Z_ww": -37.5, "K_pp": -1.0, "N_rr": -0.03, "Z_wdot": -4.3, "K_pdot": -0.26}
 TRUTH_Z_B = 0.015
 

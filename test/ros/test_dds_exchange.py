@@ -2,10 +2,7 @@
 
 import json
 
-import pytest
-from conftest import run_python
-
-pytestmark = pytest.mark.ros
+from support import run_python
 
 
 def test_drive_commands_cross_processes_intact(ros_env: dict[str, str]) -> None:

@@ -3,33 +3,12 @@
 
 import numpy as np
 import pytest
+from support import PARAMETER_SETS, REALISM, scalar_plants, world_up
 
-from maarco_sim.model import Integrator, VehicleModel, VehicleParams, VehicleState
+from maarco_sim.model import Integrator, VehicleModel, VehicleState
 from maarco_sim.model.batch import BatchModel
-from maarco_sim.model.current import CurrentSettings
 from maarco_sim.model.realism import RealismSettings
-from maarco_sim.model.screw_drives import ScrewSettings
 from maarco_sim.model.sea_floor import SeaFloorSettings
-from maarco_sim.model.water_ballast import PumpSettings, SurfaceSettings, WaterBallastIntegrator, WaterBallastModel
-
-PARAMETER_SETS = [
-    VehicleParams(),
-    VehicleParams(z_b=0.02, c_dn=0.9, thrust_gain=(0.8, 1.1), coefficients={"N_rdot": -0.05, "X_uu": -3.3}),
-    VehicleParams(linear_damping=(-1.0, -2.0, -3.0, -0.1, -0.2, -0.3), ballast_gain=(1.2, 0.9)),
-]
-SURFACE = SurfaceSettings(surface_z=0.0, slices=12)
-REALISM = [  # each switch alone, then together, with the parameter sets above in turn
-    RealismSettings(water_ballast=True, initial_fill=(0.3, 0.6)),
-    RealismSettings(surface=SURFACE),
-    RealismSettings(screws=ScrewSettings()),
-    RealismSettings(
-        water_ballast=True,
-        pumps=PumpSettings(0.3, 2e-4),
-        surface=SurfaceSettings(0.0, 24),
-        screws=ScrewSettings(n_max=4.0, lead=0.12),
-    ),
-    RealismSettings(current=CurrentSettings(mean=(0.1, 0.0, 0.0))),
-]
 
 
 def _random_states(rng: np.random.Generator, n: int, v_cyl: float) -> tuple[np.ndarray, np.ndarray]:
@@ -73,17 +52,12 @@ def test_a_batch_of_runs_integrates_as_each_run_alone() -> None:
     np.testing.assert_allclose(batch.etas(x).T, [VehicleState.from_list(s).eta() for s in states], atol=1e-12)
 
 
-def _scalar_plants(models: list[VehicleModel], realism: list[RealismSettings]) -> list[WaterBallastIntegrator]:
-    return [WaterBallastIntegrator(WaterBallastModel(m, r.pumps, r.water_ballast, r.surface, r.screws), 0.005)
-            for m, r in zip(models, realism, strict=True)]  # fmt: skip
-
-
 def test_the_batch_derivative_is_the_real_vehicles_in_and_out_of_the_water() -> None:
     n = 40
     models = [VehicleModel(PARAMETER_SETS[j % 3]) for j in range(n)]
     realism = [REALISM[j % len(REALISM)] for j in range(n)]
     batch = BatchModel(models, realism)
-    scalars = _scalar_plants(models, realism)
+    scalars = scalar_plants(models, realism)
     rng = np.random.default_rng(5)
     kinds = set()
     for _ in range(10):
@@ -99,41 +73,8 @@ def test_the_batch_derivative_is_the_real_vehicles_in_and_out_of_the_water() -> 
             expected = integrator.derivative(x[j, :15].tolist(), produced, tuple(current[j]))
             np.testing.assert_allclose(got[:, j], expected, rtol=1e-11, atol=1e-12)
             if plant.hull is not None:
-                kinds.add(plant.hull.immersion(x[j, 2], _up(x[j]), 0.0).volume_fraction > 0.5)
+                kinds.add(plant.hull.immersion(x[j, 2], world_up(x[j]), 0.0).volume_fraction > 0.5)
     assert kinds == {True, False}  # both mostly wet and mostly dry vehicles were checked
-
-
-def _up(state: np.ndarray) -> tuple[float, float, float]:
-    w, x, y, z = state[3:7]
-    return (2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y))
-
-
-def test_a_batch_of_real_vehicles_integrates_as_each_alone() -> None:
-    """2 s of every switch in turn, near the surface, under random inputs and a current, with the
-    screws' motors stepped after each step as the simulator steps them."""
-    n = len(REALISM) * 2
-    models = [VehicleModel(PARAMETER_SETS[j % 3]) for j in range(n)]
-    realism = [REALISM[j % len(REALISM)] for j in range(n)]
-    batch = BatchModel(models, realism)
-    scalars = _scalar_plants(models, realism)
-    rng = np.random.default_rng(6)
-    etas = np.column_stack([np.zeros((n, 2)), rng.uniform(-0.3, -0.1, n), rng.uniform(-0.2, 0.2, (n, 3))])
-    x = batch.initial_state(etas, np.zeros((n, 6)))
-    states = [list(x[:15, j]) for j in range(n)]
-    current = np.tile([0.05, -0.02, 0.0], (n, 1))
-    for _ in range(400):
-        u = rng.normal(scale=[0.4, 0.4, 2.0, 2.0], size=(n, 4))
-        before = x
-        x = batch.step(x, u.T, 0.005, current.T)
-        for j, integrator in enumerate(scalars):
-            s = states[j]
-            states[j] = integrator.step_list(s, u[j].tolist(), 0.005, current[j])
-            if integrator.plant.screws is not None:
-                integrator.plant.screws.step(0.005, (u[j, 0], u[j, 1]), integrator.axial_speeds(s, current[j]))
-                np.testing.assert_allclose(x[15:17, j], integrator.plant.screws.rates, rtol=0, atol=1e-9)
-        assert np.isfinite(before).all()
-    np.testing.assert_allclose(x[:15].T, np.array(states), rtol=0, atol=1e-10)
-    assert not np.allclose(x[13:15], x[13:15, :1])  # the fills moved apart
 
 
 def test_what_the_batch_cannot_run_is_refused() -> None:

@@ -15,7 +15,7 @@ from maarco_sim.parameter_table import ParameterError, read_sections, unknown_ke
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 from maarco_sim.simulator import Simulator
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 SHIPPED = {  # node -> its params file in the source tree
     SIM_NODE_PARAMETERS.node: REPO / "maarco_sim" / "config" / "sim.yaml",
     CONTROLLER_NODE_PARAMETERS.node: REPO / "maarco_control" / "config" / "controller.yaml",

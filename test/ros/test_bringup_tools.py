@@ -12,18 +12,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 import rclpy
-from conftest import RosPeer
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from nav_msgs.msg import Path as PathMsg
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.rosbag2 import Reader
 from rosgraph_msgs.msg import Clock
+from support import RosPeer
 
 from maarco_bringup_scripts.bag_reader import read_run
 from maarco_msgs.msg import DriveCommand
 
-pytestmark = pytest.mark.ros
 CLI = [sys.executable, "-m", "maarco_bringup_scripts.cli"]
 RELIABLE = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,

@@ -2,16 +2,14 @@
 realtime mode, fed a 100,000-pose Path by this test."""
 
 import numpy as np
-import pytest
-from conftest import RosPeer, start_node, stop
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from support import RosPeer, start_node, stop
 
 from maarco_msgs.msg import TrackingStatus
 from maarco_ros.qos import LATCHED
 
-pytestmark = pytest.mark.ros
 QOS = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
 
 

@@ -150,20 +150,6 @@ def test_in_a_constant_current_the_motion_is_the_still_waters_carried_along() ->
     np.testing.assert_allclose(carried[3:7], still[3:7], atol=1e-9)
 
 
-@pytest.mark.parametrize("h", [0.02, 0.2])
-def test_the_ou_current_has_its_mean_variance_and_autocorrelation_whatever_the_step(h: float) -> None:
-    tau, sigma = 2.0, 0.05
-    current = Current(CurrentSettings(mean=(0.1, 0.0, -0.02), sigma=(sigma, sigma, 0.0), time_constant=tau, seed=4))
-    samples = np.array([current.step(h).copy() for _ in range(round(4000 * tau / h))])
-    x = samples[:, 0]
-    assert x.mean() == pytest.approx(0.1, abs=4 * sigma / math.sqrt(2000))
-    assert x.std() == pytest.approx(sigma, rel=0.06)
-    lag = round(tau / h)
-    correlation = np.corrcoef(x[:-lag], x[lag:])[0, 1]
-    assert correlation == pytest.approx(math.exp(-1.0), abs=0.05)
-    assert np.all(samples[:, 2] == -0.02)  # no fluctuation on z: exactly the mean
-
-
 def test_the_current_is_seeded() -> None:
     settings = CurrentSettings(sigma=(0.1, 0.1, 0.1), seed=7)
     a, b = Current(settings), Current(settings)

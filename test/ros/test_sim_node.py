@@ -7,15 +7,15 @@ import sys
 from pathlib import Path
 
 import pytest
-from conftest import RosPeer, start_node, stop
 from nav_msgs.msg import Odometry
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from support import RosPeer, start_node, stop
 
 from maarco_msgs.msg import DriveCommand, DriveState
 
-pytestmark = [pytest.mark.ros, pytest.mark.usefixtures("executor")]  # under both spinners
+pytestmark = pytest.mark.usefixtures("executor")  # under both spinners
 QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
 
 
@@ -168,7 +168,7 @@ def test_bad_parameter_is_a_clear_error(ros_env, tmp_path) -> None:  # type: ign
 
 def test_shipped_parameter_files_start_both_nodes(ros_env) -> None:  # type: ignore[no-untyped-def]
     """maarco_sim/config/sim.yaml and maarco_control/config/controller.yaml, as a user passes them."""
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     for module, config, started in [
         ("maarco_sim.sim_node", root / "maarco_sim/config/sim.yaml", "lockstep mode"),
         ("maarco_control.controller_node", root / "maarco_control/config/controller.yaml", "controller at 50.0 Hz"),

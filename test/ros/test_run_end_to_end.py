@@ -11,8 +11,6 @@ import pytest
 from maarco_bringup_scripts.bag_reader import read_run
 from maarco_control.scenarios import PAPER_SCENARIOS, SCENARIOS
 
-pytestmark = pytest.mark.ros
-
 
 def maarco(*args: str, env: dict[str, str], timeout: float = 300) -> subprocess.CompletedProcess[str]:
     return subprocess.run(

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from maarco_bringup_scripts.sweep import SweepError, run_sweep
-from maarco_control.sweep import SweepSpecError, read_spec, samples, vehicle_config
+from maarco_control.sweep import SweepSpecError, read_spec
 
 SPEC = """
 name: small
@@ -33,51 +33,10 @@ def _rows(path: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(handle))
 
 
-def test_seeded_sampling_is_reproducible_and_the_seed_changes_it() -> None:
-    spec = read_spec(SPEC)
-    assert samples(spec) == samples(read_spec(SPEC))
-    assert samples(spec) != samples(read_spec(SPEC.replace("seed: 4", "seed: 5")))
-    grid = read_spec("scenario: {grid: [surge, heave]}\nsampling: grid\nparameters:\n  k_gain: {grid: [5, 10, 20]}\n")
-    assert len(samples(grid)) == 6 and {r["scenario"] for r in samples(grid)} == {"surge", "heave"}
-
-
-@pytest.mark.parametrize(
-    ("text", "message"),
-    [
-        ("parameters:\n  plant.nonsense: {uniform: [0, 1]}\n", "plant.nonsense is not a vehicle parameter"),
-        ("parameters:\n  gains: {uniform: [0, 1]}\n", "gains: unknown sweep parameter"),
-        ("parameters:\n  plant.c_dn: {uniform: [2, 1]}\n", "uniform needs low < high, got [2, 1]"),
-        ("parameters:\n  plant.c_dn: {normal: [1, 0]}\n", "normal needs a standard deviation > 0"),
-        ("parameters:\n  plant.z_b: {loguniform: [0, 0.02]}\n", "loguniform needs 0 < low < high"),
-        ("parameters:\n  plant.c_dn: {beta: [1, 2]}\n", "expected one of {uniform, normal"),
-        ("scenario: nowhere\n", "unknown scenario 'nowhere'"),
-        ("scenario: drive-fault\n", "drive-fault is not a tracked scenario without faults"),
-        ("preset: sunny\n", "preset: a preset is one of default, paper, realistic"),
-        ("parameters:\n  sim.sea_floor_depth: {uniform: [1, 2]}\n", "sim.sea_floor_depth: unknown sweep parameter"),
-        ("sampling: grid\nparameters:\n  plant.c_dn: {uniform: [1, 2]}\n", "a grid sweep takes only {grid"),
-        ("samples: 0\n", "samples: a positive integer"),
-        ("colour: red\n", "unknown key(s) colour"),
-    ],
-)
-def test_a_bad_spec_names_what_is_wrong(text: str, message: str) -> None:
-    with pytest.raises(SweepSpecError, match=message.replace("(", r"\(").replace(")", r"\)").replace("[", r"\[")
-                       .replace("]", r"\]").replace("{", r"\{")):  # fmt: skip
-        read_spec(text)
-
-
 def test_a_value_out_of_range_fails_its_run_with_the_run_named(tmp_path: Path) -> None:
     spec = read_spec("scenario: surge\nsamples: 2\nchunk: 2\nparameters:\n  plant.c_dn: {normal: [-5, 0.1]}\n")
     with pytest.raises(SweepSpecError, match=r"run 0: c_dn: -\d\.\d+ is invalid; it must be >= 0"):
         run_sweep(spec, tmp_path / "out", workers=1, progress=False)
-
-
-def test_a_current_axis_out_of_range_fails_its_run_by_sim_nodes_own_check() -> None:
-    """A row's current axis goes through sim_node's table like any parameter: a negative sigma is
-    refused with the run named, the scenario's other axes kept."""
-    with pytest.raises(SweepSpecError, match=r"run 7: current_sigma: -0\.1 is invalid; it must be each >= 0"):
-        vehicle_config({"run": 7, "scenario": "current-hold", "current_sigma.y": -0.1})
-    kept = vehicle_config({"run": 7, "scenario": "current-hold", "current.x": 0.2}).realism.current
-    assert kept.mean == (0.2, 0.1, 0.0) and kept.sigma == (0.02, 0.02, 0.0) and kept.seed == 7
 
 
 def test_local_processes_and_a_dask_local_cluster_give_the_same_results(tmp_path: Path) -> None:

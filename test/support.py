@@ -1,0 +1,135 @@
+"""Helpers the test tiers share: child processes of the test's own nodes, this process as a ROS
+peer, nodes started with a params file, and the scalar plants the batch is held to."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from maarco_bringup_scripts.ros_env import use_in_this_process
+from maarco_sim.model import VehicleModel, VehicleParams
+from maarco_sim.model.current import CurrentSettings
+from maarco_sim.model.realism import RealismSettings
+from maarco_sim.model.screw_drives import ScrewSettings
+from maarco_sim.model.water_ballast import PumpSettings, SurfaceSettings, WaterBallastIntegrator, WaterBallastModel
+
+TEST_DIR = Path(__file__).parent
+UNIT_BUDGET_S = 5.0  # wall seconds a unit test may take before it fails (pytest-timeout)
+
+
+def mark_tier(items: list[pytest.Item], folder: Path, marker: str, timeout: float | None = None) -> None:
+    """Mark the collected tests under `folder` with the tier `marker` (and a per-test timeout)."""
+    for item in items:
+        if folder in item.path.parents:
+            item.add_marker(getattr(pytest.mark, marker))
+            if timeout is not None:
+                item.add_marker(pytest.mark.timeout(timeout))
+
+
+# Vehicles the batch is held to the scalar forms with: three parameter sets, each realism switch alone
+# and then together.
+PARAMETER_SETS = [
+    VehicleParams(),
+    VehicleParams(z_b=0.02, c_dn=0.9, thrust_gain=(0.8, 1.1), coefficients={"N_rdot": -0.05, "X_uu": -3.3}),
+    VehicleParams(linear_damping=(-1.0, -2.0, -3.0, -0.1, -0.2, -0.3), ballast_gain=(1.2, 0.9)),
+]
+SURFACE = SurfaceSettings(surface_z=0.0, slices=12)
+REALISM = [  # each switch alone, then together, with the parameter sets above in turn
+    RealismSettings(water_ballast=True, initial_fill=(0.3, 0.6)),
+    RealismSettings(surface=SURFACE),
+    RealismSettings(screws=ScrewSettings()),
+    RealismSettings(
+        water_ballast=True,
+        pumps=PumpSettings(0.3, 2e-4),
+        surface=SurfaceSettings(0.0, 24),
+        screws=ScrewSettings(n_max=4.0, lead=0.12),
+    ),
+    RealismSettings(current=CurrentSettings(mean=(0.1, 0.0, 0.0))),
+]
+
+
+def run_python(script: str, *args: str, env: dict[str, str], timeout: float = 60.0) -> subprocess.Popen[str]:
+    """Start `python test/ros/nodes/<script>` with args as a separate OS process."""
+    return subprocess.Popen(
+        [sys.executable, str(TEST_DIR / "ros" / "nodes" / script), *args],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
+class RosPeer:
+    """This test process as a ROS peer (its own rclpy context) on the test's isolated domain."""
+
+    def __init__(self, env: dict[str, str]) -> None:
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        use_in_this_process(env)
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=int(env["ROS_DOMAIN_ID"]))
+        self.node = rclpy.create_node("test_peer", context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+
+    def spin_until(self, condition, timeout: float) -> bool:  # type: ignore[no-untyped-def]
+        import time
+
+        deadline = time.monotonic() + timeout
+        while not condition():
+            if time.monotonic() > deadline:
+                return False
+            self.executor.spin_once(timeout_sec=0.02)
+        return True
+
+    def close(self) -> None:
+        import rclpy
+
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.context)
+
+
+def start_node(
+    module: str, env: dict[str, str], params: dict[str, object], tmp_path: Path, namespace: str = "/maarco"
+) -> subprocess.Popen[str]:
+    """Start `python -m module --ros-args` with a params file holding `params` for any node."""
+    import yaml
+
+    params_file = tmp_path / f"{module.rsplit('.', 1)[-1]}.yaml"
+    params_file.write_text(yaml.safe_dump({"/**": {"ros__parameters": params}}))
+    return subprocess.Popen(
+        [sys.executable, "-m", module, "--ros-args", "-r", f"__ns:={namespace}", "--params-file", str(params_file)],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+
+
+def stop(process: subprocess.Popen[str]) -> str:
+    """SIGINT the process, return its output."""
+    import signal
+
+    if process.poll() is None:
+        process.send_signal(signal.SIGINT)
+    try:
+        out, _ = process.communicate(timeout=15)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        out, _ = process.communicate()
+    return out or ""
+
+
+def scalar_plants(models: list[VehicleModel], realism: list[RealismSettings]) -> list[WaterBallastIntegrator]:
+    return [WaterBallastIntegrator(WaterBallastModel(m, r.pumps, r.water_ballast, r.surface, r.screws), 0.005)
+            for m, r in zip(models, realism, strict=True)]  # fmt: skip
+
+
+def world_up(state: np.ndarray) -> tuple[float, float, float]:
+    w, x, y, z = state[3:7]
+    return (2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y))
