@@ -13,8 +13,11 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import sys
+import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -24,6 +27,9 @@ if TYPE_CHECKING:
     from maarco_bringup_scripts.orchestrator import TwinConfig
 
 RUNS_DIR = Path("runs")
+EXIT_FAILED = 1  # a run could not complete
+EXIT_USAGE = 2  # a usage error, or Ctrl-C
+EXIT_DIVERGED = 3  # the run diverged (with --fail-on-diverge)
 _IMPORTED = time.monotonic()
 
 
@@ -76,6 +82,12 @@ def _run(args: argparse.Namespace) -> int:
             timing = run_headless(config)
         else:
             timing = run(config)
+    except KeyboardInterrupt:  # headless (through the nodes, Ctrl-C ends the run as a RunError)
+        if figures is not None:
+            figures.cancel()
+        kept = f"the bag {bag} keeps what was recorded" if bag.exists() else "no bag was written"
+        print(f"maarco run: interrupted (Ctrl-C); {kept}", file=sys.stderr)
+        return EXIT_USAGE
     except (RunError, ParameterError) as error:
         if figures is not None:
             figures.cancel()
@@ -83,7 +95,7 @@ def _run(args: argparse.Namespace) -> int:
             raise CliError(str(error)) from None
         kept = f"the bag {bag} keeps what was recorded" if bag.exists() else "no bag was written"
         print(f"maarco run: error: {error}; {kept}", file=sys.stderr)
-        return 1
+        return EXIT_FAILED
     if figures is not None:
         figures.request(bag, figures_dir(bag), (limits.thrust_max, limits.ballast_max))
     summary = score(read_run(bag), scenario, START_TIME)
@@ -107,6 +119,9 @@ def _run(args: argparse.Namespace) -> int:
     print(f"  total            {summary['total_s']:.2f} s (this command, from its start to here)")
     if args.summary is not None:
         args.summary.write_text(json.dumps(summary, indent=2) + "\n")
+    if args.fail_on_diverge and summary["diverged"]:
+        print(f"maarco run: the run diverged (exit code {EXIT_DIVERGED}, --fail-on-diverge)", file=sys.stderr)
+        return EXIT_DIVERGED
     return 0
 
 
@@ -144,7 +159,7 @@ def _up(args: argparse.Namespace) -> int:
         raise CliError(str(error)) from None
     except RunError as error:
         print(f"maarco up: error: {error}", file=sys.stderr)
-        return 1
+        return EXIT_FAILED
     print(f"maarco up: stopped after {served_s:.1f} s; nodes stopped.{_bag_report(args.bag)}")
     return 0
 
@@ -394,20 +409,27 @@ def _sweep(args: argparse.Namespace) -> int:
         raise CliError(f"{args.spec}: {error}") from None
     if args.workers is not None and args.workers < 1:
         raise CliError(f"--workers must be at least 1, got {args.workers}")
-    started = time.monotonic()
     try:
-        rows = run_sweep(spec, args.out, args.workers, args.scheduler)
+        result = run_sweep(spec, args.out, workers=args.workers, scheduler=args.scheduler,
+                           connect_timeout=args.connect_timeout)  # fmt: skip
     except (SweepError, SweepSpecError) as error:
         raise CliError(str(error)) from None
-    elapsed = time.monotonic() - started
+    except KeyboardInterrupt:
+        raise CliError(f"interrupted (Ctrl-C); the finished chunks are in {args.out / 'chunks'}: "
+                       "run the same command again to resume") from None  # fmt: skip
+    rows = result.rows
     report = json.loads((args.out / "summary.json").read_text())
-    sim_seconds = sum(SCENARIOS[str(row["scenario"])].duration for row in rows)
-    print(f"sweep {spec.name}: {len(rows)} runs in {elapsed:.1f} s ({sim_seconds / elapsed:.0f} vehicle-sim-s per s)")
+    sim_seconds = sum(SCENARIOS[str(row["scenario"])].duration for row in result.computed)
+    read_back = len(rows) - len(result.computed)
+    speed = f"{sim_seconds / max(result.compute_s, 1e-9):.0f} vehicle-sim-s per s" if result.computed else "none"
+    resumed = f"; {read_back} read back from {args.out}" if read_back else ""
+    print(f"sweep {spec.name}: {len(rows)} runs; {len(result.computed)} computed in {result.compute_s:.1f} s "
+          f"({speed}){resumed}")  # fmt: skip
     pos = report["scores"]["pos_max_m"]
     print(f"  pos_max_m        median {pos['median']:.3e} m, p95 {pos['p95']:.3e} m, max {pos['max']:.3e} m")
     print(f"  diverged         {report['diverged']} runs ({report['flipped']} flipped)")
     for name, rate in report["pass_rate"].items():
-        print(f"  pass {name:<12}{100 * rate:.1f} % (<= {spec.thresholds[name]:g})")
+        print(f"  pass {name:<16} {100 * rate:.1f} % (<= {spec.thresholds[name]:g})")
     print(f"  results          {args.out / 'results.csv'}, {args.out / 'summary.json'}")
     if not args.no_plots:
         print(f"  figures          {', '.join(str(p) for p in figures(spec, rows, args.out))}")
@@ -475,6 +497,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--until", type=float, metavar="SECONDS",
                      help="end the run after this much of the scenario (its reference unchanged)")  # fmt: skip
     run.add_argument("--summary", type=Path, help="also write the summary as JSON here")
+    run.add_argument("--fail-on-diverge", action="store_true",
+                     help=f"exit with code {EXIT_DIVERGED} when the run diverges (for CI)")  # fmt: skip
     run.add_argument("--no-plots", action="store_true", help="skip the figures")
     run.add_argument(
         "--headless",
@@ -536,6 +560,8 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--out", type=Path, required=True, metavar="DIR", help="results here; a rerun resumes")
     sweep.add_argument("--workers", type=int, help="local worker processes (default: every core)")
     sweep.add_argument("--scheduler", metavar="ADDRESS", help="a Dask distributed scheduler, tcp://HOST:8786")
+    sweep.add_argument("--connect-timeout", type=float, default=10.0, metavar="SECONDS",
+                       help="how long to wait for the Dask scheduler (10)")  # fmt: skip
     sweep.add_argument("--bags", type=int, default=0, metavar="WORST_K", help="re-run the K worst runs as bags")
     sweep.add_argument("--no-plots", action="store_true", help="skip the figures")
     sweep.set_defaults(handler=_sweep)
@@ -600,12 +626,42 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Exit codes: 0 done, 1 a run failed, 2 a usage error or Ctrl-C, 3 a run diverged under
+    --fail-on-diverge."""
     args = build_parser().parse_args(argv)
+    interrupted = _catch_interrupts()
     try:
         return int(args.handler(args))
     except CliError as error:
         print(f"maarco {args.command}: error: {error}", file=sys.stderr)
-        return 2
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print(f"maarco {args.command}: interrupted (Ctrl-C)", file=sys.stderr)
+        return EXIT_USAGE
+    except SystemError:
+        # Ctrl-C while compiled code (Numba, via scipy) ran surfaces as "returned a result with an
+        # exception set": the interrupt is what happened.
+        if not interrupted():
+            raise
+        print(f"maarco {args.command}: interrupted (Ctrl-C)", file=sys.stderr)
+        return EXIT_USAGE
+    except BrokenPipeError:  # the reader of the output went away (`maarco bag info BAG | head`)
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit
+        return 0
+
+
+def _catch_interrupts() -> Callable[[], bool]:
+    """SIGINT raises KeyboardInterrupt as by default, and is remembered: the returned function
+    says whether one came."""
+    seen: list[int] = []
+
+    def on_interrupt(signum: int, frame: object) -> None:
+        seen.append(signum)
+        raise KeyboardInterrupt
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, on_interrupt)
+    return lambda: bool(seen)
 
 
 if __name__ == "__main__":

@@ -11,12 +11,14 @@ from __future__ import annotations
 
 import concurrent.futures
 import csv
+import dataclasses
 import json
 import multiprocessing
 import os
+import signal
 import sys
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Generator, Sequence
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any, cast
@@ -29,11 +31,21 @@ from maarco_sim.model.params import Preset
 from maarco_sim.parameter_table import dump_params_file
 
 RETRIES = 2  # a chunk whose worker died is run again this many times
-CONNECT_TIMEOUT = 10.0  # [s] to reach a Dask scheduler
+CONNECT_TIMEOUT = 10.0  # [s] to reach a Dask scheduler (--connect-timeout)
 
 
 class SweepError(RuntimeError):
     """The sweep cannot go on (the message says why)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class SweepResult:
+    """What `run_sweep` did: every row of the sweep (those read back from DIR included), the rows
+    this call computed, and in how many wall seconds."""
+
+    rows: list[dict[str, Any]]
+    computed: list[dict[str, Any]]
+    compute_s: float
 
 
 def _chunk_path(out: Path, index: int) -> Path:
@@ -83,14 +95,21 @@ Rows = list[dict[str, Any]]
 SPAWN = multiprocessing.get_context("spawn")
 
 
-def _local(todo: dict[int, Rows], workers: int, threads: int, dt: float) -> Iterator[tuple[int, Rows]]:
+def _ignore_interrupts() -> None:
+    """A worker's initializer: Ctrl-C is the parent's to handle (it stops the workers at once)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _local(todo: dict[int, Rows], workers: int, threads: int, dt: float) -> Generator[tuple[int, Rows], None, None]:
     """Each chunk's rows as a local process (of `threads` threads) finishes it; a dead worker's
-    chunks are run again."""
+    chunks are run again. On Ctrl-C the workers are stopped at once (their chunks unfinished) and
+    KeyboardInterrupt goes on up."""
     attempts = dict.fromkeys(todo, 0)
     pending = dict(todo)
     while pending:
         # spawned, not forked: a fork of a process whose Numba threads run (OpenMP) is not safe
-        with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=SPAWN) as pool:
+        with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=SPAWN,
+                                                    initializer=_ignore_interrupts) as pool:  # fmt: skip
             futures = {pool.submit(run_chunk, rows, dt, threads): index for index, rows in pending.items()}
             try:
                 for future in concurrent.futures.as_completed(futures):
@@ -105,14 +124,19 @@ def _local(todo: dict[int, Rows], workers: int, threads: int, dt: float) -> Iter
                         raise SweepError(f"chunk {index} lost its worker {RETRIES + 1} times") from None
                 print(f"\nmaarco sweep: a worker died; running its {len(pending)} unfinished chunks again",
                       file=sys.stderr)  # fmt: skip
+            except BaseException:  # Ctrl-C, or the consumer stopped (GeneratorExit): no waiting for chunks
+                pool.shutdown(wait=False, cancel_futures=True)
+                for worker in multiprocessing.active_children():
+                    worker.terminate()
+                raise
 
 
-def _dask(todo: dict[int, Rows], address: str, dt: float) -> Iterator[tuple[int, Rows]]:
+def _dask(todo: dict[int, Rows], address: str, dt: float, timeout: float) -> Generator[tuple[int, Rows], None, None]:
     """Each chunk's rows as the cluster finishes it (Dask retries a chunk whose worker died)."""
     from distributed import Client, as_completed
 
     try:
-        client = Client(address, timeout=CONNECT_TIMEOUT)  # type: ignore[no-untyped-call]
+        client = Client(address, timeout=timeout)  # type: ignore[no-untyped-call]
     except (OSError, TimeoutError) as error:
         raise SweepError(f"cannot reach the Dask scheduler at {address}: {error}") from None
     try:
@@ -126,37 +150,47 @@ def _dask(todo: dict[int, Rows], address: str, dt: float) -> Iterator[tuple[int,
         client.close()  # type: ignore[no-untyped-call]
 
 
-def run_sweep(spec: SweepSpec, out: Path, workers: int | None = None, scheduler: str | None = None,
-              progress: bool = True, threads: int | None = None) -> list[dict[str, Any]]:  # fmt: skip
-    """Run what DIR does not hold yet, merge, write results.csv and summary.json; the rows. Local
-    workers default to one per core, each of `threads` threads (default: the cores shared out)."""
+def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, scheduler: str | None = None,
+              progress: bool = True, threads: int | None = None,
+              connect_timeout: float = CONNECT_TIMEOUT) -> SweepResult:  # fmt: skip
+    """Run what DIR does not hold yet, merge, write results.csv and summary.json. Local workers
+    default to one per core, each of `threads` threads (default: the cores shared out); a Dask
+    `scheduler` must answer within `connect_timeout` [s]."""
     all_chunks = prepare(spec, out)
     compile_kernels()  # once here, so that the workers load them from the cache
     todo = {i: rows for i, rows in enumerate(all_chunks) if not _chunk_path(out, i).exists()}
     started = time.monotonic()
     done = len(all_chunks) - len(todo)
     runs = sum(len(rows) for i, rows in enumerate(all_chunks) if i not in todo)
-    source: Callable[[], Iterator[tuple[int, list[dict[str, Any]]]]]
+    computed: list[dict[str, Any]] = []
+    source: Callable[[], Generator[tuple[int, list[dict[str, Any]]], None, None]]
     if scheduler is not None:
-        source = lambda: _dask(todo, scheduler, spec.integrator_dt)  # noqa: E731
+        source = lambda: _dask(todo, scheduler, spec.integrator_dt, connect_timeout)  # noqa: E731
     else:
         processes = workers or os.cpu_count() or 1
         share = threads or max(1, (os.cpu_count() or 1) // processes)
         source = lambda: _local(todo, processes, share, spec.integrator_dt)  # noqa: E731
     if progress:
         _progress(done, len(all_chunks), runs, started)
-    for index, rows in source() if todo else ():
-        _write_rows(_chunk_path(out, index), rows)
-        done, runs = done + 1, runs + len(rows)
-        if progress:
-            _progress(done, len(all_chunks), runs, started)
+    finished = source() if todo else iter(())
+    try:
+        for index, rows in finished:
+            _write_rows(_chunk_path(out, index), rows)
+            computed += rows
+            done, runs = done + 1, runs + len(rows)
+            if progress:
+                _progress(done, len(all_chunks), runs, started)
+    finally:
+        if isinstance(finished, Generator):
+            finished.close()  # on Ctrl-C: its workers stopped now, not when it is collected
     if progress:
         print(file=sys.stderr)
+    compute_s = time.monotonic() - started
     merged = sorted((row for i in range(len(all_chunks)) for row in _read_rows(_chunk_path(out, i))),
                     key=lambda row: int(row["run"]))  # fmt: skip
     _write_rows(out / "results.csv", merged)
     (out / "summary.json").write_text(json.dumps(summary(spec, merged), indent=2) + "\n")
-    return merged
+    return SweepResult(merged, computed, compute_s)
 
 
 def figures(spec: SweepSpec, rows: Sequence[dict[str, Any]], out: Path) -> list[Path]:

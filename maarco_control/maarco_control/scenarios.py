@@ -87,9 +87,14 @@ class Scenario:
 
     @property
     def duration(self) -> float:
-        """Total duration [s]: the segments', or `until` where it comes first."""
-        total = sum(s.duration for s in self.segments)
-        return total if self.until is None else min(total, self.until)
+        """How long a run of it lasts [s]: its reference's, or `until` where that comes first."""
+        return self.reference_duration if self.until is None else min(self.reference_duration, self.until)
+
+    @property
+    def reference_duration(self) -> float:
+        """The reference's duration [s]: the segments' (a cut run still gets all of it, so its
+        spline, and the run, are those of the whole scenario up to the cut)."""
+        return sum(s.duration for s in self.segments)
 
     def pose(self, t: float) -> Array:
         """eta_d(t) = [x, y, z, roll, pitch, yaw] [m, rad] at scenario time t [s] (held outside)."""
@@ -108,7 +113,7 @@ class Scenario:
 
     def samples(self, rate: float) -> tuple[Array, Array]:
         """(times, poses) at t = k / rate for k = 0 ... rate * T, the last exactly at the end."""
-        count = round(rate * self.duration)
+        count = round(rate * self.reference_duration)
         times = np.arange(count + 1) / rate
         return times, np.array([self.pose(t) for t in times])
 

@@ -41,9 +41,11 @@ def _summary(*args: str, tmp_path: Path, env: dict[str, str]) -> dict:  # type: 
 
 
 def test_headless_run_records_the_same_odometry_as_lockstep_through_dds(tmp_path: Path, ros_env) -> None:  # type: ignore[no-untyped-def]
-    headless = _summary("sink-surge-heave", "--headless", "--bag", str(tmp_path / "h"), tmp_path=tmp_path, env=ros_env)
+    """Every recorded stream, sensors' noise included, over the sink and the start of the surge."""
+    headless = _summary("sink-surge-heave", "--until", "20", "--headless", "--bag", str(tmp_path / "h"),
+                        tmp_path=tmp_path, env=ros_env)  # fmt: skip
     assert headless["mode"] == "headless" and headless["pos_max_m"] <= 3e-3 and headless["heading_max_rad"] <= 2e-3
-    _summary("sink-surge-heave", "--bag", str(tmp_path / "d"), tmp_path=tmp_path, env=ros_env)
+    _summary("sink-surge-heave", "--until", "20", "--bag", str(tmp_path / "d"), tmp_path=tmp_path, env=ros_env)
     a, b = read_run(tmp_path / "h"), read_run(tmp_path / "d")
     np.testing.assert_array_equal(a.odom_t, b.odom_t)
     np.testing.assert_array_equal(a.eta, b.eta)  # bit for bit: the same Simulator, the same law

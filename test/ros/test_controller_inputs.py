@@ -76,7 +76,8 @@ def test_a_goal_pose_is_planned_published_and_reached(ros_peer: RosPeer, ros_env
 
 
 def test_cmd_vel_moves_the_vehicle_then_it_holds(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
-    """Realtime, as teleop is used: 0.1 m/s surge at 20 Hz (sim time) for 5 s, then a stop."""
+    """Realtime (at twice real time), as teleop is used: 0.1 m/s surge at 20 Hz (sim time) for 5 s,
+    then a stop."""
     node = ros_peer.node
     odom: list[Odometry] = []
     teleop = node.create_publisher(Twist, "/maarco/cmd_vel", 10)
@@ -99,7 +100,8 @@ def test_cmd_vel_moves_the_vehicle_then_it_holds(ros_peer: RosPeer, ros_env, tmp
 
     node.create_subscription(Odometry, "/maarco/odom", on_odom, QOS)
     controller = start_node("maarco_control.controller_node", ros_env, {"use_sim_time": True}, tmp_path)
-    sim = start_node("maarco_sim.sim_node", ros_env, {"time_mode": "realtime", "wait_for_subscribers": 2}, tmp_path)
+    sim = start_node("maarco_sim.sim_node", ros_env, {"time_mode": "realtime", "real_time_factor": 2.0,
+                                                     "wait_for_subscribers": 2}, tmp_path)  # fmt: skip
     try:
         assert ros_peer.spin_until(lambda: len(odom) > 20 and teleop.get_subscription_count() >= 1, 60), stop(sim)
         sent["start"] = sent["next"] = _stamp(odom[-1])

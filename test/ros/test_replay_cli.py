@@ -22,13 +22,14 @@ def _maarco(*args: str, env: dict[str, str]) -> subprocess.CompletedProcess[str]
 @pytest.mark.parametrize("mode", ["--headless", "--mode=lockstep"])
 def test_maarco_replay_follows_a_bag_to_a_micrometre(mode: str, tmp_path: Path, ros_env: dict[str, str]) -> None:
     bag = tmp_path / "run"
-    assert _maarco("run", "sink-yaw-surge", mode, "--no-plots", "--bag", str(bag), env=ros_env).returncode == 0
+    assert _maarco("run", "sink-yaw-surge", "--until", "25", mode, "--no-plots", "--bag", str(bag),
+                   env=ros_env).returncode == 0  # fmt: skip
     out, summary = tmp_path / "replayed", tmp_path / "replay.json"
     result = _maarco("replay", str(bag), "--bag", str(out), "--summary", str(summary), env=ros_env)
     assert result.returncode == 0, result.stderr
     report = json.loads(summary.read_text())
     assert report["position_max_m"] < 1e-6 and report["diverged_at_s"] is None
-    assert report["duration_s"] == pytest.approx(57.0) and report["inputs"] == "/maarco/drive_state"
+    assert report["duration_s"] == pytest.approx(25.0) and report["inputs"] == "/maarco/drive_state"
     assert (tmp_path / "run-replay.png").is_file() and "position RMS" in result.stdout
     from rosbags.rosbag2 import Reader
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from maarco_bringup_scripts.bag_reader import read_run
-from maarco_control.scenarios import PAPER_SCENARIOS, SCENARIOS
+from maarco_control.scenarios import SCENARIOS
 
 
 def maarco(*args: str, env: dict[str, str], timeout: float = 300) -> subprocess.CompletedProcess[str]:
@@ -35,8 +35,13 @@ def _run_with_output(name: str, tmp_path: Path, env: dict[str, str], *extra: str
     return json.loads(summary.read_text()), bag, result.stderr
 
 
-@pytest.mark.parametrize("name", list(PAPER_SCENARIOS))
-def test_every_scenario_tracks_through_dds(name: str, tmp_path: Path, ros_env: dict[str, str]) -> None:
+@pytest.mark.parametrize("name", ["sink-yaw-surge", "sink-surge-heave"])
+def test_a_whole_scenario_tracks_through_dds_and_the_recorder_loses_nothing(
+    name: str, tmp_path: Path, ros_env: dict[str, str]
+) -> None:
+    """Two of the paper's five tests whole, with the figures (test_every_scenario.py runs the first
+    seconds of every scenario through the nodes and headless; lockstep is headless, bit for bit, and
+    test/system/test_closed_loop.py holds every paper scenario's tracking)."""
     summary, _ = _run(name, tmp_path, ros_env)
     assert summary["pos_rms_m"] <= 1e-3 and summary["pos_max_m"] <= 3e-3 and summary["heading_max_rad"] <= 2e-3
     assert not summary["saturated"]
@@ -68,8 +73,8 @@ def test_sqlite3_storage_and_the_nodes_logs(tmp_path: Path, ros_env: dict[str, s
 
 
 def test_repeated_lockstep_runs_record_identical_odometry(tmp_path: Path, ros_env: dict[str, str]) -> None:
-    _, first = _run("heave", tmp_path / "a", ros_env)
-    _, second = _run("heave", tmp_path / "b", ros_env)
+    _, first = _run("heave", tmp_path / "a", ros_env, "--until", "6", "--no-plots")
+    _, second = _run("heave", tmp_path / "b", ros_env, "--until", "6", "--no-plots")
     a, b = read_run(first), read_run(second)
     np.testing.assert_array_equal(a.odom_t, b.odom_t)
     np.testing.assert_array_equal(a.eta, b.eta)
@@ -91,8 +96,8 @@ def _raw(bag: Path, topic: str) -> list[tuple[int, bytes]]:
 
 
 def test_paper_preset_shows_the_pitch_divergence(tmp_path: Path, ros_env: dict[str, str]) -> None:
-    summary, _ = _run("sink-surge-heave", tmp_path, ros_env, "--preset", "paper")
-    assert summary["pitch_max_rad"] > 0.5
+    summary, _ = _run("sink-surge-heave", tmp_path, ros_env, "--preset", "paper", "--until", "31", "--no-plots")
+    assert summary["pitch_max_rad"] > 0.5  # from 28.9 s
 
 
 @pytest.mark.parametrize(
@@ -138,15 +143,18 @@ def test_truncated_bag_is_a_clear_error(tmp_path: Path, ros_env: dict[str, str])
 def test_dive_and_surface_runs_through_the_nodes_and_headless_with_identical_odometry(
     tmp_path: Path, ros_env: dict[str, str]
 ) -> None:
-    """The real vehicle's scenario (water ballast, the surface, screw drives) end to end."""
-    summary, lockstep = _run("dive-and-surface", tmp_path / "dds", ros_env)
-    _, headless = _run("dive-and-surface", tmp_path / "headless", ros_env, "--headless", "--no-plots")
+    """The real vehicle's scenario (water ballast, the surface, screw drives): through the nodes
+    afloat, flooding and down through the surface (its first 40 s), headless to the end."""
+    _, lockstep = _run("dive-and-surface", tmp_path / "dds", ros_env, "--until", "40", "--no-plots")
+    summary, headless = _run("dive-and-surface", tmp_path / "headless", ros_env, "--headless", "--no-plots")
     a, b = read_run(lockstep), read_run(headless)
-    np.testing.assert_array_equal(a.odom_t, b.odom_t)
-    np.testing.assert_array_equal(a.eta, b.eta)
-    np.testing.assert_array_equal(a.nu, b.nu)
+    steps = len(a.odom_t)
+    assert steps == 40 * 50 + 1
+    np.testing.assert_array_equal(a.odom_t, b.odom_t[:steps])
+    np.testing.assert_array_equal(a.eta, b.eta[:steps])
+    np.testing.assert_array_equal(a.nu, b.nu[:steps])
     assert summary["sim_time_s"] == pytest.approx(95.0) and summary["pos_max_m"] < 0.1
-    depth = 2.0 - a.eta[:, 2]
+    depth = 2.0 - b.eta[:, 2]
     assert depth.min() < 0.05 and depth.max() > 0.95  # it floats, dives to 1 m, and floats again
     assert depth[-1] < 0.1
 

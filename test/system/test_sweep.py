@@ -2,6 +2,8 @@
 resuming a killed sweep, and bad specs. The runs themselves are the batch's (test_batch_loop.py)."""
 
 import csv
+import os
+import signal
 import subprocess
 import sys
 import time
@@ -43,9 +45,9 @@ def test_local_processes_and_a_dask_local_cluster_give_the_same_results(tmp_path
     from distributed import LocalCluster
 
     spec = read_spec(SPEC)
-    local = run_sweep(spec, tmp_path / "local", workers=2, progress=False)
+    local = run_sweep(spec, tmp_path / "local", workers=2, progress=False).rows
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
-        dask = run_sweep(spec, tmp_path / "dask", scheduler=cluster.scheduler_address, progress=False)
+        dask = run_sweep(spec, tmp_path / "dask", scheduler=cluster.scheduler_address, progress=False).rows
     assert (tmp_path / "local" / "results.csv").read_bytes() == (tmp_path / "dask" / "results.csv").read_bytes()
     assert len(local) == len(dask) == 8
     assert (tmp_path / "local" / "summary.json").read_text() == (tmp_path / "dask" / "summary.json").read_text()
@@ -53,7 +55,7 @@ def test_local_processes_and_a_dask_local_cluster_give_the_same_results(tmp_path
 
 def test_an_unreachable_scheduler_is_a_clear_error(tmp_path: Path) -> None:
     with pytest.raises(SweepError, match=r"cannot reach the Dask scheduler at tcp://127\.0\.0\.1:9"):
-        run_sweep(read_spec(SPEC), tmp_path / "out", scheduler="tcp://127.0.0.1:9", progress=False)
+        run_sweep(read_spec(SPEC), tmp_path / "out", scheduler="tcp://127.0.0.1:9", progress=False, connect_timeout=1.0)
 
 
 def test_a_directory_of_another_sweep_is_refused(tmp_path: Path) -> None:
@@ -90,9 +92,28 @@ def test_a_killed_sweep_resumes_without_losing_or_duplicating_a_row(tmp_path: Pa
     assert subprocess.run(command, check=False, capture_output=True, timeout=300).returncode == 0
     rows = _rows(out / "results.csv")
     assert [int(r["run"]) for r in rows] == list(range(8))
-    fresh = run_sweep(read_spec(spec_file.read_text()), tmp_path / "fresh", workers=1, progress=False)
+    fresh = run_sweep(read_spec(spec_file.read_text()), tmp_path / "fresh", workers=1, progress=False).rows
     assert (out / "results.csv").read_bytes() == (tmp_path / "fresh" / "results.csv").read_bytes()
     assert len(fresh) == 8
+
+
+def test_ctrl_c_stops_a_sweep_at_once_with_one_line_and_the_rerun_says_what_it_read_back(tmp_path: Path) -> None:
+    """Ctrl-C reaches the whole process group, as in a terminal: the workers ignore it, the parent
+    stops them and says how to resume; no traceback."""
+    _, out, command = _sweep_command(tmp_path, chunk=1, workers=2)
+    sweep = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    _wait_for_a_chunk(out)
+    os.killpg(sweep.pid, signal.SIGINT)
+    stopped = time.monotonic()
+    _, stderr = sweep.communicate(timeout=60)
+    assert time.monotonic() - stopped < 3.0, stderr
+    assert sweep.returncode == 2 and "Traceback" not in stderr, stderr
+    assert "interrupted (Ctrl-C)" in stderr and "run the same command again to resume" in stderr
+    kept = len(list((out / "chunks").glob("chunk-*.csv")))
+    again = subprocess.run(command, check=False, capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0, again.stderr
+    assert f"{8 - kept} computed in" in again.stdout and f"{kept} read back from {out}" in again.stdout
+    assert "  pass pos_max_m        " in again.stdout  # names and rates apart
 
 
 def test_a_worker_that_dies_loses_only_its_chunk_which_runs_again(tmp_path: Path) -> None:
@@ -122,10 +143,11 @@ def test_a_realistic_sweep_and_its_worst_run_as_a_bag_score_alike(tmp_path: Path
     spec = read_spec("scenario: heave\npreset: realistic\nsamples: 3\nchunk: 3\nseed: 2\nparameters:\n"
                      "  sim.pump_flow_max: {uniform: [0.00002, 0.0001]}\n  sim.screw_drives: {choice: [true, false]}\n"
                      "  plant.c_dn: {uniform: [0.8, 1.6]}\n")  # fmt: skip
-    rows = run_sweep(spec, tmp_path / "out", workers=1, progress=False)
+    rows = run_sweep(spec, tmp_path / "out", workers=1, progress=False).rows
     assert [row["preset"] for row in rows] == ["realistic"] * 3
     assert len({row["pos_max_m"] for row in rows}) == 3 and min(float(row["peak_ballast_left_n"]) for row in rows) > 0.1
-    assert run_sweep(spec, tmp_path / "out", workers=1, progress=False) == rows  # resumed: every chunk read back
+    resumed = run_sweep(spec, tmp_path / "out", workers=1, progress=False)
+    assert resumed.rows == rows and resumed.computed == []  # resumed: every chunk read back
     [bag] = worst_bags(spec, rows, tmp_path / "out", 1)
     worst = max(rows, key=lambda row: float(row["pos_max_m"]))
     scores = score(read_run(bag), SCENARIOS["heave"], START_TIME)

@@ -2,12 +2,15 @@
 
 The kernels (maarco_sim.model.batch_kernel, maarco_control.batch_kernel) are cached on disk beside
 their modules (__pycache__), compiled once per machine and Python; they release the GIL and
-divide by zero as numpy does (inf or nan, caught by the non-finite checks), never raising.
+divide by zero as numpy does (inf or nan, caught by the non-finite checks), never raising. A
+parallel kernel is called inside `signals_held()`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import signal
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any, TypeVar, cast
 
 import numba
@@ -25,3 +28,18 @@ def compiled(inline: bool = False, parallel: bool = False) -> Callable[[Function
         return cast(Function, jit(function))
 
     return wrap
+
+
+HELD_SIGNALS = {signal.SIGINT, signal.SIGTERM}
+
+
+@contextmanager
+def signals_held() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM in this thread while a parallel kernel runs; they are delivered when
+    it returns. The kernel's threads (GNU OpenMP here), started by the first call, inherit the mask
+    and so never take a signal: a Ctrl-C taken by one of them crashed the process (SIGSEGV)."""
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, HELD_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
