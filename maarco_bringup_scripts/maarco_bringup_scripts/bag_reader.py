@@ -38,7 +38,8 @@ def open_bag(path: Path) -> Reader:
         reader = Reader(path)
         reader.open()
     except (ReaderError, OSError, ValueError, KeyError) as error:
-        raise BagError(f"{path}: not a readable rosbag2 bag ({error})") from None
+        hint = f"; if its recording was cut short, run: maarco bag repair {path}" if has_storage else ""
+        raise BagError(f"{path}: not a readable rosbag2 bag ({error}){hint}") from None
     return reader
 
 
@@ -103,7 +104,7 @@ def read_run(path: Path, namespace: str = NAMESPACE, topics: dict[str, str] | No
             stamp = fields["header.stamp.sec"] + fields["header.stamp.nanosec"] * 1e-9
             rows[name].append((stamp, _ROW[name](fields)))
     except (ReaderError, OSError, ValueError) as error:
-        raise BagError(f"{path}: truncated or corrupt ({error})") from None
+        raise BagError(f"{path}: truncated or corrupt ({error}); run: maarco bag repair {path}") from None
     finally:
         reader.close()
     if not rows[names.ODOM]:
@@ -116,14 +117,14 @@ def read_run(path: Path, namespace: str = NAMESPACE, topics: dict[str, str] | No
 
     odom_t, odom = series(names.ODOM, 12)
     command_t, commands = series(names.DRIVE_CMD, 4)
-    drive_t, drive = series(names.DRIVE_STATE, 12)
+    drive_t, drive = series(names.DRIVE_STATE, 20)
     tracking_t, tracking = series(names.TRACKING, 23)
     current_t, current = series(names.WATER_CURRENT, 3)
     return RunSeries(odom_t, odom[:, :6], odom[:, 6:], drive_t, drive[:, :4], drive[:, 4:8].astype(bool),
                      command_t, commands, tracking_t, tracking[:, :6], tracking[:, 6:12], tracking[:, 12:18],
                      tracking[:, 18:22].astype(bool), counts, drive[:, 8:10], drive[:, 10:12],
                      current_t if len(current_t) else None, current if len(current_t) else None,
-                     tracking[:, 22].astype(int))  # fmt: skip
+                     tracking[:, 22].astype(int), drive[:, 12:20])  # fmt: skip
 
 
 def _odometry_row(f: dict[str, Any]) -> list[float]:
@@ -141,6 +142,10 @@ _ROW: dict[str, Callable[[dict[str, Any]], list[float]]] = {
         *(f[f"{d}_saturated"] for d in _DRIVES),
         *f.get("ballast_fill", (0.5, 0.5)),
         *f.get("rotation_rate", (0.0, 0.0)),
+        *f.get("thrust_efficiency", (1.0, 1.0)),
+        *f.get("drive_stopped", (False, False)),
+        *f.get("ballast_stuck", (False, False)),
+        *f.get("ballast_leak", (0.0, 0.0)),
     ],
     names.WATER_CURRENT: lambda f: [f["vector.x"], f["vector.y"], f["vector.z"]],
     names.DRIVE_CMD: lambda f: [f[d] for d in _DRIVES],

@@ -30,6 +30,8 @@ RUNS_DIR = Path("runs")
 EXIT_FAILED = 1  # a run could not complete
 EXIT_USAGE = 2  # a usage error, or Ctrl-C
 EXIT_DIVERGED = 3  # the run diverged (with --fail-on-diverge)
+PAPER_MODEL_PRESETS = ("default", "paper")  # what replay and identify model
+UNMATCHED_WARNING_S = 3.0  # `maarco record` warns about a topic with no publisher by then [wall s]
 _IMPORTED = time.monotonic()
 
 
@@ -40,7 +42,7 @@ class CliError(Exception):
 def _run(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts.bag_reader import read_run
     from maarco_bringup_scripts.figure_worker import FigureWorker
-    from maarco_bringup_scripts.orchestrator import START_TIME, TwinConfig, logs_dir, plant_params, run
+    from maarco_bringup_scripts.orchestrator import START_TIME, TwinConfig, logs_dir, plant_params, run, surface_z
     from maarco_bringup_scripts.processes import RunError
     from maarco_bringup_scripts.summary import format_summary, format_timing
     from maarco_control.scoring import score
@@ -72,9 +74,9 @@ def _run(args: argparse.Namespace) -> int:
     try:
         _warn_about_params(config, "run")
         limits = VehicleModel(plant_params(config)).coeff
+        surface = surface_z(config)
     except ParameterError as error:
         raise CliError(str(error)) from None
-    figures = None if args.no_plots else FigureWorker()  # imports matplotlib while the run starts
     try:
         if args.headless:  # (imports scipy: only here)
             from maarco_bringup_scripts.headless import run_headless
@@ -83,21 +85,20 @@ def _run(args: argparse.Namespace) -> int:
         else:
             timing = run(config)
     except KeyboardInterrupt:  # headless (through the nodes, Ctrl-C ends the run as a RunError)
-        if figures is not None:
-            figures.cancel()
         kept = f"the bag {bag} keeps what was recorded" if bag.exists() else "no bag was written"
         print(f"maarco run: interrupted (Ctrl-C); {kept}", file=sys.stderr)
         return EXIT_USAGE
     except (RunError, ParameterError) as error:
-        if figures is not None:
-            figures.cancel()
         if isinstance(error, ParameterError):
             raise CliError(str(error)) from None
         kept = f"the bag {bag} keeps what was recorded" if bag.exists() else "no bag was written"
         print(f"maarco run: error: {error}; {kept}", file=sys.stderr)
         return EXIT_FAILED
+    # The figures in a child started only now (its memory never beside the nodes'), importing
+    # matplotlib while this process scores the run.
+    figures = None if args.no_plots else FigureWorker()
     if figures is not None:
-        figures.request(bag, figures_dir(bag), (limits.thrust_max, limits.ballast_max))
+        figures.request(bag, figures_dir(bag), (limits.thrust_max, limits.ballast_max), surface)
     summary = score(read_run(bag), scenario, START_TIME)
     summary.update(
         mode="headless" if args.headless else args.mode,
@@ -250,6 +251,7 @@ def _record(args: argparse.Namespace) -> int:
             None if args.until_stamp is None else round(args.until_stamp * 1e9),
             args.reached_file,
             None if args.until_topics is None else dict(_until(item) for item in args.until_topics),
+            warn_unmatched_after=None if args.ready_file is not None else UNMATCHED_WARNING_S,
         )
     except BagExistsError as error:
         raise CliError(str(error)) from None
@@ -330,7 +332,7 @@ def _plot(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts.plot import plot_bag
 
     try:
-        for path in plot_bag(args.bag, args.out or figures_dir(args.bag)):
+        for path in plot_bag(args.bag, args.out or figures_dir(args.bag), surface_z=args.surface_z):
             print(path)
     except BagError as error:
         raise CliError(str(error)) from None
@@ -340,11 +342,10 @@ def _plot(args: argparse.Namespace) -> int:
 def _replay(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts.bag_reader import BagError, topic_remap
     from maarco_bringup_scripts.replay import format_summary, plot, replay_bag, summary, write_bag
-    from maarco_sim.model import PRESETS, ParameterError
+    from maarco_sim.model import ParameterError
     from maarco_sim.replay import ReplayError
 
-    if args.preset not in PRESETS:
-        raise CliError(f"unknown preset {args.preset!r}; known: {', '.join(PRESETS)}")
+    _check_paper_preset(args.preset, "replay")
     if args.bag is not None and args.bag.exists():
         raise CliError(f"{args.bag} exists already; not overwriting it (choose another --bag)")
     try:
@@ -352,6 +353,8 @@ def _replay(args: argparse.Namespace) -> int:
         result = replay_bag(args.source, args.preset, args.params, args.threshold, args.namespace, topics)
     except (BagError, ReplayError, ParameterError) as error:
         raise CliError(str(error)) from None
+    for warning in result.warnings:
+        print(f"maarco replay: warning: {warning}", file=sys.stderr)
     print(format_summary(args.source, result))
     if args.bag is not None:
         write_bag(args.bag, result, args.namespace)
@@ -365,16 +368,27 @@ def _replay(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_paper_preset(preset: str, command: str) -> None:
+    """replay and identify model the paper's vehicle only: CliError for any other preset."""
+    from maarco_sim.model import PRESETS
+
+    if preset not in PRESETS:
+        raise CliError(f"unknown preset {preset!r}; known: {', '.join(PRESETS)}")
+    if preset not in PAPER_MODEL_PRESETS:
+        raise CliError(f"--preset {preset}: {command} models the paper's vehicle only (deep, ideal drives), with "
+                       f"the presets {' or '.join(PAPER_MODEL_PRESETS)}; the real vehicle's water ballast, surface "
+                       "and screws are not replayed")  # fmt: skip
+
+
 def _identify(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts.bag_reader import BagError
     from maarco_bringup_scripts.identify import dump_summary, format_result, run_identify, summary, write_params
     from maarco_bringup_scripts.replay import sim_parameters
     from maarco_sim.identification import IdentificationError, Settings, check_names
-    from maarco_sim.model import PRESETS, ParameterError
+    from maarco_sim.model import ParameterError
     from maarco_sim.parameter_table import node_values, read_sections
 
-    if args.preset not in PRESETS:
-        raise CliError(f"unknown preset {args.preset!r}; known: {', '.join(PRESETS)}")
+    _check_paper_preset(args.preset, "identify")
     fit = [name for item in args.fit for name in item.split(",") if name]
     try:
         check_names(fit)
@@ -523,7 +537,7 @@ def build_parser() -> argparse.ArgumentParser:
     replay = sub.add_parser("replay", help="a bag's recorded inputs through the model, open loop, against its state")
     replay.add_argument("source", type=Path, metavar="BAG")
     replay.add_argument("--params", type=Path, help="--params-file YAML: the model's parameters (its sim_node keys)")
-    replay.add_argument("--preset", default="default", help="default | paper | realistic (the paper's model is used)")
+    replay.add_argument("--preset", default="default", help="default | paper: the paper's model, which replay uses")
     replay.add_argument("--bag", type=Path, help="also write a bag with the recorded and the replayed odometry")
     replay.add_argument("--summary", type=Path, help="also write the divergence as JSON here")
     replay.add_argument("--threshold", type=float, default=0.05, help="position divergence reported [m] (0.05)")
@@ -539,7 +553,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "thrust_gain_left/right, ballast_gain_left/right")  # fmt: skip
     ident.add_argument("--out", type=Path, required=True, metavar="FILE.yaml", help="the params file to write")
     ident.add_argument("--params", type=Path, help="--params-file YAML: the starting model (its sim_node keys)")
-    ident.add_argument("--preset", default="default", help="default | paper | realistic (the paper's model is fitted)")
+    ident.add_argument("--preset", default="default", help="default | paper: the paper's model, which is fitted")
     ident.add_argument("--source", choices=("odom", "sensors"), default="odom",
                        help="odom: the odometry (the twin's ground truth); sensors: IMU, depth and DVL")  # fmt: skip
     ident.add_argument("--window", type=float, default=5.0, help="output-error windows [s] (5)")
@@ -621,6 +635,7 @@ def build_parser() -> argparse.ArgumentParser:
     plot = sub.add_parser("plot", help="PNG figures of a run (pose, speeds, drives, 3-D path)")
     plot.add_argument("bag", type=Path)
     plot.add_argument("--out", type=Path, help="folder for the figures (default: <bag>-figures beside it)")
+    plot.add_argument("--surface-z", type=float, metavar="Z", help="draw the water surface at this z [m] in odom")
     plot.set_defaults(handler=_plot)
     return parser
 

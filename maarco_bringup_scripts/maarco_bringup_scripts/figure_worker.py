@@ -1,5 +1,6 @@
-"""The figures of a run drawn in a child process (`plot.py --serve`), started with the run so that
-importing matplotlib overlaps the run's start-up instead of adding to the time the user waits."""
+"""The figures of a run drawn in a child process (`plot.py --serve`), started when the run is over
+(its memory never beside the nodes'), so that importing matplotlib overlaps the scoring of the run
+in the parent."""
 
 from __future__ import annotations
 
@@ -9,20 +10,21 @@ import sys
 from pathlib import Path
 
 Limits = tuple[float, float]  # (thrust_max, ballast_max) [N], as plot.Limits (not imported: matplotlib)
-FIGURE_NICENESS = 10  # it imports while the run starts; it must not slow the lockstep loop
 
 
 class FigureWorker:
     """One child that plots one bag."""
 
     def __init__(self) -> None:
-        command = ["nice", "-n", str(FIGURE_NICENESS), sys.executable, "-m", "maarco_bringup_scripts.plot", "--serve"]
+        command = [sys.executable, "-m", "maarco_bringup_scripts.plot", "--serve"]
         self.process = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
 
-    def request(self, bag: Path, out_dir: Path, limits: Limits) -> None:
-        """Plot `bag` into out_dir (limits: thrust_max, ballast_max [N])."""
+    def request(self, bag: Path, out_dir: Path, limits: Limits, surface_z: float | None = None) -> None:
+        """Plot `bag` into out_dir (limits: thrust_max, ballast_max [N]; the water surface [m] in
+        odom, None if the run had none)."""
         assert self.process.stdin is not None
-        self.process.stdin.write(json.dumps({"bag": str(bag), "out": str(out_dir), "limits": list(limits)}) + "\n")
+        request = {"bag": str(bag), "out": str(out_dir), "limits": list(limits), "surface_z": surface_z}
+        self.process.stdin.write(json.dumps(request) + "\n")
         self.process.stdin.close()
 
     def result(self, timeout: float = 30.0) -> list[Path]:
@@ -35,8 +37,3 @@ class FigureWorker:
         if "error" in answer:
             raise RuntimeError(answer["error"])
         return [Path(p) for p in answer["paths"]]
-
-    def cancel(self) -> None:
-        """No figures (the run failed): the child exits."""
-        if self.process.poll() is None:
-            self.process.communicate(input="", timeout=30)

@@ -176,10 +176,20 @@ def logs_dir(bag: Path) -> Path:
     return bag.parent / f"{bag.name}-logs"
 
 
+def sim_parameters(config: TwinConfig) -> dict[str, Any]:
+    """sim_node's resolved parameters for this config (ParameterError if invalid)."""
+    return SIM_NODE_PARAMETERS.resolve(node_parameters(config)[f"/**/{SIM_NODE_PARAMETERS.node}"]["ros__parameters"])
+
+
 def plant_params(config: TwinConfig) -> VehicleParams:
     """The simulated vehicle's parameters for this config (ParameterError if invalid)."""
-    sim = node_parameters(config)[f"/**/{SIM_NODE_PARAMETERS.node}"]["ros__parameters"]
-    return VehicleParams.from_mapping(SIM_NODE_PARAMETERS.resolve(sim))
+    return VehicleParams.from_mapping(sim_parameters(config))
+
+
+def surface_z(config: TwinConfig) -> float | None:
+    """The water surface in odom [m] when the run models it, else None."""
+    sim = sim_parameters(config)
+    return float(sim["surface_z"]) if sim["surface"] else None
 
 
 def scenario_path(scenario: Scenario) -> PathMsg:

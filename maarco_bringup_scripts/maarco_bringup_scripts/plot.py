@@ -14,7 +14,9 @@ import json
 import math
 import os
 import sys
+from collections.abc import Iterable
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -25,12 +27,17 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from maarco_bringup_scripts.bag_reader import read_run
-from maarco_control.scoring import DRIVES, RunSeries
+from maarco_control.scoring import DRIVES, Envelope, RunSeries
 from maarco_sim.model import VehicleModel, VehicleParams
 
 DPI = 110
 DESIRED = {"color": "k", "ls": "--", "lw": 1.2}
-LIMIT = {"color": "C3", "ls": ":", "lw": 1.2}
+LIMIT: dict[str, Any] = {"color": "C3", "ls": ":", "lw": 1.2}
+FAULT: dict[str, Any] = {"color": "C3", "ls": "--", "lw": 1.0, "alpha": 0.8}
+SURFACE: dict[str, Any] = {"color": "C9", "ls": "-", "lw": 2.0, "alpha": 0.6}
+POSE_SPAN = 1e-3  # [m, rad]: a pose plot spans at least this about its data
+ERROR_SPAN = 1e-9  # [m, rad]: an error plot at least this (round-off stays flat)
+ENVELOPE_SHOWN = 0.1  # the envelope is drawn when the errors reach this share of it
 Limits = tuple[float, float]  # (thrust_max, ballast_max) [N]
 
 
@@ -40,10 +47,11 @@ def default_limits(params: VehicleParams | None = None) -> Limits:
     return coefficients.thrust_max, coefficients.ballast_max
 
 
-def plot_bag(bag: Path, out_dir: Path, limits: Limits | None = None) -> list[Path]:
-    """Write the figures of the run in `bag` to out_dir; returns their paths. Rendering the PNGs
-    is most of the time, so a forked child renders every other figure (on Linux)."""
-    built = figures(read_run(bag), bag.name, limits or default_limits())
+def plot_bag(bag: Path, out_dir: Path, limits: Limits | None = None, surface_z: float | None = None) -> list[Path]:
+    """Write the figures of the run in `bag` to out_dir; returns their paths. `surface_z` [m]: the
+    water surface in odom, drawn on the depth plots (None: the run had no surface). Rendering the
+    PNGs is most of the time, so a forked child renders every other figure (on Linux)."""
+    built = figures(read_run(bag), bag.name, limits or default_limits(), surface_z)
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = {name: out_dir / f"{name}.png" for name in built}
     names = list(built)
@@ -66,11 +74,15 @@ def plot_bag(bag: Path, out_dir: Path, limits: Limits | None = None) -> list[Pat
     return list(paths.values())
 
 
-def figures(s: RunSeries, run: str, limits: Limits) -> dict[str, Figure]:
+def figures(s: RunSeries, run: str, limits: Limits, surface_z: float | None = None,
+            envelope: Envelope | None = None) -> dict[str, Figure]:  # fmt: skip
     """The run's figures by name: pose, errors (not for an open-loop run), velocities, drives,
-    environment (when the run had any of the real vehicle's effects on: docs/realism.md), path3d."""
+    environment (when the run had any of the real vehicle's effects on: docs/realism.md), path3d.
+    Every time axis marks the drive faults (dashed red); the depth plots the water surface."""
     t0 = s.odom_t[0]
     t, tt, tc, tds = s.odom_t - t0, s.tracking_t - t0, s.command_t - t0, s.drive_t - t0
+    faults = s.fault_times() - t0
+    envelope = envelope or Envelope()
     built = {}
 
     fig, axes = plt.subplots(3, 2, figsize=(11, 8), sharex=True)
@@ -79,20 +91,29 @@ def figures(s: RunSeries, run: str, limits: Limits) -> dict[str, Figure]:
         if not s.open_loop:  # (open loop, the "desired" pose is the vehicle's own)
             axis.plot(tt, s.desired[:, i], **DESIRED, label="desired")
         axis.plot(t, s.eta[:, i], "C0", lw=1.0, label="actual")
-        _finish(axis, label)
+        if i == 2 and surface_z is not None:
+            axis.axhline(surface_z, **SURFACE, label="water surface")
+        _at_least(axis, s.eta[:, i] if s.open_loop else np.concatenate([s.eta[:, i], s.desired[:, i]]), POSE_SPAN)
+        _finish(axis, label, faults)
     axes[0, 0].legend(loc="best")
     what = " (open loop)" if s.open_loop else ", desired and actual"
     built["pose"] = _titled(fig, axes, run, f"pose in odom{what}")
 
     fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
-    axes[0].plot(tt, np.linalg.norm(s.pose_error[:, :3], axis=1), "C0", label="|p - p_d|")
-    _finish(axes[0], "position error [m]")
+    position_error = np.linalg.norm(s.pose_error[:, :3], axis=1)
+    axes[0].plot(tt, position_error, "C0", label="|p - p_d|")
+    _envelope(axes[0], position_error, envelope.max_position_error_m, "m")
+    _at_least(axes[0], position_error, ERROR_SPAN)
+    _finish(axes[0], "position error [m]", faults)
     for i, axis_name in enumerate("xyz"):
         axes[1].plot(tt, s.pose_error[:, i], f"C{i}", label=f"e_{axis_name}")
-    _finish(axes[1], "per axis [m]")
+    _at_least(axes[1], s.pose_error[:, :3].ravel(), ERROR_SPAN)
+    _finish(axes[1], "per axis [m]", faults)
     for i, angle in ((3, "roll"), (4, "pitch"), (5, "heading")):
         axes[2].plot(tt, s.pose_error[:, i], f"C{i - 3}", label=f"e_{angle}")
-    _finish(axes[2], "attitude errors [rad]")
+    _envelope(axes[2], s.pose_error[:, 5], envelope.max_heading_error_rad, "rad", "heading ")
+    _at_least(axes[2], s.pose_error[:, 3:].ravel(), ERROR_SPAN)
+    _finish(axes[2], "attitude errors [rad]", faults)
     if s.open_loop:  # an input schedule: nothing was tracked, the errors are zero by construction
         plt.close(fig)
     else:
@@ -104,15 +125,15 @@ def figures(s: RunSeries, run: str, limits: Limits) -> dict[str, Figure]:
         axes[0].plot(t, world[:, i], f"C{i}", lw=1.0, label=name)
         if not s.open_loop:
             axes[0].plot(tt, s.desired_velocity[:, i], color=f"C{i}", ls="--", lw=1.2, label=f"{name} desired")
-    _finish(axes[0], "world linear [m/s]")
+    _finish(axes[0], "world linear [m/s]", faults)
     for i, name in zip((3, 4, 5), ("φ̇", "θ̇", "ψ̇"), strict=True):
         axes[1].plot(t, world[:, i], f"C{i - 3}", lw=1.0, label=name)
         if not s.open_loop:
             axes[1].plot(tt, s.desired_velocity[:, i], color=f"C{i - 3}", ls="--", lw=1.2, label=f"{name} desired")
-    _finish(axes[1], "Euler rates [rad/s]")
+    _finish(axes[1], "Euler rates [rad/s]", faults)
     for i, name in enumerate(("u (surge)", "v (sway)", "w (heave)")):
         axes[2].plot(t, s.nu[:, i], f"C{i}", lw=1.0, label=name)
-    _finish(axes[2], "body base_link [m/s]")
+    _finish(axes[2], "body base_link [m/s]", faults)
     built["velocities"] = _titled(fig, axes, run, "velocities, actual (solid) and desired (dashed)")
 
     thrust_max, ballast_max = limits
@@ -125,16 +146,18 @@ def figures(s: RunSeries, run: str, limits: Limits) -> dict[str, Figure]:
         axis.axhline(-limit, **LIMIT)
         # symlog, linear within a thousandth of the limit: small commands and the limits both readable
         axis.set_yscale("symlog", linthresh=10.0 ** math.floor(math.log10(limit) - 3))
-        _finish(axis, f"{'thrust' if i < 2 else 'ballast (up)'} [N]")
+        _finish(axis, f"{'thrust' if i < 2 else 'ballast (up)'} [N]", faults)
     built["drives"] = _titled(fig, axes, run, "drives: commanded by the controller, applied by the simulator (symlog)")
 
     if s.current is not None:  # the simulator ran the real vehicle's model (it records the current then)
-        built["environment"] = _environment(s, run, t0)
+        built["environment"] = _environment(s, run, t0, faults)
 
     fig = plt.figure(figsize=(8, 7))
     axis3d = fig.add_subplot(projection="3d")
     axis3d.plot(*s.desired[:, :3].T, **DESIRED, label="desired")
     axis3d.plot(*s.eta[:, :3].T, "C0", lw=1.0, label="actual")
+    axis3d.scatter(*s.eta[0, :3], color="C2", marker="o", s=40, label="start")
+    axis3d.scatter(*s.eta[-1, :3], color="C3", marker="X", s=50, label="end")
     _equal_axes(axis3d, np.vstack([s.desired[:, :3], s.eta[:, :3]]))
     axis3d.set_xlabel("x [m]")
     axis3d.set_ylabel("y [m]")
@@ -146,23 +169,23 @@ def figures(s: RunSeries, run: str, limits: Limits) -> dict[str, Figure]:
     return built
 
 
-def _environment(s: RunSeries, run: str, t0: float) -> Figure:
+def _environment(s: RunSeries, run: str, t0: float, faults: np.ndarray) -> Figure:
     """The real vehicle's state (docs/realism.md): the water current, the drums' fills, the screws."""
     fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
     if s.current is not None and s.current_t is not None:
         for i, name in enumerate("xyz"):
             axes[0].plot(s.current_t - t0, s.current[:, i], f"C{i}", lw=1.0, label=f"v_c,{name}")
-    _finish(axes[0], "current in odom [m/s]")
+    _finish(axes[0], "current in odom [m/s]", faults)
     if s.fills is not None:
         for i, side in enumerate(("left", "right")):
             axes[1].plot(s.drive_t - t0, s.fills[:, i], f"C{i}", lw=1.0, label=f"{side} drum")
         axes[1].axhline(0.5, **LIMIT, label="neutral")
         axes[1].set_ylim(-0.05, 1.05)
-    _finish(axes[1], "fill [-]")
+    _finish(axes[1], "fill [-]", faults)
     if s.rotation_rates is not None:
         for i, side in enumerate(("left", "right")):
             axes[2].plot(s.drive_t - t0, s.rotation_rates[:, i], f"C{i}", lw=1.0, label=f"{side} screw")
-    _finish(axes[2], "screw rate [rev/s]")
+    _finish(axes[2], "screw rate [rev/s]", faults)
     return _titled(fig, axes, run, "environment and drives: the water current, the drums' fills, the screws")
 
 
@@ -189,7 +212,38 @@ def _equal_axes(axis: Axes, points: np.ndarray) -> None:
     axis.set_box_aspect((1, 1, 1))  # type: ignore[arg-type]
 
 
-def _finish(axis: Axes, ylabel: str) -> None:
+def _at_least(axis: Axes, values: np.ndarray, span: float) -> None:
+    """A y range of at least `span` about the data: a curve that moves less (round-off, 1e-16)
+    is drawn flat, not autoscaled into a full-height curve that looks like motion."""
+    finite = values[np.isfinite(values)]
+    if finite.size and float(finite.max() - finite.min()) < span:
+        middle = 0.5 * float(finite.max() + finite.min())
+        axis.set_ylim(middle - span, middle + span)
+
+
+def _envelope(axis: Axes, values: np.ndarray, limit: float, unit: str, what: str = "") -> None:
+    """The divergence envelope (scoring.Envelope): drawn where the errors come near it, else noted."""
+    peak = float(np.nanmax(np.abs(values))) if values.size else 0.0
+    if peak >= ENVELOPE_SHOWN * limit:
+        axis.axhline(limit, **LIMIT, label=f"{what}envelope {limit:g} {unit}")
+        if values.min() < 0:
+            axis.axhline(-limit, **LIMIT)
+    else:
+        axis.text(0.99, 0.95, f"{what}envelope {limit:g} {unit} (off scale)", transform=axis.transAxes,
+                  ha="right", va="top", fontsize="small", color=LIMIT["color"])  # fmt: skip
+
+
+def _mark_faults(axes: Iterable[Axes], times: np.ndarray) -> None:
+    """A dashed red line at each time [s] the drives' faults changed."""
+    for axis in axes:
+        for k, when in enumerate(times):
+            axis.axvline(float(when), **FAULT, label="drive fault" if k == 0 else None)
+
+
+def _finish(axis: Axes, ylabel: str, faults: np.ndarray | None = None) -> None:
+    """Label, grid, the drive faults' times (if any) and the legend."""
+    if faults is not None:
+        _mark_faults([axis], faults)
     axis.set_ylabel(ylabel)
     axis.grid(alpha=0.3)
     axis.legend(loc="best", fontsize="small")
@@ -200,8 +254,9 @@ def _titled(fig: Figure, axes: np.ndarray, run: str, title: str) -> Figure:
         axis.set_xlabel("time [s]")
     fig.suptitle(f"{run}: {title}")
     # A fixed layout: tight_layout measures every text and costs more than drawing the figure.
-    fig.subplots_adjust(left=0.09 if axes.ndim == 1 else 0.08, right=0.98, bottom=0.07, top=0.93,
-                        wspace=0.22, hspace=0.12)  # fmt: skip
+    fig.subplots_adjust(left=0.12 if axes.ndim == 1 else 0.09, right=0.98, bottom=0.07, top=0.93,
+                        wspace=0.25, hspace=0.12)  # fmt: skip
+    fig.align_ylabels()
     return fig
 
 
@@ -213,7 +268,8 @@ def serve() -> int:
         return 0  # the run failed: nothing to plot
     try:
         thrust_max, ballast_max = request["limits"]
-        paths = plot_bag(Path(request["bag"]), Path(request["out"]), (thrust_max, ballast_max))
+        paths = plot_bag(Path(request["bag"]), Path(request["out"]), (thrust_max, ballast_max),
+                         request.get("surface_z"))  # fmt: skip
     except Exception as error:  # reported by the parent as a one-line error
         print(json.dumps({"error": f"{type(error).__name__}: {error}"}), flush=True)
         return 1

@@ -12,6 +12,7 @@ orchestrator's end of a run: everything of the last step is in the bag).
 
 from __future__ import annotations
 
+import difflib
 import importlib
 import struct
 import sys
@@ -85,8 +86,14 @@ class Recorder(Node):
         ready_file: Path | None,
         stamp_from_header: bool,
         until_topics: dict[str, int | None] | None = None,
+        *,
+        warn_unmatched_after: float | None = None,
     ) -> None:
+        """`warn_unmatched_after` [wall s]: WARN once about each topic asked for that has no
+        publisher by then (a misspelt name records nothing); None: never."""
         super().__init__("maarco_recorder")
+        self.topics = list(topics)
+        self.warn_unmatched_at = None if warn_unmatched_after is None else time.monotonic() + warn_unmatched_after
         # The topics `reached` waits for (None: every stamped one), each with its own last stamp [ns]
         # or None for the common one.
         self.until_topics = until_topics
@@ -105,6 +112,9 @@ class Recorder(Node):
     def on_poll(self) -> None:
         if self.pending:
             self.subscribe_known()
+        if self.warn_unmatched_at is not None and time.monotonic() >= self.warn_unmatched_at:
+            self.warn_unmatched_at = None
+            self.warn_about_unmatched()
         self.writer.flush_if_due()
         if self.ready_file is not None and all(
             topic in self.subscriptions_by_topic and self.subscriptions_by_topic[topic].get_publisher_count() >= count
@@ -112,6 +122,18 @@ class Recorder(Node):
         ):
             self.ready_file.write_text("ready\n")
             self.ready_file = None
+
+    def warn_about_unmatched(self) -> None:
+        """A WARN for each topic asked for that no publisher offers, with the closest names the
+        graph has."""
+        graph = [name for name, _ in self.get_topic_names_and_types()]
+        for topic in self.topics:
+            subscription = self.subscriptions_by_topic.get(topic)
+            if subscription is not None and subscription.get_publisher_count() > 0:
+                continue
+            close = difflib.get_close_matches(topic, graph, n=3)
+            hint = f"; did you mean {' or '.join(close)}?" if close else ""
+            self.get_logger().warn(f"no publisher of {topic} yet: nothing of it is recorded until one appears{hint}")
 
     def subscribe_known(self) -> None:
         graph = dict(self.get_topic_names_and_types()) if any(t is None for t in self.pending.values()) else {}
@@ -168,6 +190,8 @@ def record(
     until_stamp_ns: int | None = None,
     reached_file: Path | None = None,
     until_topics: dict[str, int | None] | None = None,
+    *,
+    warn_unmatched_after: float | None = None,
 ) -> int:
     """Record until SIGINT/SIGTERM (or `until_stamp_ns`, see the module); returns the exit code.
     The ready file is written once every topic of `ready_when_matched` has that many matched
@@ -177,13 +201,14 @@ def record(
     with StopRequest().catching() as stop:
         exit_with_parent()
         return _record(bag, topics, storage, use_sim_time, latched, ready_when_matched, ready_file,
-                       stamp_from_header, until_stamp_ns, reached_file, until_topics, stop)  # fmt: skip
+                       stamp_from_header, until_stamp_ns, reached_file, until_topics, stop,
+                       warn_unmatched_after)  # fmt: skip
 
 
 def _record(bag: Path, topics: dict[str, str | None], storage: str, use_sim_time: bool, latched: set[str],
             ready_when_matched: dict[str, int], ready_file: Path | None, stamp_from_header: bool,
             until_stamp_ns: int | None, reached_file: Path | None, until_topics: dict[str, int | None] | None,
-            stop: StopRequest) -> int:  # fmt: skip
+            stop: StopRequest, warn_unmatched_after: float | None) -> int:  # fmt: skip
     writer = BagWriter(bag, storage)
     rclpy.init(
         args=["--ros-args", "-p", f"use_sim_time:={str(use_sim_time).lower()}"],
@@ -191,7 +216,8 @@ def _record(bag: Path, topics: dict[str, str | None], storage: str, use_sim_time
     )
     node = None
     try:
-        node = Recorder(writer, topics, latched, ready_when_matched, ready_file, stamp_from_header, until_topics)
+        node = Recorder(writer, topics, latched, ready_when_matched, ready_file, stamp_from_header, until_topics,
+                        warn_unmatched_after=warn_unmatched_after)  # fmt: skip
         spinner = make_spinner(node)
         while not stop.requested and not (until_stamp_ns is not None and node.reached(until_stamp_ns)):
             spinner.spin_once(timeout_sec=0.1)

@@ -3,7 +3,10 @@ against its recorded state: the divergence per DOF, a figure, and optionally a b
 
 The bag needs odometry and the drives' applied inputs (DriveState) or, failing that, the
 controller's commands (DriveCommand) under the namespace given (default /maarco): a real vehicle's
-bag with those types works. The model is sim_node's for the preset and params file given.
+bag with those types works. The model is sim_node's for the preset and params file given: the
+paper's vehicle (presets default and paper). A bag that shows the real vehicle's effects (water in
+the drums moving, the screws turning, a current) is replayed all the same, with a warning naming
+them: the paper's model follows it only roughly.
 """
 
 from __future__ import annotations
@@ -34,6 +37,7 @@ class ReplayResult:
     replayed: Replayed
     divergence: Divergence
     inputs_topic: str
+    warnings: tuple[str, ...] = ()  # what the paper's model leaves out of this bag
 
 
 def sim_parameters(preset: str, params_file: Path | None) -> dict[str, Any]:
@@ -52,7 +56,24 @@ def replay_bag(bag: Path, preset: str, params_file: Path | None, threshold: floa
     p = sim_parameters(preset, params_file)
     model = VehicleModel(VehicleParams.from_mapping(p))
     replayed = replay(model, run.odom_t, run.eta, run.nu, input_t, inputs, p["integrator_dt"])
-    return ReplayResult(run, replayed, divergence(run.odom_t, run.eta, replayed, threshold), topic)
+    return ReplayResult(run, replayed, divergence(run.odom_t, run.eta, replayed, threshold), topic,
+                        real_vehicle_effects(run))  # fmt: skip
+
+
+def real_vehicle_effects(run: RunSeries) -> tuple[str, ...]:
+    """What the bag shows of the real vehicle that the paper's model leaves out (none for a bag of
+    the paper's model)."""
+    effects = []
+    if run.fills is not None and len(run.fills) and float(abs(run.fills - 0.5).max()) > 1e-9:
+        effects.append("water in the drums (the fills change)")
+    if run.rotation_rates is not None and len(run.rotation_rates) and float(abs(run.rotation_rates).max()) > 0.0:
+        effects.append("screw drives (they turn)")
+    if run.current is not None and len(run.current) and float(abs(run.current).max()) > 0.0:
+        effects.append("a water current")
+    if not effects:
+        return ()
+    return (f"the bag shows the real vehicle's {', '.join(effects)}, which the paper's model that replay "
+            "uses leaves out: expect it to depart",)  # fmt: skip
 
 
 def write_bag(out: Path, result: ReplayResult, namespace: str = names.NAMESPACE) -> None:

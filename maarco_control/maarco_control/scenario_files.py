@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import ast
 import dataclasses
+import difflib
 import math
 import operator
 from collections.abc import Callable
@@ -59,6 +60,20 @@ ENVIRONMENT_KEYS = {"current_mean", "current_sigma", "current_time_constant", "c
 FAULT_FIELDS = {"thrust_efficiency": float, "drive_stopped": bool, "ballast_stuck": bool, "ballast_leak": float}
 DRIVES = {"left": (0,), "right": (1,), "both": (0, 1)}
 NODE_TABLES = {table.node: table for table in (SIM_NODE_PARAMETERS, CONTROLLER_NODE_PARAMETERS)}
+
+
+LISTED_KEYS = 12  # an unknown key's error lists the allowed ones up to this many
+
+
+def _known_keys(key: str, allowed: set[str]) -> str:
+    """'did you mean X?' for a misspelt key, and the allowed keys where they are few."""
+    close = difflib.get_close_matches(key, sorted(allowed), n=1)
+    hint = [f"did you mean {close[0]}?"] if close else []
+    if len(allowed) <= LISTED_KEYS:
+        hint.append(f"expected one of: {', '.join(sorted(allowed))}")
+    elif not close:
+        hint.append("see `maarco params` for the node's parameters")
+    return " ".join(hint)
 
 
 class ScenarioFileError(ValueError):
@@ -151,7 +166,7 @@ class _Reader:
             raise self.fail(path, f"expected a mapping, got {value!r}")
         for key in value:
             if key not in allowed:
-                raise self.fail((*path, key), f"unknown key; expected one of: {', '.join(sorted(allowed))}")
+                raise self.fail((*path, key), f"unknown key; {_known_keys(str(key), allowed)}")
         return value
 
 

@@ -37,6 +37,15 @@ class RunSeries:
     current_t: np.ndarray | None = None  # the water current's stamps (None: no current in the run)
     current: np.ndarray | None = None  # N x 3 the current [m/s] in odom
     tracking_mode: np.ndarray | None = None  # N, TrackingStatus.mode at tracking_t (MODE_OPEN_LOOP = 5)
+    faults: np.ndarray | None = None  # N x 8 the drives' faults at drive_t (DriveState: efficiency, stopped,
+    #                                   stuck, leak, each [left, right])
+
+    def fault_times(self) -> np.ndarray:
+        """The stamps [s] at which the drives' faults changed (injected, or cleared)."""
+        if self.faults is None or len(self.faults) < 2:
+            return np.zeros(0)
+        changed = np.any(self.faults[1:] != self.faults[:-1], axis=1)
+        return np.asarray(self.drive_t[1:][changed])
 
     @property
     def open_loop(self) -> bool:

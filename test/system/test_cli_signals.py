@@ -81,3 +81,16 @@ def test_fail_on_diverge_exits_with_its_own_code(tmp_path: Path) -> None:
     tolerated = subprocess.run([*CLI, *args, "--bag", str(tmp_path / "b")], capture_output=True, text=True,
                                timeout=120, check=False)  # fmt: skip
     assert tolerated.returncode == 0 and "WARNING          pitch reached" in tolerated.stdout
+
+
+def test_a_truncated_mcap_with_its_metadata_points_to_bag_repair(excite_bag: Path, tmp_path: Path) -> None:
+    """What a full disk or a killed copy leaves: metadata.yaml whole, the .mcap cut short."""
+    import shutil
+
+    cut = tmp_path / "cut"
+    shutil.copytree(excite_bag, cut)
+    mcap = next(cut.glob("*.mcap"))
+    mcap.write_bytes(mcap.read_bytes()[: mcap.stat().st_size // 2])
+    done = subprocess.run([*CLI, "bag", "info", str(cut)], capture_output=True, text=True, timeout=60, check=False)
+    assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1, done.stderr
+    assert f"run: maarco bag repair {cut}" in done.stderr

@@ -61,6 +61,7 @@ def test_every_section_is_read_and_becomes_the_nodes_parameters() -> None:
     [
         ("name: x\n", "line 1: waypoints: give waypoints (tracked) or inputs (open loop), one of the two"),
         ("name: x\nwaypoints: []\nwind: 3\n", "line 3: wind: unknown key"),
+        ("name: x\nwaypionts: []\n", "line 2: waypionts: unknown key; did you mean waypoints?"),
         ("name: x\nwaypoints:\n  - {time: 2, pose: [0, 0, 0]}\n", "line 3: waypoints[0].pose: expected a list of 4"),
         (
             "name: x\nwaypoints:\n  - {time: 2, pose: [0, 0, 0, 0]}\n  - {time: 1, pose: [0, 0, 0, 0]}\n",
@@ -79,7 +80,7 @@ def test_every_section_is_read_and_becomes_the_nodes_parameters() -> None:
         ),
         (
             "name: x\nwaypoints:\n  - {time: 2, pose: [0, 0, 0, 0]}\nparameters:\n  sim_node: {integrator_dtt: 1}\n",
-            "line 5: parameters.sim_node.integrator_dtt: unknown key",
+            "line 5: parameters.sim_node.integrator_dtt: unknown key; did you mean integrator_dt?",
         ),
         (
             "name: x\nwaypoints:\n  - {time: 2, pose: [0, 0, 0, 0]}\nenvironment: {current_sigma: [-1, 0, 0]}\n",
