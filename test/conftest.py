@@ -17,6 +17,7 @@ MARKERS = {
     "system": "round trips in this process or its children, no DDS (test/system): fits, sweeps, full runs",
     "ros": "starts real ROS 2 processes on their own ROS_DOMAIN_ID, localhost discovery (test/ros)",
     "slow": "builds or installs something (test/slow: the native colcon workspace); `make native`",
+    "both_spinners": "a ros test of the nodes run under NodeSpinner and under rclpy's executor",
 }
 
 
@@ -37,9 +38,20 @@ def ros_env(tmp_path: Path) -> Iterator[dict[str, str]]:
         yield ros_environment(domain, log_dir)
 
 
-@pytest.fixture(params=["lean", "rclpy"])
+SPINNERS = ("lean", "rclpy")  # maarco_ros.runtime's NodeSpinner, and rclpy's own executor (the fallback)
+
+
+def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
+    """A test that uses `executor` runs its nodes under NodeSpinner; marked `both_spinners`, under
+    rclpy's executor too (each callback kind: subscriptions, timers, services, latched topics)."""
+    if "executor" in metafunc.fixturenames:
+        both = metafunc.definition.get_closest_marker("both_spinners") is not None
+        metafunc.parametrize("executor", SPINNERS if both else SPINNERS[:1], indirect=True)
+
+
+@pytest.fixture
 def executor(request: pytest.FixtureRequest, ros_env: dict[str, str]) -> str:
-    """Run the test's nodes under NodeSpinner and under rclpy's own executor (the fallback)."""
+    """The spinner the test's nodes run under (MAARCO_EXECUTOR)."""
     ros_env["MAARCO_EXECUTOR"] = request.param
     return str(request.param)
 

@@ -19,9 +19,10 @@ import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NoReturn
 
 from maarco_control.scenarios import SCENARIOS, Scenario
+from maarco_sim.model.params import PRESETS
 
 if TYPE_CHECKING:
     from maarco_bringup_scripts.orchestrator import TwinConfig
@@ -209,9 +210,7 @@ def _scenario(name_or_file: str) -> Scenario:
 
 
 def _check_common(args: argparse.Namespace) -> None:
-    """The checks `run` and `up` share: preset, params file, bag folder."""
-    from maarco_sim.model import PRESETS
-
+    """The checks `run` and `up` share: preset (a scenario file's too), params file, bag folder."""
     if args.preset not in PRESETS:
         raise CliError(f"unknown preset {args.preset!r}; known: {', '.join(PRESETS)}")
     if args.params is not None:
@@ -370,8 +369,6 @@ def _replay(args: argparse.Namespace) -> int:
 
 def _check_paper_preset(preset: str, command: str) -> None:
     """replay and identify model the paper's vehicle only: CliError for any other preset."""
-    from maarco_sim.model import PRESETS
-
     if preset not in PRESETS:
         raise CliError(f"unknown preset {preset!r}; known: {', '.join(PRESETS)}")
     if preset not in PAPER_MODEL_PRESETS:
@@ -476,10 +473,9 @@ def _add_twin_arguments(parser: argparse.ArgumentParser, bag_help: str, modes: t
     parser.add_argument("--bag", type=Path, help=bag_help)
     parser.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
     parser.add_argument("--mode", choices=modes, default=modes[0])
-    parser.add_argument(
-        "--preset", help="default | paper (z_b = 0) | realistic (docs/realism.md); default: the scenario's or default"
-    )
-    parser.add_argument("--params", type=Path, help="--params-file YAML for the nodes")
+    preset_help = "paper: z_b = 0; realistic: docs/realism.md (default: the scenario's, else default)"
+    parser.add_argument("--preset", choices=PRESETS, help=preset_help)
+    parser.add_argument("--params", type=Path, metavar="FILE.yaml", help="--params-file YAML for the nodes")
     parser.add_argument("--verbose", action="store_true", help="show the nodes' INFO lines too (WARN and ERROR always)")
 
 
@@ -490,11 +486,44 @@ def _add_topic_arguments(parser: argparse.ArgumentParser) -> None:
                         "a DriveState (applied) or a DriveCommand (commanded), by its type in the bag")  # fmt: skip
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="maarco", description="The MAARCO digital twin.")
-    sub = parser.add_subparsers(dest="command", required=True)
+SYNOPSIS_WIDTH = 110  # columns of the usage lines (the README's synopsis is generated at this width)
 
-    run = sub.add_parser("run", help="run a scenario through the real nodes, recorded to a bag")
+
+def _formatter(prog: str) -> argparse.HelpFormatter:
+    return argparse.HelpFormatter(prog, width=SYNOPSIS_WIDTH)
+
+
+class _Parser(argparse.ArgumentParser):
+    """A usage error in one line, as every other error of the command (exit code 2)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def synopsis() -> str:
+    """Every command's usage line, as `maarco COMMAND --help` prints it: the README's synopsis
+    (test/unit/test_readme.py holds the README to it)."""
+    lines = []
+
+    def walk(parser: argparse.ArgumentParser) -> None:
+        commands = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+        if not commands:
+            lines.append(parser.format_usage().removeprefix("usage: ").replace(" [-h]", "").rstrip())
+            return
+        for child in commands[0].choices.values():
+            walk(child)
+
+    walk(build_parser())
+    return "\n".join(lines) + "\n"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="maarco", description="The MAARCO digital twin.", formatter_class=_formatter)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    run = sub.add_parser(
+        "run", formatter_class=_formatter, help="run a scenario through the real nodes, recorded to a bag"
+    )
     run.add_argument(
         "scenario",
         nargs="?",
@@ -510,7 +539,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_twin_arguments(run, "new bag folder (default: runs/<scenario>-<time>)", ("lockstep", "realtime"))
     run.add_argument("--until", type=float, metavar="SECONDS",
                      help="end the run after this much of the scenario (its reference unchanged)")  # fmt: skip
-    run.add_argument("--summary", type=Path, help="also write the summary as JSON here")
+    run.add_argument("--summary", type=Path, metavar="FILE.json", help="also write the summary as JSON here")
     run.add_argument("--fail-on-diverge", action="store_true",
                      help=f"exit with code {EXIT_DIVERGED} when the run diverges (for CI)")  # fmt: skip
     run.add_argument("--no-plots", action="store_true", help="skip the figures")
@@ -521,20 +550,28 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run.set_defaults(handler=_run)
 
-    service = sub.add_parser("up", help="the twin as a service for other ROS programs, until Ctrl-C")
+    service = sub.add_parser(
+        "up", formatter_class=_formatter, help="the twin as a service for other ROS programs, until Ctrl-C"
+    )
     _add_twin_arguments(service, "also record everything to this new bag", ("realtime", "lockstep"))
     service.set_defaults(handler=_up)
 
     for name, what in (("pause", "hold sim time"), ("resume", "let sim time run again")):
-        control = sub.add_parser(name, help=f"{what}: set the simulator's `paused` parameter (a running twin)")
+        control = sub.add_parser(
+            name, formatter_class=_formatter, help=f"{what}: set the simulator's `paused` parameter (a running twin)"
+        )
         control.add_argument("--node", default="/maarco/sim_node", help="the simulator node (default /maarco/sim_node)")
         control.add_argument("--timeout", type=float, default=10.0, help="wait this long for it [s]")
         control.set_defaults(handler=_pause)
 
-    scenarios = sub.add_parser("scenarios", help="list the scenarios")
+    scenarios = sub.add_parser("scenarios", formatter_class=_formatter, help="list the scenarios")
     scenarios.set_defaults(handler=_scenarios)
 
-    replay = sub.add_parser("replay", help="a bag's recorded inputs through the model, open loop, against its state")
+    replay = sub.add_parser(
+        "replay",
+        formatter_class=_formatter,
+        help="a bag's recorded inputs through the model, open loop, against its state",
+    )
     replay.add_argument("source", type=Path, metavar="BAG")
     replay.add_argument("--params", type=Path, help="--params-file YAML: the model's parameters (its sim_node keys)")
     replay.add_argument("--preset", default="default", help="default | paper: the paper's model, which replay uses")
@@ -546,7 +583,9 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--no-plots", action="store_true", help="skip the figure")
     replay.set_defaults(handler=_replay)
 
-    ident = sub.add_parser("identify", help="fit the model's coefficients to bags; writes a params file")
+    ident = sub.add_parser(
+        "identify", formatter_class=_formatter, help="fit the model's coefficients to bags; writes a params file"
+    )
     ident.add_argument("bags", type=Path, nargs="+", metavar="BAG")
     ident.add_argument("--fit", nargs="+", required=True, metavar="NAMES",
                        help="what to estimate, e.g. X_uu,Z_ww,N_rr,z_b: any derived coefficient (maarco-model), z_b, "
@@ -569,7 +608,11 @@ def build_parser() -> argparse.ArgumentParser:
     ident.add_argument("--namespace", default="/maarco", help="of the bag's topics (/maarco)")
     ident.set_defaults(handler=_identify)
 
-    sweep = sub.add_parser("sweep", help="many runs at once: a grid or Monte Carlo over parameters, gains, scenarios")
+    sweep = sub.add_parser(
+        "sweep",
+        formatter_class=_formatter,
+        help="many runs at once: a grid or Monte Carlo over parameters, gains, scenarios",
+    )
     sweep.add_argument("spec", type=Path, metavar="SPEC.yaml", help="the sweep (docs/sweeps.md)")
     sweep.add_argument("--out", type=Path, required=True, metavar="DIR", help="results here; a rerun resumes")
     sweep.add_argument("--workers", type=int, help="local worker processes (default: every core)")
@@ -580,12 +623,14 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--no-plots", action="store_true", help="skip the figures")
     sweep.set_defaults(handler=_sweep)
 
-    params = sub.add_parser("params", help="the nodes' parameter tables (Markdown), or a node's params file")
+    params = sub.add_parser(
+        "params", formatter_class=_formatter, help="the nodes' parameter tables (Markdown), or a node's params file"
+    )
     params.add_argument("--yaml", metavar="NODE", help="print NODE's params file (sim_node, controller_node)")
     params.add_argument("--markdown", action="store_true", help="the tables as Markdown (the default)")
     params.set_defaults(handler=_params)
 
-    rec = sub.add_parser("record", help="record live topics to a bag until Ctrl-C")
+    rec = sub.add_parser("record", formatter_class=_formatter, help="record live topics to a bag until Ctrl-C")
     rec.add_argument("topics", nargs="+", help="TOPIC or TOPIC:pkg/msg/Type")
     rec.add_argument("--bag", type=Path, required=True)
     rec.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
@@ -608,12 +653,14 @@ def build_parser() -> argparse.ArgumentParser:
                      help="with --until-stamp: only these topics must reach it (or their own last stamp)")  # fmt: skip
     rec.set_defaults(handler=_record)
 
-    bag = sub.add_parser("bag", help="inspect bags")
-    bag_sub = bag.add_subparsers(dest="bag_command", required=True)
-    info = bag_sub.add_parser("info", help="storage, duration, topics with types and counts")
+    bag = sub.add_parser("bag", formatter_class=_formatter, help="inspect bags")
+    bag_sub = bag.add_subparsers(dest="bag_command", required=True, parser_class=_Parser)
+    info = bag_sub.add_parser(
+        "info", formatter_class=_formatter, help="storage, duration, topics with types and counts"
+    )
     info.add_argument("bag", type=Path)
     info.set_defaults(handler=_bag_info)
-    play = bag_sub.add_parser("play", help="republish a bag with its recorded timing")
+    play = bag_sub.add_parser("play", formatter_class=_formatter, help="republish a bag with its recorded timing")
     play.add_argument("bag", type=Path)
     play.add_argument("--rate", type=float, default=1.0, help="playback speed factor")
     play.add_argument("--topics", nargs="*", help="only these topics")
@@ -627,12 +674,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     play.set_defaults(handler=_bag_play)
 
-    fix = bag_sub.add_parser("repair", help="rewrite what a killed recorder left into a complete new bag")
+    fix = bag_sub.add_parser(
+        "repair", formatter_class=_formatter, help="rewrite what a killed recorder left into a complete new bag"
+    )
     fix.add_argument("bag", type=Path)
     fix.add_argument("--out", type=Path, help="the new bag (default: <bag>-repaired beside it)")
     fix.set_defaults(handler=_bag_repair)
 
-    plot = sub.add_parser("plot", help="PNG figures of a run (pose, speeds, drives, 3-D path)")
+    plot = sub.add_parser(
+        "plot", formatter_class=_formatter, help="PNG figures of a run (pose, speeds, drives, 3-D path)"
+    )
     plot.add_argument("bag", type=Path)
     plot.add_argument("--out", type=Path, help="folder for the figures (default: <bag>-figures beside it)")
     plot.add_argument("--surface-z", type=float, metavar="Z", help="draw the water surface at this z [m] in odom")

@@ -11,7 +11,7 @@ from support import RosPeer, start_node, stop
 from maarco_msgs.msg import DriveCommand, TrackingStatus
 from maarco_ros.qos import LATCHED
 
-pytestmark = pytest.mark.usefixtures("executor")  # under both spinners
+pytestmark = pytest.mark.usefixtures("executor")  # NodeSpinner; rclpy's executor too where marked
 QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
 
 
@@ -29,6 +29,7 @@ def _path(frame: str, x_end: float, stamps: list[float]) -> Path:
     return path
 
 
+@pytest.mark.both_spinners
 def test_tracks_a_path_and_rejects_a_bad_one(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
     odom: list[Odometry] = []
     status: list[TrackingStatus] = []
@@ -61,6 +62,7 @@ def test_tracks_a_path_and_rejects_a_bad_one(ros_peer: RosPeer, ros_env, tmp_pat
     assert "not strictly increasing" in controller_log
 
 
+@pytest.mark.both_spinners
 def test_malformed_odometry_is_rejected_and_good_odometry_answered(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
     """Bytes on odom that are no Odometry are a logged rejection; the next valid one is answered."""
     controller = start_node("maarco_control.controller_node", ros_env, {"use_sim_time": False}, tmp_path)

@@ -104,7 +104,7 @@ def test_paper_preset_shows_the_pitch_divergence(tmp_path: Path, ros_env: dict[s
     ("args", "message"),
     [
         (["run", "loop-the-loop"], "unknown scenario"),
-        (["run", "surge", "--preset", "sideways"], "unknown preset"),
+        (["run", "surge", "--preset", "sideways"], "invalid choice: 'sideways'"),
         (["run", "surge", "--params", "/nonexistent/params.yaml"], "cannot read parameter file"),
         (["bag", "info", "/nonexistent/bag"], "no such bag"),
     ],
@@ -143,20 +143,19 @@ def test_truncated_bag_is_a_clear_error(tmp_path: Path, ros_env: dict[str, str])
 def test_dive_and_surface_runs_through_the_nodes_and_headless_with_identical_odometry(
     tmp_path: Path, ros_env: dict[str, str]
 ) -> None:
-    """The real vehicle's scenario (water ballast, the surface, screw drives): through the nodes
-    afloat, flooding and down through the surface (its first 40 s), headless to the end."""
-    _, lockstep = _run("dive-and-surface", tmp_path / "dds", ros_env, "--until", "40", "--no-plots")
-    summary, headless = _run("dive-and-surface", tmp_path / "headless", ros_env, "--headless", "--no-plots")
+    """The real vehicle's scenario (water ballast, the surface, screw drives) through the nodes:
+    afloat, flooding and down through the surface to 1 m (its first 40 s; the whole dive and the
+    way back up are held in test/system/test_batch_loop.py)."""
+    summary, lockstep = _run("dive-and-surface", tmp_path / "dds", ros_env, "--until", "40", "--no-plots")
+    _, headless = _run("dive-and-surface", tmp_path / "headless", ros_env, "--until", "40", "--headless", "--no-plots")
     a, b = read_run(lockstep), read_run(headless)
-    steps = len(a.odom_t)
-    assert steps == 40 * 50 + 1
-    np.testing.assert_array_equal(a.odom_t, b.odom_t[:steps])
-    np.testing.assert_array_equal(a.eta, b.eta[:steps])
-    np.testing.assert_array_equal(a.nu, b.nu[:steps])
-    assert summary["sim_time_s"] == pytest.approx(95.0) and summary["pos_max_m"] < 0.1
-    depth = 2.0 - b.eta[:, 2]
-    assert depth.min() < 0.05 and depth.max() > 0.95  # it floats, dives to 1 m, and floats again
-    assert depth[-1] < 0.1
+    assert len(a.odom_t) == 40 * 50 + 1
+    np.testing.assert_array_equal(a.odom_t, b.odom_t)
+    np.testing.assert_array_equal(a.eta, b.eta)
+    np.testing.assert_array_equal(a.nu, b.nu)
+    assert summary["sim_time_s"] == pytest.approx(40.0) and summary["pos_max_m"] < 0.1
+    depth = 2.0 - a.eta[:, 2]
+    assert depth.min() < 0.05 and depth.max() > 0.95  # it floats, then dives to 1 m
 
 
 def test_a_calibrated_params_file_reaches_both_nodes_as_it_does_headless(
@@ -167,9 +166,11 @@ def test_a_calibrated_params_file_reaches_both_nodes_as_it_does_headless(
     params = tmp_path / "calibrated.yaml"
     params.write_text("/**:\n  ros__parameters:\n    thrust_gain: [0.8, 1.1]\n"
                       "    coefficients:\n      X_uu: -20.0\n      N_rr: -0.2\n")  # fmt: skip
-    _, nodes = _run("surge", tmp_path / "dds", ros_env, "--params", str(params), "--no-plots")
-    _, headless = _run("surge", tmp_path / "headless", ros_env, "--params", str(params), "--headless", "--no-plots")
-    _, default = _run("surge", tmp_path / "default", ros_env, "--headless", "--no-plots")
+    _, nodes = _run("surge", tmp_path / "dds", ros_env, "--params", str(params), "--until", "10", "--no-plots")
+    _, headless = _run(
+        "surge", tmp_path / "headless", ros_env, "--params", str(params), "--headless", "--until", "10", "--no-plots"
+    )
+    _, default = _run("surge", tmp_path / "default", ros_env, "--headless", "--until", "10", "--no-plots")
     a, b, c = read_run(nodes), read_run(headless), read_run(default)
     np.testing.assert_array_equal(a.eta, b.eta)
     np.testing.assert_array_equal(a.commands, b.commands)

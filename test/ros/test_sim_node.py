@@ -15,7 +15,7 @@ from support import RosPeer, start_node, stop
 
 from maarco_msgs.msg import DriveCommand, DriveState
 
-pytestmark = pytest.mark.usefixtures("executor")  # under both spinners
+pytestmark = pytest.mark.usefixtures("executor")  # NodeSpinner; rclpy's executor too where marked
 QOS = QoSProfile(depth=100, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE)
 
 
@@ -54,6 +54,7 @@ def _run(peer: RosPeer, env: dict[str, str], tmp_path: Path, command, steps: int
     return driver, log
 
 
+@pytest.mark.both_spinners
 def test_thrust_and_ballast_move_the_vehicle_in_the_right_frames(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
     driver, _ = _run(
         ros_peer,
@@ -85,6 +86,7 @@ def test_nan_command_rejected_and_odometry_stays_finite(ros_peer: RosPeer, ros_e
     assert "rejected non-finite drive command" in log
 
 
+@pytest.mark.both_spinners
 def test_malformed_command_rejected_and_parameter_services_answer(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
     """Bytes on drive_cmd that are no DriveCommand are a logged rejection and the node steps on; its
     parameter services (served beside the lean spin loop) answer while it runs."""
@@ -105,6 +107,7 @@ def test_malformed_command_rejected_and_parameter_services_answer(ros_peer: RosP
     assert "rejected drive command: maarco_msgs/msg/DriveCommand cut short" in log
 
 
+@pytest.mark.both_spinners
 def test_paused_holds_sim_time_until_resumed(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
     """Started paused it publishes nothing; resumed it steps; paused again sim time holds (no stepping
     on after lockstep_timeout), and the command that came meanwhile is answered on resume."""
@@ -216,6 +219,7 @@ def test_parameters_are_declared_from_the_table(ros_peer: RosPeer, ros_env, tmp_
     assert "resumed" in log
 
 
+@pytest.mark.both_spinners
 def test_tf_is_the_odometry_pose_and_a_late_subscriber_gets_every_static_frame(ros_peer: RosPeer, ros_env,
                                                                               tmp_path) -> None:  # type: ignore[no-untyped-def]  # fmt: skip
     from rclpy.qos import DurabilityPolicy

@@ -126,3 +126,6 @@ def test_the_real_vehicle_in_the_batch_is_each_single_realistic_run() -> None:
         np.testing.assert_allclose(result.applied[:, :, j], applied, rtol=0, atol=1e-9)
     assert result.scores["pos_max_m"][1] > 3 * result.scores["pos_max_m"][0]  # the slow pump lags the dive
     assert np.ptp(result.applied[:, 2:, 0]) > 1.0  # the drums flooded and drained: the ballast moved
+    depth = 2.0 - result.etas[:, 2, 0]  # the default vehicle: it floats, dives to 1 m, and floats again
+    assert depth.min() < 0.05 and depth.max() > 0.95 and depth[-1] < 0.1
+    assert result.scores["pos_max_m"][0] < 0.1
