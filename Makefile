@@ -5,10 +5,15 @@ PY := $(VENV)/bin/python
 export AMENT_PREFIX_PATH := $(CURDIR)/$(VENV)
 export PYTHONUNBUFFERED := 1
 
-.PHONY: setup demo test lint typecheck unit system native bench clean
+.PHONY: setup kernels demo test lint typecheck unit system native bench clean
 
 setup:
 	@bash tools/setup.sh
+
+# The batch simulator's Numba kernels compiled once into their cache (about a minute; then a second
+# to load): before the tests, so that no two test processes compile them at once. Not on the demo's path.
+kernels: setup
+	@$(PY) -c "from maarco_control.batch import compile_kernels; compile_kernels()"
 
 demo: setup
 	$(VENV)/bin/maarco run sink-yaw-surge
@@ -20,20 +25,25 @@ lint: setup
 typecheck: setup
 	$(VENV)/bin/mypy
 
-test: setup lint typecheck
+test: kernels lint typecheck
 	$(PY) -m pytest -m "not slow" -n 2
 
-unit: setup
+unit: kernels
 	$(PY) -m pytest -m unit -n 2 -q
 
-system: setup
+system: kernels
 	$(PY) -m pytest -m system -n 2 -q
 
 native: setup
 	$(PY) -m pytest -m slow
 
-bench: setup
+# `make bench BASE=<commit>`: this checkout against the base, in interleaved pairs (tools/ab_benchmark.py)
+bench: kernels
+ifdef BASE
+	$(PY) tools/ab_benchmark.py $(BASE)
+else
 	$(PY) tools/benchmark.py
+endif
 
 clean:
 	rm -rf build runs

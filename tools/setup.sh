@@ -36,8 +36,6 @@ check_ready() {
 }
 
 if [ -f "$stamp" ] && [ "$(cat "$stamp")" = "$(inputs_hash)" ] && check_ready; then
-  # a kernel's source changed since: compiled here once, not by every test and worker process at once
-  "$venv/bin/python" -c "from maarco_control.batch import compile_kernels; compile_kernels()"
   say "ready (.venv up to date)"
   exit 0
 fi
@@ -109,8 +107,5 @@ for pkg in maarco_sim maarco_control maarco_bringup_scripts; do
 done
 
 check_ready || fail "set-up finished but 'import rclpy, maarco_msgs.msg' fails in .venv"
-say "compiling the batch simulator's kernels (Numba, cached beside their sources; about a minute once)"
-"$venv/bin/python" -c "from maarco_control.batch import compile_kernels; compile_kernels()" ||
-  fail "the batch kernels did not compile (see the Numba error above)"
 inputs_hash >"$stamp"
 say "ready: .venv has ROS 2 Jazzy (rclpy), maarco_msgs and the MAARCO packages"

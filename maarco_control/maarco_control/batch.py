@@ -176,8 +176,23 @@ def _scores(stats: Array, count: int, stopped: NDArray[np.bool_], envelope: Enve
 
 def compile_kernels() -> None:
     """Compile the batch kernels (maarco_sim.model.batch_kernel, batch_kernel here) into Numba's
-    on-disk cache, or load them from it (a second or two): set-up and `maarco sweep` call it once,
-    so that worker processes load them rather than each compiling them at once."""
+    on-disk cache, or load them from it (a second or two). `make test` (its `kernels` step) and
+    `maarco sweep` call it first, so that test and worker processes load them rather than each
+    compiling them at once; callers at the same time take turns (a lock file), the later ones then
+    loading what the first compiled."""
+    import fcntl
+    import os
+    import tempfile
+    from pathlib import Path
+
+    lock = Path(tempfile.gettempdir()) / f"maarco-kernels-{os.getuid()}.lock"
+    with lock.open("w") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        _warm_up()
+
+
+def _warm_up() -> None:
+    """One call of every batch kernel (what compiles them, or loads them from the cache)."""
     from maarco_control.scenarios import SCENARIOS
 
     plant = BatchModel([VehicleModel()])

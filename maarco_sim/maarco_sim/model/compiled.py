@@ -30,6 +30,11 @@ def compiled(inline: bool = False, parallel: bool = False) -> Callable[[Function
     return wrap
 
 
+# Numba's own thread pool for the parallel kernels, not GNU OpenMP's: a Ctrl-C during a fit with
+# OpenMP's pool crashed the process now and then (SIGSEGV in the kernel), and a fork after its
+# threads ran aborts. The workqueue pool takes one parallel call at a time: a Dask worker that runs
+# the kernels runs one thread (docs/sweeps.md).
+numba.config.THREADING_LAYER = "workqueue"  # type: ignore[attr-defined]
 HELD_SIGNALS = {signal.SIGINT, signal.SIGTERM}
 
 
