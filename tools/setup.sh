@@ -10,8 +10,9 @@ repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 venv="$repo/.venv"
 stamp="$venv/.maarco-setup-stamp"
 
+started=$SECONDS
 fail() { echo "setup: error: $*" >&2; exit 1; }
-say() { echo "setup: $*"; }
+say() { echo "setup: [$((SECONDS - started)) s] $*"; }
 
 pick_python() {
   local candidate
@@ -54,7 +55,9 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 
 say "installing pinned packages (requirements.lock)"
-if ! "$venv/bin/python" -m pip install --disable-pip-version-check -q -r "$repo/requirements.lock" \
+# --no-compile: no .pyc for all of numpy, scipy, matplotlib and ROS at install (Python writes them
+# for the modules it imports, on first use); it saves about a third of the install.
+if ! "$venv/bin/python" -m pip install --disable-pip-version-check -q --no-compile -r "$repo/requirements.lock" \
     2> >(grep -v "^WARNING: Location" >&2); then
   fail "pip could not install requirements.lock: no network to the package index, or a pinned version is not served for Python $version"
 fi
@@ -92,19 +95,23 @@ build_interfaces() {
   fi
 }
 
-build_interfaces maarco_msgs "$repo/maarco_msgs"
+# The two interface packages build at once (their cmake configure steps are single-threaded).
+build_interfaces maarco_msgs "$repo/maarco_msgs" &
+builds=($!)
 # tf2_msgs/msg/TFMessage (for /tf, /tf_static): the wheels have none; a ROS install brings its own.
 if ! AMENT_PREFIX_PATH="$venv" "$venv/bin/python" -c "import tf2_msgs.msg" 2>/dev/null ||
     [ -f "$venv/share/tf2_msgs/.maarco-built" ]; then
-  build_interfaces tf2_msgs "$repo/tools/tf2_msgs"
-  touch "$venv/share/tf2_msgs/.maarco-built"  # ours: rebuilt when its sources change
+  (build_interfaces tf2_msgs "$repo/tools/tf2_msgs" && touch "$venv/share/tf2_msgs/.maarco-built") &
+  builds+=($!)  # (the marker file: ours, rebuilt when its sources change)
 fi
+for build in "${builds[@]}"; do
+  wait "$build" || exit 1  # (the failed build said why)
+done
 
 say "installing maarco_sim, maarco_control, maarco_bringup_scripts (editable)"
-for pkg in maarco_sim maarco_control maarco_bringup_scripts; do
-  "$venv/bin/python" -m pip install --disable-pip-version-check -q --no-build-isolation --no-deps \
-    -e "$repo/$pkg" 2> >(grep -v "^WARNING: Location" >&2) || fail "could not install $pkg"
-done
+"$venv/bin/python" -m pip install --disable-pip-version-check -q --no-build-isolation --no-deps \
+  -e "$repo/maarco_sim" -e "$repo/maarco_control" -e "$repo/maarco_bringup_scripts" \
+  2> >(grep -v "^WARNING: Location" >&2) || fail "could not install the three Python packages"
 
 check_ready || fail "set-up finished but 'import rclpy, maarco_msgs.msg' fails in .venv"
 inputs_hash >"$stamp"

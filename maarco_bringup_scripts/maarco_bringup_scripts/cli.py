@@ -381,9 +381,9 @@ def _identify(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts.bag_reader import BagError
     from maarco_bringup_scripts.identify import dump_summary, format_result, run_identify, summary, write_params
     from maarco_bringup_scripts.replay import sim_parameters
+    from maarco_ros.parameter_table import node_values, read_sections
     from maarco_sim.identification import IdentificationError, Settings, check_names
     from maarco_sim.model import ParameterError
-    from maarco_sim.parameter_table import node_values, read_sections
 
     _check_paper_preset(args.preset, "identify")
     fit = [name for item in args.fit for name in item.split(",") if name]

@@ -20,12 +20,12 @@ from maarco_bringup_scripts.bag_reader import BagError, drive_inputs, open_bag, 
 from maarco_bringup_scripts.typestore import typestore
 from maarco_ros import names
 from maarco_ros.names import absolute
+from maarco_ros.parameter_table import dump_params_file
 from maarco_ros.wire import LAYOUTS, WireError, decode_fields
 from maarco_sim.identification import CHANNELS, Identification, Recording, Settings, identify
 from maarco_sim.model import VehicleParams
 from maarco_sim.model.kinematics import euler_from_quaternion, quaternion_from_euler, rotation_from_quaternion
 from maarco_sim.model.params import OVERRIDE_PREFIX, PARAMETER_NAMES
-from maarco_sim.parameter_table import dump_params_file
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 
 SOURCES = ("odom", "sensors")

@@ -37,14 +37,7 @@ from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.scenarios import PATH_RATE, Scenario
 from maarco_ros import names, qos
 from maarco_ros.names import NAMESPACE, absolute
-from maarco_ros.ros_time import seconds_to_ns, to_ros_time
-from maarco_ros.runtime import RclpySpinner, StopRequest
-from maarco_sim.conversions import SENSOR_TOPICS
-from maarco_sim.faults import parse_fault_schedule
-from maarco_sim.model import VehicleParams
-from maarco_sim.model.kinematics import quaternion_from_euler
-from maarco_sim.model.params import Preset
-from maarco_sim.parameter_table import (
+from maarco_ros.parameter_table import (
     ParameterError,
     ParameterTable,
     dump_params_file,
@@ -52,6 +45,13 @@ from maarco_sim.parameter_table import (
     read_sections,
     unknown_keys,
 )
+from maarco_ros.ros_time import seconds_to_ns, to_ros_time
+from maarco_ros.runtime import RclpySpinner, StopRequest
+from maarco_sim.conversions import SENSOR_TOPICS
+from maarco_sim.faults import parse_fault_schedule
+from maarco_sim.model import VehicleParams
+from maarco_sim.model.kinematics import quaternion_from_euler
+from maarco_sim.model.params import Preset
 from maarco_sim.parameters import SIM_NODE_PARAMETERS, TimeMode
 
 Storage = Literal["mcap", "sqlite3"]
@@ -160,7 +160,7 @@ def last_sensor_samples(config: TwinConfig) -> list[str]:
     """TOPIC=SECONDS of each sensor's last sample in the scenario (they sample on their own grids,
     from the start, every period_ns): what the recorder waits for besides the last step."""
     assert config.scenario is not None
-    sim = SIM_NODE_PARAMETERS.resolve(node_parameters(config)[f"/**/{SIM_NODE_PARAMETERS.node}"]["ros__parameters"])
+    sim = sim_parameters(config)
     start_ns, duration_ns = seconds_to_ns(START_TIME), seconds_to_ns(config.scenario.duration)
     entries = []
     for sensor, (topic, _, _) in SENSOR_TOPICS.items():
@@ -169,6 +169,25 @@ def last_sensor_samples(config: TwinConfig) -> list[str]:
             if period_ns <= duration_ns:
                 entries.append(f"{absolute(topic)}={(start_ns + duration_ns // period_ns * period_ns) * 1e-9!r}")
     return entries
+
+
+def published_topics(config: TwinConfig) -> list[str]:
+    """TOPIC or TOPIC=N for each topic the nodes publish from the start of a run, with how many
+    publishers: what the recorder matches before the simulation starts, so that the bag holds every
+    stream from its first message (a writer matched late loses what it sent before)."""
+    sim = sim_parameters(config)
+    topics = [
+        *CONTROLLER_TOPICS,
+        absolute(names.ODOM),
+        absolute(names.DRIVE_STATE),
+        names.CLOCK,
+        absolute(names.MARKERS),
+        f"{names.DIAGNOSTICS}=2",
+    ]  # fmt: skip (the simulator's and the controller's)
+    if sim["publish_tf"]:
+        topics.append(names.TF)
+    topics += [absolute(topic) for sensor, (topic, _, _) in SENSOR_TOPICS.items() if sim[f"{sensor}_rate"] > 0]
+    return topics
 
 
 def logs_dir(bag: Path) -> Path:
@@ -214,7 +233,7 @@ def _start_nodes(children: Children, config: TwinConfig, params_file: Path, work
     """Start the controller, the recorder (with a bag) and the simulator, paused, all at once:
     processes that join a ROS graph together discover each other within about 0.1 s, a late
     joiner often only after 2.5-3 s (docs/runtime.md; in isolated runs fastdds_discovery.xml bounds
-    that to about 0.25 s). Returns once the recorder has matched the controller's topics;
+    that to about 0.25 s). Returns once the recorder has matched the nodes' publishers;
     `_resume_simulator` then starts sim time."""
     py = sys.executable
     ros_args = ["--ros-args", "-r", f"__ns:={NAMESPACE}", "--params-file", str(params_file)]
@@ -226,12 +245,12 @@ def _start_nodes(children: Children, config: TwinConfig, params_file: Path, work
         recorder = [py, "-m", "maarco_bringup_scripts.cli", "record", *topics, "--bag", str(config.bag),
                     "--storage", config.storage, "--use-sim-time", "--stamp-from-header",
                     "--latched", *LATCHED_TOPICS, "--ready-file", str(ready),
-                    "--ready-when-matched", *CONTROLLER_TOPICS]  # fmt: skip
+                    "--ready-when-matched", *published_topics(config)]  # fmt: skip
         if config.scenario is not None:  # a run ends when the last step is recorded
             recorder += ["--until-stamp", str(START_TIME + config.scenario.duration), "--until-topics", *STEP_TOPICS,
                          *last_sensor_samples(config), "--reached-file", str(work / REACHED_FILE)]  # fmt: skip
         children.start("recorder", recorder, niceness=RECORDER_NICENESS)
-        children.wait_for(ready.exists, "the recorder did not match the controller",
+        children.wait_for(ready.exists, "the recorder did not match the nodes' publishers",
                           time.monotonic() + STARTUP_TIMEOUT)  # fmt: skip
 
 

@@ -5,9 +5,9 @@ checks that the files in the repo are current)."""
 from __future__ import annotations
 
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
+from maarco_ros.parameter_table import ParameterSpec, ParameterTable, yaml_value
 from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.model.params import OVERRIDE_PREFIX, VEHICLE_PARAMETERS
-from maarco_sim.parameter_table import ParameterSpec, ParameterTable, yaml_value
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 
 TABLES = (SIM_NODE_PARAMETERS, CONTROLLER_NODE_PARAMETERS)

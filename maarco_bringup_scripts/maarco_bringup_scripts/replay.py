@@ -20,11 +20,11 @@ from maarco_bringup_scripts.bag_writer import BagWriter
 from maarco_control.scoring import RunSeries
 from maarco_ros import names
 from maarco_ros.names import absolute
+from maarco_ros.parameter_table import node_values, read_sections
 from maarco_ros.ros_time import seconds_to_ns, to_ros_time
 from maarco_ros.wire import encode_odometry
 from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.model.kinematics import quaternion_from_euler
-from maarco_sim.parameter_table import node_values, read_sections
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 from maarco_sim.replay import DOF_NAMES, Divergence, Replayed, divergence, replay
 

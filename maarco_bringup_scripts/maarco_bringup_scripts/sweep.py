@@ -27,8 +27,8 @@ from maarco_bringup_scripts.orchestrator import TwinConfig
 from maarco_control.batch import compile_kernels
 from maarco_control.scenarios import get_scenario
 from maarco_control.sweep import SweepSpec, chunks, run_chunk, samples, summary, typed
+from maarco_ros.parameter_table import dump_params_file
 from maarco_sim.model.params import Preset
-from maarco_sim.parameter_table import dump_params_file
 
 RETRIES = 2  # a chunk whose worker died is run again this many times
 CONNECT_TIMEOUT = 10.0  # [s] to reach a Dask scheduler (--connect-timeout)

@@ -11,7 +11,7 @@ import math
 
 from maarco_control.tracker import ControlStep, Mode, Tracker
 from maarco_control.velocity_reference import VelocityReference
-from maarco_sim.health import REPORT_PERIOD_NS, Status
+from maarco_ros.health_status import REPORT_PERIOD_NS, Status
 
 
 class ControllerHealth:

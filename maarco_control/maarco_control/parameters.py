@@ -7,8 +7,8 @@ model of the plant, which a node section can make deliberately wrong), then the 
 
 from __future__ import annotations
 
+from maarco_ros.parameter_table import ParameterSpec, ParameterTable
 from maarco_sim.model.params import VEHICLE_PARAMETERS
-from maarco_sim.parameter_table import ParameterSpec, ParameterTable
 
 
 def _gains(name: str, default: tuple[float, ...], unit: str, description: str) -> ParameterSpec:

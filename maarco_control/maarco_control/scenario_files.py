@@ -46,10 +46,10 @@ import yaml
 from maarco_control.input_schedule import Excitation, InputSchedule, InputScheduleError, excitation, read_csv
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.scenarios import FaultEvent, Scenario, Segment
+from maarco_ros.parameter_table import ParameterError
 from maarco_sim.faults import DriveFaults
 from maarco_sim.model import VehicleModel
 from maarco_sim.model.params import PRESETS
-from maarco_sim.parameter_table import ParameterError
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 
 LIBRARY = "scenario_library"

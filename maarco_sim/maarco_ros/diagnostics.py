@@ -6,8 +6,8 @@ from collections.abc import Sequence
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
+from maarco_ros.health_status import Status
 from maarco_ros.ros_time import Stamp
-from maarco_sim.health import Status
 
 LEVELS = {"OK": DiagnosticStatus.OK, "WARN": DiagnosticStatus.WARN, "ERROR": DiagnosticStatus.ERROR}
 HARDWARE_ID = "maarco"

@@ -1,4 +1,4 @@
-"""A node's parameters, declared from its table (`maarco_sim.parameter_table`).
+"""A node's parameters, declared from its table (`maarco_ros.parameter_table`).
 
 Each parameter gets a ParameterDescriptor with its description, unit, range and whether it may
 change at run time, so `ros2 param describe` shows the table. Values are checked by the table's
@@ -19,7 +19,7 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from maarco_sim.parameter_table import ParameterError, ParameterSpec, ParameterTable, read_sections
+from maarco_ros.parameter_table import ParameterError, ParameterSpec, ParameterTable, read_sections
 
 _FLOAT_LIMIT = sys.float_info.max
 _INT_LIMIT = 2**63 - 1

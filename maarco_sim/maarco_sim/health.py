@@ -10,23 +10,8 @@ of sim time, a status per component with a level, a message and key values.
 
 from __future__ import annotations
 
-import dataclasses
-from typing import Literal
-
+from maarco_ros.health_status import REPORT_PERIOD_NS, Level, Status
 from maarco_sim.simulator import Simulator
-
-Level = Literal["OK", "WARN", "ERROR"]
-REPORT_PERIOD_NS = 1_000_000_000  # sim time between reports [ns]
-
-
-@dataclasses.dataclass(frozen=True)
-class Status:
-    """One component's health (what a diagnostic_msgs/DiagnosticStatus carries)."""
-
-    name: str
-    level: Level
-    message: str
-    values: tuple[tuple[str, str], ...]
 
 
 class SimulatorHealth:

@@ -21,7 +21,7 @@ from maarco_ros.ros_time import to_ros_time
 from maarco_sim.conversions import serialized_readings, serialized_state, serialized_static_tf
 from maarco_sim.frames import SENSORS, FrameNames
 from maarco_sim.health import SimulatorHealth
-from maarco_sim.markers import MARKER_PERIOD_NS, vehicle_markers
+from maarco_sim.markers import MARKER_PERIOD_NS, VehicleMarkers
 from maarco_sim.sensors import SensorConfig, SensorSuite
 from maarco_sim.simulator import Simulator
 from maarco_sim.urdf import robot_description
@@ -44,6 +44,7 @@ class SimulatorOutputs:
         sim.observers.append(self.sensors.observe)
         self.health = SimulatorHealth(sim, mode, wall_now)
         self.next_markers_ns = sim.time_ns
+        self.markers = VehicleMarkers(sim, self.frames)
 
     def static(self) -> list[Message]:
         """/tf_static and robot_description (both latched), stamped with the start."""
@@ -71,7 +72,7 @@ class SimulatorOutputs:
         out += serialized_readings(self.sensors.take(), self.frames)
         if t >= self.next_markers_ns:
             self.next_markers_ns += MARKER_PERIOD_NS * ((t - self.next_markers_ns) // MARKER_PERIOD_NS + 1)
-            out.append((names.MARKERS, t, serialize_message(vehicle_markers(stamp, sim, self.surface_z, self.frames))))
+            out.append((names.MARKERS, t, serialize_message(self.markers.message(stamp, sim, self.surface_z))))
             if sim.current is not None:
                 current = Vector3Stamped()
                 (current.header.stamp.sec, current.header.stamp.nanosec), current.header.frame_id = (

@@ -9,10 +9,10 @@ from __future__ import annotations
 import dataclasses
 from typing import Any, Literal, get_args
 
+from maarco_ros.parameter_table import ParameterSpec, ParameterTable
 from maarco_sim.frames import SENSORS
 from maarco_sim.model.integrator import DEFAULT_STEP
 from maarco_sim.model.params import VEHICLE_PARAMETERS
-from maarco_sim.parameter_table import ParameterSpec, ParameterTable
 from maarco_sim.sensors import STREAMS, SensorConfig
 
 TimeMode = Literal["lockstep", "realtime"]

@@ -131,15 +131,19 @@ def test_cmd_wrench_is_allocated_and_a_bad_one_keeps_the_previous(ros_peer: RosP
     roll, pitch = 0.1, -0.05
     qw, qx, qy, qz = quaternion_from_euler(roll, pitch, 0.3)
 
-    def send_odometry(sec: int, nanosec: int) -> int:
+    def send_odometry(sec: int, nanosec: int, first: bool = False) -> int:
+        """One odometry, answered; the first is re-sent until answered (sent as the match completes,
+        it may be missed; the same stamp again is answered again, so only the first)."""
         msg = Odometry()
         msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nanosec
         o = msg.pose.pose.orientation
         o.x, o.y, o.z, o.w = qx, qy, qz, qw
         count = len(commands)
-        odom_pub.publish(msg)
-        assert ros_peer.spin_until(lambda: len(commands) > count and len(status) > count, 30), stop(controller)
-        return count
+        for _ in range(30 if first else 1):
+            odom_pub.publish(msg)
+            if ros_peer.spin_until(lambda: len(commands) > count and len(status) > count, 1.0 if first else 30.0):
+                return count
+        raise AssertionError(stop(controller))
 
     def send_wrench(frame: str, force: tuple[float, float, float], torque: tuple[float, float, float]) -> None:
         msg = WrenchStamped()
@@ -158,7 +162,8 @@ def test_cmd_wrench_is_allocated_and_a_bad_one_keeps_the_previous(ros_peer: RosP
             )
 
         assert ros_peer.spin_until(matched, 30), stop(controller)
-        send_odometry(1, 0)
+        send_odometry(1, 0, first=True)
+        del commands[1:], status[1:]  # (an answer to a re-sent first one)
         send_wrench("base_link", (2.0, 0.0, 0.5), (0.02, 0.0, -0.05))
         send_odometry(1, 20_000_000)
         send_wrench("odom", (9.0, 0.0, 0.0), (0.0, 0.0, 0.0))

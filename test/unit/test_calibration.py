@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from maarco_control.allocation import allocate
+from maarco_ros.parameter_table import dump_params_file
 from maarco_sim.model import ParameterError, VehicleModel, VehicleParams
 from maarco_sim.model.coefficients import OVERRIDABLE, body_hydrodynamics
 from maarco_sim.model.water_ballast import PumpSettings, WaterBallastModel
-from maarco_sim.parameter_table import dump_params_file
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 
 CALIBRATED = {"X_uu": -3.1, "Z_ww": -40.0, "N_rr": -0.05, "K_pdot": -0.3, "Z_wdot": -6.0, "I_xx": 0.33}

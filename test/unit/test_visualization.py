@@ -5,9 +5,10 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
+from rclpy.serialization import serialize_message
 
 from maarco_sim.frames import SENSORS, static_transforms
-from maarco_sim.markers import vehicle_markers
+from maarco_sim.markers import VehicleMarkers
 from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 from maarco_sim.simulator import Simulator
@@ -36,7 +37,7 @@ def test_markers_show_the_fill_the_thrust_and_the_surface_near_it() -> None:
     sim = Simulator(model, [0.0, 0.0, 1.5, 0.0, 0.0, 0.0], 0)
     sim.command([2.0, -1.0, model.coeff.ballast_max, 0.0])  # left drive empty (lighter), right neutral
     sim.advance(20_000_000)
-    markers = {(m.ns, m.id): m for m in vehicle_markers((1, 0), sim, surface_z=2.0).markers}
+    markers = {(m.ns, m.id): m for m in VehicleMarkers(sim).message((1, 0), sim, surface_z=2.0).markers}
     assert markers[("maarco/console", 0)].scale.x == pytest.approx(2 * model.params.a_cc)
     assert markers[("maarco/fill", 0)].scale.z == pytest.approx(1e-3)  # emptied
     assert markers[("maarco/fill", 1)].scale.z == pytest.approx(0.5 * model.params.l_hd)  # half full
@@ -45,5 +46,21 @@ def test_markers_show_the_fill_the_thrust_and_the_surface_near_it() -> None:
     surface = markers[("maarco/surface", 0)]
     assert surface.action == surface.ADD and surface.pose.position.z == 2.0 and surface.header.frame_id == "odom"
     deep = Simulator(model, np.array([0.0, 0.0, -3.0, 0.0, 0.0, 0.0]), 0)
-    far = {(m.ns, m.id): m for m in vehicle_markers((1, 0), deep, surface_z=2.0).markers}
+    far = {(m.ns, m.id): m for m in VehicleMarkers(deep).message((1, 0), deep, surface_z=2.0).markers}
     assert far[("maarco/surface", 0)].action == far[("maarco/surface", 0)].DELETE
+
+
+def test_markers_built_once_and_updated_are_those_built_afresh() -> None:
+    """The publisher's one VehicleMarkers, stepped from the surface down, serializes to the same
+    bytes as new markers built at each step."""
+    model = VehicleModel()
+    sim = Simulator(model, [0.0, 0.0, 1.8, 0.0, 0.0, 0.0], 0)
+    kept = VehicleMarkers(sim)
+    for k, command in enumerate(([2.0, -1.0, 4.0, 0.0], [-0.5, 0.3, -4.9, 1.0], [0.0, 0.0, -4.9, -4.9])):
+        sim.command(command)
+        for _ in range(50 * (k + 1)):
+            sim.advance(20_000_000)
+        stamp = (k + 1, 500)
+        assert serialize_message(kept.message(stamp, sim, 2.0)) == serialize_message(
+            VehicleMarkers(sim).message(stamp, sim, 2.0)
+        )

@@ -17,8 +17,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal, get_args
 
+from maarco_ros.parameter_table import ParameterError, ParameterSpec, ParameterTable, load_ros_parameters
 from maarco_sim.model.coefficients import OVERRIDABLE, UNITS
-from maarco_sim.parameter_table import ParameterError, ParameterSpec, ParameterTable, load_ros_parameters
 
 Preset = Literal["default", "paper", "realistic"]
 PRESETS: dict[str, dict[str, Any]] = {
