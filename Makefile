@@ -26,7 +26,7 @@ typecheck: setup
 	$(VENV)/bin/mypy
 
 test: kernels lint typecheck
-	$(PY) -m pytest -m "not slow" -n 2
+	$(PY) -m pytest -m "not slow" -n 3
 
 unit: kernels
 	$(PY) -m pytest -m unit -n 2 -q
