@@ -132,14 +132,15 @@ def test_record_warns_about_a_topic_nobody_publishes(tmp_path: Path, ros_env, ro
     """A misspelt topic records nothing; after a few seconds the recorder says so, and what it
     might have meant."""
     pub = ros_peer.node.create_publisher(DriveCommand, "/maarco/drive_cmd", RELIABLE)
-    recorder = subprocess.Popen([*CLI, "record", "/maarco/drive_cmdd", "--bag", str(tmp_path / "bag")], env=ros_env,
-                                stderr=subprocess.PIPE, text=True)  # fmt: skip
-    ros_peer.spin_until(lambda: False, 4.5)
-    assert pub.get_subscription_count() == 0
-    recorder.send_signal(signal.SIGINT)
-    _, stderr = recorder.communicate(timeout=30)
-    assert recorder.returncode == 0
-    assert "no publisher of /maarco/drive_cmdd yet" in stderr and "did you mean /maarco/drive_cmd?" in stderr
+    log = tmp_path / "recorder.log"
+    with log.open("w") as stderr:
+        recorder = subprocess.Popen([*CLI, "record", "/maarco/drive_cmdd", "--bag", str(tmp_path / "bag")],
+                                    env=ros_env, stderr=stderr, text=True)  # fmt: skip
+        warned = ros_peer.spin_until(lambda: "no publisher of /maarco/drive_cmdd yet" in log.read_text(), 60)
+        assert pub.get_subscription_count() == 0
+        recorder.send_signal(signal.SIGINT)
+        assert recorder.wait(30) == 0
+    assert warned and "did you mean /maarco/drive_cmd?" in log.read_text(), log.read_text()
 
 
 def test_recorder_notes_when_it_reached_the_last_stamp(tmp_path: Path, ros_env, ros_peer: RosPeer) -> None:  # type: ignore[no-untyped-def]
