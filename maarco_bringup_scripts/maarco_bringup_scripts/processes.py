@@ -26,7 +26,7 @@ GRACE = 5.0  # wall seconds per stop signal
 CONSOLE_LEVELS = re.compile(r"^\[(WARN|ERROR|FATAL)\]")  # rcutils' console format: [LEVEL] [time] [name]: text
 # The line that says why a child died: a Python exception's last line ("ValueError: ..."), else an
 # rcutils ERROR or FATAL line.
-EXCEPTION_LINE = re.compile(r"^([A-Za-z_][\w.]*(Error|Exception|Exit|Interrupt|Warning)|\[(ERROR|FATAL)\])\b")
+EXCEPTION_LINE = re.compile(r"^(?:[A-Za-z_][\w.]*(?:Error|Exception|Exit|Interrupt|Warning)\b|\[(?:ERROR|FATAL)\])")
 _CONSOLE_LOCK = threading.Lock()
 
 

@@ -107,3 +107,46 @@ def test_wait_for_reference_answers_the_latest_odometry_on_it(ros_peer: RosPeer,
         stop(controller)
     assert [c.header.stamp.sec for c in commands] == [2]
     assert status[0].has_reference
+
+
+def test_the_odometry_watchdog_counts_on_the_nodes_clock(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """Under use_sim_time a paused simulation (its clock stands) has lost nothing: no WARN; on wall
+    time, odometry that stops is a loss: WARN after odom_timeout."""
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+
+    odometry: list[Odometry] = []
+    ros_peer.node.create_subscription(Odometry, "/maarco/odom", odometry.append, QOS)
+    controller = start_node("maarco_control.controller_node", ros_env, {"use_sim_time": True}, tmp_path)
+    sim = start_node("maarco_sim.sim_node", ros_env, {"time_mode": "realtime", "wait_for_subscribers": 2}, tmp_path)
+    client = AsyncParameterClient(ros_peer.node, "/maarco/sim_node")
+
+    def set_paused(value: bool) -> None:
+        assert ros_peer.spin_until(client.services_are_ready, 30), stop(sim)
+        future = client.set_parameters([Parameter("paused", value=value)])
+        assert ros_peer.spin_until(future.done, 30) and future.result().results[0].successful
+
+    try:
+        assert ros_peer.spin_until(lambda: len(odometry) > 20, 60), stop(sim)
+        set_paused(True)
+        ros_peer.spin_until(lambda: False, 2.5)  # 2.5 wall s, twice odom_timeout
+        set_paused(False)
+        count = len(odometry)
+        assert ros_peer.spin_until(lambda: len(odometry) > count + 10, 30), stop(sim)
+    finally:
+        stop(sim)
+        log = stop(controller)
+    assert "no odometry for" not in log, log
+    wall_clock = start_node("maarco_control.controller_node", ros_env, {"use_sim_time": False}, tmp_path)
+    publisher = ros_peer.node.create_publisher(Odometry, "/maarco/odom", QOS)
+    try:
+        assert ros_peer.spin_until(lambda: publisher.get_subscription_count() >= 2, 30), stop(wall_clock)  # and ours
+        message = Odometry()
+        message.pose.pose.orientation.w = 1.0
+        for _ in range(5):  # (one sent as the match completes may be missed)
+            publisher.publish(message)
+            ros_peer.spin_until(lambda: False, 0.1)
+        ros_peer.spin_until(lambda: False, 2.5)
+    finally:
+        log = stop(wall_clock)
+    assert "no odometry for 1.0 s: not commanding until it returns" in log, log

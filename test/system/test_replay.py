@@ -1,5 +1,9 @@
 """Replay (maarco_sim.replay and `maarco replay`): recorded inputs through the model, open loop."""
 
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -22,8 +26,17 @@ def _recorded(model: VehicleModel) -> tuple[np.ndarray, ...]:
     return times, eta, nu, times[1:], inputs[:-1]
 
 
-def test_a_run_replayed_against_its_own_model_follows_it_to_rounding() -> None:
-    times, eta, nu, input_t, inputs = _recorded(MODEL)
+Recorded = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+
+@pytest.fixture(scope="module")
+def recorded() -> Recorded:
+    """The default model's run, made once for the tests that read it."""
+    return _recorded(MODEL)
+
+
+def test_a_run_replayed_against_its_own_model_follows_it_to_rounding(recorded: Recorded) -> None:
+    times, eta, nu, input_t, inputs = recorded
     replayed = replay(MODEL, times, eta, nu, input_t, inputs)
     report = divergence(times, eta, replayed, threshold=0.01)
     assert report.position_max < 1e-9 and report.diverged_at is None and report.duration == pytest.approx(57.0)
@@ -39,8 +52,8 @@ def test_a_run_replayed_against_another_model_departs_and_says_when() -> None:
     ("cut", "message"),
     [("odometry", "at least two odometry"), ("inputs", "no recorded inputs"), ("nan", "non-finite")],
 )
-def test_what_cannot_be_replayed_is_a_clear_error(cut: str, message: str) -> None:
-    times, eta, nu, input_t, inputs = _recorded(MODEL)
+def test_what_cannot_be_replayed_is_a_clear_error(cut: str, message: str, recorded: Recorded) -> None:
+    times, eta, nu, input_t, inputs = recorded
     if cut == "odometry":
         times, eta, nu = times[:1], eta[:1], nu[:1]
     elif cut == "inputs":
@@ -50,3 +63,21 @@ def test_what_cannot_be_replayed_is_a_clear_error(cut: str, message: str) -> Non
         inputs[3, 0] = np.nan
     with pytest.raises(ReplayError, match=message):
         replay(MODEL, times, eta, nu, input_t, inputs)
+
+
+def test_replay_says_it_models_the_papers_vehicle(tmp_path: Path) -> None:
+    """--preset realistic is refused by name, and a bag of the real vehicle replays with a warning
+    naming what the paper's model leaves out (it departs: docs/identification.md)."""
+    cli = [sys.executable, "-m", "maarco_bringup_scripts.cli"]
+    bag = tmp_path / "real"
+    made = subprocess.run([*cli, "run", "dive-and-surface", "--until", "8", "--headless", "--no-plots", "--bag",
+                           str(bag)], capture_output=True, text=True, timeout=120, check=False)  # fmt: skip
+    assert made.returncode == 0, made.stderr
+    refused = subprocess.run([*cli, "replay", str(bag), "--preset", "realistic", "--no-plots"], capture_output=True,
+                             text=True, timeout=120, check=False)  # fmt: skip
+    assert refused.returncode == 2 and "replay models the paper's vehicle only" in refused.stderr
+    warned = subprocess.run([*cli, "replay", str(bag), "--no-plots"], capture_output=True, text=True, timeout=120,
+                            check=False)  # fmt: skip
+    assert warned.returncode == 0, warned.stderr
+    assert "warning: the bag shows the real vehicle's water in the drums" in warned.stderr
+    assert "screw drives (they turn)" in warned.stderr

@@ -1,0 +1,32 @@
+"""What the orchestrator says when a child dies: the line that says why (its exception, or an
+rcutils ERROR), not its traceback flattened onto one line."""
+
+from pathlib import Path
+
+from maarco_bringup_scripts.processes import Children
+from maarco_ros.runtime import StopRequest
+
+TRACEBACK = """[INFO] [1.0] [maarco.sim_node]: starting
+Traceback (most recent call last):
+  File "/x/sim_node.py", line 12, in <module>
+    main()
+    ^^^^^^
+rclpy._rclpy_pybind11.RCLError: failed to initialize rcl: Couldn't parse params file
+"""
+
+
+def _children(tmp_path: Path, log: str) -> Children:
+    (tmp_path / "sim_node.log").write_text(log)
+    return Children({}, tmp_path, StopRequest(), console=None)
+
+
+def test_the_exception_line_is_the_reason(tmp_path: Path) -> None:
+    reason = _children(tmp_path, TRACEBACK).failure("sim_node")
+    assert reason == "rclpy._rclpy_pybind11.RCLError: failed to initialize rcl: Couldn't parse params file"
+
+
+def test_else_an_error_line_else_the_last_line(tmp_path: Path) -> None:
+    error = "[ERROR] [2.0] [maarco.sim_node]: integrator_dt: -1 is invalid\n[INFO] [2.1] [rclpy]: shutdown\n"
+    assert _children(tmp_path, error).failure("sim_node").startswith("[ERROR] [2.0] [maarco.sim_node]: integrator_dt")
+    assert _children(tmp_path, "just this\n\n").failure("sim_node") == "just this"
+    assert _children(tmp_path, "").failure("sim_node") == "no output"
