@@ -55,8 +55,9 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 
 say "installing pinned packages (requirements.lock)"
-# --no-compile: no .pyc for all of numpy, scipy, matplotlib and ROS at install (Python writes them
-# for the modules it imports, on first use); it saves about a third of the install.
+# --no-compile, and the byte-compiling done below beside the interface builds instead (on both
+# cores): it is about a third of pip's time. Not left to first use: with PYTHONDONTWRITEBYTECODE
+# set (as on these machines) every process would compile numpy, scipy and ROS again at import.
 if ! "$venv/bin/python" -m pip install --disable-pip-version-check -q --no-compile -r "$repo/requirements.lock" \
     2> >(grep -v "^WARNING: Location" >&2); then
   fail "pip could not install requirements.lock: no network to the package index, or a pinned version is not served for Python $version"
@@ -95,9 +96,14 @@ build_interfaces() {
   fi
 }
 
-# The two interface packages build at once (their cmake configure steps are single-threaded).
-build_interfaces maarco_msgs "$repo/maarco_msgs" &
+# The two interface packages build at once (their cmake configure steps are single-threaded), and
+# the installed packages are byte-compiled meanwhile.
+say "byte-compiling the installed packages"
+site_packages=$("$venv/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
+("$venv/bin/python" -m compileall -q -j 0 "$site_packages" >/dev/null 2>&1 || true) &  # (a few files are not 3.11)
 builds=($!)
+build_interfaces maarco_msgs "$repo/maarco_msgs" &
+builds+=($!)
 # tf2_msgs/msg/TFMessage (for /tf, /tf_static): the wheels have none; a ROS install brings its own.
 if ! AMENT_PREFIX_PATH="$venv" "$venv/bin/python" -c "import tf2_msgs.msg" 2>/dev/null ||
     [ -f "$venv/share/tf2_msgs/.maarco-built" ]; then
@@ -113,6 +119,8 @@ say "installing maarco_sim, maarco_control, maarco_bringup_scripts (editable)"
   -e "$repo/maarco_sim" -e "$repo/maarco_control" -e "$repo/maarco_bringup_scripts" \
   2> >(grep -v "^WARNING: Location" >&2) || fail "could not install the three Python packages"
 
+"$venv/bin/python" -m compileall -q "$repo/maarco_sim" "$repo/maarco_control" "$repo/maarco_bringup_scripts" \
+  >/dev/null 2>&1 || true  # the project's own modules too (recompiled in memory once edited)
 check_ready || fail "set-up finished but 'import rclpy, maarco_msgs.msg' fails in .venv"
 inputs_hash >"$stamp"
 say "ready: .venv has ROS 2 Jazzy (rclpy), maarco_msgs and the MAARCO packages"
