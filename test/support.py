@@ -18,6 +18,21 @@ from maarco_sim.model.screw_drives import ScrewSettings
 from maarco_sim.model.water_ballast import PumpSettings, SurfaceSettings, WaterBallastIntegrator, WaterBallastModel
 
 TEST_DIR = Path(__file__).parent
+# A small sweep over the plant, the controller's model, a gain, the start and the current.
+SWEEP_SPEC = """
+name: small
+scenario: surge
+samples: 8
+seed: 4
+chunk: 4
+parameters:
+  plant.c_dn: {uniform: [0.8, 1.6]}
+  vehicle.coefficients.X_uu: {normal: [-2.6, 0.2]}
+  k_gain.x: {grid: [5, 20]}
+  initial_offset.x: {normal: [0, 0.03]}
+  current.y: {uniform: [-0.02, 0.02]}
+thresholds: {pos_max_m: 0.05}
+"""
 UNIT_BUDGET_S = 5.0  # wall seconds a unit test may take before it fails (pytest-timeout)
 
 

@@ -1,5 +1,6 @@
-"""`maarco sweep`: the spec, seeded sampling, local processes against a real Dask LocalCluster,
-resuming a killed sweep, and bad specs. The runs themselves are the batch's (test_batch_loop.py)."""
+"""`maarco sweep` run: local processes against a real Dask LocalCluster, resuming a killed or
+interrupted sweep, runs that fail. The spec and its sampling are test/unit/test_sweep_spec.py's; the
+runs themselves are the batch's (test_batch_loop.py)."""
 
 import csv
 import os
@@ -10,24 +11,10 @@ import time
 from pathlib import Path
 
 import pytest
+from support import SWEEP_SPEC as SPEC
 
 from maarco_bringup_scripts.sweep import SweepError, run_sweep
 from maarco_control.sweep import SweepSpecError, read_spec
-
-SPEC = """
-name: small
-scenario: surge
-samples: 8
-seed: 4
-chunk: 4
-parameters:
-  plant.c_dn: {uniform: [0.8, 1.6]}
-  vehicle.coefficients.X_uu: {normal: [-2.6, 0.2]}
-  k_gain.x: {grid: [5, 20]}
-  initial_offset.x: {normal: [0, 0.03]}
-  current.y: {uniform: [-0.02, 0.02]}
-thresholds: {pos_max_m: 0.05}
-"""
 
 
 def _rows(path: Path) -> list[dict[str, str]]:

@@ -1,24 +1,10 @@
-"""`maarco sweep`: the spec, seeded sampling, local processes against a real Dask LocalCluster,
-resuming a killed sweep, and bad specs. The runs themselves are the batch's (test_batch_loop.py)."""
+"""A sweep's spec: seeded sampling, the rows as vehicle configurations, and bad specs named (no
+runs; test/system/test_sweep.py runs sweeps)."""
 
 import pytest
+from support import SWEEP_SPEC as SPEC
 
 from maarco_control.sweep import SweepSpecError, read_spec, samples, vehicle_config
-
-SPEC = """
-name: small
-scenario: surge
-samples: 8
-seed: 4
-chunk: 4
-parameters:
-  plant.c_dn: {uniform: [0.8, 1.6]}
-  vehicle.coefficients.X_uu: {normal: [-2.6, 0.2]}
-  k_gain.x: {grid: [5, 20]}
-  initial_offset.x: {normal: [0, 0.03]}
-  current.y: {uniform: [-0.02, 0.02]}
-thresholds: {pos_max_m: 0.05}
-"""
 
 
 def test_seeded_sampling_is_reproducible_and_the_seed_changes_it() -> None:
