@@ -19,7 +19,7 @@ import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from maarco_control.scenarios import SCENARIOS, Scenario
 from maarco_sim.model.params import PRESETS
@@ -494,7 +494,11 @@ def _formatter(prog: str) -> argparse.HelpFormatter:
 
 
 class _Parser(argparse.ArgumentParser):
-    """A usage error in one line, as every other error of the command (exit code 2)."""
+    """The command's parsers (every subcommand's too, as the subparsers' parser_class): usage lines
+    at SYNOPSIS_WIDTH, and a usage error in one line, as every other error (exit code 2)."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**{"formatter_class": _formatter, **kwargs})
 
     def error(self, message: str) -> NoReturn:
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
@@ -518,12 +522,10 @@ def synopsis() -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="maarco", description="The MAARCO digital twin.", formatter_class=_formatter)
+    parser = _Parser(prog="maarco", description="The MAARCO digital twin.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    run = sub.add_parser(
-        "run", formatter_class=_formatter, help="run a scenario through the real nodes, recorded to a bag"
-    )
+    run = sub.add_parser("run", help="run a scenario through the real nodes, recorded to a bag")
     run.add_argument(
         "scenario",
         nargs="?",
@@ -550,26 +552,21 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run.set_defaults(handler=_run)
 
-    service = sub.add_parser(
-        "up", formatter_class=_formatter, help="the twin as a service for other ROS programs, until Ctrl-C"
-    )
+    service = sub.add_parser("up", help="the twin as a service for other ROS programs, until Ctrl-C")
     _add_twin_arguments(service, "also record everything to this new bag", ("realtime", "lockstep"))
     service.set_defaults(handler=_up)
 
     for name, what in (("pause", "hold sim time"), ("resume", "let sim time run again")):
-        control = sub.add_parser(
-            name, formatter_class=_formatter, help=f"{what}: set the simulator's `paused` parameter (a running twin)"
-        )
+        control = sub.add_parser(name, help=f"{what}: set the simulator's `paused` parameter (a running twin)")
         control.add_argument("--node", default="/maarco/sim_node", help="the simulator node (default /maarco/sim_node)")
         control.add_argument("--timeout", type=float, default=10.0, help="wait this long for it [s]")
         control.set_defaults(handler=_pause)
 
-    scenarios = sub.add_parser("scenarios", formatter_class=_formatter, help="list the scenarios")
+    scenarios = sub.add_parser("scenarios", help="list the scenarios")
     scenarios.set_defaults(handler=_scenarios)
 
     replay = sub.add_parser(
         "replay",
-        formatter_class=_formatter,
         help="a bag's recorded inputs through the model, open loop, against its state",
     )
     replay.add_argument("source", type=Path, metavar="BAG")
@@ -583,9 +580,7 @@ def build_parser() -> argparse.ArgumentParser:
     replay.add_argument("--no-plots", action="store_true", help="skip the figure")
     replay.set_defaults(handler=_replay)
 
-    ident = sub.add_parser(
-        "identify", formatter_class=_formatter, help="fit the model's coefficients to bags; writes a params file"
-    )
+    ident = sub.add_parser("identify", help="fit the model's coefficients to bags; writes a params file")
     ident.add_argument("bags", type=Path, nargs="+", metavar="BAG")
     ident.add_argument("--fit", nargs="+", required=True, metavar="NAMES",
                        help="what to estimate, e.g. X_uu,Z_ww,N_rr,z_b: any derived coefficient (maarco-model), z_b, "
@@ -610,7 +605,6 @@ def build_parser() -> argparse.ArgumentParser:
 
     sweep = sub.add_parser(
         "sweep",
-        formatter_class=_formatter,
         help="many runs at once: a grid or Monte Carlo over parameters, gains, scenarios",
     )
     sweep.add_argument("spec", type=Path, metavar="SPEC.yaml", help="the sweep (docs/sweeps.md)")
@@ -623,14 +617,12 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--no-plots", action="store_true", help="skip the figures")
     sweep.set_defaults(handler=_sweep)
 
-    params = sub.add_parser(
-        "params", formatter_class=_formatter, help="the nodes' parameter tables (Markdown), or a node's params file"
-    )
+    params = sub.add_parser("params", help="the nodes' parameter tables (Markdown), or a node's params file")
     params.add_argument("--yaml", metavar="NODE", help="print NODE's params file (sim_node, controller_node)")
     params.add_argument("--markdown", action="store_true", help="the tables as Markdown (the default)")
     params.set_defaults(handler=_params)
 
-    rec = sub.add_parser("record", formatter_class=_formatter, help="record live topics to a bag until Ctrl-C")
+    rec = sub.add_parser("record", help="record live topics to a bag until Ctrl-C")
     rec.add_argument("topics", nargs="+", help="TOPIC or TOPIC:pkg/msg/Type")
     rec.add_argument("--bag", type=Path, required=True)
     rec.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
@@ -653,14 +645,12 @@ def build_parser() -> argparse.ArgumentParser:
                      help="with --until-stamp: only these topics must reach it (or their own last stamp)")  # fmt: skip
     rec.set_defaults(handler=_record)
 
-    bag = sub.add_parser("bag", formatter_class=_formatter, help="inspect bags")
+    bag = sub.add_parser("bag", help="inspect bags")
     bag_sub = bag.add_subparsers(dest="bag_command", required=True, parser_class=_Parser)
-    info = bag_sub.add_parser(
-        "info", formatter_class=_formatter, help="storage, duration, topics with types and counts"
-    )
+    info = bag_sub.add_parser("info", help="storage, duration, topics with types and counts")
     info.add_argument("bag", type=Path)
     info.set_defaults(handler=_bag_info)
-    play = bag_sub.add_parser("play", formatter_class=_formatter, help="republish a bag with its recorded timing")
+    play = bag_sub.add_parser("play", help="republish a bag with its recorded timing")
     play.add_argument("bag", type=Path)
     play.add_argument("--rate", type=float, default=1.0, help="playback speed factor")
     play.add_argument("--topics", nargs="*", help="only these topics")
@@ -674,16 +664,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     play.set_defaults(handler=_bag_play)
 
-    fix = bag_sub.add_parser(
-        "repair", formatter_class=_formatter, help="rewrite what a killed recorder left into a complete new bag"
-    )
+    fix = bag_sub.add_parser("repair", help="rewrite what a killed recorder left into a complete new bag")
     fix.add_argument("bag", type=Path)
     fix.add_argument("--out", type=Path, help="the new bag (default: <bag>-repaired beside it)")
     fix.set_defaults(handler=_bag_repair)
 
-    plot = sub.add_parser(
-        "plot", formatter_class=_formatter, help="PNG figures of a run (pose, speeds, drives, 3-D path)"
-    )
+    plot = sub.add_parser("plot", help="PNG figures of a run (pose, speeds, drives, 3-D path)")
     plot.add_argument("bag", type=Path)
     plot.add_argument("--out", type=Path, help="folder for the figures (default: <bag>-figures beside it)")
     plot.add_argument("--surface-z", type=float, metavar="Z", help="draw the water surface at this z [m] in odom")
