@@ -43,11 +43,11 @@ class CliError(Exception):
 def _run(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts.bag_reader import read_run
     from maarco_bringup_scripts.figure_worker import FigureWorker
-    from maarco_bringup_scripts.orchestrator import START_TIME, TwinConfig, logs_dir, plant_params, run, surface_z
+    from maarco_bringup_scripts.orchestrator import START_TIME, TwinConfig, logs_dir, run, sim_parameters, surface_z
     from maarco_bringup_scripts.processes import RunError
     from maarco_bringup_scripts.summary import format_summary, format_timing
     from maarco_control.scoring import score
-    from maarco_sim.model import ParameterError, VehicleModel
+    from maarco_sim.model import ParameterError, VehicleModel, VehicleParams
 
     if args.scenario is None and args.inputs is None:
         raise CliError("give a scenario (maarco scenarios), a scenario file FILE.yaml, or --inputs FILE.csv")
@@ -74,8 +74,9 @@ def _run(args: argparse.Namespace) -> int:
     config = TwinConfig(bag, scenario, args.storage, args.mode, args.preset, args.params, args.verbose)
     try:
         _warn_about_params(config, "run")
-        limits = VehicleModel(plant_params(config)).coeff
-        surface = surface_z(config)
+        sim = sim_parameters(config)
+        limits = VehicleModel(VehicleParams.from_mapping(sim)).coeff
+        surface = surface_z(sim)
     except ParameterError as error:
         raise CliError(str(error)) from None
     try:

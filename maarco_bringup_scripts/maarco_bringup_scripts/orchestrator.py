@@ -16,7 +16,7 @@ import os
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Literal
@@ -156,12 +156,11 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
             f"/**/{CONTROLLER_NODE_PARAMETERS.node}": {"ros__parameters": ctrl}}  # fmt: skip
 
 
-def last_sensor_samples(config: TwinConfig) -> list[str]:
-    """TOPIC=SECONDS of each sensor's last sample in the scenario (they sample on their own grids,
-    from the start, every period_ns): what the recorder waits for besides the last step."""
-    assert config.scenario is not None
-    sim = sim_parameters(config)
-    start_ns, duration_ns = seconds_to_ns(START_TIME), seconds_to_ns(config.scenario.duration)
+def last_sensor_samples(sim: Mapping[str, Any], duration: float) -> list[str]:
+    """TOPIC=SECONDS of each sensor's last sample in a run of `duration` [s] under sim_node's resolved
+    parameters `sim` (they sample on their own grids, from the start, every period_ns): what the
+    recorder waits for besides the last step."""
+    start_ns, duration_ns = seconds_to_ns(START_TIME), seconds_to_ns(duration)
     entries = []
     for sensor, (topic, _, _) in SENSOR_TOPICS.items():
         if sim[f"{sensor}_rate"] > 0:
@@ -171,11 +170,11 @@ def last_sensor_samples(config: TwinConfig) -> list[str]:
     return entries
 
 
-def published_topics(config: TwinConfig) -> list[str]:
-    """TOPIC or TOPIC=N for each topic the nodes publish from the start of a run, with how many
-    publishers: what the recorder matches before the simulation starts, so that the bag holds every
-    stream from its first message (a writer matched late loses what it sent before)."""
-    sim = sim_parameters(config)
+def published_topics(sim: Mapping[str, Any]) -> list[str]:
+    """TOPIC or TOPIC=N for each topic the nodes publish from the start of a run under sim_node's
+    resolved parameters `sim`, with how many publishers: what the recorder matches before the
+    simulation starts, so that the bag holds every stream from its first message (a writer matched
+    late loses what it sent before)."""
     topics = [
         *CONTROLLER_TOPICS,
         absolute(names.ODOM),
@@ -200,14 +199,9 @@ def sim_parameters(config: TwinConfig) -> dict[str, Any]:
     return SIM_NODE_PARAMETERS.resolve(node_parameters(config)[f"/**/{SIM_NODE_PARAMETERS.node}"]["ros__parameters"])
 
 
-def plant_params(config: TwinConfig) -> VehicleParams:
-    """The simulated vehicle's parameters for this config (ParameterError if invalid)."""
-    return VehicleParams.from_mapping(sim_parameters(config))
-
-
-def surface_z(config: TwinConfig) -> float | None:
-    """The water surface in odom [m] when the run models it, else None."""
-    sim = sim_parameters(config)
+def surface_z(sim: Mapping[str, Any]) -> float | None:
+    """The water surface in odom [m] under sim_node's resolved parameters `sim` when the run
+    models it, else None."""
     return float(sim["surface_z"]) if sim["surface"] else None
 
 
@@ -236,6 +230,7 @@ def _start_nodes(children: Children, config: TwinConfig, params_file: Path, work
     that to about 0.25 s). Returns once the recorder has matched the nodes' publishers;
     `_resume_simulator` then starts sim time."""
     py = sys.executable
+    sim = sim_parameters(config)
     ros_args = ["--ros-args", "-r", f"__ns:={NAMESPACE}", "--params-file", str(params_file)]
     children.start("controller_node", [py, "-m", "maarco_control.controller_node", *ros_args])
     children.start("sim_node", [py, "-m", "maarco_sim.sim_node", *ros_args])
@@ -245,10 +240,11 @@ def _start_nodes(children: Children, config: TwinConfig, params_file: Path, work
         recorder = [py, "-m", "maarco_bringup_scripts.cli", "record", *topics, "--bag", str(config.bag),
                     "--storage", config.storage, "--use-sim-time", "--stamp-from-header",
                     "--latched", *LATCHED_TOPICS, "--ready-file", str(ready),
-                    "--ready-when-matched", *published_topics(config)]  # fmt: skip
+                    "--ready-when-matched", *published_topics(sim)]  # fmt: skip
         if config.scenario is not None:  # a run ends when the last step is recorded
-            recorder += ["--until-stamp", str(START_TIME + config.scenario.duration), "--until-topics", *STEP_TOPICS,
-                         *last_sensor_samples(config), "--reached-file", str(work / REACHED_FILE)]  # fmt: skip
+            duration = config.scenario.duration
+            recorder += ["--until-stamp", str(START_TIME + duration), "--until-topics", *STEP_TOPICS,
+                         *last_sensor_samples(sim, duration), "--reached-file", str(work / REACHED_FILE)]  # fmt: skip
         children.start("recorder", recorder, niceness=RECORDER_NICENESS)
         children.wait_for(ready.exists, "the recorder did not match the nodes' publishers",
                           time.monotonic() + STARTUP_TIMEOUT)  # fmt: skip
