@@ -35,7 +35,6 @@ from maarco_control.scenarios import Scenario
 from maarco_control.scoring import Envelope
 from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleParams
 from maarco_sim.model.batch import BatchModel
-from maarco_sim.model.compiled import signals_held
 from maarco_sim.model.kinematics import Array
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
@@ -120,10 +119,9 @@ def run_batch(
         poses = np.array([scenario.pose(t - start_time) for t in block], dtype=float)
         kept = len(block) if keep_trajectories else 0
         block_etas, block_drives = np.zeros((kept, 6, n)), np.zeros((kept, 4, n))
-        with signals_held():
-            kernel.run_cycles(plant.table, *plant.discs.arrays(), ctrl, limits, actuators, water, x, applied,
-                              current, draws, desired, poses, not last, substeps, h, stats, block_etas, block_drives,
-                              stopped, numba.get_num_threads())  # fmt: skip
+        kernel.run_cycles(plant.table, *plant.discs.arrays(), ctrl, limits, actuators, water, x, applied, current,
+                          draws, desired, poses, not last, substeps, h, stats, block_etas, block_drives, stopped,
+                          numba.get_num_threads())  # fmt: skip
         etas.append(block_etas)
         drives.append(block_drives)
     return BatchResult(_scores(stats, cycles + 1, stopped, envelope or Envelope()), times - start_time,

@@ -26,7 +26,6 @@ from numpy.typing import NDArray
 
 from maarco_sim.model import batch_kernel as kernel
 from maarco_sim.model.batch_kernel import Col
-from maarco_sim.model.compiled import signals_held
 from maarco_sim.model.dynamics import VehicleModel
 from maarco_sim.model.hydrostatics import SlicedHull
 from maarco_sim.model.integrator import NonFiniteStateError
@@ -79,9 +78,8 @@ class BatchModel:
         world current (3, N) [m/s] held, the quaternions normalised and the fills kept in the
         drums; NonFiniteStateError naming the vehicles whose state is not finite."""
         steps = np.full(len(self), h) if np.ndim(h) == 0 else np.array(h, dtype=float)
-        with signals_held():
-            y, bad = kernel.rk4_steps(self.table, *self.discs.arrays(), _float(x), _float(u), steps,
-                                      self._current(current), numba.get_num_threads())  # fmt: skip
+        y, bad = kernel.rk4_steps(self.table, *self.discs.arrays(), _float(x), _float(u), steps, self._current(current),
+                                  numba.get_num_threads())  # fmt: skip
         if bad.any():
             raise NonFiniteStateError(f"integration step of {h} s gave a non-finite state for vehicles "
                                       f"{np.flatnonzero(bad).tolist()}")  # fmt: skip

@@ -2,15 +2,12 @@
 
 The kernels (maarco_sim.model.batch_kernel, maarco_control.batch_kernel) are cached on disk beside
 their modules (__pycache__), compiled once per machine and Python; they release the GIL and
-divide by zero as numpy does (inf or nan, caught by the non-finite checks), never raising. A
-parallel kernel is called inside `signals_held()`.
+divide by zero as numpy does (inf or nan, caught by the non-finite checks), never raising.
 """
 
 from __future__ import annotations
 
-import signal
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from typing import Any, TypeVar, cast
 
 import numba
@@ -35,16 +32,3 @@ def compiled(inline: bool = False, parallel: bool = False) -> Callable[[Function
 # threads ran aborts. The workqueue pool takes one parallel call at a time: a Dask worker that runs
 # the kernels runs one thread (docs/sweeps.md).
 numba.config.THREADING_LAYER = "workqueue"  # type: ignore[attr-defined]
-HELD_SIGNALS = {signal.SIGINT, signal.SIGTERM}
-
-
-@contextmanager
-def signals_held() -> Iterator[None]:
-    """Hold SIGINT and SIGTERM in this thread while a parallel kernel runs; they are delivered when
-    it returns. The kernel's threads (GNU OpenMP here), started by the first call, inherit the mask
-    and so never take a signal: a Ctrl-C taken by one of them crashed the process (SIGSEGV)."""
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, HELD_SIGNALS)
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
