@@ -13,7 +13,7 @@ setup:
 # The batch simulator's Numba kernels compiled once into their cache (about a minute; then a second
 # to load): before the tests, so that no two test processes compile them at once. Not on the demo's path.
 kernels: setup
-	@$(PY) -c "from maarco_control.batch import compile_kernels; compile_kernels()"
+	@$(PY) -c "from maarco_twin.batch import compile_kernels; compile_kernels()"
 
 demo: setup
 	$(VENV)/bin/maarco run sink-yaw-surge

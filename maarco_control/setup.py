@@ -8,7 +8,6 @@ setup(
     name=PACKAGE,
     version="0.1.0",
     packages=find_packages(exclude=["test"]),
-    package_data={PACKAGE: ["scenario_library/*.yaml"]},
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
@@ -16,7 +15,7 @@ setup(
     ],
     install_requires=["setuptools"],
     extras_require={"test": ["pytest"]},  # colcon test runs pytest
-    zip_safe=False,  # the scenario library is read from files beside the package
+    zip_safe=True,
     maintainer="MAARCO digital twin maintainers",
     maintainer_email="maintainers@maarco-sim.org",
     description="MAARCO tracking controller library and controller node.",

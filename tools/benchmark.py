@@ -33,10 +33,10 @@ from realtime_pacing import pacing  # tools/, beside this script
 
 from maarco_bringup_scripts.headless import run_headless
 from maarco_bringup_scripts.orchestrator import RunTiming, TwinConfig, run
-from maarco_control.closed_loop import run_closed_loop, scenario_reference
-from maarco_control.scenarios import PAPER_SCENARIOS, SCENARIOS
 from maarco_control.tracker import Tracker
 from maarco_sim.model import Integrator, VehicleModel, VehicleState
+from maarco_twin.closed_loop import run_closed_loop, scenario_reference
+from maarco_twin.scenarios import get_scenario, paper_scenarios
 
 
 def per_call_us(function: Callable[[], object], calls: int = 20000) -> float:
@@ -58,7 +58,7 @@ def libraries() -> None:
     integrator = Integrator(model, dt=0.005)
     x, u_list = VehicleState.from_pose(eta, nu).as_list(), u.tolist()
     tracker = Tracker(VehicleModel())
-    tracker.set_reference(scenario_reference(SCENARIOS["sink-yaw-surge"], start_time=0.0))
+    tracker.set_reference(scenario_reference(get_scenario("sink-yaw-surge"), start_time=0.0))
     print("libraries (no ROS)")
     print(f"  acceleration()                  {per_call_us(lambda: model.acceleration(eta, nu, u)):8.2f} us/call")
     print(f"  RK4 step, dt = 5 ms             {per_call_us(lambda: integrator.step_list(x, u_list)):8.2f} us/step")
@@ -81,7 +81,7 @@ def integrator_accuracy() -> None:
     u = [c.thrust_max, -0.5 * c.thrust_max, c.ballast_max, -c.ballast_max]  # spins at about 7 rad/s
     closed, open_loop = {}, {}
     for dt in (0.001, 0.0025, 0.005, 0.01, 0.02):
-        log = run_closed_loop(SCENARIOS["sink-yaw-surge"], model, Tracker(model), integrator_dt=dt)
+        log = run_closed_loop(get_scenario("sink-yaw-surge"), model, Tracker(model), integrator_dt=dt)
         closed[dt] = np.array([state.as_list() for state in log.states])
         integrator = Integrator(model, dt)
         x = VehicleState.from_pose(np.array([0, 0, 0, 0.3, 0.2, 0]), np.zeros(6)).as_list()
@@ -141,7 +141,7 @@ def scenarios(repeats: int) -> None:
     print(f"  {'scenario':<18}{'lockstep wall':>14}{'RTF best':>10}{'median':>8}{'step':>9}{'/ping-pong':>11}"
           f"{'headless wall':>15}{'RTF best':>10}{'median':>8}")  # fmt: skip
     with tempfile.TemporaryDirectory(prefix="maarco-bench-") as tmp:
-        for name, scenario in PAPER_SCENARIOS.items():
+        for name, scenario in paper_scenarios().items():
             lockstep = wall_times(run, TwinConfig(Path(tmp) / f"{name}-dds", scenario), repeats)
             headless = wall_times(run_headless, TwinConfig(Path(tmp) / f"{name}-headless", scenario), repeats)
             step_ms = lockstep[0] / round(scenario.duration * 50) * 1e3
@@ -152,7 +152,7 @@ def scenarios(repeats: int) -> None:
                   f"{scenario.duration / statistics.median(headless):>7.0f}x")  # fmt: skip
         params = Path(tmp) / "dt10.yaml"
         params.write_text("/**:\n  ros__parameters:\n    integrator_dt: 0.01\n")
-        scenario = SCENARIOS["sink-yaw-surge"]
+        scenario = get_scenario("sink-yaw-surge")
         walls = wall_times(run_headless, TwinConfig(Path(tmp) / "dt10", scenario, params_file=params), repeats)
         print(f"  headless sink-yaw-surge with integrator_dt = 10 ms: {scenario.duration / walls[0]:.0f}x best, "
               f"{scenario.duration / statistics.median(walls):.0f}x median")  # fmt: skip
@@ -165,7 +165,7 @@ def realistic(repeats: int) -> None:
         rows = (("sink-yaw-surge", "default"), ("drive-fault", "default"), ("sink-yaw-surge", "realistic"),
                 ("dive-and-surface", "realistic"))  # fmt: skip
         for name, preset in rows:
-            scenario = SCENARIOS[name]
+            scenario = get_scenario(name)
             config = TwinConfig(Path(tmp) / f"{name}-{preset}", scenario, preset=preset)  # type: ignore[arg-type]
             walls = wall_times(run_headless, config, repeats)
             print(f"  {name:<18}{preset:<11}{scenario.duration / walls[0]:>7.1f}x best"
@@ -182,9 +182,9 @@ def twin_loop() -> None:
     odometry and from its sensors."""
     from maarco_bringup_scripts.bag_reader import read_run
     from maarco_bringup_scripts.identify import recording_from_odometry, recording_from_sensors
-    from maarco_sim.identification import identify, parameter_values
     from maarco_sim.model import VehicleParams
-    from maarco_sim.replay import replay
+    from maarco_twin.identification import identify, parameter_values
+    from maarco_twin.replay import replay
 
     names = [*IDENTIFIED, "z_b"]
     truth = VehicleParams(z_b=0.015, coefficients=IDENTIFIED)
@@ -193,7 +193,7 @@ def twin_loop() -> None:
         lines = "".join(f"      {k}: {v}\n" for k, v in IDENTIFIED.items())
         params.write_text(f"/**/sim_node:\n  ros__parameters:\n    z_b: 0.015\n    coefficients:\n{lines}")
         bag = Path(tmp) / "excite"
-        run_headless(TwinConfig(bag, SCENARIOS["excite"], params_file=params))
+        run_headless(TwinConfig(bag, get_scenario("excite"), params_file=params))
         started = time.perf_counter()
         series = read_run(bag)
         read_s = time.perf_counter() - started
@@ -220,11 +220,11 @@ def sweeps(sizes: tuple[int, ...] = (1, 100, 1000, 10000)) -> None:
     import numba
 
     from maarco_bringup_scripts.sweep import run_sweep
-    from maarco_control.batch import VehicleConfig, compile_kernels, run_batch
-    from maarco_control.sweep import read_spec, vehicle_config
+    from maarco_twin.batch import VehicleConfig, compile_kernels, run_batch
+    from maarco_twin.sweep import read_spec, vehicle_config
 
     compile_kernels()
-    scenario = SCENARIOS["sink-yaw-surge"]
+    scenario = get_scenario("sink-yaw-surge")
     print(f"batch closed loop, sink-yaw-surge (57 s), one process on {numba.get_num_threads()} threads")
     print(f"  {'N':>6}{'wall':>10}{'vehicle-sim-s / s':>20}")
 

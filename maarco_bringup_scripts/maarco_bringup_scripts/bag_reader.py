@@ -12,11 +12,11 @@ import yaml
 from rosbags.rosbag2 import Reader
 from rosbags.rosbag2.errors import ReaderError
 
-from maarco_control.scoring import RunSeries
 from maarco_ros import names
 from maarco_ros.names import NAMESPACE, absolute
 from maarco_ros.wire import LAYOUTS, decode_fields
 from maarco_sim.model.kinematics import euler_from_quaternion
+from maarco_twin.scoring import RunSeries
 
 
 class BagError(RuntimeError):

@@ -21,8 +21,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
-from maarco_control.scenarios import SCENARIOS, Scenario
 from maarco_sim.model.params import PRESETS
+from maarco_twin.scenarios import Scenario, builtin_scenarios, get_scenario
 
 if TYPE_CHECKING:
     from maarco_bringup_scripts.orchestrator import TwinConfig
@@ -46,8 +46,8 @@ def _run(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts.orchestrator import START_TIME, TwinConfig, logs_dir, run, sim_parameters, surface_z
     from maarco_bringup_scripts.processes import RunError
     from maarco_bringup_scripts.summary import format_summary, format_timing
-    from maarco_control.scoring import score
     from maarco_sim.model import ParameterError, VehicleModel, VehicleParams
+    from maarco_twin.scoring import score
 
     if args.scenario is None and args.inputs is None:
         raise CliError("give a scenario (maarco scenarios), a scenario file FILE.yaml, or --inputs FILE.csv")
@@ -199,15 +199,17 @@ def _pause(args: argparse.Namespace) -> int:
 def _scenario(name_or_file: str) -> Scenario:
     """A built-in scenario by name, or a scenario file (a path ending in .yaml or .yml)."""
     if name_or_file.endswith((".yaml", ".yml")):
-        from maarco_control.scenario_files import ScenarioFileError, load_scenario
+        from maarco_twin.scenarios.files import ScenarioFileError, load_scenario
 
         try:
             return load_scenario(name_or_file)
         except ScenarioFileError as error:
             raise CliError(str(error)) from None
-    if name_or_file not in SCENARIOS:
-        raise CliError(f"unknown scenario {name_or_file!r}; known: {', '.join(SCENARIOS)} (or a scenario .yaml file)")
-    return SCENARIOS[name_or_file]
+    if name_or_file not in builtin_scenarios():
+        raise CliError(
+            f"unknown scenario {name_or_file!r}; known: {', '.join(builtin_scenarios())} (or a scenario .yaml file)"
+        )
+    return get_scenario(name_or_file)
 
 
 def _check_common(args: argparse.Namespace) -> None:
@@ -224,7 +226,7 @@ def _check_common(args: argparse.Namespace) -> None:
 
 
 def _scenarios(_args: argparse.Namespace) -> int:
-    for scenario in SCENARIOS.values():
+    for scenario in builtin_scenarios().values():
         preset = f" [{scenario.preset}]" if scenario.preset else ""
         print(f"{scenario.name:<18}{scenario.duration:>5.0f} s  {scenario.description}{preset}")
     return 0
@@ -343,7 +345,7 @@ def _replay(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts.bag_reader import BagError, topic_remap
     from maarco_bringup_scripts.replay import format_summary, plot, replay_bag, summary, write_bag
     from maarco_sim.model import ParameterError
-    from maarco_sim.replay import ReplayError
+    from maarco_twin.replay import ReplayError
 
     _check_paper_preset(args.preset, "replay")
     if args.bag is not None and args.bag.exists():
@@ -383,8 +385,8 @@ def _identify(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts.identify import dump_summary, format_result, run_identify, summary, write_params
     from maarco_bringup_scripts.replay import sim_parameters
     from maarco_ros.parameter_table import node_values, read_sections
-    from maarco_sim.identification import IdentificationError, Settings, check_names
     from maarco_sim.model import ParameterError
+    from maarco_twin.identification import IdentificationError, Settings, check_names
 
     _check_paper_preset(args.preset, "identify")
     fit = [name for item in args.fit for name in item.split(",") if name]
@@ -411,7 +413,7 @@ def _identify(args: argparse.Namespace) -> int:
 
 def _sweep(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts.sweep import SweepError, figures, run_sweep, worst_bags
-    from maarco_control.sweep import SweepSpecError, read_spec
+    from maarco_twin.sweep import SweepSpecError, read_spec
 
     try:
         spec = read_spec(args.spec.read_text(), str(args.spec))
@@ -431,7 +433,7 @@ def _sweep(args: argparse.Namespace) -> int:
                        "run the same command again to resume") from None  # fmt: skip
     rows = result.rows
     report = json.loads((args.out / "summary.json").read_text())
-    sim_seconds = sum(SCENARIOS[str(row["scenario"])].duration for row in result.computed)
+    sim_seconds = sum(get_scenario(str(row["scenario"])).duration for row in result.computed)
     read_back = len(rows) - len(result.computed)
     speed = f"{sim_seconds / max(result.compute_s, 1e-9):.0f} vehicle-sim-s per s" if result.computed else "none"
     resumed = f"; {read_back} read back from {args.out}" if read_back else ""

@@ -20,7 +20,6 @@ from maarco_bringup_scripts.orchestrator import (
     node_parameters,
     scenario_path,
 )
-from maarco_control.closed_loop import run_closed_loop
 from maarco_control.conversions import marker_points, reference_from_path_bytes, serialized_outputs
 from maarco_control.health import ControllerHealth
 from maarco_control.input_schedule import InputScheduleError, read_csv
@@ -37,6 +36,7 @@ from maarco_sim.model.realism import RealismSettings
 from maarco_sim.outputs import SimulatorOutputs
 from maarco_sim.parameters import ACTUATOR_DYNAMICS_KEYS, SIM_NODE_PARAMETERS
 from maarco_sim.simulator import Simulator
+from maarco_twin.closed_loop import run_closed_loop
 
 
 def run_headless(config: TwinConfig) -> RunTiming:

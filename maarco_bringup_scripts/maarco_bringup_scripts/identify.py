@@ -1,5 +1,5 @@
 """`maarco identify BAG [BAG ...] --fit NAMES --out FILE.yaml`: the model's coefficients from bags
-(maarco_sim.identification), written as a params file that `maarco run --params` reads.
+(maarco_twin.identification), written as a params file that `maarco run --params` reads.
 
 Sources: `odom` (ground-truth odometry, the twin's), or `sensors`: the IMU's orientation and rates,
 the depth and the DVL's velocity, each at its own stamps, moved to base_link with the mounts of
@@ -22,11 +22,11 @@ from maarco_ros import names
 from maarco_ros.names import absolute
 from maarco_ros.parameter_table import dump_params_file
 from maarco_ros.wire import LAYOUTS, WireError, decode_fields
-from maarco_sim.identification import CHANNELS, Identification, Recording, Settings, identify
 from maarco_sim.model import VehicleParams
 from maarco_sim.model.kinematics import euler_from_quaternion, quaternion_from_euler, rotation_from_quaternion
 from maarco_sim.model.params import OVERRIDE_PREFIX, PARAMETER_NAMES
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
+from maarco_twin.identification import CHANNELS, Identification, Recording, Settings, identify
 
 SOURCES = ("odom", "sensors")
 SENSOR_STREAMS = {"imu": names.IMU, "depth": names.DEPTH, "dvl": names.DVL}

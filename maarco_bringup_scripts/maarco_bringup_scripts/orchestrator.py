@@ -34,7 +34,6 @@ from rosgraph_msgs.msg import Clock
 from maarco_bringup_scripts.processes import Children, RunError
 from maarco_bringup_scripts.ros_env import reserved_domain_id, ros_environment, use_in_this_process
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
-from maarco_control.scenarios import PATH_RATE, Scenario
 from maarco_ros import names, qos
 from maarco_ros.names import NAMESPACE, absolute
 from maarco_ros.parameter_table import (
@@ -53,6 +52,7 @@ from maarco_sim.model import VehicleParams
 from maarco_sim.model.kinematics import quaternion_from_euler
 from maarco_sim.model.params import Preset
 from maarco_sim.parameters import SIM_NODE_PARAMETERS, TimeMode
+from maarco_twin.scenarios import PATH_RATE, Scenario
 
 Storage = Literal["mcap", "sqlite3"]
 WaitFor = Callable[[Callable[[], bool], str, float, Callable[[], None]], None]

@@ -27,8 +27,8 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from maarco_bringup_scripts.bag_reader import read_run
-from maarco_control.scoring import DRIVES, Envelope, RunSeries
 from maarco_sim.model import VehicleModel, VehicleParams
+from maarco_twin.scoring import DRIVES, Envelope, RunSeries
 
 DPI = 110
 DESIRED = {"color": "k", "ls": "--", "lw": 1.2}

@@ -1,4 +1,4 @@
-"""`maarco replay BAG`: a bag's recorded inputs through the model, open loop (maarco_sim.replay),
+"""`maarco replay BAG`: a bag's recorded inputs through the model, open loop (maarco_twin.replay),
 against its recorded state: the divergence per DOF, a figure, and optionally a bag with both.
 
 The bag needs odometry and the drives' applied inputs (DriveState) or, failing that, the
@@ -17,7 +17,6 @@ from typing import Any
 
 from maarco_bringup_scripts.bag_reader import drive_inputs, read_run
 from maarco_bringup_scripts.bag_writer import BagWriter
-from maarco_control.scoring import RunSeries
 from maarco_ros import names
 from maarco_ros.names import absolute
 from maarco_ros.parameter_table import node_values, read_sections
@@ -26,7 +25,8 @@ from maarco_ros.wire import encode_odometry
 from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.model.kinematics import quaternion_from_euler
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
-from maarco_sim.replay import DOF_NAMES, Divergence, Replayed, divergence, replay
+from maarco_twin.replay import DOF_NAMES, Divergence, Replayed, divergence, replay
+from maarco_twin.scoring import RunSeries
 
 REPLAY_ODOM = "replay/odom"  # the replayed trajectory in the output bag, beside the recorded odom
 

@@ -1,4 +1,4 @@
-"""The printed form of a run's summary (`maarco_control.scoring.score` computes it)."""
+"""The printed form of a run's summary (`maarco_twin.scoring.score` computes it)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""`maarco sweep SPEC.yaml --out DIR`: a sweep's chunks (maarco_control.sweep) on local worker
+"""`maarco sweep SPEC.yaml --out DIR`: a sweep's chunks (maarco_twin.sweep) on local worker
 processes or a Dask distributed cluster, written as they finish, then merged into results.csv,
 summary.json and figures; `--bags K` re-runs the K worst headless as ordinary bags.
 
@@ -24,11 +24,11 @@ from pathlib import Path
 from typing import Any, cast
 
 from maarco_bringup_scripts.orchestrator import TwinConfig
-from maarco_control.batch import compile_kernels
-from maarco_control.scenarios import get_scenario
-from maarco_control.sweep import SweepSpec, chunks, run_chunk, samples, summary, typed
 from maarco_ros.parameter_table import dump_params_file
 from maarco_sim.model.params import Preset
+from maarco_twin.batch import compile_kernels
+from maarco_twin.scenarios import get_scenario
+from maarco_twin.sweep import SweepSpec, chunks, run_chunk, samples, summary, typed
 
 RETRIES = 2  # a chunk whose worker died is run again this many times
 CONNECT_TIMEOUT = 10.0  # [s] to reach a Dask scheduler (--connect-timeout)
@@ -248,7 +248,7 @@ def _numeric(rows: Sequence[dict[str, Any]], key: str) -> bool:
 def node_parameters(row: dict[str, Any]) -> dict[str, Any]:
     """A params file document for one run: what the batch varied, as the nodes' parameters (the
     preset is the run's: worst_bags passes it)."""
-    from maarco_control.sweep import REALISM_KEYS, vehicle_config
+    from maarco_twin.sweep import REALISM_KEYS, vehicle_config
 
     config = vehicle_config(row)
     scenario = get_scenario(str(row["scenario"]))

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from maarco_bringup_scripts.bag_reader import read_run
-from maarco_control.scenarios import SCENARIOS
+from maarco_twin.scenarios import builtin_scenarios
 
 REPO = Path(__file__).resolve().parents[2]
 SECONDS = "3"  # of each scenario (`maarco run --until`)
@@ -41,7 +41,7 @@ def _both_ways(scenario: str, tmp_path: Path, env: dict[str, str], *extra: str) 
     np.testing.assert_array_equal(through_nodes.eta, headless.eta)
 
 
-@pytest.mark.parametrize("scenario", list(SCENARIOS))
+@pytest.mark.parametrize("scenario", list(builtin_scenarios()))
 def test_every_built_in_scenario_runs_through_the_nodes_as_headless(scenario: str, tmp_path: Path,
                                                                      ros_env: dict[str, str]) -> None:  # fmt: skip
     _both_ways(scenario, tmp_path, ros_env)

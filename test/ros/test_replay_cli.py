@@ -1,4 +1,4 @@
-"""Replay (maarco_sim.replay and `maarco replay`): recorded inputs through the model, open loop."""
+"""Replay (maarco_twin.replay and `maarco replay`): recorded inputs through the model, open loop."""
 
 import json
 import subprocess

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from maarco_bringup_scripts.bag_reader import read_run
-from maarco_control.scenarios import SCENARIOS
+from maarco_twin.scenarios import get_scenario
 
 
 def maarco(*args: str, env: dict[str, str], timeout: float = 300) -> subprocess.CompletedProcess[str]:
@@ -45,13 +45,13 @@ def test_a_whole_scenario_tracks_through_dds_and_the_recorder_loses_nothing(
     summary, _ = _run(name, tmp_path, ros_env)
     assert summary["pos_rms_m"] <= 1e-3 and summary["pos_max_m"] <= 3e-3 and summary["heading_max_rad"] <= 2e-3
     assert not summary["saturated"]
-    assert summary["sim_time_s"] == pytest.approx(SCENARIOS[name].duration)
+    assert summary["sim_time_s"] == pytest.approx(get_scenario(name).duration)
     counts = summary["message_counts"]
-    steps = round(SCENARIOS[name].duration * 50) + 1
+    steps = round(get_scenario(name).duration * 50) + 1
     for topic in ("/maarco/odom", "/maarco/drive_cmd", "/maarco/drive_state", "/maarco/tracking", "/clock", "/tf"):
         assert counts[topic] == steps, (topic, counts)  # the recorder lost nothing
     assert counts["/maarco/reference"] == 1 and counts["/tf_static"] == 1
-    duration = SCENARIOS[name].duration
+    duration = get_scenario(name).duration
     for topic, rate in zip(SENSOR_TOPICS_RECORDED, (100, 20, 20, 8, 1), strict=True):
         assert counts[topic] == round(duration * rate), (topic, counts)
     for key in ("scenario", "mode", "storage", "sim_time_s", "loop_s", "startup_s", "total_s", "real_time_factor"):

@@ -1,14 +1,14 @@
-"""The batch closed loop (maarco_control.batch) against single headless runs (closed_loop), no ROS."""
+"""The batch closed loop (maarco_twin.batch) against single headless runs (closed_loop), no ROS."""
 
 import numpy as np
 import pytest
 
-from maarco_control.batch import VehicleConfig, run_batch
-from maarco_control.closed_loop import run_closed_loop
-from maarco_control.scenarios import SCENARIOS
-from maarco_control.scoring import RunSeries, score
 from maarco_control.tracker import Tracker
 from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleParams
+from maarco_twin.batch import VehicleConfig, run_batch
+from maarco_twin.closed_loop import run_closed_loop
+from maarco_twin.scenarios import get_scenario
+from maarco_twin.scoring import RunSeries, score
 
 CONFIGS = [
     VehicleConfig(),
@@ -21,7 +21,7 @@ CONFIGS = [
 
 
 def _single(config: VehicleConfig, scenario_name: str):  # type: ignore[no-untyped-def]
-    scenario = SCENARIOS[scenario_name]
+    scenario = get_scenario(scenario_name)
     controller = VehicleModel(config.controller or config.plant)
     tracker = Tracker(controller, config.lambda_gain, config.k_gain)
     pose = np.asarray(scenario.initial_pose, dtype=float) + config.initial_offset
@@ -31,7 +31,7 @@ def _single(config: VehicleConfig, scenario_name: str):  # type: ignore[no-untyp
 
 @pytest.mark.parametrize("scenario", ["sink-yaw-surge", "heave"])
 def test_the_batch_follows_each_single_run_to_a_nanometre(scenario: str) -> None:
-    result = run_batch(SCENARIOS[scenario], CONFIGS, keep_trajectories=True)
+    result = run_batch(get_scenario(scenario), CONFIGS, keep_trajectories=True)
     assert result.etas is not None
     for j, config in enumerate(CONFIGS):
         log = _single(config, scenario)
@@ -42,7 +42,7 @@ def test_the_batch_follows_each_single_run_to_a_nanometre(scenario: str) -> None
 
 
 def test_the_batch_scores_are_the_single_runs() -> None:
-    scenario = SCENARIOS["sink-yaw-surge"]
+    scenario = get_scenario("sink-yaw-surge")
     result = run_batch(scenario, CONFIGS)
     for j, config in enumerate(CONFIGS):
         log = _single(config, "sink-yaw-surge")
@@ -63,14 +63,14 @@ def test_the_batch_scores_are_the_single_runs() -> None:
 
 def test_what_the_batch_does_not_run_is_refused() -> None:
     with pytest.raises(ValueError, match="without faults"):
-        run_batch(SCENARIOS["drive-fault"], CONFIGS[:1])
+        run_batch(get_scenario("drive-fault"), CONFIGS[:1])
     with pytest.raises(ValueError, match="at least one vehicle"):
-        run_batch(SCENARIOS["surge"], [])
+        run_batch(get_scenario("surge"), [])
 
 
 def test_a_vehicle_whose_step_is_not_finite_stops_there_scored_diverged_and_the_rest_run_on() -> None:
     """A yaw damping far too stiff for the 5 ms RK4 step blows the second vehicle up, not the first."""
-    scenario = SCENARIOS["sink-yaw-surge"]
+    scenario = get_scenario("sink-yaw-surge")
     stiff = VehicleParams(linear_damping=(0.0, 0.0, 0.0, 0.0, 0.0, -1e5))
     configs = [VehicleConfig(), VehicleConfig(plant=stiff, controller=VehicleParams())]
     result = run_batch(scenario, configs, keep_trajectories=True)
@@ -86,7 +86,7 @@ def test_a_current_per_vehicle_is_the_real_vehicles_model_at_half_fill() -> None
     from maarco_sim.model.current import CurrentSettings
     from maarco_sim.model.realism import RealismSettings
 
-    scenario = SCENARIOS["sink-yaw-surge"]
+    scenario = get_scenario("sink-yaw-surge")
     currents = [CurrentSettings(mean=(0.0, 0.05, 0.0)),
                 CurrentSettings(mean=(0.03, -0.02, 0.01), sigma=(0.02, 0.02, 0.005), time_constant=5.0, seed=3),
                 CurrentSettings(sigma=(0.01, 0.0, 0.0), seed=8), CurrentSettings()]  # fmt: skip
@@ -105,9 +105,9 @@ def test_the_real_vehicle_in_the_batch_is_each_single_realistic_run() -> None:
     """The realistic preset (water ballast, the surface, the screws) through the sweep's rows: the
     dive from floating through the surface and back, with a pump, a screw and a drag changed, and
     one without screws in a current; the poses and what the drives applied, against single runs."""
-    from maarco_control.sweep import vehicle_config
+    from maarco_twin.sweep import vehicle_config
 
-    scenario = SCENARIOS["dive-and-surface"]
+    scenario = get_scenario("dive-and-surface")
     rows = [{"run": 0, "scenario": scenario.name},
             {"run": 1, "scenario": scenario.name, "sim.pump_flow_max": 3e-5, "sim.screw_lead": 0.12, "plant.c_dn": 1.2},
             {"run": 2, "scenario": scenario.name, "sim.screw_drives": False, "current.x": 0.05}]  # fmt: skip

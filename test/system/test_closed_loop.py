@@ -3,18 +3,18 @@
 import numpy as np
 import pytest
 
-from maarco_control.closed_loop import run_closed_loop
-from maarco_control.scenarios import PAPER_SCENARIOS, SCENARIOS
 from maarco_control.tracker import Tracker
 from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.model.kinematics import wrap_angle
+from maarco_twin.closed_loop import run_closed_loop
+from maarco_twin.scenarios import PAPER_SCENARIO_NAMES, get_scenario
 
 RNG = np.random.default_rng(3)
 MODEL = VehicleModel()
 
 
 def _errors(name: str, preset: str = "default") -> tuple[float, float, float, float, bool]:
-    scenario = SCENARIOS[name]
+    scenario = get_scenario(name)
     params = VehicleParams.preset(preset)
     log = run_closed_loop(scenario, VehicleModel(params), Tracker(VehicleModel(params)), start_time=1.0)
     etas = log.etas()
@@ -31,7 +31,7 @@ def _errors(name: str, preset: str = "default") -> tuple[float, float, float, fl
     )
 
 
-@pytest.mark.parametrize("name", list(PAPER_SCENARIOS))
+@pytest.mark.parametrize("name", list(PAPER_SCENARIO_NAMES))
 def test_closed_loop_tracks_every_scenario(name: str) -> None:
     rms, worst, heading, _, saturated = _errors(name)
     assert rms <= 1e-3 and worst <= 3e-3 and heading <= 2e-3

@@ -9,7 +9,7 @@ import pytest
 
 from maarco_bringup_scripts.bag_reader import read_run
 from maarco_bringup_scripts.plot import POSE_SPAN, figures
-from maarco_control.scoring import RunSeries
+from maarco_twin.scoring import RunSeries
 
 
 @pytest.fixture(scope="module")

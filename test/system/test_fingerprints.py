@@ -23,10 +23,10 @@ import pytest
 
 import maarco_control.allocation
 from maarco_control.allocation import DAMPING
-from maarco_control.closed_loop import run_closed_loop
-from maarco_control.scenarios import SCENARIOS
 from maarco_control.tracker import Tracker
 from maarco_sim.model import VehicleModel, VehicleParams
+from maarco_twin.closed_loop import run_closed_loop
+from maarco_twin.scenarios import get_scenario
 
 FINGERPRINTS = {
     ("default", "surge"): "4215bf2d151f22b58bf3fa462551ec69",
@@ -52,7 +52,7 @@ ENVELOPE = 0.5  # [rad]: |pitch| past which a run has flipped (scoring's attitud
 def odometry(preset: str, scenario: str) -> tuple[np.ndarray, np.ndarray]:
     """The control cycles' times [s] and [eta, nu] at each (rows), float64."""
     params = VehicleParams.preset(preset)
-    log = run_closed_loop(SCENARIOS[scenario], VehicleModel(params), Tracker(VehicleModel(params)), start_time=1.0)
+    log = run_closed_loop(get_scenario(scenario), VehicleModel(params), Tracker(VehicleModel(params)), start_time=1.0)
     return np.array(log.times), np.array([[*state.eta(), *state.velocity] for state in log.states])
 
 

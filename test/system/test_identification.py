@@ -1,4 +1,4 @@
-"""Identification round trips (maarco_sim.identification), no ROS: excitation runs of a plant whose
+"""Identification round trips (maarco_twin.identification), no ROS: excitation runs of a plant whose
 coefficients differ from the defaults (drag +-30 %, added mass +-20 %, z_b 1.5 cm), identified
 from the default starting values, noise-free and with the twin's sensor noise on every channel."""
 
@@ -8,11 +8,11 @@ import math
 import numpy as np
 import pytest
 
-from maarco_control.closed_loop import run_closed_loop
 from maarco_control.input_schedule import Excitation, excitation
-from maarco_control.scenarios import SCENARIOS
 from maarco_control.tracker import Tracker
-from maarco_sim.identification import (
+from maarco_sim.model import VehicleModel, VehicleParams
+from maarco_twin.closed_loop import run_closed_loop
+from maarco_twin.identification import (
     IdentificationError,
     Recording,
     Settings,
@@ -20,8 +20,8 @@ from maarco_sim.identification import (
     parameter_values,
     with_values,
 )
-from maarco_sim.model import VehicleModel, VehicleParams
-from maarco_sim.replay import divergence, replay
+from maarco_twin.replay import divergence, replay
+from maarco_twin.scenarios import get_scenario
 
 FIT = ("X_uu", "Z_ww", "K_pp", "N_rr", "X_udot", "Z_wdot", "K_pdot", "N_rdot", "z_b")
 FACTORS = (1.3, 0.7, 1.2, 0.75, 1.2, 0.85, 1.15, 1.2)  # of the defaults; then z_b = 1.5 cm
@@ -37,7 +37,7 @@ SIGMAS = {"x": 0.002, "y": 0.002, "z": 0.002, "roll": 0.01, "pitch": 0.01, "yaw"
 def _excite(params: VehicleParams, seed: int, duration: float = 60.0, spec: Excitation | None = None) -> Recording:
     spec = spec or Excitation(duration=duration, seed=seed)
     schedule = excitation(spec, 10.0, 4.9)
-    scenario = SCENARIOS["excite"].with_inputs(schedule)
+    scenario = get_scenario("excite").with_inputs(schedule)
     tracker = Tracker(VehicleModel(params))
     tracker.play_schedule(schedule)
     log = run_closed_loop(scenario, VehicleModel(params), tracker)

@@ -1,4 +1,4 @@
-"""Replay (maarco_sim.replay and `maarco replay`): recorded inputs through the model, open loop."""
+"""Replay (maarco_twin.replay and `maarco replay`): recorded inputs through the model, open loop."""
 
 import subprocess
 import sys
@@ -7,18 +7,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from maarco_control.closed_loop import run_closed_loop
-from maarco_control.scenarios import SCENARIOS
 from maarco_control.tracker import Tracker
 from maarco_sim.model import VehicleModel, VehicleParams
-from maarco_sim.replay import ReplayError, divergence, replay
+from maarco_twin.closed_loop import run_closed_loop
+from maarco_twin.replay import ReplayError, divergence, replay
+from maarco_twin.scenarios import get_scenario
 
 MODEL = VehicleModel()
 
 
 def _recorded(model: VehicleModel) -> tuple[np.ndarray, ...]:
     """A closed-loop run's states at the control cycles and the inputs applied over each cycle."""
-    log = run_closed_loop(SCENARIOS["sink-surge-heave"], model, Tracker(VehicleModel()), start_time=1.0)
+    log = run_closed_loop(get_scenario("sink-surge-heave"), model, Tracker(VehicleModel()), start_time=1.0)
     times = np.array(log.times)
     eta = np.array([s.eta() for s in log.states])
     nu = np.array([s.velocity for s in log.states])

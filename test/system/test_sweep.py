@@ -14,7 +14,7 @@ import pytest
 from support import SWEEP_SPEC as SPEC
 
 from maarco_bringup_scripts.sweep import SweepError, run_sweep
-from maarco_control.sweep import SweepSpecError, read_spec
+from maarco_twin.sweep import SweepSpecError, read_spec
 
 
 def _rows(path: Path) -> list[dict[str, str]]:
@@ -124,8 +124,8 @@ def test_a_realistic_sweep_and_its_worst_run_as_a_bag_score_alike(tmp_path: Path
     from maarco_bringup_scripts.bag_reader import read_run
     from maarco_bringup_scripts.orchestrator import START_TIME
     from maarco_bringup_scripts.sweep import worst_bags
-    from maarco_control.scenarios import SCENARIOS
-    from maarco_control.scoring import score
+    from maarco_twin.scenarios import get_scenario
+    from maarco_twin.scoring import score
 
     spec = read_spec("scenario: heave\npreset: realistic\nsamples: 3\nchunk: 3\nseed: 2\nparameters:\n"
                      "  sim.pump_flow_max: {uniform: [0.00002, 0.0001]}\n  sim.screw_drives: {choice: [true, false]}\n"
@@ -137,5 +137,5 @@ def test_a_realistic_sweep_and_its_worst_run_as_a_bag_score_alike(tmp_path: Path
     assert resumed.rows == rows and resumed.computed == []  # resumed: every chunk read back
     [bag] = worst_bags(spec, rows, tmp_path / "out", 1)
     worst = max(rows, key=lambda row: float(row["pos_max_m"]))
-    scores = score(read_run(bag), SCENARIOS["heave"], START_TIME)
+    scores = score(read_run(bag), get_scenario("heave"), START_TIME)
     assert scores["pos_max_m"] == pytest.approx(float(worst["pos_max_m"]), abs=1e-9)

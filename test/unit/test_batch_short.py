@@ -3,11 +3,11 @@ headless runs on a 3 s scenario (surge, yaw and heave at once), each vehicle dif
 
 import numpy as np
 
-from maarco_control.batch import VehicleConfig, run_batch
-from maarco_control.closed_loop import run_closed_loop
-from maarco_control.scenarios import Scenario, Segment
 from maarco_control.tracker import Tracker
 from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleParams
+from maarco_twin.batch import VehicleConfig, run_batch
+from maarco_twin.closed_loop import run_closed_loop
+from maarco_twin.scenarios import Scenario, Segment
 
 SHORT = Scenario("short", "3 s of surge, heave and yaw at once", (Segment(3.0, (0.3, 0.0, -0.2, 0.4)),))
 CONFIGS = [

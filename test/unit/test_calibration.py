@@ -11,7 +11,8 @@ import pytest
 from maarco_control.allocation import allocate
 from maarco_ros.parameter_table import dump_params_file
 from maarco_sim.model import ParameterError, VehicleModel, VehicleParams
-from maarco_sim.model.coefficients import OVERRIDABLE, body_hydrodynamics
+from maarco_sim.model.coefficients import OVERRIDABLE
+from maarco_sim.model.derivation import body_hydrodynamics
 from maarco_sim.model.water_ballast import PumpSettings, WaterBallastModel
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 

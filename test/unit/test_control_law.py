@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from maarco_control.allocation import allocate
-from maarco_control.closed_loop import scenario_reference
 from maarco_control.law import TrackingLaw
 from maarco_control.reference import InvalidReferenceError, Reference
-from maarco_control.scenarios import SCENARIOS
 from maarco_sim.model import VehicleModel
 from maarco_sim.model.kinematics import jacobian, quaternion_from_euler, wrap_angle
+from maarco_twin.closed_loop import scenario_reference
+from maarco_twin.scenarios import get_scenario
 
 RNG = np.random.default_rng(3)
 MODEL = VehicleModel()
@@ -94,7 +94,7 @@ def test_reference_rejects_bad_samples(times: list[float], quaternion: list[floa
 
 
 def test_scenario_reference_matches_the_analytic_trajectory() -> None:
-    scenario = SCENARIOS["sink-yaw-surge"]
+    scenario = get_scenario("sink-yaw-surge")
     reference = scenario_reference(scenario, start_time=1.0)
     for t in np.linspace(0, scenario.duration, 301):
         eta, _, _ = reference.sample(1.0 + t)

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from maarco_control.input_schedule import Excitation, InputSchedule, InputScheduleError, excitation, read_csv
-from maarco_control.scenario_files import ScenarioFileError, read_scenario
-from maarco_control.scenarios import SCENARIOS
 from maarco_control.tracker import Mode, Tracker
 from maarco_sim.model import VehicleModel
+from maarco_twin.scenarios import get_scenario
+from maarco_twin.scenarios.files import ScenarioFileError, read_scenario
 
 LIMITS = VehicleModel().coeff
 
@@ -77,7 +77,7 @@ def test_the_tracker_plays_a_schedule_and_ignores_other_inputs() -> None:
 
 
 def test_the_excite_scenario_is_open_loop_and_a_scenario_needs_waypoints_or_inputs() -> None:
-    excite = SCENARIOS["excite"]
+    excite = get_scenario("excite")
     assert excite.inputs is not None and excite.duration == 60.0
     with pytest.raises(ScenarioFileError, match=r"give waypoints .* or inputs"):
         read_scenario("name: x\n")

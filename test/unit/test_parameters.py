@@ -8,12 +8,12 @@ from pathlib import Path
 import pytest
 
 from maarco_bringup_scripts import parameter_docs
-from maarco_control.closed_loop import run_closed_loop
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_ros.parameter_table import ParameterError, read_sections, unknown_keys
 from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 from maarco_sim.simulator import Simulator
+from maarco_twin.closed_loop import run_closed_loop
 
 REPO = Path(__file__).resolve().parents[2]
 SHIPPED = {  # node -> its params file in the source tree

@@ -1,4 +1,4 @@
-"""Scenario files (maarco_control.scenario_files), no ROS: the built-ins, the format, its errors."""
+"""Scenario files (maarco_twin.scenarios.files), no ROS: the built-ins, the format, its errors."""
 
 import math
 import re
@@ -7,13 +7,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from maarco_control.closed_loop import run_closed_loop
-from maarco_control.scenario_files import ScenarioFileError, load_scenario, read_scenario
-from maarco_control.scenarios import PAPER_SCENARIOS, SCENARIOS
 from maarco_control.tracker import Tracker
 from maarco_sim.faults import DriveFaults, parse_fault_schedule
 from maarco_sim.model import VehicleModel
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
+from maarco_twin.closed_loop import run_closed_loop
+from maarco_twin.scenarios import PAPER_SCENARIO_NAMES, builtin_scenarios, get_scenario
+from maarco_twin.scenarios.files import ScenarioFileError, load_scenario, read_scenario
 
 FULL = """
 name: everything
@@ -34,11 +34,20 @@ parameters:
 
 
 def test_the_builtins_are_the_papers_five_three_of_the_real_vehicle_and_the_excitation() -> None:
-    assert list(SCENARIOS) == [*PAPER_SCENARIOS, "dive-and-surface", "current-hold", "drive-fault", "excite"]
-    assert SCENARIOS["yaw"].segments[0].target == (0.0, 0.0, 0.0, math.pi / 2)
-    assert SCENARIOS["dive-and-surface"].preset == "realistic" and SCENARIOS["dive-and-surface"].initial_fill == (0, 0)
-    assert SCENARIOS["drive-fault"].faults[0].faults.thrust_efficiency == (0.5, 1.0)
-    assert SCENARIOS["current-hold"].environment["current_mean"] == [0, 0.1, 0]
+    assert list(builtin_scenarios()) == [
+        *PAPER_SCENARIO_NAMES,
+        "dive-and-surface",
+        "current-hold",
+        "drive-fault",
+        "excite",
+    ]
+    assert get_scenario("yaw").segments[0].target == (0.0, 0.0, 0.0, math.pi / 2)
+    assert get_scenario("dive-and-surface").preset == "realistic" and get_scenario("dive-and-surface").initial_fill == (
+        0,
+        0,
+    )
+    assert get_scenario("drive-fault").faults[0].faults.thrust_efficiency == (0.5, 1.0)
+    assert get_scenario("current-hold").environment["current_mean"] == [0, 0.1, 0]
 
 
 def test_every_section_is_read_and_becomes_the_nodes_parameters() -> None:
@@ -104,8 +113,8 @@ def test_a_missing_file_is_a_clear_error(tmp_path: Path) -> None:
 
 def test_the_drive_fault_acts_at_30_s_and_not_before() -> None:
     model = VehicleModel()
-    healthy = run_closed_loop(SCENARIOS["sink-yaw-surge"], model, Tracker(model))
-    faulty = run_closed_loop(SCENARIOS["drive-fault"], model, Tracker(model))
+    healthy = run_closed_loop(get_scenario("sink-yaw-surge"), model, Tracker(model))
+    faulty = run_closed_loop(get_scenario("drive-fault"), model, Tracker(model))
     before = [k for k, t in enumerate(healthy.times) if t - 1.0 <= 30.0]
     after = [k for k, t in enumerate(healthy.times) if t - 1.0 > 30.1]
     assert all(healthy.states[k].as_list() == faulty.states[k].as_list() for k in before)

@@ -4,7 +4,7 @@ runs; test/system/test_sweep.py runs sweeps)."""
 import pytest
 from support import SWEEP_SPEC as SPEC
 
-from maarco_control.sweep import SweepSpecError, read_spec, samples, vehicle_config
+from maarco_twin.sweep import SweepSpecError, read_spec, samples, vehicle_config
 
 
 def test_seeded_sampling_is_reproducible_and_the_seed_changes_it() -> None:

@@ -6,7 +6,8 @@ model.coefficients(); model.mass_matrix(); model.acceleration(eta, nu, u)
 """
 
 from maarco_sim.model.actuators import ActuatorDynamics, Actuators, clip_command
-from maarco_sim.model.coefficients import UNITS, Coefficients, derive
+from maarco_sim.model.coefficients import UNITS, Coefficients
+from maarco_sim.model.derivation import derive
 from maarco_sim.model.dynamics import VehicleModel, input_matrix, input_wrench
 from maarco_sim.model.integrator import Integrator, NonFiniteStateError, VehicleState
 from maarco_sim.model.params import PRESETS, VEHICLE_PARAMETERS, ParameterError, VehicleParams, load_ros_parameters

@@ -11,7 +11,7 @@ current, the surface's sliced hydrostatics, the screws), which with the switches
 and in still water are the paper's `VehicleModel.body_acceleration`; each vehicle's step runs as
 compiled scalar code (maarco_sim.model.batch_kernel, Numba). It is a second implementation of the
 same physics, kept equal to the scalar ones to rounding by test_batch_model.py; the batch closed
-loop (maarco_control.batch) and identification (every window and parameter perturbation at once)
+loop (maarco_twin.batch) and identification (every window and parameter perturbation at once)
 run on it.
 """
 

@@ -1,6 +1,6 @@
 """Numba's njit with the options every batch kernel uses, typed as the function it compiles.
 
-The kernels (maarco_sim.model.batch_kernel, maarco_control.batch_kernel) are cached on disk beside
+The kernels (maarco_sim.model.batch_kernel, maarco_twin.batch_kernel) are cached on disk beside
 their modules (__pycache__), compiled once per machine and Python; they release the GIL and
 divide by zero as numpy does (inf or nan, caught by the non-finite checks), never raising.
 """

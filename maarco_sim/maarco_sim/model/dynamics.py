@@ -14,7 +14,8 @@ import math
 
 import numpy as np
 
-from maarco_sim.model.coefficients import UNITS, Coefficients, derive
+from maarco_sim.model.coefficients import UNITS, Coefficients
+from maarco_sim.model.derivation import derive
 from maarco_sim.model.kinematics import Array, skew
 from maarco_sim.model.params import VehicleParams
 
@@ -73,12 +74,12 @@ class VehicleModel:
     def restoring_forces(self, eta: Array) -> Array:
         """g(eta) = [(W - B) e; -B (r_b x e)] with W = B (neutral hull), 6, [N, N m]: the
         first-principles form of docs/model.md (correction 3 replaces the printed G)."""
-        return self._restoring(_world_up_in_body(eta[3], eta[4]))
+        return self._restoring(world_up_in_body(eta[3], eta[4]))
 
     def input_matrix(self, eta: Array) -> Array:
         """B(eta) G, 6x4, with tau = B(eta) G u for u = [T_L, T_R, b_L, b_R] (docs/control.md,
         Allocation) and G the drives' gains (the identity unless calibrated)."""
-        matrix = input_matrix(_world_up_in_body(eta[3], eta[4]), self.params.d_hd)
+        matrix = input_matrix(world_up_in_body(eta[3], eta[4]), self.params.d_hd)
         return matrix if self.gains is None else matrix * np.array(self.gains)
 
     def produced(self, u: list[float]) -> list[float]:
@@ -97,7 +98,7 @@ class VehicleModel:
         eta: [x, y, z, phi, theta, psi] [m, rad]; nu: [u, v, w, p, q, r] [m/s, rad/s];
         u: [T_L, T_R, b_L, b_R] [N], applied as given (no limits; times the gains, if any).
         """
-        up = _world_up_in_body(float(eta[3]), float(eta[4]))
+        up = world_up_in_body(float(eta[3]), float(eta[4]))
         nu_list = np.asarray(nu, dtype=float).tolist()
         return np.array(self.body_acceleration(up, nu_list, np.asarray(u, dtype=float).tolist()))
 
@@ -186,7 +187,7 @@ class VehicleModel:
         return "\n".join(rows)
 
 
-def _world_up_in_body(phi: float, theta: float) -> tuple[float, float, float]:
+def world_up_in_body(phi: float, theta: float) -> tuple[float, float, float]:
     """e = R^T z = [-sin(theta), cos(theta) sin(phi), cos(theta) cos(phi)]."""
     ct = math.cos(theta)
     return (-math.sin(theta), ct * math.sin(phi), ct * math.cos(phi))

@@ -33,7 +33,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from maarco_sim.model.coefficients import body_hydrodynamics
+from maarco_sim.model.derivation import body_hydrodynamics
 from maarco_sim.model.dynamics import VehicleModel, input_wrench
 from maarco_sim.model.hydrostatics import SUBMERGED_FRACTIONS as SUBMERGED
 from maarco_sim.model.hydrostatics import Immersion, SlicedHull

@@ -1,5 +1,5 @@
 """Scenario files (docs/scenarios.md, Scenario files): YAML that users write, read into a `Scenario`,
-ROS-free. The built-ins are such files, in `scenario_library/`.
+ROS-free. The built-ins are such files, in `maarco_twin/scenarios/library/`.
 
     name: drive-fault                       # required
     description: sink-yaw-surge, the left drive at half thrust from t = 30 s
@@ -45,14 +45,13 @@ import yaml
 
 from maarco_control.input_schedule import Excitation, InputSchedule, InputScheduleError, excitation, read_csv
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
-from maarco_control.scenarios import FaultEvent, Scenario, Segment
 from maarco_ros.parameter_table import ParameterError
 from maarco_sim.faults import DriveFaults
 from maarco_sim.model import VehicleModel
 from maarco_sim.model.params import PRESETS
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
+from maarco_twin.scenarios.scenario import FaultEvent, Scenario, Segment
 
-LIBRARY = "scenario_library"
 TOP_KEYS = {"name", "description", "preset", "initial", "environment", "waypoints", "inputs", "faults", "parameters"}
 INPUT_KEYS = {"file", "excite"}
 INITIAL_KEYS = {"pose": 6, "velocity": 6, "fill": 2}
@@ -323,11 +322,3 @@ def load_scenario(path: str | Path) -> Scenario:
     except OSError as error:
         raise ScenarioFileError(f"{file}: cannot read: {error.strerror}") from None
     return read_scenario(text, str(file), file.parent)
-
-
-def builtin_scenarios() -> dict[str, Scenario]:
-    """The scenarios of scenario_library/ (installed beside this module), by name, in the order of
-    their file names' number prefixes."""
-    files = sorted((Path(__file__).parent / LIBRARY).glob("*.yaml"))
-    scenarios = [read_scenario(f.read_text(), f"{LIBRARY}/{f.name}") for f in files]
-    return {s.name: s for s in scenarios}

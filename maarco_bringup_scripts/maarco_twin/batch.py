@@ -1,14 +1,14 @@
 """Many closed loops at once (ROS-free): N vehicles on one scenario, advanced together as arrays.
 
     configs = [VehicleConfig(plant=VehicleParams(c_dn=1.0 + 0.1 * k)) for k in range(1000)]
-    result = run_batch(SCENARIOS["sink-yaw-surge"], configs)
+    result = run_batch(get_scenario("sink-yaw-surge"), configs)
     result.scores["pos_max_m"]              # (N,) one score per vehicle
 
 Each vehicle has its own plant and controller-model parameters, gains, actuator dynamics, initial
 pose offset and what of the real vehicle it runs (`realism`: water ballast and its pumps, the
 surface, the current with its seeded fluctuation, the screws); they share the scenario's
 reference, sampled once per control cycle. It is the same closed loop as
-`maarco_control.closed_loop.run_closed_loop` (a single headless run): the tracker's body-form law
+`maarco_twin.closed_loop.run_closed_loop` (a single headless run): the tracker's body-form law
 and allocation (batch_kernel here), the simulator's held and clipped commands, the actuator
 dynamics, and the plant's RK4 (maarco_sim.model.batch), each vehicle's step compiled with Numba
 and the columns shared over the cores. test_batch_loop.py holds it to single runs within 1e-9 m.
@@ -26,18 +26,18 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from maarco_control import batch_kernel as kernel
-from maarco_control.batch_kernel import Col, Stat
-from maarco_control.closed_loop import scenario_reference
 from maarco_control.law import DEFAULT_K, DEFAULT_LAMBDA
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
-from maarco_control.scenarios import Scenario
-from maarco_control.scoring import Envelope
 from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleParams
 from maarco_sim.model.batch import BatchModel
 from maarco_sim.model.kinematics import Array
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
+from maarco_twin import batch_kernel as kernel
+from maarco_twin.batch_kernel import Col, Stat
+from maarco_twin.closed_loop import scenario_reference
+from maarco_twin.scenarios import Scenario
+from maarco_twin.scoring import Envelope
 
 
 @dataclasses.dataclass(frozen=True)
@@ -191,11 +191,11 @@ def compile_kernels() -> None:
 
 def _warm_up() -> None:
     """One call of every batch kernel (what compiles them, or loads them from the cache)."""
-    from maarco_control.scenarios import SCENARIOS
+    from maarco_twin.scenarios import get_scenario
 
     plant = BatchModel([VehicleModel()])
     x = plant.initial_state(np.zeros((1, 6)), np.zeros((1, 6)))
     u = np.zeros((4, 1))
     plant.derivative(x, u)
     plant.step(x, u, 0.005)
-    run_batch(SCENARIOS["surge"], [VehicleConfig()], control_rate=1.0 / SCENARIOS["surge"].duration)
+    run_batch(get_scenario("surge"), [VehicleConfig()], control_rate=1.0 / get_scenario("surge").duration)

@@ -4,15 +4,14 @@ The reference is a sequence of segments from the previous pose to a target, with
 profile s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5; a hold keeps the pose. Poses are [x, y, z, yaw] in
 `odom` (roll = pitch = 0), time from the scenario start [s]. A scenario may also set the vehicle's
 initial state, the environment (the current), fault events and parameters, or play drive
-commands open loop instead of a reference (`inputs`, for identification); the built-ins are the
-YAML files of `scenario_library/` (maarco_control.scenario_files reads them), the paper's five
-starting at rest at the origin.
+commands open loop instead of a reference (`inputs`, for identification). Scenario files
+(`maarco_twin.scenarios.files`) are read into this type; the built-ins are such files, in
+`maarco_twin.scenarios.library`, the paper's five starting at rest at the origin.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 from collections.abc import Mapping
 from typing import Any
@@ -116,30 +115,3 @@ class Scenario:
         count = round(rate * self.reference_duration)
         times = np.arange(count + 1) / rate
         return times, np.array([self.pose(t) for t in times])
-
-
-@functools.cache
-def _builtin_scenarios() -> dict[str, dict[str, Scenario]]:
-    from maarco_control.scenario_files import builtin_scenarios  # (it imports this module)
-
-    scenarios = builtin_scenarios()
-    paper = ("surge", "heave", "yaw", "sink-surge-heave", "sink-yaw-surge")
-    return {"SCENARIOS": scenarios, "PAPER_SCENARIOS": {name: scenarios[name] for name in paper}}
-
-
-def __getattr__(name: str) -> dict[str, Scenario]:
-    """SCENARIOS: the built-in scenarios, from the files of scenario_library/, by name;
-    PAPER_SCENARIOS: the paper's five tests (ideal model and drives), the ones the twin tracks to
-    a millimetre. Read on first use, so that scenario_files may import this module first."""
-    if name not in ("SCENARIOS", "PAPER_SCENARIOS"):
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    return _builtin_scenarios()[name]
-
-
-def get_scenario(name: str) -> Scenario:
-    """The scenario called `name`; KeyError with the known names otherwise."""
-    scenarios = _builtin_scenarios()["SCENARIOS"]
-    try:
-        return scenarios[name]
-    except KeyError:
-        raise KeyError(f"unknown scenario {name!r}; known: {', '.join(scenarios)}") from None

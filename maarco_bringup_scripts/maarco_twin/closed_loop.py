@@ -15,7 +15,6 @@ import numpy as np
 
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.reference import Reference
-from maarco_control.scenarios import PATH_RATE, Scenario
 from maarco_control.tracker import ControlStep, Tracker
 from maarco_sim.faults import DriveFaults
 from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleState
@@ -23,6 +22,7 @@ from maarco_sim.model.kinematics import Array, quaternion_from_euler
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 from maarco_sim.simulator import Simulator
+from maarco_twin.scenarios import PATH_RATE, Scenario
 
 
 @dataclasses.dataclass

@@ -8,8 +8,8 @@ from typing import Any
 
 import numpy as np
 
-from maarco_control.scenarios import Scenario
 from maarco_sim.model.kinematics import wrap_angle
+from maarco_twin.scenarios import Scenario
 
 DRIVES = ("T_L", "T_R", "b_L", "b_R")
 

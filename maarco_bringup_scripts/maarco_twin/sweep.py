@@ -1,5 +1,5 @@
 """Sweeps and Monte Carlo (ROS-free): a spec, its seeded samples, and one chunk of them run as a
-batch (maarco_control.batch). `maarco sweep` (maarco_bringup_scripts.sweep) spreads the chunks
+batch (maarco_twin.batch). `maarco sweep` (maarco_bringup_scripts.sweep) spreads the chunks
 over processes or a Dask cluster; docs/sweeps.md describes the spec:
 
     name: drag-and-gains
@@ -34,14 +34,14 @@ import numba
 import numpy as np
 import yaml
 
-from maarco_control.batch import VehicleConfig, run_batch
 from maarco_control.law import DEFAULT_K, DEFAULT_LAMBDA
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
-from maarco_control.scenarios import Scenario, get_scenario
 from maarco_sim.model import ActuatorDynamics, ParameterError, VehicleParams
 from maarco_sim.model.params import OVERRIDE_PREFIX, PARAMETER_NAMES, PRESETS, VEHICLE_PARAMETERS
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.parameters import ACTUATOR_DYNAMICS_KEYS, SIM_NODE_PARAMETERS
+from maarco_twin.batch import VehicleConfig, run_batch
+from maarco_twin.scenarios import Scenario, get_scenario
 
 DOFS = ("x", "y", "z", "roll", "pitch", "yaw")
 DISTRIBUTIONS = ("uniform", "normal", "loguniform", "grid", "choice")
