@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 export AMENT_PREFIX_PATH := $(CURDIR)/$(VENV)
 export PYTHONUNBUFFERED := 1
 
-.PHONY: setup kernels demo test lint typecheck unit system native bench clean
+.PHONY: setup kernels configs demo test lint typecheck unit system native bench clean
 
 setup:
 	@bash tools/setup.sh
@@ -14,6 +14,10 @@ setup:
 # to load): before the tests, so that no two test processes compile them at once. Not on the demo's path.
 kernels: setup
 	@$(PY) -c "from maarco_twin.batch import compile_kernels; compile_kernels()"
+
+# The nodes' typed configs (SimConfig, ControllerConfig) written again from their parameter tables.
+configs: setup
+	$(PY) tools/generate_configs.py
 
 demo: setup
 	$(VENV)/bin/maarco run sink-yaw-surge

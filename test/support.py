@@ -3,19 +3,26 @@ peer, nodes started with a params file, and the scalar plants the batch is held 
 
 from __future__ import annotations
 
+import dataclasses
 import subprocess
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pytest
 
 from maarco_bringup_scripts.ros_env import use_in_this_process
+from maarco_control.controller_config import ControllerConfig
 from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.model.current import CurrentSettings
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.model.screw_drives import ScrewSettings
 from maarco_sim.model.water_ballast import PumpSettings, SurfaceSettings, WaterBallastIntegrator, WaterBallastModel
+from maarco_sim.sim_config import SimConfig
+
+if TYPE_CHECKING:
+    from maarco_twin.batch import VehicleConfig
 
 TEST_DIR = Path(__file__).parent
 # A small sweep over the plant, the controller's model, a gain, the start and the current.
@@ -148,3 +155,19 @@ def scalar_plants(models: list[VehicleModel], realism: list[RealismSettings]) ->
 def world_up(state: np.ndarray) -> tuple[float, float, float]:
     w, x, y, z = state[3:7]
     return (2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y))
+
+
+ACTUATOR_LAGS = {"thrust_time_constant": 0.2, "ballast_time_constant": 0.5, "thrust_rate_limit": 5.0,
+                 "ballast_rate_limit": 1.0}  # fmt: skip
+
+
+def batch_vehicle(plant: VehicleParams | None = None, controller: VehicleParams | None = None,
+                  sim: dict[str, Any] | None = None, ctrl: dict[str, Any] | None = None) -> VehicleConfig:  # fmt: skip
+    """A batch vehicle: the plant's parameters (default the default vehicle), the controller's model
+    (default the plant's) and any other sim_node and controller_node values."""
+    from maarco_twin.batch import VehicleConfig  # (Numba: imported where a batch is made)
+
+    plant = plant or VehicleParams()
+    sim_config = dataclasses.replace(SimConfig.from_values(sim), vehicle=plant)
+    controller_config = dataclasses.replace(ControllerConfig.from_values(ctrl), vehicle=controller or plant)
+    return VehicleConfig(sim_config, controller_config)

@@ -35,7 +35,8 @@ from maarco_bringup_scripts.headless import run_headless
 from maarco_bringup_scripts.orchestrator import RunTiming, TwinConfig, run
 from maarco_control.tracker import Tracker
 from maarco_sim.model import Integrator, VehicleModel, VehicleState
-from maarco_twin.closed_loop import run_closed_loop, scenario_reference
+from maarco_sim.sim_config import SimConfig
+from maarco_twin.closed_loop import run_closed_loop, scenario_configs, scenario_reference
 from maarco_twin.scenarios import get_scenario, paper_scenarios
 
 
@@ -81,7 +82,9 @@ def integrator_accuracy() -> None:
     u = [c.thrust_max, -0.5 * c.thrust_max, c.ballast_max, -c.ballast_max]  # spins at about 7 rad/s
     closed, open_loop = {}, {}
     for dt in (0.001, 0.0025, 0.005, 0.01, 0.02):
-        log = run_closed_loop(get_scenario("sink-yaw-surge"), model, Tracker(model), integrator_dt=dt)
+        scenario = get_scenario("sink-yaw-surge")
+        sim, controller = scenario_configs(scenario, sim={"integrator_dt": dt})
+        log = run_closed_loop(scenario, sim, controller)
         closed[dt] = np.array([state.as_list() for state in log.states])
         integrator = Integrator(model, dt)
         x = VehicleState.from_pose(np.array([0, 0, 0, 0.3, 0.2, 0]), np.zeros(6)).as_list()
@@ -228,15 +231,16 @@ def sweeps(sizes: tuple[int, ...] = (1, 100, 1000, 10000)) -> None:
     print(f"batch closed loop, sink-yaw-surge (57 s), one process on {numba.get_num_threads()} threads")
     print(f"  {'N':>6}{'wall':>10}{'vehicle-sim-s / s':>20}")
 
-    def timed(configs: list[VehicleConfig], note: str = "", integrator_dt: float = 0.005) -> None:
+    def timed(configs: list[VehicleConfig], note: str = "") -> None:
         started = time.perf_counter()
-        run_batch(scenario, configs, integrator_dt=integrator_dt)
+        run_batch(scenario, configs)
         wall = time.perf_counter() - started
         print(f"  {len(configs):>6}{wall:>9.1f}s{len(configs) * scenario.duration / wall:>20.0f}{note}")
 
     for n in sizes:
         timed([VehicleConfig()] * n, "   default preset")
-    timed([VehicleConfig()] * 1000, "   default, integrator_dt = 20 ms (a spec's option)", integrator_dt=0.02)
+    coarse = VehicleConfig(SimConfig(integrator_dt=0.02))
+    timed([coarse] * 1000, "   default, integrator_dt = 20 ms (a spec's option)")
     realistic = vehicle_config({"run": 0, "scenario": scenario.name, "preset": "realistic"})
     timed([realistic] * 1000, "   realistic preset (water ballast, surface, screws)")
     spec = read_spec("name: bench\nscenario: sink-yaw-surge\nsamples: 1000\nseed: 1\nchunk: 250\nparameters:\n"

@@ -20,21 +20,19 @@ from maarco_bringup_scripts.orchestrator import (
     node_parameters,
     scenario_path,
 )
+from maarco_control.controller_config import ControllerConfig
 from maarco_control.conversions import marker_points, reference_from_path_bytes, serialized_outputs
 from maarco_control.health import ControllerHealth
-from maarco_control.input_schedule import InputScheduleError, read_csv
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.tracker import ControlStep, Tracker
 from maarco_ros import names
 from maarco_ros.diagnostics import diagnostic_array
 from maarco_ros.names import absolute
 from maarco_ros.ros_time import seconds_to_ns, to_ros_time
-from maarco_sim.faults import parse_fault_schedule
 from maarco_sim.markers import reference_marker
-from maarco_sim.model import ActuatorDynamics, ParameterError, VehicleModel, VehicleParams
-from maarco_sim.model.realism import RealismSettings
 from maarco_sim.outputs import SimulatorOutputs
-from maarco_sim.parameters import ACTUATOR_DYNAMICS_KEYS, SIM_NODE_PARAMETERS
+from maarco_sim.parameters import SIM_NODE_PARAMETERS
+from maarco_sim.sim_config import SimConfig
 from maarco_sim.simulator import Simulator
 from maarco_twin.closed_loop import run_closed_loop
 
@@ -44,21 +42,13 @@ def run_headless(config: TwinConfig) -> RunTiming:
     assert config.scenario is not None and config.bag is not None
     launch = time.monotonic()
     parameters = node_parameters(config)
-    sim_params = SIM_NODE_PARAMETERS.resolve(parameters[f"/**/{SIM_NODE_PARAMETERS.node}"]["ros__parameters"])
-    ctrl_params = CONTROLLER_NODE_PARAMETERS.resolve(
+    sim_config = SimConfig.from_values(parameters[f"/**/{SIM_NODE_PARAMETERS.node}"]["ros__parameters"])
+    controller_config = ControllerConfig.from_values(
         parameters[f"/**/{CONTROLLER_NODE_PARAMETERS.node}"]["ros__parameters"]
     )
-    plant = VehicleModel(VehicleParams.from_mapping(sim_params))
-    tracker = Tracker(VehicleModel(VehicleParams.from_mapping(ctrl_params)), ctrl_params["lambda_gain"],
-                      ctrl_params["k_gain"], ctrl_params["input_timeout"])  # fmt: skip
+    tracker = Tracker.from_config(controller_config)
     if config.scenario.inputs is not None:  # open loop, as controller_node plays input_schedule
         tracker.play_schedule(config.scenario.inputs)
-    elif ctrl_params["input_schedule"]:
-        try:
-            tracker.play_schedule(read_csv(ctrl_params["input_schedule"]))
-        except InputScheduleError as error:
-            raise ParameterError(f"input_schedule: {error}") from None
-    dynamics = ActuatorDynamics(**{key: sim_params[key] for key in ACTUATOR_DYNAMICS_KEYS})
     writer = BagWriter(config.bag, config.storage)
     try:
         for topic, msgtype in RECORDED_TOPICS.items():
@@ -72,12 +62,12 @@ def run_headless(config: TwinConfig) -> RunTiming:
         line = reference_marker(to_ros_time(start_ns), poses.frame_id, marker_points(poses.positions))
         writer.write(absolute(names.REFERENCE_MARKER), start_ns, serialize_message(line))
         drive_cmd_topic, tracking_topic = absolute(names.DRIVE_CMD), absolute(names.TRACKING)
-        controller_health = ControllerHealth(tracker, ctrl_params["position_error_warn"])
+        controller_health = ControllerHealth(tracker, controller_config.position_error_warn)
         outputs: list[SimulatorOutputs] = []  # made with the Simulator, at the first step
 
         def record_step(sim: Simulator, step: ControlStep) -> None:
             if not outputs:  # before the first step: the static messages, and the sensors attached
-                outputs.append(SimulatorOutputs(sim, sim_params, "headless", time.monotonic()))
+                outputs.append(SimulatorOutputs(sim, sim_config, "headless", time.monotonic()))
                 for topic, stamp_ns, data in outputs[0].static():
                     writer.write(absolute(topic), stamp_ns, data)
             else:  # as sim_node counts: after each step it advanced
@@ -94,23 +84,8 @@ def run_headless(config: TwinConfig) -> RunTiming:
                 writer.write(names.DIAGNOSTICS, t, serialize_message(array))
 
         started = time.monotonic()
-        run_closed_loop(
-            config.scenario,
-            plant,
-            tracker,
-            control_rate=1.0 / sim_params["control_period"],  # the lockstep period
-            integrator_dt=sim_params["integrator_dt"],
-            start_time=START_TIME,
-            on_step=record_step,
-            reference=reference,
-            actuator_dynamics=dynamics,
-            cmd_timeout=sim_params["cmd_timeout"],
-            realism=RealismSettings.from_mapping(sim_params),
-            initial_pose=list(sim_params["initial_pose"]),
-            initial_velocity=list(sim_params["initial_velocity"]),
-            fault_events=parse_fault_schedule(sim_params["fault_schedule"]),
-            water_ballast_mass=ctrl_params["water_ballast_mass"],
-        )
+        run_closed_loop(config.scenario, sim_config, controller_config, tracker=tracker, on_step=record_step,
+                        reference=reference)  # fmt: skip
         return RunTiming(startup_s=started - launch, loop_s=time.monotonic() - started)
     finally:
         writer.close()

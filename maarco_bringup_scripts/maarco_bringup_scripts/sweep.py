@@ -28,7 +28,7 @@ from maarco_ros.parameter_table import dump_params_file
 from maarco_sim.model.params import Preset
 from maarco_twin.batch import compile_kernels
 from maarco_twin.scenarios import get_scenario
-from maarco_twin.sweep import SweepSpec, chunks, run_chunk, samples, summary, typed
+from maarco_twin.sweep import SweepSpec, chunks, node_parameters, run_chunk, samples, summary, typed, vehicle_config
 
 RETRIES = 2  # a chunk whose worker died is run again this many times
 CONNECT_TIMEOUT = 10.0  # [s] to reach a Dask scheduler (--connect-timeout)
@@ -245,34 +245,6 @@ def _numeric(rows: Sequence[dict[str, Any]], key: str) -> bool:
     return True
 
 
-def node_parameters(row: dict[str, Any]) -> dict[str, Any]:
-    """A params file document for one run: what the batch varied, as the nodes' parameters (the
-    preset is the run's: worst_bags passes it)."""
-    from maarco_twin.sweep import REALISM_KEYS, vehicle_config
-
-    config = vehicle_config(row)
-    scenario = get_scenario(str(row["scenario"]))
-    sim = {
-        **config.plant.as_mapping(),
-        "initial_pose": [a + b for a, b in zip(scenario.initial_pose, config.initial_offset, strict=True)],
-    }
-    sim |= {k: getattr(config.actuator_dynamics, k) for k in ("thrust_time_constant", "ballast_time_constant",
-                                                              "thrust_rate_limit", "ballast_rate_limit")}  # fmt: skip
-    water = config.realism.current
-    sim |= {"current_mean": list(water.mean), "current_sigma": list(water.sigma),
-            "current_time_constant": water.time_constant, "current_seed": water.seed}  # fmt: skip
-    sim |= {key.removeprefix("sim."): value for key, value in row.items() if key.removeprefix("sim.") in REALISM_KEYS}
-    assert config.controller is not None
-    ctrl = {**config.controller.as_mapping(), "lambda_gain": list(config.lambda_gain), "k_gain": list(config.k_gain)}
-    clean = {key: _plain(value) for key, value in sim.items()}
-    return {"/**/sim_node": {"ros__parameters": clean},
-            "/**/controller_node": {"ros__parameters": {k: _plain(v) for k, v in ctrl.items()}}}  # fmt: skip
-
-
-def _plain(value: Any) -> Any:
-    return list(value) if isinstance(value, tuple) else value
-
-
 def worst_bags(spec: SweepSpec, rows: Sequence[dict[str, Any]], out: Path, count: int) -> list[Path]:
     """Re-run the `count` runs of the largest position error headless, as ordinary bags."""
     from maarco_bringup_scripts.headless import run_headless
@@ -282,7 +254,7 @@ def worst_bags(spec: SweepSpec, rows: Sequence[dict[str, Any]], out: Path, count
     (out / "worst").mkdir(exist_ok=True)
     for row in worst:
         params = out / "worst" / f"run-{int(row['run']):05d}.yaml"
-        params.write_text(dump_params_file(node_parameters(row)))
+        params.write_text(dump_params_file(node_parameters(vehicle_config(row, spec.integrator_dt))))
         bag = out / "worst" / f"run-{int(row['run']):05d}"
         if not bag.exists():
             scenario = get_scenario(str(row["scenario"]))

@@ -1,13 +1,16 @@
 """Many closed loops at once (ROS-free): N vehicles on one scenario, advanced together as arrays.
 
-    configs = [VehicleConfig(plant=VehicleParams(c_dn=1.0 + 0.1 * k)) for k in range(1000)]
+    sim, controller = scenario_configs(get_scenario("sink-yaw-surge"))
+    configs = [VehicleConfig(replace(sim, vehicle=VehicleParams(c_dn=1.0 + 0.1 * k)), controller)
+               for k in range(1000)]
     result = run_batch(get_scenario("sink-yaw-surge"), configs)
     result.scores["pos_max_m"]              # (N,) one score per vehicle
 
-Each vehicle has its own plant and controller-model parameters, gains, actuator dynamics, initial
-pose offset and what of the real vehicle it runs (`realism`: water ballast and its pumps, the
-surface, the current with its seeded fluctuation, the screws); they share the scenario's
-reference, sampled once per control cycle. It is the same closed loop as
+Each vehicle is a pair of the nodes' configs: its own plant and controller-model parameters, gains,
+actuator dynamics, initial pose and what of the real vehicle it runs (water ballast and its pumps,
+the surface, the current with its seeded fluctuation, the screws); they share the scenario's
+reference, sampled once per control cycle, and the timing (control period, integrator step,
+start time). It is the same closed loop as
 `maarco_twin.closed_loop.run_closed_loop` (a single headless run): the tracker's body-form law
 and allocation (batch_kernel here), the simulator's held and clipped commands, the actuator
 dynamics, and the plant's RK4 (maarco_sim.model.batch), each vehicle's step compiled with Numba
@@ -26,13 +29,14 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from maarco_control.law import DEFAULT_K, DEFAULT_LAMBDA
-from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
-from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleParams
+from maarco_control.controller_config import ControllerConfig
+from maarco_ros.ros_time import seconds_to_ns
+from maarco_sim.model import ActuatorDynamics, VehicleModel
 from maarco_sim.model.batch import BatchModel
 from maarco_sim.model.kinematics import Array
 from maarco_sim.model.realism import RealismSettings
-from maarco_sim.parameters import SIM_NODE_PARAMETERS
+from maarco_sim.settings import actuator_dynamics, realism_settings
+from maarco_sim.sim_config import SimConfig
 from maarco_twin import batch_kernel as kernel
 from maarco_twin.batch_kernel import Col, Stat
 from maarco_twin.closed_loop import scenario_reference
@@ -42,15 +46,36 @@ from maarco_twin.scoring import Envelope
 
 @dataclasses.dataclass(frozen=True)
 class VehicleConfig:
-    """One vehicle of a batch: what differs from its neighbours."""
+    """One vehicle of a batch: the two nodes' configs of a single run of it."""
 
-    plant: VehicleParams = dataclasses.field(default_factory=VehicleParams)
-    controller: VehicleParams | None = None  # the controller's model; None: the plant's
-    lambda_gain: tuple[float, ...] = DEFAULT_LAMBDA  # [1/s]
-    k_gain: tuple[float, ...] = DEFAULT_K  # [N s/m, N m s/rad]
-    actuator_dynamics: ActuatorDynamics = dataclasses.field(default_factory=ActuatorDynamics)
-    initial_offset: tuple[float, ...] = (0.0,) * 6  # added to the scenario's initial pose [m, rad]
-    realism: RealismSettings = dataclasses.field(default_factory=RealismSettings)  # the real vehicle's effects
+    sim: SimConfig = dataclasses.field(default_factory=SimConfig)
+    controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
+
+    @property
+    def realism(self) -> RealismSettings:
+        return realism_settings(self.sim)
+
+    @property
+    def actuator_dynamics(self) -> ActuatorDynamics:
+        return actuator_dynamics(self.sim)
+
+
+def check_batchable(scenario: Scenario, configs: Sequence[VehicleConfig]) -> None:
+    """ValueError for what the batch does not run (see the module's docstring)."""
+    if scenario.inputs is not None or scenario.faults:
+        raise ValueError(f"{scenario.name}: the batch runs tracked scenarios without faults (not open-loop inputs)")
+    if not configs:
+        raise ValueError("a batch needs at least one vehicle")
+    timing = {(c.sim.control_period, c.sim.integrator_dt, c.sim.start_time) for c in configs}
+    if len(timing) > 1:
+        raise ValueError("the vehicles of a batch share control_period, integrator_dt and start_time")
+    for c in configs:
+        if c.controller.water_ballast_mass:
+            raise ValueError("the batch's controller has no water_ballast_mass")
+        if c.sim.sea_floor_depth > 0:
+            raise ValueError("the batch has no sea floor (sea_floor_depth must be 0)")
+        if c.sim.fault_schedule.strip() or c.controller.input_schedule:
+            raise ValueError("the batch runs no fault_schedule and no input_schedule")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -69,24 +94,20 @@ BLOCK_CYCLES = 64  # control cycles per call of the kernel (the current's draws 
 def run_batch(
     scenario: Scenario,
     configs: Sequence[VehicleConfig],
-    control_rate: float = CONTROLLER_NODE_PARAMETERS.default("control_rate"),
-    integrator_dt: float = SIM_NODE_PARAMETERS.default("integrator_dt"),
-    start_time: float = SIM_NODE_PARAMETERS.default("start_time"),
+    *,
     keep_trajectories: bool = False,
     envelope: Envelope | None = None,
 ) -> BatchResult:
     """Run every configuration on the scenario to its end, as run_closed_loop runs one; `envelope`
     (default scoring.Envelope()) says when a run counts as diverged. A vehicle whose step is not
     finite (a single run's NonFiniteStateError) stops there, scored `non_finite` and diverged."""
-    if scenario.inputs is not None or scenario.faults:
-        raise ValueError(f"{scenario.name}: the batch runs tracked scenarios without faults (not open-loop inputs)")
-    if not configs:
-        raise ValueError("a batch needs at least one vehicle")
+    check_batchable(scenario, configs)
     n = len(configs)
-    plants = [VehicleModel(c.plant) for c in configs]
+    timing = configs[0].sim
+    plants = [VehicleModel(c.sim.vehicle) for c in configs]
     plant = BatchModel(plants, [c.realism for c in configs])
-    ctrl = np.array([_controller_row(VehicleModel(c.controller) if c.controller is not None else model, c.lambda_gain,
-                                     c.k_gain) for c, model in zip(configs, plants, strict=True)])  # fmt: skip
+    ctrl = np.array([_controller_row(VehicleModel(c.controller.vehicle), c.controller.lambda_gain,
+                                     c.controller.k_gain) for c in configs])  # fmt: skip
     limits = np.array([[m.coeff.thrust_max] * 2 + [m.coeff.ballast_max] * 2 for m in plants])
     actuators = np.array([[d.thrust_time_constant] * 2 + [d.ballast_time_constant] * 2 + [d.thrust_rate_limit] * 2
                           + [d.ballast_rate_limit] * 2 for d in (c.actuator_dynamics for c in configs)])  # fmt: skip
@@ -95,16 +116,17 @@ def run_batch(
     slots = dict(zip(fluctuating, range(len(fluctuating)), strict=True))
     water = np.array([[*w.mean, *w.sigma, w.time_constant, slots.get(j, -1)] for j, w in enumerate(currents)])
     streams = [np.random.default_rng(currents[j].seed) for j in fluctuating]  # each run's own, as Current's
+    start_time = timing.start_time
     reference = scenario_reference(scenario, start_time)
-    period_ns = round(1e9 / control_rate)
-    substeps = max(1, math.ceil(period_ns * 1e-9 / integrator_dt - 1e-9))
+    period_ns = seconds_to_ns(timing.control_period)
+    substeps = max(1, math.ceil(period_ns * 1e-9 / timing.integrator_dt - 1e-9))
     h = period_ns * 1e-9 / substeps
-    start = np.array([np.asarray(scenario.initial_pose, dtype=float) + c.initial_offset for c in configs])
-    x = plant.initial_state(start, np.tile(np.asarray(scenario.initial_velocity, dtype=float), (n, 1)))
+    start = np.array([c.sim.initial_pose for c in configs], dtype=float)
+    x = plant.initial_state(start, np.array([c.sim.initial_velocity for c in configs], dtype=float))
     applied = np.zeros((4, n))
     current = np.ascontiguousarray(water[:, :3].T)
-    cycles = round(scenario.duration * control_rate)
-    times = np.array([(round(start_time * 1e9) + k * period_ns) * 1e-9 for k in range(cycles + 1)])
+    cycles = round(scenario.duration / timing.control_period)
+    times = np.array([(seconds_to_ns(start_time) + k * period_ns) * 1e-9 for k in range(cycles + 1)])
     stats = np.zeros((n, Stat.COUNT))
     stopped = np.zeros(n, dtype=bool)  # a step was not finite: scored as diverged from there
     etas, drives = [], []
@@ -198,4 +220,5 @@ def _warm_up() -> None:
     u = np.zeros((4, 1))
     plant.derivative(x, u)
     plant.step(x, u, 0.005)
-    run_batch(get_scenario("surge"), [VehicleConfig()], control_rate=1.0 / get_scenario("surge").duration)
+    surge = get_scenario("surge")
+    run_batch(surge, [VehicleConfig(SimConfig(control_period=surge.duration))])  # one cycle

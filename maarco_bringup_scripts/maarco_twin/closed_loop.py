@@ -1,6 +1,9 @@
 """Plant and controller in one process, no ROS: the libraries called directly (headless mode, and
 a notebook's closed loop).
 
+    sim, controller = scenario_configs(get_scenario("sink-yaw-surge"), preset="paper")
+    log = run_closed_loop(get_scenario("sink-yaw-surge"), sim, controller)
+
 The plant is the simulator node's own `Simulator` (held commands, limits, timeouts), stepped in
 lockstep with the controller exactly as the two nodes do over DDS; the controller sees the
 reference as a Path would carry it (the scenario sampled at 20 Hz).
@@ -9,18 +12,18 @@ reference as a Path would carry it (the scenario sampled at 20 Hz).
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
+from typing import Any
 
 import numpy as np
 
-from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
+from maarco_control.controller_config import ControllerConfig
 from maarco_control.reference import Reference
 from maarco_control.tracker import ControlStep, Tracker
-from maarco_sim.faults import DriveFaults
-from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleState
+from maarco_ros.ros_time import seconds_to_ns
+from maarco_sim.model import VehicleState
 from maarco_sim.model.kinematics import Array, quaternion_from_euler
-from maarco_sim.model.realism import RealismSettings
-from maarco_sim.parameters import SIM_NODE_PARAMETERS
+from maarco_sim.sim_config import SimConfig
 from maarco_sim.simulator import Simulator
 from maarco_twin.scenarios import PATH_RATE, Scenario
 
@@ -44,52 +47,56 @@ def scenario_reference(scenario: Scenario, start_time: float, rate: float = PATH
     return Reference.from_poses(times + start_time, poses[:, :3], quaternions)
 
 
+def scenario_configs(
+    scenario: Scenario,
+    preset: str | None = None,
+    sim: Mapping[str, Any] | None = None,
+    controller: Mapping[str, Any] | None = None,
+) -> tuple[SimConfig, ControllerConfig]:
+    """The two nodes' configs for a run of the scenario, as `maarco run` makes them: the preset
+    (the scenario's unless given), the scenario's initial state, water, faults and node parameters,
+    then the flat values `sim` and `controller` (ParameterError naming a bad one)."""
+    chosen = preset or scenario.preset or "default"
+    sim_config = SimConfig.from_values({"preset": chosen, **scenario.sim_parameters(), **(sim or {})})
+    values = {"preset": chosen, **scenario.controller_parameters(), **(controller or {})}
+    return sim_config, ControllerConfig.from_values(values)
+
+
 def run_closed_loop(
     scenario: Scenario,
-    plant: VehicleModel,
-    tracker: Tracker,
-    control_rate: float = CONTROLLER_NODE_PARAMETERS.default("control_rate"),
-    integrator_dt: float = SIM_NODE_PARAMETERS.default("integrator_dt"),
-    start_time: float = SIM_NODE_PARAMETERS.default("start_time"),
+    sim: SimConfig,
+    controller: ControllerConfig,
+    *,
+    tracker: Tracker | None = None,
     on_step: Callable[[Simulator, ControlStep], None] | None = None,
     reference: Reference | None = None,
-    actuator_dynamics: ActuatorDynamics | None = None,
-    cmd_timeout: float = SIM_NODE_PARAMETERS.default("cmd_timeout"),
-    realism: RealismSettings | None = None,
-    initial_pose: Array | list[float] | None = None,
-    initial_velocity: Array | list[float] | None = None,
-    fault_events: list[tuple[float, DriveFaults]] | None = None,
-    water_ballast_mass: bool = False,
 ) -> ClosedLoopLog:
-    """Run the scenario to its end; `on_step` sees every control cycle (e.g. to write a bag)
-    before its command is applied. The reference defaults to the scenario sampled at PATH_RATE;
-    `realism` switches on the real vehicle's effects in the plant (docs/realism.md). The initial
-    state and the fault events ([s] after start_time) default to the scenario's."""
-    tracker.set_reference(reference or scenario_reference(scenario, start_time))
-    period_ns = round(1e9 / control_rate)
-    pose = scenario.initial_pose if initial_pose is None else initial_pose
-    velocity = scenario.initial_velocity if initial_velocity is None else initial_velocity
-    sim = Simulator(plant, list(pose), round(start_time * 1e9), integrator_dt, cmd_timeout, actuator_dynamics, realism,
-                    list(velocity))  # fmt: skip
-    events = [(e.time, e.faults) for e in scenario.faults] if fault_events is None else fault_events
-    sim.schedule_faults(events, sim.time_ns)
-    cycles = round(scenario.duration * control_rate)
+    """Run the scenario to its end with `Simulator.from_config(sim)` and `Tracker.from_config(controller)`
+    (or `tracker`, made by the caller), one control cycle per lockstep period (sim.control_period), as the
+    nodes run it. The initial state, the water and the faults are the config's (`scenario_configs` gives
+    the scenario's); the reference defaults to the scenario sampled at PATH_RATE from sim.start_time.
+    `on_step` sees every control cycle (e.g. to write a bag) before its command is applied."""
+    tracker = tracker or Tracker.from_config(controller)
+    plant = Simulator.from_config(sim)
+    tracker.set_reference(reference or scenario_reference(scenario, sim.start_time))
+    period_ns = seconds_to_ns(sim.control_period)
+    cycles = round(scenario.duration / sim.control_period)
     log = ClosedLoopLog()
-    last_fills = sim.fills
+    last_fills = plant.fills
     for k in range(cycles + 1):
-        state = sim.state
-        t = sim.time_ns * 1e-9
-        if water_ballast_mass:
+        state = plant.state
+        t = plant.time_ns * 1e-9
+        if controller.water_ballast_mass:
             tracker.set_water_fill(0.5 * (last_fills[0] + last_fills[1]))
-            last_fills = sim.fills
+            last_fills = plant.fills
         step = tracker.update(t, state.eta(), state.velocity)
         log.times.append(t)
         log.states.append(state)
         log.steps.append(step)
         if on_step is not None:
-            on_step(sim, step)
+            on_step(plant, step)
         if k == cycles:
             break
-        sim.command(step.u.tolist())
-        sim.advance(period_ns)
+        plant.command(step.u.tolist())
+        plant.advance(period_ns)
     return log

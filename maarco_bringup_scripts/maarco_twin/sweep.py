@@ -34,13 +34,12 @@ import numba
 import numpy as np
 import yaml
 
-from maarco_control.law import DEFAULT_K, DEFAULT_LAMBDA
-from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
-from maarco_sim.model import ActuatorDynamics, ParameterError, VehicleParams
+from maarco_control.controller_config import ControllerConfig
+from maarco_sim.model import ActuatorDynamics, ParameterError
 from maarco_sim.model.params import OVERRIDE_PREFIX, PARAMETER_NAMES, PRESETS, VEHICLE_PARAMETERS
-from maarco_sim.model.realism import RealismSettings
-from maarco_sim.parameters import ACTUATOR_DYNAMICS_KEYS, SIM_NODE_PARAMETERS
-from maarco_twin.batch import VehicleConfig, run_batch
+from maarco_sim.sim_config import SimConfig
+from maarco_twin.batch import VehicleConfig, check_batchable, run_batch
+from maarco_twin.closed_loop import scenario_configs
 from maarco_twin.scenarios import Scenario, get_scenario
 
 DOFS = ("x", "y", "z", "roll", "pitch", "yaw")
@@ -238,15 +237,15 @@ def samples(spec: SweepSpec) -> list[dict[str, Any]]:
     return [{"run": i, **row} for i, row in enumerate(rows)]
 
 
-def vehicle_config(row: Mapping[str, Any]) -> VehicleConfig:
+def vehicle_config(row: Mapping[str, Any], integrator_dt: float | None = None) -> VehicleConfig:
     """The batch vehicle of one sample row, as a single run of its scenario and preset builds it
-    (the scenario's initial state, environment and node parameters, then the row's values);
-    SweepSpecError if its values are out of range."""
+    (the scenario's initial state, environment and node parameters, then the row's values, then
+    the spec's `integrator_dt` if given); SweepSpecError if its values are out of range."""
     scenario = get_scenario(str(row["scenario"]))
-    preset = str(row.get("preset") or scenario.preset or "default")
-    sim: dict[str, Any] = {**scenario.sim_parameters(), "preset": preset}
-    ctrl: dict[str, Any] = {"preset": preset, **scenario.controller_parameters()}
-    lam, k = list(DEFAULT_LAMBDA), list(DEFAULT_K)
+    sim: dict[str, Any] = {} if integrator_dt is None else {"integrator_dt": integrator_dt}
+    ctrl: dict[str, Any] = {}
+    base_sim, base_ctrl = SimConfig(), ControllerConfig()  # the per-DOF axes change these
+    lam, k = list(base_ctrl.lambda_gain), list(base_ctrl.k_gain)
     offset = [0.0] * 6
     current: dict[str, list[float | None]] = {}  # the row's axes of the current's mean and sigma
     for key, value in row.items():
@@ -269,27 +268,36 @@ def vehicle_config(row: Mapping[str, Any]) -> VehicleConfig:
             sim["current_time_constant"] = float(value)
     for head, name in (("current", "current_mean"), ("current_sigma", "current_sigma")):
         if head in current:  # the row's axes replace the scenario's
-            base = sim.get(name, SIM_NODE_PARAMETERS.default(name))
+            base = scenario.sim_parameters().get(name, getattr(base_sim, name))
             sim[name] = [b if v is None else v for b, v in zip(base, current[head], strict=True)]
     sim["current_seed"] = int(row.get("run", 0))  # each run's own fluctuation
-    try:
-        resolved = SIM_NODE_PARAMETERS.resolve(sim)
-        plant_params = VehicleParams.from_mapping(resolved)
-        resolved_ctrl = CONTROLLER_NODE_PARAMETERS.resolve(ctrl)
-        controller_params = VehicleParams.from_mapping(resolved_ctrl)
-        dynamics = ActuatorDynamics(**{key: resolved[key] for key in ACTUATOR_DYNAMICS_KEYS})
-        realism = RealismSettings.from_mapping(resolved)
-    except (ParameterError, ValueError) as error:
-        raise SweepSpecError(f"run {row.get('run')}: {error}") from None
     if min(lam) <= 0.0 or min(k) <= 0.0:
         raise SweepSpecError(f"run {row.get('run')}: the gains must be > 0, got lambda {lam}, k {k}")
-    if resolved_ctrl["water_ballast_mass"]:
-        raise SweepSpecError(f"run {row.get('run')}: the batch's controller has no water_ballast_mass")
-    if realism.floor is not None:
-        raise SweepSpecError(f"run {row.get('run')}: the batch has no sea floor (sea_floor_depth must be 0)")
-    start = np.asarray(resolved["initial_pose"], dtype=float) - np.asarray(scenario.initial_pose, dtype=float)
-    return VehicleConfig(plant_params, controller_params, tuple(lam), tuple(k), dynamics,
-                         tuple(float(v) for v in start + offset), realism)  # fmt: skip
+    ctrl |= {"lambda_gain": lam, "k_gain": k}
+    preset = row.get("preset") or None
+    try:
+        sim_config, controller_config = scenario_configs(scenario, preset, sim, ctrl)
+        pose = [a + b for a, b in zip(sim_config.initial_pose, offset, strict=True)]
+        config = VehicleConfig(dataclasses.replace(sim_config, initial_pose=tuple(pose)), controller_config)
+        check_batchable(scenario, [config])
+    except (ParameterError, ValueError) as error:
+        raise SweepSpecError(f"run {row.get('run')}: {error}") from None
+    return config
+
+
+def node_parameters(config: VehicleConfig) -> dict[str, Any]:
+    """The params file document of one batch vehicle, for a run of it through the nodes: each node's
+    preset and what its config changes of that preset's defaults."""
+    document = {}
+    for node, values, defaults in (
+        ("sim_node", config.sim.values(), SimConfig.from_values({"preset": config.sim.preset}).values()),
+        ("controller_node", config.controller.values(),
+         ControllerConfig.from_values({"preset": config.controller.preset}).values()),
+    ):  # fmt: skip
+        changed = {key: value for key, value in values.items() if key == "preset" or defaults.get(key) != value}
+        document[f"/**/{node}"] = {"ros__parameters": {k: list(v) if isinstance(v, tuple) else v
+                                                       for k, v in changed.items()}}  # fmt: skip
+    return document
 
 
 def typed(spec: SweepSpec, row: Mapping[str, Any]) -> dict[str, Any]:
@@ -321,7 +329,7 @@ def run_chunk(rows: Sequence[dict[str, Any]], integrator_dt: float, threads: int
     if threads is not None:
         numba.set_num_threads(max(1, min(threads, getattr(numba.config, "NUMBA_NUM_THREADS"))))  # noqa: B009
     scenario: Scenario = get_scenario(str(rows[0]["scenario"]))
-    result = run_batch(scenario, [vehicle_config(row) for row in rows], integrator_dt=integrator_dt)
+    result = run_batch(scenario, [vehicle_config(row, integrator_dt) for row in rows])
     out = []
     for j, row in enumerate(rows):
         scores = {name: result.scores[name][j].item() for name in SCORES}

@@ -38,10 +38,10 @@ from rclpy.node import Node
 from visualization_msgs.msg import MarkerArray
 
 from maarco_control import inputs
+from maarco_control.controller_config import ControllerConfig
 from maarco_control.conversions import marker_points, plan_path_bytes, serialized_outputs
 from maarco_control.goal_planner import GoalLimits, plan_to_goal
 from maarco_control.health import ControllerHealth
-from maarco_control.input_schedule import InputScheduleError, read_csv
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.reference_builder import ReferenceBuilder
 from maarco_control.tracker import Mode, Tracker
@@ -53,7 +53,6 @@ from maarco_ros.ros_time import from_ros_time, to_ros_time
 from maarco_ros.runtime import run_node
 from maarco_ros.wire import PathPoses, WireError, decode_fields, decode_odometry
 from maarco_sim.markers import reference_marker
-from maarco_sim.model import ParameterError, VehicleModel, VehicleParams
 from maarco_sim.model.kinematics import Array, euler_from_quaternion, jacobian
 
 WATCHDOG_PERIOD = 0.25  # wall [s]
@@ -63,30 +62,23 @@ REFERENCE_POLL = 0.01  # wall [s]: how often a reference the worker built is loo
 class ControllerNode(Node):
     def __init__(self, ros_args: list[str]) -> None:
         super().__init__("controller_node")
-        p = DeclaredParameters(self, CONTROLLER_NODE_PARAMETERS, ros_args).values
-        rate = p["control_rate"]
-        self.period_ns = round(1e9 / rate)
-        self.odom_timeout = p["odom_timeout"]
-        self.wait_for_reference = p["wait_for_reference"]
+        config = ControllerConfig.from_values(DeclaredParameters(self, CONTROLLER_NODE_PARAMETERS, ros_args).values)
+        self.period_ns = round(1e9 / config.control_rate)
+        self.odom_timeout = config.odom_timeout
+        self.wait_for_reference = config.wait_for_reference
         self.unanswered: bytes | None = None  # the latest odometry while waiting for a reference
-        model = VehicleModel(VehicleParams.from_mapping(p))
-        self.tracker = Tracker(model, p["lambda_gain"], p["k_gain"], p["input_timeout"])
-        if p["input_schedule"]:
-            try:
-                schedule = read_csv(p["input_schedule"])
-            except InputScheduleError as error:
-                raise ParameterError(f"input_schedule: {error}") from None
-            self.tracker.play_schedule(schedule)
-            self.get_logger().info(f"playing {p['input_schedule']} open loop ({schedule.duration:g} s)")
-        self.max_speed, self.max_angular_rate = p["max_speed"], p["max_angular_rate"]
-        self.goal_limits = GoalLimits(p["max_speed"], p["max_angular_rate"], p["goal_min_duration"],
-                                      p["goal_turn_distance"], p["goal_sample_period"])  # fmt: skip
+        self.tracker = Tracker.from_config(config)
+        if self.tracker.schedule is not None:
+            self.get_logger().info(f"playing {config.input_schedule} open loop ({self.tracker.schedule.duration:g} s)")
+        self.max_speed, self.max_angular_rate = config.max_speed, config.max_angular_rate
+        self.goal_limits = GoalLimits(config.max_speed, config.max_angular_rate, config.goal_min_duration,
+                                      config.goal_turn_distance, config.goal_sample_period)  # fmt: skip
         self.latest: tuple[int, Array, Array] | None = None  # the newest odometry: stamp [ns], eta, nu
         self.own_plan: bytes | None = None  # the goal plan this node published on reference
         self.warned: dict[str, float] = {}  # per kind of rejected input: when last shown (wall)
         self.cmd_pub = self.create_publisher(DriveCommand, names.DRIVE_CMD, qos.PUBLISH)
         self.status_pub = self.create_publisher(TrackingStatus, names.TRACKING, qos.PUBLISH)
-        self.health = ControllerHealth(self.tracker, p["position_error_warn"])
+        self.health = ControllerHealth(self.tracker, config.position_error_warn)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, names.DIAGNOSTICS, qos.PUBLISH)
         self.markers_pub = self.create_publisher(MarkerArray, names.REFERENCE_MARKER, qos.LATCHED)
         # Odometry in, commands and status out, go serialized (raw): see maarco_ros.wire for why.
@@ -99,7 +91,7 @@ class ControllerNode(Node):
         self.create_subscription(PoseStamped, names.GOAL_POSE, self.on_goal, qos.SUBSCRIBE)
         self.create_subscription(Twist, names.CMD_VEL, self.on_cmd_vel, qos.INPUT)
         self.create_subscription(WrenchStamped, names.CMD_WRENCH, self.on_cmd_wrench, qos.INPUT)
-        if p["water_ballast_mass"]:  # the drums' water in the law's model, from the simulator's drive state
+        if config.water_ballast_mass:  # the drums' water in the law's model, from the simulator's drive state
             self.create_subscription(DriveState, names.DRIVE_STATE, self.on_drive_state, qos.SUBSCRIBE, raw=True)
         self.create_timer(REFERENCE_POLL, self.on_reference_poll, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.last_answered_ns: int | None = None
@@ -108,7 +100,9 @@ class ControllerNode(Node):
         self.odom_lost = False
         self.use_sim_time = bool(self.get_parameter("use_sim_time").value)
         self.create_timer(WATCHDOG_PERIOD, self.on_watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))  # wall time
-        self.get_logger().info(f"controller at {rate} Hz, waiting for odometry and a reference Path, goal or command")
+        self.get_logger().info(
+            f"controller at {config.control_rate} Hz, waiting for odometry and a reference Path, goal or command"
+        )
 
     def on_reference(self, data: bytes) -> None:
         if data != self.own_plan:  # a goal's plan is installed when it is made, not when it comes back

@@ -26,12 +26,13 @@ import math
 import numpy as np
 
 from maarco_control.allocation import Allocation, allocate
-from maarco_control.input_schedule import InputSchedule
+from maarco_control.controller_config import ControllerConfig
+from maarco_control.input_schedule import InputSchedule, InputScheduleError, read_csv
 from maarco_control.law import DEFAULT_K, DEFAULT_LAMBDA, LawOutput, TrackingLaw
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.reference import Reference
 from maarco_control.velocity_reference import BodyVelocity, VelocityReference
-from maarco_sim.model import VehicleModel, input_wrench
+from maarco_sim.model import ParameterError, VehicleModel, input_wrench
 from maarco_sim.model.kinematics import Array
 
 DEFAULT_INPUT_TIMEOUT: float = CONTROLLER_NODE_PARAMETERS.default("input_timeout")  # [s]
@@ -88,6 +89,19 @@ class Tracker:
         self.wrench_time = -math.inf
         self.schedule: InputSchedule | None = None
         self.schedule_start: float | None = None
+
+    @classmethod
+    def from_config(cls, config: ControllerConfig) -> Tracker:
+        """controller_node's tracker: the law on the config's vehicle model with its gains and input
+        timeout, playing its input_schedule open loop if it names one (ParameterError if that file
+        cannot be read)."""
+        tracker = cls(VehicleModel(config.vehicle), config.lambda_gain, config.k_gain, config.input_timeout)
+        if config.input_schedule:
+            try:
+                tracker.play_schedule(read_csv(config.input_schedule))
+            except InputScheduleError as error:
+                raise ParameterError(f"input_schedule: {error}") from None
+        return tracker
 
     def play_schedule(self, schedule: InputSchedule, start_time: float | None = None) -> None:
         """Send the schedule's commands from start_time [s] (None: the next update's time) on,

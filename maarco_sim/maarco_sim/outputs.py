@@ -8,9 +8,6 @@ state, /tf, the sensors' readings of the step, the markers and (with realism) th
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from typing import Any
-
 from geometry_msgs.msg import Vector3Stamped
 from rclpy.serialization import serialize_message
 from std_msgs.msg import String
@@ -22,7 +19,9 @@ from maarco_sim.conversions import serialized_readings, serialized_state, serial
 from maarco_sim.frames import SENSORS, FrameNames
 from maarco_sim.health import SimulatorHealth
 from maarco_sim.markers import MARKER_PERIOD_NS, VehicleMarkers
-from maarco_sim.sensors import SensorConfig, SensorSuite
+from maarco_sim.sensors import SensorSuite
+from maarco_sim.settings import sensor_config
+from maarco_sim.sim_config import SimConfig
 from maarco_sim.simulator import Simulator
 from maarco_sim.urdf import robot_description
 
@@ -30,17 +29,16 @@ Message = tuple[str, int, bytes]  # topic (relative unless absolute), stamp [ns]
 
 
 class SimulatorOutputs:
-    """The messages of one simulator, from its resolved sim_node parameters `p`; attaches the
-    sensors to it."""
+    """The messages of one simulator, from sim_node's config; attaches the sensors to it."""
 
-    def __init__(self, sim: Simulator, p: Mapping[str, Any], mode: str, wall_now: float) -> None:
+    def __init__(self, sim: Simulator, config: SimConfig, mode: str, wall_now: float) -> None:
         self.sim = sim
-        self.frames = FrameNames(p["world_frame"], p["body_frame"])
-        self.publish_tf = p["publish_tf"]
-        self.surface_z = p["surface_z"]
-        self.mounts = {sensor: p[f"{sensor}_mount"] for sensor in SENSORS}
+        self.frames = FrameNames(config.world_frame, config.body_frame)
+        self.publish_tf = config.publish_tf
+        self.surface_z = config.surface_z
+        self.mounts = {sensor: getattr(config, f"{sensor}_mount") for sensor in SENSORS}
         acceleration = sim.body_acceleration if sim.realistic else None
-        self.sensors = SensorSuite(sim.model, SensorConfig.from_parameters(p), sim.time_ns, acceleration)
+        self.sensors = SensorSuite(sim.model, sensor_config(config), sim.time_ns, acceleration)
         sim.observers.append(self.sensors.observe)
         self.health = SimulatorHealth(sim, mode, wall_now)
         self.next_markers_ns = sim.time_ns

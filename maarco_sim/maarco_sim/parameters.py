@@ -328,5 +328,3 @@ SIM_NODE_PARAMETERS = ParameterTable(
     {name: {**overrides, **REALISM_PRESETS.get(name, {})} for name, overrides in VEHICLE_PARAMETERS.presets.items()},
 )
 """Every parameter of sim_node."""
-
-ACTUATOR_DYNAMICS_KEYS = ("thrust_time_constant", "ballast_time_constant", "thrust_rate_limit", "ballast_rate_limit")

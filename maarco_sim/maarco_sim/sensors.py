@@ -22,11 +22,10 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 
-from maarco_sim.frames import SENSORS as MOUNTED
 from maarco_sim.model.dynamics import VehicleModel
 from maarco_sim.model.kinematics import quaternion_from_euler, rotation_from_quaternion
 
@@ -60,19 +59,6 @@ class SensorConfig:
     dvl_sigma: float = 0.005  # [m/s]
     gps_sigma: float = 1.5  # [m] horizontal
     gps_datum: tuple[float, float] = (78.92, 11.93)  # latitude, longitude of the world origin [deg]
-
-    @classmethod
-    def from_parameters(cls, p: Mapping[str, Any]) -> SensorConfig:
-        """From sim_node's resolved parameters (keys as in maarco_sim.parameters)."""
-        fields = {f.name for f in dataclasses.fields(cls)} - {"rates", "mounts", "noise", "seed", "gps_datum"}
-        return cls(
-            rates={sensor: p[f"{sensor}_rate"] for sensor in STREAMS},
-            mounts={sensor: p[f"{sensor}_mount"] for sensor in MOUNTED},
-            noise=p["sensor_noise"],
-            seed=p["sensor_seed"],
-            gps_datum=(p["gps_datum_latitude"], p["gps_datum_longitude"]),
-            **{name: p[name] for name in fields},
-        )
 
 
 class Reading(NamedTuple):

@@ -44,11 +44,10 @@ from maarco_ros.runtime import run_node
 from maarco_ros.wire import WireError, decode_drive_command
 from maarco_sim.conversions import SENSOR_TOPICS
 from maarco_sim.faults import DriveFaults as Faults
-from maarco_sim.faults import parse_fault_schedule
-from maarco_sim.model import ActuatorDynamics, NonFiniteStateError, ParameterError, VehicleModel, VehicleParams
-from maarco_sim.model.realism import RealismSettings
+from maarco_sim.model import NonFiniteStateError
 from maarco_sim.outputs import SimulatorOutputs
-from maarco_sim.parameters import ACTUATOR_DYNAMICS_KEYS, SIM_NODE_PARAMETERS
+from maarco_sim.parameters import SIM_NODE_PARAMETERS
+from maarco_sim.sim_config import SimConfig
 from maarco_sim.simulator import Simulator
 from maarco_sim.stepping import Decision, SteppingPolicy
 
@@ -66,36 +65,22 @@ class SimNode(Node):
     def __init__(self, ros_args: list[str]) -> None:
         super().__init__("sim_node")
         self.parameters = DeclaredParameters(self, SIM_NODE_PARAMETERS, ros_args)
-        p = self.parameters.values
-        params = VehicleParams.from_mapping(p)
-        self.sim = Simulator(
-            VehicleModel(params),
-            list(p["initial_pose"]),
-            start_time_ns=seconds_to_ns(p["start_time"]),
-            integrator_dt=p["integrator_dt"],
-            cmd_timeout=p["cmd_timeout"],
-            actuator_dynamics=ActuatorDynamics(**{key: p[key] for key in ACTUATOR_DYNAMICS_KEYS}),
-            realism=RealismSettings.from_mapping(p),
-            initial_velocity=list(p["initial_velocity"]),
-        )
-        try:
-            self.sim.schedule_faults(parse_fault_schedule(p["fault_schedule"]), self.sim.time_ns)
-        except ValueError as error:
-            raise ParameterError(str(error)) from None
+        config = SimConfig.from_values(self.parameters.values)
+        self.sim = Simulator.from_config(config)
         self.parameters.on_change["current_mean"] = self.on_current_mean
         self.policy = SteppingPolicy(
-            mode=p["time_mode"],
-            period_ns=seconds_to_ns(p["control_period"]),
-            publish_period_ns=round(1e9 / p["publish_rate"]),
-            real_time_factor=p["real_time_factor"],
-            lockstep_timeout=p["lockstep_timeout"],
-            stop_time_ns=seconds_to_ns(p["stop_time"]) if p["stop_time"] > 0 else None,
-            wait_for_subscribers=p["wait_for_subscribers"],
-            paused=p["paused"],
+            mode=config.time_mode,
+            period_ns=seconds_to_ns(config.control_period),
+            publish_period_ns=round(1e9 / config.publish_rate),
+            real_time_factor=config.real_time_factor,
+            lockstep_timeout=config.lockstep_timeout,
+            stop_time_ns=seconds_to_ns(config.stop_time) if config.stop_time > 0 else None,
+            wait_for_subscribers=config.wait_for_subscribers,
+            paused=config.paused,
             last_publish=time.monotonic(),
         )
         self.parameters.on_change["paused"] = self.on_paused
-        self.outputs = SimulatorOutputs(self.sim, p, p["time_mode"], time.monotonic())
+        self.outputs = SimulatorOutputs(self.sim, config, config.time_mode, time.monotonic())
         self.odom_pub = self.create_publisher(Odometry, names.ODOM, qos.PUBLISH)
         self.publishers_by_topic = {  # what SimulatorOutputs.step gives, by topic
             names.ODOM: self.odom_pub,
@@ -103,16 +88,16 @@ class SimNode(Node):
             names.DIAGNOSTICS: self.create_publisher(DiagnosticArray, names.DIAGNOSTICS, qos.PUBLISH),
             names.MARKERS: self.create_publisher(MarkerArray, names.MARKERS, qos.PUBLISH),
             **{topic: self.create_publisher(SENSOR_MESSAGES[msgtype], topic, qos.PUBLISH)
-               for sensor, (topic, msgtype, _) in SENSOR_TOPICS.items() if p[f"{sensor}_rate"] > 0},
+               for sensor, (topic, msgtype, _) in SENSOR_TOPICS.items() if getattr(config, f"{sensor}_rate") > 0},
         }  # fmt: skip
         if self.sim.current is not None:
             self.publishers_by_topic[names.WATER_CURRENT] = self.create_publisher(
                 Vector3Stamped, names.WATER_CURRENT, qos.PUBLISH
             )
             self.create_subscription(Vector3Stamped, names.WATER_CURRENT_MEAN, self.on_current_mean_msg, qos.LATCHED)
-        if p["publish_tf"]:
+        if config.publish_tf:
             self.publishers_by_topic[names.TF] = self.create_publisher(TFMessage, names.TF, qos.PUBLISH)
-        if p["publish_clock"]:  # the node owns sim time
+        if config.publish_clock:  # the node owns sim time
             self.publishers_by_topic[names.CLOCK] = self.create_publisher(Clock, names.CLOCK, qos.PUBLISH)
         latched = {names.TF_STATIC: TFMessage, names.ROBOT_DESCRIPTION: String}
         for topic, _, data in self.outputs.static():
@@ -120,14 +105,14 @@ class SimNode(Node):
         # Messages go in and out serialized (raw): see maarco_ros.wire for why.
         self.create_subscription(DriveCommand, names.DRIVE_CMD, self.on_command, qos.SUBSCRIBE, raw=True)
         self.create_subscription(DriveFaults, names.FAULTS, self.on_faults, qos.LATCHED)
-        if p["time_mode"] == "lockstep":
-            tick = min(p["control_period"], p["lockstep_timeout"] / 2, LOCKSTEP_TICK_MAX)
+        if config.time_mode == "lockstep":
+            tick = min(config.control_period, config.lockstep_timeout / 2, LOCKSTEP_TICK_MAX)
             self.create_timer(tick, self.on_lockstep_tick)
         else:  # publish_rate is in sim time: the wall timer runs real_time_factor times faster
-            self.create_timer(1.0 / (p["publish_rate"] * p["real_time_factor"]), self.on_realtime_tick)
+            self.create_timer(1.0 / (config.publish_rate * config.real_time_factor), self.on_realtime_tick)
         self.get_logger().info(
-            f"{p['time_mode']} mode, control period {p['control_period']} s, preset {p['preset']} "
-            f"(z_b = {params.z_b} m), start at t = {p['start_time']} s"
+            f"{config.time_mode} mode, control period {config.control_period} s, preset {config.preset} "
+            f"(z_b = {config.vehicle.z_b} m), start at t = {config.start_time} s"
         )
         self.apply(self.policy.try_start(time.monotonic(), self.odom_pub.get_subscription_count(), self.sim.time_ns))
 

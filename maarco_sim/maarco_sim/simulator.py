@@ -9,7 +9,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from maarco_sim.faults import HEALTHY, DriveFaults, FaultyDrives
+from maarco_ros.parameter_table import ParameterError
+from maarco_ros.ros_time import seconds_to_ns
+from maarco_sim.faults import HEALTHY, DriveFaults, FaultyDrives, parse_fault_schedule
 from maarco_sim.model import (
     ActuatorDynamics,
     Actuators,
@@ -23,6 +25,8 @@ from maarco_sim.model.kinematics import Array
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.model.water_ballast import WaterBallastIntegrator, WaterBallastModel
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
+from maarco_sim.settings import actuator_dynamics, realism_settings
+from maarco_sim.sim_config import SimConfig
 
 Observer = Callable[[int, list[float], list[float]], None]  # (time [ns], state list [p, q, nu], applied u [N])
 
@@ -72,6 +76,20 @@ class Simulator:
         self.fault_schedule: list[tuple[int, DriveFaults]] = []  # (sim time [ns], faults), in time order
         self._faulty: FaultyDrives | None = None  # None while healthy: the input goes through untouched
         self._faulty_applied = [0.0, 0.0, 0.0, 0.0]
+
+    @classmethod
+    def from_config(cls, config: SimConfig) -> Simulator:
+        """sim_node's simulator: the vehicle at its initial state at start_time, the integrator step,
+        command timeout, actuator dynamics, the real vehicle's effects and the fault schedule
+        (ParameterError for a bad schedule)."""
+        sim = cls(VehicleModel(config.vehicle), list(config.initial_pose), seconds_to_ns(config.start_time),
+                  config.integrator_dt, config.cmd_timeout, actuator_dynamics(config), realism_settings(config),
+                  list(config.initial_velocity))  # fmt: skip
+        try:
+            sim.schedule_faults(parse_fault_schedule(config.fault_schedule), sim.time_ns)
+        except ValueError as error:
+            raise ParameterError(str(error)) from None
+        return sim
 
     def schedule_faults(self, events: list[tuple[float, DriveFaults]], origin_ns: int) -> None:
         """Faults that act from given times: (seconds after origin_ns, faults), applied at the first

@@ -1,32 +1,29 @@
 """The batch closed loop (maarco_twin.batch) against single headless runs (closed_loop), no ROS."""
 
+from typing import Any
+
 import numpy as np
 import pytest
+from support import ACTUATOR_LAGS, batch_vehicle
 
-from maarco_control.tracker import Tracker
-from maarco_sim.model import ActuatorDynamics, VehicleModel, VehicleParams
+from maarco_sim.model import VehicleParams
 from maarco_twin.batch import VehicleConfig, run_batch
 from maarco_twin.closed_loop import run_closed_loop
 from maarco_twin.scenarios import get_scenario
 from maarco_twin.scoring import RunSeries, score
 
 CONFIGS = [
-    VehicleConfig(),
-    VehicleConfig(plant=VehicleParams(c_dn=0.9, z_b=0.02, thrust_gain=(0.9, 1.0)), lambda_gain=(1.5,) * 6,
-                  initial_offset=(0.05, -0.03, 0.02, 0.05, -0.02, 0.1)),
-    VehicleConfig(plant=VehicleParams(coefficients={"X_uu": -4.0, "N_rdot": -0.05}), controller=VehicleParams(),
-                  k_gain=(8.0, 8.0, 8.0, 2.0, 2.0, 2.0), actuator_dynamics=ActuatorDynamics(0.2, 0.5, 5.0, 1.0)),
-    VehicleConfig(plant=VehicleParams(thrust_max=0.05)),  # saturates
+    batch_vehicle(),
+    batch_vehicle(VehicleParams(c_dn=0.9, z_b=0.02, thrust_gain=(0.9, 1.0)), ctrl={"lambda_gain": [1.5] * 6},
+                  sim={"initial_pose": [0.05, -0.03, 0.02, 0.05, -0.02, 0.1]}),
+    batch_vehicle(VehicleParams(coefficients={"X_uu": -4.0, "N_rdot": -0.05}), VehicleParams(),
+                  ctrl={"k_gain": [8.0, 8.0, 8.0, 2.0, 2.0, 2.0]}, sim=ACTUATOR_LAGS),
+    batch_vehicle(VehicleParams(thrust_max=0.05)),  # saturates
 ]  # fmt: skip
 
 
 def _single(config: VehicleConfig, scenario_name: str):  # type: ignore[no-untyped-def]
-    scenario = get_scenario(scenario_name)
-    controller = VehicleModel(config.controller or config.plant)
-    tracker = Tracker(controller, config.lambda_gain, config.k_gain)
-    pose = np.asarray(scenario.initial_pose, dtype=float) + config.initial_offset
-    return run_closed_loop(scenario, VehicleModel(config.plant), tracker, actuator_dynamics=config.actuator_dynamics,
-                           initial_pose=pose)  # fmt: skip
+    return run_closed_loop(get_scenario(scenario_name), config.sim, config.controller)
 
 
 @pytest.mark.parametrize("scenario", ["sink-yaw-surge", "heave"])
@@ -72,7 +69,7 @@ def test_a_vehicle_whose_step_is_not_finite_stops_there_scored_diverged_and_the_
     """A yaw damping far too stiff for the 5 ms RK4 step blows the second vehicle up, not the first."""
     scenario = get_scenario("sink-yaw-surge")
     stiff = VehicleParams(linear_damping=(0.0, 0.0, 0.0, 0.0, 0.0, -1e5))
-    configs = [VehicleConfig(), VehicleConfig(plant=stiff, controller=VehicleParams())]
+    configs = [batch_vehicle(), batch_vehicle(stiff, VehicleParams())]
     result = run_batch(scenario, configs, keep_trajectories=True)
     assert result.etas is not None
     assert result.scores["non_finite"].tolist() == [False, True]
@@ -83,20 +80,20 @@ def test_a_vehicle_whose_step_is_not_finite_stops_there_scored_diverged_and_the_
 def test_a_current_per_vehicle_is_the_real_vehicles_model_at_half_fill() -> None:
     """sim_node's current_* alone (realism on, drums at half fill, ideal drives) in single runs: a
     steady cross current, one with fluctuation (its own seed), and none."""
-    from maarco_sim.model.current import CurrentSettings
-    from maarco_sim.model.realism import RealismSettings
-
     scenario = get_scenario("sink-yaw-surge")
-    currents = [CurrentSettings(mean=(0.0, 0.05, 0.0)),
-                CurrentSettings(mean=(0.03, -0.02, 0.01), sigma=(0.02, 0.02, 0.005), time_constant=5.0, seed=3),
-                CurrentSettings(sigma=(0.01, 0.0, 0.0), seed=8), CurrentSettings()]  # fmt: skip
-    configs = [VehicleConfig(plant=VehicleParams(c_dn=1.0 + 0.1 * j), realism=RealismSettings(current=c))
-               for j, c in enumerate(currents)]  # fmt: skip
+    currents: list[dict[str, Any]] = [
+        {"current_mean": [0.0, 0.05, 0.0]},
+        {"current_mean": [0.03, -0.02, 0.01], "current_sigma": [0.02, 0.02, 0.005], "current_time_constant": 5.0,
+         "current_seed": 3},
+        {"current_sigma": [0.01, 0.0, 0.0], "current_seed": 8},
+        {},
+    ]  # fmt: skip
+    configs = [batch_vehicle(VehicleParams(c_dn=1.0 + 0.1 * j), sim=c) for j, c in enumerate(currents)]
+    assert [c.realism.active for c in configs] == [True, True, True, False]
     result = run_batch(scenario, configs, keep_trajectories=True)
     assert result.etas is not None
     for j, config in enumerate(configs):
-        log = run_closed_loop(scenario, VehicleModel(config.plant), Tracker(VehicleModel(config.plant)),
-                              realism=config.realism)  # fmt: skip
+        log = run_closed_loop(scenario, config.sim, config.controller)
         np.testing.assert_allclose(result.etas[:, :, j], log.etas(), rtol=0, atol=1e-9)
     assert result.scores["pos_max_m"][0] > 2 * result.scores["pos_max_m"][3]  # a cross current pushes it off
 
@@ -116,11 +113,8 @@ def test_the_real_vehicle_in_the_batch_is_each_single_realistic_run() -> None:
     result = run_batch(scenario, configs, keep_trajectories=True)
     assert result.etas is not None and result.applied is not None
     for j, config in enumerate(configs):
-        assert config.controller is not None
         applied: list[list[float]] = []
-        log = run_closed_loop(scenario, VehicleModel(config.plant),
-                              Tracker(VehicleModel(config.controller), config.lambda_gain, config.k_gain),
-                              actuator_dynamics=config.actuator_dynamics, realism=config.realism,
+        log = run_closed_loop(scenario, config.sim, config.controller,
                               on_step=lambda sim, _, seen=applied: seen.append(sim.applied))  # fmt: skip
         np.testing.assert_allclose(result.etas[:, :, j], log.etas(), rtol=0, atol=1e-9)
         np.testing.assert_allclose(result.applied[:, :, j], applied, rtol=0, atol=1e-9)

@@ -3,10 +3,9 @@
 import numpy as np
 import pytest
 
-from maarco_control.tracker import Tracker
-from maarco_sim.model import VehicleModel, VehicleParams
+from maarco_sim.model import VehicleModel
 from maarco_sim.model.kinematics import wrap_angle
-from maarco_twin.closed_loop import run_closed_loop
+from maarco_twin.closed_loop import run_closed_loop, scenario_configs
 from maarco_twin.scenarios import PAPER_SCENARIO_NAMES, get_scenario
 
 RNG = np.random.default_rng(3)
@@ -15,8 +14,7 @@ MODEL = VehicleModel()
 
 def _errors(name: str, preset: str = "default") -> tuple[float, float, float, float, bool]:
     scenario = get_scenario(name)
-    params = VehicleParams.preset(preset)
-    log = run_closed_loop(scenario, VehicleModel(params), Tracker(VehicleModel(params)), start_time=1.0)
+    log = run_closed_loop(scenario, *scenario_configs(scenario, preset))
     etas = log.etas()
     desired = np.array([scenario.pose(t - 1.0) for t in log.times])
     position = np.linalg.norm(etas[:, :3] - desired[:, :3], axis=1)

@@ -23,9 +23,7 @@ import pytest
 
 import maarco_control.allocation
 from maarco_control.allocation import DAMPING
-from maarco_control.tracker import Tracker
-from maarco_sim.model import VehicleModel, VehicleParams
-from maarco_twin.closed_loop import run_closed_loop
+from maarco_twin.closed_loop import run_closed_loop, scenario_configs
 from maarco_twin.scenarios import get_scenario
 
 FINGERPRINTS = {
@@ -51,8 +49,7 @@ ENVELOPE = 0.5  # [rad]: |pitch| past which a run has flipped (scoring's attitud
 
 def odometry(preset: str, scenario: str) -> tuple[np.ndarray, np.ndarray]:
     """The control cycles' times [s] and [eta, nu] at each (rows), float64."""
-    params = VehicleParams.preset(preset)
-    log = run_closed_loop(get_scenario(scenario), VehicleModel(params), Tracker(VehicleModel(params)), start_time=1.0)
+    log = run_closed_loop(get_scenario(scenario), *scenario_configs(get_scenario(scenario), preset))
     return np.array(log.times), np.array([[*state.eta(), *state.velocity] for state in log.states])
 
 

@@ -11,7 +11,7 @@ import pytest
 from maarco_control.input_schedule import Excitation, excitation
 from maarco_control.tracker import Tracker
 from maarco_sim.model import VehicleModel, VehicleParams
-from maarco_twin.closed_loop import run_closed_loop
+from maarco_twin.closed_loop import run_closed_loop, scenario_configs
 from maarco_twin.identification import (
     IdentificationError,
     Recording,
@@ -40,7 +40,8 @@ def _excite(params: VehicleParams, seed: int, duration: float = 60.0, spec: Exci
     scenario = get_scenario("excite").with_inputs(schedule)
     tracker = Tracker(VehicleModel(params))
     tracker.play_schedule(schedule)
-    log = run_closed_loop(scenario, VehicleModel(params), tracker)
+    sim, controller = scenario_configs(scenario)
+    log = run_closed_loop(scenario, dataclasses.replace(sim, vehicle=params), controller, tracker=tracker)
     times = np.array(log.times)
     etas = log.etas()
     nus = np.array([s.velocity for s in log.states])

@@ -1,5 +1,6 @@
 """Replay (maarco_twin.replay and `maarco replay`): recorded inputs through the model, open loop."""
 
+import dataclasses
 import subprocess
 import sys
 from pathlib import Path
@@ -7,9 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from maarco_control.tracker import Tracker
 from maarco_sim.model import VehicleModel, VehicleParams
-from maarco_twin.closed_loop import run_closed_loop
+from maarco_twin.closed_loop import run_closed_loop, scenario_configs
 from maarco_twin.replay import ReplayError, divergence, replay
 from maarco_twin.scenarios import get_scenario
 
@@ -18,7 +18,9 @@ MODEL = VehicleModel()
 
 def _recorded(model: VehicleModel) -> tuple[np.ndarray, ...]:
     """A closed-loop run's states at the control cycles and the inputs applied over each cycle."""
-    log = run_closed_loop(get_scenario("sink-surge-heave"), model, Tracker(VehicleModel()), start_time=1.0)
+    scenario = get_scenario("sink-surge-heave")
+    sim, controller = scenario_configs(scenario, "default")
+    log = run_closed_loop(scenario, dataclasses.replace(sim, vehicle=model.params), controller)
     times = np.array(log.times)
     eta = np.array([s.eta() for s in log.states])
     nu = np.array([s.velocity for s in log.states])

@@ -7,7 +7,7 @@ from maarco_control.tracker import Tracker
 from maarco_sim.health import SimulatorHealth
 from maarco_sim.model import VehicleModel
 from maarco_sim.simulator import Simulator
-from maarco_twin.closed_loop import run_closed_loop
+from maarco_twin.closed_loop import run_closed_loop, scenario_configs
 from maarco_twin.scenarios import get_scenario
 
 
@@ -41,6 +41,6 @@ def test_the_controller_warns_past_its_error_threshold() -> None:
             if status is not None:
                 statuses[name].append(status.level)
 
-    run_closed_loop(get_scenario("surge"), model, tracker, on_step=on_step)
+    run_closed_loop(get_scenario("surge"), *scenario_configs(get_scenario("surge")), tracker=tracker, on_step=on_step)
     assert len(statuses["calm"]) == 25 and set(statuses["calm"]) == {"OK"}
     assert "WARN" in statuses["strict"]

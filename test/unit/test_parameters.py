@@ -8,12 +8,12 @@ from pathlib import Path
 import pytest
 
 from maarco_bringup_scripts import parameter_docs
+from maarco_control.controller_config import ControllerConfig
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_ros.parameter_table import ParameterError, read_sections, unknown_keys
 from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 from maarco_sim.simulator import Simulator
-from maarco_twin.closed_loop import run_closed_loop
 
 REPO = Path(__file__).resolve().parents[2]
 SHIPPED = {  # node -> its params file in the source tree
@@ -50,8 +50,7 @@ def test_library_defaults_come_from_the_tables() -> None:
     sim = Simulator(VehicleModel(), [0.0] * 6, 0)
     assert sim.integrator.dt == SIM_NODE_PARAMETERS.default("integrator_dt")
     assert sim.cmd_timeout_ns == round(SIM_NODE_PARAMETERS.default("cmd_timeout") * 1e9)
-    defaults = run_closed_loop.__defaults__
-    assert defaults is not None and CONTROLLER_NODE_PARAMETERS.default("control_rate") in defaults
+    assert ControllerConfig().control_rate == CONTROLLER_NODE_PARAMETERS.default("control_rate")
 
 
 def test_an_integer_is_accepted_where_a_float_is_expected() -> None:

@@ -7,11 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from maarco_control.tracker import Tracker
 from maarco_sim.faults import DriveFaults, parse_fault_schedule
-from maarco_sim.model import VehicleModel
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
-from maarco_twin.closed_loop import run_closed_loop
+from maarco_twin.closed_loop import run_closed_loop, scenario_configs
 from maarco_twin.scenarios import PAPER_SCENARIO_NAMES, builtin_scenarios, get_scenario
 from maarco_twin.scenarios.files import ScenarioFileError, load_scenario, read_scenario
 
@@ -112,9 +110,8 @@ def test_a_missing_file_is_a_clear_error(tmp_path: Path) -> None:
 
 
 def test_the_drive_fault_acts_at_30_s_and_not_before() -> None:
-    model = VehicleModel()
-    healthy = run_closed_loop(get_scenario("sink-yaw-surge"), model, Tracker(model))
-    faulty = run_closed_loop(get_scenario("drive-fault"), model, Tracker(model))
+    healthy = run_closed_loop(get_scenario("sink-yaw-surge"), *scenario_configs(get_scenario("sink-yaw-surge")))
+    faulty = run_closed_loop(get_scenario("drive-fault"), *scenario_configs(get_scenario("drive-fault")))
     before = [k for k, t in enumerate(healthy.times) if t - 1.0 <= 30.0]
     after = [k for k, t in enumerate(healthy.times) if t - 1.0 > 30.1]
     assert all(healthy.states[k].as_list() == faulty.states[k].as_list() for k in before)

@@ -8,12 +8,13 @@ import numpy as np
 import pytest
 
 from maarco_sim.model import VehicleModel
-from maarco_sim.parameters import SIM_NODE_PARAMETERS
 from maarco_sim.sensors import FIX, NO_FIX, Reading, SensorConfig, SensorSuite
+from maarco_sim.settings import sensor_config
+from maarco_sim.sim_config import SimConfig
 from maarco_sim.simulator import Simulator
 
 G = 9.81
-DEFAULT = SensorConfig.from_parameters(SIM_NODE_PARAMETERS.defaults())
+DEFAULT = sensor_config(SimConfig())
 WHITE_ONLY = dataclasses.replace(DEFAULT, gyro_bias_sigma=0.0, gyro_turn_on_sigma=0.0, accel_bias_sigma=0.0,
                                  accel_turn_on_sigma=0.0)  # fmt: skip
 

@@ -5,7 +5,8 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
+from visualization_msgs.msg import MarkerArray
 
 from maarco_sim.frames import SENSORS, static_transforms
 from maarco_sim.markers import VehicleMarkers
@@ -51,8 +52,9 @@ def test_markers_show_the_fill_the_thrust_and_the_surface_near_it() -> None:
 
 
 def test_markers_built_once_and_updated_are_those_built_afresh() -> None:
-    """The publisher's one VehicleMarkers, stepped from the surface down, serializes to the same
-    bytes as new markers built at each step."""
+    """The publisher's one VehicleMarkers, stepped from the surface down, is field for field the
+    markers built afresh at each step (as serialized and read back: CDR's padding bytes are not
+    written, so the bytes themselves may differ where no field is)."""
     model = VehicleModel()
     sim = Simulator(model, [0.0, 0.0, 1.8, 0.0, 0.0, 0.0], 0)
     kept = VehicleMarkers(sim)
@@ -61,6 +63,6 @@ def test_markers_built_once_and_updated_are_those_built_afresh() -> None:
         for _ in range(50 * (k + 1)):
             sim.advance(20_000_000)
         stamp = (k + 1, 500)
-        assert serialize_message(kept.message(stamp, sim, 2.0)) == serialize_message(
-            VehicleMarkers(sim).message(stamp, sim, 2.0)
-        )
+        kept_bytes = serialize_message(kept.message(stamp, sim, 2.0))
+        fresh_bytes = serialize_message(VehicleMarkers(sim).message(stamp, sim, 2.0))
+        assert deserialize_message(kept_bytes, MarkerArray) == deserialize_message(fresh_bytes, MarkerArray)

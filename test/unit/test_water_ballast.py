@@ -12,6 +12,8 @@ from maarco_sim.model.kinematics import quaternion_from_euler, rotation_from_qua
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.model.water_ballast import PumpSettings, WaterBallastIntegrator, WaterBallastModel
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
+from maarco_sim.settings import realism_settings
+from maarco_sim.sim_config import SimConfig
 from maarco_sim.simulator import Simulator
 
 MODEL = VehicleModel()
@@ -201,8 +203,8 @@ def test_a_current_alone_carries_the_ideal_ballast_vehicle() -> None:
 def test_the_realistic_preset_switches_on_the_water_ballast() -> None:
     realistic = SIM_NODE_PARAMETERS.defaults("realistic")
     assert realistic["water_ballast"] and not SIM_NODE_PARAMETERS.defaults("default")["water_ballast"]
-    assert RealismSettings.from_mapping(realistic).active
-    assert not RealismSettings.from_mapping(SIM_NODE_PARAMETERS.defaults("paper")).active
+    assert realism_settings(SimConfig.from_values(realistic)).active
+    assert not realism_settings(SimConfig.from_values({"preset": "paper"})).active
 
 
 @pytest.mark.parametrize("water", [True, False])

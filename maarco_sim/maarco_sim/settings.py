@@ -1,0 +1,56 @@
+"""What a SimConfig sets up, ROS-free: the drives' dynamics, the real vehicle's effects and the
+sensors, each the library's own settings type built from the config's typed fields."""
+
+from __future__ import annotations
+
+from maarco_sim.frames import SENSORS as MOUNTED
+from maarco_sim.model import ActuatorDynamics
+from maarco_sim.model.current import CurrentSettings
+from maarco_sim.model.realism import RealismSettings
+from maarco_sim.model.screw_drives import ScrewSettings
+from maarco_sim.model.sea_floor import SeaFloorSettings
+from maarco_sim.model.water_ballast import PumpSettings, SurfaceSettings
+from maarco_sim.sensors import STREAMS, SensorConfig
+from maarco_sim.sim_config import SimConfig
+
+
+def _xyz(values: tuple[float, ...]) -> tuple[float, float, float]:
+    return (values[0], values[1], values[2])
+
+
+def actuator_dynamics(config: SimConfig) -> ActuatorDynamics:
+    """The drives' lags and rate limits of a config (all 0: the paper's ideal drives)."""
+    return ActuatorDynamics(config.thrust_time_constant, config.ballast_time_constant, config.thrust_rate_limit,
+                            config.ballast_rate_limit)  # fmt: skip
+
+
+def realism_settings(config: SimConfig) -> RealismSettings:
+    """The real vehicle's effects a config switches on (docs/realism.md); none in default and paper."""
+    c = config
+    return RealismSettings(
+        water_ballast=c.water_ballast,
+        pumps=PumpSettings(c.fill_time_constant, c.pump_flow_max),
+        initial_fill=(c.initial_fill[0], c.initial_fill[1]),
+        surface=SurfaceSettings(c.surface_z, c.hydrostatic_slices) if c.surface else None,
+        current=CurrentSettings(_xyz(c.current_mean), _xyz(c.current_sigma), c.current_time_constant, c.current_seed),
+        screws=ScrewSettings(c.screw_n_max, c.screw_motor_time_constant, c.screw_lead, c.screw_efficiency)
+        if c.screw_drives else None,
+        floor=SeaFloorSettings(c.surface_z - c.sea_floor_depth, c.floor_stiffness, c.floor_damping)
+        if c.sea_floor_depth > 0 else None,
+    )  # fmt: skip
+
+
+def sensor_config(config: SimConfig) -> SensorConfig:
+    """The sensors' rates, mounts and noise figures of a config (docs/integration.md, Sensors)."""
+    c = config
+    return SensorConfig(
+        rates={sensor: getattr(c, f"{sensor}_rate") for sensor in STREAMS},
+        mounts={sensor: getattr(c, f"{sensor}_mount") for sensor in MOUNTED},
+        noise=c.sensor_noise, seed=c.sensor_seed, atmospheric_pressure=c.atmospheric_pressure,
+        orientation_sigma=c.orientation_sigma, gyro_noise_density=c.gyro_noise_density,
+        gyro_bias_sigma=c.gyro_bias_sigma, gyro_bias_tau=c.gyro_bias_tau, gyro_turn_on_sigma=c.gyro_turn_on_sigma,
+        accel_noise_density=c.accel_noise_density, accel_bias_sigma=c.accel_bias_sigma,
+        accel_bias_tau=c.accel_bias_tau, accel_turn_on_sigma=c.accel_turn_on_sigma, pressure_sigma=c.pressure_sigma,
+        dvl_sigma=c.dvl_sigma, gps_sigma=c.gps_sigma, surface_z=c.surface_z,
+        gps_datum=(c.gps_datum_latitude, c.gps_datum_longitude),
+    )  # fmt: skip
