@@ -43,10 +43,10 @@ class CliError(Exception):
 def _run(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts.bag_reader import read_run
     from maarco_bringup_scripts.figure_worker import FigureWorker
-    from maarco_bringup_scripts.orchestrator import START_TIME, TwinConfig, logs_dir, run, sim_parameters, surface_z
+    from maarco_bringup_scripts.orchestrator import START_TIME, TwinConfig, logs_dir, run, sim_config, surface_z
     from maarco_bringup_scripts.processes import RunError
     from maarco_bringup_scripts.summary import format_summary, format_timing
-    from maarco_sim.model import ParameterError, VehicleModel, VehicleParams
+    from maarco_sim.model import ParameterError, VehicleModel
     from maarco_twin.scoring import score
 
     if args.scenario is None and args.inputs is None:
@@ -74,8 +74,8 @@ def _run(args: argparse.Namespace) -> int:
     config = TwinConfig(bag, scenario, args.storage, args.mode, args.preset, args.params, args.verbose)
     try:
         _warn_about_params(config, "run")
-        sim = sim_parameters(config)
-        limits = VehicleModel(VehicleParams.from_mapping(sim)).coeff
+        sim = sim_config(config)
+        limits = VehicleModel(sim.vehicle).coeff
         surface = surface_z(sim)
     except ParameterError as error:
         raise CliError(str(error)) from None
@@ -383,7 +383,7 @@ def _check_paper_preset(preset: str, command: str) -> None:
 def _identify(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts.bag_reader import BagError
     from maarco_bringup_scripts.identify import dump_summary, format_result, run_identify, summary, write_params
-    from maarco_bringup_scripts.replay import sim_parameters
+    from maarco_bringup_scripts.replay import sim_config
     from maarco_ros.parameter_table import node_values, read_sections
     from maarco_sim.model import ParameterError
     from maarco_twin.identification import IdentificationError, Settings, check_names
@@ -392,7 +392,7 @@ def _identify(args: argparse.Namespace) -> int:
     fit = [name for item in args.fit for name in item.split(",") if name]
     try:
         check_names(fit)
-        base = sim_parameters(args.preset, args.params)
+        base = sim_config(args.preset, args.params)
         settings = Settings(window=args.window, equation_error_only=args.equation_error_only)
         started = time.monotonic()
         result = run_identify(args.bags, fit, base, args.source, args.namespace, settings, args.add_noise,

@@ -22,10 +22,9 @@ from maarco_ros import names
 from maarco_ros.names import absolute
 from maarco_ros.parameter_table import dump_params_file
 from maarco_ros.wire import LAYOUTS, WireError, decode_fields
-from maarco_sim.model import VehicleParams
 from maarco_sim.model.kinematics import euler_from_quaternion, quaternion_from_euler, rotation_from_quaternion
 from maarco_sim.model.params import OVERRIDE_PREFIX, PARAMETER_NAMES
-from maarco_sim.parameters import SIM_NODE_PARAMETERS
+from maarco_sim.sim_config import SimConfig
 from maarco_twin.identification import CHANNELS, Identification, Recording, Settings, identify
 
 SOURCES = ("odom", "sensors")
@@ -131,16 +130,15 @@ def with_noise(recording: Recording, sigmas: dict[str, float], seed: int) -> Rec
     return Recording(recording.name, recording.grid, recording.inputs, channels, recording.gyro_bias)
 
 
-def sensor_noise_sigmas(sim_params: dict[str, Any]) -> dict[str, float]:
-    """Per channel, the sigma of the twin's sensor noise model (the sim_node table's figures): the
-    depth's from the pressure's, the attitude's from the IMU's orientation, the rates' from the
-    gyro's density at the IMU's rate, the velocity's from the DVL's (x, y as the depth's)."""
-    p = sim_params
-    depth = p["pressure_sigma"] / (p["rho"] * p["g"])
-    gyro = p["gyro_noise_density"] * math.sqrt(p["imu_rate"])
-    return {"x": depth, "y": depth, "z": depth, "roll": p["orientation_sigma"], "pitch": p["orientation_sigma"],
-            "yaw": p["orientation_sigma"], "u": p["dvl_sigma"], "v": p["dvl_sigma"], "w": p["dvl_sigma"],
-            "p": gyro, "q": gyro, "r": gyro}  # fmt: skip
+def sensor_noise_sigmas(sim: SimConfig) -> dict[str, float]:
+    """Per channel, the sigma of the twin's sensor noise model (sim_node's figures): the depth's
+    from the pressure's, the attitude's from the IMU's orientation, the rates' from the gyro's
+    density at the IMU's rate, the velocity's from the DVL's (x, y as the depth's)."""
+    depth = sim.pressure_sigma / (sim.vehicle.rho * sim.vehicle.g)
+    gyro = sim.gyro_noise_density * math.sqrt(sim.imu_rate)
+    attitude, velocity = sim.orientation_sigma, sim.dvl_sigma
+    return {"x": depth, "y": depth, "z": depth, "roll": attitude, "pitch": attitude, "yaw": attitude,
+            "u": velocity, "v": velocity, "w": velocity, "p": gyro, "q": gyro, "r": gyro}  # fmt: skip
 
 
 def params_document(result: Identification, user_values: dict[str, Any]) -> dict[str, Any]:
@@ -209,20 +207,19 @@ def format_result(result: Identification, elapsed: float) -> str:
     return "\n".join(lines)
 
 
-def run_identify(bags: list[Path], fit: list[str], base_values: dict[str, Any], source: str, namespace: str,
+def run_identify(bags: list[Path], fit: list[str], base: SimConfig, source: str, namespace: str,
                  settings: Settings, noise_seed: int | None = None, odom_topic: str | None = None,
                  inputs_topic: str | None = None) -> Identification:  # fmt: skip
     """Read the bags (the source's topics; the odometry and the inputs perhaps on topics of their
     own) and identify; BagError / IdentificationError say what is wrong."""
-    sim_params = SIM_NODE_PARAMETERS.resolve({k: v for k, v in base_values.items() if k in SIM_NODE_PARAMETERS})
     read = recording_from_sensors if source == "sensors" else recording_from_odometry
     recordings = []
     for number, bag in enumerate(bags):
         recording = read(bag, namespace, topic_remap(bag, odom_topic, inputs_topic))
         if noise_seed is not None:
-            recording = with_noise(recording, sensor_noise_sigmas(sim_params), noise_seed + number)
+            recording = with_noise(recording, sensor_noise_sigmas(base), noise_seed + number)
         recordings.append(recording)
-    return identify(recordings, fit, VehicleParams.from_mapping(sim_params), settings)
+    return identify(recordings, fit, base.vehicle, settings)
 
 
 def dump_summary(path: Path, data: dict[str, Any]) -> None:

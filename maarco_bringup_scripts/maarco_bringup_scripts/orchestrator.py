@@ -16,7 +16,7 @@ import os
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Literal
@@ -33,6 +33,7 @@ from rosgraph_msgs.msg import Clock
 
 from maarco_bringup_scripts.processes import Children, RunError
 from maarco_bringup_scripts.ros_env import reserved_domain_id, ros_environment, use_in_this_process
+from maarco_control.controller_config import ControllerConfig
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_ros import names, qos
 from maarco_ros.names import NAMESPACE, absolute
@@ -48,10 +49,10 @@ from maarco_ros.ros_time import seconds_to_ns, to_ros_time
 from maarco_ros.runtime import RclpySpinner, StopRequest
 from maarco_sim.conversions import SENSOR_TOPICS
 from maarco_sim.faults import parse_fault_schedule
-from maarco_sim.model import VehicleParams
 from maarco_sim.model.kinematics import quaternion_from_euler
 from maarco_sim.model.params import Preset
 from maarco_sim.parameters import SIM_NODE_PARAMETERS, TimeMode
+from maarco_sim.sim_config import SimConfig
 from maarco_twin.scenarios import PATH_RATE, Scenario
 
 Storage = Literal["mcap", "sqlite3"]
@@ -145,10 +146,9 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
     if config.scenario is not None:  # a run answers its first step with the scenario's reference
         ctrl["wait_for_reference"] = True
     sim, ctrl = (table.typed(values) for table, values in zip(NODE_TABLES, (sim, ctrl), strict=True))
-    for table, values in zip(NODE_TABLES, (sim, ctrl), strict=True):
-        VehicleParams.from_mapping(table.resolve(values))
+    ControllerConfig.from_values(ctrl)  # checked as the nodes will check them
     try:
-        parse_fault_schedule(str(sim.get("fault_schedule", "")))
+        parse_fault_schedule(SimConfig.from_values(sim).fault_schedule)
     except ValueError as error:
         raise ParameterError(str(error)) from None
     # "/**/name" matches the node in any namespace (a bare "name" only matches it at the root).
@@ -156,23 +156,24 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
             f"/**/{CONTROLLER_NODE_PARAMETERS.node}": {"ros__parameters": ctrl}}  # fmt: skip
 
 
-def last_sensor_samples(sim: Mapping[str, Any], duration: float) -> list[str]:
-    """TOPIC=SECONDS of each sensor's last sample in a run of `duration` [s] under sim_node's resolved
-    parameters `sim` (they sample on their own grids, from the start, every period_ns): what the
-    recorder waits for besides the last step."""
+def last_sensor_samples(sim: SimConfig, duration: float) -> list[str]:
+    """TOPIC=SECONDS of each sensor's last sample in a run of `duration` [s] under sim_node's config
+    (they sample on their own grids, from the start, every period_ns): what the recorder waits for
+    besides the last step."""
     start_ns, duration_ns = seconds_to_ns(START_TIME), seconds_to_ns(duration)
     entries = []
     for sensor, (topic, _, _) in SENSOR_TOPICS.items():
-        if sim[f"{sensor}_rate"] > 0:
-            period_ns = round(1e9 / sim[f"{sensor}_rate"])
+        rate = getattr(sim, f"{sensor}_rate")
+        if rate > 0:
+            period_ns = round(1e9 / rate)
             if period_ns <= duration_ns:
                 entries.append(f"{absolute(topic)}={(start_ns + duration_ns // period_ns * period_ns) * 1e-9!r}")
     return entries
 
 
-def published_topics(sim: Mapping[str, Any]) -> list[str]:
+def published_topics(sim: SimConfig) -> list[str]:
     """TOPIC or TOPIC=N for each topic the nodes publish from the start of a run under sim_node's
-    resolved parameters `sim`, with how many publishers: what the recorder matches before the
+    config, with how many publishers: what the recorder matches before the
     simulation starts, so that the bag holds every stream from its first message (a writer matched
     late loses what it sent before)."""
     topics = [
@@ -183,9 +184,9 @@ def published_topics(sim: Mapping[str, Any]) -> list[str]:
         absolute(names.MARKERS),
         f"{names.DIAGNOSTICS}=2",
     ]  # fmt: skip (the simulator's and the controller's)
-    if sim["publish_tf"]:
+    if sim.publish_tf:
         topics.append(names.TF)
-    topics += [absolute(topic) for sensor, (topic, _, _) in SENSOR_TOPICS.items() if sim[f"{sensor}_rate"] > 0]
+    topics += [absolute(topic) for sensor, (topic, _, _) in SENSOR_TOPICS.items() if getattr(sim, f"{sensor}_rate") > 0]
     return topics
 
 
@@ -194,15 +195,14 @@ def logs_dir(bag: Path) -> Path:
     return bag.parent / f"{bag.name}-logs"
 
 
-def sim_parameters(config: TwinConfig) -> dict[str, Any]:
-    """sim_node's resolved parameters for this config (ParameterError if invalid)."""
-    return SIM_NODE_PARAMETERS.resolve(node_parameters(config)[f"/**/{SIM_NODE_PARAMETERS.node}"]["ros__parameters"])
+def sim_config(config: TwinConfig) -> SimConfig:
+    """sim_node's config for this run (ParameterError if invalid)."""
+    return SimConfig.from_values(node_parameters(config)[f"/**/{SIM_NODE_PARAMETERS.node}"]["ros__parameters"])
 
 
-def surface_z(sim: Mapping[str, Any]) -> float | None:
-    """The water surface in odom [m] under sim_node's resolved parameters `sim` when the run
-    models it, else None."""
-    return float(sim["surface_z"]) if sim["surface"] else None
+def surface_z(sim: SimConfig) -> float | None:
+    """The water surface in odom [m] when the run models it, else None."""
+    return sim.surface_z if sim.surface else None
 
 
 def scenario_path(scenario: Scenario) -> PathMsg:
@@ -230,7 +230,7 @@ def _start_nodes(children: Children, config: TwinConfig, params_file: Path, work
     that to about 0.25 s). Returns once the recorder has matched the nodes' publishers;
     `_resume_simulator` then starts sim time."""
     py = sys.executable
-    sim = sim_parameters(config)
+    sim = sim_config(config)
     ros_args = ["--ros-args", "-r", f"__ns:={NAMESPACE}", "--params-file", str(params_file)]
     children.start("controller_node", [py, "-m", "maarco_control.controller_node", *ros_args])
     children.start("sim_node", [py, "-m", "maarco_sim.sim_node", *ros_args])

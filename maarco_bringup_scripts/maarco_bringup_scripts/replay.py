@@ -22,9 +22,10 @@ from maarco_ros.names import absolute
 from maarco_ros.parameter_table import node_values, read_sections
 from maarco_ros.ros_time import seconds_to_ns, to_ros_time
 from maarco_ros.wire import encode_odometry
-from maarco_sim.model import VehicleModel, VehicleParams
+from maarco_sim.model import VehicleModel
 from maarco_sim.model.kinematics import quaternion_from_euler
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
+from maarco_sim.sim_config import SimConfig
 from maarco_twin.replay import DOF_NAMES, Divergence, Replayed, divergence, replay
 from maarco_twin.scoring import RunSeries
 
@@ -40,11 +41,11 @@ class ReplayResult:
     warnings: tuple[str, ...] = ()  # what the paper's model leaves out of this bag
 
 
-def sim_parameters(preset: str, params_file: Path | None) -> dict[str, Any]:
-    """sim_node's resolved parameters for a preset and a params file (its sim_node keys)."""
+def sim_config(preset: str, params_file: Path | None) -> SimConfig:
+    """sim_node's config for a preset and a params file (its sim_node keys)."""
     values = node_values(read_sections(params_file), SIM_NODE_PARAMETERS.node) if params_file is not None else {}
     known = {k: v for k, v in values.items() if k in SIM_NODE_PARAMETERS}
-    return SIM_NODE_PARAMETERS.resolve({**known, "preset": preset})
+    return SimConfig.from_values({**known, "preset": preset})
 
 
 def replay_bag(bag: Path, preset: str, params_file: Path | None, threshold: float,
@@ -53,9 +54,8 @@ def replay_bag(bag: Path, preset: str, params_file: Path | None, threshold: floa
     BagError when it lacks what a replay needs."""
     run = read_run(bag, namespace, topics)
     input_t, inputs, topic = drive_inputs(run, bag, namespace, topics)
-    p = sim_parameters(preset, params_file)
-    model = VehicleModel(VehicleParams.from_mapping(p))
-    replayed = replay(model, run.odom_t, run.eta, run.nu, input_t, inputs, p["integrator_dt"])
+    sim = sim_config(preset, params_file)
+    replayed = replay(VehicleModel(sim.vehicle), run.odom_t, run.eta, run.nu, input_t, inputs, sim.integrator_dt)
     return ReplayResult(run, replayed, divergence(run.odom_t, run.eta, replayed, threshold), topic,
                         real_vehicle_effects(run))  # fmt: skip
 
