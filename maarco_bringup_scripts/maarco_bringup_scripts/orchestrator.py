@@ -318,12 +318,8 @@ def run(config: TwinConfig) -> RunTiming:
         env = ros_environment(domain, work)
         use_in_this_process(env)  # this process's own participant too
         children = Children(env, work, stop, verbose=config.verbose, kept_logs=logs_dir(config.bag))
-        try:
-            with _own_node(domain) as (node, spin):  # joins the graph with the children
-                timing = _drive(config, children, node, spin, params_file, work, launch)
-        finally:
-            children.stop_all()
-            children.keep_logs(logs_dir(config.bag))
+        with children, _own_node(domain) as (node, spin):  # the own node joins the graph with the children
+            timing = _drive(config, children, node, spin, params_file, work, launch)
         if not config.bag.exists():
             raise RunError(f"the recorder wrote no bag: {children.failure('recorder')} "
                            f"(full log: {logs_dir(config.bag) / 'recorder.log'})")  # fmt: skip
@@ -382,10 +378,8 @@ def up(config: TwinConfig) -> float:
         work = Path(tmp)
         params_file = _write_params(config, work)
         kept = logs_dir(config.bag) if config.bag is not None else None
-        children = Children(
-            ros_environment(None), work, stop, verbose=config.verbose, kept_logs=kept
-        )  # ROS logs: the user's
-        try:
+        # ROS's own logs: the user's
+        with Children(ros_environment(None), work, stop, verbose=config.verbose, kept_logs=kept) as children:
             with _own_node(None) as (node, spin):  # joins the graph with the children
                 _start_nodes(children, config, params_file, work)
                 _resume_simulator(node, children, time.monotonic() + STARTUP_TIMEOUT, spin)
@@ -397,7 +391,3 @@ def up(config: TwinConfig) -> float:
                 children.check(stop_is_error=False)
                 time.sleep(0.1)
             return time.monotonic() - serving
-        finally:
-            children.stop_all()
-            if config.bag is not None:
-                children.keep_logs(logs_dir(config.bag))

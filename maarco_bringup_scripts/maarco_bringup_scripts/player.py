@@ -7,8 +7,10 @@ recorded with (a latched reference stays transient-local), paced by the bag time
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 import rclpy
@@ -29,31 +31,37 @@ CLOCK_PERIOD = 0.01  # /clock between messages with --clock [s of wall]
 DISCOVERY_TIMEOUT = 10.0  # --wait-for-subscribers [s]
 
 
-def play(
-    bag: Path,
-    rate: float = 1.0,
-    topics: list[str] | None = None,
-    clock: bool = False,
-    loop: bool = False,
-    start_offset: float = 0.0,
-    wait_for_subscribers: bool = False,
-) -> int:
+@dataclasses.dataclass(frozen=True)
+class PlayOptions:
+    """What `maarco bag play` plays and how."""
+
+    bag: Path
+    rate: float = 1.0  # playback speed factor
+    topics: Sequence[str] | None = None  # only these (a leading slash optional); None: all
+    clock: bool = False  # publish /clock with the bag time
+    loop: bool = False  # play again and again until Ctrl-C
+    start_offset: float = 0.0  # skip the bag's first seconds [s]
+    wait_for_subscribers: bool = False  # before playing, wait (up to DISCOVERY_TIMEOUT) for a subscriber per topic
+
+
+def play(options: PlayOptions) -> int:
     """Play the bag until its end (or forever with loop) or SIGINT, with a progress line on stderr
-    about once a second; returns the exit code. `topics` may be given without their leading slash."""
-    if not rate > 0:
-        raise ValueError(f"--rate must be > 0, got {rate}")
-    reader = open_bag(bag)
+    about once a second; returns the exit code."""
+    if not options.rate > 0:
+        raise ValueError(f"--rate must be > 0, got {options.rate}")
+    reader = open_bag(options.bag)
     try:
-        selected = select_topics(reader, topics)
+        selected = select_topics(reader, list(options.topics) if options.topics else None)
     except BagError:
         reader.close()
         raise
     with StopRequest().catching() as stop:
-        return _play(reader, bag, rate, selected, clock, loop, start_offset, wait_for_subscribers, stop)
+        return _play(reader, dataclasses.replace(options, topics=None if selected is None else sorted(selected)), stop)
 
 
-def _play(reader: Reader, bag: Path, rate: float, topics: set[str] | None, clock: bool, loop: bool,
-          start_offset: float, wait_for_subscribers: bool, stop: StopRequest) -> int:  # fmt: skip
+def _play(reader: Reader, options: PlayOptions, stop: StopRequest) -> int:
+    bag, rate, clock, loop = options.bag, options.rate, options.clock, options.loop
+    topics = None if options.topics is None else set(options.topics)
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     node = Node("maarco_player")
     try:
@@ -73,7 +81,7 @@ def _play(reader: Reader, bag: Path, rate: float, topics: set[str] | None, clock
         clock_pub = node.create_publisher(Clock, "/clock", 10) if clock else None
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        if wait_for_subscribers:
+        if options.wait_for_subscribers:
             deadline = time.monotonic() + DISCOVERY_TIMEOUT
             while (
                 not stop.requested
@@ -81,7 +89,7 @@ def _play(reader: Reader, bag: Path, rate: float, topics: set[str] | None, clock
                 and any(p.get_subscription_count() == 0 for p in publishers.values())
             ):
                 executor.spin_once(timeout_sec=0.02)
-        first = reader.start_time + round(start_offset * 1e9)
+        first = reader.start_time + round(options.start_offset * 1e9)
         progress = Progress(bag, (reader.end_time - first) * 1e-9, rate)
         while not stop.requested:
             wall_start = time.monotonic()

@@ -1,5 +1,9 @@
-"""The twin's child processes: started with the run's environment, watched, and stopped in
-reverse order of start (SIGINT, then SIGTERM, then SIGKILL after a grace period each).
+"""The twin's child processes: started with the run's environment, each in a process group of
+its own, watched, and stopped in reverse order of start (SIGINT, then SIGTERM, then SIGKILL after a
+grace period each, to the whole group; an escalation is said on the console).
+
+    with Children(env, log_dir, stop, kept_logs=folder) as children:   # stopped, logs kept, on exit
+        children.start("sim_node", [...])
 
 Each child's output goes to <log_dir>/<name>.log and, for its WARN, ERROR and FATAL lines (every
 line when verbose), to the console as they happen, prefixed with the child's name as ros2 launch
@@ -9,6 +13,7 @@ does: `[sim_node] [WARN] [...] [maarco.sim_node]: ...`.
 from __future__ import annotations
 
 import contextlib
+import os
 import re
 import shutil
 import signal
@@ -18,6 +23,7 @@ import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
+from types import TracebackType
 from typing import IO
 
 from maarco_ros.runtime import EXIT_WITH_PARENT, StopRequest
@@ -53,7 +59,8 @@ class Children:
         verbose: bool = False,
         kept_logs: Path | None = None,
     ) -> None:
-        """`kept_logs`: where `keep_logs` will copy the logs, named in a failure's message."""
+        """`kept_logs`: where the logs are copied when the block ends (and named in a failure's
+        message)."""
         self.env = env
         self.log_dir = log_dir
         self.kept_logs = kept_logs
@@ -63,11 +70,24 @@ class Children:
         self.processes: dict[str, subprocess.Popen[bytes]] = {}
         self.pumps: list[threading.Thread] = []
 
+    def __enter__(self) -> Children:
+        return self
+
+    def __exit__(self, kind: type[BaseException] | None, error: BaseException | None,
+                 trace: TracebackType | None) -> None:  # fmt: skip
+        """Every child stopped, and the logs copied to `kept_logs` if it was given."""
+        self.stop_all()
+        if self.kept_logs is not None:
+            self.keep_logs(self.kept_logs)
+
     def start(self, name: str, argv: list[str], niceness: int = 0) -> None:
-        """Start a child; a positive niceness lets it yield the CPU to the lockstep pair."""
+        """Start a child, in a process group of its own (the console's Ctrl-C reaches the
+        orchestrator, which stops the children in order); a positive niceness lets it yield the CPU
+        to the lockstep pair."""
         command = ["nice", "-n", str(niceness), *argv] if niceness else argv  # nice execs: same PID
         env = {**self.env, EXIT_WITH_PARENT: "1"}  # a killed orchestrator leaves no orphans
-        process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                   process_group=0)  # fmt: skip
         self.processes[name] = process
         assert process.stdout is not None
         log = (self.log_dir / f"{name}.log").open("wb")
@@ -111,20 +131,31 @@ class Children:
 
     def interrupt(self, name: str) -> None:
         """SIGINT to one child (it stops cleanly; `stop_all` escalates if it has not)."""
-        if self.processes[name].poll() is None:
-            self.processes[name].send_signal(signal.SIGINT)
+        self._signal(self.processes[name], signal.SIGINT)
+
+    @staticmethod
+    def _signal(process: subprocess.Popen[bytes], sig: signal.Signals) -> None:
+        """`sig` to the child's process group, if it still runs."""
+        if process.poll() is None:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(process.pid, sig)
 
     def stop_all(self) -> None:
         """Stop every child: each signal to all of them at once (reverse order of start), the
         next one to those still running after the grace period."""
+        previous = None
         for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
-            running = [p for p in reversed(self.processes.values()) if p.poll() is None]
+            running = {n: p for n, p in reversed(self.processes.items()) if p.poll() is None}
             if not running:
                 break
-            for process in running:
-                process.send_signal(sig)
+            if previous is not None and self.console is not None:
+                self.console(f"[maarco] {', '.join(running)} still running {GRACE:g} s after {previous.name}: "
+                             f"{sig.name}")  # fmt: skip
+            for process in running.values():
+                self._signal(process, sig)
+            previous = sig
             deadline = time.monotonic() + GRACE
-            for process in running:
+            for process in running.values():
                 with contextlib.suppress(subprocess.TimeoutExpired):
                     process.wait(max(0.0, deadline - time.monotonic()))
         for pump in self.pumps:  # the children's last lines are in their logs and on the console

@@ -12,12 +12,13 @@ orchestrator's end of a run: everything of the last step is in the bag).
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import importlib
 import struct
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 import rclpy
@@ -74,37 +75,45 @@ def subscription_qos(latched: bool) -> QoSProfile:
     return qos.LATCHED if latched else qos.RECORD
 
 
+@dataclasses.dataclass(frozen=True)
+class RecordOptions:
+    """What `maarco record` records and when it stops (the orchestrator's options too)."""
+
+    bag: Path
+    topics: Mapping[str, str | None]  # topic -> its type, or None: found from the graph
+    storage: str = "mcap"
+    use_sim_time: bool = False  # stamp with /clock instead of the wall clock
+    latched: frozenset[str] = frozenset()  # subscribed transient-local
+    stamp_from_header: bool = False  # bag time = the message's header.stamp where it has one
+    until_stamp_ns: int | None = None  # stop once every stamped topic (or those of until_topics) reached it
+    until_topics: Mapping[str, int | None] | None = None  # topic -> its own last stamp [ns], or None: the common
+    ready_when_matched: Mapping[str, int] = dataclasses.field(default_factory=dict)  # topic -> publishers
+    ready_file: Path | None = None  # written once those publishers are matched
+    reached_file: Path | None = None  # gets time.monotonic() [s] at which until_stamp_ns was reached
+    warn_unmatched_after: float | None = None  # [wall s]: WARN about a topic with no publisher by then
+
+
 class Recorder(Node):
     """Subscribes each topic as soon as its type is known; writes every message to the bag."""
 
-    def __init__(
-        self,
-        writer: BagWriter,
-        topics: dict[str, str | None],
-        latched: set[str],
-        ready_when_matched: dict[str, int],
-        ready_file: Path | None,
-        stamp_from_header: bool,
-        until_topics: dict[str, int | None] | None = None,
-        *,
-        warn_unmatched_after: float | None = None,
-    ) -> None:
-        """`warn_unmatched_after` [wall s]: WARN once about each topic asked for that has no
-        publisher by then (a misspelt name records nothing); None: never."""
+    def __init__(self, writer: BagWriter, options: RecordOptions) -> None:
+        """With options.warn_unmatched_after, WARN once about each topic asked for that has no
+        publisher by then (a misspelt name records nothing)."""
         super().__init__("maarco_recorder")
-        self.topics = list(topics)
-        self.warn_unmatched_at = None if warn_unmatched_after is None else time.monotonic() + warn_unmatched_after
+        self.topics = list(options.topics)
+        after = options.warn_unmatched_after
+        self.warn_unmatched_at = None if after is None else time.monotonic() + after
         # The topics `reached` waits for (None: every stamped one), each with its own last stamp [ns]
         # or None for the common one.
-        self.until_topics = until_topics
+        self.until_topics = options.until_topics
         self.writer = writer
-        self.stamp_from_header = stamp_from_header
-        self.pending = dict(topics)
-        self.latched = latched
+        self.stamp_from_header = options.stamp_from_header
+        self.pending = dict(options.topics)
+        self.latched = options.latched
         self.subscriptions_by_topic: dict[str, Subscription] = {}
         self.last_stamp_ns: dict[str, int] = {}  # of the stamped, non-latched topics
-        self.ready_when_matched = ready_when_matched
-        self.ready_file = ready_file
+        self.ready_when_matched = options.ready_when_matched
+        self.ready_file = options.ready_file
         self.subscribe_known()
         # On the steady clock: with use_sim_time a ROS timer would wait for /clock.
         self.create_timer(POLL_PERIOD, self.on_poll, clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -178,51 +187,28 @@ class Recorder(Node):
         return all(last >= (own.get(topic) or stamp_ns) for topic, last in self.last_stamp_ns.items())
 
 
-def record(
-    bag: Path,
-    topics: dict[str, str | None],
-    storage: str,
-    use_sim_time: bool,
-    latched: set[str],
-    ready_when_matched: dict[str, int],
-    ready_file: Path | None = None,
-    stamp_from_header: bool = False,
-    until_stamp_ns: int | None = None,
-    reached_file: Path | None = None,
-    until_topics: dict[str, int | None] | None = None,
-    *,
-    warn_unmatched_after: float | None = None,
-) -> int:
-    """Record until SIGINT/SIGTERM (or `until_stamp_ns`, see the module); returns the exit code.
-    The ready file is written once every topic of `ready_when_matched` has that many matched
-    publishers;
-    the reached file gets the time.monotonic() [s] at which `until_stamp_ns` was reached (by every
-    stamped topic, or by those of `until_topics`)."""
+def record(options: RecordOptions) -> int:
+    """Record until SIGINT/SIGTERM (or options.until_stamp_ns, see the module); returns the exit code."""
     with StopRequest().catching() as stop:
         exit_with_parent()
-        return _record(bag, topics, storage, use_sim_time, latched, ready_when_matched, ready_file,
-                       stamp_from_header, until_stamp_ns, reached_file, until_topics, stop,
-                       warn_unmatched_after)  # fmt: skip
+        return _record(options, stop)
 
 
-def _record(bag: Path, topics: dict[str, str | None], storage: str, use_sim_time: bool, latched: set[str],
-            ready_when_matched: dict[str, int], ready_file: Path | None, stamp_from_header: bool,
-            until_stamp_ns: int | None, reached_file: Path | None, until_topics: dict[str, int | None] | None,
-            stop: StopRequest, warn_unmatched_after: float | None) -> int:  # fmt: skip
-    writer = BagWriter(bag, storage)
+def _record(options: RecordOptions, stop: StopRequest) -> int:
+    writer = BagWriter(options.bag, options.storage)
     rclpy.init(
-        args=["--ros-args", "-p", f"use_sim_time:={str(use_sim_time).lower()}"],
+        args=["--ros-args", "-p", f"use_sim_time:={str(options.use_sim_time).lower()}"],
         signal_handler_options=SignalHandlerOptions.NO,
     )
     node = None
+    until_stamp_ns = options.until_stamp_ns
     try:
-        node = Recorder(writer, topics, latched, ready_when_matched, ready_file, stamp_from_header, until_topics,
-                        warn_unmatched_after=warn_unmatched_after)  # fmt: skip
+        node = Recorder(writer, options)
         spinner = make_spinner(node)
         while not stop.requested and not (until_stamp_ns is not None and node.reached(until_stamp_ns)):
             spinner.spin_once(timeout_sec=0.1)
-        if reached_file is not None and not stop.requested:
-            reached_file.write_text(f"{time.monotonic()!r}\n")
+        if options.reached_file is not None and not stop.requested:
+            options.reached_file.write_text(f"{time.monotonic()!r}\n")
         drain_until = time.monotonic() + DRAIN_TIME
         while time.monotonic() < drain_until:
             spinner.spin_once(timeout_sec=0.05)
@@ -233,5 +219,5 @@ def _record(bag: Path, topics: dict[str, str | None], storage: str, use_sim_time
         if rclpy.ok():
             rclpy.shutdown()
     counts = ", ".join(f"{topic} {count}" for topic, count in writer.counts.items())
-    print(f"recorded {sum(writer.counts.values())} messages to {bag}: {counts}", file=sys.stderr)
+    print(f"recorded {sum(writer.counts.values())} messages to {options.bag}: {counts}", file=sys.stderr)
     return 0

@@ -44,7 +44,6 @@ from maarco_ros.runtime import run_node
 from maarco_ros.wire import WireError, decode_drive_command
 from maarco_sim.conversions import SENSOR_TOPICS
 from maarco_sim.faults import DriveFaults as Faults
-from maarco_sim.model import NonFiniteStateError
 from maarco_sim.outputs import SimulatorOutputs
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 from maarco_sim.sim_config import SimConfig
@@ -197,11 +196,9 @@ class SimNode(Node):
 
     def step(self, duration_ns: int) -> None:
         was_timed_out = self.sim.timed_out
-        try:
-            self.sim.advance(duration_ns)
-        except NonFiniteStateError as error:
+        error = self.sim.step(duration_ns)
+        if error is not None:
             self.get_logger().error(f"integration failed, state held: {error}", throttle_duration_sec=1.0)
-            self.sim.time_ns += duration_ns
         if self.sim.timed_out and not was_timed_out:
             self.get_logger().warn("no valid drive command for cmd_timeout: thrust set to zero, ballast held")
         self.outputs.stepped()

@@ -16,6 +16,7 @@ from maarco_sim.model import (
     ActuatorDynamics,
     Actuators,
     Integrator,
+    NonFiniteStateError,
     VehicleModel,
     VehicleState,
     clip_command,
@@ -70,6 +71,7 @@ class Simulator:
         self.saturated = [False, False, False, False]
         self.last_command_ns: int | None = None
         self.rejected_commands = 0
+        self.failed_steps = 0  # steps `step` held because their state was not finite
         self.timed_out = False
         self.observers: list[Observer] = []  # called after every integrator step: the sensors
         self.faults = HEALTHY
@@ -116,6 +118,18 @@ class Simulator:
         self.last_command_ns = self.time_ns
         self.timed_out = False
         return True
+
+    def step(self, duration_ns: int) -> NonFiniteStateError | None:
+        """`advance` as sim_node runs it: a step whose state would not be finite leaves the state as it
+        was while the clock moves on by duration_ns all the same (the node keeps publishing, at its
+        pace); that error is returned, and counted in failed_steps. None: stepped."""
+        try:
+            self.advance(duration_ns)
+        except NonFiniteStateError as error:
+            self.failed_steps += 1
+            self.time_ns += duration_ns
+            return error
+        return None
 
     def advance(self, duration_ns: int) -> None:
         """Integrate for duration_ns with the held command. After cmd_timeout without a valid

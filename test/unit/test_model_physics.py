@@ -186,3 +186,16 @@ def test_actuator_lag_and_rate_limit() -> None:
     assert Actuators(coeff).update([1.0, 2.0, 3.0, 4.0], 0.005) == [1.0, 2.0, 3.0, 4.0]  # ideal by default
     with pytest.raises(ValueError, match="thrust_time_constant"):
         ActuatorDynamics(thrust_time_constant=-1.0)
+
+
+def test_a_step_that_is_not_finite_holds_the_state_and_time_moves_on() -> None:
+    """sim_node's policy, in Simulator.step: the state kept, the clock advanced, the error returned."""
+    from maarco_sim.simulator import Simulator
+
+    sim = Simulator(VehicleModel(), [0.0] * 6, 1_000_000_000, initial_velocity=[1e200, 0, 0, 0, 0, 0])
+    before = sim.state.as_list()
+    error = sim.step(20_000_000)
+    assert isinstance(error, NonFiniteStateError) and sim.failed_steps == 1
+    assert sim.state.as_list() == before and sim.time_ns == 1_020_000_000
+    healthy = Simulator(VehicleModel(), [0.0] * 6, 0)
+    assert healthy.step(20_000_000) is None and healthy.failed_steps == 0 and healthy.time_ns == 20_000_000

@@ -1,0 +1,142 @@
+"""`maarco run`: a scenario through the real nodes (or headless), recorded, scored, with figures."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from maarco_bringup_scripts.cli.common import (
+    EXIT_DIVERGED,
+    EXIT_FAILED,
+    EXIT_USAGE,
+    RUNS_DIR,
+    CliError,
+    Commands,
+    add_twin_arguments,
+    check_run_options,
+    figures_dir,
+    process_age,
+    scenario_argument,
+    warn_about_params,
+)
+from maarco_twin.scenarios import Scenario
+
+
+def register(commands: Commands) -> None:
+    run = commands.add_parser("run", help="run a scenario through the real nodes, recorded to a bag")
+    run.add_argument(
+        "scenario",
+        nargs="?",
+        help="a built-in scenario (maarco scenarios) or a scenario file, "
+        "FILE.yaml; with --inputs, its initial state and environment (default: at rest at the origin)",
+    )
+    run.add_argument(
+        "--inputs",
+        type=Path,
+        metavar="FILE.csv",
+        help="play this drive schedule open loop instead of tracking (time,T_L,T_R,b_L,b_R; docs/identification.md)",
+    )
+    add_twin_arguments(run, "new bag folder (default: runs/<scenario>-<time>)", ("lockstep", "realtime"))
+    run.add_argument("--until", type=float, metavar="SECONDS",
+                     help="end the run after this much of the scenario (its reference unchanged)")  # fmt: skip
+    run.add_argument("--summary", type=Path, metavar="FILE.json", help="also write the summary as JSON here")
+    run.add_argument("--fail-on-diverge", action="store_true",
+                     help=f"exit with code {EXIT_DIVERGED} when the run diverges (for CI)")  # fmt: skip
+    run.add_argument("--no-plots", action="store_true", help="skip the figures")
+    run.add_argument(
+        "--headless",
+        action="store_true",
+        help="model, controller and reference in this process without DDS, as fast as possible",
+    )
+    run.set_defaults(handler=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from maarco_bringup_scripts.bag_reader import read_run
+    from maarco_bringup_scripts.figure_worker import FigureWorker
+    from maarco_bringup_scripts.orchestrator import START_TIME, TwinConfig, logs_dir, run, sim_config, surface_z
+    from maarco_bringup_scripts.processes import RunError
+    from maarco_bringup_scripts.summary import format_summary, format_timing
+    from maarco_sim.model import ParameterError, VehicleModel
+    from maarco_twin.scoring import score
+
+    if args.scenario is None and args.inputs is None:
+        raise CliError("give a scenario (maarco scenarios), a scenario file FILE.yaml, or --inputs FILE.csv")
+    if args.scenario is not None:
+        scenario = scenario_argument(args.scenario)
+    else:
+        scenario = Scenario(args.inputs.stem, f"{args.inputs.name} played open loop from rest at the origin", ())
+    if args.inputs is not None:
+        from maarco_control.input_schedule import InputScheduleError, read_csv
+
+        try:
+            scenario = scenario.with_inputs(read_csv(args.inputs))
+        except InputScheduleError as error:
+            raise CliError(str(error)) from None
+    if args.until is not None:
+        try:
+            scenario = scenario.cut(args.until)
+        except ValueError as error:
+            raise CliError(f"--until: {error}") from None
+    args.preset = args.preset or scenario.preset or "default"
+    args.bag = args.bag or RUNS_DIR / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
+    check_run_options(args)
+    bag = args.bag
+    config = TwinConfig(bag, scenario, args.storage, args.mode, args.preset, args.params, args.verbose)
+    try:
+        warn_about_params(config, "run")
+        sim = sim_config(config)
+        limits = VehicleModel(sim.vehicle).coeff
+        surface = surface_z(sim)
+    except ParameterError as error:
+        raise CliError(str(error)) from None
+    try:
+        if args.headless:  # (imports scipy: only here)
+            from maarco_bringup_scripts.headless import run_headless
+
+            timing = run_headless(config)
+        else:
+            timing = run(config)
+    except KeyboardInterrupt:  # headless (through the nodes, Ctrl-C ends the run as a RunError)
+        kept = f"the bag {bag} keeps what was recorded" if bag.exists() else "no bag was written"
+        print(f"maarco run: interrupted (Ctrl-C); {kept}", file=sys.stderr)
+        return EXIT_USAGE
+    except (RunError, ParameterError) as error:
+        if isinstance(error, ParameterError):
+            raise CliError(str(error)) from None
+        kept = f"the bag {bag} keeps what was recorded" if bag.exists() else "no bag was written"
+        print(f"maarco run: error: {error}; {kept}", file=sys.stderr)
+        return EXIT_FAILED
+    # The figures in a child started only now (its memory never beside the nodes'), importing
+    # matplotlib while this process scores the run.
+    figures = None if args.no_plots else FigureWorker()
+    if figures is not None:
+        figures.request(bag, figures_dir(bag), (limits.thrust_max, limits.ballast_max), surface)
+    summary = score(read_run(bag), scenario, START_TIME)
+    summary.update(
+        mode="headless" if args.headless else args.mode,
+        storage=args.storage,
+        bag=str(bag),
+        logs=None if args.headless else str(logs_dir(bag)),
+        startup_s=timing.startup_s,
+        loop_s=timing.loop_s,
+        real_time_factor=summary["sim_time_s"] / max(timing.loop_s, 1e-9),
+    )
+    print(format_summary(summary))
+    print(format_timing(timing.startup_s, timing.loop_s, summary["real_time_factor"]), flush=True)
+    if figures is not None:
+        try:
+            print(f"  figures          {figures.result()[0].parent}")
+        except RuntimeError as error:
+            print(f"maarco run: warning: no figures: {error}", file=sys.stderr)
+    summary["total_s"] = process_age()
+    print(f"  total            {summary['total_s']:.2f} s (this command, from its start to here)")
+    if args.summary is not None:
+        args.summary.write_text(json.dumps(summary, indent=2) + "\n")
+    if args.fail_on_diverge and summary["diverged"]:
+        print(f"maarco run: the run diverged (exit code {EXIT_DIVERGED}, --fail-on-diverge)", file=sys.stderr)
+        return EXIT_DIVERGED
+    return 0
