@@ -148,8 +148,10 @@ def stop(process: subprocess.Popen[str]) -> str:
 
 
 def scalar_plants(models: list[VehicleModel], realism: list[RealismSettings]) -> list[WaterBallastIntegrator]:
-    return [WaterBallastIntegrator(WaterBallastModel(m, r.pumps, r.water_ballast, r.surface, r.screws), 0.005)
-            for m, r in zip(models, realism, strict=True)]  # fmt: skip
+    return [
+        WaterBallastIntegrator(WaterBallastModel(m, r.pumps, r.water_ballast, r.surface, r.screws), 0.005)
+        for m, r in zip(models, realism, strict=True)
+    ]
 
 
 def world_up(state: np.ndarray) -> tuple[float, float, float]:
@@ -157,12 +159,20 @@ def world_up(state: np.ndarray) -> tuple[float, float, float]:
     return (2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y))
 
 
-ACTUATOR_LAGS = {"thrust_time_constant": 0.2, "ballast_time_constant": 0.5, "thrust_rate_limit": 5.0,
-                 "ballast_rate_limit": 1.0}  # fmt: skip
+ACTUATOR_LAGS = {
+    "thrust_time_constant": 0.2,
+    "ballast_time_constant": 0.5,
+    "thrust_rate_limit": 5.0,
+    "ballast_rate_limit": 1.0,
+}
 
 
-def batch_vehicle(plant: VehicleParams | None = None, controller: VehicleParams | None = None,
-                  sim: dict[str, Any] | None = None, ctrl: dict[str, Any] | None = None) -> VehicleConfig:  # fmt: skip
+def batch_vehicle(
+    plant: VehicleParams | None = None,
+    controller: VehicleParams | None = None,
+    sim: dict[str, Any] | None = None,
+    ctrl: dict[str, Any] | None = None,
+) -> VehicleConfig:
     """A batch vehicle: the plant's parameters (default the default vehicle), the controller's model
     (default the plant's) and any other sim_node and controller_node values."""
     from maarco_twin.batch import VehicleConfig  # (Numba: imported where a batch is made)

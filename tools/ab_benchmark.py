@@ -50,14 +50,20 @@ class Side:
 
     def env(self) -> dict[str, str]:
         venv = self.root / ".venv"
-        return {**os.environ, "AMENT_PREFIX_PATH": str(venv), "PATH": f"{venv / 'bin'}:{os.environ['PATH']}",
-                "VIRTUAL_ENV": str(venv), "PYTHONUNBUFFERED": "1"}  # fmt: skip
+        return {
+            **os.environ,
+            "AMENT_PREFIX_PATH": str(venv),
+            "PATH": f"{venv / 'bin'}:{os.environ['PATH']}",
+            "VIRTUAL_ENV": str(venv),
+            "PYTHONUNBUFFERED": "1",
+        }
 
 
 def base_checkout(commit: str) -> Side:
     """The base commit in build/ab/<commit> with its own set-up (reused when it is there)."""
-    sha = subprocess.run(["git", "rev-parse", "--short=10", commit], cwd=REPO, capture_output=True, text=True,
-                         check=True).stdout.strip()  # fmt: skip
+    sha = subprocess.run(
+        ["git", "rev-parse", "--short=10", commit], cwd=REPO, capture_output=True, text=True, check=True
+    ).stdout.strip()
     root = REPO / "build" / "ab" / sha
     if not (root / ".git").exists():
         subprocess.run(["git", "worktree", "add", "--detach", "--force", str(root), sha], cwd=REPO, check=True)
@@ -83,8 +89,7 @@ def _peak_memory_mb(side: Side, args: list[str], work: Path) -> float:
     """The largest sum of the resident sets [MB] of `maarco run ARGS`'s process tree, sampled."""
     tag = f"{len(list(work.iterdir()))}"
     command = [side.maarco, "run", *args, "--bag", str(work / f"mem-{tag}")]
-    process = subprocess.Popen(command, cwd=work, env=side.env(), stdout=subprocess.DEVNULL,
-                               stderr=subprocess.DEVNULL)  # fmt: skip
+    process = subprocess.Popen(command, cwd=work, env=side.env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     peak = 0
     while process.poll() is None:
         peak = max(peak, sum(_rss(pid) for pid in _tree(process.pid)))
@@ -161,8 +166,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     base, head = base_checkout(args.base), Side("head", REPO)
     subprocess.run(["bash", "tools/setup.sh"], cwd=REPO, check=True)
-    print(f"{time.strftime('%Y-%m-%d %H:%M')}: {head.name} ({_describe(REPO)}) against {base.name}, "
-          f"medians of {args.pairs} interleaved pairs")  # fmt: skip
+    print(
+        f"{time.strftime('%Y-%m-%d %H:%M')}: {head.name} ({_describe(REPO)}) against {base.name}, "
+        f"medians of {args.pairs} interleaved pairs"
+    )
     print(f"{'figure':<40}{'base':>10}{'head':>10}{'head/base':>11}")
     with tempfile.TemporaryDirectory(prefix="maarco-ab-") as tmp:
         work = Path(tmp)
@@ -177,8 +184,9 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _describe(root: Path) -> str:
-    done = subprocess.run(["git", "describe", "--always", "--dirty"], cwd=root, capture_output=True, text=True,
-                          check=False)  # fmt: skip
+    done = subprocess.run(
+        ["git", "describe", "--always", "--dirty"], cwd=root, capture_output=True, text=True, check=False
+    )
     return done.stdout.strip()
 
 

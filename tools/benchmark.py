@@ -165,8 +165,12 @@ def realistic(repeats: int) -> None:
     """The real vehicle's model headless against the paper's in the same run (docs/realism.md)."""
     print(f"headless, the real vehicle's model against the paper's (best and median of {repeats} runs)")
     with tempfile.TemporaryDirectory(prefix="maarco-bench-") as tmp:
-        rows = (("sink-yaw-surge", "default"), ("drive-fault", "default"), ("sink-yaw-surge", "realistic"),
-                ("dive-and-surface", "realistic"))  # fmt: skip
+        rows = (
+            ("sink-yaw-surge", "default"),
+            ("drive-fault", "default"),
+            ("sink-yaw-surge", "realistic"),
+            ("dive-and-surface", "realistic"),
+        )
         for name, preset in rows:
             scenario = get_scenario(name)
             config = TwinConfig(Path(tmp) / f"{name}-{preset}", scenario, preset=preset)  # type: ignore[arg-type]
@@ -175,8 +179,15 @@ def realistic(repeats: int) -> None:
                   f"{scenario.duration / statistics.median(walls):>7.1f}x median")  # fmt: skip
 
 
-IDENTIFIED = {"X_uu": -3.35, "Z_ww": -37.5, "K_pp": -1.0, "N_rr": -0.03, "X_udot": -1.1, "Z_wdot": -4.3,
-              "K_pdot": -0.26}  # fmt: skip
+IDENTIFIED = {
+    "X_uu": -3.35,
+    "Z_ww": -37.5,
+    "K_pp": -1.0,
+    "N_rr": -0.03,
+    "X_udot": -1.1,
+    "Z_wdot": -4.3,
+    "K_pdot": -0.26,
+}
 
 
 def twin_loop() -> None:
@@ -208,8 +219,9 @@ def twin_loop() -> None:
             started = time.perf_counter()
             result = identify([read(bag)], names, VehicleParams())
             elapsed = time.perf_counter() - started
-            errors = [abs(result.estimates[n] / t - 1.0) for n, t in zip(names, parameter_values(truth, names),
-                                                                           strict=True)]  # fmt: skip
+            errors = [
+                abs(result.estimates[n] / t - 1.0) for n, t in zip(names, parameter_values(truth, names), strict=True)
+            ]
             print(
                 f"identify 8 coefficients from a 60 s excite bag ({source}): {elapsed:.1f} s, "
                 f"{result.evaluations} residual evaluations, largest error {100 * max(errors):.2g} %"

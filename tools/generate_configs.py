@@ -16,27 +16,43 @@ from maarco_sim.parameters import SIM_NODE_PARAMETERS
 
 REPO = Path(__file__).resolve().parents[1]
 VEHICLE = NestedGroup(
-    "vehicle", "VehicleParams", VEHICLE_PARAMETERS, "from maarco_sim.model.params import VehicleParams",
+    "vehicle",
+    "VehicleParams",
+    VEHICLE_PARAMETERS,
+    "from maarco_sim.model.params import VehicleParams",
     "The vehicle: geometry, masses, coefficients and their overrides (VEHICLE_PARAMETERS).",
-)  # fmt: skip
+)
 CONFIGS = {
     REPO / "maarco_sim/maarco_sim/sim_config.py": config_source(
-        SIM_NODE_PARAMETERS, "SimConfig", "from maarco_sim.parameters import SIM_NODE_PARAMETERS",
-        "SIM_NODE_PARAMETERS", VEHICLE, "sim_node's parameters as one frozen, typed value: `SimConfig.from_values`.",
+        SIM_NODE_PARAMETERS,
+        "SimConfig",
+        "from maarco_sim.parameters import SIM_NODE_PARAMETERS",
+        "SIM_NODE_PARAMETERS",
+        VEHICLE,
+        "sim_node's parameters as one frozen, typed value: `SimConfig.from_values`.",
     ),
     REPO / "maarco_control/maarco_control/controller_config.py": config_source(
-        CONTROLLER_NODE_PARAMETERS, "ControllerConfig",
-        "from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS", "CONTROLLER_NODE_PARAMETERS", VEHICLE,
+        CONTROLLER_NODE_PARAMETERS,
+        "ControllerConfig",
+        "from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS",
+        "CONTROLLER_NODE_PARAMETERS",
+        VEHICLE,
         "controller_node's parameters as one frozen, typed value: `ControllerConfig.from_values`.",
     ),
-}  # fmt: skip
+}
 
 
 def formatted(path: Path, source: str) -> str:
     """The source as ruff writes it (the repository's style: imports sorted, then formatted)."""
     for command in (["check", "--fix", "--select", "I", "--quiet"], ["format"]):
-        source = subprocess.run([sys.executable, "-m", "ruff", *command, "--stdin-filename", str(path), "-"],
-                                input=source, capture_output=True, text=True, check=True, cwd=REPO).stdout  # fmt: skip
+        source = subprocess.run(
+            [sys.executable, "-m", "ruff", *command, "--stdin-filename", str(path), "-"],
+            input=source,
+            capture_output=True,
+            text=True,
+            check=True,
+            cwd=REPO,
+        ).stdout
     return source
 
 

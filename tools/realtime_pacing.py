@@ -49,10 +49,14 @@ def pacing(surface: bool, seconds: float = 15.0) -> Pacing:
             lines += ["    publish_tf: false", *(f"    {sensor}_rate: 0.0" for sensor in SENSOR_TOPICS)]
         params.write_text("\n".join(lines) + "\n")
         children = [
-            subprocess.Popen([sys.executable, "-m", module, "--ros-args", "-r", "__ns:=/maarco", "--params-file",
-                              str(params)], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            subprocess.Popen(
+                [sys.executable, "-m", module, "--ros-args", "-r", "__ns:=/maarco", "--params-file", str(params)],
+                env=env,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+            )
             for module in ("maarco_control.controller_node", "maarco_sim.sim_node")
-        ]  # fmt: skip
+        ]
         try:
             with benchmark_node("pacing", domain) as (node, executor):
                 arrivals: list[tuple[float, float]] = []  # (wall [s], stamp [s])

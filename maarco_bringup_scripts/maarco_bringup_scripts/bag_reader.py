@@ -89,8 +89,10 @@ def read_run(path: Path, namespace: str = NAMESPACE, topics: dict[str, str] | No
     """The series of a run's bag (BagError when missing, truncated or without odometry). The
     per-step messages are decoded with the twin's codec (`maarco_ros.wire`), the rest not at all.
     The topics are `namespace`'s, except those `topics` maps elsewhere (names.ODOM -> /x/odom)."""
-    wanted = {absolute(name, namespace): name for name in (names.ODOM, names.DRIVE_STATE, names.DRIVE_CMD,
-                                                           names.TRACKING, names.WATER_CURRENT)}  # fmt: skip
+    wanted = {
+        absolute(name, namespace): name
+        for name in (names.ODOM, names.DRIVE_STATE, names.DRIVE_CMD, names.TRACKING, names.WATER_CURRENT)
+    }
     for name, topic in (topics or {}).items():
         wanted = {t: n for t, n in wanted.items() if n != name} | {topic: name}
     rows: dict[str, list[tuple[float, list[float]]]] = {name: [] for name in wanted.values()}
@@ -120,16 +122,37 @@ def read_run(path: Path, namespace: str = NAMESPACE, topics: dict[str, str] | No
     drive_t, drive = series(names.DRIVE_STATE, 20)
     tracking_t, tracking = series(names.TRACKING, 23)
     current_t, current = series(names.WATER_CURRENT, 3)
-    return RunSeries(odom_t, odom[:, :6], odom[:, 6:], drive_t, drive[:, :4], drive[:, 4:8].astype(bool),
-                     command_t, commands, tracking_t, tracking[:, :6], tracking[:, 6:12], tracking[:, 12:18],
-                     tracking[:, 18:22].astype(bool), counts, drive[:, 8:10], drive[:, 10:12],
-                     current_t if len(current_t) else None, current if len(current_t) else None,
-                     tracking[:, 22].astype(int), drive[:, 12:20])  # fmt: skip
+    return RunSeries(
+        odom_t,
+        odom[:, :6],
+        odom[:, 6:],
+        drive_t,
+        drive[:, :4],
+        drive[:, 4:8].astype(bool),
+        command_t,
+        commands,
+        tracking_t,
+        tracking[:, :6],
+        tracking[:, 6:12],
+        tracking[:, 12:18],
+        tracking[:, 18:22].astype(bool),
+        counts,
+        drive[:, 8:10],
+        drive[:, 10:12],
+        current_t if len(current_t) else None,
+        current if len(current_t) else None,
+        tracking[:, 22].astype(int),
+        drive[:, 12:20],
+    )
 
 
 def _odometry_row(f: dict[str, Any]) -> list[float]:
-    q = [f["pose.pose.orientation.w"], f["pose.pose.orientation.x"], f["pose.pose.orientation.y"],
-         f["pose.pose.orientation.z"]]  # fmt: skip
+    q = [
+        f["pose.pose.orientation.w"],
+        f["pose.pose.orientation.x"],
+        f["pose.pose.orientation.y"],
+        f["pose.pose.orientation.z"],
+    ]
     twist = [f[f"twist.twist.{part}.{a}"] for part in ("linear", "angular") for a in "xyz"]
     return [*(f[f"pose.pose.position.{a}"] for a in "xyz"), *euler_from_quaternion(q), *twist]
 
@@ -159,8 +182,9 @@ _ROW: dict[str, Callable[[dict[str, Any]], list[float]]] = {
 }
 
 
-def drive_inputs(run: RunSeries, path: Path, namespace: str = NAMESPACE,
-                 topics: dict[str, str] | None = None) -> tuple[np.ndarray, np.ndarray, str]:  # fmt: skip
+def drive_inputs(
+    run: RunSeries, path: Path, namespace: str = NAMESPACE, topics: dict[str, str] | None = None
+) -> tuple[np.ndarray, np.ndarray, str]:
     """(stamps [s], inputs N x 4 [N], topic) of a run: the drives' applied inputs (DriveState),
     else the commands (DriveCommand); BagError naming both topics when the bag has neither."""
     topics = topics or {}

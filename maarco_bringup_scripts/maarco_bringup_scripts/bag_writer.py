@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import Literal
 
 from rosbags.interfaces import (
     Connection,
@@ -30,6 +31,7 @@ from maarco_bringup_scripts.typestore import typestore
 STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
 _ZERO = QosTime(sec=0, nsec=0)
 FLUSH_INTERVAL = 1.0  # wall seconds of messages a killed recorder can lose at most [s]
+BAG_VERSION: Literal[9] = 9  # rosbag2's metadata.yaml version that Jazzy's `ros2 bag` writes and reads
 
 
 class BagExistsError(FileExistsError):
@@ -61,7 +63,7 @@ class BagWriter:
             raise BagExistsError(f"{path} exists already; not overwriting it")
         path.parent.mkdir(parents=True, exist_ok=True)
         self.path = path
-        self.writer = Writer(path, version=9, storage_plugin=STORAGES[storage])
+        self.writer = Writer(path, version=BAG_VERSION, storage_plugin=STORAGES[storage])
         self.writer.open()
         self.connections: dict[str, Connection] = {}
         self.counts: dict[str, int] = {}

@@ -84,8 +84,9 @@ def run_headless(config: TwinConfig) -> RunTiming:
                 writer.write(names.DIAGNOSTICS, t, serialize_message(array))
 
         started = time.monotonic()
-        run_closed_loop(config.scenario, sim_config, controller_config, tracker=tracker, on_step=record_step,
-                        reference=reference)  # fmt: skip
+        run_closed_loop(
+            config.scenario, sim_config, controller_config, tracker=tracker, on_step=record_step, reference=reference
+        )
         return RunTiming(startup_s=started - launch, loop_s=time.monotonic() - started)
     finally:
         writer.close()

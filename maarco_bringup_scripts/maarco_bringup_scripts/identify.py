@@ -31,8 +31,9 @@ SOURCES = ("odom", "sensors")
 SENSOR_STREAMS = {"imu": names.IMU, "depth": names.DEPTH, "dvl": names.DVL}
 
 
-def recording_from_odometry(bag: Path, namespace: str = names.NAMESPACE,
-                            topics: dict[str, str] | None = None) -> Recording:  # fmt: skip
+def recording_from_odometry(
+    bag: Path, namespace: str = names.NAMESPACE, topics: dict[str, str] | None = None
+) -> Recording:
     """The bag's odometry (ground truth in the twin's bags) and applied inputs (topics as in read_run)."""
     run = read_run(bag, namespace, topics)
     input_t, inputs, _ = drive_inputs(run, bag, namespace, topics)
@@ -60,10 +61,17 @@ def _messages(bag: Path, topics: dict[str, str]) -> dict[str, list[dict[str, Any
 
 
 def _transforms(message: Any) -> list[dict[str, Any]]:
-    return [{"parent": t.header.frame_id, "child": t.child_frame_id,
-             "translation": np.array([t.transform.translation.x, t.transform.translation.y, t.transform.translation.z]),
-             "rotation": np.array([t.transform.rotation.w, t.transform.rotation.x, t.transform.rotation.y,
-                                   t.transform.rotation.z])} for t in message.transforms]  # fmt: skip
+    return [
+        {
+            "parent": t.header.frame_id,
+            "child": t.child_frame_id,
+            "translation": np.array([t.transform.translation.x, t.transform.translation.y, t.transform.translation.z]),
+            "rotation": np.array(
+                [t.transform.rotation.w, t.transform.rotation.x, t.transform.rotation.y, t.transform.rotation.z]
+            ),
+        }
+        for t in message.transforms
+    ]
 
 
 def _mount(transforms: list[dict[str, Any]], frame: str) -> tuple[np.ndarray, np.ndarray]:
@@ -78,8 +86,9 @@ def _stamp(fields: dict[str, Any]) -> float:
     return float(fields["header.stamp.sec"] + fields["header.stamp.nanosec"] * 1e-9)
 
 
-def recording_from_sensors(bag: Path, namespace: str = names.NAMESPACE,
-                           topics: dict[str, str] | None = None) -> Recording:  # fmt: skip
+def recording_from_sensors(
+    bag: Path, namespace: str = names.NAMESPACE, topics: dict[str, str] | None = None
+) -> Recording:
     """The bag's IMU, depth and DVL, moved to base_link, and its applied inputs (topics as in
     read_run: the sensors' under `namespace`, or `topics` maps them by their sensor names imu,
     depth, dvl)."""
@@ -95,15 +104,25 @@ def recording_from_sensors(bag: Path, namespace: str = names.NAMESPACE,
     imu_t = np.array([_stamp(f) for f in messages["imu"]])
     imu_q = [[f["orientation.w"], f["orientation.x"], f["orientation.y"], f["orientation.z"]] for f in messages["imu"]]
     # base_link's attitude: R_world_body = R_world_imu R_body_imu^T; the rates in body axes: R_body_imu w.
-    attitudes = np.array([euler_from_quaternion(_matrix_quaternion(np.array(rotation_from_quaternion(q)) @
-                                                                   imu_rotation.T)) for q in imu_q])  # fmt: skip
-    rates = np.array([[f["angular_velocity.x"], f["angular_velocity.y"], f["angular_velocity.z"]]
-                      for f in messages["imu"]]) @ imu_rotation.T  # fmt: skip
+    attitudes = np.array(
+        [
+            euler_from_quaternion(_matrix_quaternion(np.array(rotation_from_quaternion(q)) @ imu_rotation.T))
+            for q in imu_q
+        ]
+    )
+    rates = (
+        np.array([[f["angular_velocity.x"], f["angular_velocity.y"], f["angular_velocity.z"]] for f in messages["imu"]])
+        @ imu_rotation.T
+    )
     depth_t = np.array([_stamp(f) for f in messages["depth"]])
     depth_z = np.array([f["pose.pose.position.z"] for f in messages["depth"]])
     dvl_t = np.array([_stamp(f) for f in messages["dvl"]])
-    dvl_v = np.array([[f["twist.twist.linear.x"], f["twist.twist.linear.y"], f["twist.twist.linear.z"]]
-                      for f in messages["dvl"]]) @ dvl_rotation.T  # fmt: skip
+    dvl_v = (
+        np.array(
+            [[f["twist.twist.linear.x"], f["twist.twist.linear.y"], f["twist.twist.linear.z"]] for f in messages["dvl"]]
+        )
+        @ dvl_rotation.T
+    )
     omega = np.column_stack([np.interp(dvl_t, imu_t, rates[:, i]) for i in range(3)])
     body_v = dvl_v - np.cross(omega, dvl_offset)  # the mount's velocity, moved to the origin
     channels = {"z": (depth_t, depth_z)}
@@ -137,8 +156,20 @@ def sensor_noise_sigmas(sim: SimConfig) -> dict[str, float]:
     depth = sim.pressure_sigma / (sim.vehicle.rho * sim.vehicle.g)
     gyro = sim.gyro_noise_density * math.sqrt(sim.imu_rate)
     attitude, velocity = sim.orientation_sigma, sim.dvl_sigma
-    return {"x": depth, "y": depth, "z": depth, "roll": attitude, "pitch": attitude, "yaw": attitude,
-            "u": velocity, "v": velocity, "w": velocity, "p": gyro, "q": gyro, "r": gyro}  # fmt: skip
+    return {
+        "x": depth,
+        "y": depth,
+        "z": depth,
+        "roll": attitude,
+        "pitch": attitude,
+        "yaw": attitude,
+        "u": velocity,
+        "v": velocity,
+        "w": velocity,
+        "p": gyro,
+        "q": gyro,
+        "r": gyro,
+    }
 
 
 def params_document(result: Identification, user_values: dict[str, Any]) -> dict[str, Any]:
@@ -155,8 +186,9 @@ def params_document(result: Identification, user_values: dict[str, Any]) -> dict
             values[key] = list(fitted[key])
         else:
             values[OVERRIDE_PREFIX + name] = fitted[OVERRIDE_PREFIX + name]
-    nested: dict[str, Any] = {k: list(v) if isinstance(v, tuple) else v for k, v in values.items()
-                              if not k.startswith(OVERRIDE_PREFIX)}  # fmt: skip
+    nested: dict[str, Any] = {
+        k: list(v) if isinstance(v, tuple) else v for k, v in values.items() if not k.startswith(OVERRIDE_PREFIX)
+    }
     overrides = {k.removeprefix(OVERRIDE_PREFIX): v for k, v in values.items() if k.startswith(OVERRIDE_PREFIX)}
     if overrides:
         nested["coefficients"] = overrides
@@ -164,8 +196,10 @@ def params_document(result: Identification, user_values: dict[str, Any]) -> dict
 
 
 def write_params(path: Path, result: Identification, user_values: dict[str, Any], sources: list[str]) -> None:
-    header = [f"# maarco identify: {', '.join(result.names)} from {', '.join(sources)}",
-              "# estimate +- one standard error:"]  # fmt: skip
+    header = [
+        f"# maarco identify: {', '.join(result.names)} from {', '.join(sources)}",
+        "# estimate +- one standard error:",
+    ]
     header += [f"#   {n:<12} {result.estimates[n]: .6g} +- {result.std_errors[n]:.2g}" for n in result.names]
     header += [f"# WARNING: {w}" for w in result.warnings]
     path.write_text("\n".join(header) + "\n" + dump_params_file(params_document(result, user_values)))
@@ -207,9 +241,17 @@ def format_result(result: Identification, elapsed: float) -> str:
     return "\n".join(lines)
 
 
-def run_identify(bags: list[Path], fit: list[str], base: SimConfig, source: str, namespace: str,
-                 settings: Settings, noise_seed: int | None = None, odom_topic: str | None = None,
-                 inputs_topic: str | None = None) -> Identification:  # fmt: skip
+def run_identify(
+    bags: list[Path],
+    fit: list[str],
+    base: SimConfig,
+    source: str,
+    namespace: str,
+    settings: Settings,
+    noise_seed: int | None = None,
+    odom_topic: str | None = None,
+    inputs_topic: str | None = None,
+) -> Identification:
     """Read the bags (the source's topics; the odometry and the inputs perhaps on topics of their
     own) and identify; BagError / IdentificationError say what is wrong."""
     read = recording_from_sensors if source == "sensors" else recording_from_odometry

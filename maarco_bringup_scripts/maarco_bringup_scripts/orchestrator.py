@@ -138,8 +138,16 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
     scenario = config.scenario
     scenario_sim = scenario.sim_parameters() if scenario is not None else {}
     scenario_ctrl = scenario.controller_parameters() if scenario is not None else {}
-    sim = {**scenario_sim, **user_sim, "preset": config.preset, "time_mode": config.mode, "start_time": START_TIME,
-           "wait_for_subscribers": subscribers, "publish_clock": True, "paused": True}  # fmt: skip
+    sim = {
+        **scenario_sim,
+        **user_sim,
+        "preset": config.preset,
+        "time_mode": config.mode,
+        "start_time": START_TIME,
+        "wait_for_subscribers": subscribers,
+        "publish_clock": True,
+        "paused": True,
+    }
     if config.scenario is not None:
         sim["stop_time"] = START_TIME + config.scenario.duration
     ctrl = {"preset": config.preset, **scenario_ctrl, **user_ctrl, "use_sim_time": True}
@@ -152,8 +160,10 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
     except ValueError as error:
         raise ParameterError(str(error)) from None
     # "/**/name" matches the node in any namespace (a bare "name" only matches it at the root).
-    return {f"/**/{SIM_NODE_PARAMETERS.node}": {"ros__parameters": sim},
-            f"/**/{CONTROLLER_NODE_PARAMETERS.node}": {"ros__parameters": ctrl}}  # fmt: skip
+    return {
+        f"/**/{SIM_NODE_PARAMETERS.node}": {"ros__parameters": sim},
+        f"/**/{CONTROLLER_NODE_PARAMETERS.node}": {"ros__parameters": ctrl},
+    }
 
 
 def last_sensor_samples(sim: SimConfig, duration: float) -> list[str]:
@@ -182,8 +192,8 @@ def published_topics(sim: SimConfig) -> list[str]:
         absolute(names.DRIVE_STATE),
         names.CLOCK,
         absolute(names.MARKERS),
-        f"{names.DIAGNOSTICS}=2",
-    ]  # fmt: skip (the simulator's and the controller's)
+        f"{names.DIAGNOSTICS}=2",  # the simulator's and the controller's
+    ]
     if sim.publish_tf:
         topics.append(names.TF)
     topics += [absolute(topic) for sensor, (topic, _, _) in SENSOR_TOPICS.items() if getattr(sim, f"{sensor}_rate") > 0]
@@ -237,17 +247,40 @@ def _start_nodes(children: Children, config: TwinConfig, params_file: Path, work
     if config.bag is not None:
         ready = work / "recorder.ready"
         topics = [f"{topic}:{msgtype}" for topic, msgtype in RECORDED_TOPICS.items()]
-        recorder = [py, "-m", "maarco_bringup_scripts.cli", "record", *topics, "--bag", str(config.bag),
-                    "--storage", config.storage, "--use-sim-time", "--stamp-from-header",
-                    "--latched", *LATCHED_TOPICS, "--ready-file", str(ready),
-                    "--ready-when-matched", *published_topics(sim)]  # fmt: skip
+        recorder = [
+            py,
+            "-m",
+            "maarco_bringup_scripts.cli",
+            "record",
+            *topics,
+            "--bag",
+            str(config.bag),
+            "--storage",
+            config.storage,
+            "--use-sim-time",
+            "--stamp-from-header",
+            "--latched",
+            *LATCHED_TOPICS,
+            "--ready-file",
+            str(ready),
+            "--ready-when-matched",
+            *published_topics(sim),
+        ]
         if config.scenario is not None:  # a run ends when the last step is recorded
             duration = config.scenario.duration
-            recorder += ["--until-stamp", str(START_TIME + duration), "--until-topics", *STEP_TOPICS,
-                         *last_sensor_samples(sim, duration), "--reached-file", str(work / REACHED_FILE)]  # fmt: skip
+            recorder += [
+                "--until-stamp",
+                str(START_TIME + duration),
+                "--until-topics",
+                *STEP_TOPICS,
+                *last_sensor_samples(sim, duration),
+                "--reached-file",
+                str(work / REACHED_FILE),
+            ]
         children.start("recorder", recorder, niceness=RECORDER_NICENESS)
-        children.wait_for(ready.exists, "the recorder did not match the nodes' publishers",
-                          time.monotonic() + STARTUP_TIMEOUT)  # fmt: skip
+        children.wait_for(
+            ready.exists, "the recorder did not match the nodes' publishers", time.monotonic() + STARTUP_TIMEOUT
+        )
 
 
 def _resume_simulator(node: Node, children: Children, deadline: float, spin: Callable[[], None]) -> None:
@@ -256,8 +289,9 @@ def _resume_simulator(node: Node, children: Children, deadline: float, spin: Cal
     _set_paused(node, f"{NAMESPACE}/{SIM_NODE_PARAMETERS.node}", False, children.wait_for, deadline, spin)
 
 
-def _set_paused(node: Node, sim_node: str, paused: bool, wait_for: WaitFor, deadline: float,
-                spin: Callable[[], None]) -> None:  # fmt: skip
+def _set_paused(
+    node: Node, sim_node: str, paused: bool, wait_for: WaitFor, deadline: float, spin: Callable[[], None]
+) -> None:
     client = AsyncParameterClient(node, sim_node)
     wait_for(client.services_are_ready, f"{sim_node}'s parameter service did not appear", deadline, spin)
     answer = client.set_parameters([Parameter("paused", value=paused)])
@@ -321,8 +355,10 @@ def run(config: TwinConfig) -> RunTiming:
         with children, _own_node(domain) as (node, spin):  # the own node joins the graph with the children
             timing = _drive(config, children, node, spin, params_file, work, launch)
         if not config.bag.exists():
-            raise RunError(f"the recorder wrote no bag: {children.failure('recorder')} "
-                           f"(full log: {logs_dir(config.bag) / 'recorder.log'})")  # fmt: skip
+            raise RunError(
+                f"the recorder wrote no bag: {children.failure('recorder')} "
+                f"(full log: {logs_dir(config.bag) / 'recorder.log'})"
+            )
         return timing
 
 
@@ -349,8 +385,12 @@ def _drive(
     clock_sub = node.create_subscription(Clock, names.CLOCK, on_clock, QoSProfile(depth=1))
     path_pub.publish(scenario_path(config.scenario))
     _start_nodes(children, config, params_file, work)
-    children.wait_for(lambda: path_pub.get_subscription_count() >= 2,
-                      "the controller and the recorder did not get the reference", deadline, spin)  # fmt: skip
+    children.wait_for(
+        lambda: path_pub.get_subscription_count() >= 2,
+        "the controller and the recorder did not get the reference",
+        deadline,
+        spin,
+    )
     _resume_simulator(node, children, deadline, spin)
     children.wait_for(lambda: bool(first_clock), "the simulation did not start", deadline, spin)
     node.destroy_subscription(clock_sub)
@@ -383,9 +423,12 @@ def up(config: TwinConfig) -> float:
             with _own_node(None) as (node, spin):  # joins the graph with the children
                 _start_nodes(children, config, params_file, work)
                 _resume_simulator(node, children, time.monotonic() + STARTUP_TIMEOUT, spin)
-            print(f"maarco up: {config.mode} twin on {NAMESPACE}/* (ROS_DOMAIN_ID="
-                  f"{os.environ.get('ROS_DOMAIN_ID', '0')}); publish a nav_msgs/Path on {NAMESPACE}/reference."
-                  " Ctrl-C stops.", flush=True)  # fmt: skip
+            print(
+                f"maarco up: {config.mode} twin on {NAMESPACE}/* (ROS_DOMAIN_ID="
+                f"{os.environ.get('ROS_DOMAIN_ID', '0')}); publish a nav_msgs/Path on {NAMESPACE}/reference."
+                " Ctrl-C stops.",
+                flush=True,
+            )
             serving = time.monotonic()
             while not stop.requested:  # Ctrl-C is the normal end of a service
                 children.check(stop_is_error=False)

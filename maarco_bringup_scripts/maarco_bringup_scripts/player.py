@@ -138,13 +138,20 @@ class Progress:
         if time.monotonic() >= self.next_report:
             self.next_report += self.PERIOD
             share = 100.0 * position_s / self.duration_s if self.duration_s else 100.0
-            print(f"playing {self.bag.name} at {self.rate:g}x: {position_s:.1f} / {self.duration_s:.1f} s "
-                  f"({share:.0f} %), {self.messages} messages", file=sys.stderr, flush=True)  # fmt: skip
+            print(
+                f"playing {self.bag.name} at {self.rate:g}x: {position_s:.1f} / {self.duration_s:.1f} s "
+                f"({share:.0f} %), {self.messages} messages",
+                file=sys.stderr,
+                flush=True,
+            )
 
     def done(self, interrupted: bool) -> None:
         how = "stopped (Ctrl-C) at" if interrupted else "played"
-        print(f"{how} {self.position_s:.1f} of {self.duration_s:.1f} s of {self.bag}: {self.messages} messages",
-              file=sys.stderr, flush=True)  # fmt: skip
+        print(
+            f"{how} {self.position_s:.1f} of {self.duration_s:.1f} s of {self.bag}: {self.messages} messages",
+            file=sys.stderr,
+            flush=True,
+        )
 
 
 def _publish_clock(publisher, time_ns: int) -> None:  # type: ignore[no-untyped-def]

@@ -74,8 +74,9 @@ def plot_bag(bag: Path, out_dir: Path, limits: Limits | None = None, surface_z: 
     return list(paths.values())
 
 
-def figures(s: RunSeries, run: str, limits: Limits, surface_z: float | None = None,
-            envelope: Envelope | None = None) -> dict[str, Figure]:  # fmt: skip
+def figures(
+    s: RunSeries, run: str, limits: Limits, surface_z: float | None = None, envelope: Envelope | None = None
+) -> dict[str, Figure]:
     """The run's figures by name: pose, errors (not for an open-loop run), velocities, drives,
     environment (when the run had any of the real vehicle's effects on: docs/realism.md), path3d.
     Every time axis marks the drive faults (dashed red); the depth plots the water surface."""
@@ -229,8 +230,16 @@ def _envelope(axis: Axes, values: np.ndarray, limit: float, unit: str, what: str
         if values.min() < 0:
             axis.axhline(-limit, **LIMIT)
     else:
-        axis.text(0.99, 0.95, f"{what}envelope {limit:g} {unit} (off scale)", transform=axis.transAxes,
-                  ha="right", va="top", fontsize="small", color=LIMIT["color"])  # fmt: skip
+        axis.text(
+            0.99,
+            0.95,
+            f"{what}envelope {limit:g} {unit} (off scale)",
+            transform=axis.transAxes,
+            ha="right",
+            va="top",
+            fontsize="small",
+            color=LIMIT["color"],
+        )
 
 
 def _mark_faults(axes: Iterable[Axes], times: np.ndarray) -> None:
@@ -254,8 +263,9 @@ def _titled(fig: Figure, axes: np.ndarray, run: str, title: str) -> Figure:
         axis.set_xlabel("time [s]")
     fig.suptitle(f"{run}: {title}")
     # A fixed layout: tight_layout measures every text and costs more than drawing the figure.
-    fig.subplots_adjust(left=0.12 if axes.ndim == 1 else 0.09, right=0.98, bottom=0.07, top=0.93,
-                        wspace=0.25, hspace=0.12)  # fmt: skip
+    fig.subplots_adjust(
+        left=0.12 if axes.ndim == 1 else 0.09, right=0.98, bottom=0.07, top=0.93, wspace=0.25, hspace=0.12
+    )
     fig.align_ylabels()
     return fig
 
@@ -268,8 +278,9 @@ def serve() -> int:
         return 0  # the run failed: nothing to plot
     try:
         thrust_max, ballast_max = request["limits"]
-        paths = plot_bag(Path(request["bag"]), Path(request["out"]), (thrust_max, ballast_max),
-                         request.get("surface_z"))  # fmt: skip
+        paths = plot_bag(
+            Path(request["bag"]), Path(request["out"]), (thrust_max, ballast_max), request.get("surface_z")
+        )
     except Exception as error:  # reported by the parent as a one-line error
         print(json.dumps({"error": f"{type(error).__name__}: {error}"}), flush=True)
         return 1

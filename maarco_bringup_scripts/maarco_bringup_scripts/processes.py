@@ -73,8 +73,9 @@ class Children:
     def __enter__(self) -> Children:
         return self
 
-    def __exit__(self, kind: type[BaseException] | None, error: BaseException | None,
-                 trace: TracebackType | None) -> None:  # fmt: skip
+    def __exit__(
+        self, kind: type[BaseException] | None, error: BaseException | None, trace: TracebackType | None
+    ) -> None:
         """Every child stopped, and the logs copied to `kept_logs` if it was given."""
         self.stop_all()
         if self.kept_logs is not None:
@@ -86,8 +87,7 @@ class Children:
         to the lockstep pair."""
         command = ["nice", "-n", str(niceness), *argv] if niceness else argv  # nice execs: same PID
         env = {**self.env, EXIT_WITH_PARENT: "1"}  # a killed orchestrator leaves no orphans
-        process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                   process_group=0)  # fmt: skip
+        process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, process_group=0)
         self.processes[name] = process
         assert process.stdout is not None
         log = (self.log_dir / f"{name}.log").open("wb")
@@ -149,8 +149,9 @@ class Children:
             if not running:
                 break
             if previous is not None and self.console is not None:
-                self.console(f"[maarco] {', '.join(running)} still running {GRACE:g} s after {previous.name}: "
-                             f"{sig.name}")  # fmt: skip
+                self.console(
+                    f"[maarco] {', '.join(running)} still running {GRACE:g} s after {previous.name}: {sig.name}"
+                )
             for process in running.values():
                 self._signal(process, sig)
             previous = sig

@@ -48,16 +48,23 @@ def sim_config(preset: str, params_file: Path | None) -> SimConfig:
     return SimConfig.from_values({**known, "preset": preset})
 
 
-def replay_bag(bag: Path, preset: str, params_file: Path | None, threshold: float,
-               namespace: str = names.NAMESPACE, topics: dict[str, str] | None = None) -> ReplayResult:  # fmt: skip
+def replay_bag(
+    bag: Path,
+    preset: str,
+    params_file: Path | None,
+    threshold: float,
+    namespace: str = names.NAMESPACE,
+    topics: dict[str, str] | None = None,
+) -> ReplayResult:
     """Replay the bag (its topics under `namespace`, or as `topics` maps them: bag_reader.topic_remap);
     BagError when it lacks what a replay needs."""
     run = read_run(bag, namespace, topics)
     input_t, inputs, topic = drive_inputs(run, bag, namespace, topics)
     sim = sim_config(preset, params_file)
     replayed = replay(VehicleModel(sim.vehicle), run.odom_t, run.eta, run.nu, input_t, inputs, sim.integrator_dt)
-    return ReplayResult(run, replayed, divergence(run.odom_t, run.eta, replayed, threshold), topic,
-                        real_vehicle_effects(run))  # fmt: skip
+    return ReplayResult(
+        run, replayed, divergence(run.odom_t, run.eta, replayed, threshold), topic, real_vehicle_effects(run)
+    )
 
 
 def real_vehicle_effects(run: RunSeries) -> tuple[str, ...]:
@@ -72,8 +79,10 @@ def real_vehicle_effects(run: RunSeries) -> tuple[str, ...]:
         effects.append("a water current")
     if not effects:
         return ()
-    return (f"the bag shows the real vehicle's {', '.join(effects)}, which the paper's model that replay "
-            "uses leaves out: expect it to depart",)  # fmt: skip
+    return (
+        f"the bag shows the real vehicle's {', '.join(effects)}, which the paper's model that replay "
+        "uses leaves out: expect it to depart",
+    )
 
 
 def write_bag(out: Path, result: ReplayResult, namespace: str = names.NAMESPACE) -> None:
@@ -83,14 +92,21 @@ def write_bag(out: Path, result: ReplayResult, namespace: str = names.NAMESPACE)
     try:
         for topic in (absolute(names.ODOM, namespace), absolute(REPLAY_ODOM, namespace)):
             writer.add_topic(topic, "nav_msgs/msg/Odometry")
-        for topic, times, eta, nu in ((absolute(names.ODOM, namespace), run.odom_t, run.eta, run.nu),
-                                      (absolute(REPLAY_ODOM, namespace), result.replayed.times, result.replayed.eta,
-                                       result.replayed.nu)):  # fmt: skip
+        for topic, times, eta, nu in (
+            (absolute(names.ODOM, namespace), run.odom_t, run.eta, run.nu),
+            (absolute(REPLAY_ODOM, namespace), result.replayed.times, result.replayed.eta, result.replayed.nu),
+        ):
             for t, pose, twist in zip(times, eta, nu, strict=True):
                 w, x, y, z = quaternion_from_euler(*pose[3:]).tolist()
                 stamp_ns = seconds_to_ns(float(t))
-                data = encode_odometry(to_ros_time(stamp_ns), names.WORLD_FRAME, names.BODY_FRAME, pose[:3].tolist(),
-                                       (x, y, z, w), twist.tolist())  # fmt: skip
+                data = encode_odometry(
+                    to_ros_time(stamp_ns),
+                    names.WORLD_FRAME,
+                    names.BODY_FRAME,
+                    pose[:3].tolist(),
+                    (x, y, z, w),
+                    twist.tolist(),
+                )
                 writer.write(topic, stamp_ns, data)
     finally:
         writer.close()
@@ -126,9 +142,16 @@ def plot(path: Path, bag: Path, result: ReplayResult) -> None:
 
 def summary(result: ReplayResult) -> dict[str, Any]:
     d = result.divergence
-    return {"inputs": result.inputs_topic, "duration_s": d.duration, "position_rms_m": d.position_rms,
-            "position_max_m": d.position_max, "diverged_at_s": d.diverged_at, "threshold_m": d.threshold,
-            "rms": d.rms, "max": d.max}  # fmt: skip
+    return {
+        "inputs": result.inputs_topic,
+        "duration_s": d.duration,
+        "position_rms_m": d.position_rms,
+        "position_max_m": d.position_max,
+        "diverged_at_s": d.diverged_at,
+        "threshold_m": d.threshold,
+        "rms": d.rms,
+        "max": d.max,
+    }
 
 
 def format_summary(bag: Path, result: ReplayResult) -> str:

@@ -65,7 +65,12 @@ def ros_environment(domain_id: int | None, log_dir: Path | None = None) -> dict[
 def use_in_this_process(env: dict[str, str]) -> None:
     """Give the ROS participants this process creates from now on the domain, discovery range, log
     folder, ament prefix and Fast DDS profile of `env` (a `ros_environment`)."""
-    for key in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_LOG_DIR", "AMENT_PREFIX_PATH",
-                *FASTDDS_PROFILE_KEYS):  # fmt: skip
+    for key in (
+        "ROS_DOMAIN_ID",
+        "ROS_AUTOMATIC_DISCOVERY_RANGE",
+        "ROS_LOG_DIR",
+        "AMENT_PREFIX_PATH",
+        *FASTDDS_PROFILE_KEYS,
+    ):
         if key in env:
             os.environ[key] = env[key]

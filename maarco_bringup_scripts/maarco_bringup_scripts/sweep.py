@@ -75,8 +75,9 @@ def prepare(spec: SweepSpec, out: Path) -> list[list[dict[str, Any]]]:
     if stamp.exists():
         previous = json.loads(stamp.read_text()).get("fingerprint")
         if previous != fingerprint:
-            raise SweepError(f"{out} holds another sweep (spec fingerprint {previous}, this one {fingerprint}); "
-                             "choose another --out")  # fmt: skip
+            raise SweepError(
+                f"{out} holds another sweep (spec fingerprint {previous}, this one {fingerprint}); choose another --out"
+            )
     else:
         stamp.write_text(json.dumps({"name": spec.name, "fingerprint": fingerprint}, indent=2) + "\n")
     return chunks(spec, samples(spec))
@@ -108,8 +109,9 @@ def _local(todo: dict[int, Rows], workers: int, threads: int, dt: float) -> Gene
     pending = dict(todo)
     while pending:
         # spawned, not forked: a fork of a process whose Numba threads run (OpenMP) is not safe
-        with concurrent.futures.ProcessPoolExecutor(max_workers=workers, mp_context=SPAWN,
-                                                    initializer=_ignore_interrupts) as pool:  # fmt: skip
+        with concurrent.futures.ProcessPoolExecutor(
+            max_workers=workers, mp_context=SPAWN, initializer=_ignore_interrupts
+        ) as pool:
             futures = {pool.submit(run_chunk, rows, dt, threads): index for index, rows in pending.items()}
             try:
                 for future in concurrent.futures.as_completed(futures):
@@ -122,8 +124,10 @@ def _local(todo: dict[int, Rows], workers: int, threads: int, dt: float) -> Gene
                     attempts[index] += 1
                     if attempts[index] > RETRIES:
                         raise SweepError(f"chunk {index} lost its worker {RETRIES + 1} times") from None
-                print(f"\nmaarco sweep: a worker died; running its {len(pending)} unfinished chunks again",
-                      file=sys.stderr)  # fmt: skip
+                print(
+                    f"\nmaarco sweep: a worker died; running its {len(pending)} unfinished chunks again",
+                    file=sys.stderr,
+                )
             except BaseException:  # Ctrl-C, or the consumer stopped (GeneratorExit): no waiting for chunks
                 pool.shutdown(wait=False, cancel_futures=True)
                 for worker in multiprocessing.active_children():
@@ -143,16 +147,23 @@ def _dask(todo: dict[int, Rows], address: str, dt: float, timeout: float) -> Gen
         futures = {
             client.submit(run_chunk, rows, dt, 1, key=f"maarco-chunk-{index}", retries=RETRIES, pure=False): index
             for index, rows in todo.items()
-        }  # fmt: skip (a chunk per worker thread: one thread each)
+        }  # (a chunk per worker thread: one thread each)
         for future in as_completed(futures):  # type: ignore[no-untyped-call]
             yield futures[future], future.result()
     finally:
         client.close()  # type: ignore[no-untyped-call]
 
 
-def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, scheduler: str | None = None,
-              progress: bool = True, threads: int | None = None,
-              connect_timeout: float = CONNECT_TIMEOUT) -> SweepResult:  # fmt: skip
+def run_sweep(
+    spec: SweepSpec,
+    out: Path,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: bool = True,
+    threads: int | None = None,
+    connect_timeout: float = CONNECT_TIMEOUT,
+) -> SweepResult:
     """Run what DIR does not hold yet, merge, write results.csv and summary.json. Local workers
     default to one per core, each of `threads` threads (default: the cores shared out); a Dask
     `scheduler` must answer within `connect_timeout` [s]."""
@@ -186,8 +197,10 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int | None = None, schedul
     if progress:
         print(file=sys.stderr)
     compute_s = time.monotonic() - started
-    merged = sorted((row for i in range(len(all_chunks)) for row in _read_rows(_chunk_path(out, i))),
-                    key=lambda row: int(row["run"]))  # fmt: skip
+    merged = sorted(
+        (row for i in range(len(all_chunks)) for row in _read_rows(_chunk_path(out, i))),
+        key=lambda row: int(row["run"]),
+    )
     _write_rows(out / "results.csv", merged)
     (out / "summary.json").write_text(json.dumps(summary(spec, merged), indent=2) + "\n")
     return SweepResult(merged, computed, compute_s)

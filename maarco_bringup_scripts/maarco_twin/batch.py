@@ -106,11 +106,22 @@ def run_batch(
     timing = configs[0].sim
     plants = [VehicleModel(c.sim.vehicle) for c in configs]
     plant = BatchModel(plants, [c.realism for c in configs])
-    ctrl = np.array([_controller_row(VehicleModel(c.controller.vehicle), c.controller.lambda_gain,
-                                     c.controller.k_gain) for c in configs])  # fmt: skip
+    ctrl = np.array(
+        [
+            _controller_row(VehicleModel(c.controller.vehicle), c.controller.lambda_gain, c.controller.k_gain)
+            for c in configs
+        ]
+    )
     limits = np.array([[m.coeff.thrust_max] * 2 + [m.coeff.ballast_max] * 2 for m in plants])
-    actuators = np.array([[d.thrust_time_constant] * 2 + [d.ballast_time_constant] * 2 + [d.thrust_rate_limit] * 2
-                          + [d.ballast_rate_limit] * 2 for d in (c.actuator_dynamics for c in configs)])  # fmt: skip
+    actuators = np.array(
+        [
+            [d.thrust_time_constant] * 2
+            + [d.ballast_time_constant] * 2
+            + [d.thrust_rate_limit] * 2
+            + [d.ballast_rate_limit] * 2
+            for d in (c.actuator_dynamics for c in configs)
+        ]
+    )
     currents = [c.realism.current for c in configs]
     fluctuating = [j for j, w in enumerate(currents) if any(sigma > 0.0 for sigma in w.sigma)]
     slots = dict(zip(fluctuating, range(len(fluctuating)), strict=True))
@@ -141,14 +152,36 @@ def run_batch(
         poses = np.array([scenario.pose(t - start_time) for t in block], dtype=float)
         kept = len(block) if keep_trajectories else 0
         block_etas, block_drives = np.zeros((kept, 6, n)), np.zeros((kept, 4, n))
-        kernel.run_cycles(plant.table, *plant.discs.arrays(), ctrl, limits, actuators, water, x, applied, current,
-                          draws, desired, poses, not last, substeps, h, stats, block_etas, block_drives, stopped,
-                          numba.get_num_threads())  # fmt: skip
+        kernel.run_cycles(
+            plant.table,
+            *plant.discs.arrays(),
+            ctrl,
+            limits,
+            actuators,
+            water,
+            x,
+            applied,
+            current,
+            draws,
+            desired,
+            poses,
+            not last,
+            substeps,
+            h,
+            stats,
+            block_etas,
+            block_drives,
+            stopped,
+            numba.get_num_threads(),
+        )
         etas.append(block_etas)
         drives.append(block_drives)
-    return BatchResult(_scores(stats, cycles + 1, stopped, envelope or Envelope()), times - start_time,
-                       np.concatenate(etas) if keep_trajectories else None,
-                       np.concatenate(drives) if keep_trajectories else None)  # fmt: skip
+    return BatchResult(
+        _scores(stats, cycles + 1, stopped, envelope or Envelope()),
+        times - start_time,
+        np.concatenate(etas) if keep_trajectories else None,
+        np.concatenate(drives) if keep_trajectories else None,
+    )
 
 
 def _controller_row(model: VehicleModel, lambda_gain: Sequence[float], k_gain: Sequence[float]) -> Array:
@@ -176,22 +209,26 @@ def _scores(stats: Array, count: int, stopped: NDArray[np.bool_], envelope: Enve
     tilt = s[Stat.TILT : Stat.TILT + 2]
     flipped = (tilt > envelope.max_tilt_rad).any(axis=0)
     pos_max, heading_max = s[Stat.POS_MAX], s[Stat.HEADING_MAX]
-    diverged = (flipped | stopped | (pos_max > envelope.max_position_error_m)
-                | (heading_max > envelope.max_heading_error_rad))  # fmt: skip
+    diverged = (
+        flipped | stopped | (pos_max > envelope.max_position_error_m) | (heading_max > envelope.max_heading_error_rad)
+    )
     peak = s[Stat.PEAK : Stat.PEAK + 4]
     return {
         "pos_rms_m": np.sqrt(s[Stat.SUM_SQ] / count),
         "pos_max_m": pos_max,
         "heading_max_rad": heading_max,
-        "peak_thrust_left_n": peak[0], "peak_thrust_right_n": peak[1],
-        "peak_ballast_left_n": peak[2], "peak_ballast_right_n": peak[3],
-        "roll_max_rad": tilt[0], "pitch_max_rad": tilt[1],
+        "peak_thrust_left_n": peak[0],
+        "peak_thrust_right_n": peak[1],
+        "peak_ballast_left_n": peak[2],
+        "peak_ballast_right_n": peak[3],
+        "roll_max_rad": tilt[0],
+        "pitch_max_rad": tilt[1],
         "saturated_steps": s[Stat.SATURATED : Stat.SATURATED + 4].sum(axis=0).astype(int),
         "clipped_steps": s[Stat.CLIPPED : Stat.CLIPPED + 4].sum(axis=0).astype(int),
         "flipped": flipped,
         "non_finite": stopped.copy(),
         "diverged": diverged,
-    }  # fmt: skip
+    }
 
 
 def compile_kernels() -> None:

@@ -49,14 +49,15 @@ def wrap(angle: float) -> float:
 @compiled(inline=True)
 def euler(qw: float, qx: float, qy: float, qz: float) -> tuple[float, float, float]:
     """ZYX Euler angles (phi, theta, psi) [rad] of a unit quaternion (kinematics.euler_from_quaternion)."""
-    return (math.atan2(2.0 * (qw * qx + qy * qz), 1.0 - 2.0 * (qx * qx + qy * qy)),
-            math.asin(min(max(2.0 * (qw * qy - qz * qx), -1.0), 1.0)),
-            math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz)))  # fmt: skip
+    return (
+        math.atan2(2.0 * (qw * qx + qy * qz), 1.0 - 2.0 * (qx * qx + qy * qy)),
+        math.asin(min(max(2.0 * (qw * qy - qz * qx), -1.0), 1.0)),
+        math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz)),
+    )
 
 
 @compiled(inline=True)
-def _control(p: Array, x: Array, desired: Array, u: Array, s: Array, a: Array, b: Array, tau: Array,
-             ks: Array) -> bool:  # fmt: skip
+def _control(p: Array, x: Array, desired: Array, u: Array, s: Array, a: Array, b: Array, tau: Array, ks: Array) -> bool:
     """The law and the allocation for the state x (17) and the reference `desired` (3, 6) =
     [eta_d, eta_d_dot, eta_d_ddot]: u (8) = [T_L, T_R, b_L, b_R] before the gains and
     limits, then the wanted [X, Z, K, N]; True when the vehicle is near the allocation's
@@ -73,8 +74,14 @@ def _control(p: Array, x: Array, desired: Array, u: Array, s: Array, a: Array, b
     dphi = pp + sf * tt * qq + cf * tt * rr
     dtheta = cf * qq - sf * rr
     dpsi = (sf * qq + cf * rr) / ct
-    eta_dot = (r00 * uu + r01 * vv + r02 * ww, r10 * uu + r11 * vv + r12 * ww, r20 * uu + r21 * vv + r22 * ww,
-               dphi, dtheta, dpsi)  # fmt: skip
+    eta_dot = (
+        r00 * uu + r01 * vv + r02 * ww,
+        r10 * uu + r11 * vv + r12 * ww,
+        r20 * uu + r21 * vv + r22 * ww,
+        dphi,
+        dtheta,
+        dpsi,
+    )
     eta = (x[0], x[1], x[2], phi, theta, psi)
     for i in range(6):
         e = eta[i] - desired[0, i]
@@ -97,21 +104,27 @@ def _control(p: Array, x: Array, desired: Array, u: Array, s: Array, a: Array, b
     ba3 = b[3] - (t01 * wr1 + t02 * wr2)
     ba4 = b[4] - (-sf * dphi * wr1 - cf * dphi * wr2)
     ba5 = b[5] - (t21 * wr1 + t22 * wr2)
-    nu_r_dot = (r00 * b[0] + r10 * b[1] + r20 * b[2] - (qq * vr2 - rr * vr1),
-                r01 * b[0] + r11 * b[1] + r21 * b[2] - (rr * vr0 - pp * vr2),
-                r02 * b[0] + r12 * b[1] + r22 * b[2] - (pp * vr1 - qq * vr0),
-                ba3 - st * ba5, cf * ba4 + ct * sf * ba5, -sf * ba4 + ct * cf * ba5)  # fmt: skip
+    nu_r_dot = (
+        r00 * b[0] + r10 * b[1] + r20 * b[2] - (qq * vr2 - rr * vr1),
+        r01 * b[0] + r11 * b[1] + r21 * b[2] - (rr * vr0 - pp * vr2),
+        r02 * b[0] + r12 * b[1] + r22 * b[2] - (pp * vr1 - qq * vr0),
+        ba3 - st * ba5,
+        cf * ba4 + ct * sf * ba5,
+        -sf * ba4 + ct * cf * ba5,
+    )
     # tau = M nu_r_dot + C(nu) nu_r + D(nu) nu + g(e) (VehicleModel.inverse_dynamics) - K s in the body
     m = p[Col.M]
     a1x, a1y, a1z = p[Col.ADDED] * uu, p[Col.ADDED + 1] * vv, p[Col.ADDED + 2] * ww
     a2x, a2y, a2z = p[Col.ADDED + 3] * pp, p[Col.ADDED + 4] * qq, p[Col.ADDED + 5] * rr
     ix, iy, iz = p[Col.INERTIA] * pp, p[Col.INERTIA + 1] * qq, p[Col.INERTIA + 2] * rr
-    cx = (m * (qq * vr2 - rr * vr1) + (a1y * wr2 - a1z * wr1),
-          m * (rr * vr0 - pp * vr2) + (a1z * wr0 - a1x * wr2),
-          m * (pp * vr1 - qq * vr0) + (a1x * wr1 - a1y * wr0),
-          (wr1 * iz - wr2 * iy) + (a1y * vr2 - a1z * vr1) + (a2y * wr2 - a2z * wr1),
-          (wr2 * ix - wr0 * iz) + (a1z * vr0 - a1x * vr2) + (a2z * wr0 - a2x * wr2),
-          (wr0 * iy - wr1 * ix) + (a1x * vr1 - a1y * vr0) + (a2x * wr1 - a2y * wr0))  # fmt: skip
+    cx = (
+        m * (qq * vr2 - rr * vr1) + (a1y * wr2 - a1z * wr1),
+        m * (rr * vr0 - pp * vr2) + (a1z * wr0 - a1x * wr2),
+        m * (pp * vr1 - qq * vr0) + (a1x * wr1 - a1y * wr0),
+        (wr1 * iz - wr2 * iy) + (a1y * vr2 - a1z * vr1) + (a2y * wr2 - a2z * wr1),
+        (wr2 * ix - wr0 * iz) + (a1z * vr0 - a1x * vr2) + (a2z * wr0 - a2x * wr2),
+        (wr0 * iy - wr1 * ix) + (a1x * vr1 - a1y * vr0) + (a2x * wr1 - a2y * wr0),
+    )
     nu = (uu, vv, ww, pp, qq, rr)
     for i in range(6):
         drag = (p[Col.QUADRATIC + i] * abs(nu[i]) + p[Col.LINEAR + i]) * nu[i]
@@ -154,10 +167,31 @@ class Stat(enum.IntEnum):
 
 
 @compiled(parallel=True)
-def run_cycles(plant: Array, centres: Array, radii: Array, lengths: Array, bodies: Array, ctrl: Array,
-               limits: Array, actuators: Array, water: Array, x: Array, applied: Array, current: Array, draws: Array,
-               desired: Array, poses: Array, step_last: bool, substeps: int, h: float, stats: Array, etas: Array,
-               drives: Array, stopped: Flags, threads: int) -> None:  # fmt: skip
+def run_cycles(
+    plant: Array,
+    centres: Array,
+    radii: Array,
+    lengths: Array,
+    bodies: Array,
+    ctrl: Array,
+    limits: Array,
+    actuators: Array,
+    water: Array,
+    x: Array,
+    applied: Array,
+    current: Array,
+    draws: Array,
+    desired: Array,
+    poses: Array,
+    step_last: bool,
+    substeps: int,
+    h: float,
+    stats: Array,
+    etas: Array,
+    drives: Array,
+    stopped: Flags,
+    threads: int,
+) -> None:
     """Control cycles of every vehicle, in place: each observed (scores into `stats` (N, Stat),
     and with `etas` (K, 6, N), `drives` (K, 4, N) of K cycles the pose and what the drives apply),
     controlled, then its plant stepped `substeps` RK4 steps of h [s] (all but the last cycle
@@ -173,17 +207,61 @@ def run_cycles(plant: Array, centres: Array, radii: Array, lengths: Array, bodie
     n = x.shape[1]
     threads = max(1, min(threads, n))
     for t in numba.prange(threads):
-        _run_columns(plant, centres, radii, lengths, bodies, ctrl, limits, actuators, water, x, applied, current, draws,
-                     desired, poses, step_last, substeps, h, stats, etas, drives,
-                     t * n // threads, (t + 1) * n // threads, stopped)  # fmt: skip
+        _run_columns(
+            plant,
+            centres,
+            radii,
+            lengths,
+            bodies,
+            ctrl,
+            limits,
+            actuators,
+            water,
+            x,
+            applied,
+            current,
+            draws,
+            desired,
+            poses,
+            step_last,
+            substeps,
+            h,
+            stats,
+            etas,
+            drives,
+            t * n // threads,
+            (t + 1) * n // threads,
+            stopped,
+        )
 
 
 @compiled()
-def _run_columns(plant: Array, centres: Array, radii: Array, lengths: Array, bodies: Array, ctrl: Array,
-                 limits: Array, actuators: Array, water: Array, x: Array, applied: Array, current: Array,
-                 draws: Array, desired: Array, poses: Array, step_last: bool, substeps: int, h: float,
-                 stats: Array, etas: Array, drives: Array, first: int, end: int,
-                 stopped: Flags) -> None:  # fmt: skip
+def _run_columns(
+    plant: Array,
+    centres: Array,
+    radii: Array,
+    lengths: Array,
+    bodies: Array,
+    ctrl: Array,
+    limits: Array,
+    actuators: Array,
+    water: Array,
+    x: Array,
+    applied: Array,
+    current: Array,
+    draws: Array,
+    desired: Array,
+    poses: Array,
+    step_last: bool,
+    substeps: int,
+    h: float,
+    stats: Array,
+    etas: Array,
+    drives: Array,
+    first: int,
+    end: int,
+    stopped: Flags,
+) -> None:
     """run_cycles of the columns first to end - 1."""
     cycles = poses.shape[0]
     keep = etas.shape[0] == cycles

@@ -79,8 +79,10 @@ def score(series: RunSeries, scenario: Scenario, start_time: float, envelope: En
     open_loop = scenario.inputs is not None  # nothing is tracked: the "errors" are from the start pose
     checked = [("pitch", pitch, "rad", envelope.max_tilt_rad), ("roll", roll, "rad", envelope.max_tilt_rad)]
     if not open_loop:
-        checked += [("the position error", position, "m", envelope.max_position_error_m),
-                    ("the heading error", heading, "rad", envelope.max_heading_error_rad)]  # fmt: skip
+        checked += [
+            ("the position error", position, "m", envelope.max_position_error_m),
+            ("the heading error", heading, "rad", envelope.max_heading_error_rad),
+        ]
     warnings = [
         f"{what} reached {values.max():.3g} {unit} at t = {t[int(values.argmax())] - start_time:.1f} s "
         f"(envelope {limit:g} {unit}): the run diverged"

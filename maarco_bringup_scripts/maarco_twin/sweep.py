@@ -44,11 +44,34 @@ from maarco_twin.scenarios import Scenario, get_scenario
 
 DOFS = ("x", "y", "z", "roll", "pitch", "yaw")
 DISTRIBUTIONS = ("uniform", "normal", "loguniform", "grid", "choice")
-SCORES = ("pos_rms_m", "pos_max_m", "heading_max_rad", "roll_max_rad", "pitch_max_rad", "peak_thrust_left_n",
-          "peak_thrust_right_n", "peak_ballast_left_n", "peak_ballast_right_n", "saturated_steps", "clipped_steps",
-          "flipped", "non_finite", "diverged")  # fmt: skip
-TOP_KEYS = {"name", "scenario", "preset", "sampling", "samples", "seed", "parameters", "thresholds", "chunk",
-            "integrator_dt"}  # fmt: skip
+SCORES = (
+    "pos_rms_m",
+    "pos_max_m",
+    "heading_max_rad",
+    "roll_max_rad",
+    "pitch_max_rad",
+    "peak_thrust_left_n",
+    "peak_thrust_right_n",
+    "peak_ballast_left_n",
+    "peak_ballast_right_n",
+    "saturated_steps",
+    "clipped_steps",
+    "flipped",
+    "non_finite",
+    "diverged",
+)
+TOP_KEYS = {
+    "name",
+    "scenario",
+    "preset",
+    "sampling",
+    "samples",
+    "seed",
+    "parameters",
+    "thresholds",
+    "chunk",
+    "integrator_dt",
+}
 # sim_node's realism parameters a spec may sweep as sim.<name> (docs/realism.md)
 REALISM_KEYS = (
     "water_ballast",
@@ -160,9 +183,12 @@ def _check_parameter(key: str) -> None:
         return
     if key == "current_time_constant":
         return
-    raise _fail(key, "unknown sweep parameter; give plant.<name>, controller.<name>, vehicle.<name>, "
-                "lambda_gain[.dof], k_gain[.dof], initial_offset.<dof>, actuator.<name>, "
-                "current[_sigma].<x|y|z>, current_time_constant or sim.<" + "|".join(REALISM_KEYS) + ">")  # fmt: skip
+    raise _fail(
+        key,
+        "unknown sweep parameter; give plant.<name>, controller.<name>, vehicle.<name>, "
+        "lambda_gain[.dof], k_gain[.dof], initial_offset.<dof>, actuator.<name>, "
+        "current[_sigma].<x|y|z>, current_time_constant or sim.<" + "|".join(REALISM_KEYS) + ">",
+    )
 
 
 def read_spec(text: str, source: str = "<spec>") -> SweepSpec:
@@ -185,12 +211,15 @@ def read_spec(text: str, source: str = "<spec>") -> SweepSpec:
         except KeyError as error:
             raise _fail("scenario", str(error.args[0])) from None
         if found.inputs is not None or found.faults:
-            raise _fail("scenario", f"{name} is not a tracked scenario without faults (the batch has no faults or "
-                        "open-loop inputs)")  # fmt: skip
+            raise _fail(
+                "scenario",
+                f"{name} is not a tracked scenario without faults (the batch has no faults or open-loop inputs)",
+            )
     preset = _names("preset", data["preset"]) if "preset" in data else None
     if preset is not None and not set(preset.values) <= set(PRESETS):
-        raise _fail("preset", f"a preset is one of {', '.join(PRESETS)}, or {{choice: [...]}} of them, "
-                    f"got {data['preset']!r}")  # fmt: skip
+        raise _fail(
+            "preset", f"a preset is one of {', '.join(PRESETS)}, or {{choice: [...]}} of them, got {data['preset']!r}"
+        )
     sampling = data.get("sampling", "random")
     if sampling not in ("random", "grid"):
         raise _fail("sampling", f"random or grid, got {sampling!r}")
@@ -217,8 +246,18 @@ def read_spec(text: str, source: str = "<spec>") -> SweepSpec:
     seed = data.get("seed", 0)
     if not isinstance(seed, int):
         raise _fail("seed", f"an integer, got {seed!r}")
-    return SweepSpec(str(data.get("name", Path(source).stem)), scenario, preset, sampling, int(samples), seed,
-                     parameters, thresholds, chunk, float(integrator_dt))  # fmt: skip
+    return SweepSpec(
+        str(data.get("name", Path(source).stem)),
+        scenario,
+        preset,
+        sampling,
+        int(samples),
+        seed,
+        parameters,
+        thresholds,
+        chunk,
+        float(integrator_dt),
+    )
 
 
 def samples(spec: SweepSpec) -> list[dict[str, Any]]:
@@ -291,12 +330,16 @@ def node_parameters(config: VehicleConfig) -> dict[str, Any]:
     document = {}
     for node, values, defaults in (
         ("sim_node", config.sim.values(), SimConfig.from_values({"preset": config.sim.preset}).values()),
-        ("controller_node", config.controller.values(),
-         ControllerConfig.from_values({"preset": config.controller.preset}).values()),
-    ):  # fmt: skip
+        (
+            "controller_node",
+            config.controller.values(),
+            ControllerConfig.from_values({"preset": config.controller.preset}).values(),
+        ),
+    ):
         changed = {key: value for key, value in values.items() if key == "preset" or defaults.get(key) != value}
-        document[f"/**/{node}"] = {"ros__parameters": {k: list(v) if isinstance(v, tuple) else v
-                                                       for k, v in changed.items()}}  # fmt: skip
+        document[f"/**/{node}"] = {
+            "ros__parameters": {k: list(v) if isinstance(v, tuple) else v for k, v in changed.items()}
+        }
     return document
 
 
@@ -344,14 +387,24 @@ def summary(spec: SweepSpec, rows: Sequence[Mapping[str, Any]]) -> dict[str, Any
     aggregates = {}
     for name in SCORES:
         values = np.array([float(row[name]) for row in rows])
-        aggregates[name] = {"mean": float(values.mean()), "median": float(np.median(values)),
-                            "p95": float(np.percentile(values, 95)), "max": float(values.max())}  # fmt: skip
+        aggregates[name] = {
+            "mean": float(values.mean()),
+            "median": float(np.median(values)),
+            "p95": float(np.percentile(values, 95)),
+            "max": float(values.max()),
+        }
     passes = {
         name: float(np.mean([float(row[name]) <= limit for row in rows])) for name, limit in spec.thresholds.items()
     }
     every = float(np.mean([all(float(row[n]) <= lim for n, lim in spec.thresholds.items()) for row in rows]))
-    return {"name": spec.name, "runs": len(rows), "scores": aggregates, "thresholds": spec.thresholds,
-            "pass_rate": passes, "pass_rate_all": every if spec.thresholds else None,
-            "diverged": int(sum(float(row["diverged"]) for row in rows)),
-            "flipped": int(sum(float(row["flipped"]) for row in rows)),
-            "non_finite": int(sum(float(row["non_finite"]) for row in rows))}  # fmt: skip
+    return {
+        "name": spec.name,
+        "runs": len(rows),
+        "scores": aggregates,
+        "thresholds": spec.thresholds,
+        "pass_rate": passes,
+        "pass_rate_all": every if spec.thresholds else None,
+        "diverged": int(sum(float(row["diverged"]) for row in rows)),
+        "flipped": int(sum(float(row["flipped"]) for row in rows)),
+        "non_finite": int(sum(float(row["non_finite"]) for row in rows)),
+    }

@@ -55,8 +55,12 @@ def damped_allocation(
     f, g = d * N, d * e3 * K - d * e1 * N
     det = p * r - q * q
     thrust_diff, ballast_diff = (r * f - q * g) / det, (p * g - q * f) / det
-    return (0.5 * (thrust_sum - thrust_diff), 0.5 * (thrust_sum + thrust_diff),
-            0.5 * (ballast_sum + ballast_diff), 0.5 * (ballast_sum - ballast_diff))  # fmt: skip
+    return (
+        0.5 * (thrust_sum - thrust_diff),
+        0.5 * (thrust_sum + thrust_diff),
+        0.5 * (ballast_sum + ballast_diff),
+        0.5 * (ballast_sum - ballast_diff),
+    )
 
 
 def allocate(

@@ -71,8 +71,13 @@ class ControllerNode(Node):
         if self.tracker.schedule is not None:
             self.get_logger().info(f"playing {config.input_schedule} open loop ({self.tracker.schedule.duration:g} s)")
         self.max_speed, self.max_angular_rate = config.max_speed, config.max_angular_rate
-        self.goal_limits = GoalLimits(config.max_speed, config.max_angular_rate, config.goal_min_duration,
-                                      config.goal_turn_distance, config.goal_sample_period)  # fmt: skip
+        self.goal_limits = GoalLimits(
+            config.max_speed,
+            config.max_angular_rate,
+            config.goal_min_duration,
+            config.goal_turn_distance,
+            config.goal_sample_period,
+        )
         self.latest: tuple[int, Array, Array] | None = None  # the newest odometry: stamp [ns], eta, nu
         self.own_plan: bytes | None = None  # the goal plan this node published on reference
         self.warned: dict[str, float] = {}  # per kind of rejected input: when last shown (wall)
@@ -166,8 +171,9 @@ class ControllerNode(Node):
             return
         linear, angular = msg.linear, msg.angular
         try:
-            velocity, notes = inputs.body_velocity((linear.x, linear.y, linear.z), (angular.x, angular.y, angular.z),
-                                                   self.max_speed, self.max_angular_rate)  # fmt: skip
+            velocity, notes = inputs.body_velocity(
+                (linear.x, linear.y, linear.z), (angular.x, angular.y, angular.z), self.max_speed, self.max_angular_rate
+            )
             if self.latest is None:
                 raise inputs.InvalidInputError("no odometry yet")
         except inputs.InvalidInputError as error:

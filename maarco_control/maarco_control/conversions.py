@@ -30,8 +30,9 @@ def reference_from_path_bytes(data: bytes, world_frame: str = names.WORLD_FRAME)
     if poses.frame_id != world_frame:
         raise InvalidReferenceError(f"frame_id is {poses.frame_id!r}, expected {world_frame!r}")
     times = [stamp * 1e-9 for stamp in poses.stamps_ns]
-    reference = Reference.from_poses(times, np.array(poses.positions).reshape(-1, 3),
-                                     np.array(poses.quaternions_wxyz).reshape(-1, 4))  # fmt: skip
+    reference = Reference.from_poses(
+        times, np.array(poses.positions).reshape(-1, 3), np.array(poses.quaternions_wxyz).reshape(-1, 4)
+    )
     return reference, poses
 
 
@@ -59,9 +60,12 @@ def marker_points(positions: list[tuple[float, float, float]]) -> list[tuple[flo
 
 
 def serialized_outputs(
-    stamp: Stamp, step: ControlStep, tracker: Tracker, world_frame: str = names.WORLD_FRAME,
+    stamp: Stamp,
+    step: ControlStep,
+    tracker: Tracker,
+    world_frame: str = names.WORLD_FRAME,
     body_frame: str = names.BODY_FRAME,
-) -> tuple[bytes, bytes]:  # fmt: skip
+) -> tuple[bytes, bytes]:
     """The cycle's DriveCommand (in the body frame) and TrackingStatus (in the world frame),
     stamped with the odometry they answer."""
     command = encode_drive_command(stamp, body_frame, step.u.tolist())

@@ -47,8 +47,11 @@ def body_velocity(
     _finite("linear", linear)
     _finite("angular", angular)
     notes = []
-    ignored = [name for name, value in (("linear.y", linear[1]), ("angular.x", angular[0]),
-                                        ("angular.y", angular[1])) if value != 0.0]  # fmt: skip
+    ignored = [
+        name
+        for name, value in (("linear.y", linear[1]), ("angular.x", angular[0]), ("angular.y", angular[1]))
+        if value != 0.0
+    ]
     if ignored:
         notes.append(f"{', '.join(ignored)} ignored (sway, roll and pitch rates are not commanded)")
 

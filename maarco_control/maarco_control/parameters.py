@@ -12,8 +12,9 @@ from maarco_sim.model.params import VEHICLE_PARAMETERS
 
 
 def _gains(name: str, default: tuple[float, ...], unit: str, description: str) -> ParameterSpec:
-    return ParameterSpec(name, "double_array", default, unit, description, minimum=0.0, minimum_exclusive=True,
-                         length=6)  # fmt: skip
+    return ParameterSpec(
+        name, "double_array", default, unit, description, minimum=0.0, minimum_exclusive=True, length=6
+    )
 
 
 CONTROLLER_NODE_PARAMETERS = ParameterTable(

@@ -18,8 +18,9 @@ def diagnostic_array(stamp: Stamp, statuses: Sequence[Status]) -> DiagnosticArra
     array = DiagnosticArray()
     array.header.stamp.sec, array.header.stamp.nanosec = stamp
     for status in statuses:
-        message = DiagnosticStatus(level=LEVELS[status.level], name=status.name, message=status.message,
-                                   hardware_id=HARDWARE_ID)  # fmt: skip
+        message = DiagnosticStatus(
+            level=LEVELS[status.level], name=status.name, message=status.message, hardware_id=HARDWARE_ID
+        )
         message.values = [KeyValue(key=key, value=value) for key, value in status.values]
         array.status.append(message)
     return array

@@ -173,9 +173,10 @@ class ParameterTable:
     def unknown(self, keys: Iterator[str] | Sequence[str] | set[str]) -> list[str]:
         """The keys that are neither in this table nor standard ROS node parameters."""
         return [
-            key for key in keys
+            key
+            for key in keys
             if key not in self.specs and key not in STANDARD_ROS_KEYS and not key.startswith(STANDARD_ROS_PREFIXES)
-        ]  # fmt: skip
+        ]
 
     def suggestion(self, key: str) -> str:
         """' (did you mean X?)' for a misspelt key, else ''."""
@@ -184,8 +185,12 @@ class ParameterTable:
 
     def markdown(self) -> str:
         """The table as Markdown: name, type, default, unit, range, description."""
-        rows = [f"### `{self.node}`", "", "| name | type | default | unit | range | description |",
-                "|---|---|---|---|---|---|"]  # fmt: skip
+        rows = [
+            f"### `{self.node}`",
+            "",
+            "| name | type | default | unit | range | description |",
+            "|---|---|---|---|---|---|",
+        ]
         for spec in self:
             default = "unset" if spec.default is None else yaml_value(spec.default)
             note = "; settable at run time" if spec.runtime else ""
@@ -292,16 +297,19 @@ def unknown_keys(sections: Sequence[Section], tables: Sequence[ParameterTable], 
             for key in section.parameters:
                 if all(table.unknown([key]) for table in tables):
                     hints = [table.suggestion(key) for table in tables]
-                    warnings.append(f"{path}: section {section.key!r}: no MAARCO node has a parameter {key!r}"
-                                    f"{next((h for h in hints if h), '')}")  # fmt: skip
+                    warnings.append(
+                        f"{path}: section {section.key!r}: no MAARCO node has a parameter {key!r}"
+                        f"{next((h for h in hints if h), '')}"
+                    )
             continue
         table = by_node.get(section.node_name)
         if table is None:
             warnings.append(f"{path}: section {section.key!r} names no MAARCO node (known: {', '.join(by_node)})")
             continue
         for key in table.unknown(list(section.parameters)):
-            warnings.append(f"{path}: section {section.key!r}: {table.node} has no parameter {key!r}"
-                            f"{table.suggestion(key)}")  # fmt: skip
+            warnings.append(
+                f"{path}: section {section.key!r}: {table.node} has no parameter {key!r}{table.suggestion(key)}"
+            )
     return warnings
 
 

@@ -145,6 +145,7 @@ def unknown_node_keys(node_name: str, table: ParameterTable, ros_args: list[str]
             if section.is_wildcard or section.node_name != node_name:
                 continue
             for key in table.unknown(list(section.parameters)):
-                warnings.append(f"{path}: section {section.key!r}: unknown parameter {key!r} ignored"
-                                f"{table.suggestion(key)}")  # fmt: skip
+                warnings.append(
+                    f"{path}: section {section.key!r}: unknown parameter {key!r} ignored{table.suggestion(key)}"
+                )
     return warnings

@@ -59,8 +59,9 @@ def _docstring(text: str) -> list[str]:
     return ["    " + line for line in wrapped]
 
 
-def config_source(table: ParameterTable, class_name: str, table_import: str, table_name: str,
-                  nested: NestedGroup, summary: str) -> str:  # fmt: skip
+def config_source(
+    table: ParameterTable, class_name: str, table_import: str, table_name: str, nested: NestedGroup, summary: str
+) -> str:
     """The module source of `class_name`: `nested.field`, then one field per parameter of `table`
     that is not in `nested.table` (the preset, if any, first)."""
     own = [spec for spec in table if spec.name not in nested.table or spec.name == ParameterTable.PRESET_KEY]

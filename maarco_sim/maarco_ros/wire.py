@@ -43,8 +43,15 @@ class Field(NamedTuple):
     length: int = 1  # a fixed-size array's length; 1 for a scalar
 
 
-_STRUCT_CODES = {"int32": ("i", 4), "uint32": ("I", 4), "float64": ("d", 8), "bool": ("?", 1), "int8": ("b", 1),
-                 "uint8": ("B", 1), "uint16": ("H", 2)}  # fmt: skip
+_STRUCT_CODES = {
+    "int32": ("i", 4),
+    "uint32": ("I", 4),
+    "float64": ("d", 8),
+    "bool": ("?", 1),
+    "int8": ("b", 1),
+    "uint8": ("B", 1),
+    "uint16": ("H", 2),
+}
 
 
 def _xyz(prefix: str, axes: str = "xyz") -> tuple[Field, ...]:
@@ -244,9 +251,21 @@ def encode_drive_state(
     packer, frame = _header_layout("maarco_msgs/msg/DriveState", frame_id)
     efficiency, stopped, stuck, leak = faults
     return CDR_LE + packer.pack(
-        stamp[0], stamp[1], len(frame), frame, *applied, *saturated, command_timed_out, rejected_commands,
-        *efficiency, *stopped, *stuck, *leak, *fills, *rotation_rates,
-    )  # fmt: skip
+        stamp[0],
+        stamp[1],
+        len(frame),
+        frame,
+        *applied,
+        *saturated,
+        command_timed_out,
+        rejected_commands,
+        *efficiency,
+        *stopped,
+        *stuck,
+        *leak,
+        *fills,
+        *rotation_rates,
+    )
 
 
 def encode_stamped(msgtype: str, stamp: Stamp, frame_id: str, values: Sequence[Any]) -> bytes:
@@ -328,11 +347,26 @@ def encode_tracking_status(stamp: Stamp, frame_id: str, fields: TrackingFields) 
     packer, frame = _header_layout("maarco_msgs/msg/TrackingStatus", frame_id)
     f = fields
     return CDR_LE + packer.pack(
-        stamp[0], stamp[1], len(frame), frame,
-        *f.desired_pose, *f.desired_velocity, *f.pose_error, f.position_error_norm, f.heading_error,
-        *f.composite_error, *f.commanded_wrench, *f.realised_wrench, *f.unrealised_wrench, *f.drive_command,
-        *f.saturated, f.allocation_singular, f.has_reference, f.reference_time, f.mode,
-    )  # fmt: skip
+        stamp[0],
+        stamp[1],
+        len(frame),
+        frame,
+        *f.desired_pose,
+        *f.desired_velocity,
+        *f.pose_error,
+        f.position_error_norm,
+        f.heading_error,
+        *f.composite_error,
+        *f.commanded_wrench,
+        *f.realised_wrench,
+        *f.unrealised_wrench,
+        *f.drive_command,
+        *f.saturated,
+        f.allocation_singular,
+        f.has_reference,
+        f.reference_time,
+        f.mode,
+    )
 
 
 # --- decoders -------------------------------------------------------------------------------------
@@ -426,8 +460,9 @@ def encode_path(poses: PathPoses) -> bytes:
     header = _header_bytes(stamp, frame)
     chunks = [CDR_LE, header, bytes(-len(header) % 4), _LENGTH.pack(len(poses.stamps_ns))]
     offset = sum(len(c) for c in chunks) - len(CDR_LE)
-    for stamp_ns, position, (qw, qx, qy, qz) in zip(poses.stamps_ns, poses.positions, poses.quaternions_wxyz,
-                                                    strict=True):  # fmt: skip
+    for stamp_ns, position, (qw, qx, qy, qz) in zip(
+        poses.stamps_ns, poses.positions, poses.quaternions_wxyz, strict=True
+    ):
         chunks.append(bytes(-offset % 4))
         offset += -offset % 4
         header = _header_bytes(stamp_ns, frame)

@@ -51,8 +51,17 @@ def serialized_state(sim: Simulator, frames: FrameNames = DEFAULT_FRAMES, publis
     odom = encode_odometry(stamp, frames.world, frames.body, position, (x, y, z, w), state.velocity.tolist())
     f = sim.faults
     faults = (f.thrust_efficiency, f.drive_stopped, f.ballast_stuck, f.ballast_leak)
-    drive = encode_drive_state(stamp, frames.body, sim.applied, sim.saturated, sim.timed_out, sim.rejected_commands,
-                               faults, sim.fills, sim.screw_rates)  # fmt: skip
+    drive = encode_drive_state(
+        stamp,
+        frames.body,
+        sim.applied,
+        sim.saturated,
+        sim.timed_out,
+        sim.rejected_commands,
+        faults,
+        sim.fills,
+        sim.screw_rates,
+    )
     tf = (
         encode_tf_message([Transform(stamp, frames.world, frames.body, position, (x, y, z, w))]) if publish_tf else None
     )

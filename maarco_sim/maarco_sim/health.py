@@ -44,14 +44,21 @@ class SimulatorHealth:
             level, message = "WARN", "no valid drive command for cmd_timeout: thrust forced to zero, ballast held"
         else:
             level, message = "OK", "paused" if paused else "stepping"
-        statuses = [Status("maarco: simulator", level, message, (
-            ("sim time [s]", f"{sim.time_ns * 1e-9:.3f}"),
-            ("mode", self.mode),
-            ("step rate [1/s wall]", f"{step_rate:.1f}"),
-            ("real-time factor", f"{rtf:.2f}"),
-            ("rejected commands", str(sim.rejected_commands)),
-            ("command timed out", str(sim.timed_out).lower()),
-        ))]  # fmt: skip
+        statuses = [
+            Status(
+                "maarco: simulator",
+                level,
+                message,
+                (
+                    ("sim time [s]", f"{sim.time_ns * 1e-9:.3f}"),
+                    ("mode", self.mode),
+                    ("step rate [1/s wall]", f"{step_rate:.1f}"),
+                    ("real-time factor", f"{rtf:.2f}"),
+                    ("rejected commands", str(sim.rejected_commands)),
+                    ("command timed out", str(sim.timed_out).lower()),
+                ),
+            )
+        ]
         for drive, side in enumerate(("left", "right")):
             thrust, ballast = drive, 2 + drive
             clipped = self.clipped[thrust] + self.clipped[ballast]
@@ -64,13 +71,21 @@ class SimulatorHealth:
                 level, message = "WARN", f"command clipped to the limits in {clipped} steps"
             else:
                 level, message = "OK", "within limits"
-            statuses.append(Status(
-                f"maarco: drive {side}", level, message,
-                (("thrust applied [N]", f"{sim.applied[thrust]:.4f}"), ("ballast applied [N]", f"{applied_b:.4f}"),
-                 ("ballast fill [-]", f"{fill:.3f}"), ("thrust clipped [steps]", str(self.clipped[thrust])),
-                 ("ballast clipped [steps]", str(self.clipped[ballast])),
-                 ("faults", ", ".join(faults) if faults else "none")),
-            ))  # fmt: skip
+            statuses.append(
+                Status(
+                    f"maarco: drive {side}",
+                    level,
+                    message,
+                    (
+                        ("thrust applied [N]", f"{sim.applied[thrust]:.4f}"),
+                        ("ballast applied [N]", f"{applied_b:.4f}"),
+                        ("ballast fill [-]", f"{fill:.3f}"),
+                        ("thrust clipped [steps]", str(self.clipped[thrust])),
+                        ("ballast clipped [steps]", str(self.clipped[ballast])),
+                        ("faults", ", ".join(faults) if faults else "none"),
+                    ),
+                )
+            )
         self.next_report_ns += REPORT_PERIOD_NS * max(1, (sim.time_ns - self.next_report_ns) // REPORT_PERIOD_NS + 1)
         self.window_start = (wall_now, sim.time_ns)
         self.steps = 0

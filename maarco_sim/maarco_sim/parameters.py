@@ -22,13 +22,18 @@ REALISM_PRESETS: dict[str, dict[str, Any]] = {
 }
 # Default sensor mounts [x, y, z, roll, pitch, yaw] in base_link: the IMU at the CM, the pressure port
 # on top of the console, the DVL below it looking down along -z, the GPS antenna on a 20 cm mast.
-SENSOR_MOUNTS = ((0.0,) * 6, (0.05, 0.0, 0.06, 0.0, 0.0, 0.0), (0.0, 0.0, -0.08, 0.0, 0.0, 0.0),
-                 (0.0, 0.0, 0.2, 0.0, 0.0, 0.0))  # fmt: skip
+SENSOR_MOUNTS = (
+    (0.0,) * 6,
+    (0.05, 0.0, 0.06, 0.0, 0.0, 0.0),
+    (0.0, 0.0, -0.08, 0.0, 0.0, 0.0),
+    (0.0, 0.0, 0.2, 0.0, 0.0, 0.0),
+)
 
 
 def _seconds(name: str, default: float, description: str, runtime: bool = False) -> ParameterSpec:
-    return ParameterSpec(name, "double", default, "s", description, minimum=0.0, minimum_exclusive=True,
-                         runtime=runtime)  # fmt: skip
+    return ParameterSpec(
+        name, "double", default, "s", description, minimum=0.0, minimum_exclusive=True, runtime=runtime
+    )
 
 
 def _lag(name: str, unit: str, description: str) -> ParameterSpec:
@@ -41,8 +46,9 @@ SENSOR_RATES = {"imu": 100.0, "pressure": 20.0, "depth": 20.0, "dvl": 8.0, "gps"
 
 def _sensor(name: str, unit: str, description: str, positive: bool = False) -> ParameterSpec:
     """A noise figure of the sensors, its default that of SensorConfig."""
-    return ParameterSpec(name, "double", _SENSOR_DEFAULTS[name], unit, description, minimum=0.0,
-                         minimum_exclusive=positive)  # fmt: skip
+    return ParameterSpec(
+        name, "double", _SENSOR_DEFAULTS[name], unit, description, minimum=0.0, minimum_exclusive=positive
+    )
 
 
 SIM_NODE_PARAMETERS = ParameterTable(

@@ -111,13 +111,19 @@ Matrix = tuple[Vector, Vector, Vector]
 
 
 def _apply(m: Matrix, v: Sequence[float]) -> Vector:
-    return (m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2], m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
-            m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2])  # fmt: skip
+    return (
+        m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
+        m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
+        m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2],
+    )
 
 
 def _apply_transposed(m: Matrix, v: Sequence[float]) -> Vector:
-    return (m[0][0] * v[0] + m[1][0] * v[1] + m[2][0] * v[2], m[0][1] * v[0] + m[1][1] * v[1] + m[2][1] * v[2],
-            m[0][2] * v[0] + m[1][2] * v[1] + m[2][2] * v[2])  # fmt: skip
+    return (
+        m[0][0] * v[0] + m[1][0] * v[1] + m[2][0] * v[2],
+        m[0][1] * v[0] + m[1][1] * v[1] + m[2][1] * v[2],
+        m[0][2] * v[0] + m[1][2] * v[1] + m[2][2] * v[2],
+    )
 
 
 def _cross(a: Sequence[float], b: Sequence[float]) -> Vector:
@@ -128,8 +134,12 @@ def _multiply(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, flo
     """Quaternion product a b, [w, x, y, z]."""
     aw, ax, ay, az = a
     bw, bx, by, bz = b
-    return (aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw)  # fmt: skip
+    return (
+        aw * bw - ax * bx - ay * by - az * bz,
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+    )
 
 
 class SensorSuite:
@@ -262,8 +272,23 @@ class SensorSuite:
         longitude = longitude0 + math.degrees(east / (EARTH_RADIUS * math.cos(math.radians(latitude0))))
         altitude = antenna[2] - c.surface_z
         variance = c.gps_sigma**2
-        return (FIX, 1, latitude, longitude, altitude, variance, 0.0, 0.0, 0.0, variance, 0.0, 0.0, 0.0,
-                (2 * c.gps_sigma) ** 2, COVARIANCE_DIAGONAL_KNOWN)  # fmt: skip
+        return (
+            FIX,
+            1,
+            latitude,
+            longitude,
+            altitude,
+            variance,
+            0.0,
+            0.0,
+            0.0,
+            variance,
+            0.0,
+            0.0,
+            0.0,
+            (2 * c.gps_sigma) ** 2,
+            COVARIANCE_DIAGONAL_KNOWN,
+        )
 
 
 def _diagonal(variance: float) -> tuple[float, ...]:

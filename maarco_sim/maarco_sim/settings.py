@@ -20,8 +20,9 @@ def _xyz(values: tuple[float, ...]) -> tuple[float, float, float]:
 
 def actuator_dynamics(config: SimConfig) -> ActuatorDynamics:
     """The drives' lags and rate limits of a config (all 0: the paper's ideal drives)."""
-    return ActuatorDynamics(config.thrust_time_constant, config.ballast_time_constant, config.thrust_rate_limit,
-                            config.ballast_rate_limit)  # fmt: skip
+    return ActuatorDynamics(
+        config.thrust_time_constant, config.ballast_time_constant, config.thrust_rate_limit, config.ballast_rate_limit
+    )
 
 
 def realism_settings(config: SimConfig) -> RealismSettings:
@@ -34,10 +35,12 @@ def realism_settings(config: SimConfig) -> RealismSettings:
         surface=SurfaceSettings(c.surface_z, c.hydrostatic_slices) if c.surface else None,
         current=CurrentSettings(_xyz(c.current_mean), _xyz(c.current_sigma), c.current_time_constant, c.current_seed),
         screws=ScrewSettings(c.screw_n_max, c.screw_motor_time_constant, c.screw_lead, c.screw_efficiency)
-        if c.screw_drives else None,
+        if c.screw_drives
+        else None,
         floor=SeaFloorSettings(c.surface_z - c.sea_floor_depth, c.floor_stiffness, c.floor_damping)
-        if c.sea_floor_depth > 0 else None,
-    )  # fmt: skip
+        if c.sea_floor_depth > 0
+        else None,
+    )
 
 
 def sensor_config(config: SimConfig) -> SensorConfig:
@@ -46,11 +49,21 @@ def sensor_config(config: SimConfig) -> SensorConfig:
     return SensorConfig(
         rates={sensor: getattr(c, f"{sensor}_rate") for sensor in STREAMS},
         mounts={sensor: getattr(c, f"{sensor}_mount") for sensor in MOUNTED},
-        noise=c.sensor_noise, seed=c.sensor_seed, atmospheric_pressure=c.atmospheric_pressure,
-        orientation_sigma=c.orientation_sigma, gyro_noise_density=c.gyro_noise_density,
-        gyro_bias_sigma=c.gyro_bias_sigma, gyro_bias_tau=c.gyro_bias_tau, gyro_turn_on_sigma=c.gyro_turn_on_sigma,
-        accel_noise_density=c.accel_noise_density, accel_bias_sigma=c.accel_bias_sigma,
-        accel_bias_tau=c.accel_bias_tau, accel_turn_on_sigma=c.accel_turn_on_sigma, pressure_sigma=c.pressure_sigma,
-        dvl_sigma=c.dvl_sigma, gps_sigma=c.gps_sigma, surface_z=c.surface_z,
+        noise=c.sensor_noise,
+        seed=c.sensor_seed,
+        atmospheric_pressure=c.atmospheric_pressure,
+        orientation_sigma=c.orientation_sigma,
+        gyro_noise_density=c.gyro_noise_density,
+        gyro_bias_sigma=c.gyro_bias_sigma,
+        gyro_bias_tau=c.gyro_bias_tau,
+        gyro_turn_on_sigma=c.gyro_turn_on_sigma,
+        accel_noise_density=c.accel_noise_density,
+        accel_bias_sigma=c.accel_bias_sigma,
+        accel_bias_tau=c.accel_bias_tau,
+        accel_turn_on_sigma=c.accel_turn_on_sigma,
+        pressure_sigma=c.pressure_sigma,
+        dvl_sigma=c.dvl_sigma,
+        gps_sigma=c.gps_sigma,
+        surface_z=c.surface_z,
         gps_datum=(c.gps_datum_latitude, c.gps_datum_longitude),
-    )  # fmt: skip
+    )

@@ -86,9 +86,12 @@ class SimNode(Node):
             names.DRIVE_STATE: self.create_publisher(DriveState, names.DRIVE_STATE, qos.PUBLISH),
             names.DIAGNOSTICS: self.create_publisher(DiagnosticArray, names.DIAGNOSTICS, qos.PUBLISH),
             names.MARKERS: self.create_publisher(MarkerArray, names.MARKERS, qos.PUBLISH),
-            **{topic: self.create_publisher(SENSOR_MESSAGES[msgtype], topic, qos.PUBLISH)
-               for sensor, (topic, msgtype, _) in SENSOR_TOPICS.items() if getattr(config, f"{sensor}_rate") > 0},
-        }  # fmt: skip
+            **{
+                topic: self.create_publisher(SENSOR_MESSAGES[msgtype], topic, qos.PUBLISH)
+                for sensor, (topic, msgtype, _) in SENSOR_TOPICS.items()
+                if getattr(config, f"{sensor}_rate") > 0
+            },
+        }
         if self.sim.current is not None:
             self.publishers_by_topic[names.WATER_CURRENT] = self.create_publisher(
                 Vector3Stamped, names.WATER_CURRENT, qos.PUBLISH
@@ -145,8 +148,9 @@ class SimNode(Node):
             self.get_logger().warn(f"rejected faults: {error}; keeping the previous ones")
             return
         self.sim.set_faults(faults)
-        described = [f"{side}: {', '.join(faults.describe(i))}" for i, side in enumerate(("left", "right"))
-                     if faults.describe(i)]  # fmt: skip
+        described = [
+            f"{side}: {', '.join(faults.describe(i))}" for i, side in enumerate(("left", "right")) if faults.describe(i)
+        ]
         if described:
             self.get_logger().warn(f"faults injected at t = {self.sim.time_ns * 1e-9:.3f} s: {'; '.join(described)}")
         else:
@@ -160,8 +164,10 @@ class SimNode(Node):
 
     def on_current_mean(self, mean: list[float]) -> None:
         if self.sim.current is None:
-            self.get_logger().warn("current_mean set at run time, but the simulator was started without realism: "
-                                   "start it with a current_mean or current_sigma (or preset realistic)")  # fmt: skip
+            self.get_logger().warn(
+                "current_mean set at run time, but the simulator was started without realism: "
+                "start it with a current_mean or current_sigma (or preset realistic)"
+            )
             return
         self.sim.current.set_mean(mean)
         self.get_logger().info(f"current mean now {list(mean)} m/s")

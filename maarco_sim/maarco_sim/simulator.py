@@ -59,8 +59,14 @@ class Simulator:
         self._realistic: WaterBallastIntegrator | None = None  # None: the paper's integrator
         self.current: Current | None = None
         if self.realism.active:
-            plant = WaterBallastModel(model, self.realism.pumps, self.realism.water_ballast, self.realism.surface,
-                                      self.realism.screws, self.realism.floor)  # fmt: skip
+            plant = WaterBallastModel(
+                model,
+                self.realism.pumps,
+                self.realism.water_ballast,
+                self.realism.surface,
+                self.realism.screws,
+                self.realism.floor,
+            )
             self._realistic = WaterBallastIntegrator(plant, integrator_dt)
             fills = self.realism.initial_fill if self.realism.water_ballast else (0.5, 0.5)
             self._x += [fill * plant.v_cyl for fill in fills]
@@ -84,9 +90,16 @@ class Simulator:
         """sim_node's simulator: the vehicle at its initial state at start_time, the integrator step,
         command timeout, actuator dynamics, the real vehicle's effects and the fault schedule
         (ParameterError for a bad schedule)."""
-        sim = cls(VehicleModel(config.vehicle), list(config.initial_pose), seconds_to_ns(config.start_time),
-                  config.integrator_dt, config.cmd_timeout, actuator_dynamics(config), realism_settings(config),
-                  list(config.initial_velocity))  # fmt: skip
+        sim = cls(
+            VehicleModel(config.vehicle),
+            list(config.initial_pose),
+            seconds_to_ns(config.start_time),
+            config.integrator_dt,
+            config.cmd_timeout,
+            actuator_dynamics(config),
+            realism_settings(config),
+            list(config.initial_velocity),
+        )
         try:
             sim.schedule_faults(parse_fault_schedule(config.fault_schedule), sim.time_ns)
         except ValueError as error:

@@ -31,10 +31,12 @@ def _rpy(q_xyzw: Sequence[float]) -> str:
 def _cylinder(radius: float, length: float, mass: float, rgba: str) -> str:
     ixx = mass * radius**2 / 2
     iyy = mass * (3 * radius**2 + length**2) / 12
-    return (f'<visual><origin xyz="0 0 0" rpy="{ALONG_X}"/><geometry><cylinder radius="{radius!r}" '
-            f'length="{length!r}"/></geometry><material name="m{rgba.replace(" ", "")}"><color rgba="{rgba}"/>'
-            f'</material></visual><inertial><mass value="{mass!r}"/><inertia ixx="{ixx!r}" iyy="{iyy!r}" '
-            f'izz="{iyy!r}" ixy="0" ixz="0" iyz="0"/></inertial>')  # fmt: skip
+    return (
+        f'<visual><origin xyz="0 0 0" rpy="{ALONG_X}"/><geometry><cylinder radius="{radius!r}" '
+        f'length="{length!r}"/></geometry><material name="m{rgba.replace(" ", "")}"><color rgba="{rgba}"/>'
+        f'</material></visual><inertial><mass value="{mass!r}"/><inertia ixx="{ixx!r}" iyy="{iyy!r}" '
+        f'izz="{iyy!r}" ixy="0" ixz="0" iyz="0"/></inertial>'
+    )
 
 
 def robot_description(
@@ -50,13 +52,17 @@ def robot_description(
         if t.child.startswith("drive_"):
             body = _cylinder(p.r_hd, p.l_hd, p.m_hd, "0.3 0.3 0.35 1")
         elif t.child.endswith("_link"):
-            body = (f'<visual><geometry><box size="{SENSOR_BOX} {SENSOR_BOX} {SENSOR_BOX}"/></geometry>'
-                    '<material name="sensor"><color rgba="0.1 0.4 0.9 1"/></material></visual>')  # fmt: skip
+            body = (
+                f'<visual><geometry><box size="{SENSOR_BOX} {SENSOR_BOX} {SENSOR_BOX}"/></geometry>'
+                '<material name="sensor"><color rgba="0.1 0.4 0.9 1"/></material></visual>'
+            )
         else:
             body = ""  # a helper frame (base_link_frd)
         links.append(f"<link name={quoteattr(t.child)}>{body}</link>")
         xyz = " ".join(repr(v) for v in t.translation)
         origin = f'<origin xyz="{xyz}" rpy="{_rpy(t.rotation_xyzw)}"/>'
-        joints.append(f'<joint name={quoteattr(f"{t.child}_joint")} type="fixed"><parent link={quoteattr(t.parent)}/>'
-                      f"<child link={quoteattr(t.child)}/>{origin}</joint>")  # fmt: skip
+        joints.append(
+            f'<joint name={quoteattr(f"{t.child}_joint")} type="fixed"><parent link={quoteattr(t.parent)}/>'
+            f"<child link={quoteattr(t.child)}/>{origin}</joint>"
+        )
     return '<?xml version="1.0"?>\n<robot name="maarco">' + "".join(links + joints) + "</robot>\n"

@@ -25,8 +25,12 @@ from maarco_msgs.msg import DriveCommand
 
 CLI = [sys.executable, "-m", "maarco_bringup_scripts.cli"]
 RELIABLE = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)  # fmt: skip
+LATCHED = QoSProfile(
+    depth=1,
+    history=HistoryPolicy.KEEP_LAST,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
 
 
 def maarco(*args: str, env: dict[str, str], timeout: float = 300) -> subprocess.CompletedProcess[str]:
@@ -42,8 +46,9 @@ def _summary(*args: str, tmp_path: Path, env: dict[str, str]) -> dict:  # type: 
 
 def test_headless_run_records_the_same_odometry_as_lockstep_through_dds(tmp_path: Path, ros_env) -> None:  # type: ignore[no-untyped-def]
     """Every recorded stream, sensors' noise included, over the sink and the start of the surge."""
-    headless = _summary("sink-surge-heave", "--until", "20", "--headless", "--bag", str(tmp_path / "h"),
-                        tmp_path=tmp_path, env=ros_env)  # fmt: skip
+    headless = _summary(
+        "sink-surge-heave", "--until", "20", "--headless", "--bag", str(tmp_path / "h"), tmp_path=tmp_path, env=ros_env
+    )
     assert headless["mode"] == "headless" and headless["pos_max_m"] <= 3e-3 and headless["heading_max_rad"] <= 2e-3
     _summary("sink-surge-heave", "--until", "20", "--bag", str(tmp_path / "d"), tmp_path=tmp_path, env=ros_env)
     a, b = read_run(tmp_path / "h"), read_run(tmp_path / "d")
@@ -65,8 +70,9 @@ def test_headless_takes_the_nodes_parameters(tmp_path: Path, ros_env) -> None:  
     params.write_text("/**:\n  ros__parameters:\n    integrator_dt: 0.0025\n    thrust_time_constant: 0.2\n"
                       "    k_gain: [20.0, 20.0, 20.0, 2.0, 2.0, 2.0]\n")  # fmt: skip
     base = _summary("surge", "--headless", "--bag", str(tmp_path / "a"), tmp_path=tmp_path, env=ros_env)
-    lagged = _summary("surge", "--headless", "--params", str(params), "--bag", str(tmp_path / "b"),
-                      tmp_path=tmp_path, env=ros_env)  # fmt: skip
+    lagged = _summary(
+        "surge", "--headless", "--params", str(params), "--bag", str(tmp_path / "b"), tmp_path=tmp_path, env=ros_env
+    )
     assert lagged["pos_max_m"] != base["pos_max_m"]  # the actuator lag and gains took effect
     assert lagged["pos_max_m"] < 0.05
 
@@ -74,8 +80,17 @@ def test_headless_takes_the_nodes_parameters(tmp_path: Path, ros_env) -> None:  
 def test_short_realtime_run(tmp_path: Path, ros_env) -> None:  # type: ignore[no-untyped-def]
     params = tmp_path / "fast.yaml"
     params.write_text("/**/sim_node:\n  ros__parameters:\n    real_time_factor: 5.0\n")
-    summary = _summary("yaw", "--mode", "realtime", "--params", str(params), "--bag", str(tmp_path / "rt"),
-                       tmp_path=tmp_path, env=ros_env)  # fmt: skip
+    summary = _summary(
+        "yaw",
+        "--mode",
+        "realtime",
+        "--params",
+        str(params),
+        "--bag",
+        str(tmp_path / "rt"),
+        tmp_path=tmp_path,
+        env=ros_env,
+    )
     assert summary["mode"] == "realtime"
     assert summary["pos_max_m"] <= 1e-2 and summary["heading_max_rad"] <= 2e-2
     assert summary["real_time_factor"] < 6.0  # paced by the wall clock at 5x, not as fast as possible
@@ -92,9 +107,22 @@ def test_play_keeps_order_and_timing(tmp_path: Path, ros_env, ros_peer: RosPeer)
         lambda m: received.append((time.monotonic(), m.header.stamp.sec + m.header.stamp.nanosec * 1e-9)),
         RELIABLE,
     )
-    ros_peer.node.create_subscription(PathMsg, "/maarco/reference", paths.append, LATCHED)  # fmt: skip
-    player = subprocess.Popen([*CLI, "bag", "play", str(bag), "--rate", "5", "--topics", "/maarco/odom",
-                               "/maarco/reference", "--wait-for-subscribers"], env=ros_env)  # fmt: skip
+    ros_peer.node.create_subscription(PathMsg, "/maarco/reference", paths.append, LATCHED)
+    player = subprocess.Popen(
+        [
+            *CLI,
+            "bag",
+            "play",
+            str(bag),
+            "--rate",
+            "5",
+            "--topics",
+            "/maarco/odom",
+            "/maarco/reference",
+            "--wait-for-subscribers",
+        ],
+        env=ros_env,
+    )
     assert ros_peer.spin_until(lambda: player.poll() is not None and len(received) >= 1251, 60)
     assert player.returncode == 0
     stamps = [stamp for _, stamp in received]
@@ -134,8 +162,12 @@ def test_record_warns_about_a_topic_nobody_publishes(tmp_path: Path, ros_env, ro
     pub = ros_peer.node.create_publisher(DriveCommand, "/maarco/drive_cmd", RELIABLE)
     log = tmp_path / "recorder.log"
     with log.open("w") as stderr:
-        recorder = subprocess.Popen([*CLI, "record", "/maarco/drive_cmdd", "--bag", str(tmp_path / "bag")],
-                                    env=ros_env, stderr=stderr, text=True)  # fmt: skip
+        recorder = subprocess.Popen(
+            [*CLI, "record", "/maarco/drive_cmdd", "--bag", str(tmp_path / "bag")],
+            env=ros_env,
+            stderr=stderr,
+            text=True,
+        )
         warned = ros_peer.spin_until(lambda: "no publisher of /maarco/drive_cmdd yet" in log.read_text(), 60)
         assert pub.get_subscription_count() == 0
         recorder.send_signal(signal.SIGINT)
@@ -147,9 +179,21 @@ def test_recorder_notes_when_it_reached_the_last_stamp(tmp_path: Path, ros_env, 
     """--until-stamp ends the recording by itself; --reached-file gets the monotonic time it got
     there (a run's wall time ends then, not after the recorder's drain and close)."""
     bag, reached = tmp_path / "bag", tmp_path / "reached"
-    recorder = subprocess.Popen([*CLI, "record", "/clock:rosgraph_msgs/msg/Clock", "--bag", str(bag),
-                                 "--stamp-from-header", "--until-stamp", "2.0", "--reached-file", str(reached)],
-                                env=ros_env)  # fmt: skip
+    recorder = subprocess.Popen(
+        [
+            *CLI,
+            "record",
+            "/clock:rosgraph_msgs/msg/Clock",
+            "--bag",
+            str(bag),
+            "--stamp-from-header",
+            "--until-stamp",
+            "2.0",
+            "--reached-file",
+            str(reached),
+        ],
+        env=ros_env,
+    )
     pub = ros_peer.node.create_publisher(Clock, "/clock", RELIABLE)
     assert ros_peer.spin_until(lambda: pub.get_subscription_count() > 0, 30)
     for sec in (1, 2):
@@ -166,8 +210,19 @@ def test_recorder_notes_when_it_reached_the_last_stamp(tmp_path: Path, ros_env, 
 @pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
 def test_killed_recorder_leaves_a_repairable_bag(storage: str, tmp_path: Path, ros_env, ros_peer: RosPeer) -> None:  # type: ignore[no-untyped-def]
     bag = tmp_path / "bag"
-    recorder = subprocess.Popen([*CLI, "record", "/test/drive_cmd:maarco_msgs/msg/DriveCommand", "--bag", str(bag),
-                                 "--storage", storage, "--stamp-from-header"], env=ros_env)  # fmt: skip
+    recorder = subprocess.Popen(
+        [
+            *CLI,
+            "record",
+            "/test/drive_cmd:maarco_msgs/msg/DriveCommand",
+            "--bag",
+            str(bag),
+            "--storage",
+            storage,
+            "--stamp-from-header",
+        ],
+        env=ros_env,
+    )
     pub = ros_peer.node.create_publisher(DriveCommand, "/test/drive_cmd", RELIABLE)
     assert ros_peer.spin_until(lambda: pub.get_subscription_count() > 0, 30)
     start = time.time()
@@ -219,8 +274,13 @@ def _alive(pid: int) -> bool:
 
 def _start_run_and_wait(tmp_path: Path, env: dict[str, str]) -> tuple[subprocess.Popen[str], Path]:
     bag = tmp_path / "bag"
-    run = subprocess.Popen([*CLI, "run", "sink-yaw-surge", "--bag", str(bag), "--no-plots"], env=env,
-                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    run = subprocess.Popen(
+        [*CLI, "run", "sink-yaw-surge", "--bag", str(bag), "--no-plots"],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     deadline = time.monotonic() + 60
     while sum(f.stat().st_size for f in bag.glob("*.mcap")) < 16384:  # stepping: a flushed chunk is in
         assert time.monotonic() < deadline and run.poll() is None, run.communicate()
@@ -279,15 +339,27 @@ def test_missing_or_truncated_bag(command: str, tmp_path: Path, ros_env) -> None
 def test_scenarios_are_listed(ros_env) -> None:  # type: ignore[no-untyped-def]
     lines = maarco("scenarios", env=ros_env).stdout.splitlines()
     assert [line.split()[0] for line in lines] == [
-        "surge", "heave", "yaw", "sink-surge-heave", "sink-yaw-surge", "dive-and-surface", "current-hold",
-        "drive-fault", "excite",
-    ]  # fmt: skip
+        "surge",
+        "heave",
+        "yaw",
+        "sink-surge-heave",
+        "sink-yaw-surge",
+        "dive-and-surface",
+        "current-hold",
+        "drive-fault",
+        "excite",
+    ]
     assert lines[5].endswith("[realistic]")
 
 
 def test_up_tracks_a_path_from_another_program(tmp_path: Path, ros_env, ros_peer: RosPeer) -> None:  # type: ignore[no-untyped-def]
-    service = subprocess.Popen([*CLI, "up", "--bag", str(tmp_path / "bag")], env=ros_env,
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    service = subprocess.Popen(
+        [*CLI, "up", "--bag", str(tmp_path / "bag")],
+        env=ros_env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     odom: list[Odometry] = []
     clock: list[Clock] = []
     ros_peer.node.create_subscription(Odometry, "/maarco/odom", odom.append, RELIABLE)

@@ -50,8 +50,11 @@ def test_a_goal_pose_is_planned_published_and_reached(ros_peer: RosPeer, ros_env
     sim = start_node("maarco_sim.sim_node", ros_env, {"wait_for_subscribers": 2}, tmp_path)
     try:
         assert ros_peer.spin_until(lambda: len(odom) > 20 and goal_pub.get_subscription_count() >= 1, 60), stop(sim)
-        for bad in (_goal("map", 0.5, -0.3, (0, 0, 0, 1)), _goal("odom", math.nan, -0.3, (0, 0, 0, 1)),
-                    _goal("odom", 0.5, -0.3, (0, 0, 0, 0))):  # fmt: skip
+        for bad in (
+            _goal("map", 0.5, -0.3, (0, 0, 0, 1)),
+            _goal("odom", math.nan, -0.3, (0, 0, 0, 1)),
+            _goal("odom", 0.5, -0.3, (0, 0, 0, 0)),
+        ):
             goal_pub.publish(bad)
         count = len(odom)
         assert ros_peer.spin_until(lambda: len(odom) > count + 20, 30)
@@ -100,8 +103,12 @@ def test_cmd_vel_moves_the_vehicle_then_it_holds(ros_peer: RosPeer, ros_env, tmp
 
     node.create_subscription(Odometry, "/maarco/odom", on_odom, QOS)
     controller = start_node("maarco_control.controller_node", ros_env, {"use_sim_time": True}, tmp_path)
-    sim = start_node("maarco_sim.sim_node", ros_env, {"time_mode": "realtime", "real_time_factor": 2.0,
-                                                     "wait_for_subscribers": 2}, tmp_path)  # fmt: skip
+    sim = start_node(
+        "maarco_sim.sim_node",
+        ros_env,
+        {"time_mode": "realtime", "real_time_factor": 2.0, "wait_for_subscribers": 2},
+        tmp_path,
+    )
     try:
         assert ros_peer.spin_until(lambda: len(odom) > 20 and teleop.get_subscription_count() >= 1, 60), stop(sim)
         sent["start"] = sent["next"] = _stamp(odom[-1])
@@ -178,14 +185,19 @@ def test_cmd_wrench_is_allocated_and_a_bad_one_keeps_the_previous(ros_peer: RosP
     for command in commands[1:3]:
         got = [command.thrust_left, command.thrust_right, command.ballast_left, command.ballast_right]
         np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-12)
-    assert [s.mode for s in status] == [TrackingStatus.MODE_HOLD, TrackingStatus.MODE_WRENCH,
-                                        TrackingStatus.MODE_WRENCH, TrackingStatus.MODE_HOLD]  # fmt: skip
+    assert [s.mode for s in status] == [
+        TrackingStatus.MODE_HOLD,
+        TrackingStatus.MODE_WRENCH,
+        TrackingStatus.MODE_WRENCH,
+        TrackingStatus.MODE_HOLD,
+    ]
     assert "rejected cmd_wrench: frame_id is 'odom', expected 'base_link'" in log
     assert "rejected cmd_wrench: force is not finite" in log
 
 
-def test_with_water_ballast_mass_the_controller_takes_the_fills_from_drive_state(ros_peer: RosPeer, ros_env,
-                                                                                 tmp_path) -> None:  # type: ignore[no-untyped-def]  # fmt: skip
+def test_with_water_ballast_mass_the_controller_takes_the_fills_from_drive_state(
+    ros_peer: RosPeer, ros_env, tmp_path
+) -> None:  # type: ignore[no-untyped-def]
     from maarco_msgs.msg import DriveState
 
     node = ros_peer.node

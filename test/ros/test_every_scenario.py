@@ -30,8 +30,9 @@ def _both_ways(scenario: str, tmp_path: Path, env: dict[str, str], *extra: str) 
     for how in ("nodes", "headless"):
         bags[how] = tmp_path / how
         flags = ["--headless"] if how == "headless" else []
-        done = _maarco("run", scenario, "--until", SECONDS, "--no-plots", "--bag", str(bags[how]), *flags, *extra,
-                       env=env)  # fmt: skip
+        done = _maarco(
+            "run", scenario, "--until", SECONDS, "--no-plots", "--bag", str(bags[how]), *flags, *extra, env=env
+        )
         assert done.returncode == 0, f"{how}: {done.stderr}"
         for alarm in FALSE_ALARMS:
             assert alarm not in done.stderr, f"{how}: {done.stderr}"
@@ -42,8 +43,9 @@ def _both_ways(scenario: str, tmp_path: Path, env: dict[str, str], *extra: str) 
 
 
 @pytest.mark.parametrize("scenario", list(builtin_scenarios()))
-def test_every_built_in_scenario_runs_through_the_nodes_as_headless(scenario: str, tmp_path: Path,
-                                                                     ros_env: dict[str, str]) -> None:  # fmt: skip
+def test_every_built_in_scenario_runs_through_the_nodes_as_headless(
+    scenario: str, tmp_path: Path, ros_env: dict[str, str]
+) -> None:
     _both_ways(scenario, tmp_path, ros_env)
 
 

@@ -42,8 +42,9 @@ def test_the_simulators_clipping_is_counted_apart(tmp_path: Path, ros_env) -> No
     """A controller that believes its drives give 20 N asks for more than the plant's 10 N."""
     params = tmp_path / "p.yaml"
     params.write_text("/**/controller_node:\n  ros__parameters:\n    thrust_max: 20\n")
-    summary, out, _ = _headless(tmp_path, ros_env, "sink-surge-heave", "--preset", "paper", "--params",
-                                str(params), "--no-plots")  # fmt: skip
+    summary, out, _ = _headless(
+        tmp_path, ros_env, "sink-surge-heave", "--preset", "paper", "--params", str(params), "--no-plots"
+    )
     assert sum(summary["saturation_steps"]["simulator"].values()) > 0
     assert "simulator clipped T_" in out
 
@@ -81,8 +82,12 @@ def test_figures_show_errors_attitude_desired_rates_limits_and_equal_axes(tmp_pa
     drive_lines = lines("drives")
     assert {"T_L commanded", "T_L applied", "b_R commanded", "b_R applied"} <= drive_lines
     assert {"±10 N limit", "±4.95 N limit"} <= drive_lines
-    limit_levels = {round(abs(line.get_ydata()[0]), 2) for axis in built["drives"].axes for line in axis.get_lines()
-                    if str(line.get_label()).endswith("limit") or str(line.get_label()).startswith("_")}  # fmt: skip
+    limit_levels = {
+        round(abs(line.get_ydata()[0]), 2)
+        for axis in built["drives"].axes
+        for line in axis.get_lines()
+        if str(line.get_label()).endswith("limit") or str(line.get_label()).startswith("_")
+    }
     assert {10.0, 4.95} <= limit_levels
     (axis3d,) = built["path3d"].axes
     spans = [np.ptp(limits) for limits in (axis3d.get_xlim(), axis3d.get_ylim(), axis3d.get_zlim())]
@@ -137,7 +142,8 @@ def test_smaller_messages_say_what_is_wrong(tmp_path: Path, ros_env) -> None:  #
     assert f"cannot read parameter file {tmp_path / 'missing.yaml'}: No such file or directory" in missing.stderr
     params = tmp_path / "typo.yaml"
     params.write_text("/**:\n  ros__parameters:\n    integrator_dtt: 0.01\n")
-    run = maarco("run", "surge", "--headless", "--no-plots", "--params", str(params), "--bag", str(tmp_path / "b"),
-                 env=ros_env)  # fmt: skip
+    run = maarco(
+        "run", "surge", "--headless", "--no-plots", "--params", str(params), "--bag", str(tmp_path / "b"), env=ros_env
+    )
     assert run.returncode == 0
     assert "maarco run: warning:" in run.stderr and "'integrator_dtt' (did you mean integrator_dt?)" in run.stderr

@@ -16,8 +16,14 @@ TRUTH_Z_B = 0.015
 
 
 def _maarco(*args: str, env: dict[str, str]) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "maarco_bringup_scripts.cli", *args], env=env, check=False,
-                          capture_output=True, text=True, timeout=600)  # fmt: skip
+    return subprocess.run(
+        [sys.executable, "-m", "maarco_bringup_scripts.cli", *args],
+        env=env,
+        check=False,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -37,11 +43,15 @@ def bags(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     out = {"truth": truth}
     with reserved_domain_id() as domain:
         env = ros_environment(domain, folder)
-        for name, scenario, params in (("excite", "excite", truth), ("held", str(held), truth),
-                                       ("no-sensors", "surge", no_sensors)):  # fmt: skip
+        for name, scenario, params in (
+            ("excite", "excite", truth),
+            ("held", str(held), truth),
+            ("no-sensors", "surge", no_sensors),
+        ):
             out[name] = folder / name
-            result = _maarco("run", scenario, "--headless", "--no-plots", "--params", str(params), "--bag",
-                             str(out[name]), env=env)  # fmt: skip
+            result = _maarco(
+                "run", scenario, "--headless", "--no-plots", "--params", str(params), "--bag", str(out[name]), env=env
+            )
             assert result.returncode == 0, result.stderr
     return out
 
@@ -51,8 +61,19 @@ def test_identify_from_the_sensors_writes_a_params_file_that_replays_closer(
 ) -> None:
     fitted, summary = tmp_path / "fitted.yaml", tmp_path / "fit.json"
     names = ",".join([*TRUTH, "z_b"])
-    result = _maarco("identify", str(bags["excite"]), "--source", "sensors", "--fit", names, "--out", str(fitted),
-                     "--summary", str(summary), env=ros_env)  # fmt: skip
+    result = _maarco(
+        "identify",
+        str(bags["excite"]),
+        "--source",
+        "sensors",
+        "--fit",
+        names,
+        "--out",
+        str(fitted),
+        "--summary",
+        str(summary),
+        env=ros_env,
+    )
     assert result.returncode == 0, result.stderr
     report = json.loads(summary.read_text())
     for name, truth in [*TRUTH.items(), ("z_b", TRUTH_Z_B)]:
@@ -95,9 +116,19 @@ def test_a_bag_without_inputs_or_sensors_is_a_clear_error(tmp_path: Path, ros_en
     assert result.returncode == 2 and "no /maarco/drive_state or /maarco/drive_cmd messages" in result.stderr
 
 
-def test_the_sensors_source_names_the_missing_streams(bags: dict[str, Path], tmp_path: Path,
-                                                       ros_env: dict[str, str]) -> None:  # fmt: skip
-    result = _maarco("identify", str(bags["no-sensors"]), "--source", "sensors", "--fit", "X_uu", "--out",
-                     str(tmp_path / "x.yaml"), env=ros_env)  # fmt: skip
+def test_the_sensors_source_names_the_missing_streams(
+    bags: dict[str, Path], tmp_path: Path, ros_env: dict[str, str]
+) -> None:
+    result = _maarco(
+        "identify",
+        str(bags["no-sensors"]),
+        "--source",
+        "sensors",
+        "--fit",
+        "X_uu",
+        "--out",
+        str(tmp_path / "x.yaml"),
+        env=ros_env,
+    )
     assert result.returncode == 2, result.stderr
     assert "no /maarco/imu/data, /maarco/depth, /maarco/dvl/twist messages: the sensors source needs" in result.stderr

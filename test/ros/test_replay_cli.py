@@ -15,15 +15,23 @@ MODEL = VehicleModel()
 
 
 def _maarco(*args: str, env: dict[str, str]) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "maarco_bringup_scripts.cli", *args], env=env, check=False,
-                          capture_output=True, text=True, timeout=300)  # fmt: skip
+    return subprocess.run(
+        [sys.executable, "-m", "maarco_bringup_scripts.cli", *args],
+        env=env,
+        check=False,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
 
 
 @pytest.mark.parametrize("mode", ["--headless", "--mode=lockstep"])
 def test_maarco_replay_follows_a_bag_to_a_micrometre(mode: str, tmp_path: Path, ros_env: dict[str, str]) -> None:
     bag = tmp_path / "run"
-    assert _maarco("run", "sink-yaw-surge", "--until", "25", mode, "--no-plots", "--bag", str(bag),
-                   env=ros_env).returncode == 0  # fmt: skip
+    assert (
+        _maarco("run", "sink-yaw-surge", "--until", "25", mode, "--no-plots", "--bag", str(bag), env=ros_env).returncode
+        == 0
+    )
     out, summary = tmp_path / "replayed", tmp_path / "replay.json"
     result = _maarco("replay", str(bag), "--bag", str(out), "--summary", str(summary), env=ros_env)
     assert result.returncode == 0, result.stderr
@@ -70,12 +78,23 @@ def test_a_bag_with_other_topic_names_replays_with_the_topics_given(tmp_path: Pa
             writer.write(names[connection.topic], stamp, raw)
     writer.close()
     summary = tmp_path / "replay.json"
-    result = _maarco("replay", str(renamed), "--odom-topic", "/robot/odometry", "--inputs-topic", "/robot/commands",
-                     "--no-plots", "--summary", str(summary), env=ros_env)  # fmt: skip
+    result = _maarco(
+        "replay",
+        str(renamed),
+        "--odom-topic",
+        "/robot/odometry",
+        "--inputs-topic",
+        "/robot/commands",
+        "--no-plots",
+        "--summary",
+        str(summary),
+        env=ros_env,
+    )
     assert result.returncode == 0, result.stderr
     assert json.loads(summary.read_text())["inputs"] == "/robot/commands"
-    wrong = _maarco("replay", str(renamed), "--odom-topic", "/robot/odometry", "--inputs-topic", "/robot/odometry",
-                    env=ros_env)  # fmt: skip
+    wrong = _maarco(
+        "replay", str(renamed), "--odom-topic", "/robot/odometry", "--inputs-topic", "/robot/odometry", env=ros_env
+    )
     assert wrong.returncode == 2 and "/robot/odometry is a nav_msgs/msg/Odometry, not a maarco_msgs" in wrong.stderr
     absent = _maarco("replay", str(renamed), "--odom-topic", "/robot/odom", env=ros_env)
     assert absent.returncode == 2

@@ -83,8 +83,13 @@ def test_repeated_lockstep_runs_record_identical_odometry(tmp_path: Path, ros_en
         assert _raw(first, topic) == _raw(second, topic), topic
 
 
-SENSOR_TOPICS_RECORDED = ("/maarco/imu/data", "/maarco/pressure", "/maarco/depth", "/maarco/dvl/twist",
-                          "/maarco/gps/fix")  # fmt: skip
+SENSOR_TOPICS_RECORDED = (
+    "/maarco/imu/data",
+    "/maarco/pressure",
+    "/maarco/depth",
+    "/maarco/dvl/twist",
+    "/maarco/gps/fix",
+)
 
 
 def _raw(bag: Path, topic: str) -> list[tuple[int, bytes]]:
@@ -188,8 +193,18 @@ def test_an_input_schedule_plays_open_loop_through_the_nodes_as_headless(
     for mode in ("lockstep", "headless"):
         bags[mode], summary_file = tmp_path / f"{mode}-bag", tmp_path / f"{mode}.json"
         extra = ["--headless"] if mode == "headless" else []
-        result = maarco("run", "--inputs", str(schedule), "--bag", str(bags[mode]), "--summary", str(summary_file),
-                        "--no-plots", *extra, env=ros_env)  # fmt: skip
+        result = maarco(
+            "run",
+            "--inputs",
+            str(schedule),
+            "--bag",
+            str(bags[mode]),
+            "--summary",
+            str(summary_file),
+            "--no-plots",
+            *extra,
+            env=ros_env,
+        )
         assert result.returncode == 0, result.stderr + result.stdout
     summary = json.loads(summary_file.read_text())
     a, b = read_run(bags["lockstep"]), read_run(bags["headless"])

@@ -189,8 +189,16 @@ def test_parameters_are_declared_from_the_table(ros_peer: RosPeer, ros_env, tmp_
     params = tmp_path / "p.yaml"
     params.write_text("/**:\n  ros__parameters:\n    thrust_max: 5\n    k_gain: [1, 1, 1, 1, 1, 1]\n"
                       "/**/sim_node:\n  ros__parameters:\n    integrator_dtt: 0.01\n    paused: true\n")  # fmt: skip
-    command = [sys.executable, "-m", "maarco_sim.sim_node", "--ros-args", "-r", "__ns:=/maarco", "--params-file",
-               str(params)]  # fmt: skip
+    command = [
+        sys.executable,
+        "-m",
+        "maarco_sim.sim_node",
+        "--ros-args",
+        "-r",
+        "__ns:=/maarco",
+        "--params-file",
+        str(params),
+    ]
     sim = subprocess.Popen(command, env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     client = AsyncParameterClient(ros_peer.node, "/maarco/sim_node")
 
@@ -220,8 +228,9 @@ def test_parameters_are_declared_from_the_table(ros_peer: RosPeer, ros_env, tmp_
 
 
 @pytest.mark.both_spinners
-def test_tf_is_the_odometry_pose_and_a_late_subscriber_gets_every_static_frame(ros_peer: RosPeer, ros_env,
-                                                                              tmp_path) -> None:  # type: ignore[no-untyped-def]  # fmt: skip
+def test_tf_is_the_odometry_pose_and_a_late_subscriber_gets_every_static_frame(
+    ros_peer: RosPeer, ros_env, tmp_path
+) -> None:  # type: ignore[no-untyped-def]
     from rclpy.qos import DurabilityPolicy
     from tf2_msgs.msg import TFMessage
 
@@ -243,8 +252,12 @@ def test_tf_is_the_odometry_pose_and_a_late_subscriber_gets_every_static_frame(r
     try:
         assert ros_peer.spin_until(lambda: "/tf_static" in dict(ros_peer.node.get_topic_names_and_types()), 30)
         ros_peer.spin_until(lambda: False, 1.0)
-        latched = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL)  # fmt: skip
+        latched = QoSProfile(
+            depth=1,
+            history=HistoryPolicy.KEEP_LAST,
+            reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL,
+        )
         static: list[TFMessage] = []
         ros_peer.node.create_subscription(TFMessage, "/tf_static", static.append, latched)
         assert ros_peer.spin_until(lambda: bool(static), 30), stop(sim)
@@ -254,8 +267,16 @@ def test_tf_is_the_odometry_pose_and_a_late_subscriber_gets_every_static_frame(r
     assert types["/tf_static"] == ["tf2_msgs/msg/TFMessage"] and types["/tf"] == ["tf2_msgs/msg/TFMessage"]
     (message,) = static
     children = {t.child_frame_id: t for t in message.transforms}
-    assert set(children) == {"odom_ned", "base_link_frd", "drive_left", "drive_right", "imu_link", "pressure_link",
-                             "dvl_link", "gps_link"}  # fmt: skip
+    assert set(children) == {
+        "odom_ned",
+        "base_link_frd",
+        "drive_left",
+        "drive_right",
+        "imu_link",
+        "pressure_link",
+        "dvl_link",
+        "gps_link",
+    }
     assert children["drive_left"].transform.translation.y == pytest.approx(0.335)
 
 
@@ -264,8 +285,16 @@ def test_tf_can_be_turned_off_and_frames_renamed(ros_peer: RosPeer, ros_env, tmp
 
     tf: list[TFMessage] = []
     ros_peer.node.create_subscription(TFMessage, "/tf", tf.append, QOS)
-    driver, _ = _run(ros_peer, ros_env, tmp_path, lambda k: (0.0, 0.0, 0.0, 0.0), 20, publish_tf=False,
-                     world_frame="world", body_frame="hull")  # fmt: skip
+    driver, _ = _run(
+        ros_peer,
+        ros_env,
+        tmp_path,
+        lambda k: (0.0, 0.0, 0.0, 0.0),
+        20,
+        publish_tf=False,
+        world_frame="world",
+        body_frame="hull",
+    )
     ros_peer.spin_until(lambda: False, 0.5)
     assert tf == []
     assert (driver.odom[-1].header.frame_id, driver.odom[-1].child_frame_id) == ("world", "hull")
@@ -286,8 +315,9 @@ def test_diagnostics_warn_on_a_command_timeout(ros_peer: RosPeer, ros_env, tmp_p
     assert (arrays[0].header.stamp.sec, arrays[0].header.stamp.nanosec) == (2, 0)  # 1 s of sim time after the start
 
 
-def test_markers_and_a_robot_description_whose_links_are_those_of_tf_static(ros_peer: RosPeer, ros_env,
-                                                                            tmp_path) -> None:  # type: ignore[no-untyped-def]  # fmt: skip
+def test_markers_and_a_robot_description_whose_links_are_those_of_tf_static(
+    ros_peer: RosPeer, ros_env, tmp_path
+) -> None:  # type: ignore[no-untyped-def]
     import xml.etree.ElementTree as ET
 
     from rclpy.qos import DurabilityPolicy
@@ -299,16 +329,25 @@ def test_markers_and_a_robot_description_whose_links_are_those_of_tf_static(ros_
     ros_peer.node.create_subscription(MarkerArray, "/maarco/markers", markers.append, QOS)
     _run(ros_peer, ros_env, tmp_path, lambda k: (1.0, 1.0, 0.0, 0.0), 30)
     ros_peer.spin_until(lambda: len(markers) >= 5, 5)
-    assert len(markers) >= 5 and {m.ns for m in markers[-1].markers} >= {"maarco/console", "maarco/drives",
-                                                                          "maarco/fill", "maarco/thrust"}  # fmt: skip
-    latched = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)  # fmt: skip
+    assert len(markers) >= 5 and {m.ns for m in markers[-1].markers} >= {
+        "maarco/console",
+        "maarco/drives",
+        "maarco/fill",
+        "maarco/thrust",
+    }
+    latched = QoSProfile(
+        depth=1,
+        history=HistoryPolicy.KEEP_LAST,
+        reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL,
+    )
     sim = start_node("maarco_sim.sim_node", ros_env, {"paused": True}, tmp_path)
     descriptions: list[String] = []
     static: list[TFMessage] = []
     try:
-        assert ros_peer.spin_until(lambda: "/maarco/robot_description" in dict(
-            ros_peer.node.get_topic_names_and_types()), 30)  # fmt: skip
+        assert ros_peer.spin_until(
+            lambda: "/maarco/robot_description" in dict(ros_peer.node.get_topic_names_and_types()), 30
+        )
         ros_peer.node.create_subscription(String, "/maarco/robot_description", descriptions.append, latched)
         ros_peer.node.create_subscription(TFMessage, "/tf_static", static.append, latched)
         assert ros_peer.spin_until(lambda: bool(descriptions) and bool(static), 30), stop(sim)
@@ -319,8 +358,9 @@ def test_markers_and_a_robot_description_whose_links_are_those_of_tf_static(ros_
     assert links == {"base_link"} | under_body
 
 
-def test_an_injected_fault_acts_and_shows_in_drive_state_and_as_a_diagnostics_error(ros_peer: RosPeer, ros_env,
-                                                                                    tmp_path) -> None:  # type: ignore[no-untyped-def]  # fmt: skip
+def test_an_injected_fault_acts_and_shows_in_drive_state_and_as_a_diagnostics_error(
+    ros_peer: RosPeer, ros_env, tmp_path
+) -> None:  # type: ignore[no-untyped-def]
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 
     from maarco_msgs.msg import DriveFaults
@@ -351,8 +391,9 @@ def test_an_injected_fault_acts_and_shows_in_drive_state_and_as_a_diagnostics_er
     assert "faults injected at t = " in log and "left: thrust efficiency 0.5; right: ballast leak" in log
 
 
-def test_the_realistic_preset_reports_fills_screw_rates_and_the_water_current(ros_peer: RosPeer, ros_env,
-                                                                               tmp_path) -> None:  # type: ignore[no-untyped-def]  # fmt: skip
+def test_the_realistic_preset_reports_fills_screw_rates_and_the_water_current(
+    ros_peer: RosPeer, ros_env, tmp_path
+) -> None:  # type: ignore[no-untyped-def]
     from geometry_msgs.msg import Vector3Stamped
 
     from maarco_ros.qos import LATCHED

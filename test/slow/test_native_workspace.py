@@ -35,8 +35,15 @@ def workspace(tmp_path_factory: pytest.TempPathFactory) -> Path:
     source = ws / "src" / "maarco"
     for folder in (*PACKAGES, "test", "docs"):
         shutil.copytree(REPO / folder, source / folder, ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
-    build = _colcon(ws, "build", "--event-handlers", "console_direct-", "--cmake-args",
-                    f"-DPython3_EXECUTABLE={VENV / 'bin' / 'python'}", "-DBUILD_TESTING=OFF")  # fmt: skip
+    build = _colcon(
+        ws,
+        "build",
+        "--event-handlers",
+        "console_direct-",
+        "--cmake-args",
+        f"-DPython3_EXECUTABLE={VENV / 'bin' / 'python'}",
+        "-DBUILD_TESTING=OFF",
+    )
     assert build.returncode == 0, build.stdout[-3000:] + build.stderr[-3000:]
     return ws
 
@@ -45,24 +52,36 @@ def _environment() -> dict[str, str]:
     """The venv as the underlay (what sourcing a ROS install does for its prefix)."""
     colcon_dir = subprocess.run([str(REPO / "tools" / "colcon.sh")], capture_output=True, text=True, check=True)
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "COLCON_PREFIX_PATH")}
-    env.update(AMENT_PREFIX_PATH=str(VENV), CMAKE_PREFIX_PATH=str(VENV), PATH=f"{VENV / 'bin'}:{env['PATH']}",
-               PYTHONPATH=colcon_dir.stdout.strip())  # fmt: skip
+    env.update(
+        AMENT_PREFIX_PATH=str(VENV),
+        CMAKE_PREFIX_PATH=str(VENV),
+        PATH=f"{VENV / 'bin'}:{env['PATH']}",
+        PYTHONPATH=colcon_dir.stdout.strip(),
+    )
     return env
 
 
 def _colcon(ws: Path, *args: str) -> subprocess.CompletedProcess[str]:
     env = _environment()
     colcon = Path(env["PYTHONPATH"]) / "bin" / "colcon"
-    return subprocess.run([str(colcon), *args], cwd=ws, env=env, capture_output=True, text=True, timeout=1400,
-                          check=False)  # fmt: skip
+    return subprocess.run(
+        [str(colcon), *args], cwd=ws, env=env, capture_output=True, text=True, timeout=1400, check=False
+    )
 
 
 def _sourced(ws: Path, command: str) -> subprocess.CompletedProcess[str]:
     """`command` in bash after `source install/setup.bash` (colcon's own PYTHONPATH left out)."""
     env = _environment()
     env.pop("PYTHONPATH")
-    return subprocess.run(["bash", "-c", f"source install/setup.bash && {command}"], cwd=ws, env=env,
-                          capture_output=True, text=True, timeout=300, check=False)  # fmt: skip
+    return subprocess.run(
+        ["bash", "-c", f"source install/setup.bash && {command}"],
+        cwd=ws,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
 
 
 def test_executables_index_markers_and_shared_files_are_installed(workspace: Path) -> None:
@@ -95,8 +114,20 @@ SMOKE = "test_model_coefficients or test_parameters or test_scenario_files"
 
 
 def test_colcon_test_runs_the_projects_tests(workspace: Path) -> None:
-    tested = _colcon(workspace, "test", "--packages-select", "maarco_bringup_scripts", "--event-handlers",
-                     "console_direct-", "--pytest-args", "-m", "unit", "-k", SMOKE, "-q")  # fmt: skip
+    tested = _colcon(
+        workspace,
+        "test",
+        "--packages-select",
+        "maarco_bringup_scripts",
+        "--event-handlers",
+        "console_direct-",
+        "--pytest-args",
+        "-m",
+        "unit",
+        "-k",
+        SMOKE,
+        "-q",
+    )
     assert tested.returncode == 0, tested.stdout[-3000:] + tested.stderr[-3000:]
     result = _colcon(workspace, "test-result", "--all")
     summary = re.search(r"Summary: (\d+) tests, (\d+) errors, (\d+) failures", result.stdout)

@@ -14,12 +14,19 @@ from maarco_twin.scoring import RunSeries, score
 
 CONFIGS = [
     batch_vehicle(),
-    batch_vehicle(VehicleParams(c_dn=0.9, z_b=0.02, thrust_gain=(0.9, 1.0)), ctrl={"lambda_gain": [1.5] * 6},
-                  sim={"initial_pose": [0.05, -0.03, 0.02, 0.05, -0.02, 0.1]}),
-    batch_vehicle(VehicleParams(coefficients={"X_uu": -4.0, "N_rdot": -0.05}), VehicleParams(),
-                  ctrl={"k_gain": [8.0, 8.0, 8.0, 2.0, 2.0, 2.0]}, sim=ACTUATOR_LAGS),
+    batch_vehicle(
+        VehicleParams(c_dn=0.9, z_b=0.02, thrust_gain=(0.9, 1.0)),
+        ctrl={"lambda_gain": [1.5] * 6},
+        sim={"initial_pose": [0.05, -0.03, 0.02, 0.05, -0.02, 0.1]},
+    ),
+    batch_vehicle(
+        VehicleParams(coefficients={"X_uu": -4.0, "N_rdot": -0.05}),
+        VehicleParams(),
+        ctrl={"k_gain": [8.0, 8.0, 8.0, 2.0, 2.0, 2.0]},
+        sim=ACTUATOR_LAGS,
+    ),
     batch_vehicle(VehicleParams(thrust_max=0.05)),  # saturates
-]  # fmt: skip
+]
 
 
 def _single(config: VehicleConfig, scenario_name: str):  # type: ignore[no-untyped-def]
@@ -47,8 +54,22 @@ def test_the_batch_scores_are_the_single_runs() -> None:
         applied = np.array([s.allocation.u for s in log.steps])  # ideal drives in the single score's stead
         zeros = np.zeros((len(t), 6))
         saturated = np.array([s.allocation.saturated for s in log.steps])
-        series = RunSeries(t, log.etas(), np.array([s.velocity for s in log.states]), t, applied,
-                           np.zeros((len(t), 4), bool), t, applied, t, zeros, zeros, zeros, saturated, {})  # fmt: skip
+        series = RunSeries(
+            t,
+            log.etas(),
+            np.array([s.velocity for s in log.states]),
+            t,
+            applied,
+            np.zeros((len(t), 4), bool),
+            t,
+            applied,
+            t,
+            zeros,
+            zeros,
+            zeros,
+            saturated,
+            {},
+        )
         expected = score(series, scenario, log.times[0])
         assert result.scores["pos_max_m"][j] == pytest.approx(expected["pos_max_m"], abs=1e-9)
         assert result.scores["pos_rms_m"][j] == pytest.approx(expected["pos_rms_m"], abs=1e-9)
@@ -83,11 +104,15 @@ def test_a_current_per_vehicle_is_the_real_vehicles_model_at_half_fill() -> None
     scenario = get_scenario("sink-yaw-surge")
     currents: list[dict[str, Any]] = [
         {"current_mean": [0.0, 0.05, 0.0]},
-        {"current_mean": [0.03, -0.02, 0.01], "current_sigma": [0.02, 0.02, 0.005], "current_time_constant": 5.0,
-         "current_seed": 3},
+        {
+            "current_mean": [0.03, -0.02, 0.01],
+            "current_sigma": [0.02, 0.02, 0.005],
+            "current_time_constant": 5.0,
+            "current_seed": 3,
+        },
         {"current_sigma": [0.01, 0.0, 0.0], "current_seed": 8},
         {},
-    ]  # fmt: skip
+    ]
     configs = [batch_vehicle(VehicleParams(c_dn=1.0 + 0.1 * j), sim=c) for j, c in enumerate(currents)]
     assert [c.realism.active for c in configs] == [True, True, True, False]
     result = run_batch(scenario, configs, keep_trajectories=True)
@@ -105,17 +130,20 @@ def test_the_real_vehicle_in_the_batch_is_each_single_realistic_run() -> None:
     from maarco_twin.sweep import vehicle_config
 
     scenario = get_scenario("dive-and-surface")
-    rows = [{"run": 0, "scenario": scenario.name},
-            {"run": 1, "scenario": scenario.name, "sim.pump_flow_max": 3e-5, "sim.screw_lead": 0.12, "plant.c_dn": 1.2},
-            {"run": 2, "scenario": scenario.name, "sim.screw_drives": False, "current.x": 0.05}]  # fmt: skip
+    rows = [
+        {"run": 0, "scenario": scenario.name},
+        {"run": 1, "scenario": scenario.name, "sim.pump_flow_max": 3e-5, "sim.screw_lead": 0.12, "plant.c_dn": 1.2},
+        {"run": 2, "scenario": scenario.name, "sim.screw_drives": False, "current.x": 0.05},
+    ]
     configs = [vehicle_config(row) for row in rows]
     assert all(c.realism.water_ballast and c.realism.surface is not None for c in configs)
     result = run_batch(scenario, configs, keep_trajectories=True)
     assert result.etas is not None and result.applied is not None
     for j, config in enumerate(configs):
         applied: list[list[float]] = []
-        log = run_closed_loop(scenario, config.sim, config.controller,
-                              on_step=lambda sim, _, seen=applied: seen.append(sim.applied))  # fmt: skip
+        log = run_closed_loop(
+            scenario, config.sim, config.controller, on_step=lambda sim, _, seen=applied: seen.append(sim.applied)
+        )
         np.testing.assert_allclose(result.etas[:, :, j], log.etas(), rtol=0, atol=1e-9)
         np.testing.assert_allclose(result.applied[:, :, j], applied, rtol=0, atol=1e-9)
     assert result.scores["pos_max_m"][1] > 3 * result.scores["pos_max_m"][0]  # the slow pump lags the dive

@@ -20,8 +20,9 @@ def _interrupted(args: list[str], ready: Path, after: float = 0.5) -> subprocess
     """Start `maarco ARGS` in a session of its own, SIGINT its group `after` [s] once `ready`
     exists, and return what it did."""
     env = {**os.environ, "PYTHONFAULTHANDLER": "1"}  # a crash shows where it happened
-    process = subprocess.Popen([*CLI, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
-                               start_new_session=True)  # fmt: skip
+    process = subprocess.Popen(
+        [*CLI, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, start_new_session=True
+    )
     deadline = time.monotonic() + 60.0
     while not ready.exists() and process.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
@@ -36,8 +37,13 @@ def _interrupted(args: list[str], ready: Path, after: float = 0.5) -> subprocess
 def excite_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A 60 s open-loop excite bag (headless), for identify and bag info."""
     bag = tmp_path_factory.mktemp("excite") / "excite"
-    done = subprocess.run([*CLI, "run", "excite", "--headless", "--no-plots", "--bag", str(bag)], capture_output=True,
-                          text=True, timeout=300, check=False)  # fmt: skip
+    done = subprocess.run(
+        [*CLI, "run", "excite", "--headless", "--no-plots", "--bag", str(bag)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
     assert done.returncode == 0, done.stderr
     return bag
 
@@ -61,25 +67,37 @@ def test_ctrl_c_in_identify_is_one_line(excite_bag: Path, tmp_path: Path) -> Non
         ["identify", str(excite_bag), "--fit", "X_uu,Z_ww,N_rr,X_udot", "--out", str(tmp_path / "fit.yaml")],
         started,
         after=2.5,
-    )  # fmt: skip (while it fits)
+    )  # (while it fits)
     assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
     assert done.stderr.strip().splitlines()[-1] == "maarco identify: interrupted (Ctrl-C)"
     assert "Error" not in done.stderr
 
 
 def test_bag_info_into_a_closed_pipe_ends_quietly(excite_bag: Path) -> None:
-    done = subprocess.run(f"{' '.join(CLI)} bag info {excite_bag} | head -1", shell=True, capture_output=True,
-                          text=True, timeout=60, check=False)  # fmt: skip
+    done = subprocess.run(
+        f"{' '.join(CLI)} bag info {excite_bag} | head -1",
+        shell=True,
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
     assert done.stdout.startswith("bag:") and done.stderr == ""
 
 
 def test_fail_on_diverge_exits_with_its_own_code(tmp_path: Path) -> None:
     args = ["run", "sink-surge-heave", "--preset", "paper", "--until", "31", "--headless", "--no-plots"]
-    diverged = subprocess.run([*CLI, *args, "--bag", str(tmp_path / "a"), "--fail-on-diverge"], capture_output=True,
-                              text=True, timeout=120, check=False)  # fmt: skip
+    diverged = subprocess.run(
+        [*CLI, *args, "--bag", str(tmp_path / "a"), "--fail-on-diverge"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
     assert diverged.returncode == 3 and "the run diverged (exit code 3" in diverged.stderr
-    tolerated = subprocess.run([*CLI, *args, "--bag", str(tmp_path / "b")], capture_output=True, text=True,
-                               timeout=120, check=False)  # fmt: skip
+    tolerated = subprocess.run(
+        [*CLI, *args, "--bag", str(tmp_path / "b")], capture_output=True, text=True, timeout=120, check=False
+    )
     assert tolerated.returncode == 0 and "WARNING          pitch reached" in tolerated.stdout
 
 

@@ -15,9 +15,25 @@ from maarco_twin.scoring import RunSeries
 @pytest.fixture(scope="module")
 def fault_run(tmp_path_factory: pytest.TempPathFactory) -> RunSeries:
     bag = tmp_path_factory.mktemp("figures") / "drive-fault"
-    done = subprocess.run([sys.executable, "-m", "maarco_bringup_scripts.cli", "run", "drive-fault", "--until", "40",
-                           "--headless", "--no-plots", "--bag", str(bag)], capture_output=True, text=True,
-                          timeout=120, check=False)  # fmt: skip
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "maarco_bringup_scripts.cli",
+            "run",
+            "drive-fault",
+            "--until",
+            "40",
+            "--headless",
+            "--no-plots",
+            "--bag",
+            str(bag),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
     assert done.returncode == 0, done.stderr
     return read_run(bag)
 

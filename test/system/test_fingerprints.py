@@ -71,8 +71,14 @@ def test_the_fingerprints_hold_with_the_cpus_vector_extensions_and_blas_kernels_
         "print(json.dumps([fingerprint(*key) for key in FINGERPRINTS]))"
     )
     env = {**os.environ, **PORTABLE_DISPATCH}
-    done = subprocess.run([sys.executable, "-c", script, os.path.dirname(__file__)], env=env, capture_output=True,
-                          text=True, timeout=240, check=False)  # fmt: skip
+    done = subprocess.run(
+        [sys.executable, "-c", script, os.path.dirname(__file__)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=240,
+        check=False,
+    )
     assert done.returncode == 0, done.stderr
     assert dict(zip(FINGERPRINTS, json.loads(done.stdout), strict=True)) == FINGERPRINTS
 

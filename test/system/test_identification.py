@@ -30,8 +30,20 @@ SCALED = [f * v for f, v in zip(FACTORS, parameter_values(DEFAULT, FIT), strict=
 TRUTH = with_values(DEFAULT, FIT, [*SCALED, 0.015])
 POSE, VELOCITY = ("x", "y", "z", "roll", "pitch", "yaw"), ("u", "v", "w", "p", "q", "r")
 # the twin's sensor noise (sim_node's figures): depth from 20 Pa, orientation, DVL, gyro density at 100 Hz
-SIGMAS = {"x": 0.002, "y": 0.002, "z": 0.002, "roll": 0.01, "pitch": 0.01, "yaw": 0.01, "u": 0.005, "v": 0.005,
-          "w": 0.005, "p": 3.4e-3, "q": 3.4e-3, "r": 3.4e-3}  # fmt: skip
+SIGMAS = {
+    "x": 0.002,
+    "y": 0.002,
+    "z": 0.002,
+    "roll": 0.01,
+    "pitch": 0.01,
+    "yaw": 0.01,
+    "u": 0.005,
+    "v": 0.005,
+    "w": 0.005,
+    "p": 3.4e-3,
+    "q": 3.4e-3,
+    "r": 3.4e-3,
+}
 
 
 def _excite(params: VehicleParams, seed: int, duration: float = 60.0, spec: Excitation | None = None) -> Recording:

@@ -72,14 +72,25 @@ def test_replay_says_it_models_the_papers_vehicle(tmp_path: Path) -> None:
     naming what the paper's model leaves out (it departs: docs/identification.md)."""
     cli = [sys.executable, "-m", "maarco_bringup_scripts.cli"]
     bag = tmp_path / "real"
-    made = subprocess.run([*cli, "run", "dive-and-surface", "--until", "8", "--headless", "--no-plots", "--bag",
-                           str(bag)], capture_output=True, text=True, timeout=120, check=False)  # fmt: skip
+    made = subprocess.run(
+        [*cli, "run", "dive-and-surface", "--until", "8", "--headless", "--no-plots", "--bag", str(bag)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
     assert made.returncode == 0, made.stderr
-    refused = subprocess.run([*cli, "replay", str(bag), "--preset", "realistic", "--no-plots"], capture_output=True,
-                             text=True, timeout=120, check=False)  # fmt: skip
+    refused = subprocess.run(
+        [*cli, "replay", str(bag), "--preset", "realistic", "--no-plots"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
     assert refused.returncode == 2 and "replay models the paper's vehicle only" in refused.stderr
-    warned = subprocess.run([*cli, "replay", str(bag), "--no-plots"], capture_output=True, text=True, timeout=120,
-                            check=False)  # fmt: skip
+    warned = subprocess.run(
+        [*cli, "replay", str(bag), "--no-plots"], capture_output=True, text=True, timeout=120, check=False
+    )
     assert warned.returncode == 0, warned.stderr
     assert "warning: the bag shows the real vehicle's water in the drums" in warned.stderr
     assert "screw drives (they turn)" in warned.stderr

@@ -56,8 +56,18 @@ def _sweep_command(tmp_path: Path, chunk: int, workers: int) -> tuple[Path, Path
     spec_file = tmp_path / "spec.yaml"
     spec_file.write_text(SPEC.replace("chunk: 4", f"chunk: {chunk}"))
     out = tmp_path / "out"
-    command = [sys.executable, "-m", "maarco_bringup_scripts.cli", "sweep", str(spec_file), "--out", str(out),
-               "--workers", str(workers), "--no-plots"]  # fmt: skip
+    command = [
+        sys.executable,
+        "-m",
+        "maarco_bringup_scripts.cli",
+        "sweep",
+        str(spec_file),
+        "--out",
+        str(out),
+        "--workers",
+        str(workers),
+        "--no-plots",
+    ]
     return spec_file, out, command
 
 

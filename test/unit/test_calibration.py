@@ -38,10 +38,20 @@ def test_the_weight_follows_an_overridden_mass_unless_it_is_given() -> None:
 
 def test_each_bodys_share_scales_to_the_overridden_total() -> None:
     console, drive = body_hydrodynamics(VehicleParams(coefficients=CALIBRATED))
-    totals = dict(zip(("X_udot", "Y_vdot", "Z_wdot", "K_pdot", "M_qdot", "N_rdot"),
-                      np.add(console.added_mass, 2 * np.array(drive.added_mass)), strict=True))  # fmt: skip
-    totals |= dict(zip(("X_uu", "Y_vv", "Z_ww", "K_pp", "M_qq", "N_rr"),
-                       np.add(console.quadratic_drag, 2 * np.array(drive.quadratic_drag)), strict=True))  # fmt: skip
+    totals = dict(
+        zip(
+            ("X_udot", "Y_vdot", "Z_wdot", "K_pdot", "M_qdot", "N_rdot"),
+            np.add(console.added_mass, 2 * np.array(drive.added_mass)),
+            strict=True,
+        )
+    )
+    totals |= dict(
+        zip(
+            ("X_uu", "Y_vv", "Z_ww", "K_pp", "M_qq", "N_rr"),
+            np.add(console.quadratic_drag, 2 * np.array(drive.quadratic_drag)),
+            strict=True,
+        )
+    )
     for name, value in CALIBRATED.items():
         if name in totals:
             assert totals[name] == pytest.approx(value, rel=1e-12)
@@ -87,8 +97,9 @@ def test_the_gains_scale_each_drives_force_in_the_model() -> None:
     gains = VehicleParams(thrust_gain=(0.8, 1.2), ballast_gain=(1.1, 0.7))
     calibrated, ideal = VehicleModel(gains), VehicleModel()
     eta, nu, u = np.array([0, 0, 0, 0.2, -0.1, 0.3]), np.array([0.1, 0, 0.05, 0.1, 0, -0.1]), [2.0, -1.0, 1.5, 0.5]
-    np.testing.assert_allclose(calibrated.acceleration(eta, nu, u),
-                               ideal.acceleration(eta, nu, [1.6, -1.2, 1.65, 0.35]), rtol=1e-14)  # fmt: skip
+    np.testing.assert_allclose(
+        calibrated.acceleration(eta, nu, u), ideal.acceleration(eta, nu, [1.6, -1.2, 1.65, 0.35]), rtol=1e-14
+    )
     np.testing.assert_allclose(calibrated.input_matrix(eta) @ u, ideal.input_matrix(eta) @ [1.6, -1.2, 1.65, 0.35])
 
 

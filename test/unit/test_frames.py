@@ -9,19 +9,29 @@ from maarco_sim.parameters import SIM_NODE_PARAMETERS
 
 def _rotate(q_xyzw: tuple[float, float, float, float], v: list[float]) -> np.ndarray:
     x, y, z, w = q_xyzw
-    r = np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-    ])  # fmt: skip
+    r = np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
     return np.asarray(r.T @ np.array(v))  # a vector of the parent in the child's axes
 
 
 def test_every_frame_is_there_with_the_drives_at_their_offsets() -> None:
     mounts = {sensor: SIM_NODE_PARAMETERS.default(f"{sensor}_mount") for sensor in SENSORS}
     transforms = {t.child: t for t in static_transforms(0.335, mounts)}
-    assert set(transforms) == {"odom_ned", "base_link_frd", "drive_left", "drive_right", "imu_link",
-                               "pressure_link", "dvl_link", "gps_link"}  # fmt: skip
+    assert set(transforms) == {
+        "odom_ned",
+        "base_link_frd",
+        "drive_left",
+        "drive_right",
+        "imu_link",
+        "pressure_link",
+        "dvl_link",
+        "gps_link",
+    }
     assert transforms["drive_left"].translation == (0.0, 0.335, 0.0)
     assert transforms["drive_right"].translation == (0.0, -0.335, 0.0)
     assert transforms["dvl_link"].translation[2] < 0 < transforms["gps_link"].translation[2]

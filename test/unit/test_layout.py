@@ -24,11 +24,21 @@ ALLOWED = {  # each package's project imports: the dependency graph, bottom up
     "maarco_bringup_scripts": {"maarco_twin", "maarco_control", "maarco_sim", "maarco_ros", "maarco_msgs"},
 }
 ROS_FREE = [  # what a notebook imports: no rclpy comes with them
-    "maarco_sim.model", "maarco_sim.simulator", "maarco_sim.sensors", "maarco_sim.stepping",
-    "maarco_control.tracker", "maarco_control.law", "maarco_control.parameters",
-    "maarco_twin.scenarios", "maarco_twin.closed_loop", "maarco_twin.scoring", "maarco_twin.batch",
-    "maarco_twin.sweep", "maarco_twin.replay", "maarco_twin.identification",
-]  # fmt: skip
+    "maarco_sim.model",
+    "maarco_sim.simulator",
+    "maarco_sim.sensors",
+    "maarco_sim.stepping",
+    "maarco_control.tracker",
+    "maarco_control.law",
+    "maarco_control.parameters",
+    "maarco_twin.scenarios",
+    "maarco_twin.closed_loop",
+    "maarco_twin.scoring",
+    "maarco_twin.batch",
+    "maarco_twin.sweep",
+    "maarco_twin.replay",
+    "maarco_twin.identification",
+]
 
 
 def _module_name(package: str, file: Path) -> str:

@@ -57,9 +57,10 @@ def test_every_section_is_read_and_becomes_the_nodes_parameters() -> None:
     assert sim["initial_fill"] == [0.2, 0.3] and sim["initial_velocity"][0] == 0.1 and sim["integrator_dt"] == 0.0025
     assert sim["current_time_constant"] == 5 and s.controller_parameters() == {"k_gain": [5, 5, 5, 1, 1, 1]}
     events = parse_fault_schedule(sim["fault_schedule"])
-    assert events == [(3.0, DriveFaults(thrust_efficiency=(0.8, 0.8))),
-                      (6.0, DriveFaults(thrust_efficiency=(0.8, 0.8), drive_stopped=(False, True),
-                                        ballast_leak=(0.0, 1e-6)))]  # fmt: skip
+    assert events == [
+        (3.0, DriveFaults(thrust_efficiency=(0.8, 0.8))),
+        (6.0, DriveFaults(thrust_efficiency=(0.8, 0.8), drive_stopped=(False, True), ballast_leak=(0.0, 1e-6))),
+    ]
     SIM_NODE_PARAMETERS.resolve({"preset": s.preset, **sim})  # every value is one sim_node takes
 
 

@@ -15,12 +15,14 @@ from maarco_sim.simulator import Simulator
 
 G = 9.81
 DEFAULT = sensor_config(SimConfig())
-WHITE_ONLY = dataclasses.replace(DEFAULT, gyro_bias_sigma=0.0, gyro_turn_on_sigma=0.0, accel_bias_sigma=0.0,
-                                 accel_turn_on_sigma=0.0)  # fmt: skip
+WHITE_ONLY = dataclasses.replace(
+    DEFAULT, gyro_bias_sigma=0.0, gyro_turn_on_sigma=0.0, accel_bias_sigma=0.0, accel_turn_on_sigma=0.0
+)
 
 
-def _readings(config: SensorConfig, seconds: float, pose: list[float] | None = None, dt: float = 0.005,
-              ballast: float = 0.0) -> dict[str, list[Reading]]:  # fmt: skip
+def _readings(
+    config: SensorConfig, seconds: float, pose: list[float] | None = None, dt: float = 0.005, ballast: float = 0.0
+) -> dict[str, list[Reading]]:
     """The readings of `seconds` of sim time, the vehicle at rest (held by zero commands)."""
     model = VehicleModel()
     sim = Simulator(model, pose or [0.0] * 6, 1_000_000_000, integrator_dt=dt, cmd_timeout=1e9)

@@ -9,9 +9,16 @@ START = 1_000 * MS
 
 
 def policy(**changes: Any) -> SteppingPolicy:
-    values: dict[str, Any] = {"mode": "lockstep", "period_ns": 20 * MS, "publish_period_ns": 20 * MS,
-                              "real_time_factor": 1.0, "lockstep_timeout": 1.0, "stop_time_ns": None,
-                              "wait_for_subscribers": 0, "paused": False}  # fmt: skip
+    values: dict[str, Any] = {
+        "mode": "lockstep",
+        "period_ns": 20 * MS,
+        "publish_period_ns": 20 * MS,
+        "real_time_factor": 1.0,
+        "lockstep_timeout": 1.0,
+        "stop_time_ns": None,
+        "wait_for_subscribers": 0,
+        "paused": False,
+    }
     values.update(changes)
     return SteppingPolicy(**values)
 

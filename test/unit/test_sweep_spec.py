@@ -34,8 +34,14 @@ def test_seeded_sampling_is_reproducible_and_the_seed_changes_it() -> None:
     ],
 )
 def test_a_bad_spec_names_what_is_wrong(text: str, message: str) -> None:
-    with pytest.raises(SweepSpecError, match=message.replace("(", r"\(").replace(")", r"\)").replace("[", r"\[")
-                       .replace("]", r"\]").replace("{", r"\{")):  # fmt: skip
+    with pytest.raises(
+        SweepSpecError,
+        match=message.replace("(", r"\(")
+        .replace(")", r"\)")
+        .replace("[", r"\[")
+        .replace("]", r"\]")
+        .replace("{", r"\{"),
+    ):
         read_spec(text)
 
 

@@ -209,8 +209,9 @@ def test_the_realistic_preset_switches_on_the_water_ballast() -> None:
 
 @pytest.mark.parametrize("water", [True, False])
 def test_the_scalar_form_is_the_matrix_form(water: bool) -> None:
-    plant = WaterBallastModel(VehicleModel(VehicleParams(linear_damping=(-1.0, -2.0, -3.0, -0.1, -0.2, -0.3))),
-                              PumpSettings(), water)  # fmt: skip
+    plant = WaterBallastModel(
+        VehicleModel(VehicleParams(linear_damping=(-1.0, -2.0, -3.0, -0.1, -0.2, -0.3))), PumpSettings(), water
+    )
     rng = np.random.default_rng(5)
     for fills in FILLS:
         e = rng.normal(size=3)
@@ -224,6 +225,7 @@ def test_the_scalar_form_is_the_matrix_form(water: bool) -> None:
         fills_used = fills if water else np.array([0.5, 0.5]) * V_CYL
         rates_used = rates if water else np.zeros(2)
         matrix = plant.acceleration(e, nu, fills_used, rates_used, u[:2], current, None if water else u[2:])
-        scalar = plant.body_acceleration(tuple(e), nu.tolist(), fills_used.tolist(), rates_used.tolist(), u.tolist(),
-                                         tuple(current))  # fmt: skip
+        scalar = plant.body_acceleration(
+            tuple(e), nu.tolist(), fills_used.tolist(), rates_used.tolist(), u.tolist(), tuple(current)
+        )
         np.testing.assert_allclose(scalar, matrix, rtol=1e-10, atol=1e-12)

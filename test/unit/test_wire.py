@@ -63,8 +63,17 @@ def test_nan_survives_the_round_trip_for_the_node_to_reject() -> None:
 @pytest.mark.parametrize("frame_id", FRAMES)
 def test_drive_state_and_clock(frame_id: str) -> None:
     faults = ((0.5, 1.0), (False, True), (True, False), (0.0, 2e-6))
-    data = wire.encode_drive_state((1, 2), frame_id, [0.1, 0.2, 0.3, 0.4], [True, False, False, True], True, 2**32 - 1,
-                                   faults, (0.25, 1.0), (3.5, -1.0))  # fmt: skip
+    data = wire.encode_drive_state(
+        (1, 2),
+        frame_id,
+        [0.1, 0.2, 0.3, 0.4],
+        [True, False, False, True],
+        True,
+        2**32 - 1,
+        faults,
+        (0.25, 1.0),
+        (3.5, -1.0),
+    )
     msg = deserialize_message(data, DriveState)
     assert msg.thrust_efficiency.tolist() == [0.5, 1.0] and msg.ballast_leak.tolist() == [0.0, 2e-6]
     assert (msg.drive_stopped, msg.ballast_stuck) == ([False, True], [True, False])
@@ -178,8 +187,10 @@ def test_decode_fields_reads_every_field_as_rosbags_does(msgtype: str) -> None:
 def test_tf_message_encodes_as_rclpy_reads_it(count: int) -> None:
     from tf2_msgs.msg import TFMessage
 
-    transforms = [wire.Transform((7, 8 + k), FRAMES[k], FRAMES[k + 2], (1.0 + k, -2.0, 0.5), (0.0, 0.6, 0.0, 0.8))
-                  for k in range(count)]  # fmt: skip
+    transforms = [
+        wire.Transform((7, 8 + k), FRAMES[k], FRAMES[k + 2], (1.0 + k, -2.0, 0.5), (0.0, 0.6, 0.0, 0.8))
+        for k in range(count)
+    ]
     msg = deserialize_message(wire.encode_tf_message(transforms), TFMessage)
     assert len(msg.transforms) == count
     for sent, got in zip(transforms, msg.transforms, strict=True):
@@ -216,8 +227,12 @@ def test_path_decodes_as_rclpy_writes_it_and_a_cut_one_is_rejected() -> None:
 def test_path_encodes_as_rclpy_reads_it(frame_id: str) -> None:
     from nav_msgs.msg import Path
 
-    poses = wire.PathPoses(frame_id, [1_500_000_000 + k for k in range(3)], [(0.5 * k, -0.25, -1.0) for k in range(3)],
-                           [(0.6, 0.0, 0.0, 0.8)] * 3)  # fmt: skip
+    poses = wire.PathPoses(
+        frame_id,
+        [1_500_000_000 + k for k in range(3)],
+        [(0.5 * k, -0.25, -1.0) for k in range(3)],
+        [(0.6, 0.0, 0.0, 0.8)] * 3,
+    )
     data = wire.encode_path(poses)
     path = deserialize_message(data, Path)
     assert (path.header.frame_id, path.header.stamp.sec, path.header.stamp.nanosec) == (frame_id, 1, 500_000_000)

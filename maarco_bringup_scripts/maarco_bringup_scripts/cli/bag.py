@@ -31,8 +31,12 @@ def register(commands: Commands) -> None:
     rec.add_argument("--ready-file", type=Path, help=argparse.SUPPRESS)  # for the orchestrator
     rec.add_argument("--ready-when-matched", nargs="*", default=[], help=argparse.SUPPRESS)
     rec.add_argument("--reached-file", type=Path, help=argparse.SUPPRESS)  # when --until-stamp was reached
-    rec.add_argument("--until-topics", nargs="*", metavar="TOPIC[=SECONDS]",
-                     help="with --until-stamp: only these topics must reach it (or their own last stamp)")  # fmt: skip
+    rec.add_argument(
+        "--until-topics",
+        nargs="*",
+        metavar="TOPIC[=SECONDS]",
+        help="with --until-stamp: only these topics must reach it (or their own last stamp)",
+    )
     rec.set_defaults(handler=_record)
 
     bag = commands.add_parser("bag", help="inspect bags")
@@ -136,8 +140,15 @@ def _bag_play(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts.player import PlayOptions, play
 
     try:
-        options = PlayOptions(args.bag, args.rate, args.topics or None, args.clock, args.loop, args.start_offset,
-                              args.wait_for_subscribers)  # fmt: skip
+        options = PlayOptions(
+            args.bag,
+            args.rate,
+            args.topics or None,
+            args.clock,
+            args.loop,
+            args.start_offset,
+            args.wait_for_subscribers,
+        )
         return play(options)
     except (BagError, ValueError) as error:
         raise CliError(str(error)) from None

@@ -100,9 +100,11 @@ def check_run_options(args: argparse.Namespace) -> None:
 def check_paper_preset(preset: str, command: str) -> None:
     """replay and identify model the paper's vehicle only: CliError for any other preset."""
     if preset not in PAPER_MODEL_PRESETS:
-        raise CliError(f"--preset {preset}: {command} models the paper's vehicle only (deep, ideal drives), with "
-                       f"the presets {' or '.join(PAPER_MODEL_PRESETS)}; the real vehicle's water ballast, surface "
-                       "and screws are not replayed")  # fmt: skip
+        raise CliError(
+            f"--preset {preset}: {command} models the paper's vehicle only (deep, ideal drives), with "
+            f"the presets {' or '.join(PAPER_MODEL_PRESETS)}; the real vehicle's water ballast, surface "
+            "and screws are not replayed"
+        )
 
 
 def add_twin_arguments(parser: argparse.ArgumentParser, bag_help: str, modes: tuple[str, str]) -> None:
@@ -119,5 +121,8 @@ def add_twin_arguments(parser: argparse.ArgumentParser, bag_help: str, modes: tu
 def add_topic_arguments(parser: argparse.ArgumentParser) -> None:
     """A bag's own topic names, for `replay` and `identify`."""
     parser.add_argument("--odom-topic", help="the odometry (nav_msgs/Odometry) if not NAMESPACE/odom")
-    parser.add_argument("--inputs-topic", help="the drives' inputs if not NAMESPACE/drive_state or drive_cmd: "
-                        "a DriveState (applied) or a DriveCommand (commanded), by its type in the bag")  # fmt: skip
+    parser.add_argument(
+        "--inputs-topic",
+        help="the drives' inputs if not NAMESPACE/drive_state or drive_cmd: "
+        "a DriveState (applied) or a DriveCommand (commanded), by its type in the bag",
+    )

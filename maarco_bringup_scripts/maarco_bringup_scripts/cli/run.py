@@ -40,11 +40,16 @@ def register(commands: Commands) -> None:
         help="play this drive schedule open loop instead of tracking (time,T_L,T_R,b_L,b_R; docs/identification.md)",
     )
     add_twin_arguments(run, "new bag folder (default: runs/<scenario>-<time>)", ("lockstep", "realtime"))
-    run.add_argument("--until", type=float, metavar="SECONDS",
-                     help="end the run after this much of the scenario (its reference unchanged)")  # fmt: skip
+    run.add_argument(
+        "--until",
+        type=float,
+        metavar="SECONDS",
+        help="end the run after this much of the scenario (its reference unchanged)",
+    )
     run.add_argument("--summary", type=Path, metavar="FILE.json", help="also write the summary as JSON here")
-    run.add_argument("--fail-on-diverge", action="store_true",
-                     help=f"exit with code {EXIT_DIVERGED} when the run diverges (for CI)")  # fmt: skip
+    run.add_argument(
+        "--fail-on-diverge", action="store_true", help=f"exit with code {EXIT_DIVERGED} when the run diverges (for CI)"
+    )
     run.add_argument("--no-plots", action="store_true", help="skip the figures")
     run.add_argument(
         "--headless",

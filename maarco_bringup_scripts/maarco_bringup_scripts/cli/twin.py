@@ -31,14 +31,23 @@ def register(commands: Commands) -> None:
 
     ident = commands.add_parser("identify", help="fit the model's coefficients to bags; writes a params file")
     ident.add_argument("bags", type=Path, nargs="+", metavar="BAG")
-    ident.add_argument("--fit", nargs="+", required=True, metavar="NAMES",
-                       help="what to estimate, e.g. X_uu,Z_ww,N_rr,z_b: any derived coefficient (maarco-model), z_b, "
-                       "thrust_gain_left/right, ballast_gain_left/right")  # fmt: skip
+    ident.add_argument(
+        "--fit",
+        nargs="+",
+        required=True,
+        metavar="NAMES",
+        help="what to estimate, e.g. X_uu,Z_ww,N_rr,z_b: any derived coefficient (maarco-model), z_b, "
+        "thrust_gain_left/right, ballast_gain_left/right",
+    )
     ident.add_argument("--out", type=Path, required=True, metavar="FILE.yaml", help="the params file to write")
     ident.add_argument("--params", type=Path, help="--params-file YAML: the starting model (its sim_node keys)")
     ident.add_argument("--preset", choices=PRESETS, default="default", help="the paper's model: default or paper")
-    ident.add_argument("--source", choices=("odom", "sensors"), default="odom",
-                       help="odom: the odometry (the twin's ground truth); sensors: IMU, depth and DVL")  # fmt: skip
+    ident.add_argument(
+        "--source",
+        choices=("odom", "sensors"),
+        default="odom",
+        help="odom: the odometry (the twin's ground truth); sensors: IMU, depth and DVL",
+    )
     ident.add_argument("--window", type=float, default=5.0, help="output-error windows [s] (5)")
     ident.add_argument("--equation-error-only", action="store_true", help="stop after the first (linear) estimate")
     ident.add_argument(
@@ -97,8 +106,17 @@ def _identify(args: argparse.Namespace) -> int:
         base = sim_config(args.preset, args.params)
         settings = Settings(window=args.window, equation_error_only=args.equation_error_only)
         started = time.monotonic()
-        result = run_identify(args.bags, fit, base, args.source, args.namespace, settings, args.add_noise,
-                              args.odom_topic, args.inputs_topic)  # fmt: skip
+        result = run_identify(
+            args.bags,
+            fit,
+            base,
+            args.source,
+            args.namespace,
+            settings,
+            args.add_noise,
+            args.odom_topic,
+            args.inputs_topic,
+        )
     except (BagError, IdentificationError, ParameterError) as error:
         raise CliError(str(error)) from None
     elapsed = time.monotonic() - started

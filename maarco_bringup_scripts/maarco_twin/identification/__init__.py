@@ -61,8 +61,9 @@ __all__ = [
 DEFAULT_SETTINGS = Settings()
 
 
-def identify(recordings: Sequence[Recording], names: Sequence[str], base: VehicleParams,
-             settings: Settings = DEFAULT_SETTINGS) -> Identification:  # fmt: skip
+def identify(
+    recordings: Sequence[Recording], names: Sequence[str], base: VehicleParams, settings: Settings = DEFAULT_SETTINGS
+) -> Identification:
     """Estimate the quantities `names` (of FITTABLE) from the recordings, starting from `base`:
     the equation error's estimate refined by the output error (`OutputErrorProblem`)."""
     check_names(names)
@@ -81,8 +82,15 @@ def identify(recordings: Sequence[Recording], names: Sequence[str], base: Vehicl
     z = problem.start(first)
     if not settings.equation_error_only:
         fit = least_squares(
-            problem.residuals, z, jac=problem.jacobian, bounds=problem.bounds(lower, upper), x_scale=1.0,
-            ftol=1e-12, xtol=1e-12, gtol=1e-12, max_nfev=settings.max_evaluations,
-        )  # fmt: skip
+            problem.residuals,
+            z,
+            jac=problem.jacobian,
+            bounds=problem.bounds(lower, upper),
+            x_scale=1.0,
+            ftol=1e-12,
+            xtol=1e-12,
+            gtol=1e-12,
+            max_nfev=settings.max_evaluations,
+        )
         z = fit.x
     return report(problem, z, first, initial, before, lower)

@@ -67,8 +67,7 @@ def equation_residuals(model: VehicleModel, s: Smoothed) -> Array:
     return out
 
 
-def equation_error(smoothed: Sequence[Smoothed], names: Sequence[str], base: VehicleParams,
-                    reference: Array) -> Array:  # fmt: skip
+def equation_error(smoothed: Sequence[Smoothed], names: Sequence[str], base: VehicleParams, reference: Array) -> Array:
     """The first estimate, relative to `reference`: linear least squares on the smoothed equation."""
     ones = np.ones(len(names))
 

@@ -65,8 +65,9 @@ def windows(recordings: Sequence[Recording], smoothed: Sequence[Smoothed], setti
                 picks[channel].append((np.full(inside.sum(), j), interval, weight, values[inside]))
     if len(eta0) < 2:
         total = sum(r.duration for r in recordings)
-        raise IdentificationError(f"too little data: {total:.1f} s; identification needs at least two windows of "
-                                  f"{settings.window:g} s")  # fmt: skip
+        raise IdentificationError(
+            f"too little data: {total:.1f} s; identification needs at least two windows of {settings.window:g} s"
+        )
     measured = {}
     scale = {}
     for channel, parts in picks.items():
@@ -76,8 +77,15 @@ def windows(recordings: Sequence[Recording], smoothed: Sequence[Smoothed], setti
         measured[channel] = (window.astype(int), interval, weight, value)
         spread = float(np.std(np.unwrap(value) if channel in ANGLES else value))
         scale[channel] = max(spread, 1e-3)
-    return Windows(np.array(eta0), np.array(nu0), np.array(inputs).transpose(1, 2, 0), np.array(steps).T, measured,
-                    scale, np.array(owner))  # fmt: skip
+    return Windows(
+        np.array(eta0),
+        np.array(nu0),
+        np.array(inputs).transpose(1, 2, 0),
+        np.array(steps).T,
+        measured,
+        scale,
+        np.array(owner),
+    )
 
 
 def simulate(models: Sequence[VehicleModel], windows: Windows, offsets: Sequence[Array], integrator_dt: float) -> Array:
@@ -177,8 +185,15 @@ class OutputErrorProblem:
     initial state is noisy: the errors-in-variables that would bias the estimates). The parameter
     vector z is `layout.join(relative, bias, offsets)`."""
 
-    def __init__(self, recordings: Sequence[Recording], smoothed: Sequence[Smoothed], names: Sequence[str],
-                 base: VehicleParams, reference: Array, settings: Settings) -> None:  # fmt: skip
+    def __init__(
+        self,
+        recordings: Sequence[Recording],
+        smoothed: Sequence[Smoothed],
+        names: Sequence[str],
+        base: VehicleParams,
+        reference: Array,
+        settings: Settings,
+    ) -> None:
         self.names = tuple(names)
         self.recording_names = [r.name for r in recordings]
         self.base = base

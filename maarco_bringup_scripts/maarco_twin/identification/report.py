@@ -54,26 +54,39 @@ def residual_rms(windows: Windows, before: Array, after: Array) -> dict[str, tup
     return rms
 
 
-def warnings(names: Sequence[str], estimates: Array, std_errors: Array, column_norms: Array, relative: Array,
-              lower: Array, initial: Sequence[float], correlation: Array) -> list[str]:  # fmt: skip
+def warnings(
+    names: Sequence[str],
+    estimates: Array,
+    std_errors: Array,
+    column_norms: Array,
+    relative: Array,
+    lower: Array,
+    initial: Sequence[float],
+    correlation: Array,
+) -> list[str]:
     warnings = []
     for j, name in enumerate(names):
         relative_error = std_errors[j] / abs(estimates[j]) if estimates[j] else math.inf
         if column_norms[j] < 1e-6 * column_norms.max() or relative_error > UNEXCITED_RELATIVE_ERROR:
-            warnings.append(f"{name} is not excited by the data (relative standard error "
-                            f"{100 * relative_error:.0f} %): fix it, or record a richer excitation")  # fmt: skip
+            warnings.append(
+                f"{name} is not excited by the data (relative standard error "
+                f"{100 * relative_error:.0f} %): fix it, or record a richer excitation"
+            )
         elif relative[j] == lower[j] and initial[j] != 0.0:
             warnings.append(f"{name} ended on its bound ({estimates[j]:.4g}): the model may lack a term")
     for i in range(len(names)):
         for j in range(i + 1, len(names)):
             if abs(correlation[i, j]) > 0.95:
-                warnings.append(f"{names[i]} and {names[j]} are correlated ({correlation[i, j]:+.3f}): the data "
-                                "hardly tells them apart")  # fmt: skip
+                warnings.append(
+                    f"{names[i]} and {names[j]} are correlated ({correlation[i, j]:+.3f}): the data "
+                    "hardly tells them apart"
+                )
     return warnings
 
 
-def report(problem: OutputErrorProblem, z: Array, first: Array, initial: Sequence[float], before: Array,
-           lower: Array) -> Identification:  # fmt: skip
+def report(
+    problem: OutputErrorProblem, z: Array, first: Array, initial: Sequence[float], before: Array, lower: Array
+) -> Identification:
     """The identification at the solution z: standard errors and correlation from the Jacobian there,
     the condition number of its coefficient columns normalised, residuals and warnings; `first` is
     the equation error's estimate and `before` the residuals with the base parameters (relative)."""

@@ -104,9 +104,13 @@ class _Lines:
 
 
 _OPERATORS: dict[type, Callable[..., float]] = {
-    ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv,
-    ast.USub: operator.neg, ast.UAdd: operator.pos,
-}  # fmt: skip
+    ast.Add: operator.add,
+    ast.Sub: operator.sub,
+    ast.Mult: operator.mul,
+    ast.Div: operator.truediv,
+    ast.USub: operator.neg,
+    ast.UAdd: operator.pos,
+}
 
 
 def _expression(text: str) -> float:
@@ -209,11 +213,19 @@ def read_scenario(text: str, source: str = "<scenario>", base: Path | None = Non
     faults = _faults(r, data.get("faults", []))
     parameters = _parameters(r, data.get("parameters", {}))
     return Scenario(
-        name, str(description), segments, start=(pose[0], pose[1], pose[2], pose[5]), preset=preset,
-        initial_pose=pose, initial_velocity=values.get("velocity", (0.0,) * 6),
-        initial_fill=None if fill is None else (fill[0], fill[1]), environment=dict(environment), faults=faults,
-        parameters=parameters, inputs=inputs,
-    )  # fmt: skip
+        name,
+        str(description),
+        segments,
+        start=(pose[0], pose[1], pose[2], pose[5]),
+        preset=preset,
+        initial_pose=pose,
+        initial_velocity=values.get("velocity", (0.0,) * 6),
+        initial_fill=None if fill is None else (fill[0], fill[1]),
+        environment=dict(environment),
+        faults=faults,
+        parameters=parameters,
+        inputs=inputs,
+    )
 
 
 def _segments(r: _Reader, waypoints: Any) -> tuple[Segment, ...]:

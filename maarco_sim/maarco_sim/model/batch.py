@@ -48,8 +48,10 @@ class BatchModel:
             raise ValueError(f"{len(self.realism)} realism settings for {len(self.models)} models")
         if any(r.floor is not None for r in self.realism):
             raise ValueError("the sea floor is not in the batch simulator (sea_floor_depth must be 0)")
-        plants = [WaterBallastModel(m, r.pumps, r.water_ballast, r.surface, r.screws)
-                  for m, r in zip(self.models, self.realism, strict=True)]  # fmt: skip
+        plants = [
+            WaterBallastModel(m, r.pumps, r.water_ballast, r.surface, r.screws)
+            for m, r in zip(self.models, self.realism, strict=True)
+        ]
         self.table = np.array([_row(plant, r) for plant, r in zip(plants, self.realism, strict=True)])
         self.discs = Discs.of([plant.hull for plant in plants])
 
@@ -78,11 +80,19 @@ class BatchModel:
         world current (3, N) [m/s] held, the quaternions normalised and the fills kept in the
         drums; NonFiniteStateError naming the vehicles whose state is not finite."""
         steps = np.full(len(self), h) if np.ndim(h) == 0 else np.array(h, dtype=float)
-        y, bad = kernel.rk4_steps(self.table, *self.discs.arrays(), _float(x), _float(u), steps, self._current(current),
-                                  numba.get_num_threads())  # fmt: skip
+        y, bad = kernel.rk4_steps(
+            self.table,
+            *self.discs.arrays(),
+            _float(x),
+            _float(u),
+            steps,
+            self._current(current),
+            numba.get_num_threads(),
+        )
         if bad.any():
-            raise NonFiniteStateError(f"integration step of {h} s gave a non-finite state for vehicles "
-                                      f"{np.flatnonzero(bad).tolist()}")  # fmt: skip
+            raise NonFiniteStateError(
+                f"integration step of {h} s gave a non-finite state for vehicles {np.flatnonzero(bad).tolist()}"
+            )
         states: Array = y
         return states
 
@@ -99,11 +109,13 @@ class BatchModel:
 def euler_angles(q: Array) -> Array:
     """(3, N) ZYX Euler angles [phi, theta, psi] of unit quaternions q (4, N) = [w, x, y, z]."""
     w, x, y, z = q
-    return np.array([
-        np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y)),
-        np.arcsin(np.clip(2.0 * (w * y - z * x), -1.0, 1.0)),
-        np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)),
-    ])  # fmt: skip
+    return np.array(
+        [
+            np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y)),
+            np.arcsin(np.clip(2.0 * (w * y - z * x), -1.0, 1.0)),
+            np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)),
+        ]
+    )
 
 
 def _float(a: Array) -> Array:

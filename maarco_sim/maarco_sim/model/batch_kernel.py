@@ -76,8 +76,17 @@ class Col(enum.IntEnum):
 
 
 @compiled()
-def _immersion(v: Array, centres: Array, radii: Array, lengths: Array, bodies: Array, height: float,
-               e1: float, e2: float, e3: float) -> Immersion:  # fmt: skip
+def _immersion(
+    v: Array,
+    centres: Array,
+    radii: Array,
+    lengths: Array,
+    bodies: Array,
+    height: float,
+    e1: float,
+    e2: float,
+    e3: float,
+) -> Immersion:
     """SlicedHull.immersion: (console, left, right fractions, volume fraction, centre x, y, z of
     buoyancy in base_link [m], left and right drive centres wet)."""
     depth_of_origin = v[Col.SURFACE_Z] - height
@@ -148,8 +157,20 @@ def _screw_set_point(v: Array, thrust: float, axial_speed: float) -> float:
 
 
 @compiled(inline=True)
-def _derivative(v: Array, centres: Array, radii: Array, lengths: Array, bodies: Array, x: Array, u: Array,
-                c0: float, c1: float, c2: float, out: Array, hydro: Array) -> None:  # fmt: skip
+def _derivative(
+    v: Array,
+    centres: Array,
+    radii: Array,
+    lengths: Array,
+    bodies: Array,
+    x: Array,
+    u: Array,
+    c0: float,
+    c1: float,
+    c2: float,
+    out: Array,
+    hydro: Array,
+) -> None:
     """WaterBallastIntegrator.derivative and WaterBallastModel.body_acceleration of one vehicle:
     d/dt of x[:15] into out[:15], for the inputs u (4) [N] as produced (gains applied) and the
     world current (c0, c1, c2) [m/s] in odom; a vehicle's row of each table; `hydro` (18) is scratch space."""
@@ -172,8 +193,9 @@ def _derivative(v: Array, centres: Array, radii: Array, lengths: Array, bodies: 
     bx, by, bz = 0.0, 0.0, v[Col.Z_B]
     wet_l = wet_r = True
     if surface:
-        f_cc, f_l, f_r, volume_fraction, bx, by, bz, wet_l, wet_r = _immersion(v, centres, radii, lengths, bodies,
-                                                                               x[2], e1, e2, e3)  # fmt: skip
+        f_cc, f_l, f_r, volume_fraction, bx, by, bz, wet_l, wet_r = _immersion(
+            v, centres, radii, lengths, bodies, x[2], e1, e2, e3
+        )
         submerged = f_cc == 1.0 and f_l == 1.0 and f_r == 1.0
     # the pumps: first order toward the fill of the commanded net buoyancy, within the drum
     rho, g, d, v_cyl = v[Col.RHO], v[Col.G], v[Col.D], v[Col.V_CYL]
@@ -306,8 +328,9 @@ def _derivative(v: Array, centres: Array, radii: Array, lengths: Array, bodies: 
 
 
 @compiled()
-def derivatives(table: Array, centres: Array, radii: Array, lengths: Array, bodies: Array, x: Array, u: Array,
-                current: Array) -> Array:  # fmt: skip
+def derivatives(
+    table: Array, centres: Array, radii: Array, lengths: Array, bodies: Array, x: Array, u: Array, current: Array
+) -> Array:
     """(15, N) d/dt of the states x (17, N) under the commands u (4, N) [N] (the gains applied
     here) and the world current (3, N) [m/s]."""
     n = x.shape[1]
@@ -338,8 +361,18 @@ def derivatives(table: Array, centres: Array, radii: Array, lengths: Array, bodi
 
 
 @compiled(parallel=True)
-def rk4_steps(table: Array, centres: Array, radii: Array, lengths: Array, bodies: Array, x: Array, u: Array,
-              h: Array, current: Array, threads: int) -> tuple[Array, Flags]:  # fmt: skip
+def rk4_steps(
+    table: Array,
+    centres: Array,
+    radii: Array,
+    lengths: Array,
+    bodies: Array,
+    x: Array,
+    u: Array,
+    h: Array,
+    current: Array,
+    threads: int,
+) -> tuple[Array, Flags]:
     """One RK4 step of h[j] [s] of every column of x (17, N) under u (4, N) [N] and the world
     current (3, N) [m/s] held: the quaternion normalised, the fills kept within the drums, then
     the screws' motors stepped toward their set-points exactly (as Simulator._realistic_step).
@@ -350,29 +383,69 @@ def rk4_steps(table: Array, centres: Array, radii: Array, lengths: Array, bodies
     bad = np.zeros(n, dtype=np.bool_)
     threads = max(1, min(threads, n))
     for t in numba.prange(threads):
-        _rk4_columns(table, centres, radii, lengths, bodies, x, u, h, current, t * n // threads,
-                     (t + 1) * n // threads, y, bad)  # fmt: skip
+        _rk4_columns(
+            table, centres, radii, lengths, bodies, x, u, h, current, t * n // threads, (t + 1) * n // threads, y, bad
+        )
     return y, bad
 
 
 @compiled()
-def _rk4_columns(table: Array, centres: Array, radii: Array, lengths: Array, bodies: Array, x: Array, u: Array,
-                 h: Array, current: Array, first: int, end: int, y: Array, bad: Flags) -> None:  # fmt: skip
+def _rk4_columns(
+    table: Array,
+    centres: Array,
+    radii: Array,
+    lengths: Array,
+    bodies: Array,
+    x: Array,
+    u: Array,
+    h: Array,
+    current: Array,
+    first: int,
+    end: int,
+    y: Array,
+    bad: Flags,
+) -> None:
     """rk4_steps of the columns first to end - 1, into y and bad."""
     x0, xs, scratch = np.empty(STATE_ROWS), np.empty(STATE_ROWS), np.empty((6, 18))
     for j in range(first, end):
         for i in range(STATE_ROWS):
             x0[i] = x[i, j]
-        finite = rk4_column(table[j], centres[j], radii[j], lengths[j], bodies[j], x0, u[:, j], h[j], current[0, j],
-                            current[1, j], current[2, j], xs, scratch)  # fmt: skip
+        finite = rk4_column(
+            table[j],
+            centres[j],
+            radii[j],
+            lengths[j],
+            bodies[j],
+            x0,
+            u[:, j],
+            h[j],
+            current[0, j],
+            current[1, j],
+            current[2, j],
+            xs,
+            scratch,
+        )
         bad[j] = not finite
         for i in range(STATE_ROWS):
             y[i, j] = xs[i] if finite else x0[i]
 
 
 @compiled(inline=True)
-def rk4_column(v: Array, c: Array, r: Array, ln: Array, b: Array, x0: Array, u: Array, h: float, c0: float,
-               c1: float, c2: float, xs: Array, scratch: Array) -> bool:  # fmt: skip
+def rk4_column(
+    v: Array,
+    c: Array,
+    r: Array,
+    ln: Array,
+    b: Array,
+    x0: Array,
+    u: Array,
+    h: float,
+    c0: float,
+    c1: float,
+    c2: float,
+    xs: Array,
+    scratch: Array,
+) -> bool:
     """One RK4 step of h [s] of one vehicle (its rows of the tables): the state x0 (17) under the
     commands u (4) [N] and the world current (c0, c1, c2) [m/s] held, into xs (17): the quaternion
     normalised, the fills kept within the drums, then the screws' motors stepped toward their

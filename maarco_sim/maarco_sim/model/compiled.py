@@ -20,8 +20,9 @@ def compiled(inline: bool = False, parallel: bool = False) -> Callable[[Function
     pieces), `parallel` for the functions that share columns out over threads (numba.prange)."""
 
     def wrap(function: Function) -> Function:
-        jit = numba.njit(cache=True, nogil=True, error_model="numpy", inline="always" if inline else "never",
-                         parallel=parallel)  # fmt: skip
+        jit = numba.njit(
+            cache=True, nogil=True, error_model="numpy", inline="always" if inline else "never", parallel=parallel
+        )
         return cast(Function, jit(function))
 
     return wrap

@@ -25,8 +25,10 @@ def body_hydrodynamics(p: VehicleParams) -> tuple[BodyHydrodynamics, BodyHydrody
     if not p.coefficients:
         return console, drive
     shares = []
-    for names, c_terms, d_terms in ((ADDED_MASS, console.added_mass, drive.added_mass),
-                                    (QUADRATIC_DRAG, console.quadratic_drag, drive.quadratic_drag)):  # fmt: skip
+    for names, c_terms, d_terms in (
+        (ADDED_MASS, console.added_mass, drive.added_mass),
+        (QUADRATIC_DRAG, console.quadratic_drag, drive.quadratic_drag),
+    ):
         c_new, d_new = list(c_terms), list(d_terms)
         for i, name in enumerate(names):
             if name in p.coefficients:

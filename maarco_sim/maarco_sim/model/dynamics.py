@@ -129,17 +129,37 @@ class VehicleModel:
         # C(nu) nu = [m w x v + a1 x w ; w x (I w) + a1 x v + a2 x w]  (C_RB eq. 4 + C_A eq. 7),
         # D(nu) nu per axis (eq. 16), g = [0, 0, 0, B z_b e2, -B z_b e1, 0] (docs/model.md).
         return [
-            (t_l + t_r + e1 * b_sum - m * (qq * ww - rr * vv) - (a1y * rr - a1z * qq)
-             + (qd[0] * abs(uu) + ld[0]) * uu) / m0,
+            (t_l + t_r + e1 * b_sum - m * (qq * ww - rr * vv) - (a1y * rr - a1z * qq) + (qd[0] * abs(uu) + ld[0]) * uu)
+            / m0,
             (e2 * b_sum - m * (rr * uu - pp * ww) - (a1z * pp - a1x * rr) + (qd[1] * abs(vv) + ld[1]) * vv) / m1,
             (e3 * b_sum - m * (pp * vv - qq * uu) - (a1x * qq - a1y * pp) + (qd[2] * abs(ww) + ld[2]) * ww) / m2,
-            (d * e3 * (b_l - b_r) - (qq * iz - rr * iy) - (a1y * ww - a1z * vv) - (a2y * rr - a2z * qq)
-             + (qd[3] * abs(pp) + ld[3]) * pp - bz * e2) / m3,
-            (-(rr * ix - pp * iz) - (a1z * uu - a1x * ww) - (a2z * pp - a2x * rr)
-             + (qd[4] * abs(qq) + ld[4]) * qq + bz * e1) / m4,
-            (d * (t_r - t_l) + d * e1 * (b_r - b_l) - (pp * iy - qq * ix) - (a1x * vv - a1y * uu)
-             - (a2x * qq - a2y * pp) + (qd[5] * abs(rr) + ld[5]) * rr) / m5,
-        ]  # fmt: skip
+            (
+                d * e3 * (b_l - b_r)
+                - (qq * iz - rr * iy)
+                - (a1y * ww - a1z * vv)
+                - (a2y * rr - a2z * qq)
+                + (qd[3] * abs(pp) + ld[3]) * pp
+                - bz * e2
+            )
+            / m3,
+            (
+                -(rr * ix - pp * iz)
+                - (a1z * uu - a1x * ww)
+                - (a2z * pp - a2x * rr)
+                + (qd[4] * abs(qq) + ld[4]) * qq
+                + bz * e1
+            )
+            / m4,
+            (
+                d * (t_r - t_l)
+                + d * e1 * (b_r - b_l)
+                - (pp * iy - qq * ix)
+                - (a1x * vv - a1y * uu)
+                - (a2x * qq - a2y * pp)
+                + (qd[5] * abs(rr) + ld[5]) * rr
+            )
+            / m5,
+        ]
 
     def inverse_dynamics(
         self, up: tuple[float, float, float], nu: list[float], nu_r: list[float], nu_r_dot: list[float]
@@ -215,5 +235,11 @@ def input_wrench(up: tuple[float, float, float], d_hd: float, u: list[float]) ->
     e1, e2, e3 = up
     t_l, t_r, b_l, b_r = u
     b_sum = b_l + b_r
-    return [t_l + t_r + e1 * b_sum, e2 * b_sum, e3 * b_sum, d_hd * e3 * (b_l - b_r), 0.0,
-            d_hd * (t_r - t_l) + d_hd * e1 * (b_r - b_l)]  # fmt: skip
+    return [
+        t_l + t_r + e1 * b_sum,
+        e2 * b_sum,
+        e3 * b_sum,
+        d_hd * e3 * (b_l - b_r),
+        0.0,
+        d_hd * (t_r - t_l) + d_hd * e1 * (b_r - b_l),
+    ]

@@ -39,8 +39,9 @@ def _coefficient(name: str, default: float, description: str) -> ParameterSpec:
 
 def _gain(name: str, what: str) -> ParameterSpec:
     description = f"{what} each drive produces per newton commanded, [left, right] (a drive's calibration)"
-    return ParameterSpec(name, "double_array", (1.0, 1.0), "-", description, minimum=0.0, minimum_exclusive=True,
-                         length=2)  # fmt: skip
+    return ParameterSpec(
+        name, "double_array", (1.0, 1.0), "-", description, minimum=0.0, minimum_exclusive=True, length=2
+    )
 
 
 OVERRIDE_PREFIX = "coefficients."
@@ -50,11 +51,16 @@ def _override(name: str) -> ParameterSpec:
     """`coefficients.<name>`: unset, the coefficient is derived; set, it replaces the derived value."""
     positive = name in OVERRIDABLE.positive
     return ParameterSpec(
-        OVERRIDE_PREFIX + name, "double", None, UNITS[name],
+        OVERRIDE_PREFIX + name,
+        "double",
+        None,
+        UNITS[name],
         f"replaces the derived {name} (unset: from the geometry, docs/model.md)",
-        minimum=0.0 if positive else None, minimum_exclusive=positive, maximum=None if positive else 0.0,
+        minimum=0.0 if positive else None,
+        minimum_exclusive=positive,
+        maximum=None if positive else 0.0,
         optional=True,
-    )  # fmt: skip
+    )
 
 
 VEHICLE_PARAMETERS = ParameterTable(
@@ -143,8 +149,9 @@ class VehicleParams:
         overrides = {}
         for name, value in dict(self.coefficients).items():
             if name not in OVERRIDABLE.names:
-                raise ParameterError(f"unknown coefficient {name!r}{_did_you_mean(name)}; overridable: "
-                                     f"{', '.join(OVERRIDABLE.names)}")  # fmt: skip
+                raise ParameterError(
+                    f"unknown coefficient {name!r}{_did_you_mean(name)}; overridable: {', '.join(OVERRIDABLE.names)}"
+                )
             overrides[name] = _V[OVERRIDE_PREFIX + name].coerce(value)
         object.__setattr__(self, "coefficients", types.MappingProxyType(dict(sorted(overrides.items()))))
         if not self.a_cc > self.b_cc:
@@ -178,8 +185,11 @@ class VehicleParams:
         """
         base = cls.preset(_V["preset"].coerce(values.get("preset", _V.default("preset"))))
         fields = {k: v for k, v in values.items() if k in PARAMETER_NAMES and k != "coefficients"}
-        overrides = {k.removeprefix(OVERRIDE_PREFIX): v for k, v in values.items()
-                     if k.startswith(OVERRIDE_PREFIX) and v is not None}  # fmt: skip
+        overrides = {
+            k.removeprefix(OVERRIDE_PREFIX): v
+            for k, v in values.items()
+            if k.startswith(OVERRIDE_PREFIX) and v is not None
+        }
         return base.replace(**fields, coefficients=overrides) if overrides else base.replace(**fields)
 
     def as_mapping(self) -> dict[str, Any]:

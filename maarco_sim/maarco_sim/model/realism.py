@@ -29,5 +29,10 @@ class RealismSettings:
     @property
     def active(self) -> bool:
         """Anything beyond the paper's model is on."""
-        return (self.water_ballast or self.current.active or self.surface is not None or self.screws is not None
-                or self.floor is not None)  # fmt: skip
+        return (
+            self.water_ballast
+            or self.current.active
+            or self.surface is not None
+            or self.screws is not None
+            or self.floor is not None
+        )

@@ -68,8 +68,13 @@ class ScrewDrives:
         n_max = self.settings.n_max
         return min(max(n, -n_max), n_max)
 
-    def step(self, h: float, thrusts: tuple[float, float], axial_speeds: tuple[float, float],
-             stopped: tuple[bool, bool] = (False, False)) -> None:  # fmt: skip
+    def step(
+        self,
+        h: float,
+        thrusts: tuple[float, float],
+        axial_speeds: tuple[float, float],
+        stopped: tuple[bool, bool] = (False, False),
+    ) -> None:
         """Advance the motors h [s] toward the set-points of the commanded thrusts [N]; a stopped
         drive's screw stands still."""
         decay = math.exp(-h / self.settings.motor_time_constant)

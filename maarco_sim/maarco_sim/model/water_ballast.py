@@ -96,8 +96,13 @@ class WaterBallastModel:
         # for the scalar form: the console's inertia and each drive's per kg of its mass
         hd_y = (3.0 * p.r_hd**2 + p.l_hd**2) / 12.0
         self._drive_inertia_per_kg = (p.r_hd**2 / 2.0 + p.d_hd**2, hd_y, hd_y + p.d_hd**2)
-        self.console_inertia = np.array([p.m_cc * 2.0 * p.b_cc**2 / 5.0, p.m_cc * (p.a_cc**2 + p.b_cc**2) / 5.0,
-                                         p.m_cc * (p.a_cc**2 + p.b_cc**2) / 5.0])  # fmt: skip
+        self.console_inertia = np.array(
+            [
+                p.m_cc * 2.0 * p.b_cc**2 / 5.0,
+                p.m_cc * (p.a_cc**2 + p.b_cc**2) / 5.0,
+                p.m_cc * (p.a_cc**2 + p.b_cc**2) / 5.0,
+            ]
+        )
         for i, name in enumerate(("I_xx", "I_yy", "I_zz")):
             if name in p.coefficients:  # a calibrated total: the console has what the drives leave
                 self.console_inertia[i] = p.coefficients[name] - 2.0 * p.m_hd * self._drive_inertia_per_kg[i]
@@ -177,8 +182,16 @@ class WaterBallastModel:
         """The static net buoyancy of each drive, -rho g (V_i - V_cyl / 2) [N] (what DriveState reports)."""
         return -self.g * self.excess_masses(fills)
 
-    def acceleration(self, up: Array, nu: Array, fills: Array, fill_rates: Array, thrusts: Array,
-                     current_body: Array, ideal_ballast: Array | None = None) -> Array:  # fmt: skip
+    def acceleration(
+        self,
+        up: Array,
+        nu: Array,
+        fills: Array,
+        fill_rates: Array,
+        thrusts: Array,
+        current_body: Array,
+        ideal_ballast: Array | None = None,
+    ) -> Array:
         """nu_dot [m/s^2, rad/s^2] in base_link: the equation above solved for nu_dot, for world up
         e, nu, the fills [m^3] and their rates [m^3/s], thrusts [T_L, T_R] [N], the current's
         velocity in body axes [m/s] and, without water, the ideal ballast forces [b_L, b_R] [N]."""
@@ -249,7 +262,7 @@ class WaterBallastModel:
             xa, ya, za, ka, ma, na = [-(f_cc * a + f_hd * b) for a, b in zip(cc.added_mass, hd.added_mass, strict=True)]
             qd = [f_cc * a + f_hd * b for a, b in zip(cc.quadratic_drag, hd.quadratic_drag, strict=True)]
             vf = immersion.volume_fraction
-            ld = (vf * ld[0], vf * ld[1], vf * ld[2], vf * ld[3], vf * ld[4], vf * ld[5])  # fmt: skip
+            ld = (vf * ld[0], vf * ld[1], vf * ld[2], vf * ld[3], vf * ld[4], vf * ld[5])
             buoyancy *= immersion.volume_fraction
             bx, by, bz = immersion.centre
             if self.screws is None:
@@ -378,8 +391,9 @@ class WaterBallastIntegrator:
         cx, cy, cz = current
         current_body = (r00 * cx + r10 * cy + r20 * cz, r01 * cx + r11 * cy + r21 * cz, r02 * cx + r12 * cy + r22 * cz)
         contact = plant.floor.wrench(x[2], (r20, r21, r22), x[7:13]) if plant.floor is not None else None
-        nu_dot = plant.body_acceleration((r20, r21, r22), x[7:13], [fill_l, fill_r], rates, u, current_body, immersion,
-                                         contact)  # fmt: skip
+        nu_dot = plant.body_acceleration(
+            (r20, r21, r22), x[7:13], [fill_l, fill_r], rates, u, current_body, immersion, contact
+        )
         return [
             r00 * vu + r01 * vv + r02 * vw,
             r10 * vu + r11 * vv + r12 * vw,
