@@ -36,8 +36,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def synopsis() -> str:
-    """Every command's usage line, as `maarco COMMAND --help` prints it: the README's synopsis
-    (test/unit/test_readme.py holds the README to it)."""
+    """Every command's usage line, as `maarco COMMAND --help` prints it: the synopsis of
+    docs/running.md (test/unit/test_readme.py holds it to this)."""
     lines = []
 
     def walk(parser: argparse.ArgumentParser) -> None:

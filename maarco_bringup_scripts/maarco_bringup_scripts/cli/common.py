@@ -21,7 +21,7 @@ EXIT_FAILED = 1  # a run could not complete
 EXIT_USAGE = 2  # a usage error, or Ctrl-C
 EXIT_DIVERGED = 3  # the run diverged (with --fail-on-diverge)
 PAPER_MODEL_PRESETS = ("default", "paper")  # what replay and identify model
-SYNOPSIS_WIDTH = 110  # columns of the usage lines (the README's synopsis is generated at this width)
+SYNOPSIS_WIDTH = 110  # columns of the usage lines (docs/running.md's synopsis is generated at this width)
 _IMPORTED = time.monotonic()
 
 Commands: TypeAlias = "argparse._SubParsersAction[argparse.ArgumentParser]"  # what a verb's `register` adds to
