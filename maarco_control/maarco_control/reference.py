@@ -11,8 +11,8 @@ import bisect
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
+from maarco_control.spline import not_a_knot_coefficients
 from maarco_sim.model.kinematics import Array, euler_from_quaternion
 
 QUATERNION_NORM_TOLERANCE = 1e-3
@@ -32,9 +32,7 @@ class Reference:
         self._breaks = self.times.tolist()
         # The cubic's coefficients (c3, c2, c1, c0) per segment and DOF, (4, N-1, 6); each segment's
         # as plain floats once it is first sampled (a long Path has many that are never used).
-        self._coefficients = (
-            CubicSpline(self.times, self.etas, axis=0, bc_type="not-a-knot").c if len(self.times) >= 2 else None
-        )
+        self._coefficients = not_a_knot_coefficients(self.times, self.etas) if len(self.times) >= 2 else None
         self._segments: dict[int, list[list[float]]] = {}
 
     @classmethod
