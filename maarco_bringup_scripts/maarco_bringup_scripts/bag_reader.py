@@ -85,65 +85,85 @@ def topic_remap(path: Path, odom: str | None = None, inputs: str | None = None) 
     return remap
 
 
-def read_run(path: Path, namespace: str = NAMESPACE, topics: dict[str, str] | None = None) -> RunSeries:
-    """The series of a run's bag (BagError when missing, truncated or without odometry). The
-    per-step messages are decoded with the twin's codec (`maarco_ros.wire`), the rest not at all.
+class RunCollector:
+    """A run's series from its messages, as a bag gives them back or as a headless run writes them:
+    the per-step topics decoded with the twin's codec (`maarco_ros.wire`), the rest not at all.
     The topics are `namespace`'s, except those `topics` maps elsewhere (names.ODOM -> /x/odom)."""
-    wanted = {
-        absolute(name, namespace): name
-        for name in (names.ODOM, names.DRIVE_STATE, names.DRIVE_CMD, names.TRACKING, names.WATER_CURRENT)
-    }
-    for name, topic in (topics or {}).items():
-        wanted = {t: n for t, n in wanted.items() if n != name} | {topic: name}
-    rows: dict[str, list[tuple[float, list[float]]]] = {name: [] for name in wanted.values()}
+
+    def __init__(self, namespace: str = NAMESPACE, topics: dict[str, str] | None = None) -> None:
+        wanted = {
+            absolute(name, namespace): name
+            for name in (names.ODOM, names.DRIVE_STATE, names.DRIVE_CMD, names.TRACKING, names.WATER_CURRENT)
+        }
+        for name, topic in (topics or {}).items():
+            wanted = {t: n for t, n in wanted.items() if n != name} | {topic: name}
+        self.wanted = wanted
+        self.odom_topic = (topics or {}).get(names.ODOM, absolute(names.ODOM, namespace))
+        self.rows: dict[str, list[tuple[float, list[float]]]] = {name: [] for name in wanted.values()}
+
+    def wants(self, topic: str, msgtype: str) -> bool:
+        return topic in self.wanted and msgtype in LAYOUTS
+
+    def add(self, topic: str, msgtype: str, raw: bytes) -> None:
+        """One serialized message of a wanted topic (ValueError if it does not decode)."""
+        name = self.wanted[topic]
+        fields = decode_fields(msgtype, raw, older=True)
+        stamp = fields["header.stamp.sec"] + fields["header.stamp.nanosec"] * 1e-9
+        self.rows[name].append((stamp, _ROW[name](fields)))
+
+    def series(self, counts: dict[str, int], source: Path) -> RunSeries:
+        """The collected series with `counts` (messages per topic); BagError if there was no odometry."""
+        if not self.rows[names.ODOM]:
+            raise BagError(f"{source}: no {self.odom_topic} messages")
+
+        def series(name: str, width: int) -> tuple[np.ndarray, np.ndarray]:
+            times = np.array([t for t, _ in self.rows[name]])
+            return times, np.array([r for _, r in self.rows[name]], dtype=float).reshape(-1, width)
+
+        odom_t, odom = series(names.ODOM, 12)
+        command_t, commands = series(names.DRIVE_CMD, 4)
+        drive_t, drive = series(names.DRIVE_STATE, 20)
+        tracking_t, tracking = series(names.TRACKING, 23)
+        current_t, current = series(names.WATER_CURRENT, 3)
+        return RunSeries(
+            odom_t,
+            odom[:, :6],
+            odom[:, 6:],
+            drive_t,
+            drive[:, :4],
+            drive[:, 4:8].astype(bool),
+            command_t,
+            commands,
+            tracking_t,
+            tracking[:, :6],
+            tracking[:, 6:12],
+            tracking[:, 12:18],
+            tracking[:, 18:22].astype(bool),
+            counts,
+            drive[:, 8:10],
+            drive[:, 10:12],
+            current_t if len(current_t) else None,
+            current if len(current_t) else None,
+            tracking[:, 22].astype(int),
+            drive[:, 12:20],
+        )
+
+
+def read_run(path: Path, namespace: str = NAMESPACE, topics: dict[str, str] | None = None) -> RunSeries:
+    """The series of a run's bag (BagError when missing, truncated or without odometry); see
+    RunCollector for the topics."""
+    collector = RunCollector(namespace, topics)
     reader = open_bag(path)
     try:
         counts = {connection.topic: connection.msgcount for connection in reader.connections}
-        connections = [c for c in reader.connections if c.topic in wanted and c.msgtype in LAYOUTS]
+        connections = [c for c in reader.connections if collector.wants(c.topic, c.msgtype)]
         for connection, _, raw in reader.messages(connections=connections) if connections else ():
-            name = wanted[connection.topic]
-            fields = decode_fields(connection.msgtype, raw, older=True)
-            stamp = fields["header.stamp.sec"] + fields["header.stamp.nanosec"] * 1e-9
-            rows[name].append((stamp, _ROW[name](fields)))
+            collector.add(connection.topic, connection.msgtype, raw)
     except (ReaderError, OSError, ValueError) as error:
         raise BagError(f"{path}: truncated or corrupt ({error}); run: maarco bag repair {path}") from None
     finally:
         reader.close()
-    if not rows[names.ODOM]:
-        odom_topic = (topics or {}).get(names.ODOM, absolute(names.ODOM, namespace))
-        raise BagError(f"{path}: no {odom_topic} messages")
-
-    def series(name: str, width: int) -> tuple[np.ndarray, np.ndarray]:
-        times = np.array([t for t, _ in rows[name]])
-        return times, np.array([r for _, r in rows[name]], dtype=float).reshape(-1, width)
-
-    odom_t, odom = series(names.ODOM, 12)
-    command_t, commands = series(names.DRIVE_CMD, 4)
-    drive_t, drive = series(names.DRIVE_STATE, 20)
-    tracking_t, tracking = series(names.TRACKING, 23)
-    current_t, current = series(names.WATER_CURRENT, 3)
-    return RunSeries(
-        odom_t,
-        odom[:, :6],
-        odom[:, 6:],
-        drive_t,
-        drive[:, :4],
-        drive[:, 4:8].astype(bool),
-        command_t,
-        commands,
-        tracking_t,
-        tracking[:, :6],
-        tracking[:, 6:12],
-        tracking[:, 12:18],
-        tracking[:, 18:22].astype(bool),
-        counts,
-        drive[:, 8:10],
-        drive[:, 10:12],
-        current_t if len(current_t) else None,
-        current if len(current_t) else None,
-        tracking[:, 22].astype(int),
-        drive[:, 12:20],
-    )
+    return collector.series(counts, path)
 
 
 def _odometry_row(f: dict[str, Any]) -> list[float]:

@@ -1,13 +1,16 @@
 """The figures of a run drawn in a child process (`plot.py --serve`), started when the run is over
-(its memory never beside the nodes'), so that importing matplotlib overlaps the scoring of the run
-in the parent."""
+(its memory never beside the nodes'): it imports matplotlib while the parent reads the run's
+series, which it then gets from the parent (the bag is read once)."""
 
 from __future__ import annotations
 
 import json
+import pickle
 import subprocess
 import sys
 from pathlib import Path
+
+from maarco_twin.scoring import RunSeries
 
 Limits = tuple[float, float]  # (thrust_max, ballast_max) [N], as plot.Limits (not imported: matplotlib)
 
@@ -17,20 +20,21 @@ class FigureWorker:
 
     def __init__(self) -> None:
         command = [sys.executable, "-m", "maarco_bringup_scripts.plot", "--serve"]
-        self.process = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        self.process = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.PIPE)
 
-    def request(self, bag: Path, out_dir: Path, limits: Limits, surface_z: float | None = None) -> None:
-        """Plot `bag` into out_dir (limits: thrust_max, ballast_max [N]; the water surface [m] in
-        odom, None if the run had none)."""
+    def request(self, series: RunSeries, run: str, out_dir: Path, limits: Limits,
+                surface_z: float | None = None) -> None:  # fmt: skip
+        """Plot the run's series (named `run`) into out_dir (limits: thrust_max, ballast_max [N];
+        the water surface [m] in odom, None if the run had none)."""
         assert self.process.stdin is not None
-        request = {"bag": str(bag), "out": str(out_dir), "limits": list(limits), "surface_z": surface_z}
-        self.process.stdin.write(json.dumps(request) + "\n")
+        request = {"series": series, "run": run, "out": str(out_dir), "limits": limits, "surface_z": surface_z}
+        self.process.stdin.write(pickle.dumps(request))
         self.process.stdin.close()
 
     def result(self, timeout: float = 30.0) -> list[Path]:
         """The figures' paths; RuntimeError with the child's reason if it failed."""
         assert self.process.stdout is not None
-        out = self.process.stdout.read()  # until the child exits
+        out = self.process.stdout.read().decode(errors="replace")  # until the child exits
         self.process.wait(timeout)
         lines = out.strip().splitlines()
         answer = json.loads(lines[-1]) if lines else {"error": f"the figure process exited ({self.process.returncode})"}

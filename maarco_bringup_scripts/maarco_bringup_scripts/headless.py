@@ -10,6 +10,7 @@ import time
 
 from rclpy.serialization import serialize_message
 
+from maarco_bringup_scripts.bag_reader import RunCollector
 from maarco_bringup_scripts.bag_writer import BagWriter
 from maarco_bringup_scripts.orchestrator import (
     LATCHED_TOPICS,
@@ -37,8 +38,24 @@ from maarco_sim.simulator import Simulator
 from maarco_twin.closed_loop import run_closed_loop
 
 
+class _Recorded:
+    """The bag being written, and the run's series collected from the same serialized messages (the
+    summary's, so that the bag is not read back)."""
+
+    def __init__(self, writer: BagWriter) -> None:
+        self.writer = writer
+        self.collector = RunCollector()
+
+    def write(self, topic: str, timestamp_ns: int, data: bytes) -> None:
+        self.writer.write(topic, timestamp_ns, data)
+        msgtype = RECORDED_TOPICS.get(topic)
+        if msgtype is not None and self.collector.wants(topic, msgtype):
+            self.collector.add(topic, msgtype, data)
+
+
 def run_headless(config: TwinConfig) -> RunTiming:
-    """Run the scenario in-process and write the bag; the bag is finalised whatever happens."""
+    """Run the scenario in-process and write the bag (finalised whatever happens); the timing
+    carries the run's series."""
     assert config.scenario is not None and config.bag is not None
     launch = time.monotonic()
     parameters = node_parameters(config)
@@ -50,17 +67,18 @@ def run_headless(config: TwinConfig) -> RunTiming:
     if config.scenario.inputs is not None:  # open loop, as controller_node plays input_schedule
         tracker.play_schedule(config.scenario.inputs)
     writer = BagWriter(config.bag, config.storage)
+    recorded = _Recorded(writer)
     try:
         for topic, msgtype in RECORDED_TOPICS.items():
             writer.add_topic(topic, msgtype, topic in LATCHED_TOPICS)
         path = scenario_path(config.scenario)
         start_ns = seconds_to_ns(START_TIME)
         path_bytes = serialize_message(path)
-        writer.write(absolute(names.REFERENCE), start_ns, path_bytes)
+        recorded.write(absolute(names.REFERENCE), start_ns, path_bytes)
         # The reference from the Path's bytes, as the controller node builds it: the same floats.
         reference, poses = reference_from_path_bytes(path_bytes)
         line = reference_marker(to_ros_time(start_ns), poses.frame_id, marker_points(poses.positions))
-        writer.write(absolute(names.REFERENCE_MARKER), start_ns, serialize_message(line))
+        recorded.write(absolute(names.REFERENCE_MARKER), start_ns, serialize_message(line))
         drive_cmd_topic, tracking_topic = absolute(names.DRIVE_CMD), absolute(names.TRACKING)
         controller_health = ControllerHealth(tracker, controller_config.position_error_warn)
         outputs: list[SimulatorOutputs] = []  # made with the Simulator, at the first step
@@ -69,24 +87,26 @@ def run_headless(config: TwinConfig) -> RunTiming:
             if not outputs:  # before the first step: the static messages, and the sensors attached
                 outputs.append(SimulatorOutputs(sim, sim_config, "headless", time.monotonic()))
                 for topic, stamp_ns, data in outputs[0].static():
-                    writer.write(absolute(topic), stamp_ns, data)
+                    recorded.write(absolute(topic), stamp_ns, data)
             else:  # as sim_node counts: after each step it advanced
                 outputs[0].stepped()
             t = sim.time_ns
             for topic, stamp_ns, data in outputs[0].step(time.monotonic(), paused=False):  # as sim_node publishes
-                writer.write(absolute(topic), stamp_ns, data)
+                recorded.write(absolute(topic), stamp_ns, data)
             command, status = serialized_outputs(to_ros_time(t), step, tracker)
-            writer.write(drive_cmd_topic, t, command)
-            writer.write(tracking_topic, t, status)
+            recorded.write(drive_cmd_topic, t, command)
+            recorded.write(tracking_topic, t, status)
             controller_status = controller_health.update(t, step)
             if controller_status is not None:
                 array = diagnostic_array(to_ros_time(t), [controller_status])
-                writer.write(names.DIAGNOSTICS, t, serialize_message(array))
+                recorded.write(names.DIAGNOSTICS, t, serialize_message(array))
 
         started = time.monotonic()
         run_closed_loop(
             config.scenario, sim_config, controller_config, tracker=tracker, on_step=record_step, reference=reference
         )
-        return RunTiming(startup_s=started - launch, loop_s=time.monotonic() - started)
+        timing = RunTiming(startup_s=started - launch, loop_s=time.monotonic() - started)
+        timing.series = recorded.collector.series(dict(writer.counts), config.bag)
+        return timing
     finally:
         writer.close()

@@ -54,6 +54,7 @@ from maarco_sim.model.params import Preset
 from maarco_sim.parameters import SIM_NODE_PARAMETERS, TimeMode
 from maarco_sim.sim_config import SimConfig
 from maarco_twin.scenarios import PATH_RATE, Scenario
+from maarco_twin.scoring import RunSeries
 
 Storage = Literal["mcap", "sqlite3"]
 WaitFor = Callable[[Callable[[], bool], str, float, Callable[[], None]], None]
@@ -114,6 +115,7 @@ class TwinConfig:
 class RunTiming:
     startup_s: float  # wall time from the launch to the first sim step [s]
     loop_s: float  # wall time of the scenario loop, from the first step until the last is recorded [s]
+    series: RunSeries | None = None  # the recorded series where the run collected them (headless)
 
 
 def params_file_warnings(config: TwinConfig) -> list[str]:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import pickle
 import sys
 from collections.abc import Iterable
 from pathlib import Path
@@ -49,9 +50,15 @@ def default_limits(params: VehicleParams | None = None) -> Limits:
 
 def plot_bag(bag: Path, out_dir: Path, limits: Limits | None = None, surface_z: float | None = None) -> list[Path]:
     """Write the figures of the run in `bag` to out_dir; returns their paths. `surface_z` [m]: the
-    water surface in odom, drawn on the depth plots (None: the run had no surface). Rendering the
-    PNGs is most of the time, so a forked child renders every other figure (on Linux)."""
-    built = figures(read_run(bag), bag.name, limits or default_limits(), surface_z)
+    water surface in odom, drawn on the depth plots (None: the run had no surface)."""
+    return plot_series(read_run(bag), bag.name, out_dir, limits, surface_z)
+
+
+def plot_series(series: RunSeries, run: str, out_dir: Path, limits: Limits | None = None,
+                surface_z: float | None = None) -> list[Path]:  # fmt: skip
+    """plot_bag's figures of a run's series, already read. Rendering the PNGs is most of the time,
+    so a forked child renders every other figure (on Linux)."""
+    built = figures(series, run, limits or default_limits(), surface_z)
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = {name: out_dir / f"{name}.png" for name in built}
     names = list(built)
@@ -271,16 +278,17 @@ def _titled(fig: Figure, axes: np.ndarray, run: str, title: str) -> Figure:
 
 
 def serve() -> int:
-    """Child-process mode: read one JSON request {bag, out, limits} from stdin, plot, and write
-    the paths (or an error) as one JSON line to stdout."""
-    request = json.loads(sys.stdin.readline() or "null")
-    if request is None:
+    """Child-process mode (figure_worker.FigureWorker): read one pickled request {series, run, out,
+    limits, surface_z} from stdin, plot, and write the paths (or an error) as one JSON line to
+    stdout."""
+    try:
+        request = pickle.load(sys.stdin.buffer)
+    except EOFError:
         return 0  # the run failed: nothing to plot
     try:
         thrust_max, ballast_max = request["limits"]
-        paths = plot_bag(
-            Path(request["bag"]), Path(request["out"]), (thrust_max, ballast_max), request.get("surface_z")
-        )
+        paths = plot_series(request["series"], request["run"], Path(request["out"]), (thrust_max, ballast_max),
+                            request["surface_z"])  # fmt: skip
     except Exception as error:  # reported by the parent as a one-line error
         print(json.dumps({"error": f"{type(error).__name__}: {error}"}), flush=True)
         return 1

@@ -35,6 +35,7 @@ from maarco_ros.runtime import StopRequest, exit_with_parent, make_spinner
 
 POLL_PERIOD = 0.05  # how often the graph and the matches are looked at (wall) [s]
 DRAIN_TIME = 0.3  # after a stop request, how long queued messages are still taken (wall) [s]
+QUIET_TIME = 0.1  # having reached until_stamp, the drain ends once no message came for this long (wall) [s]
 
 
 STAMPED_FIRST_FIELDS = ("std_msgs/msg/Header", "builtin_interfaces/msg/Time")
@@ -210,8 +211,14 @@ def _record(options: RecordOptions, stop: StopRequest) -> int:
         if options.reached_file is not None and not stop.requested:
             options.reached_file.write_text(f"{time.monotonic()!r}\n")
         drain_until = time.monotonic() + DRAIN_TIME
+        seen, quiet_since = sum(writer.counts.values()), time.monotonic()
         while time.monotonic() < drain_until:
-            spinner.spin_once(timeout_sec=0.05)
+            spinner.spin_once(timeout_sec=0.02)
+            total = sum(writer.counts.values())
+            if total != seen:
+                seen, quiet_since = total, time.monotonic()
+            elif not stop.requested and time.monotonic() - quiet_since >= QUIET_TIME:
+                break  # the run's end reached and nothing more in flight
     finally:
         writer.close()
         if node is not None:

@@ -115,12 +115,13 @@ def _run(args: argparse.Namespace) -> int:
         kept = f"the bag {bag} keeps what was recorded" if bag.exists() else "no bag was written"
         print(f"maarco run: error: {error}; {kept}", file=sys.stderr)
         return EXIT_FAILED
-    # The figures in a child started only now (its memory never beside the nodes'), importing
-    # matplotlib while this process scores the run.
+    # The figures in a child started only now (its memory never beside the nodes'): it imports
+    # matplotlib while this process reads the run's series, then plots them.
     figures = None if args.no_plots else FigureWorker()
+    series = timing.series or read_run(bag)
     if figures is not None:
-        figures.request(bag, figures_dir(bag), (limits.thrust_max, limits.ballast_max), surface)
-    summary = score(read_run(bag), scenario, START_TIME)
+        figures.request(series, bag.name, figures_dir(bag), (limits.thrust_max, limits.ballast_max), surface)
+    summary = score(series, scenario, START_TIME)
     summary.update(
         mode="headless" if args.headless else args.mode,
         storage=args.storage,
