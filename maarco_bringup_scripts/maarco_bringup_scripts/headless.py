@@ -7,6 +7,7 @@ command timeout) means what it means to the nodes."""
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 from rclpy.serialization import serialize_message
 
@@ -36,21 +37,28 @@ from maarco_sim.parameters import SIM_NODE_PARAMETERS
 from maarco_sim.sim_config import SimConfig
 from maarco_sim.simulator import Simulator
 from maarco_twin.closed_loop import run_closed_loop
+from maarco_twin.scoring import RunSeries
 
 
 class _Recorded:
-    """The bag being written, and the run's series collected from the same serialized messages (the
-    summary's, so that the bag is not read back)."""
+    """The bag being written, and the serialized messages the summary needs kept beside it: the
+    run's series are decoded from them after the loop (`series`), so that the bag is not read back."""
 
     def __init__(self, writer: BagWriter) -> None:
         self.writer = writer
         self.collector = RunCollector()
+        self.kept: list[tuple[str, str, bytes]] = []  # (topic, type, message) in the order written
 
     def write(self, topic: str, timestamp_ns: int, data: bytes) -> None:
         self.writer.write(topic, timestamp_ns, data)
         msgtype = RECORDED_TOPICS.get(topic)
         if msgtype is not None and self.collector.wants(topic, msgtype):
+            self.kept.append((topic, msgtype, data))
+
+    def series(self, source: Path) -> RunSeries:
+        for topic, msgtype, data in self.kept:
             self.collector.add(topic, msgtype, data)
+        return self.collector.series(dict(self.writer.counts), source)
 
 
 def run_headless(config: TwinConfig) -> RunTiming:
@@ -106,7 +114,7 @@ def run_headless(config: TwinConfig) -> RunTiming:
             config.scenario, sim_config, controller_config, tracker=tracker, on_step=record_step, reference=reference
         )
         timing = RunTiming(startup_s=started - launch, loop_s=time.monotonic() - started)
-        timing.series = recorded.collector.series(dict(writer.counts), config.bag)
+        timing.series = recorded.series(config.bag)
         return timing
     finally:
         writer.close()
