@@ -17,26 +17,28 @@ import numpy as np
 
 from maarco_control.allocation import SINGULAR_E3, damped_allocation
 from maarco_sim.model.batch_kernel import STATE_ROWS, Flags, drive_applied, rk4_column
-from maarco_sim.model.compiled import compiled
+from maarco_sim.model.compiled import Columns, compiled
 from maarco_sim.model.kinematics import Array
+
+_col = Columns()
 
 
 class Col(enum.IntEnum):
     """The columns of a vehicle's row of the controller's table."""
 
-    M = 0  # m_T [kg]
-    ADDED = 1  # 6: X_udot ... N_rdot (Fossen's signs) [kg, kg m^2]
-    INERTIA = 7  # 3: I_xx, I_yy, I_zz [kg m^2]
-    MASS_DIAG = 10  # 6: the diagonal of M [kg, kg m^2]
-    QUADRATIC = 16  # 6: X_uu ... N_rr
-    LINEAR = 22  # 6: the linear damping
-    BZ = 28  # W z_b [N m]
-    D = 29  # d_hd [m]
-    GAINS = 30  # 4: the drives' force per newton commanded
-    LIMITS = 34  # 4: T_max, T_max, b_max, b_max [N]
-    LAMBDA = 38  # 6: lambda [1/s]
-    K = 44  # 6: K [N s/m, N m s/rad]
-    COUNT = 50
+    M = _col()  # m_T [kg]
+    ADDED = _col(6)  # X_udot ... N_rdot (Fossen's signs) [kg, kg m^2]
+    INERTIA = _col(3)  # I_xx, I_yy, I_zz [kg m^2]
+    MASS_DIAG = _col(6)  # the diagonal of M [kg, kg m^2]
+    QUADRATIC = _col(6)  # X_uu ... N_rr
+    LINEAR = _col(6)  # the linear damping
+    BZ = _col()  # W z_b [N m]
+    D = _col()  # d_hd [m]
+    GAINS = _col(4)  # the drives' force per newton commanded
+    LIMITS = _col(4)  # T_max, T_max, b_max, b_max [N]
+    LAMBDA = _col(6)  # lambda [1/s]
+    K = _col(6)  # K [N s/m, N m s/rad]
+    COUNT = _col.count
 
 
 @compiled(inline=True)
@@ -153,17 +155,20 @@ def _control(p: Array, x: Array, desired: Array, u: Array, s: Array, a: Array, b
     return abs(e3) < SINGULAR_E3
 
 
+_stat = Columns()
+
+
 class Stat(enum.IntEnum):
     """The columns of a vehicle's row of the score accumulators (scoring.score's figures)."""
 
-    SUM_SQ = 0  # the sum of the squared position errors [m^2]
-    POS_MAX = 1  # [m]
-    HEADING_MAX = 2  # [rad]
-    PEAK = 3  # 4: the largest |applied| of each drive [N]
-    TILT = 7  # 2: the largest |roll|, |pitch| [rad]
-    SATURATED = 9  # 4: the cycles the controller clipped each input
-    CLIPPED = 13  # 4: the cycles the plant clipped each command
-    COUNT = 17
+    SUM_SQ = _stat()  # the sum of the squared position errors [m^2]
+    POS_MAX = _stat()  # [m]
+    HEADING_MAX = _stat()  # [rad]
+    PEAK = _stat(4)  # the largest |applied| of each drive [N]
+    TILT = _stat(2)  # the largest |roll|, |pitch| [rad]
+    SATURATED = _stat(4)  # the cycles the controller clipped each input
+    CLIPPED = _stat(4)  # the cycles the plant clipped each command
+    COUNT = _stat.count
 
 
 @compiled(parallel=True)

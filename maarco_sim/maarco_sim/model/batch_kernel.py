@@ -21,7 +21,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from maarco_sim.model.compiled import compiled
+from maarco_sim.model.compiled import Columns, compiled
 from maarco_sim.model.kinematics import Array
 
 Flags = NDArray[np.bool_]
@@ -30,49 +30,52 @@ STATE_ROWS = 17  # p, q, nu, V_L, V_R, n_L, n_R
 DERIVATIVE_ROWS = 15  # the screws' rates are stepped after RK4, exactly (ScrewDrives.step)
 
 
+_col = Columns()
+
+
 class Col(enum.IntEnum):
     """The columns of a vehicle's row of the table."""
 
-    M_T = 0  # mass at half fill [kg]
-    BUOYANCY = 1  # B [N]
-    WEIGHT = 2  # the weight at half fill [N]: B in the paper's model, m_T g in the real vehicle's
-    RHO = 3  # [kg/m^3]
-    G = 4  # [m/s^2]
-    D = 5  # d_hd [m]
-    Z_B = 6  # [m]
-    V_CYL = 7  # a drum's volume [m^3]
-    DRIVES_MASS = 8  # both drives at half fill [kg]
-    CONSOLE_IXX = 9  # [kg m^2]
-    CONSOLE_IYY = 10
-    CONSOLE_IZZ = 11
-    DRIVE_IX_PER_KG = 12  # a drive's inertia about the origin per kg of it [m^2]
-    DRIVE_IY_PER_KG = 13
-    DRIVE_IZ_PER_KG = 14
-    ADDED = 15  # 6: -X_udot ... -N_rdot [kg, kg m^2]
-    QUADRATIC = 21  # 6: X_uu ... N_rr [kg/m, kg m^2]
-    LINEAR = 27  # 6: the linear damping [N s/m, N m s/rad]
-    CONSOLE_ADDED = 33  # 6: the console's share of the added mass (Fossen's signs)
-    DRIVE_ADDED = 39  # 6: one drive's
-    CONSOLE_QUADRATIC = 45  # 6: the console's share of the quadratic drag
-    DRIVE_QUADRATIC = 51  # 6: one drive's
-    GAINS = 57  # 4: force produced per newton commanded [T_L, T_R, b_L, b_R]
-    WATER = 61  # the ballast is water in the drums (1) or the ideal force (0)
-    FILL_TIME_CONSTANT = 62  # tau_fill [s]
-    PUMP_FLOW_MAX = 63  # Q_max [m^3/s]
-    SURFACE = 64  # (1) the sliced hydrostatics near the surface
-    SURFACE_Z = 65  # [m] in odom
-    REACH = 66  # no hull point is further from the origin [m]
-    CONSOLE_VOLUME = 67  # the sliced bodies' volumes [m^3]
-    DRIVE_LEFT_VOLUME = 68
-    DRIVE_RIGHT_VOLUME = 69
-    HULL_VOLUME = 70
-    SCREWS = 71  # (1) thrust from the screws' rotation
-    K_T = 72  # [N s^2]
-    K_Q = 73  # [N m s^2]
-    LEAD = 74  # [m/rev]
-    N_MAX = 75  # [rev/s]
-    MOTOR_TIME_CONSTANT = 76  # [s]
-    COUNT = 77
+    M_T = _col()  # mass at half fill [kg]
+    BUOYANCY = _col()  # B [N]
+    WEIGHT = _col()  # the weight at half fill [N]: B in the paper's model, m_T g in the real vehicle's
+    RHO = _col()  # [kg/m^3]
+    G = _col()  # [m/s^2]
+    D = _col()  # d_hd [m]
+    Z_B = _col()  # [m]
+    V_CYL = _col()  # a drum's volume [m^3]
+    DRIVES_MASS = _col()  # both drives at half fill [kg]
+    CONSOLE_IXX = _col()  # [kg m^2]
+    CONSOLE_IYY = _col()
+    CONSOLE_IZZ = _col()
+    DRIVE_IX_PER_KG = _col()  # a drive's inertia about the origin per kg of it [m^2]
+    DRIVE_IY_PER_KG = _col()
+    DRIVE_IZ_PER_KG = _col()
+    ADDED = _col(6)  # -X_udot ... -N_rdot [kg, kg m^2]
+    QUADRATIC = _col(6)  # X_uu ... N_rr [kg/m, kg m^2]
+    LINEAR = _col(6)  # the linear damping [N s/m, N m s/rad]
+    CONSOLE_ADDED = _col(6)  # the console's share of the added mass (Fossen's signs)
+    DRIVE_ADDED = _col(6)  # one drive's
+    CONSOLE_QUADRATIC = _col(6)  # the console's share of the quadratic drag
+    DRIVE_QUADRATIC = _col(6)  # one drive's
+    GAINS = _col(4)  # force produced per newton commanded [T_L, T_R, b_L, b_R]
+    WATER = _col()  # the ballast is water in the drums (1) or the ideal force (0)
+    FILL_TIME_CONSTANT = _col()  # tau_fill [s]
+    PUMP_FLOW_MAX = _col()  # Q_max [m^3/s]
+    SURFACE = _col()  # (1) the sliced hydrostatics near the surface
+    SURFACE_Z = _col()  # [m] in odom
+    REACH = _col()  # no hull point is further from the origin [m]
+    CONSOLE_VOLUME = _col()  # the sliced bodies' volumes [m^3]
+    DRIVE_LEFT_VOLUME = _col()
+    DRIVE_RIGHT_VOLUME = _col()
+    HULL_VOLUME = _col()
+    SCREWS = _col()  # (1) thrust from the screws' rotation
+    K_T = _col()  # [N s^2]
+    K_Q = _col()  # [N m s^2]
+    LEAD = _col()  # [m/rev]
+    N_MAX = _col()  # [rev/s]
+    MOTOR_TIME_CONSTANT = _col()  # [s]
+    COUNT = _col.count
 
 
 @compiled()

@@ -15,6 +15,20 @@ import numba
 Function = TypeVar("Function", bound=Callable[..., Any])
 
 
+class Columns:
+    """A kernel's table columns declared in order, each with its width: `M = column()`, `ADDED =
+    column(6)`, then `COUNT = column.count`; the offsets follow from the widths, not typed by hand."""
+
+    def __init__(self) -> None:
+        self.count = 0  # the columns declared so far
+
+    def __call__(self, width: int = 1) -> int:
+        """The offset of the next block of `width` columns."""
+        offset = self.count
+        self.count += width
+        return offset
+
+
 def compiled(inline: bool = False, parallel: bool = False) -> Callable[[Function], Function]:
     """numba.njit(cache, nogil, numpy's error model); `inline` into the callers (the per-vehicle
     pieces), `parallel` for the functions that share columns out over threads (numba.prange)."""
