@@ -91,7 +91,7 @@ LATCHED_TOPICS = {
 CONTROLLER_TOPICS = (absolute(names.DRIVE_CMD), absolute(names.TRACKING))
 # A run ends once each of these has its last step in the bag (the sensors, at their own rates, need
 # not have a sample at the very end; they are in before the step's /clock and the recorder's drain).
-STEP_TOPICS = (absolute(names.ODOM), absolute(names.DRIVE_STATE), *CONTROLLER_TOPICS, names.TF, names.CLOCK)
+STEP_TOPICS = (absolute(names.ODOM), absolute(names.DRIVE_STATE), *CONTROLLER_TOPICS, names.CLOCK)  # and /tf
 START_TIME: float = SIM_NODE_PARAMETERS.default("start_time")  # sim time of the scenario start [s]
 STARTUP_TIMEOUT = 60.0  # wall [s]
 REACHED_FILE = "recorder.reached"  # the recorder writes there when the run's last step is in the bag
@@ -166,6 +166,12 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
         f"/**/{SIM_NODE_PARAMETERS.node}": {"ros__parameters": sim},
         f"/**/{CONTROLLER_NODE_PARAMETERS.node}": {"ros__parameters": ctrl},
     }
+
+
+def step_topics(sim: SimConfig) -> list[str]:
+    """The topics every step publishes under sim_node's config (/tf only while it publishes it):
+    what the recorder waits for at the run's last stamp."""
+    return [*STEP_TOPICS, *([names.TF] if sim.publish_tf else [])]
 
 
 def last_sensor_samples(sim: SimConfig, duration: float) -> list[str]:
@@ -274,7 +280,7 @@ def _start_nodes(children: Children, config: TwinConfig, params_file: Path, work
                 "--until-stamp",
                 str(START_TIME + duration),
                 "--until-topics",
-                *STEP_TOPICS,
+                *step_topics(sim),
                 *last_sensor_samples(sim, duration),
                 "--reached-file",
                 str(work / REACHED_FILE),

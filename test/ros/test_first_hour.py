@@ -12,7 +12,7 @@ import pytest
 from rclpy.parameter_client import AsyncParameterClient
 from support import start_node, stop
 
-from maarco_bringup_scripts.bag_reader import read_run
+from maarco_bringup_scripts.bag_reader import open_bag, read_run
 from maarco_bringup_scripts.plot import figures
 
 CLI = [sys.executable, "-m", "maarco_bringup_scripts.cli"]
@@ -147,3 +147,21 @@ def test_smaller_messages_say_what_is_wrong(tmp_path: Path, ros_env) -> None:  #
     )
     assert run.returncode == 0
     assert "maarco run: warning:" in run.stderr and "'integrator_dtt' (did you mean integrator_dt?)" in run.stderr
+
+
+def test_a_run_without_tf_and_sensors_ends_and_records_what_was_published(tmp_path: Path, ros_env) -> None:  # type: ignore[no-untyped-def]
+    """publish_tf: false (your own estimator publishes odom -> base_link) and every sensor off: the
+    recorder waited for a /tf stamp that never came, and the run hung."""
+    params = tmp_path / "bare.yaml"
+    rates = "".join(f"    {sensor}_rate: 0.0\n" for sensor in ("imu", "pressure", "depth", "dvl", "gps"))
+    params.write_text("/**:\n  ros__parameters:\n    publish_tf: false\n" + rates)
+    bag = tmp_path / "bare"
+    run = maarco("run", "surge", "--until", "2", "--no-plots", "--params", str(params), "--bag", str(bag),
+                 env=ros_env, timeout=120)  # fmt: skip
+    assert run.returncode == 0, run.stderr
+    reader = open_bag(bag)
+    try:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+    finally:
+        reader.close()
+    assert counts["/maarco/odom"] == 101 and counts.get("/tf", 0) == 0 and counts.get("/maarco/imu", 0) == 0
