@@ -74,6 +74,15 @@ REALISM = [  # each switch alone, then together, with the parameter sets above i
 ]
 
 
+MAARCO = [sys.executable, "-m", "maarco_bringup_scripts.cli"]
+"""The `maarco` command of this checkout, as a test starts it."""
+
+
+def maarco(*args: str, env: dict[str, str], timeout: float = 300) -> subprocess.CompletedProcess[str]:
+    """Run `maarco ARGS` to its end in the test's environment; its exit code, stdout and stderr."""
+    return subprocess.run([*MAARCO, *args], env=env, capture_output=True, text=True, timeout=timeout, check=False)
+
+
 def run_python(script: str, *args: str, env: dict[str, str], timeout: float = 60.0) -> subprocess.Popen[str]:
     """Start `python test/ros/nodes/<script>` with args as a separate OS process."""
     return subprocess.Popen(

@@ -5,7 +5,6 @@ import json
 import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -18,12 +17,11 @@ from nav_msgs.msg import Path as PathMsg
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.rosbag2 import Reader
 from rosgraph_msgs.msg import Clock
-from support import RosPeer
+from support import MAARCO, RosPeer, maarco
 
 from maarco_bringup_scripts.bag_reader import read_run
 from maarco_msgs.msg import DriveCommand
 
-CLI = [sys.executable, "-m", "maarco_bringup_scripts.cli"]
 RELIABLE = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(
     depth=1,
@@ -31,10 +29,6 @@ LATCHED = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
 )
-
-
-def maarco(*args: str, env: dict[str, str], timeout: float = 300) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([*CLI, *args], env=env, capture_output=True, text=True, timeout=timeout, check=False)
 
 
 def _summary(*args: str, tmp_path: Path, env: dict[str, str]) -> dict:  # type: ignore[type-arg]
@@ -110,7 +104,7 @@ def test_play_keeps_order_and_timing(tmp_path: Path, ros_env, ros_peer: RosPeer)
     ros_peer.node.create_subscription(PathMsg, "/maarco/reference", paths.append, LATCHED)
     player = subprocess.Popen(
         [
-            *CLI,
+            *MAARCO,
             "bag",
             "play",
             str(bag),
@@ -141,7 +135,7 @@ def test_play_keeps_order_and_timing(tmp_path: Path, ros_env, ros_peer: RosPeer)
 
 def test_record_discovers_the_type_and_stops_cleanly_on_ctrl_c(tmp_path: Path, ros_env, ros_peer: RosPeer) -> None:  # type: ignore[no-untyped-def]
     bag = tmp_path / "bag"
-    recorder = subprocess.Popen([*CLI, "record", "/test/cmd", "--bag", str(bag)], env=ros_env)  # no type given
+    recorder = subprocess.Popen([*MAARCO, "record", "/test/cmd", "--bag", str(bag)], env=ros_env)  # no type given
     pub = ros_peer.node.create_publisher(DriveCommand, "/test/cmd", RELIABLE)
     assert ros_peer.spin_until(lambda: pub.get_subscription_count() > 0, 30)
     for k in range(500):  # a burst: KEEP_ALL loses nothing
@@ -163,7 +157,7 @@ def test_record_warns_about_a_topic_nobody_publishes(tmp_path: Path, ros_env, ro
     log = tmp_path / "recorder.log"
     with log.open("w") as stderr:
         recorder = subprocess.Popen(
-            [*CLI, "record", "/maarco/drive_cmdd", "--bag", str(tmp_path / "bag")],
+            [*MAARCO, "record", "/maarco/drive_cmdd", "--bag", str(tmp_path / "bag")],
             env=ros_env,
             stderr=stderr,
             text=True,
@@ -181,7 +175,7 @@ def test_recorder_notes_when_it_reached_the_last_stamp(tmp_path: Path, ros_env, 
     bag, reached = tmp_path / "bag", tmp_path / "reached"
     recorder = subprocess.Popen(
         [
-            *CLI,
+            *MAARCO,
             "record",
             "/clock:rosgraph_msgs/msg/Clock",
             "--bag",
@@ -212,7 +206,7 @@ def test_killed_recorder_leaves_a_repairable_bag(storage: str, tmp_path: Path, r
     bag = tmp_path / "bag"
     recorder = subprocess.Popen(
         [
-            *CLI,
+            *MAARCO,
             "record",
             "/test/drive_cmd:maarco_msgs/msg/DriveCommand",
             "--bag",
@@ -275,7 +269,7 @@ def _alive(pid: int) -> bool:
 def _start_run_and_wait(tmp_path: Path, env: dict[str, str]) -> tuple[subprocess.Popen[str], Path]:
     bag = tmp_path / "bag"
     run = subprocess.Popen(
-        [*CLI, "run", "sink-yaw-surge", "--bag", str(bag), "--no-plots"],
+        [*MAARCO, "run", "sink-yaw-surge", "--bag", str(bag), "--no-plots"],
         env=env,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
@@ -354,7 +348,7 @@ def test_scenarios_are_listed(ros_env) -> None:  # type: ignore[no-untyped-def]
 
 def test_up_tracks_a_path_from_another_program(tmp_path: Path, ros_env, ros_peer: RosPeer) -> None:  # type: ignore[no-untyped-def]
     service = subprocess.Popen(
-        [*CLI, "up", "--bag", str(tmp_path / "bag")],
+        [*MAARCO, "up", "--bag", str(tmp_path / "bag")],
         env=ros_env,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,

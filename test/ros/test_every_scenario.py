@@ -4,12 +4,11 @@ are written. Each run must end cleanly, without false warnings, and lockstep mus
 odometry as headless, bit for bit."""
 
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from support import maarco
 
 from maarco_bringup_scripts.bag_reader import read_run
 from maarco_twin.scenarios import builtin_scenarios
@@ -19,18 +18,13 @@ SECONDS = "3"  # of each scenario (`maarco run --until`)
 FALSE_ALARMS = ("no command for the current step", "no odometry for", "Traceback")
 
 
-def _maarco(*args: str, env: dict[str, str]) -> subprocess.CompletedProcess[str]:
-    command = [sys.executable, "-m", "maarco_bringup_scripts.cli", *args]
-    return subprocess.run(command, env=env, capture_output=True, text=True, timeout=300, check=False)
-
-
 def _both_ways(scenario: str, tmp_path: Path, env: dict[str, str], *extra: str) -> None:
     """`maarco run` through the nodes and headless: both clean, the same odometry."""
     bags = {}
     for how in ("nodes", "headless"):
         bags[how] = tmp_path / how
         flags = ["--headless"] if how == "headless" else []
-        done = _maarco(
+        done = maarco(
             "run", scenario, "--until", SECONDS, "--no-plots", "--bag", str(bags[how]), *flags, *extra, env=env
         )
         assert done.returncode == 0, f"{how}: {done.stderr}"

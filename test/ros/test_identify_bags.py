@@ -1,29 +1,19 @@
 """`maarco identify` end to end: excite bags recorded headless from a plant with other coefficients,
 fitted from the sensors (IMU, depth, DVL), the params file it writes replayed by `maarco replay`."""
 
+import functools
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from support import maarco as run_maarco
 
 from maarco_bringup_scripts.bag_writer import BagWriter
 from maarco_ros.wire import encode_odometry
 
 TRUTH = {"X_uu": -3.35, "Z_ww": -37.5, "K_pp": -1.0, "N_rr": -0.03, "Z_wdot": -4.3, "K_pdot": -0.26}
 TRUTH_Z_B = 0.015
-
-
-def _maarco(*args: str, env: dict[str, str]) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "maarco_bringup_scripts.cli", *args],
-        env=env,
-        check=False,
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
+maarco = functools.partial(run_maarco, timeout=600)  # the fits take minutes on a slow machine
 
 
 @pytest.fixture(scope="module")
@@ -49,7 +39,7 @@ def bags(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
             ("no-sensors", "surge", no_sensors),
         ):
             out[name] = folder / name
-            result = _maarco(
+            result = maarco(
                 "run", scenario, "--headless", "--no-plots", "--params", str(params), "--bag", str(out[name]), env=env
             )
             assert result.returncode == 0, result.stderr
@@ -61,7 +51,7 @@ def test_identify_from_the_sensors_writes_a_params_file_that_replays_closer(
 ) -> None:
     fitted, summary = tmp_path / "fitted.yaml", tmp_path / "fit.json"
     names = ",".join([*TRUTH, "z_b"])
-    result = _maarco(
+    result = maarco(
         "identify",
         str(bags["excite"]),
         "--source",
@@ -83,7 +73,7 @@ def test_identify_from_the_sensors_writes_a_params_file_that_replays_closer(
     replays = {}
     for label, extra in (("fitted", ["--params", str(fitted)]), ("default", [])):
         out = tmp_path / f"{label}.json"
-        replayed = _maarco("replay", str(bags["held"]), "--no-plots", "--summary", str(out), *extra, env=ros_env)
+        replayed = maarco("replay", str(bags["held"]), "--no-plots", "--summary", str(out), *extra, env=ros_env)
         assert replayed.returncode == 0, replayed.stderr
         replays[label] = json.loads(out.read_text())["position_rms_m"]
     assert replays["fitted"] < 0.2 * replays["default"], replays
@@ -99,7 +89,7 @@ def test_identify_from_the_sensors_writes_a_params_file_that_replays_closer(
 def test_a_bad_request_is_a_one_line_error(
     bags: dict[str, Path], args: list[str], message: str, tmp_path: Path, ros_env: dict[str, str]
 ) -> None:
-    result = _maarco("identify", str(bags["excite"]), *args, "--out", str(tmp_path / "x.yaml"), env=ros_env)
+    result = maarco("identify", str(bags["excite"]), *args, "--out", str(tmp_path / "x.yaml"), env=ros_env)
     assert result.returncode == 2 and message in result.stderr, result.stderr
     assert not (tmp_path / "x.yaml").exists()
 
@@ -112,14 +102,14 @@ def test_a_bag_without_inputs_or_sensors_is_a_clear_error(tmp_path: Path, ros_en
         pose = encode_odometry((k, 0), "odom", "base_link", [0.0] * 3, [0, 0, 0, 1.0], [0.0] * 6)
         writer.write("/maarco/odom", k, pose)
     writer.close()
-    result = _maarco("identify", str(bag), "--fit", "X_uu", "--out", str(tmp_path / "x.yaml"), env=ros_env)
+    result = maarco("identify", str(bag), "--fit", "X_uu", "--out", str(tmp_path / "x.yaml"), env=ros_env)
     assert result.returncode == 2 and "no /maarco/drive_state or /maarco/drive_cmd messages" in result.stderr
 
 
 def test_the_sensors_source_names_the_missing_streams(
     bags: dict[str, Path], tmp_path: Path, ros_env: dict[str, str]
 ) -> None:
-    result = _maarco(
+    result = maarco(
         "identify",
         str(bags["no-sensors"]),
         "--source",

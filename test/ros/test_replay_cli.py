@@ -1,11 +1,10 @@
 """Replay (maarco_twin.replay and `maarco replay`): recorded inputs through the model, open loop."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from support import maarco
 
 from maarco_bringup_scripts.bag_writer import BagWriter
 from maarco_ros.wire import encode_odometry
@@ -14,26 +13,15 @@ from maarco_sim.model import VehicleModel
 MODEL = VehicleModel()
 
 
-def _maarco(*args: str, env: dict[str, str]) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "maarco_bringup_scripts.cli", *args],
-        env=env,
-        check=False,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-
-
 @pytest.mark.parametrize("mode", ["--headless", "--mode=lockstep"])
 def test_maarco_replay_follows_a_bag_to_a_micrometre(mode: str, tmp_path: Path, ros_env: dict[str, str]) -> None:
     bag = tmp_path / "run"
     assert (
-        _maarco("run", "sink-yaw-surge", "--until", "25", mode, "--no-plots", "--bag", str(bag), env=ros_env).returncode
+        maarco("run", "sink-yaw-surge", "--until", "25", mode, "--no-plots", "--bag", str(bag), env=ros_env).returncode
         == 0
     )
     out, summary = tmp_path / "replayed", tmp_path / "replay.json"
-    result = _maarco("replay", str(bag), "--bag", str(out), "--summary", str(summary), env=ros_env)
+    result = maarco("replay", str(bag), "--bag", str(out), "--summary", str(summary), env=ros_env)
     assert result.returncode == 0, result.stderr
     report = json.loads(summary.read_text())
     assert report["position_max_m"] < 1e-6 and report["diverged_at_s"] is None
@@ -54,9 +42,9 @@ def test_a_bag_without_inputs_is_a_clear_error(tmp_path: Path, ros_env: dict[str
             "/maarco/odom", k, encode_odometry((k, 0), "odom", "base_link", [0.0] * 3, [0, 0, 0, 1.0], [0.0] * 6)
         )
     writer.close()
-    result = _maarco("replay", str(bag), env=ros_env)
+    result = maarco("replay", str(bag), env=ros_env)
     assert result.returncode == 2 and "no /maarco/drive_state or /maarco/drive_cmd messages" in result.stderr
-    missing = _maarco("replay", str(tmp_path / "none"), env=ros_env)
+    missing = maarco("replay", str(tmp_path / "none"), env=ros_env)
     assert missing.returncode == 2 and "no such bag" in missing.stderr
 
 
@@ -66,7 +54,7 @@ def test_a_bag_with_other_topic_names_replays_with_the_topics_given(tmp_path: Pa
     from rosbags.rosbag2 import Reader
 
     bag = tmp_path / "run"
-    assert _maarco("run", "surge", "--headless", "--no-plots", "--bag", str(bag), env=ros_env).returncode == 0
+    assert maarco("run", "surge", "--headless", "--no-plots", "--bag", str(bag), env=ros_env).returncode == 0
     renamed = tmp_path / "robot"
     writer = BagWriter(renamed)
     names = {"/maarco/odom": "/robot/odometry", "/maarco/drive_cmd": "/robot/commands"}
@@ -78,7 +66,7 @@ def test_a_bag_with_other_topic_names_replays_with_the_topics_given(tmp_path: Pa
             writer.write(names[connection.topic], stamp, raw)
     writer.close()
     summary = tmp_path / "replay.json"
-    result = _maarco(
+    result = maarco(
         "replay",
         str(renamed),
         "--odom-topic",
@@ -92,10 +80,10 @@ def test_a_bag_with_other_topic_names_replays_with_the_topics_given(tmp_path: Pa
     )
     assert result.returncode == 0, result.stderr
     assert json.loads(summary.read_text())["inputs"] == "/robot/commands"
-    wrong = _maarco(
+    wrong = maarco(
         "replay", str(renamed), "--odom-topic", "/robot/odometry", "--inputs-topic", "/robot/odometry", env=ros_env
     )
     assert wrong.returncode == 2 and "/robot/odometry is a nav_msgs/msg/Odometry, not a maarco_msgs" in wrong.stderr
-    absent = _maarco("replay", str(renamed), "--odom-topic", "/robot/odom", env=ros_env)
+    absent = maarco("replay", str(renamed), "--odom-topic", "/robot/odom", env=ros_env)
     assert absent.returncode == 2
     assert "no topic /robot/odom; its topics: /robot/commands, /robot/odometry" in absent.stderr

@@ -5,15 +5,13 @@ stopped so keeps a readable bag, `| head` ends quietly, and `--fail-on-diverge` 
 import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
+from support import MAARCO
 
 from maarco_bringup_scripts.bag_reader import open_bag
-
-CLI = [sys.executable, "-m", "maarco_bringup_scripts.cli"]
 
 
 def _interrupted(args: list[str], ready: Path, after: float = 0.5) -> subprocess.CompletedProcess[str]:
@@ -21,7 +19,7 @@ def _interrupted(args: list[str], ready: Path, after: float = 0.5) -> subprocess
     exists, and return what it did."""
     env = {**os.environ, "PYTHONFAULTHANDLER": "1"}  # a crash shows where it happened
     process = subprocess.Popen(
-        [*CLI, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, start_new_session=True
+        [*MAARCO, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, start_new_session=True
     )
     deadline = time.monotonic() + 60.0
     while not ready.exists() and process.poll() is None and time.monotonic() < deadline:
@@ -38,7 +36,7 @@ def excite_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A 60 s open-loop excite bag (headless), for identify and bag info."""
     bag = tmp_path_factory.mktemp("excite") / "excite"
     done = subprocess.run(
-        [*CLI, "run", "excite", "--headless", "--no-plots", "--bag", str(bag)],
+        [*MAARCO, "run", "excite", "--headless", "--no-plots", "--bag", str(bag)],
         capture_output=True,
         text=True,
         timeout=300,
@@ -75,7 +73,7 @@ def test_ctrl_c_in_identify_is_one_line(excite_bag: Path, tmp_path: Path) -> Non
 
 def test_bag_info_into_a_closed_pipe_ends_quietly(excite_bag: Path) -> None:
     done = subprocess.run(
-        f"{' '.join(CLI)} bag info {excite_bag} | head -1",
+        f"{' '.join(MAARCO)} bag info {excite_bag} | head -1",
         shell=True,
         capture_output=True,
         text=True,
@@ -88,7 +86,7 @@ def test_bag_info_into_a_closed_pipe_ends_quietly(excite_bag: Path) -> None:
 def test_fail_on_diverge_exits_with_its_own_code(tmp_path: Path) -> None:
     args = ["run", "sink-surge-heave", "--preset", "paper", "--until", "31", "--headless", "--no-plots"]
     diverged = subprocess.run(
-        [*CLI, *args, "--bag", str(tmp_path / "a"), "--fail-on-diverge"],
+        [*MAARCO, *args, "--bag", str(tmp_path / "a"), "--fail-on-diverge"],
         capture_output=True,
         text=True,
         timeout=120,
@@ -96,7 +94,7 @@ def test_fail_on_diverge_exits_with_its_own_code(tmp_path: Path) -> None:
     )
     assert diverged.returncode == 3 and "the run diverged (exit code 3" in diverged.stderr
     tolerated = subprocess.run(
-        [*CLI, *args, "--bag", str(tmp_path / "b")], capture_output=True, text=True, timeout=120, check=False
+        [*MAARCO, *args, "--bag", str(tmp_path / "b")], capture_output=True, text=True, timeout=120, check=False
     )
     assert tolerated.returncode == 0 and "WARNING          pitch reached" in tolerated.stdout
 
@@ -109,6 +107,6 @@ def test_a_truncated_mcap_with_its_metadata_points_to_bag_repair(excite_bag: Pat
     shutil.copytree(excite_bag, cut)
     mcap = next(cut.glob("*.mcap"))
     mcap.write_bytes(mcap.read_bytes()[: mcap.stat().st_size // 2])
-    done = subprocess.run([*CLI, "bag", "info", str(cut)], capture_output=True, text=True, timeout=60, check=False)
+    done = subprocess.run([*MAARCO, "bag", "info", str(cut)], capture_output=True, text=True, timeout=60, check=False)
     assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1, done.stderr
     assert f"run: maarco bag repair {cut}" in done.stderr
