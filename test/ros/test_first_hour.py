@@ -3,23 +3,15 @@ saturation counts and divergence warnings, its timings, the figures, `bag play` 
 `maarco pause` / `resume`, and the messages of the smaller commands."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 from rclpy.parameter_client import AsyncParameterClient
-from support import start_node, stop
+from support import maarco, start_node, stop
 
 from maarco_bringup_scripts.bag_reader import open_bag, read_run
 from maarco_bringup_scripts.plot import figures
-
-CLI = [sys.executable, "-m", "maarco_bringup_scripts.cli"]
-
-
-def maarco(*args: str, env: dict[str, str], timeout: float = 300) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([*CLI, *args], env=env, capture_output=True, text=True, timeout=timeout, check=False)
 
 
 def _headless(tmp_path: Path, env: dict[str, str], *args: str) -> tuple[dict, str, Path]:  # type: ignore[type-arg]
@@ -156,8 +148,19 @@ def test_a_run_without_tf_and_sensors_ends_and_records_what_was_published(tmp_pa
     rates = "".join(f"    {sensor}_rate: 0.0\n" for sensor in ("imu", "pressure", "depth", "dvl", "gps"))
     params.write_text("/**:\n  ros__parameters:\n    publish_tf: false\n" + rates)
     bag = tmp_path / "bare"
-    run = maarco("run", "surge", "--until", "2", "--no-plots", "--params", str(params), "--bag", str(bag),
-                 env=ros_env, timeout=120)  # fmt: skip
+    run = maarco(
+        "run",
+        "surge",
+        "--until",
+        "2",
+        "--no-plots",
+        "--params",
+        str(params),
+        "--bag",
+        str(bag),
+        env=ros_env,
+        timeout=120,
+    )
     assert run.returncode == 0, run.stderr
     reader = open_bag(bag)
     try:

@@ -1,26 +1,16 @@
 """`maarco run` end to end: real processes in lockstep, scored from the bag read back with rosbags."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from support import maarco
 
 from maarco_bringup_scripts.bag_reader import read_run
+from maarco_bringup_scripts.orchestrator import START_TIME
 from maarco_twin.scenarios import get_scenario
-
-
-def maarco(*args: str, env: dict[str, str], timeout: float = 300) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "maarco_bringup_scripts.cli", *args],
-        env=env,
-        check=False,
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-    )
+from maarco_twin.scoring import score
 
 
 def _run(name: str, tmp_path: Path, env: dict[str, str], *extra: str) -> tuple[dict, Path]:  # type: ignore[type-arg]
@@ -152,8 +142,12 @@ def test_dive_and_surface_runs_through_the_nodes_and_headless_with_identical_odo
     afloat, flooding and down through the surface to 1 m (its first 40 s; the whole dive and the
     way back up are held in test/system/test_batch_loop.py)."""
     summary, lockstep = _run("dive-and-surface", tmp_path / "dds", ros_env, "--until", "40", "--no-plots")
-    _, headless = _run("dive-and-surface", tmp_path / "headless", ros_env, "--until", "40", "--headless", "--no-plots")
+    headless_run = ("--until", "40", "--headless", "--no-plots")
+    scored, headless = _run("dive-and-surface", tmp_path / "headless", ros_env, *headless_run)
     a, b = read_run(lockstep), read_run(headless)
+    # headless scores the messages it wrote, not the bag read back: the same figures
+    from_bag = score(b, get_scenario("dive-and-surface").cut(40.0), START_TIME)
+    assert {key: scored[key] for key in from_bag} == json.loads(json.dumps(from_bag))
     assert len(a.odom_t) == 40 * 50 + 1
     np.testing.assert_array_equal(a.odom_t, b.odom_t)
     np.testing.assert_array_equal(a.eta, b.eta)
