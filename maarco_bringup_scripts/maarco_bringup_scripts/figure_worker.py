@@ -22,8 +22,9 @@ class FigureWorker:
         command = [sys.executable, "-m", "maarco_bringup_scripts.plot", "--serve"]
         self.process = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.PIPE)
 
-    def request(self, series: RunSeries, run: str, out_dir: Path, limits: Limits,
-                surface_z: float | None = None) -> None:  # fmt: skip
+    def request(
+        self, series: RunSeries, run: str, out_dir: Path, limits: Limits, surface_z: float | None = None
+    ) -> None:
         """Plot the run's series (named `run`) into out_dir (limits: thrust_max, ballast_max [N];
         the water surface [m] in odom, None if the run had none)."""
         assert self.process.stdin is not None

@@ -113,8 +113,7 @@ def run_headless(config: TwinConfig) -> RunTiming:
         run_closed_loop(
             config.scenario, sim_config, controller_config, tracker=tracker, on_step=record_step, reference=reference
         )
-        timing = RunTiming(startup_s=started - launch, loop_s=time.monotonic() - started)
-        timing.series = recorded.series(config.bag)
-        return timing
+        loop_s = time.monotonic() - started
+        return RunTiming(startup_s=started - launch, loop_s=loop_s, series=recorded.series(config.bag))
     finally:
         writer.close()

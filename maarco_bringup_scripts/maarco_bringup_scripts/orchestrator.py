@@ -19,7 +19,7 @@ import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, NamedTuple
 
 import rclpy
 from geometry_msgs.msg import PoseStamped
@@ -241,15 +241,15 @@ def scenario_path(scenario: Scenario) -> PathMsg:
     return path
 
 
-def _start_nodes(children: Children, config: TwinConfig, params_file: Path, work: Path) -> None:
+def _start_nodes(children: Children, config: TwinConfig, params: NodeParams, work: Path) -> None:
     """Start the controller, the recorder (with a bag) and the simulator, paused, all at once:
     processes that join a ROS graph together discover each other within about 0.1 s, a late
     joiner often only after 2.5-3 s (docs/runtime.md; in isolated runs fastdds_discovery.xml bounds
     that to about 0.25 s). Returns once the recorder has matched the nodes' publishers;
     `_resume_simulator` then starts sim time."""
     py = sys.executable
-    sim = sim_config(config)
-    ros_args = ["--ros-args", "-r", f"__ns:={NAMESPACE}", "--params-file", str(params_file)]
+    sim = params.sim
+    ros_args = ["--ros-args", "-r", f"__ns:={NAMESPACE}", "--params-file", str(params.file)]
     children.start("controller_node", [py, "-m", "maarco_control.controller_node", *ros_args])
     children.start("sim_node", [py, "-m", "maarco_sim.sim_node", *ros_args])
     if config.bag is not None:
@@ -323,7 +323,14 @@ def set_paused(sim_node: str, paused: bool, timeout: float) -> None:
         _set_paused(node, sim_node, paused, wait_for, time.monotonic() + timeout, spin)
 
 
-def _write_params(config: TwinConfig, work: Path) -> Path:
+class NodeParams(NamedTuple):
+    """The nodes' params file of a run, and sim_node's config as it reads it."""
+
+    file: Path
+    sim: SimConfig
+
+
+def _write_params(config: TwinConfig, work: Path) -> NodeParams:
     """The nodes' params file in `work`; an open-loop scenario's schedule beside it, for the controller."""
     parameters = node_parameters(config)
     if config.scenario is not None and config.scenario.inputs is not None:
@@ -332,7 +339,9 @@ def _write_params(config: TwinConfig, work: Path) -> Path:
         parameters[f"/**/{CONTROLLER_NODE_PARAMETERS.node}"]["ros__parameters"]["input_schedule"] = str(schedule)
     params_file = work / "params.yaml"
     params_file.write_text(dump_params_file(parameters))
-    return params_file
+    return NodeParams(
+        params_file, SimConfig.from_values(parameters[f"/**/{SIM_NODE_PARAMETERS.node}"]["ros__parameters"])
+    )
 
 
 @contextmanager
@@ -356,12 +365,12 @@ def run(config: TwinConfig) -> RunTiming:
     stop = StopRequest()
     with reserved_domain_id() as domain, tempfile.TemporaryDirectory(prefix="maarco-run-") as tmp, stop.catching():
         work = Path(tmp)
-        params_file = _write_params(config, work)
+        params = _write_params(config, work)
         env = ros_environment(domain, work)
         use_in_this_process(env)  # this process's own participant too
         children = Children(env, work, stop, verbose=config.verbose, kept_logs=logs_dir(config.bag))
         with children, _own_node(domain) as (node, spin):  # the own node joins the graph with the children
-            timing = _drive(config, children, node, spin, params_file, work, launch)
+            timing = _drive(config, children, node, spin, params, work, launch)
         if not config.bag.exists():
             raise RunError(
                 f"the recorder wrote no bag: {children.failure('recorder')} "
@@ -375,7 +384,7 @@ def _drive(
     children: Children,
     node: Node,
     spin: Callable[[], None],
-    params_file: Path,
+    params: NodeParams,
     work: Path,
     launch: float,
 ) -> RunTiming:
@@ -392,7 +401,7 @@ def _drive(
 
     clock_sub = node.create_subscription(Clock, names.CLOCK, on_clock, QoSProfile(depth=1))
     path_pub.publish(scenario_path(config.scenario))
-    _start_nodes(children, config, params_file, work)
+    _start_nodes(children, config, params, work)
     children.wait_for(
         lambda: path_pub.get_subscription_count() >= 2,
         "the controller and the recorder did not get the reference",
@@ -424,12 +433,12 @@ def up(config: TwinConfig) -> float:
     stop = StopRequest()
     with tempfile.TemporaryDirectory(prefix="maarco-up-") as tmp, stop.catching():
         work = Path(tmp)
-        params_file = _write_params(config, work)
+        params = _write_params(config, work)
         kept = logs_dir(config.bag) if config.bag is not None else None
         # ROS's own logs: the user's
         with Children(ros_environment(None), work, stop, verbose=config.verbose, kept_logs=kept) as children:
             with _own_node(None) as (node, spin):  # joins the graph with the children
-                _start_nodes(children, config, params_file, work)
+                _start_nodes(children, config, params, work)
                 _resume_simulator(node, children, time.monotonic() + STARTUP_TIMEOUT, spin)
             print(
                 f"maarco up: {config.mode} twin on {NAMESPACE}/* (ROS_DOMAIN_ID="

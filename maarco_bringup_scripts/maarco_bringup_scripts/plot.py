@@ -54,8 +54,9 @@ def plot_bag(bag: Path, out_dir: Path, limits: Limits | None = None, surface_z: 
     return plot_series(read_run(bag), bag.name, out_dir, limits, surface_z)
 
 
-def plot_series(series: RunSeries, run: str, out_dir: Path, limits: Limits | None = None,
-                surface_z: float | None = None) -> list[Path]:  # fmt: skip
+def plot_series(
+    series: RunSeries, run: str, out_dir: Path, limits: Limits | None = None, surface_z: float | None = None
+) -> list[Path]:
     """plot_bag's figures of a run's series, already read. Rendering the PNGs is most of the time,
     so a forked child renders every other figure (on Linux)."""
     built = figures(series, run, limits or default_limits(), surface_z)
@@ -287,8 +288,9 @@ def serve() -> int:
         return 0  # the run failed: nothing to plot
     try:
         thrust_max, ballast_max = request["limits"]
-        paths = plot_series(request["series"], request["run"], Path(request["out"]), (thrust_max, ballast_max),
-                            request["surface_z"])  # fmt: skip
+        paths = plot_series(
+            request["series"], request["run"], Path(request["out"]), (thrust_max, ballast_max), request["surface_z"]
+        )
     except Exception as error:  # reported by the parent as a one-line error
         print(json.dumps({"error": f"{type(error).__name__}: {error}"}), flush=True)
         return 1

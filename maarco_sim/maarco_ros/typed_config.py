@@ -26,9 +26,7 @@ class NestedGroup:
     type_name: str  # e.g. "VehicleParams"
     table: ParameterTable  # its parameters (those of `table` that are also in the node's table)
     import_line: str  # e.g. "from maarco_sim.model.params import VehicleParams"
-    description: str
-    from_values: str = "from_mapping"  # the type's classmethod from flat values
-    to_values: str = "as_mapping"  # its method back to flat values
+    description: str  # the type reads the flat values with `from_mapping` and gives them with `as_mapping`
 
 
 def _annotation(spec: ParameterSpec) -> str:
@@ -104,13 +102,13 @@ def config_source(
         '        """From flat values (a params file\'s ros__parameters): the table\'s defaults, those of the',
         '        preset given where it changes them, overlaid with `values`; ParameterError naming a bad one."""',
         f"        resolved = {table_name}.resolve(values or {{}})",
-        f"        {nested.field} = {nested.type_name}.{nested.from_values}(resolved)",
+        f"        {nested.field} = {nested.type_name}.from_mapping(resolved)",
         f"        return cls({nested.field}={nested.field}, **{{name: resolved[name] for name in OWN_FIELDS}})",
         "",
         "    def values(self) -> dict[str, Any]:",
         '        """The flat values `from_values` reads back to this config."""',
         "        own = {name: getattr(self, name) for name in OWN_FIELDS}",
-        f"        return {{**own, **self.{nested.field}.{nested.to_values}()}}",
+        f"        return {{**own, **self.{nested.field}.as_mapping()}}",
         "",
         "",
         f"OWN_FIELDS = tuple(f.name for f in dataclasses.fields({class_name}) if f.name != {nested.field!r})",

@@ -3,6 +3,8 @@ sensors, each the library's own settings type built from the config's typed fiel
 
 from __future__ import annotations
 
+import dataclasses
+
 from maarco_sim.frames import SENSORS as MOUNTED
 from maarco_sim.model import ActuatorDynamics
 from maarco_sim.model.current import CurrentSettings
@@ -11,7 +13,7 @@ from maarco_sim.model.screw_drives import ScrewSettings
 from maarco_sim.model.sea_floor import SeaFloorSettings
 from maarco_sim.model.water_ballast import PumpSettings, SurfaceSettings
 from maarco_sim.sensors import STREAMS, SensorConfig
-from maarco_sim.sim_config import SimConfig
+from maarco_sim.sim_config import OWN_FIELDS, SimConfig
 
 
 def _xyz(values: tuple[float, ...]) -> tuple[float, float, float]:
@@ -44,26 +46,15 @@ def realism_settings(config: SimConfig) -> RealismSettings:
 
 
 def sensor_config(config: SimConfig) -> SensorConfig:
-    """The sensors' rates, mounts and noise figures of a config (docs/integration.md, Sensors)."""
+    """The sensors' rates, mounts and noise figures of a config (docs/integration.md, Sensors): every
+    field of SensorConfig that is a sim_node parameter of the same name, and the rest from theirs."""
     c = config
+    same_names = {f.name: getattr(c, f.name) for f in dataclasses.fields(SensorConfig) if f.name in OWN_FIELDS}
     return SensorConfig(
         rates={sensor: getattr(c, f"{sensor}_rate") for sensor in STREAMS},
         mounts={sensor: getattr(c, f"{sensor}_mount") for sensor in MOUNTED},
         noise=c.sensor_noise,
         seed=c.sensor_seed,
-        atmospheric_pressure=c.atmospheric_pressure,
-        orientation_sigma=c.orientation_sigma,
-        gyro_noise_density=c.gyro_noise_density,
-        gyro_bias_sigma=c.gyro_bias_sigma,
-        gyro_bias_tau=c.gyro_bias_tau,
-        gyro_turn_on_sigma=c.gyro_turn_on_sigma,
-        accel_noise_density=c.accel_noise_density,
-        accel_bias_sigma=c.accel_bias_sigma,
-        accel_bias_tau=c.accel_bias_tau,
-        accel_turn_on_sigma=c.accel_turn_on_sigma,
-        pressure_sigma=c.pressure_sigma,
-        dvl_sigma=c.dvl_sigma,
-        gps_sigma=c.gps_sigma,
-        surface_z=c.surface_z,
         gps_datum=(c.gps_datum_latitude, c.gps_datum_longitude),
+        **same_names,
     )
