@@ -1,5 +1,5 @@
 """Helpers the test tiers share: child processes of the test's own nodes, this process as a ROS
-peer, nodes started with a params file, and the scalar plants the batch is held to."""
+peer, nodes started with a params file, and the reference the compiled kernel is held to."""
 
 from __future__ import annotations
 
@@ -18,7 +18,8 @@ from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.model.current import CurrentSettings
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.model.screw_drives import ScrewSettings
-from maarco_sim.model.water_ballast import PumpSettings, SurfaceSettings, WaterBallastIntegrator, WaterBallastModel
+from maarco_sim.model.sea_floor import SeaFloorSettings
+from maarco_sim.model.water_ballast import PumpSettings, ReferenceVehicle, SurfaceSettings, WaterBallastModel
 from maarco_sim.sim_config import SimConfig
 
 if TYPE_CHECKING:
@@ -52,8 +53,8 @@ def mark_tier(items: list[pytest.Item], folder: Path, marker: str, timeout: floa
                 item.add_marker(pytest.mark.timeout(timeout))
 
 
-# Vehicles the batch is held to the scalar forms with: three parameter sets, each realism switch alone
-# and then together.
+# Vehicles the compiled kernel is held to the reference with: three parameter sets, each realism
+# switch alone and then together.
 PARAMETER_SETS = [
     VehicleParams(),
     VehicleParams(z_b=0.02, c_dn=0.9, thrust_gain=(0.8, 1.1), coefficients={"N_rdot": -0.05, "X_uu": -3.3}),
@@ -71,6 +72,7 @@ REALISM = [  # each switch alone, then together, with the parameter sets above i
         screws=ScrewSettings(n_max=4.0, lead=0.12),
     ),
     RealismSettings(current=CurrentSettings(mean=(0.1, 0.0, 0.0))),
+    RealismSettings(floor=SeaFloorSettings(floor_z=-0.2, stiffness=3000.0, damping=150.0)),
 ]
 
 
@@ -156,9 +158,10 @@ def stop(process: subprocess.Popen[str]) -> str:
     return out or ""
 
 
-def scalar_plants(models: list[VehicleModel], realism: list[RealismSettings]) -> list[WaterBallastIntegrator]:
+def reference_vehicles(models: list[VehicleModel], realism: list[RealismSettings]) -> list[ReferenceVehicle]:
+    """The slow reference (water_ballast.ReferenceVehicle) of each vehicle."""
     return [
-        WaterBallastIntegrator(WaterBallastModel(m, r.pumps, r.water_ballast, r.surface, r.screws), 0.005)
+        ReferenceVehicle(WaterBallastModel(m, r.pumps, r.water_ballast, r.surface, r.screws, r.floor))
         for m, r in zip(models, realism, strict=True)
     ]
 

@@ -20,6 +20,7 @@ from maarco_bringup_scripts.orchestrator import (
     RunTiming,
     TwinConfig,
     node_parameters,
+    prepare_vehicle_kernels,
     scenario_path,
 )
 from maarco_control.controller_config import ControllerConfig
@@ -34,6 +35,7 @@ from maarco_ros.ros_time import seconds_to_ns, to_ros_time
 from maarco_sim.markers import reference_marker
 from maarco_sim.outputs import SimulatorOutputs
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
+from maarco_sim.settings import realism_settings
 from maarco_sim.sim_config import SimConfig
 from maarco_sim.simulator import Simulator
 from maarco_twin.closed_loop import run_closed_loop
@@ -71,6 +73,8 @@ def run_headless(config: TwinConfig) -> RunTiming:
     controller_config = ControllerConfig.from_values(
         parameters[f"/**/{CONTROLLER_NODE_PARAMETERS.node}"]["ros__parameters"]
     )
+    if realism_settings(sim_config).active:
+        prepare_vehicle_kernels()
     tracker = Tracker.from_config(controller_config)
     if config.scenario.inputs is not None:  # open loop, as controller_node plays input_schedule
         tracker.play_schedule(config.scenario.inputs)

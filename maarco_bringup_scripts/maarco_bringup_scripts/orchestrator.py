@@ -15,6 +15,7 @@ import dataclasses
 import os
 import sys
 import tempfile
+import threading
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -52,6 +53,7 @@ from maarco_sim.faults import parse_fault_schedule
 from maarco_sim.model.kinematics import quaternion_from_euler
 from maarco_sim.model.params import Preset
 from maarco_sim.parameters import SIM_NODE_PARAMETERS, TimeMode
+from maarco_sim.settings import realism_settings
 from maarco_sim.sim_config import SimConfig
 from maarco_twin.scenarios import PATH_RATE, Scenario
 from maarco_twin.scoring import RunSeries
@@ -249,6 +251,8 @@ def _start_nodes(children: Children, config: TwinConfig, params: NodeParams, wor
     `_resume_simulator` then starts sim time."""
     py = sys.executable
     sim = params.sim
+    if realism_settings(sim).active:
+        prepare_vehicle_kernels()
     ros_args = ["--ros-args", "-r", f"__ns:={NAMESPACE}", "--params-file", str(params.file)]
     children.start("controller_node", [py, "-m", "maarco_control.controller_node", *ros_args])
     children.start("sim_node", [py, "-m", "maarco_sim.sim_node", *ros_args])
@@ -289,6 +293,20 @@ def _start_nodes(children: Children, config: TwinConfig, params: NodeParams, wor
         children.wait_for(
             ready.exists, "the recorder did not match the nodes' publishers", time.monotonic() + STARTUP_TIMEOUT
         )
+
+
+def prepare_vehicle_kernels() -> None:
+    """Compile the real vehicle's kernels into the cache before a realistic sim_node starts (or
+    load them: well under a second), so that its start-up is not a first compile inside the
+    start-up timeout; says so when it is the first compile (about 20 s, once per machine)."""
+    from maarco_sim.model.batch import compile_vehicle_kernels
+
+    note = threading.Timer(2.0, lambda: print("compiling the real vehicle's kernels, once per machine (about 20 s)"))
+    note.start()
+    try:
+        compile_vehicle_kernels()
+    finally:
+        note.cancel()
 
 
 def _resume_simulator(node: Node, children: Children, deadline: float, spin: Callable[[], None]) -> None:

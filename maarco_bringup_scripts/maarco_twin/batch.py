@@ -8,15 +8,15 @@
 
 Each vehicle is a pair of the nodes' configs: its own plant and controller-model parameters, gains,
 actuator dynamics, initial pose and what of the real vehicle it runs (water ballast and its pumps,
-the surface, the current with its seeded fluctuation, the screws); they share the scenario's
+the surface, the current with its seeded fluctuation, the screws, the sea floor); they share the scenario's
 reference, sampled once per control cycle, and the timing (control period, integrator step,
 start time). It is the same closed loop as
 `maarco_twin.closed_loop.run_closed_loop` (a single headless run): the tracker's body-form law
 and allocation (batch_kernel here), the simulator's held and clipped commands, the actuator
 dynamics, and the plant's RK4 (maarco_sim.model.batch), each vehicle's step compiled with Numba
 and the columns shared over the cores. test_batch_loop.py holds it to single runs within 1e-9 m.
-What it does not have: faults, the sea floor, the controller's water_ballast_mass, and inputs
-other than the scenario's Path.
+What it does not have: faults, the controller's water_ballast_mass, and inputs other than the
+scenario's Path.
 """
 
 from __future__ import annotations
@@ -32,7 +32,8 @@ from numpy.typing import NDArray
 from maarco_control.controller_config import ControllerConfig
 from maarco_ros.ros_time import seconds_to_ns
 from maarco_sim.model import ActuatorDynamics, VehicleModel
-from maarco_sim.model.batch import BatchModel
+from maarco_sim.model.batch import BatchModel, warm_up_vehicle
+from maarco_sim.model.compiled import compile_in_turn
 from maarco_sim.model.kinematics import Array
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.settings import actuator_dynamics, realism_settings
@@ -72,8 +73,6 @@ def check_batchable(scenario: Scenario, configs: Sequence[VehicleConfig]) -> Non
     for c in configs:
         if c.controller.water_ballast_mass:
             raise ValueError("the batch's controller has no water_ballast_mass")
-        if c.sim.sea_floor_depth > 0:
-            raise ValueError("the batch has no sea floor (sea_floor_depth must be 0)")
         if c.sim.fault_schedule.strip() or c.controller.input_schedule:
             raise ValueError("the batch runs no fault_schedule and no input_schedule")
 
@@ -232,26 +231,18 @@ def _scores(stats: Array, count: int, stopped: NDArray[np.bool_], envelope: Enve
 
 
 def compile_kernels() -> None:
-    """Compile the batch kernels (maarco_sim.model.batch_kernel, batch_kernel here) into Numba's
-    on-disk cache, or load them from it (a second or two). `make test` (its `kernels` step) and
-    `maarco sweep` call it first, so that test and worker processes load them rather than each
-    compiling them at once; callers at the same time take turns (a lock file), the later ones then
-    loading what the first compiled."""
-    import fcntl
-    import os
-    import tempfile
-    from pathlib import Path
-
-    lock = Path(tempfile.gettempdir()) / f"maarco-kernels-{os.getuid()}.lock"
-    with lock.open("w") as handle:
-        fcntl.flock(handle, fcntl.LOCK_EX)
-        _warm_up()
+    """Compile every kernel (the real vehicle's, maarco_sim.model.batch_kernel, and the batch
+    closed loop's here) into Numba's on-disk cache, or load them from it (a second or two), in turn
+    with other callers (compiled.compile_in_turn). `make test` (its `kernels` step) and `maarco
+    sweep` call it first, so that test and worker processes load them rather than compile them."""
+    compile_in_turn(_warm_up)
 
 
 def _warm_up() -> None:
-    """One call of every batch kernel (what compiles them, or loads them from the cache)."""
+    """One call of every kernel (what compiles them, or loads them from the cache)."""
     from maarco_twin.scenarios import get_scenario
 
+    warm_up_vehicle()
     plant = BatchModel([VehicleModel()])
     x = plant.initial_state(np.zeros((1, 6)), np.zeros((1, 6)))
     u = np.zeros((4, 1))

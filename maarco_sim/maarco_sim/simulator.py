@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -24,10 +25,12 @@ from maarco_sim.model import (
 from maarco_sim.model.current import Current
 from maarco_sim.model.kinematics import Array
 from maarco_sim.model.realism import RealismSettings
-from maarco_sim.model.water_ballast import WaterBallastIntegrator, WaterBallastModel
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 from maarco_sim.settings import actuator_dynamics, realism_settings
 from maarco_sim.sim_config import SimConfig
+
+if TYPE_CHECKING:
+    from maarco_sim.model.batch import CompiledVehicle
 
 Observer = Callable[[int, list[float], list[float]], None]  # (time [ns], state list [p, q, nu], applied u [N])
 
@@ -46,8 +49,9 @@ class Simulator:
         realism: RealismSettings | None = None,
         initial_velocity: Array | list[float] | None = None,
     ) -> None:
-        """The paper's model, or with `realism` active the real vehicle's effects it switches on
-        (maarco_sim.model.water_ballast: the state then also holds the drums' water [m^3])."""
+        """The paper's model, or with `realism` active the real vehicle's effects it switches on,
+        stepped by the compiled kernel (maarco_sim.model.batch.CompiledVehicle: the state then also
+        holds the drums' water [m^3] and the screws' rates [rev/s])."""
         if not (math.isfinite(cmd_timeout) and cmd_timeout > 0.0):
             raise ValueError(f"cmd_timeout must be a positive number of seconds, got {cmd_timeout!r}")
         self.model = model
@@ -56,20 +60,15 @@ class Simulator:
         self.state = VehicleState.from_pose(initial_pose, initial_velocity)
         self._x = self.state.as_list()
         self.realism = realism if realism is not None else RealismSettings()
-        self._realistic: WaterBallastIntegrator | None = None  # None: the paper's integrator
+        self._vehicle: CompiledVehicle | None = None  # None: the paper's integrator
         self.current: Current | None = None
         if self.realism.active:
-            plant = WaterBallastModel(
-                model,
-                self.realism.pumps,
-                self.realism.water_ballast,
-                self.realism.surface,
-                self.realism.screws,
-                self.realism.floor,
-            )
-            self._realistic = WaterBallastIntegrator(plant, integrator_dt)
-            fills = self.realism.initial_fill if self.realism.water_ballast else (0.5, 0.5)
-            self._x += [fill * plant.v_cyl for fill in fills]
+            from maarco_sim.model.batch import CompiledVehicle, compile_vehicle_kernels  # Numba: only here
+
+            compile_vehicle_kernels()
+            self._vehicle = CompiledVehicle(model, self.realism)
+            self._state = self._vehicle.initial_state(self.state.eta(), self.state.velocity)
+            self._x = self._state.tolist()
             self.current = Current(self.realism.current)
         self.time_ns = start_time_ns
         self.cmd_timeout_ns = round(cmd_timeout * 1e9)
@@ -114,6 +113,8 @@ class Simulator:
     def set_faults(self, faults: DriveFaults) -> None:
         """Inject faults (all healthy clears them), acting from the next step on."""
         self.faults = faults
+        if self._vehicle is not None:  # the water's and the screws' faults act in the kernel
+            self._vehicle.set_faults(faults.ballast_stuck, faults.ballast_leak, faults.drive_stopped)
         if not faults.active:
             self._faulty = None
             return
@@ -156,7 +157,7 @@ class Simulator:
         steps = max(1, math.ceil(duration_ns * 1e-9 / dt - 1e-9))
         h = duration_ns * 1e-9 / steps
         x = self._x
-        realistic = self._realistic
+        vehicle = self._vehicle
         for k in range(steps):
             if self.fault_schedule:
                 step_start_ns = self.time_ns + duration_ns * k // steps
@@ -164,8 +165,8 @@ class Simulator:
                     self.set_faults(self.fault_schedule.pop(0)[1])
             faulty = self._faulty
             u = self.actuators.update(self.command_u, h)
-            if realistic is not None:
-                x = self._realistic_step(realistic, x, u, h)
+            if vehicle is not None:
+                x = self._realistic_step(vehicle, u, h)
             else:
                 if faulty is not None:
                     u = self._faulty_applied = faulty.apply(u, h)
@@ -178,67 +179,49 @@ class Simulator:
         self.state = VehicleState.from_list(x)
         self.time_ns += duration_ns
 
-    def _realistic_step(
-        self, integrator: WaterBallastIntegrator, x: list[float], u: list[float], h: float
-    ) -> list[float]:
-        """One step of the real vehicle's model: the current held over it, then stepped."""
+    def _realistic_step(self, vehicle: CompiledVehicle, u: list[float], h: float) -> list[float]:
+        """One step of the real vehicle's model: the current held over it, then stepped. With water
+        ballast the water itself sticks or leaks (in the kernel); the thrust faults act on u."""
         assert self.current is not None
-        faulty, plant = self._faulty, integrator.plant
-        stuck, leak = (False, False), (0.0, 0.0)
+        faulty = self._faulty
         if faulty is not None:
-            if plant.water:  # the water itself sticks or leaks; the thrust faults act on u
-                u = faulty.thrusts(u)
-                stuck, leak = faulty.faults.ballast_stuck, faulty.faults.ballast_leak
-            else:
-                u = faulty.apply(u, h)
+            u = faulty.thrusts(u) if self.realism.water_ballast else faulty.apply(u, h)
         self._faulty_applied = u
-        current = self.current.velocity
-        y = integrator.step_list(x, u, h, current, stuck, leak)
-        if plant.screws is not None:  # the motors follow their set-points over the step, exactly
-            axial = integrator.axial_speeds(x, current)
-            stopped = faulty.faults.drive_stopped if faulty is not None else (False, False)
-            plant.screws.step(h, (u[0], u[1]), axial, stopped)
+        self._state = vehicle.step(self._state, np.array(u), h, self.current.velocity)
         self.current.step(h)
-        return y
+        return self._state.tolist()  # type: ignore[no-any-return]
 
     @property
     def realistic(self) -> bool:
         """The real vehicle's model runs (some realism switch is on), not the paper's."""
-        return self._realistic is not None
+        return self._vehicle is not None
 
     def body_acceleration(self, x: list[float], u: list[float]) -> list[float]:
         """nu_dot [m/s^2, rad/s^2] of the real vehicle's model at the state list x under u (the IMU's)."""
-        assert self._realistic is not None and self.current is not None
-        velocity = self.current.velocity
-        return self._realistic.derivative(x, u, (float(velocity[0]), float(velocity[1]), float(velocity[2])))[7:13]
+        assert self._vehicle is not None and self.current is not None
+        return self._vehicle.derivative(np.array(x), np.array(u), self.current.velocity)[7:13].tolist()  # type: ignore[no-any-return]
 
     @property
     def fills(self) -> list[float]:
         """Each drum's water, 0 empty to 1 full: the state with water ballast, else what the ideal
         ballast force stands for (neutral half full, lighter emptier)."""
-        if self._realistic is not None and self._realistic.plant.water:
-            return [v / self._realistic.plant.v_cyl for v in self._x[13:15]]
+        if self._vehicle is not None and self.realism.water_ballast:
+            v_cyl = self._vehicle.v_cyl
+            return [v / v_cyl for v in self._x[13:15]]
         ballast_max = self.model.coeff.ballast_max
         return [0.5 - b / (2.0 * ballast_max) for b in self.applied[2:]]
 
     @property
     def screw_rates(self) -> list[float]:
         """The screws' rotation rates [rev/s], [left, right] (0 with ideal force drives)."""
-        screws = self._realistic.plant.screws if self._realistic is not None else None
-        return list(screws.rates) if screws is not None else [0.0, 0.0]
+        return self._x[15:17] if self.realism.screws is not None else [0.0, 0.0]
 
     @property
     def applied(self) -> list[float]:
-        """The input the drives apply now [N], faults included; with water ballast the ballast is
-        the drums' static net buoyancy -rho g (V_i - V_cyl / 2)."""
-        realistic = self._realistic
-        if realistic is not None:
-            plant = realistic.plant
-            thrusts = self._faulty_applied[:2] if self._faulty is not None else self.actuators.applied[:2]
-            if plant.screws is not None:
-                axial = realistic.axial_speeds(self._x, self.current.velocity if self.current is not None else None)
-                thrusts = [plant.screws.thrust(n, a) for n, a in zip(plant.screws.rates, axial, strict=True)]
-            if plant.water:
-                return [*thrusts, *plant.ballast_forces(np.array(self._x[13:15])).tolist()]
-            return [*thrusts, *(self._faulty_applied[2:] if self._faulty is not None else self.actuators.applied[2:])]
-        return self._faulty_applied if self._faulty is not None else self.actuators.applied
+        """The input the drives apply now [N], faults included; with screws the thrust at their
+        rates, with water ballast the drums' static net buoyancy -rho g (V_i - V_cyl / 2)."""
+        u = self._faulty_applied if self._faulty is not None else self.actuators.applied
+        if self._vehicle is not None:
+            assert self.current is not None
+            return self._vehicle.applied(self._state, np.array(u), self.current.velocity)
+        return u

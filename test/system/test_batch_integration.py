@@ -1,36 +1,32 @@
-"""The batch form of the model (maarco_sim.model.batch) against the scalar ones: the paper's
-(dynamics, integrator) and the real vehicle's (water_ballast, hydrostatics, screw_drives); no ROS."""
+"""The compiled kernel (maarco_sim.model.batch) integrated against the real vehicle's slow
+reference (water_ballast.ReferenceVehicle); no ROS."""
 
 import numpy as np
-from support import PARAMETER_SETS, REALISM, scalar_plants
+from support import PARAMETER_SETS, REALISM, reference_vehicles
 
 from maarco_sim.model import VehicleModel
 from maarco_sim.model.batch import BatchModel
 
 
 def test_a_batch_of_real_vehicles_integrates_as_each_alone() -> None:
-    """2 s of every switch in turn, near the surface, under random inputs and a current, with the
-    screws' motors stepped after each step as the simulator steps them."""
+    """2 s of every switch in turn, near the surface and the sea floor, under random inputs and a
+    current, the screws' motors stepped after each step."""
     n = len(REALISM) * 2
     models = [VehicleModel(PARAMETER_SETS[j % 3]) for j in range(n)]
     realism = [REALISM[j % len(REALISM)] for j in range(n)]
     batch = BatchModel(models, realism)
-    scalars = scalar_plants(models, realism)
+    references = reference_vehicles(models, realism)
     rng = np.random.default_rng(6)
     etas = np.column_stack([np.zeros((n, 2)), rng.uniform(-0.3, -0.1, n), rng.uniform(-0.2, 0.2, (n, 3))])
     x = batch.initial_state(etas, np.zeros((n, 6)))
-    states = [list(x[:15, j]) for j in range(n)]
+    states = [list(x[:, j]) for j in range(n)]
     current = np.tile([0.05, -0.02, 0.0], (n, 1))
     for _ in range(400):
         u = rng.normal(scale=[0.4, 0.4, 2.0, 2.0], size=(n, 4))
         before = x
         x = batch.step(x, u.T, 0.005, current.T)
-        for j, integrator in enumerate(scalars):
-            s = states[j]
-            states[j] = integrator.step_list(s, u[j].tolist(), 0.005, current[j])
-            if integrator.plant.screws is not None:
-                integrator.plant.screws.step(0.005, (u[j, 0], u[j, 1]), integrator.axial_speeds(s, current[j]))
-                np.testing.assert_allclose(x[15:17, j], integrator.plant.screws.rates, rtol=0, atol=1e-9)
+        for j, reference in enumerate(references):
+            states[j] = reference.step(states[j], u[j].tolist(), 0.005, tuple(current[j]))
         assert np.isfinite(before).all()
-    np.testing.assert_allclose(x[:15].T, np.array(states), rtol=0, atol=1e-10)
+    np.testing.assert_allclose(x.T, np.array(states), rtol=0, atol=1e-10)
     assert not np.allclose(x[13:15], x[13:15, :1])  # the fills moved apart

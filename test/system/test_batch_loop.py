@@ -125,8 +125,9 @@ def test_a_current_per_vehicle_is_the_real_vehicles_model_at_half_fill() -> None
 
 def test_the_real_vehicle_in_the_batch_is_each_single_realistic_run() -> None:
     """The realistic preset (water ballast, the surface, the screws) through the sweep's rows: the
-    dive from floating through the surface and back, with a pump, a screw and a drag changed, and
-    one without screws in a current; the poses and what the drives applied, against single runs."""
+    dive from floating through the surface and back, with a pump, a screw and a drag changed, one
+    without screws in a current, and one that lands on a sea floor; the poses and what the drives
+    applied, against single runs."""
     from maarco_twin.sweep import vehicle_config
 
     scenario = get_scenario("dive-and-surface")
@@ -134,6 +135,7 @@ def test_the_real_vehicle_in_the_batch_is_each_single_realistic_run() -> None:
         {"run": 0, "scenario": scenario.name},
         {"run": 1, "scenario": scenario.name, "sim.pump_flow_max": 3e-5, "sim.screw_lead": 0.12, "plant.c_dn": 1.2},
         {"run": 2, "scenario": scenario.name, "sim.screw_drives": False, "current.x": 0.05},
+        {"run": 3, "scenario": scenario.name, "sim.sea_floor_depth": 1.0},
     ]
     configs = [vehicle_config(row) for row in rows]
     assert all(c.realism.water_ballast and c.realism.surface is not None for c in configs)
@@ -151,3 +153,5 @@ def test_the_real_vehicle_in_the_batch_is_each_single_realistic_run() -> None:
     depth = 2.0 - result.etas[:, 2, 0]  # the default vehicle: it floats, dives to 1 m, and floats again
     assert depth.min() < 0.05 and depth.max() > 0.95 and depth[-1] < 0.1
     assert result.scores["pos_max_m"][0] < 0.1
+    landed = 2.0 - result.etas[:, 2, 3]  # its lowest points 0.1 m below the origin rest on the floor at 1 m
+    assert 0.85 < landed.max() < 0.95

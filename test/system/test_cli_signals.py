@@ -48,7 +48,7 @@ def excite_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_ctrl_c_in_a_headless_run_is_one_line_and_the_bag_is_finalised(tmp_path: Path) -> None:
     bag = tmp_path / "bag"
-    done = _interrupted(["run", "dive-and-surface", "--headless", "--no-plots", "--bag", str(bag)], bag, after=3.0)
+    done = _interrupted(["run", "dive-and-surface", "--headless", "--no-plots", "--bag", str(bag)], bag)  # (a 2 s loop)
     assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
     assert done.stderr.strip() == f"maarco run: interrupted (Ctrl-C); the bag {bag} keeps what was recorded"
     reader = open_bag(bag)  # complete, not in need of repair

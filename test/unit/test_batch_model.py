@@ -1,14 +1,15 @@
-"""The batch form of the model (maarco_sim.model.batch) against the scalar ones: the paper's
-(dynamics, integrator) and the real vehicle's (water_ballast, hydrostatics, screw_drives); no ROS."""
+"""The compiled kernel (maarco_sim.model.batch, batch_kernel) against the paper's scalar model
+(dynamics, integrator) and the real vehicle's slow reference (water_ballast.ReferenceVehicle, with
+hydrostatics, screw_drives and sea_floor); no ROS."""
 
 import numpy as np
 import pytest
-from support import PARAMETER_SETS, REALISM, scalar_plants, world_up
+from support import PARAMETER_SETS, REALISM, reference_vehicles, world_up
 
 from maarco_sim.model import Integrator, VehicleModel, VehicleState
-from maarco_sim.model.batch import BatchModel
+from maarco_sim.model.batch import BatchModel, CompiledVehicle
 from maarco_sim.model.realism import RealismSettings
-from maarco_sim.model.sea_floor import SeaFloorSettings
+from maarco_sim.model.water_ballast import PumpSettings, SurfaceSettings
 
 
 def _random_states(rng: np.random.Generator, n: int, v_cyl: float) -> tuple[np.ndarray, np.ndarray]:
@@ -53,33 +54,53 @@ def test_a_batch_of_runs_integrates_as_each_run_alone() -> None:
 
 
 def test_the_batch_derivative_is_the_real_vehicles_in_and_out_of_the_water() -> None:
-    n = 40
+    n = 48
     models = [VehicleModel(PARAMETER_SETS[j % 3]) for j in range(n)]
     realism = [REALISM[j % len(REALISM)] for j in range(n)]
     batch = BatchModel(models, realism)
-    scalars = scalar_plants(models, realism)
+    references = reference_vehicles(models, realism)
     rng = np.random.default_rng(5)
-    kinds = set()
+    kinds, touching = set(), 0
     for _ in range(10):
-        _, x = _random_states(rng, n, scalars[0].plant.v_cyl)
+        _, x = _random_states(rng, n, references[0].plant.v_cyl)
         u = rng.normal(scale=3.0, size=(n, 4))
         current = rng.normal(scale=0.1, size=(n, 3))
         got = batch.derivative(x.T, u.T, current.T)
-        for j, integrator in enumerate(scalars):
-            plant = integrator.plant
-            if plant.screws is not None:
-                plant.screws.rates = list(x[j, 15:17])
+        for j, reference in enumerate(references):
+            plant = reference.plant
             produced = plant.model.produced(u[j].tolist())
-            expected = integrator.derivative(x[j, :15].tolist(), produced, tuple(current[j]))
-            np.testing.assert_allclose(got[:, j], expected, rtol=1e-11, atol=1e-12)
+            expected = reference.derivative(x[j].tolist(), produced, tuple(current[j]))
+            np.testing.assert_allclose(got[:, j], expected, rtol=1e-10, atol=1e-11)
             if plant.hull is not None:
                 kinds.add(plant.hull.immersion(x[j, 2], world_up(x[j]), 0.0).volume_fraction > 0.5)
+            if plant.floor is not None:
+                touching += plant.floor.wrench(x[j, 2], world_up(x[j]), x[j, 7:13].tolist()) is not None
     assert kinds == {True, False}  # both mostly wet and mostly dry vehicles were checked
+    assert touching >= 5  # and vehicles on the sea floor
+
+
+def test_the_faults_act_in_the_kernel_as_in_the_reference() -> None:
+    """A stuck drum, a leak and a stopped screw, near the surface with the screws and the water."""
+    realism = RealismSettings(
+        water_ballast=True, pumps=PumpSettings(0.3, 2e-4), surface=SurfaceSettings(0.0, 12), screws=REALISM[2].screws
+    )
+    vehicle = CompiledVehicle(VehicleModel(), realism)
+    (reference,) = reference_vehicles([VehicleModel()], [realism])
+    faults = ((True, False), (0.0, 3e-5), (False, True))
+    vehicle.set_faults(*faults)
+    rng = np.random.default_rng(8)
+    x = vehicle.initial_state(np.array([0.0, 0.0, -0.3, 0.1, -0.1, 0.2]), np.zeros(6))
+    expected = x.tolist()
+    for _ in range(200):  # 1 s
+        u, current = rng.normal(scale=[0.4, 0.4, 2.0, 2.0]), np.array([0.05, -0.02, 0.0])
+        x = vehicle.step(x, u, 0.005, current)
+        expected = reference.step(expected, u.tolist(), 0.005, tuple(current), *faults)
+    np.testing.assert_allclose(x, expected, rtol=0, atol=1e-10)
+    assert x[13] == pytest.approx(0.5 * vehicle.v_cyl, abs=1e-15) and x[16] == 0.0  # stuck, stopped
+    assert x[14] > 0.5 * vehicle.v_cyl and x[15] != 0.0
 
 
 def test_what_the_batch_cannot_run_is_refused() -> None:
-    with pytest.raises(ValueError, match="sea floor"):
-        BatchModel([VehicleModel()], [RealismSettings(floor=SeaFloorSettings(-5.0))])
     with pytest.raises(ValueError, match="1 realism settings for 2 models"):
         BatchModel([VehicleModel()] * 2, [RealismSettings()])
     with pytest.raises(ValueError, match="at least one"):

@@ -46,13 +46,12 @@ def test_the_set_point_gives_the_commanded_thrust(thrust: float, axial_speed: fl
 
 def test_the_motor_follows_its_set_point_with_its_time_constant_whatever_the_step() -> None:
     for h, steps in ((0.005, 30), (0.15, 1)):
-        screws = ScrewDrives(SETTINGS, 10.0)
+        rates = (0.0, 0.0)
         for _ in range(steps):
-            screws.step(h, (10.0, -10.0), (0.0, 0.0))
-        assert screws.rates[0] == pytest.approx(SETTINGS.n_max * (1 - math.exp(-1)), rel=1e-12)
-        assert screws.rates[1] == pytest.approx(-SETTINGS.n_max * (1 - math.exp(-1)), rel=1e-12)
-    screws.step(0.1, (5.0, 5.0), (0.0, 0.0), stopped=(True, False))
-    assert screws.rates[0] == 0.0
+            rates = SCREWS.next_rates(h, rates, (10.0, -10.0), (0.0, 0.0))
+        assert rates[0] == pytest.approx(SETTINGS.n_max * (1 - math.exp(-1)), rel=1e-12)
+        assert rates[1] == pytest.approx(-SETTINGS.n_max * (1 - math.exp(-1)), rel=1e-12)
+    assert SCREWS.next_rates(0.1, rates, (5.0, 5.0), (0.0, 0.0), stopped=(True, False))[0] == 0.0
 
 
 def test_the_screws_cap_the_speed_at_their_slip_free_rate() -> None:

@@ -1,4 +1,5 @@
-"""The water-ballast plant and the current (docs/realism.md) against REALISM's invariants, no ROS."""
+"""The water-ballast plant and the current (docs/realism.md) against REALISM's invariants: the
+matrix form's terms, and the compiled kernel the simulator runs; no ROS."""
 
 import math
 
@@ -7,10 +8,11 @@ import pytest
 
 from maarco_sim.faults import DriveFaults
 from maarco_sim.model import VehicleModel, VehicleParams
+from maarco_sim.model.batch import CompiledVehicle
 from maarco_sim.model.current import Current, CurrentSettings
 from maarco_sim.model.kinematics import quaternion_from_euler, rotation_from_quaternion
 from maarco_sim.model.realism import RealismSettings
-from maarco_sim.model.water_ballast import PumpSettings, WaterBallastIntegrator, WaterBallastModel
+from maarco_sim.model.water_ballast import PumpSettings, WaterBallastModel
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 from maarco_sim.settings import realism_settings
 from maarco_sim.sim_config import SimConfig
@@ -22,8 +24,13 @@ V_CYL = PLANT.v_cyl
 FILLS = [np.array([a, b]) * V_CYL for a in (0.0, 0.2, 0.5, 0.9, 1.0) for b in (0.0, 0.5, 0.7, 1.0)]
 
 
-def _state(eta: list[float], nu: list[float], fills: np.ndarray) -> list[float]:
-    return [*eta[:3], *quaternion_from_euler(*eta[3:]), *nu, *fills]
+def _state(eta: list[float], nu: list[float], fills: np.ndarray) -> np.ndarray:
+    """The kernel's state: pose, velocity, the fills [m^3], the screws (none) at rest."""
+    return np.array([*eta[:3], *quaternion_from_euler(*eta[3:]), *nu, *fills, 0.0, 0.0])
+
+
+def _water_ballast(model: VehicleModel = MODEL) -> CompiledVehicle:
+    return CompiledVehicle(model, RealismSettings(water_ballast=True))
 
 
 def test_the_cylinder_holds_a_litre_and_the_masses_are_the_wet_trim() -> None:
@@ -80,19 +87,19 @@ def test_the_rigid_body_coriolis_is_skew_symmetric() -> None:
 def test_with_drag_off_and_fills_constant_energy_is_conserved() -> None:
     frictionless = VehicleModel(VehicleParams(c_dn=0.0, c_ao=0.0, c_d_hd=0.0))
     plant = WaterBallastModel(frictionless, PumpSettings())
-    integrator = WaterBallastIntegrator(plant, 0.005)
+    vehicle = _water_ballast(frictionless)
     fills = np.array([0.8, 0.3]) * V_CYL  # unequal: the CG is off the origin
     ballast = plant.ballast_forces(fills).tolist()  # commands that hold the fills where they are
     x = _state([0.0, 0.0, 0.0, 0.3, -0.2, 0.1], [0.2, -0.1, 0.05, 0.3, -0.2, 0.4], fills)
 
-    def energy(x: list[float]) -> float:
+    def energy(x: np.ndarray) -> float:
         qw, qx, qy, qz = x[3:7]
         up = np.array([2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx * qx + qy * qy)])
         return plant.energy(x[2], up, np.array(x[7:13]), np.array(x[13:15]))
 
     start = energy(x)
     for _ in range(2000):  # 10 s
-        x = integrator.step_list(x, [0.0, 0.0, *ballast], 0.005, np.zeros(3))
+        x = vehicle.step(x, np.array([0.0, 0.0, *ballast]), 0.005, np.zeros(3))
     assert np.max(np.abs(np.array(x[13:15]) - fills)) < 1e-15
     assert energy(x) == pytest.approx(start, rel=1e-7, abs=1e-9)
 
@@ -100,11 +107,11 @@ def test_with_drag_off_and_fills_constant_energy_is_conserved() -> None:
 def test_a_dive_with_one_drum_filling_at_the_pump_limit_matches_its_analytic_start() -> None:
     """From neutral at rest, the left drum fills at Q_max: the net weight grows as rho g Q t, so
     w(t) = -rho g Q t^2 / (2 M_zz) while the speed is too small for drag."""
-    integrator = WaterBallastIntegrator(PLANT, 0.005)
+    vehicle = _water_ballast()
     q_max = PLANT.pumps.pump_flow_max
     x = _state([0.0] * 6, [0.0] * 6, np.array([0.5, 0.5]) * V_CYL)
     for _ in range(100):  # 0.5 s, the left target full: the pump runs at Q_max throughout
-        x = integrator.step_list(x, [0.0, 0.0, -PLANT.rho * PLANT.g * V_CYL, 0.0], 0.005, np.zeros(3))
+        x = vehicle.step(x, np.array([0.0, 0.0, -PLANT.rho * PLANT.g * V_CYL, 0.0]), 0.005, np.zeros(3))
     t = 0.5
     assert x[13] == pytest.approx((0.5 * V_CYL) + q_max * t, rel=1e-12)
     m_zz = MODEL.mass_matrix()[2, 2]
@@ -125,11 +132,11 @@ def test_the_static_result_is_the_ideal_models_once_the_fill_settles() -> None:
 def test_an_unactuated_vehicle_is_carried_at_the_currents_velocity() -> None:
     """With some linear damping (quadratic drag alone closes the last of the gap only as 1/t)."""
     damped = VehicleModel(VehicleParams(linear_damping=(-2.0, -2.0, -2.0, -0.1, -0.1, -0.1)))
-    integrator = WaterBallastIntegrator(WaterBallastModel(damped, PumpSettings()), 0.05)
+    vehicle = _water_ballast(damped)
     current = np.array([0.1, -0.05, 0.0])
     x = _state([0.0] * 6, [0.0] * 6, np.array([0.5, 0.5]) * V_CYL)
     for _ in range(1200):  # 60 s
-        x = integrator.step_list(x, [0.0, 0.0, 0.0, 0.0], 0.05, current)
+        x = vehicle.step(x, np.zeros(4), 0.05, current)
     world_velocity = np.array(rotation_from_quaternion(x[3:7])) @ np.array(
         x[7:10]
     )  # (it turns in the flow: the Munk moment)
@@ -138,17 +145,17 @@ def test_an_unactuated_vehicle_is_carried_at_the_currents_velocity() -> None:
 
 def test_in_a_constant_current_the_motion_is_the_still_waters_carried_along() -> None:
     """Galilean invariance: the trajectory in a current v_c is the still-water one plus v_c t."""
-    integrator = WaterBallastIntegrator(PLANT, 0.005)
+    vehicle = _water_ballast()
     current = np.array([0.08, 0.03, -0.02])
     eta0, fills = [0.0, 0.0, 0.0, 0.0, 0.0, 0.4], np.array([0.6, 0.4]) * V_CYL
     still = _state(eta0, [0.1, 0.0, 0.0, 0.0, 0.0, 0.1], fills)
     c, s = math.cos(0.4), math.sin(0.4)
     carried = _state(eta0, [0.1 + 0.08 * c + 0.03 * s, -0.08 * s + 0.03 * c, -0.02, 0.0, 0.0, 0.1], fills)
-    u = [1.0, 0.5, *PLANT.ballast_forces(fills)]
+    u = np.array([1.0, 0.5, *PLANT.ballast_forces(fills)])
     for _ in range(1000):  # 5 s
-        still = integrator.step_list(still, u, 0.005, np.zeros(3))
-        carried = integrator.step_list(carried, u, 0.005, current)
-    np.testing.assert_allclose(carried[:3], np.array(still[:3]) + current * 5.0, atol=1e-9)
+        still = vehicle.step(still, u, 0.005, np.zeros(3))
+        carried = vehicle.step(carried, u, 0.005, current)
+    np.testing.assert_allclose(carried[:3], still[:3] + current * 5.0, atol=1e-9)
     np.testing.assert_allclose(carried[3:7], still[3:7], atol=1e-9)
 
 
@@ -168,7 +175,7 @@ def test_the_simulator_at_half_fill_in_still_water_follows_the_papers_model() ->
         sim.command([2.0, 1.0, 0.0, 0.0])
         sim.advance(2_000_000_000)
     np.testing.assert_allclose(water.state.as_list(), paper.state.as_list(), atol=1e-9)
-    assert water.fills == [0.5, 0.5] and len(water._x) == 15 and len(paper._x) == 13
+    assert water.fills == [0.5, 0.5] and len(water._x) == 17 and len(paper._x) == 13
 
 
 def test_the_pumps_fill_at_their_rate_and_the_ballast_settles_on_the_command() -> None:
@@ -197,7 +204,7 @@ def test_a_current_alone_carries_the_ideal_ballast_vehicle() -> None:
     realism = RealismSettings(current=CurrentSettings(mean=(0.1, 0.0, 0.0)))
     sim = _simulator(realism)
     sim.advance(10_000_000_000)
-    assert sim.state.position[0] > 0.1 and len(sim._x) == 15 and sim.fills == [0.5, 0.5]
+    assert sim.state.position[0] > 0.1 and len(sim._x) == 17 and sim.fills == [0.5, 0.5]
 
 
 def test_the_realistic_preset_switches_on_the_water_ballast() -> None:
@@ -205,27 +212,3 @@ def test_the_realistic_preset_switches_on_the_water_ballast() -> None:
     assert realistic["water_ballast"] and not SIM_NODE_PARAMETERS.defaults("default")["water_ballast"]
     assert realism_settings(SimConfig.from_values(realistic)).active
     assert not realism_settings(SimConfig.from_values({"preset": "paper"})).active
-
-
-@pytest.mark.parametrize("water", [True, False])
-def test_the_scalar_form_is_the_matrix_form(water: bool) -> None:
-    plant = WaterBallastModel(
-        VehicleModel(VehicleParams(linear_damping=(-1.0, -2.0, -3.0, -0.1, -0.2, -0.3))), PumpSettings(), water
-    )
-    rng = np.random.default_rng(5)
-    for fills in FILLS:
-        e = rng.normal(size=3)
-        e /= np.linalg.norm(e)
-        nu, current, rates = (
-            rng.normal(scale=0.3, size=6),
-            rng.normal(scale=0.1, size=3),
-            rng.normal(scale=1e-5, size=2),
-        )
-        u = rng.normal(size=4)
-        fills_used = fills if water else np.array([0.5, 0.5]) * V_CYL
-        rates_used = rates if water else np.zeros(2)
-        matrix = plant.acceleration(e, nu, fills_used, rates_used, u[:2], current, None if water else u[2:])
-        scalar = plant.body_acceleration(
-            tuple(e), nu.tolist(), fills_used.tolist(), rates_used.tolist(), u.tolist(), tuple(current)
-        )
-        np.testing.assert_allclose(scalar, matrix, rtol=1e-10, atol=1e-12)

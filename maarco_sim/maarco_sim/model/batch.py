@@ -5,18 +5,19 @@
     x = batch.initial_state(etas, nus)          # (17, N): [p, q, nu, V_L, V_R, n_L, n_R] per column
     x = batch.step(x, u, h)                     # u (4, N) [N], one RK4 step of h [s]
 
-Vehicle j is column j, with its own coefficients and realism switches. The equations are those of
-`WaterBallastModel.body_acceleration` (maarco_sim.model.water_ballast: the drums' water, the
-current, the surface's sliced hydrostatics, the screws), which with the switches off, at half fill
-and in still water are the paper's `VehicleModel.body_acceleration`; each vehicle's step runs as
-compiled scalar code (maarco_sim.model.batch_kernel, Numba). It is a second implementation of the
-same physics, kept equal to the scalar ones to rounding by test_batch_model.py; the batch closed
-loop (maarco_twin.batch) and identification (every window and parameter perturbation at once)
-run on it.
+Vehicle j is column j, with its own coefficients and realism switches. The equations are those
+of the slow reference `water_ballast.ReferenceVehicle` (the drums' water, the current, the surface's
+sliced hydrostatics, the screws, the sea floor), which with the switches off, at half fill and in
+still water are the paper's `VehicleModel.body_acceleration`; each vehicle's step runs as compiled
+scalar code (maarco_sim.model.batch_kernel, Numba), held to the reference to rounding by
+test_batch_model.py. The simulator runs one real vehicle on the same kernel (`CompiledVehicle`);
+the batch closed loop (maarco_twin.batch) and identification (every window and parameter
+perturbation at once) run many.
 """
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -26,6 +27,7 @@ from numpy.typing import NDArray
 
 from maarco_sim.model import batch_kernel as kernel
 from maarco_sim.model.batch_kernel import Col
+from maarco_sim.model.compiled import compile_in_turn
 from maarco_sim.model.dynamics import VehicleModel
 from maarco_sim.model.hydrostatics import SlicedHull
 from maarco_sim.model.integrator import NonFiniteStateError
@@ -37,7 +39,7 @@ from maarco_sim.model.water_ballast import WaterBallastModel
 class BatchModel:
     """The dynamics of N vehicles (one column each): a parameter set and what of the real vehicle
     it runs (`realism`, default none: the paper's model). The current is given per step (its
-    fluctuation is stepped by the caller); the sea floor is not in the batch."""
+    fluctuation is stepped by the caller)."""
 
     def __init__(self, models: Sequence[VehicleModel], realism: Sequence[RealismSettings] | None = None) -> None:
         if not models:
@@ -46,10 +48,8 @@ class BatchModel:
         self.realism = list(realism) if realism is not None else [RealismSettings()] * len(self.models)
         if len(self.realism) != len(self.models):
             raise ValueError(f"{len(self.realism)} realism settings for {len(self.models)} models")
-        if any(r.floor is not None for r in self.realism):
-            raise ValueError("the sea floor is not in the batch simulator (sea_floor_depth must be 0)")
         plants = [
-            WaterBallastModel(m, r.pumps, r.water_ballast, r.surface, r.screws)
+            WaterBallastModel(m, r.pumps, r.water_ballast, r.surface, r.screws, r.floor)
             for m, r in zip(self.models, self.realism, strict=True)
         ]
         self.table = np.array([_row(plant, r) for plant, r in zip(plants, self.realism, strict=True)])
@@ -133,7 +133,7 @@ def _row(plant: WaterBallastModel, realism: RealismSettings) -> Array:
     row[Col.WEIGHT] = c.m_T * p.g if realism.active else c.weight
     row[Col.Z_B], row[Col.V_CYL], row[Col.DRIVES_MASS] = p.z_b, plant.v_cyl, 2.0 * p.m_hd
     row[Col.CONSOLE_IXX : Col.CONSOLE_IZZ + 1] = plant.console_inertia
-    row[Col.DRIVE_IX_PER_KG : Col.DRIVE_IZ_PER_KG + 1] = plant._drive_inertia_per_kg
+    row[Col.DRIVE_IX_PER_KG : Col.DRIVE_IZ_PER_KG + 1] = plant.drive_inertia_per_kg
     row[Col.ADDED : Col.ADDED + 6] = [-c.X_udot, -c.Y_vdot, -c.Z_wdot, -c.K_pdot, -c.M_qdot, -c.N_rdot]
     row[Col.QUADRATIC : Col.QUADRATIC + 6] = [c.X_uu, c.Y_vv, c.Z_ww, c.K_pp, c.M_qq, c.N_rr]
     row[Col.LINEAR : Col.LINEAR + 6] = p.linear_damping
@@ -154,7 +154,79 @@ def _row(plant: WaterBallastModel, realism: RealismSettings) -> Array:
         row[Col.SCREWS], row[Col.K_T], row[Col.K_Q] = 1.0, screws.k_t, screws.k_q
         row[Col.LEAD], row[Col.N_MAX] = screws.settings.lead, screws.settings.n_max
         row[Col.MOTOR_TIME_CONSTANT] = screws.settings.motor_time_constant
+    row[Col.A_CC], row[Col.B_CC], row[Col.R_HD], row[Col.L_HD] = p.a_cc, p.b_cc, p.r_hd, p.l_hd
+    if plant.floor is not None:
+        floor = plant.floor.settings
+        row[Col.FLOOR], row[Col.FLOOR_Z], row[Col.FLOOR_REACH] = 1.0, floor.floor_z, plant.floor.reach
+        row[Col.FLOOR_STIFFNESS], row[Col.FLOOR_DAMPING] = floor.stiffness, floor.damping
     return row
+
+
+class CompiledVehicle:
+    """One vehicle on the batch's compiled kernel, called straight from Python without the batch's
+    threads: the simulator's real vehicle. Its state is a batch column, x (17,) =
+    [p, q, nu, V_L, V_R, n_L, n_R]; the inputs u (4,) [N] are as commanded (the gains applied here)
+    and the current (3,) [m/s] is in odom."""
+
+    def __init__(self, model: VehicleModel, realism: RealismSettings) -> None:
+        self._batch = BatchModel([model], [realism])
+        self.row = self._batch.table[0]  # the kernel's figures of this vehicle (batch_kernel.Col)
+        self.v_cyl = float(self.row[Col.V_CYL])  # a drum's volume [m^3]
+        discs = self._batch.discs
+        self._hull = (discs.centres[0], discs.radii[0], discs.lengths[0], discs.bodies[0])
+        self._scratch = np.empty((6, 18))
+
+    def initial_state(self, eta: Array, nu: Array) -> Array:
+        """x (17,) from eta [m, rad] and nu [m/s, rad/s]: the drums at the initial fill, the screws at rest."""
+        state: Array = self._batch.initial_state(np.asarray(eta)[None], np.asarray(nu)[None])[:, 0]
+        return state
+
+    def step(self, x: Array, u: Array, h: float, current: Array) -> Array:
+        """One RK4 step of h [s] (batch_kernel.rk4_column): the new state, or NonFiniteStateError
+        (x is left as it was)."""
+        out = np.empty(kernel.STATE_ROWS)
+        c0, c1, c2 = current
+        if not kernel.rk4_column(self.row, *self._hull, x, u, h, c0, c1, c2, out, self._scratch):
+            raise NonFiniteStateError(f"integration step of {h} s gave a non-finite state")
+        return out
+
+    def derivative(self, x: Array, u: Array, current: Array) -> Array:
+        """(15,) d/dt of the state x under u and the current (what the IMU senses)."""
+        out = np.empty(kernel.DERIVATIVE_ROWS)
+        produced = u * self.row[Col.GAINS : Col.GAINS + 4]
+        c0, c1, c2 = current
+        kernel.column_derivative(self.row, *self._hull, x, produced, c0, c1, c2, out, self._scratch[1])
+        return out
+
+    def applied(self, x: Array, u: Array, current: Array) -> list[float]:
+        """What the drives apply [N] (batch_kernel.drive_applied): u but for the screws' thrusts at
+        their rates and the drums' static net buoyancy, where those are on."""
+        out = np.empty(4)
+        kernel.drive_applied(self.row, x, current, np.asarray(u, dtype=float), out)
+        return out.tolist()
+
+    def set_faults(self, stuck: tuple[bool, bool], leak: tuple[float, float], stopped: tuple[bool, bool]) -> None:
+        """The faults that act in the kernel: a stuck drum, a leak [m^3/s], a stopped screw, [left, right]."""
+        self.row[Col.STUCK : Col.STUCK + 2] = stuck
+        self.row[Col.LEAK : Col.LEAK + 2] = leak
+        self.row[Col.STOPPED : Col.STOPPED + 2] = stopped
+
+
+def warm_up_vehicle() -> None:
+    """One call of each kernel a CompiledVehicle runs (what compiles them into the on-disk cache,
+    about 20 s once per machine, or loads them from it, well under a second)."""
+    vehicle = CompiledVehicle(VehicleModel(), RealismSettings(water_ballast=True))
+    x, u, still = vehicle.initial_state(np.zeros(6), np.zeros(6)), np.zeros(4), np.zeros(3)
+    vehicle.applied(vehicle.step(x, u, 0.005, still), u, still)
+    vehicle.derivative(x, u, still)
+
+
+@functools.cache
+def compile_vehicle_kernels() -> None:
+    """warm_up_vehicle in turn with other processes (compiled.compile_in_turn), once per process:
+    what the Simulator of a real vehicle calls first, so that no two processes compile the same
+    kernel at once."""
+    compile_in_turn(warm_up_vehicle)
 
 
 class Discs(NamedTuple):

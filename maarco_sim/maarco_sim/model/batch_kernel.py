@@ -1,10 +1,13 @@
-"""The real vehicle's equation of motion for one column of a batch, compiled with Numba (ROS-free).
+"""The real vehicle's equation of motion, compiled with Numba (ROS-free): the one implementation
+that runs, for the simulator (one vehicle, `batch.CompiledVehicle`) and for the batch (a column
+each, `batch.BatchModel`).
 
-The same equations, in the same order, as the scalar `WaterBallastModel.body_acceleration` and
-`WaterBallastIntegrator` (maarco_sim.model.water_ballast), the sliced hydrostatics of
-`SlicedHull.immersion` (.hydrostatics) and the screws of `ScrewDrives` (.screw_drives): at half
-fill, in still water and deep, they are the paper's model. `batch.BatchModel` builds the tables
-these read and is the interface; test_batch_model.py holds them to the scalar forms to rounding.
+The equations are those of the slow reference `water_ballast.ReferenceVehicle` (the matrix form),
+the sliced hydrostatics of `SlicedHull.immersion` (.hydrostatics), the screws of `ScrewDrives`
+(.screw_drives) and the contact of `SeaFloor` (.sea_floor), written out in scalars: M couples only
+(u, r) and (w, p), two 2x2 systems and two scalars, since r_g lies along body y. At half fill, in
+still water and deep, they are the paper's model. `batch` builds the tables these read and is the
+interface; test_batch_model.py and test_batch_integration.py hold them to the reference to rounding.
 
 A vehicle's figures are one row of `table` (N, len(Col)); its hull's discs are rows of the
 (N, D) disc arrays (zero-length discs pad a vehicle with fewer). The state of column j is
@@ -75,6 +78,18 @@ class Col(enum.IntEnum):
     LEAD = _col()  # [m/rev]
     N_MAX = _col()  # [rev/s]
     MOTOR_TIME_CONSTANT = _col()  # [s]
+    FLOOR = _col()  # (1) the sea floor holds the vehicle up
+    FLOOR_Z = _col()  # the plane z = floor_z of odom [m]
+    FLOOR_STIFFNESS = _col()  # k [N/m] per contact
+    FLOOR_DAMPING = _col()  # c [N s/m] per contact
+    FLOOR_REACH = _col()  # no hull point is further below the origin [m]
+    A_CC = _col()  # the console's semi-axes along x and across [m]
+    B_CC = _col()
+    R_HD = _col()  # a drive's radius and length [m]
+    L_HD = _col()
+    STUCK = _col(2)  # faults: (1) a drum's water does not move [left, right]
+    LEAK = _col(2)  # faults: water running into a drum [m^3/s]
+    STOPPED = _col(2)  # faults: (1) a screw stands still
     COUNT = _col.count
 
 
@@ -160,7 +175,46 @@ def _screw_set_point(v: Array, thrust: float, axial_speed: float) -> float:
 
 
 @compiled(inline=True)
-def _derivative(
+def _floor_wrench(
+    v: Array,
+    height: float,
+    e1: float,
+    e2: float,
+    e3: float,
+    uu: float,
+    vv: float,
+    ww: float,
+    pp: float,
+    qq: float,
+    rr: float,
+) -> tuple[float, float, float, float, float, float]:
+    """SeaFloor.wrench: the floor's push [N, N m] in base_link at each body's lowest point below it
+    (the console's spheroid, each drive's cylinder), a spring-damper along world up."""
+    a, b, r, z_b = v[Col.A_CC], v[Col.B_CC], v[Col.R_HD], v[Col.Z_B]
+    norm = math.sqrt((a * e1) ** 2 + (b * e2) ** 2 + (b * e3) ** 2)
+    s = math.hypot(e2, e3)
+    x_end = -math.copysign(0.5 * v[Col.L_HD], e1) if e1 != 0.0 else 0.0
+    ry, rz = (-r * e2 / s, -r * e3 / s) if s > 1e-12 else (0.0, 0.0)
+    k, c, d = v[Col.FLOOR_STIFFNESS], v[Col.FLOOR_DAMPING], v[Col.D]
+    fx = fy = fz = mx = my = mz = 0.0
+    for point in range(3):
+        if point == 0:
+            px, py, pz = -a * a * e1 / norm, -b * b * e2 / norm, z_b - b * b * e3 / norm
+        else:
+            px, py, pz = x_end, (d if point == 1 else -d) + ry, z_b + rz
+        depth = v[Col.FLOOR_Z] - (height + e1 * px + e2 * py + e3 * pz)
+        if depth <= 0.0:
+            continue
+        vx, vy, vz = uu + qq * pz - rr * py, vv + rr * px - pp * pz, ww + pp * py - qq * px
+        push = max(0.0, k * depth - c * (e1 * vx + e2 * vy + e3 * vz))
+        gx, gy, gz = push * e1, push * e2, push * e3
+        fx, fy, fz = fx + gx, fy + gy, fz + gz
+        mx, my, mz = mx + py * gz - pz * gy, my + pz * gx - px * gz, mz + px * gy - py * gx
+    return fx, fy, fz, mx, my, mz
+
+
+@compiled(inline=True)
+def column_derivative(
     v: Array,
     centres: Array,
     radii: Array,
@@ -174,9 +228,9 @@ def _derivative(
     out: Array,
     hydro: Array,
 ) -> None:
-    """WaterBallastIntegrator.derivative and WaterBallastModel.body_acceleration of one vehicle:
-    d/dt of x[:15] into out[:15], for the inputs u (4) [N] as produced (gains applied) and the
-    world current (c0, c1, c2) [m/s] in odom; a vehicle's row of each table; `hydro` (18) is scratch space."""
+    """ReferenceVehicle.derivative of one vehicle: d/dt of x[:15] into out[:15], for the inputs u (4)
+    [N] as produced (gains applied) and the world current (c0, c1, c2) [m/s] in odom; a vehicle's
+    row of each table; `hydro` (18) is scratch space."""
     qw, qx, qy, qz = x[3], x[4], x[5], x[6]
     uu, vv, ww, pp, qq, rr = x[7], x[8], x[9], x[10], x[11], x[12]
     fill_l, fill_r = x[13], x[14]
@@ -209,7 +263,10 @@ def _derivative(
         for i in range(2):
             fill = fill_l if i == 0 else fill_r
             target = min(max(0.5 * v_cyl - u[2 + i] / (rho * g), 0.0), v_cyl)
-            rate = min(max((target - fill) / v[Col.FILL_TIME_CONSTANT], -q_max), q_max)
+            rate = (
+                0.0 if v[Col.STUCK + i] != 0.0 else min(max((target - fill) / v[Col.FILL_TIME_CONSTANT], -q_max), q_max)
+            )
+            rate += v[Col.LEAK + i]
             if surface and not (wet_l if i == 0 else wet_r):
                 rate = min(rate, 0.0)  # a drive floods only while under water; it can always pump out
             if (fill <= 0.0 and rate < 0.0) or (fill >= v_cyl and rate > 0.0):
@@ -305,6 +362,9 @@ def _derivative(
     mx += -g * my * e3 + buoyancy * (by * e3 - bz * e2)
     m_y += buoyancy * (bz * e1 - bx * e3)
     mz += g * my * e1 + buoyancy * (bx * e2 - by * e1)
+    if v[Col.FLOOR] != 0.0 and x[2] - v[Col.FLOOR_REACH] <= v[Col.FLOOR_Z]:  # the sea floor's push
+        gx, gy, gz, hx, hy, hz = _floor_wrench(v, x[2], e1, e2, e3, uu, vv, ww, pp, qq, rr)
+        fx, fy, fz, mx, m_y, mz = fx + gx, fy + gy, fz + gz, mx + hx, m_y + hy, mz + hz
     # + M_A nu_c_dot, nu_c_dot = v_c x w
     fx += xa * (cv * rr - cw * qq)
     fy += ya * (cw * pp - cu * rr)
@@ -344,7 +404,7 @@ def derivatives(
             xj[i] = x[i, j]
         for i in range(4):
             uj[i] = u[i, j] * table[j, Col.GAINS + i]
-        _derivative(
+        column_derivative(
             table[j],
             centres[j],
             radii[j],
@@ -378,7 +438,7 @@ def rk4_steps(
 ) -> tuple[Array, Flags]:
     """One RK4 step of h[j] [s] of every column of x (17, N) under u (4, N) [N] and the world
     current (3, N) [m/s] held: the quaternion normalised, the fills kept within the drums, then
-    the screws' motors stepped toward their set-points exactly (as Simulator._realistic_step).
+    the screws' motors stepped toward their set-points exactly (as ReferenceVehicle.step).
     Returns (the new states, which vehicles' steps were not finite; their states are left as
     they were). The columns are shared out over `threads` of Numba's threads."""
     n = x.shape[1]
@@ -452,7 +512,7 @@ def rk4_column(
     """One RK4 step of h [s] of one vehicle (its rows of the tables): the state x0 (17) under the
     commands u (4) [N] and the world current (c0, c1, c2) [m/s] held, into xs (17): the quaternion
     normalised, the fills kept within the drums, then the screws' motors stepped toward their
-    set-points exactly (as Simulator._realistic_step). False if the step is not finite (xs is
+    set-points exactly (as ReferenceVehicle.step). False if the step is not finite (xs is
     then not a state). `scratch` (6, 18) is working space."""
     uj, hydro = scratch[0], scratch[1]
     k1, k2, k3, k4 = scratch[2], scratch[3], scratch[4], scratch[5]
@@ -460,16 +520,16 @@ def rk4_column(
         xs[i] = x0[i]
     for i in range(4):
         uj[i] = u[i] * v[Col.GAINS + i]
-    _derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k1, hydro)
+    column_derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k1, hydro)
     for i in range(DERIVATIVE_ROWS):
         xs[i] = x0[i] + 0.5 * h * k1[i]
-    _derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k2, hydro)
+    column_derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k2, hydro)
     for i in range(DERIVATIVE_ROWS):
         xs[i] = x0[i] + 0.5 * h * k2[i]
-    _derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k3, hydro)
+    column_derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k3, hydro)
     for i in range(DERIVATIVE_ROWS):
         xs[i] = x0[i] + h * k3[i]
-    _derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k4, hydro)
+    column_derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k4, hydro)
     h6 = h / 6.0
     total = 0.0
     for i in range(DERIVATIVE_ROWS):
@@ -486,15 +546,15 @@ def rk4_column(
         axial_l, axial_r = axial_speeds(v, x0, c0, c1, c2)
         decay = math.exp(-h / v[Col.MOTOR_TIME_CONSTANT])
         target = _screw_set_point(v, u[0], axial_l)
-        xs[15] = target + (x0[15] - target) * decay
+        xs[15] = 0.0 if v[Col.STOPPED] != 0.0 else target + (x0[15] - target) * decay
         target = _screw_set_point(v, u[1], axial_r)
-        xs[16] = target + (x0[16] - target) * decay
+        xs[16] = 0.0 if v[Col.STOPPED + 1] != 0.0 else target + (x0[16] - target) * decay
     return True
 
 
 @compiled(inline=True)
 def axial_speeds(v: Array, x: Array, c0: float, c1: float, c2: float) -> tuple[float, float]:
-    """WaterBallastIntegrator.axial_speeds: each drive centre's surge through the water [m/s]."""
+    """ReferenceVehicle.axial_speeds: each drive centre's surge through the water [m/s]."""
     qw, qx, qy, qz = x[3], x[4], x[5], x[6]
     current_x = (1.0 - 2.0 * (qy * qy + qz * qz)) * c0 + 2.0 * (qx * qy + qw * qz) * c1 + 2.0 * (qx * qz - qw * qy) * c2
     surge, yaw_rate, d = x[7] - current_x, x[12], v[Col.D]

@@ -1,18 +1,40 @@
-"""Numba's njit with the options every batch kernel uses, typed as the function it compiles.
+"""Numba's njit with the options every kernel uses, typed as the function it compiles.
 
-The kernels (maarco_sim.model.batch_kernel, maarco_twin.batch_kernel) are cached on disk beside
-their modules (__pycache__), compiled once per machine and Python; they release the GIL and
-divide by zero as numpy does (inf or nan, caught by the non-finite checks), never raising.
+The kernels (maarco_sim.model.batch_kernel, maarco_twin.batch_kernel) are cached on disk, compiled
+once per machine and Python; they release the GIL and divide by zero as numpy does (inf or nan,
+caught by the non-finite checks), never raising. Numba checks a cached function against its own
+file only, so a kernel that inlines the vehicle's (maarco_twin's closed loop) would keep running
+the old vehicle after an edit: the cache directory is therefore named by a digest of the vehicle
+kernel's source and this file, and every kernel compiles afresh when those change.
 """
 
 from __future__ import annotations
 
+import fcntl
+import hashlib
+import os
+import tempfile
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any, TypeVar, cast
 
 import numba
 
 Function = TypeVar("Function", bound=Callable[..., Any])
+
+
+def _cache_dir() -> Path:
+    """~/.cache/maarco/numba-<digest of the vehicle kernel and this file> (XDG_CACHE_HOME honoured)."""
+    here = Path(__file__)
+    digest = hashlib.sha256()
+    for source in (here, here.with_name("batch_kernel.py")):
+        digest.update(source.read_bytes())
+    root = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    return root / "maarco" / f"numba-{digest.hexdigest()[:16]}"
+
+
+if "NUMBA_CACHE_DIR" not in os.environ:  # a user's own choice stands
+    numba.config.CACHE_DIR = str(_cache_dir())  # type: ignore[attr-defined]
 
 
 class Columns:
@@ -40,6 +62,16 @@ def compiled(inline: bool = False, parallel: bool = False) -> Callable[[Function
         return cast(Function, jit(function))
 
     return wrap
+
+
+def compile_in_turn(warm_up: Callable[[], None]) -> None:
+    """Run `warm_up` (calls that compile kernels into the on-disk cache, or load them from it)
+    holding a lock file, so that processes starting at once take turns: the first compiles, the
+    later ones load what it compiled rather than each compiling the same kernel at once."""
+    lock = Path(tempfile.gettempdir()) / f"maarco-kernels-{os.getuid()}.lock"
+    with lock.open("w") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        warm_up()
 
 
 # Numba's own thread pool for the parallel kernels, not GNU OpenMP's: a Ctrl-C during a fit with

@@ -32,13 +32,12 @@ class ScrewSettings:
 
 
 class ScrewDrives:
-    """Both drives' rotation rates and what they give."""
+    """What the screws give at given rotation rates, and how their motors follow a set-point."""
 
     def __init__(self, settings: ScrewSettings, thrust_max: float) -> None:
         self.settings = settings
         self.k_t = thrust_max / settings.n_max**2  # [N s^2]
         self.k_q = self.k_t * settings.lead / (2.0 * math.pi * settings.efficiency)  # [N m s^2]
-        self.rates = [0.0, 0.0]  # n_L, n_R [rev/s]
 
     def thrust(self, n: float, axial_speed: float) -> float:
         """T [N] at rotation rate n [rev/s] and axial speed through the water [m/s]."""
@@ -68,19 +67,20 @@ class ScrewDrives:
         n_max = self.settings.n_max
         return min(max(n, -n_max), n_max)
 
-    def step(
+    def next_rates(
         self,
         h: float,
+        rates: tuple[float, float],
         thrusts: tuple[float, float],
         axial_speeds: tuple[float, float],
         stopped: tuple[bool, bool] = (False, False),
-    ) -> None:
-        """Advance the motors h [s] toward the set-points of the commanded thrusts [N]; a stopped
-        drive's screw stands still."""
+    ) -> tuple[float, float]:
+        """The rates [rev/s] h [s] on from `rates`, the motors following the set-points of the
+        commanded thrusts [N] to first order, exactly; a stopped drive's screw stands still."""
         decay = math.exp(-h / self.settings.motor_time_constant)
+        out = [0.0, 0.0]
         for i in (0, 1):
-            if stopped[i]:
-                self.rates[i] = 0.0
-                continue
-            target = self.set_point(thrusts[i], axial_speeds[i])
-            self.rates[i] = target + (self.rates[i] - target) * decay
+            if not stopped[i]:
+                target = self.set_point(thrusts[i], axial_speeds[i])
+                out[i] = target + (rates[i] - target) * decay
+        return out[0], out[1]

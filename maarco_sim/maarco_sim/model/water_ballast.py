@@ -1,6 +1,8 @@
-"""MAARCO with water in its drums and a current (docs/realism.md), in the textbook matrix form of
-Fossen (2011), ROS-free. The paper's model (`dynamics.VehicleModel`) stays as it is: this is what
-`realistic` runs instead.
+"""The real vehicle's equation of motion (docs/realism.md) in the textbook matrix form of Fossen
+(2011), ROS-free: water in the drums, a current, the surface, the screws and the sea floor. This is
+the slow reference: the simulator and the batch run the same equations compiled
+(maarco_sim.model.batch_kernel), and the tests hold that kernel to `ReferenceVehicle` here. The
+paper's model (`dynamics.VehicleModel`) stays as it is, and runs when every realism switch is off.
 
 The paper's masses are the vehicle trimmed at half fill: each drive's m_hd includes half its
 cylinder of water. With V_i the water in drive i (0 to V_cyl = pi r_hd^2 l_hd) and the excess
@@ -22,14 +24,14 @@ pump drives each fill toward the volume that gives the commanded net buoyancy b_
 and water taken in at rest must be brought to the drive's speed: tau_in is the force -rho V_i_dot v_i
 at r_i while filling (v_i the drive centre's velocity through the water); water pumped out leaves
 with the vehicle's speed and gives no force. At half fill and in still water every term is the
-paper's.
+paper's. Near the surface each body's added mass and drag scale with its immersed fraction and the
+buoyancy with the immersed volume, at its centroid (maarco_sim.model.hydrostatics).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
 
 import numpy as np
 
@@ -73,10 +75,10 @@ class WaterBallastModel:
         screws: ScrewSettings | None = None,
         floor: SeaFloorSettings | None = None,
     ) -> None:
-        """With `surface`, the sliced hydrostatics near it (maarco_sim.model.hydrostatics): the
-        scalar form then scales each body's added mass, drag and thrust with its immersion. With
-        `screws`, the thrust comes from the screws' rotation (maarco_sim.model.screw_drives); with
-        `floor`, the sea floor holds it up (maarco_sim.model.sea_floor)."""
+        """With `surface`, the sliced hydrostatics near it (maarco_sim.model.hydrostatics) scale each
+        body's added mass, drag and thrust with its immersion. With `screws`, the thrust comes from
+        the screws' rotation (maarco_sim.model.screw_drives); with `floor`, the sea floor holds it
+        up (maarco_sim.model.sea_floor)."""
         self.model = model
         self.screws = ScrewDrives(screws, model.coeff.thrust_max) if screws is not None else None
         self.floor = SeaFloor(model.params, floor) if floor is not None else None
@@ -93,9 +95,9 @@ class WaterBallastModel:
         self.r_b = np.array([0.0, 0.0, p.z_b])
         self.drive_positions = (np.array([0.0, p.d_hd, 0.0]), np.array([0.0, -p.d_hd, 0.0]))
         self.m_a = -np.diag([c.X_udot, c.Y_vdot, c.Z_wdot, c.K_pdot, c.M_qdot, c.N_rdot])
-        # for the scalar form: the console's inertia and each drive's per kg of its mass
+        # the console's inertia and each drive's about the origin per kg of its mass [m^2]
         hd_y = (3.0 * p.r_hd**2 + p.l_hd**2) / 12.0
-        self._drive_inertia_per_kg = (p.r_hd**2 / 2.0 + p.d_hd**2, hd_y, hd_y + p.d_hd**2)
+        self.drive_inertia_per_kg = (p.r_hd**2 / 2.0 + p.d_hd**2, hd_y, hd_y + p.d_hd**2)
         self.console_inertia = np.array(
             [
                 p.m_cc * 2.0 * p.b_cc**2 / 5.0,
@@ -105,9 +107,7 @@ class WaterBallastModel:
         )
         for i, name in enumerate(("I_xx", "I_yy", "I_zz")):
             if name in p.coefficients:  # a calibrated total: the console has what the drives leave
-                self.console_inertia[i] = p.coefficients[name] - 2.0 * p.m_hd * self._drive_inertia_per_kg[i]
-        self._console_inertia = tuple(float(i) for i in self.console_inertia)
-        self._drives_mass = 2.0 * p.m_hd
+                self.console_inertia[i] = p.coefficients[name] - 2.0 * p.m_hd * self.drive_inertia_per_kg[i]
 
     # --- mass properties ------------------------------------------------------------------------
     def excess_masses(self, fills: Array) -> Array:
@@ -120,7 +120,7 @@ class WaterBallastModel:
         dm = self.excess_masses(fills)
         m = self.m_T + float(dm.sum())
         r_g = (dm[0] * self.drive_positions[0] + dm[1] * self.drive_positions[1]) / m
-        inertia = self.console_inertia + float((p.m_hd + dm).sum()) * np.array(self._drive_inertia_per_kg)
+        inertia = self.console_inertia + float((p.m_hd + dm).sum()) * np.array(self.drive_inertia_per_kg)
         return m, r_g, np.diag(inertia)
 
     def rigid_body_mass(self, fills: Array) -> Array:
@@ -149,9 +149,9 @@ class WaterBallastModel:
         c[3:, 3:] = -skew(inertia @ w)
         return c
 
-    def added_mass_coriolis(self, nu_r: Array) -> Array:
-        """C_A(nu_r), 6x6 (paper eq. 7), skew-symmetric."""
-        m_a = self.m_a
+    def added_mass_coriolis(self, nu_r: Array, m_a: Array | None = None) -> Array:
+        """C_A(nu_r), 6x6 (paper eq. 7), skew-symmetric, for the added mass m_a (deep by default)."""
+        m_a = self.m_a if m_a is None else m_a
         a1 = m_a[:3, :3] @ np.asarray(nu_r[:3], dtype=float)
         a2 = m_a[3:, 3:] @ np.asarray(nu_r[3:], dtype=float)
         c = np.zeros((6, 6))
@@ -160,13 +160,17 @@ class WaterBallastModel:
         c[3:, 3:] = -skew(a2)
         return c
 
-    def restoring(self, up: Array, fills: Array) -> Array:
-        """g(eta): minus the weight m g at r_g and the buoyancy B at r_b, for world up e in body axes."""
+    def restoring(self, up: Array, fills: Array, immersion: Immersion | None = None) -> Array:
+        """g(eta): minus the weight m g at r_g and the buoyancy B at r_b, for world up e in body
+        axes; near the surface B times the immersed volume fraction, at the immersed centroid."""
         m, r_g, _ = self.mass_properties(fills)
         e = np.asarray(up, dtype=float)
         weight = m * self.g
-        force = (self.buoyancy - weight) * e
-        moment = np.cross(r_g, -weight * e) + np.cross(self.r_b, self.buoyancy * e)
+        buoyancy, r_b = self.buoyancy, self.r_b
+        if immersion is not None and immersion.fractions != SUBMERGED:
+            buoyancy, r_b = buoyancy * immersion.volume_fraction, np.array(immersion.centre)
+        force = (buoyancy - weight) * e
+        moment = np.cross(r_g, -weight * e) + np.cross(r_b, buoyancy * e)
         return -np.concatenate([force, moment])
 
     def target_fill(self, ballast: float) -> float:
@@ -182,6 +186,24 @@ class WaterBallastModel:
         """The static net buoyancy of each drive, -rho g (V_i - V_cyl / 2) [N] (what DriveState reports)."""
         return -self.g * self.excess_masses(fills)
 
+    def added_mass(self, immersion: Immersion | None = None) -> Array:
+        """M_A, 6x6: near the surface each body's share scales with its immersed fraction."""
+        if immersion is None or immersion.fractions == SUBMERGED:
+            return self.m_a
+        f_cc, f_l, f_r = immersion.fractions
+        cc, hd = np.array(self.console_hydro.added_mass), np.array(self.drive_hydro.added_mass)
+        return -np.diag(f_cc * cc + (f_l + f_r) * hd)
+
+    def damping(self, nu_r: Array, immersion: Immersion | None = None) -> Array:
+        """D(nu_r), 6x6, so that -D nu_r is the drag: the quadratic drag of each body scaled with its
+        immersed fraction, the linear damping with the immersed volume's."""
+        if immersion is None or immersion.fractions == SUBMERGED:
+            return self.model.damping_matrix(nu_r)
+        f_cc, f_l, f_r = immersion.fractions
+        cc, hd = np.array(self.console_hydro.quadratic_drag), np.array(self.drive_hydro.quadratic_drag)
+        quadratic = (f_cc * cc + (f_l + f_r) * hd) * np.abs(nu_r)
+        return -np.diag(quadratic + immersion.volume_fraction * np.array(self.model.params.linear_damping))
+
     def acceleration(
         self,
         up: Array,
@@ -191,157 +213,42 @@ class WaterBallastModel:
         thrusts: Array,
         current_body: Array,
         ideal_ballast: Array | None = None,
+        immersion: Immersion | None = None,
+        contact: Wrench | None = None,
+        screw_torque: float = 0.0,
     ) -> Array:
         """nu_dot [m/s^2, rad/s^2] in base_link: the equation above solved for nu_dot, for world up
         e, nu, the fills [m^3] and their rates [m^3/s], thrusts [T_L, T_R] [N], the current's
-        velocity in body axes [m/s] and, without water, the ideal ballast forces [b_L, b_R] [N]."""
+        velocity in body axes [m/s] and, without water, the ideal ballast forces [b_L, b_R] [N].
+        Near the surface, an `immersion` scales the added mass, the drag and the buoyancy (the
+        thrusts come scaled); the floor's `contact` wrench [N, N m] and the screws' reaction
+        torque about body x [N m] add to tau."""
         nu = np.asarray(nu, dtype=float)
         w = nu[3:]
         v_c = np.asarray(current_body, dtype=float)
         nu_c = np.concatenate([v_c, np.zeros(3)])
         nu_r = nu - nu_c
         nu_c_dot = np.concatenate([np.cross(v_c, w), np.zeros(3)])
+        m_a = self.added_mass(immersion)
         t_l, t_r = thrusts
-        tau = np.array([t_l + t_r, 0.0, 0.0, 0.0, 0.0, self.d * (t_r - t_l)])
+        tau = np.array([t_l + t_r, 0.0, 0.0, screw_torque, 0.0, self.d * (t_r - t_l)])
         if ideal_ballast is not None:
             tau += input_wrench((float(up[0]), float(up[1]), float(up[2])), self.d, [0.0, 0.0, *ideal_ballast])
         for position, rate in zip(self.drive_positions, fill_rates, strict=True):
             if rate > 0.0:  # intake: the water taken in is brought to the drive's speed
                 force = -self.rho * rate * (nu_r[:3] + np.cross(w, position))
                 tau += np.concatenate([force, np.cross(position, force)])
+        if contact is not None:
+            tau += np.array(contact)
         rhs = (
             tau
             - self.rigid_body_coriolis(fills, nu) @ nu
-            - self.added_mass_coriolis(nu_r) @ nu_r
-            - self.model.damping_matrix(nu_r) @ nu_r
-            - self.restoring(up, fills)
-            + self.m_a @ nu_c_dot
+            - self.added_mass_coriolis(nu_r, m_a) @ nu_r
+            - self.damping(nu_r, immersion) @ nu_r
+            - self.restoring(up, fills, immersion)
+            + m_a @ nu_c_dot
         )
-        return np.linalg.solve(self.mass_matrix(fills), rhs)
-
-    def body_acceleration(
-        self,
-        up: tuple[float, float, float],
-        nu: list[float],
-        fills: list[float],
-        rates: list[float],
-        u: list[float],
-        current_body: tuple[float, float, float],
-        immersion: Immersion | None = None,
-        contact: Wrench | None = None,
-    ) -> list[float]:
-        """The same as `acceleration`, in scalars (what the integrator runs). u = [T_L, T_R, b_L,
-        b_R]: b the ideal ballast forces when `water` is off, else unused. r_g lies along body y,
-        so M couples only (u, r) and (w, p): two 2x2 systems and two scalars. With an `immersion`
-        (near the surface) each body's added mass, drag and thrust scale with its immersed
-        fraction, and the buoyancy with the immersed volume, at its centroid."""
-        p, c = self.model.params, self.model.coeff
-        e1, e2, e3 = up
-        uu, vv, ww, pp, qq, rr = nu
-        cu, cv, cw = current_body
-        ur, vr, wr = uu - cu, vv - cv, ww - cw  # relative to the water
-        rho, g, d = self.rho, self.g, self.d
-        dm_l, dm_r = rho * (fills[0] - 0.5 * self.v_cyl), rho * (fills[1] - 0.5 * self.v_cyl)
-        m = self.m_T + dm_l + dm_r
-        my = d * (dm_l - dm_r)  # m y_g
-        drives_mass = self._drives_mass + dm_l + dm_r  # both drives with their water [kg]
-        hd_x, hd_y, hd_z = self._drive_inertia_per_kg  # each drive's (solid cylinder + parallel axis) per kg
-        i_x = self._console_inertia[0] + drives_mass * hd_x
-        i_y = self._console_inertia[1] + drives_mass * hd_y
-        i_z = self._console_inertia[2] + drives_mass * hd_z
-        qd: Sequence[float] = self.model._quadratic_drag
-        ld: Sequence[float] = self.model._linear_drag
-        buoyancy, (bx, by, bz) = self.buoyancy, (0.0, 0.0, p.z_b)
-        t_l, t_r, b_l, b_r = u
-        if immersion is None or immersion.fractions == SUBMERGED:
-            xa, ya, za, ka, ma, na = -c.X_udot, -c.Y_vdot, -c.Z_wdot, -c.K_pdot, -c.M_qdot, -c.N_rdot
-        else:
-            f_cc, f_l, f_r = immersion.fractions
-            f_hd = f_l + f_r
-            cc, hd = self.console_hydro, self.drive_hydro
-            xa, ya, za, ka, ma, na = [-(f_cc * a + f_hd * b) for a, b in zip(cc.added_mass, hd.added_mass, strict=True)]
-            qd = [f_cc * a + f_hd * b for a, b in zip(cc.quadratic_drag, hd.quadratic_drag, strict=True)]
-            vf = immersion.volume_fraction
-            ld = (vf * ld[0], vf * ld[1], vf * ld[2], vf * ld[3], vf * ld[4], vf * ld[5])
-            buoyancy *= immersion.volume_fraction
-            bx, by, bz = immersion.centre
-            if self.screws is None:
-                t_l, t_r = t_l * f_l, t_r * f_r  # a screw in air gives no thrust
-        screw_torque = 0.0
-        if self.screws is not None:  # thrust and reaction torque from the screws' rotation and slip
-            n = (self.screws.rates[0], self.screws.rates[1])
-            axial = (ur - rr * d, ur + rr * d)  # each drive centre's surge through the water
-            t_l_screw, t_r_screw = self.screws.thrust(n[0], axial[0]), self.screws.thrust(n[1], axial[1])
-            q_l, q_r = self.screws.torques(n, axial)
-            if immersion is not None and immersion.fractions != SUBMERGED:
-                _, f_l, f_r = immersion.fractions
-                t_l_screw, t_r_screw, q_l, q_r = t_l_screw * f_l, t_r_screw * f_r, q_l * f_l, q_r * f_r
-            t_l, t_r, screw_torque = t_l_screw, t_r_screw, q_l + q_r
-        # tau: thrusts along x at (0, +-d, 0), the ideal ballast along world up
-        fx, fy, fz = t_l + t_r, 0.0, 0.0
-        mx, my_, mz = screw_torque, 0.0, d * (t_r - t_l)
-        if not self.water:
-            b_sum = b_l + b_r
-            fx, fy, fz = fx + e1 * b_sum, e2 * b_sum, e3 * b_sum
-            mx, mz = mx + d * e3 * (b_l - b_r), mz + d * e1 * (b_r - b_l)
-        for side, rate in ((1.0, rates[0]), (-1.0, rates[1])):
-            if rate > 0.0:  # intake: F = -rho Vdot (v_r + w x r_i) at r_i = (0, side d, 0)
-                k = -rho * rate
-                gx, gy, gz = k * (ur - rr * side * d), k * vr, k * (wr + pp * side * d)
-                fx, fy, fz = fx + gx, fy + gy, fz + gz
-                mx, mz = mx + side * d * gz, mz - side * d * gx  # r_i x F
-        # - C_RB(nu) nu: linear -m (w x v) + m w x (r_g x w); angular -m r_g x (w x v) - w x (I w)
-        wxv = (qq * ww - rr * vv, rr * uu - pp * ww, pp * vv - qq * uu)
-        rgxw = (my * rr / m, 0.0, -my * pp / m)  # r_g x w with r_g = (0, y_g, 0): (y r, 0, -y p)
-        fx += -m * wxv[0] + m * (qq * rgxw[2] - rr * rgxw[1])
-        fy += -m * wxv[1] + m * (rr * rgxw[0] - pp * rgxw[2])
-        fz += -m * wxv[2] + m * (pp * rgxw[1] - qq * rgxw[0])
-        mx += -my * wxv[2] - (qq * i_z * rr - rr * i_y * qq)
-        my_ += -(rr * i_x * pp - pp * i_z * rr)
-        mz += my * wxv[0] - (pp * i_y * qq - qq * i_x * pp)
-        # - C_A(nu_r) nu_r: linear -(w x A1), angular -(v_r x A1) - (w x A2); A1 = M_A,lin v_r, A2 = M_A,ang w
-        a1 = (xa * ur, ya * vr, za * wr)
-        a2 = (ka * pp, ma * qq, na * rr)
-        fx -= qq * a1[2] - rr * a1[1]
-        fy -= rr * a1[0] - pp * a1[2]
-        fz -= pp * a1[1] - qq * a1[0]
-        mx -= (vr * a1[2] - wr * a1[1]) + (qq * a2[2] - rr * a2[1])
-        my_ -= (wr * a1[0] - ur * a1[2]) + (rr * a2[0] - pp * a2[2])
-        mz -= (ur * a1[1] - vr * a1[0]) + (pp * a2[1] - qq * a2[0])
-        # - D(nu_r) nu_r
-        fx += (qd[0] * abs(ur) + ld[0]) * ur
-        fy += (qd[1] * abs(vr) + ld[1]) * vr
-        fz += (qd[2] * abs(wr) + ld[2]) * wr
-        mx += (qd[3] * abs(pp) + ld[3]) * pp
-        my_ += (qd[4] * abs(qq) + ld[4]) * qq
-        mz += (qd[5] * abs(rr) + ld[5]) * rr
-        # - g(eta): (B - W) e; -W r_g x e + B r_b x e
-        weight = m * g
-        fx += (buoyancy - weight) * e1
-        fy += (buoyancy - weight) * e2
-        fz += (buoyancy - weight) * e3
-        mx += -g * my * e3 + buoyancy * (by * e3 - bz * e2)
-        my_ += buoyancy * (bz * e1 - bx * e3)
-        mz += g * my * e1 + buoyancy * (bx * e2 - by * e1)
-        if contact is not None:  # the sea floor's push (maarco_sim.model.sea_floor)
-            fx, fy, fz = fx + contact[0], fy + contact[1], fz + contact[2]
-            mx, my_, mz = mx + contact[3], my_ + contact[4], mz + contact[5]
-        # + M_A nu_c_dot, nu_c_dot = v_c x w
-        fx += xa * (cv * rr - cw * qq)
-        fy += ya * (cw * pp - cu * rr)
-        fz += za * (cu * qq - cv * pp)
-        # M nu_dot = f: (u, r) and (w, p) coupled by m y_g, v and q alone
-        m00, m55, m22, m33 = m + xa, i_z + na, m + za, i_x + ka
-        det_ur = m00 * m55 - my * my
-        det_wp = m22 * m33 - my * my
-        return [
-            (m55 * fx + my * mz) / det_ur,
-            fy / (m + ya),
-            (m33 * fz - my * mx) / det_wp,
-            (m22 * mx - my * fz) / det_wp,
-            my_ / (i_y + ma),
-            (m00 * mz + my * fx) / det_ur,
-        ]
+        return np.linalg.solve(self.rigid_body_mass(fills) + m_a, rhs)
 
     def energy(self, height: float, up: Array, nu: Array, fills: Array) -> float:
         """Kinetic 1/2 nu^T M nu plus the potential of the weight and the buoyancy [J], for constant
@@ -352,15 +259,16 @@ class WaterBallastModel:
         return kinetic + m * self.g * (height + float(e @ r_g)) - self.buoyancy * (height + float(e @ self.r_b))
 
 
-class WaterBallastIntegrator:
-    """RK4 of the state [p, q, nu, V_L, V_R] (docs/realism.md) under u = [T_L, T_R, b_L, b_R] and
-    a world current held over the step, the quaternion normalised after each step."""
+class ReferenceVehicle:
+    """The slow reference of the compiled kernel (maarco_sim.model.batch_kernel, which the simulator
+    and the batch run): the real vehicle's derivative and RK4 step built on the matrix form above,
+    the hull's slices (hydrostatics), the screws (screw_drives) and the sea floor (sea_floor). The
+    state is the kernel's, x = [p (3), q (4), nu (6), V_L, V_R, n_L, n_R]; tests hold the kernel to
+    this to rounding. Faults as the kernel takes them: a stuck drum, a leak [m^3/s] into a drum and a
+    stopped screw, [left, right]."""
 
-    def __init__(self, plant: WaterBallastModel, dt: float) -> None:
-        if not (math.isfinite(dt) and dt > 0.0):
-            raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
+    def __init__(self, plant: WaterBallastModel) -> None:
         self.plant = plant
-        self.dt = dt
 
     def derivative(
         self,
@@ -370,14 +278,16 @@ class WaterBallastIntegrator:
         stuck: tuple[bool, bool] = (False, False),
         leak: tuple[float, float] = (0.0, 0.0),
     ) -> list[float]:
-        """d/dt of the 15-element state under u [N] and the world current [m/s]; a stuck drum's fill
-        does not move, a leak [m^3/s] adds to the pump's flow."""
+        """d/dt of x[:15] under the produced input u = [T_L, T_R, b_L, b_R] [N] (the gains applied;
+        b the commanded net buoyancy with water, else the ideal ballast force) and the world
+        current [m/s]; the screws' rates x[15:17] are held."""
         plant = self.plant
-        _, _, _, qw, qx, qy, qz, vu, vv, vw, wp, wq, wr, fill_l, fill_r = x
-        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rotation_from_quaternion(x[3:7])
+        rotation = np.array(rotation_from_quaternion(x[3:7]))
+        up = rotation[2]  # e = R^T z
+        fill_l, fill_r = x[13], x[14]
         immersion = None
         if plant.hull is not None and plant.surface is not None:
-            immersion = plant.hull.immersion(x[2], (r20, r21, r22), plant.surface.surface_z)
+            immersion = plant.hull.immersion(x[2], (up[0], up[1], up[2]), plant.surface.surface_z)
         rates = [0.0, 0.0]
         if plant.water:
             for i, (fill, ballast) in enumerate(((fill_l, u[2]), (fill_r, u[3]))):
@@ -388,48 +298,59 @@ class WaterBallastIntegrator:
                 if (fill <= 0.0 and rate < 0.0) or (fill >= plant.v_cyl and rate > 0.0):
                     rate = 0.0
                 rates[i] = rate
-        cx, cy, cz = current
-        current_body = (r00 * cx + r10 * cy + r20 * cz, r01 * cx + r11 * cy + r21 * cz, r02 * cx + r12 * cy + r22 * cz)
-        contact = plant.floor.wrench(x[2], (r20, r21, r22), x[7:13]) if plant.floor is not None else None
-        nu_dot = plant.body_acceleration(
-            (r20, r21, r22), x[7:13], [fill_l, fill_r], rates, u, current_body, immersion, contact
+        current_body = rotation.T @ np.asarray(current, dtype=float)
+        nu = np.array(x[7:13])
+        scale = (1.0, 1.0) if immersion is None else immersion.fractions[1:]
+        thrusts, screw_torque = (u[0] * scale[0], u[1] * scale[1]), 0.0
+        if plant.screws is not None:  # thrust and reaction torque from the screws' rotation and slip
+            n = (x[15], x[16])
+            axial = self.axial_speeds(x, current)
+            q_l, q_r = plant.screws.torques(n, axial)
+            thrusts = (plant.screws.thrust(n[0], axial[0]) * scale[0], plant.screws.thrust(n[1], axial[1]) * scale[1])
+            screw_torque = q_l * scale[0] + q_r * scale[1]
+        contact = plant.floor.wrench(x[2], (up[0], up[1], up[2]), x[7:13]) if plant.floor is not None else None
+        nu_dot = plant.acceleration(
+            up,
+            nu,
+            np.array([fill_l, fill_r]),
+            np.array(rates),
+            np.array(thrusts),
+            current_body,
+            None if plant.water else np.array(u[2:]),
+            immersion,
+            contact,
+            screw_torque,
         )
-        return [
-            r00 * vu + r01 * vv + r02 * vw,
-            r10 * vu + r11 * vv + r12 * vw,
-            r20 * vu + r21 * vv + r22 * vw,
-            0.5 * (-qx * wp - qy * wq - qz * wr),
-            0.5 * (qw * wp + qy * wr - qz * wq),
-            0.5 * (qw * wq - qx * wr + qz * wp),
-            0.5 * (qw * wr + qx * wq - qy * wp),
-            *nu_dot,
-            *rates,
-        ]
+        q_w, q_v, omega = x[3], np.array(x[4:7]), nu[3:]
+        q_dot = 0.5 * np.concatenate([[-q_v @ omega], q_w * omega + np.cross(q_v, omega)])  # 1/2 q (x) [0, w]
+        return [*(rotation @ nu[:3]).tolist(), *q_dot.tolist(), *nu_dot.tolist(), *rates]
 
-    def axial_speeds(self, x: list[float], current: Array | tuple[float, float, float] | None) -> tuple[float, float]:
+    def axial_speeds(self, x: list[float], current: tuple[float, float, float]) -> tuple[float, float]:
         """Each drive centre's surge through the water [m/s], [left, right], at the state x."""
-        surge, yaw_rate = x[7], x[12]
-        if current is not None:
-            cx, cy, cz = (float(c) for c in current)
-            rows = rotation_from_quaternion(x[3:7])
-            surge -= rows[0][0] * cx + rows[1][0] * cy + rows[2][0] * cz  # the current's body x
+        rotation = np.array(rotation_from_quaternion(x[3:7]))
+        surge = x[7] - float(rotation[:, 0] @ np.asarray(current, dtype=float))  # less the current's body x
         d = self.plant.d
-        return (surge - yaw_rate * d, surge + yaw_rate * d)
+        return (surge - x[12] * d, surge + x[12] * d)
 
-    def step_list(
+    def step(
         self,
         x: list[float],
         u: list[float],
         h: float,
-        current: Array | tuple[float, float, float],
+        current: tuple[float, float, float],
         stuck: tuple[bool, bool] = (False, False),
         leak: tuple[float, float] = (0.0, 0.0),
+        stopped: tuple[bool, bool] = (False, False),
     ) -> list[float]:
-        """One RK4 step of h [s] (integrator.rk4_step), the fills kept within the drums; raises
-        NonFiniteStateError on a non-finite result."""
-        c = (float(current[0]), float(current[1]), float(current[2]))
-        produced = self.plant.model.produced(u)  # the drives' gains: what they make of the commands
-        y = rk4_step(lambda s: self.derivative(s, produced, c, stuck, leak), x, h, u)
-        v_cyl = self.plant.v_cyl
-        y[13:15] = [min(max(v, 0.0), v_cyl) for v in y[13:15]]
-        return y
+        """One RK4 step of h [s] under the commands u [N] (integrator.rk4_step, the gains applied)
+        and the current held, the fills kept within the drums, then the screws' motors stepped
+        toward the set-points of the commanded thrusts exactly (ScrewDrives.next_rates)."""
+        plant = self.plant
+        produced = plant.model.produced(u)
+        rates = x[15:17]
+        y = rk4_step(lambda s: self.derivative([*s, *rates], produced, current, stuck, leak), x[:15], h, u)
+        y[13:15] = [min(max(v, 0.0), plant.v_cyl) for v in y[13:15]]
+        if plant.screws is None:
+            return [*y, *rates]
+        n = plant.screws.next_rates(h, (rates[0], rates[1]), (u[0], u[1]), self.axial_speeds(x, current), stopped)
+        return [*y, *n]
