@@ -17,6 +17,7 @@ standard types), and every encoder and decoder against rclpy's own serialization
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import struct
 from collections.abc import Sequence
@@ -47,6 +48,7 @@ _STRUCT_CODES = {
     "int32": ("i", 4),
     "uint32": ("I", 4),
     "float64": ("d", 8),
+    "float32": ("f", 4),
     "bool": ("?", 1),
     "int8": ("b", 1),
     "uint8": ("B", 1),
@@ -320,6 +322,105 @@ def encode_tf_message(transforms: Sequence[Transform]) -> bytes:
         frame, child = texts[2 * k], texts[2 * k + 1]
         values += [t.stamp[0], t.stamp[1], len(frame), frame, len(child), child, *t.translation, *t.rotation_xyzw]
     return CDR_LE + packer.pack(*values)
+
+
+# visualization_msgs/Marker, flattened up to its first sequence; the rest follows in _marker_fields
+MARKER_HEAD = (
+    *HEADER,
+    Field("ns", "string"),
+    Field("id", "int32"),
+    Field("type", "int32"),
+    Field("action", "int32"),
+    *_xyz("pose.position"),
+    *_xyz("pose.orientation", "xyzw"),
+    *_xyz("scale"),
+    *(Field(f"color.{c}", "float32") for c in "rgba"),
+    Field("lifetime.sec", "int32"),
+    Field("lifetime.nanosec", "uint32"),
+    Field("frame_locked", "bool"),
+)
+
+
+@dataclasses.dataclass
+class MarkerFields:
+    """The fields of one visualization_msgs/Marker that the twin sets; the others (lifetime,
+    colors, texture, uv_coordinates, mesh) are zero or empty."""
+
+    frame_id: str
+    ns: str
+    id: int
+    type: int
+    rgba: tuple[float, float, float, float]
+    action: int = 0  # ADD
+    position: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])  # [m]
+    orientation_xyzw: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+    scale: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])  # [m]
+    frame_locked: bool = True
+    points: list[list[float]] = dataclasses.field(default_factory=list)  # [m]
+    text: str = ""
+
+
+def _marker_fields(k: int, points: int) -> list[Field]:
+    """markers[k] of a MarkerArray with `points` points: sequences as their uint32 length, then
+    their elements (as _tf_fields does)."""
+    prefix = f"markers[{k}]."
+    fields = [*MARKER_HEAD, Field("points.length", "uint32")]
+    fields += [Field(f"points[{i}].{axis}", "float64") for i in range(points) for axis in "xyz"]
+    fields += [
+        Field("colors.length", "uint32"),
+        Field("texture_resource", "string"),
+        *(f._replace(path=f"texture.{f.path}") for f in HEADER),
+        Field("texture.format", "string"),
+        Field("texture.data.length", "uint32"),
+        Field("uv_coordinates.length", "uint32"),
+        Field("text", "string"),
+        Field("mesh_resource", "string"),
+        Field("mesh_file.filename", "string"),
+        Field("mesh_file.data.length", "uint32"),
+        Field("mesh_use_embedded_materials", "bool"),
+    ]
+    return [f._replace(path=prefix + f.path) for f in fields]
+
+
+_EMPTY_STRINGS = (
+    "texture_resource",
+    "texture.header.frame_id",
+    "texture.format",
+    "mesh_resource",
+    "mesh_file.filename",
+)
+_EMPTY = _text("")
+
+
+@functools.lru_cache(maxsize=64)
+def _marker_array_layout(shapes: tuple[tuple[int, int, int, int], ...]) -> struct.Struct:
+    """The struct of a MarkerArray whose markers have these (frame_id, ns, text byte lengths without
+    their NULs, points)."""
+    fields = [Field("markers.length", "uint32")]
+    strings: dict[str, str] = {}
+    for k, (frame_length, ns_length, text_length, points) in enumerate(shapes):
+        fields += _marker_fields(k, points)
+        prefix = f"markers[{k}]."
+        strings |= {prefix + "header.frame_id": "x" * frame_length, prefix + "ns": "x" * ns_length}
+        strings |= {prefix + "text": "x" * text_length, **{prefix + path: "" for path in _EMPTY_STRINGS}}
+    return compile_layout(fields, strings)
+
+
+def encode_marker_array(stamp: Stamp, markers: Sequence[MarkerFields]) -> bytes:
+    """visualization_msgs/MarkerArray of the markers, all stamped `stamp`."""
+    texts = [(_text(m.frame_id), _text(m.ns), _text(m.text)) for m in markers]
+    layout = _marker_array_layout(
+        tuple((len(f) - 1, len(n) - 1, len(t) - 1, len(m.points)) for (f, n, t), m in zip(texts, markers, strict=True))
+    )
+    values: list[Any] = [len(markers)]
+    empty = (len(_EMPTY), _EMPTY)
+    for (frame, ns, text), m in zip(texts, markers, strict=True):
+        values += [stamp[0], stamp[1], len(frame), frame, len(ns), ns, m.id, m.type, m.action]
+        values += [*m.position, *m.orientation_xyzw, *m.scale, *m.rgba, 0, 0, m.frame_locked, len(m.points)]
+        for point in m.points:
+            values += point
+        values += [0, *empty, 0, 0, *empty, *empty, 0, 0, len(text), text, *empty, *empty, 0, False]
+    return CDR_LE + layout.pack(*values)
 
 
 class TrackingFields(NamedTuple):

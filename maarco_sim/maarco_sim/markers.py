@@ -11,6 +11,7 @@ from geometry_msgs.msg import Point
 from visualization_msgs.msg import Marker, MarkerArray
 
 from maarco_ros.ros_time import Stamp
+from maarco_ros.wire import MarkerFields, encode_marker_array
 from maarco_sim.frames import DEFAULT_FRAMES, FrameNames
 from maarco_sim.simulator import Simulator
 
@@ -33,60 +34,52 @@ def _marker(stamp: Stamp, frame: str, namespace: str, marker_id: int, kind: int,
 
 
 class VehicleMarkers:
-    """The vehicle's markers, built once: each step only what moves is set (the stamps, the fills,
-    the thrust arrows and their labels, the surface), not eight new Marker objects."""
+    """The vehicle's markers, built once: each step only what moves is set (the fills, the thrust
+    arrows and their labels, the surface), then the array is encoded by the codec (wire), not
+    through eight rclpy Marker objects."""
 
     def __init__(self, sim: Simulator, frames: FrameNames = DEFAULT_FRAMES) -> None:
         p = sim.model.params
         self.ballast_max = sim.model.coeff.ballast_max
         self.l_hd = p.l_hd
-        body, stamp = frames.body, (0, 0)
-        console = _marker(stamp, body, "maarco/console", 0, Marker.SPHERE, (0.9, 0.6, 0.1, 1.0))
-        console.scale.x, console.scale.y, console.scale.z = 2 * p.a_cc, 2 * p.b_cc, 2 * p.b_cc
-        markers = [console]
-        self.fills: list[Marker] = []
-        self.arrows: list[Marker] = []
+        body = frames.body
+        console = MarkerFields(body, "maarco/console", 0, Marker.SPHERE, (0.9, 0.6, 0.1, 1.0))
+        console.scale = [2 * p.a_cc, 2 * p.b_cc, 2 * p.b_cc]
+        self.markers = [console]
+        self.fills: list[MarkerFields] = []
+        self.arrows: list[MarkerFields] = []
         for k, y in enumerate((p.d_hd, -p.d_hd)):
-            drive = _marker(stamp, body, "maarco/drives", k, Marker.CYLINDER, (0.3, 0.3, 0.35, 0.6))
-            drive.pose.position.y = y
-            orientation = drive.pose.orientation
-            orientation.x, orientation.y, orientation.z, orientation.w = _ALONG_X
-            drive.scale.x = drive.scale.y = 2 * p.r_hd
-            drive.scale.z = p.l_hd
-            water = _marker(stamp, body, "maarco/fill", k, Marker.CYLINDER, (0.1, 0.4, 0.9, 0.8))
-            water.pose = drive.pose
-            water.scale.x = water.scale.y = 1.6 * p.r_hd
-            arrow = _marker(stamp, body, "maarco/thrust", k, Marker.ARROW, (0.9, 0.1, 0.1, 1.0))
-            arrow.points = [Point(x=0.0, y=y, z=0.0), Point(x=0.0, y=y, z=0.0)]
-            arrow.scale.x, arrow.scale.y, arrow.scale.z = 0.01, 0.02, 0.02
-            markers += [drive, water, arrow]
+            drive = MarkerFields(body, "maarco/drives", k, Marker.CYLINDER, (0.3, 0.3, 0.35, 0.6))
+            drive.position, drive.orientation_xyzw = [0.0, y, 0.0], _ALONG_X
+            drive.scale = [2 * p.r_hd, 2 * p.r_hd, p.l_hd]
+            water = MarkerFields(body, "maarco/fill", k, Marker.CYLINDER, (0.1, 0.4, 0.9, 0.8))
+            water.position, water.orientation_xyzw = [0.0, y, 0.0], _ALONG_X
+            water.scale = [1.6 * p.r_hd, 1.6 * p.r_hd, 0.0]
+            arrow = MarkerFields(body, "maarco/thrust", k, Marker.ARROW, (0.9, 0.1, 0.1, 1.0))
+            arrow.points = [[0.0, y, 0.0], [0.0, y, 0.0]]
+            arrow.scale = [0.01, 0.02, 0.02]
+            self.markers += [drive, water, arrow]
             self.fills.append(water)
             self.arrows.append(arrow)
-        self.surface = _marker(stamp, frames.world, "maarco/surface", 0, Marker.CUBE, (0.2, 0.6, 0.9, 0.25))
-        markers.append(self.surface)
-        self.array = MarkerArray()
-        self.array.markers = markers
+        self.surface = MarkerFields(frames.world, "maarco/surface", 0, Marker.CUBE, (0.2, 0.6, 0.9, 0.25))
+        self.markers.append(self.surface)
 
-    def message(self, stamp: Stamp, sim: Simulator, surface_z: float) -> MarkerArray:
-        """The markers at the current step (the same MarkerArray object, updated)."""
-        for marker in self.array.markers:
-            marker.header.stamp.sec, marker.header.stamp.nanosec = stamp
+    def serialized(self, stamp: Stamp, sim: Simulator, surface_z: float) -> bytes:
+        """The MarkerArray at the current step, serialized (CDR)."""
+        applied = sim.applied
         for k, (side, water, arrow) in enumerate(zip(("left", "right"), self.fills, self.arrows, strict=True)):
-            fill = min(1.0, max(0.0, 0.5 - sim.applied[2 + k] / (2 * self.ballast_max)))  # water: neutral half full
-            water.scale.z = max(1e-3, fill * self.l_hd)
-            thrust = sim.applied[k]
-            arrow.points[1].x = THRUST_ARROW_SCALE * thrust
+            fill = min(1.0, max(0.0, 0.5 - applied[2 + k] / (2 * self.ballast_max)))  # water: neutral half full
+            water.scale[2] = max(1e-3, fill * self.l_hd)
+            thrust = applied[k]
+            arrow.points[1][0] = THRUST_ARROW_SCALE * thrust
             arrow.text = f"{side} {thrust:.2f} N"
         x, y, z = sim.state.position.tolist()
         surface = self.surface
         near = abs(z - surface_z) <= SURFACE_SHOWN_WITHIN  # else deleted, its pose and size zero
         surface.action = Marker.ADD if near else Marker.DELETE
-        surface.pose.position.x, surface.pose.position.y, surface.pose.position.z = (
-            (x, y, surface_z) if near else (0.0,) * 3
-        )
-        surface.scale.x = surface.scale.y = SURFACE_SIZE if near else 0.0
-        surface.scale.z = 0.002 if near else 0.0
-        return self.array
+        surface.position = [x, y, surface_z] if near else [0.0, 0.0, 0.0]
+        surface.scale = [SURFACE_SIZE, SURFACE_SIZE, 0.002] if near else [0.0, 0.0, 0.0]
+        return encode_marker_array(stamp, self.markers)
 
 
 def reference_marker(stamp: Stamp, frame: str, points: list[tuple[float, float, float]]) -> MarkerArray:

@@ -8,13 +8,13 @@ state, /tf, the sensors' readings of the step, the markers and (with realism) th
 
 from __future__ import annotations
 
-from geometry_msgs.msg import Vector3Stamped
 from rclpy.serialization import serialize_message
 from std_msgs.msg import String
 
 from maarco_ros import names
 from maarco_ros.diagnostics import diagnostic_array
 from maarco_ros.ros_time import to_ros_time
+from maarco_ros.wire import encode_stamped
 from maarco_sim.conversions import serialized_readings, serialized_state, serialized_static_tf
 from maarco_sim.frames import SENSORS, FrameNames
 from maarco_sim.health import SimulatorHealth
@@ -70,15 +70,11 @@ class SimulatorOutputs:
         out += serialized_readings(self.sensors.take(), self.frames)
         if t >= self.next_markers_ns:
             self.next_markers_ns += MARKER_PERIOD_NS * ((t - self.next_markers_ns) // MARKER_PERIOD_NS + 1)
-            out.append((names.MARKERS, t, serialize_message(self.markers.message(stamp, sim, self.surface_z))))
+            out.append((names.MARKERS, t, self.markers.serialized(stamp, sim, self.surface_z)))
             if sim.current is not None:
-                current = Vector3Stamped()
-                (current.header.stamp.sec, current.header.stamp.nanosec), current.header.frame_id = (
-                    stamp,
-                    self.frames.world,
-                )
-                current.vector.x, current.vector.y, current.vector.z = sim.current.velocity.tolist()
-                out.append((names.WATER_CURRENT, t, serialize_message(current)))
+                velocity = sim.current.velocity.tolist()  # [m/s] in the world frame
+                current = encode_stamped("geometry_msgs/msg/Vector3Stamped", stamp, self.frames.world, velocity)
+                out.append((names.WATER_CURRENT, t, current))
         if self.health.due():
             statuses = self.health.report(wall_now, paused)
             out.append((names.DIAGNOSTICS, t, serialize_message(diagnostic_array(stamp, statuses))))

@@ -5,9 +5,11 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
+from geometry_msgs.msg import Point
 from rclpy.serialization import deserialize_message, serialize_message
-from visualization_msgs.msg import MarkerArray
+from visualization_msgs.msg import Marker, MarkerArray
 
+from maarco_ros.wire import MarkerFields
 from maarco_sim.frames import SENSORS, static_transforms
 from maarco_sim.markers import VehicleMarkers
 from maarco_sim.model import VehicleModel, VehicleParams
@@ -38,7 +40,7 @@ def test_markers_show_the_fill_the_thrust_and_the_surface_near_it() -> None:
     sim = Simulator(model, [0.0, 0.0, 1.5, 0.0, 0.0, 0.0], 0)
     sim.command([2.0, -1.0, model.coeff.ballast_max, 0.0])  # left drive empty (lighter), right neutral
     sim.advance(20_000_000)
-    markers = {(m.ns, m.id): m for m in VehicleMarkers(sim).message((1, 0), sim, surface_z=2.0).markers}
+    markers = {(m.ns, m.id): m for m in _markers(VehicleMarkers(sim).serialized((1, 0), sim, surface_z=2.0))}
     assert markers[("maarco/console", 0)].scale.x == pytest.approx(2 * model.params.a_cc)
     assert markers[("maarco/fill", 0)].scale.z == pytest.approx(1e-3)  # emptied
     assert markers[("maarco/fill", 1)].scale.z == pytest.approx(0.5 * model.params.l_hd)  # half full
@@ -47,22 +49,42 @@ def test_markers_show_the_fill_the_thrust_and_the_surface_near_it() -> None:
     surface = markers[("maarco/surface", 0)]
     assert surface.action == surface.ADD and surface.pose.position.z == 2.0 and surface.header.frame_id == "odom"
     deep = Simulator(model, np.array([0.0, 0.0, -3.0, 0.0, 0.0, 0.0]), 0)
-    far = {(m.ns, m.id): m for m in VehicleMarkers(deep).message((1, 0), deep, surface_z=2.0).markers}
+    far = {(m.ns, m.id): m for m in _markers(VehicleMarkers(deep).serialized((1, 0), deep, surface_z=2.0))}
     assert far[("maarco/surface", 0)].action == far[("maarco/surface", 0)].DELETE
 
 
-def test_markers_built_once_and_updated_are_those_built_afresh() -> None:
-    """The publisher's one VehicleMarkers, stepped from the surface down, is field for field the
-    markers built afresh at each step (as serialized and read back: CDR's padding bytes are not
-    written, so the bytes themselves may differ where no field is)."""
+def _markers(data: bytes) -> list[Marker]:
+    markers: list[Marker] = deserialize_message(data, MarkerArray).markers
+    return markers
+
+
+def _as_rclpy(stamp: tuple[int, int], fields: MarkerFields) -> Marker:
+    """The same marker built as an rclpy message, field by field."""
+    marker = Marker()
+    marker.header.stamp.sec, marker.header.stamp.nanosec = stamp
+    marker.header.frame_id, marker.ns, marker.id, marker.type = fields.frame_id, fields.ns, fields.id, fields.type
+    marker.action, marker.frame_locked, marker.text = fields.action, fields.frame_locked, fields.text
+    marker.pose.position.x, marker.pose.position.y, marker.pose.position.z = fields.position
+    o = marker.pose.orientation
+    o.x, o.y, o.z, o.w = fields.orientation_xyzw
+    marker.scale.x, marker.scale.y, marker.scale.z = fields.scale
+    marker.color.r, marker.color.g, marker.color.b, marker.color.a = fields.rgba
+    marker.points = [Point(x=x, y=y, z=z) for x, y, z in fields.points]
+    return marker
+
+
+def test_the_codecs_markers_are_rclpys_as_the_vehicle_moves() -> None:
+    """The one VehicleMarkers of a publisher, stepped from the surface down (the labels' lengths
+    change, the surface comes and goes), read back by rclpy as the same markers built by rclpy."""
     model = VehicleModel()
     sim = Simulator(model, [0.0, 0.0, 1.8, 0.0, 0.0, 0.0], 0)
     kept = VehicleMarkers(sim)
-    for k, command in enumerate(([2.0, -1.0, 4.0, 0.0], [-0.5, 0.3, -4.9, 1.0], [0.0, 0.0, -4.9, -4.9])):
+    for k, command in enumerate(([2.0, -1.0, 4.0, 0.0], [-0.5, 10.0, -4.9, 1.0], [0.0, 0.0, -4.9, -4.9])):
         sim.command(command)
         for _ in range(50 * (k + 1)):
             sim.advance(20_000_000)
         stamp = (k + 1, 500)
-        kept_bytes = serialize_message(kept.message(stamp, sim, 2.0))
-        fresh_bytes = serialize_message(VehicleMarkers(sim).message(stamp, sim, 2.0))
-        assert deserialize_message(kept_bytes, MarkerArray) == deserialize_message(fresh_bytes, MarkerArray)
+        got = deserialize_message(kept.serialized(stamp, sim, 2.0), MarkerArray)
+        built = MarkerArray(markers=[_as_rclpy(stamp, m) for m in kept.markers])
+        assert got == deserialize_message(serialize_message(built), MarkerArray)  # (the colours as float32)
+        assert len(got.markers) == 8 and got.markers[3].text == kept.arrows[0].text != ""
