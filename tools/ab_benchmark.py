@@ -11,7 +11,8 @@ figure is the median over the pairs.
 Figures, for every paper scenario unless said:
 - lockstep loop RTF: sim seconds per wall second of the loop through the nodes, recorded to mcap
   (every topic on), from the run's summary;
-- headless loop RTF;
+- headless loop RTF, and that of `dive-and-surface` (the realistic preset: the real vehicle on its
+  compiled kernel);
 - `maarco run surge --headless --no-plots` and `maarco run sink-yaw-surge` (through the nodes,
   with its figures): the whole command, wall seconds from launch to exit;
 - the peak memory of `maarco run sink-yaw-surge --no-plots`: the sum of the resident sets of its
@@ -148,6 +149,7 @@ def figures(scenarios: tuple[str, ...]) -> list[tuple[str, str, Measure]]:
     table: list[tuple[str, str, Measure]] = []
     table += [(f"lockstep loop RTF  {name}", "higher", _loop_rtf([name])) for name in scenarios]
     table += [(f"headless loop RTF  {name}", "higher", _loop_rtf([name, "--headless"])) for name in scenarios]
+    table.append(("headless loop RTF  dive-and-surface", "higher", _loop_rtf(["dive-and-surface", "--headless"])))
     table.append(("run surge --headless --no-plots [s]", "lower", _command_s(["surge", "--headless", "--no-plots"])))
     table.append(("run sink-yaw-surge, with figures [s]", "lower", _command_s(["sink-yaw-surge"])))
 
@@ -175,9 +177,13 @@ def main(argv: list[str] | None = None) -> int:
         work = Path(tmp)
         for name, better, measure in figures(tuple(args.scenarios)):
             values: dict[str, list[float]] = {base.name: [], head.name: []}
-            for pair in range(args.pairs):
-                for side in (base, head) if pair % 2 == 0 else (head, base):
-                    values[side.name].append(measure(side, work))
+            try:
+                for pair in range(args.pairs):
+                    for side in (base, head) if pair % 2 == 0 else (head, base):
+                        values[side.name].append(measure(side, work))
+            except RuntimeError as error:  # e.g. a scenario the base does not have
+                print(f"{name:<40}{'n/a':>10}  ({str(error)[:80]})", flush=True)
+                continue
             b, h = statistics.median(values[base.name]), statistics.median(values[head.name])
             print(f"{name:<40}{b:>10.2f}{h:>10.2f}{h / b:>10.2f}x  ({better} is better)", flush=True)
     return 0
