@@ -10,6 +10,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/DriveCommand.msg"
   "msg/DriveFaults.msg"
   "msg/DriveState.msg"
+  "msg/SlidingMassCommand.msg"
+  "msg/SlidingMassState.msg"
   "msg/TrackingStatus.msg"
   DEPENDENCIES std_msgs geometry_msgs
 )

@@ -19,6 +19,7 @@ from maarco_sim.model.current import CurrentSettings
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.model.screw_drives import ScrewSettings
 from maarco_sim.model.sea_floor import SeaFloorSettings
+from maarco_sim.model.sliding_mass import SlidingMassSettings
 from maarco_sim.model.water_ballast import PumpSettings, ReferenceVehicle, SurfaceSettings, WaterBallastModel
 from maarco_sim.sim_config import SimConfig
 
@@ -73,6 +74,8 @@ REALISM = [  # each switch alone, then together, with the parameter sets above i
     ),
     RealismSettings(current=CurrentSettings(mean=(0.1, 0.0, 0.0))),
     RealismSettings(floor=SeaFloorSettings(floor_z=-0.2, stiffness=3000.0, damping=150.0)),
+    RealismSettings(sliding_mass=SlidingMassSettings()),
+    RealismSettings(water_ballast=True, initial_fill=(0.3, 0.7), surface=SURFACE, sliding_mass=SlidingMassSettings(0.3, 0.08, 0.05)),
 ]
 
 
@@ -161,7 +164,7 @@ def stop(process: subprocess.Popen[str]) -> str:
 def reference_vehicles(models: list[VehicleModel], realism: list[RealismSettings]) -> list[ReferenceVehicle]:
     """The slow reference (water_ballast.ReferenceVehicle) of each vehicle."""
     return [
-        ReferenceVehicle(WaterBallastModel(m, r.pumps, r.water_ballast, r.surface, r.screws, r.floor))
+        ReferenceVehicle(WaterBallastModel(m, r.pumps, r.water_ballast, r.surface, r.screws, r.floor, r.sliding_mass))
         for m, r in zip(models, realism, strict=True)
     ]
 

@@ -77,6 +77,8 @@ RECORDED_TOPICS = {
     absolute(names.CMD_VEL): "geometry_msgs/msg/Twist",
     absolute(names.CMD_WRENCH): "geometry_msgs/msg/WrenchStamped",
     absolute(names.FAULTS): "maarco_msgs/msg/DriveFaults",
+    absolute(names.SLIDING_MASS_CMD): "maarco_msgs/msg/SlidingMassCommand",
+    absolute(names.SLIDING_MASS_STATE): "maarco_msgs/msg/SlidingMassState",
     absolute(names.WATER_CURRENT): "geometry_msgs/msg/Vector3Stamped",
     absolute(names.WATER_CURRENT_MEAN): "geometry_msgs/msg/Vector3Stamped",
     **{absolute(topic): msgtype for topic, msgtype, _ in SENSOR_TOPICS.values()},
@@ -173,7 +175,11 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
 def step_topics(sim: SimConfig) -> list[str]:
     """The topics every step publishes under sim_node's config (/tf only while it publishes it):
     what the recorder waits for at the run's last stamp."""
-    return [*STEP_TOPICS, *([names.TF] if sim.publish_tf else [])]
+    return [
+        *STEP_TOPICS,
+        *([names.TF] if sim.publish_tf else []),
+        *([absolute(names.SLIDING_MASS_STATE)] if sim.sliding_mass else []),
+    ]
 
 
 def last_sensor_samples(sim: SimConfig, duration: float) -> list[str]:
@@ -206,6 +212,8 @@ def published_topics(sim: SimConfig) -> list[str]:
     ]
     if sim.publish_tf:
         topics.append(names.TF)
+    if sim.sliding_mass:
+        topics.append(absolute(names.SLIDING_MASS_STATE))
     topics += [absolute(topic) for sensor, (topic, _, _) in SENSOR_TOPICS.items() if getattr(sim, f"{sensor}_rate") > 0]
     return topics
 

@@ -3,7 +3,7 @@ law (maarco_control.law) and the allocation (maarco_control.allocation) in the s
 scalar forms, on the paper's model of each vehicle's controller. `batch._BatchController` builds
 the table and is the interface; test_batch_loop.py holds the batch to single runs.
 
-Column j of the states x (17, N) is maarco_sim.model.batch's [p, q, nu, ...]; the controller's
+Column j of the states x (19, N) is maarco_sim.model.batch's [p, q, nu, ...]; the controller's
 figures for vehicle j are row j of `table` (N, len(Col)).
 """
 
@@ -16,7 +16,7 @@ import numba
 import numpy as np
 
 from maarco_control.allocation import SINGULAR_E3, damped_allocation
-from maarco_sim.model.batch_kernel import STATE_ROWS, Flags, drive_applied, rk4_column
+from maarco_sim.model.batch_kernel import SCRATCH_ROWS, STATE_ROWS, Flags, drive_applied, rk4_column
 from maarco_sim.model.compiled import Columns, compiled
 from maarco_sim.model.kinematics import Array
 
@@ -60,7 +60,7 @@ def euler(qw: float, qx: float, qy: float, qz: float) -> tuple[float, float, flo
 
 @compiled(inline=True)
 def _control(p: Array, x: Array, desired: Array, u: Array, s: Array, a: Array, b: Array, tau: Array, ks: Array) -> bool:
-    """The law and the allocation for the state x (17) and the reference `desired` (3, 6) =
+    """The law and the allocation for the state x (19) and the reference `desired` (3, 6) =
     [eta_d, eta_d_dot, eta_d_ddot]: u (8) = [T_L, T_R, b_L, b_R] before the gains and
     limits, then the wanted [X, Z, K, N]; True when the vehicle is near the allocation's
     singularity (|e3| < SINGULAR_E3), where the caller solves it by damped least squares. s, a, b,
@@ -204,7 +204,7 @@ def run_cycles(
     the plant tables (maarco_sim.model.batch_kernel), its controller's row of `ctrl` (Col), the
     plant's limits (4) [N], the actuators' time constants and rate limits (8) [s, N/s], the
     current's mean, sigma, time constant and column of `draws` (8) [m/s, s] (-1: it does not
-    fluctuate), the state x (17), the actuators' output applied (4) [N] and the current's velocity
+    fluctuate), the state x (19), the actuators' output applied (4) [N] and the current's velocity
     (3) [m/s]. draws (steps, 3, F) are the normal draws of the F fluctuating vehicles, `desired`
     (K, 3, 6) the reference at each cycle and `poses` (K, 6) the scenario's pose for the scores.
     A vehicle whose step is not finite is `stopped` (its state that before the step) and from then
@@ -270,7 +270,7 @@ def _run_columns(
     """run_cycles of the columns first to end - 1."""
     cycles = poses.shape[0]
     keep = etas.shape[0] == cycles
-    x0, xs, scratch = np.empty(STATE_ROWS), np.empty(STATE_ROWS), np.empty((6, 18))
+    x0, xs, scratch = np.empty(STATE_ROWS), np.empty(STATE_ROWS), np.empty((SCRATCH_ROWS, STATE_ROWS))
     uj, s, a, b, tau, ks = np.empty(8), np.empty(6), np.empty(6), np.empty(6), np.empty(6), np.empty(6)
     app, command, cur, drive = np.empty(4), np.empty(4), np.empty(3), np.empty(4)
     for j in range(first, end):

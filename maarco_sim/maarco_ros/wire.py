@@ -89,6 +89,14 @@ DRIVE_STATE = (
     Field("ballast_fill", "float64", 2),
     Field("rotation_rate", "float64", 2),
 )
+SLIDING_MASS_STATE = (
+    *HEADER,
+    Field("position", "float64"),
+    Field("velocity", "float64"),
+    Field("command", "float64"),
+    Field("saturated", "bool"),
+    Field("rejected_commands", "uint32"),
+)
 CLOCK = (Field("clock.sec", "int32"), Field("clock.nanosec", "uint32"))
 TRACKING_STATUS = (
     *HEADER,
@@ -158,6 +166,7 @@ LAYOUTS: dict[str, tuple[Field, ...]] = {
     "geometry_msgs/msg/TransformStamped": TRANSFORM_STAMPED,
     "maarco_msgs/msg/DriveCommand": DRIVE_COMMAND,
     "maarco_msgs/msg/DriveState": DRIVE_STATE,
+    "maarco_msgs/msg/SlidingMassState": SLIDING_MASS_STATE,
     "rosgraph_msgs/msg/Clock": CLOCK,
     "maarco_msgs/msg/TrackingStatus": TRACKING_STATUS,
 }

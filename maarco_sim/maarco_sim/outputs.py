@@ -2,7 +2,7 @@
 sim_node and for headless runs, so that both write the same streams on the same schedule.
 
 Once: /tf_static and robot_description. After each step: odometry (the controller answers it), drive
-state, /tf, the sensors' readings of the step, the markers and (with realism) the water current
+state, the sliding mass's state (with sliding_mass), /tf, the sensors' readings of the step, the markers and (with realism) the water current
 (10 Hz of sim time), /diagnostics (1 Hz), and /clock last.
 """
 
@@ -65,6 +65,11 @@ class SimulatorOutputs:
         stamp = to_ros_time(t)
         state = serialized_state(sim, self.frames, self.publish_tf)
         out: list[Message] = [(names.ODOM, t, state.odom), (names.DRIVE_STATE, t, state.drive_state)]
+        if sim.realism.sliding_mass is not None:
+            position, velocity = sim.sliding_mass
+            values = (position, velocity, sim.mass_command, sim.mass_saturated, sim.rejected_mass_commands)
+            mass = encode_stamped("maarco_msgs/msg/SlidingMassState", stamp, self.frames.body, values)
+            out.append((names.SLIDING_MASS_STATE, t, mass))
         if state.tf is not None:
             out.append((names.TF, t, state.tf))
         out += serialized_readings(self.sensors.take(), self.frames)

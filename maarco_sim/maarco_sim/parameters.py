@@ -303,6 +303,29 @@ SIM_NODE_PARAMETERS = ParameterTable(
             minimum_exclusive=True,
         ),
         ParameterSpec(
+            "sliding_mass",
+            "bool",
+            False,
+            "",
+            "the paper's pitch actuator: the vehicle's m_s sliding along body x in the console, within "
+            "+-x_s_max, on a position servo, commanded on sliding_mass_cmd (docs/realism.md); false: none",
+        ),
+        _seconds("sliding_mass_time_constant", 0.2, "sliding_mass: the position servo's time constant (assumed)"),
+        ParameterSpec(
+            "sliding_mass_rate_max",
+            "double",
+            0.05,
+            "m/s",
+            "sliding_mass: the servo's rate limit (assumed)",
+            minimum=0.0,
+            minimum_exclusive=True,
+        ),
+        _seconds(
+            "sliding_mass_velocity_time_constant",
+            0.02,
+            "sliding_mass: the carriage's speed loop, under a quarter of the servo's time constant (assumed)",
+        ),
+        ParameterSpec(
             "current_mean",
             "double_array",
             (0.0, 0.0, 0.0),

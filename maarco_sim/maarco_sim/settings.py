@@ -11,6 +11,7 @@ from maarco_sim.model.current import CurrentSettings
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.model.screw_drives import ScrewSettings
 from maarco_sim.model.sea_floor import SeaFloorSettings
+from maarco_sim.model.sliding_mass import SlidingMassSettings
 from maarco_sim.model.water_ballast import PumpSettings, SurfaceSettings
 from maarco_sim.sensors import STREAMS, SensorConfig
 from maarco_sim.sim_config import OWN_FIELDS, SimConfig
@@ -41,6 +42,11 @@ def realism_settings(config: SimConfig) -> RealismSettings:
         else None,
         floor=SeaFloorSettings(c.surface_z - c.sea_floor_depth, c.floor_stiffness, c.floor_damping)
         if c.sea_floor_depth > 0
+        else None,
+        sliding_mass=SlidingMassSettings(
+            c.sliding_mass_time_constant, c.sliding_mass_rate_max, c.sliding_mass_velocity_time_constant
+        )
+        if c.sliding_mass
         else None,
     )
 

@@ -4,8 +4,10 @@
 Subscribes  drive_cmd   (maarco_msgs/DriveCommand)
             water_current/mean (geometry_msgs/Vector3Stamped, odom, latched: the current's mean; with realism)
             faults      (maarco_msgs/DriveFaults, latched: faults to inject, from the next step; maarco_sim.faults)
+            sliding_mass_cmd (maarco_msgs/SlidingMassCommand: the pitch actuator's set-point; sliding_mass)
 Publishes   odom        (nav_msgs/Odometry: pose in `odom`, twist in `base_link`, REP-103/105)
             drive_state (maarco_msgs/DriveState: what is applied after limits)
+            sliding_mass_state (maarco_msgs/SlidingMassState: the pitch actuator, every step; sliding_mass)
             /tf         (tf2_msgs/TFMessage: odom -> base_link, ground truth, every step; publish_tf)
             /tf_static  (tf2_msgs/TFMessage, latched: drives, sensor mounts, NED helpers; maarco_sim.frames)
             imu/data, pressure, depth, dvl/twist, gps/fix   (the sensors, seeded noise; maarco_sim.sensors)
@@ -36,7 +38,7 @@ from std_msgs.msg import String
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
-from maarco_msgs.msg import DriveCommand, DriveFaults, DriveState
+from maarco_msgs.msg import DriveCommand, DriveFaults, DriveState, SlidingMassCommand, SlidingMassState
 from maarco_ros import names, qos
 from maarco_ros.parameters import DeclaredParameters
 from maarco_ros.ros_time import from_ros_time, seconds_to_ns
@@ -97,6 +99,11 @@ class SimNode(Node):
                 Vector3Stamped, names.WATER_CURRENT, qos.PUBLISH
             )
             self.create_subscription(Vector3Stamped, names.WATER_CURRENT_MEAN, self.on_current_mean_msg, qos.LATCHED)
+        if config.sliding_mass:
+            self.publishers_by_topic[names.SLIDING_MASS_STATE] = self.create_publisher(
+                SlidingMassState, names.SLIDING_MASS_STATE, qos.PUBLISH
+            )
+        self.create_subscription(SlidingMassCommand, names.SLIDING_MASS_CMD, self.on_mass_command, qos.SUBSCRIBE)
         if config.publish_tf:
             self.publishers_by_topic[names.TF] = self.create_publisher(TFMessage, names.TF, qos.PUBLISH)
         if config.publish_clock:  # the node owns sim time
@@ -135,6 +142,20 @@ class SimNode(Node):
                 throttle_duration_sec=1.0,
             )
         self.apply(decision)
+
+    def on_mass_command(self, msg: SlidingMassCommand) -> None:
+        if self.sim.command_sliding_mass(msg.position):
+            return
+        if self.sim.realism.sliding_mass is None:
+            self.get_logger().warn(
+                "sliding mass command ignored: sim_node runs without sliding_mass (set it true)", throttle_duration_sec=5.0
+            )
+        else:
+            self.get_logger().warn(
+                f"rejected sliding mass command {msg.position} ({self.sim.rejected_mass_commands} so far); "
+                "keeping the last valid one",
+                throttle_duration_sec=1.0,
+            )
 
     def on_faults(self, msg: DriveFaults) -> None:
         try:

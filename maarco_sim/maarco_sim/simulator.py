@@ -76,6 +76,9 @@ class Simulator:
         self.saturated = [False, False, False, False]
         self.last_command_ns: int | None = None
         self.rejected_commands = 0
+        self.mass_command = 0.0  # the sliding mass's set-point [m], clipped, held
+        self.mass_saturated = False  # the last set-point was clipped to +-x_s_max
+        self.rejected_mass_commands = 0
         self.failed_steps = 0  # steps `step` held because their state was not finite
         self.timed_out = False
         self.observers: list[Observer] = []  # called after every integrator step: the sensors
@@ -132,6 +135,26 @@ class Simulator:
         self.last_command_ns = self.time_ns
         self.timed_out = False
         return True
+
+    def command_sliding_mass(self, position: float) -> bool:
+        """Hold a new set-point [m] along body x for the sliding mass, clipped to +-x_s_max (and
+        flagged); a non-finite one is rejected (counted, the last kept). False if rejected or the
+        vehicle has no sliding mass (sim_node's sliding_mass off)."""
+        if self._vehicle is None or self.realism.sliding_mass is None:
+            return False
+        if not math.isfinite(position):
+            self.rejected_mass_commands += 1
+            return False
+        x_max = self.model.params.x_s_max
+        self.mass_command = min(max(position, -x_max), x_max)
+        self.mass_saturated = self.mass_command != position
+        self._vehicle.set_mass_command(self.mass_command)
+        return True
+
+    @property
+    def sliding_mass(self) -> tuple[float, float]:
+        """The sliding mass's position [m] and velocity [m/s] along body x (0, 0 without it)."""
+        return (self._x[17], self._x[18]) if self.realism.sliding_mass is not None else (0.0, 0.0)
 
     def step(self, duration_ns: int) -> NonFiniteStateError | None:
         """`advance` as sim_node runs it: a step whose state would not be finite leaves the state as it

@@ -25,8 +25,8 @@ FILLS = [np.array([a, b]) * V_CYL for a in (0.0, 0.2, 0.5, 0.9, 1.0) for b in (0
 
 
 def _state(eta: list[float], nu: list[float], fills: np.ndarray) -> np.ndarray:
-    """The kernel's state: pose, velocity, the fills [m^3], the screws (none) at rest."""
-    return np.array([*eta[:3], *quaternion_from_euler(*eta[3:]), *nu, *fills, 0.0, 0.0])
+    """The kernel's state: pose, velocity, the fills [m^3], the screws and the sliding mass (none) at rest."""
+    return np.array([*eta[:3], *quaternion_from_euler(*eta[3:]), *nu, *fills, 0.0, 0.0, 0.0, 0.0])
 
 
 def _water_ballast(model: VehicleModel = MODEL) -> CompiledVehicle:
@@ -175,7 +175,7 @@ def test_the_simulator_at_half_fill_in_still_water_follows_the_papers_model() ->
         sim.command([2.0, 1.0, 0.0, 0.0])
         sim.advance(2_000_000_000)
     np.testing.assert_allclose(water.state.as_list(), paper.state.as_list(), atol=1e-9)
-    assert water.fills == [0.5, 0.5] and len(water._x) == 17 and len(paper._x) == 13
+    assert water.fills == [0.5, 0.5] and len(water._x) == 19 and len(paper._x) == 13
 
 
 def test_the_pumps_fill_at_their_rate_and_the_ballast_settles_on_the_command() -> None:
@@ -204,7 +204,7 @@ def test_a_current_alone_carries_the_ideal_ballast_vehicle() -> None:
     realism = RealismSettings(current=CurrentSettings(mean=(0.1, 0.0, 0.0)))
     sim = _simulator(realism)
     sim.advance(10_000_000_000)
-    assert sim.state.position[0] > 0.1 and len(sim._x) == 17 and sim.fills == [0.5, 0.5]
+    assert sim.state.position[0] > 0.1 and len(sim._x) == 19 and sim.fills == [0.5, 0.5]
 
 
 def test_the_realistic_preset_switches_on_the_water_ballast() -> None:

@@ -2,7 +2,7 @@
 
     batch = BatchModel([VehicleModel(p) for p in parameter_sets])       # the paper's model
     batch = BatchModel(models, [RealismSettings(water_ballast=True)] * n)  # or the real vehicle's
-    x = batch.initial_state(etas, nus)          # (17, N): [p, q, nu, V_L, V_R, n_L, n_R] per column
+    x = batch.initial_state(etas, nus)          # (19, N): [p, q, nu, V_L, V_R, n_L, n_R, x_s, v_s] per column
     x = batch.step(x, u, h)                     # u (4, N) [N], one RK4 step of h [s]
 
 Vehicle j is column j, with its own coefficients and realism switches. The equations are those
@@ -49,7 +49,7 @@ class BatchModel:
         if len(self.realism) != len(self.models):
             raise ValueError(f"{len(self.realism)} realism settings for {len(self.models)} models")
         plants = [
-            WaterBallastModel(m, r.pumps, r.water_ballast, r.surface, r.screws, r.floor)
+            WaterBallastModel(m, r.pumps, r.water_ballast, r.surface, r.screws, r.floor, r.sliding_mass)
             for m, r in zip(self.models, self.realism, strict=True)
         ]
         self.table = np.array([_row(plant, r) for plant, r in zip(plants, self.realism, strict=True)])
@@ -59,16 +59,16 @@ class BatchModel:
         return len(self.models)
 
     def initial_state(self, etas: Array, nus: Array) -> Array:
-        """(17, N) states from eta (N, 6) [m, rad] and nu (N, 6) [m/s, rad/s]: the drums at their
-        initial fill (half without water ballast), the screws at rest."""
+        """(19, N) states from eta (N, 6) [m, rad] and nu (N, 6) [m/s, rad/s]: the drums at their
+        initial fill (half without water ballast), the screws and the sliding mass at rest (x_s 0)."""
         etas, nus = np.atleast_2d(etas), np.atleast_2d(nus)
         quaternions = np.array([quaternion_from_euler(*eta[3:]) for eta in etas])
         v_cyl = self.table[:, Col.V_CYL]
         fills = np.array([r.initial_fill if r.water_ballast else (0.5, 0.5) for r in self.realism]).T * v_cyl
-        return np.concatenate([etas[:, :3].T, quaternions.T, nus.T, fills, np.zeros((2, len(self)))])
+        return np.concatenate([etas[:, :3].T, quaternions.T, nus.T, fills, np.zeros((4, len(self)))])
 
     def derivative(self, x: Array, u: Array, current: Array | None = None) -> Array:
-        """(15, N) d/dt of the states x (17, N) under the commands u (4, N) [N] and the world
+        """(19, N) d/dt of the states x (19, N) under the commands u (4, N) [N] and the world
         current (3, N) [m/s] in odom (none if not given)."""
         derivatives: Array = kernel.derivatives(
             self.table, *self.discs.arrays(), _float(x), _float(u), self._current(current)
@@ -101,7 +101,7 @@ class BatchModel:
 
     @staticmethod
     def etas(x: Array) -> Array:
-        """(6, N) [x, y, z, roll, pitch, yaw] of the states x (13 or 17, N) (ZYX Euler, as
+        """(6, N) [x, y, z, roll, pitch, yaw] of the states x (13 or 19, N) (ZYX Euler, as
         kinematics.euler_from_quaternion)."""
         return np.concatenate([x[:3], euler_angles(x[3:7])])
 
@@ -155,6 +155,11 @@ def _row(plant: WaterBallastModel, realism: RealismSettings) -> Array:
         row[Col.LEAD], row[Col.N_MAX] = screws.settings.lead, screws.settings.n_max
         row[Col.MOTOR_TIME_CONSTANT] = screws.settings.motor_time_constant
     row[Col.A_CC], row[Col.B_CC], row[Col.R_HD], row[Col.L_HD] = p.a_cc, p.b_cc, p.r_hd, p.l_hd
+    row[Col.M_S], row[Col.X_S_MAX] = p.m_s, p.x_s_max
+    if realism.sliding_mass is not None:
+        servo = realism.sliding_mass
+        row[Col.SLIDING_MASS], row[Col.SERVO_TIME_CONSTANT] = 1.0, servo.time_constant
+        row[Col.SERVO_RATE_MAX], row[Col.SERVO_VELOCITY_TIME_CONSTANT] = servo.rate_max, servo.velocity_time_constant
     if plant.floor is not None:
         floor = plant.floor.settings
         row[Col.FLOOR], row[Col.FLOOR_Z], row[Col.FLOOR_REACH] = 1.0, floor.floor_z, plant.floor.reach
@@ -164,8 +169,8 @@ def _row(plant: WaterBallastModel, realism: RealismSettings) -> Array:
 
 class CompiledVehicle:
     """One vehicle on the batch's compiled kernel, called straight from Python without the batch's
-    threads: the simulator's real vehicle. Its state is a batch column, x (17,) =
-    [p, q, nu, V_L, V_R, n_L, n_R]; the inputs u (4,) [N] are as commanded (the gains applied here)
+    threads: the simulator's real vehicle. Its state is a batch column, x (19,) =
+    [p, q, nu, V_L, V_R, n_L, n_R, x_s, v_s]; the inputs u (4,) [N] are as commanded (the gains applied here)
     and the current (3,) [m/s] is in odom."""
 
     def __init__(self, model: VehicleModel, realism: RealismSettings) -> None:
@@ -174,10 +179,11 @@ class CompiledVehicle:
         self.v_cyl = float(self.row[Col.V_CYL])  # a drum's volume [m^3]
         discs = self._batch.discs
         self._hull = (discs.centres[0], discs.radii[0], discs.lengths[0], discs.bodies[0])
-        self._scratch = np.empty((6, 18))
+        self._scratch = np.empty((kernel.SCRATCH_ROWS, kernel.STATE_ROWS))
 
     def initial_state(self, eta: Array, nu: Array) -> Array:
-        """x (17,) from eta [m, rad] and nu [m/s, rad/s]: the drums at the initial fill, the screws at rest."""
+        """x (19,) from eta [m, rad] and nu [m/s, rad/s]: the drums at the initial fill, the screws and
+        the sliding mass at rest."""
         state: Array = self._batch.initial_state(np.asarray(eta)[None], np.asarray(nu)[None])[:, 0]
         return state
 
@@ -191,7 +197,7 @@ class CompiledVehicle:
         return out
 
     def derivative(self, x: Array, u: Array, current: Array) -> Array:
-        """(15,) d/dt of the state x under u and the current (what the IMU senses)."""
+        """(19,) d/dt of the state x under u and the current (what the IMU senses)."""
         out = np.empty(kernel.DERIVATIVE_ROWS)
         produced = u * self.row[Col.GAINS : Col.GAINS + 4]
         c0, c1, c2 = current
@@ -204,6 +210,10 @@ class CompiledVehicle:
         out = np.empty(4)
         kernel.drive_applied(self.row, x, current, np.asarray(u, dtype=float), out)
         return out.tolist()
+
+    def set_mass_command(self, position: float) -> None:
+        """The sliding mass's set-point [m] along body x (the servo clips it to +-x_s_max)."""
+        self.row[Col.MASS_COMMAND] = position
 
     def set_faults(self, stuck: tuple[bool, bool], leak: tuple[float, float], stopped: tuple[bool, bool]) -> None:
         """The faults that act in the kernel: a stuck drum, a leak [m^3/s], a stopped screw, [left, right]."""

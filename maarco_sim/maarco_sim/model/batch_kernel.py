@@ -11,8 +11,9 @@ interface; test_batch_model.py and test_batch_integration.py hold them to the re
 
 A vehicle's figures are one row of `table` (N, len(Col)); its hull's discs are rows of the
 (N, D) disc arrays (zero-length discs pad a vehicle with fewer). The state of column j is
-x[:, j] = [p (3), q (4), nu (6), V_L, V_R, n_L, n_R]: position in odom [m], the body-to-odom
-quaternion, body velocities [m/s, rad/s], the drums' water [m^3] and the screws' rates [rev/s].
+x[:, j] = [p (3), q (4), nu (6), V_L, V_R, n_L, n_R, x_s, v_s]: position in odom [m], the
+body-to-odom quaternion, body velocities [m/s, rad/s], the drums' water [m^3], the screws' rates
+[rev/s] and the sliding mass's position [m] and velocity [m/s] along body x.
 """
 
 from __future__ import annotations
@@ -29,8 +30,9 @@ from maarco_sim.model.kinematics import Array
 
 Flags = NDArray[np.bool_]
 Immersion = tuple[float, float, float, float, float, float, float, bool, bool]  # see _immersion
-STATE_ROWS = 17  # p, q, nu, V_L, V_R, n_L, n_R
-DERIVATIVE_ROWS = 15  # the screws' rates are stepped after RK4, exactly (ScrewDrives.step)
+STATE_ROWS = 19  # p, q, nu, V_L, V_R, n_L, n_R, x_s, v_s
+DERIVATIVE_ROWS = STATE_ROWS  # the screws' rows are 0: they are stepped after RK4, exactly (ScrewDrives.next_rates)
+SCRATCH_ROWS = 6  # rk4_column's working space, (SCRATCH_ROWS, STATE_ROWS): u, the hydrodynamics (18), k1 to k4
 
 
 _col = Columns()
@@ -90,6 +92,13 @@ class Col(enum.IntEnum):
     STUCK = _col(2)  # faults: (1) a drum's water does not move [left, right]
     LEAK = _col(2)  # faults: water running into a drum [m^3/s]
     STOPPED = _col(2)  # faults: (1) a screw stands still
+    SLIDING_MASS = _col()  # (1) the pitch actuator: a mass sliding along body x in the console
+    M_S = _col()  # [kg]
+    X_S_MAX = _col()  # its travel each way [m]
+    SERVO_TIME_CONSTANT = _col()  # tau_s [s]
+    SERVO_RATE_MAX = _col()  # v_max [m/s]
+    SERVO_VELOCITY_TIME_CONSTANT = _col()  # tau_v [s]
+    MASS_COMMAND = _col()  # the servo's set-point, held like the drives' commands [m]
     COUNT = _col.count
 
 
@@ -175,6 +184,21 @@ def _screw_set_point(v: Array, thrust: float, axial_speed: float) -> float:
 
 
 @compiled(inline=True)
+def _solve_symmetric3(
+    a00: float, a01: float, a02: float, a11: float, a12: float, a22: float, b0: float, b1: float, b2: float
+) -> tuple[float, float, float]:
+    """x of A x = b for the symmetric 3x3 A (its upper triangle), by Cramer's rule."""
+    c00, c01, c02 = a11 * a22 - a12 * a12, a02 * a12 - a01 * a22, a01 * a12 - a02 * a11
+    c11, c12, c22 = a00 * a22 - a02 * a02, a01 * a02 - a00 * a12, a00 * a11 - a01 * a01
+    det = a00 * c00 + a01 * c01 + a02 * c02
+    return (
+        (c00 * b0 + c01 * b1 + c02 * b2) / det,
+        (c01 * b0 + c11 * b1 + c12 * b2) / det,
+        (c02 * b0 + c12 * b1 + c22 * b2) / det,
+    )
+
+
+@compiled(inline=True)
 def _floor_wrench(
     v: Array,
     height: float,
@@ -228,7 +252,7 @@ def column_derivative(
     out: Array,
     hydro: Array,
 ) -> None:
-    """ReferenceVehicle.derivative of one vehicle: d/dt of x[:15] into out[:15], for the inputs u (4)
+    """ReferenceVehicle.derivative of one vehicle: d/dt of x into out (19), for the inputs u (4)
     [N] as produced (gains applied) and the world current (c0, c1, c2) [m/s] in odom; a vehicle's
     row of each table; `hydro` (18) is scratch space."""
     qw, qx, qy, qz = x[3], x[4], x[5], x[6]
@@ -286,6 +310,18 @@ def column_derivative(
     i_x = v[Col.CONSOLE_IXX] + drives_mass * v[Col.DRIVE_IX_PER_KG]
     i_y = v[Col.CONSOLE_IYY] + drives_mass * v[Col.DRIVE_IY_PER_KG]
     i_z = v[Col.CONSOLE_IZZ] + drives_mass * v[Col.DRIVE_IZ_PER_KG]
+    sliding = v[Col.SLIDING_MASS] != 0.0
+    x_s = v_s = a_s = mxg = 0.0
+    if sliding:  # the mass at x_s: the CG moves along x, I_yy and I_zz grow (sliding_mass.py)
+        x_s, v_s = x[17], x[18]
+        mxg = v[Col.M_S] * x_s  # m x_g
+        i_y += v[Col.M_S] * x_s * x_s
+        i_z += v[Col.M_S] * x_s * x_s
+        x_max, target = v[Col.X_S_MAX], v[Col.MASS_COMMAND]
+        target = min(max(target, -x_max), x_max)
+        rate_max = v[Col.SERVO_RATE_MAX]
+        wanted = min(max((target - x_s) / v[Col.SERVO_TIME_CONSTANT], -rate_max), rate_max)
+        a_s = (wanted - v_s) / v[Col.SERVO_VELOCITY_TIME_CONSTANT]
     buoyancy = v[Col.BUOYANCY]
     t_l, t_r, b_l, b_r = u[0], u[1], u[2], u[3]
     # hydro: the added mass [0:6], the quadratic [6:12] and the linear drag [12:18]
@@ -369,10 +405,33 @@ def column_derivative(
     fx += xa * (cv * rr - cw * qq)
     fy += ya * (cw * pp - cu * rr)
     fz += za * (cu * qq - cv * pp)
-    # M nu_dot = f: (u, r) and (w, p) coupled by m y_g, v and q alone
     m00, m55, m22, m33 = m + xa, i_z + na, m + za, i_x + ka
-    det_ur = m00 * m55 - my * my
-    det_wp = m22 * m33 - my * my
+    if sliding:
+        # C_RB and g(eta) of the CG's x (m x_g): m w x (r_g x w), -m r_g x (w x v), -W r_g x e
+        fx += mxg * (qq * qq + rr * rr)
+        fy -= mxg * pp * qq
+        fz -= mxg * pp * rr
+        m_y += mxg * wxv2 + g * mxg * e3
+        mz -= mxg * wxv1 + g * mxg * e2
+        # the moving mass: the servo's reaction and the Coriolis of its motion (sliding_mass.reaction)
+        k = 2.0 * v[Col.M_S] * v_s
+        fx -= v[Col.M_S] * a_s
+        fy -= k * rr
+        fz += k * qq
+        m_y -= k * x_s * qq
+        mz -= k * x_s * rr
+        # M nu_dot = f: (u, v, r) and (w, p, q) coupled by m y_g and m x_g
+        out[7], out[8], out[12] = _solve_symmetric3(m00, 0.0, -my, m + ya, mxg, m55, fx, fy, mz)
+        out[9], out[10], out[11] = _solve_symmetric3(m22, my, -mxg, m33, 0.0, i_y + ma, fz, mx, m_y)
+    else:  # M nu_dot = f: (u, r) and (w, p) coupled by m y_g, v and q alone
+        det_ur = m00 * m55 - my * my
+        det_wp = m22 * m33 - my * my
+        out[7] = (m55 * fx + my * mz) / det_ur
+        out[8] = fy / (m + ya)
+        out[9] = (m33 * fz - my * mx) / det_wp
+        out[10] = (m22 * mx - my * fz) / det_wp
+        out[11] = m_y / (i_y + ma)
+        out[12] = (m00 * mz + my * fx) / det_ur
     out[0] = r00 * uu + r01 * vv + r02 * ww
     out[1] = r10 * uu + r11 * vv + r12 * ww
     out[2] = r20 * uu + r21 * vv + r22 * ww
@@ -380,21 +439,18 @@ def column_derivative(
     out[4] = 0.5 * (qw * pp + qy * rr - qz * qq)
     out[5] = 0.5 * (qw * qq - qx * rr + qz * pp)
     out[6] = 0.5 * (qw * rr + qx * qq - qy * pp)
-    out[7] = (m55 * fx + my * mz) / det_ur
-    out[8] = fy / (m + ya)
-    out[9] = (m33 * fz - my * mx) / det_wp
-    out[10] = (m22 * mx - my * fz) / det_wp
-    out[11] = m_y / (i_y + ma)
-    out[12] = (m00 * mz + my * fx) / det_ur
     out[13] = rate_l
     out[14] = rate_r
+    out[15] = out[16] = 0.0  # the screws: stepped exactly after RK4
+    out[17] = v_s
+    out[18] = a_s
 
 
 @compiled()
 def derivatives(
     table: Array, centres: Array, radii: Array, lengths: Array, bodies: Array, x: Array, u: Array, current: Array
 ) -> Array:
-    """(15, N) d/dt of the states x (17, N) under the commands u (4, N) [N] (the gains applied
+    """(19, N) d/dt of the states x (19, N) under the commands u (4, N) [N] (the gains applied
     here) and the world current (3, N) [m/s]."""
     n = x.shape[1]
     out = np.empty((DERIVATIVE_ROWS, n))
@@ -436,7 +492,7 @@ def rk4_steps(
     current: Array,
     threads: int,
 ) -> tuple[Array, Flags]:
-    """One RK4 step of h[j] [s] of every column of x (17, N) under u (4, N) [N] and the world
+    """One RK4 step of h[j] [s] of every column of x (19, N) under u (4, N) [N] and the world
     current (3, N) [m/s] held: the quaternion normalised, the fills kept within the drums, then
     the screws' motors stepped toward their set-points exactly (as ReferenceVehicle.step).
     Returns (the new states, which vehicles' steps were not finite; their states are left as
@@ -469,7 +525,7 @@ def _rk4_columns(
     bad: Flags,
 ) -> None:
     """rk4_steps of the columns first to end - 1, into y and bad."""
-    x0, xs, scratch = np.empty(STATE_ROWS), np.empty(STATE_ROWS), np.empty((6, 18))
+    x0, xs, scratch = np.empty(STATE_ROWS), np.empty(STATE_ROWS), np.empty((SCRATCH_ROWS, STATE_ROWS))
     for j in range(first, end):
         for i in range(STATE_ROWS):
             x0[i] = x[i, j]
@@ -509,11 +565,11 @@ def rk4_column(
     xs: Array,
     scratch: Array,
 ) -> bool:
-    """One RK4 step of h [s] of one vehicle (its rows of the tables): the state x0 (17) under the
-    commands u (4) [N] and the world current (c0, c1, c2) [m/s] held, into xs (17): the quaternion
+    """One RK4 step of h [s] of one vehicle (its rows of the tables): the state x0 (19) under the
+    commands u (4) [N] and the world current (c0, c1, c2) [m/s] held, into xs (19): the quaternion
     normalised, the fills kept within the drums, then the screws' motors stepped toward their
     set-points exactly (as ReferenceVehicle.step). False if the step is not finite (xs is
-    then not a state). `scratch` (6, 18) is working space."""
+    then not a state). `scratch` (SCRATCH_ROWS, STATE_ROWS) is working space."""
     uj, hydro = scratch[0], scratch[1]
     k1, k2, k3, k4 = scratch[2], scratch[3], scratch[4], scratch[5]
     for i in range(STATE_ROWS):

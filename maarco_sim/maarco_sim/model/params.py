@@ -90,6 +90,15 @@ VEHICLE_PARAMETERS = ParameterTable(
             "height of the centre of buoyancy above the CM (metacentric height; docs/model.md says why 1 cm)",
             minimum=0.0,
         ),
+        ParameterSpec(
+            "m_s",
+            "double",
+            0.4,
+            "kg",
+            "the sliding mass in the console (part of m_cc; sim_node's sliding_mass; assumed)",
+            minimum=0.0,
+        ),
+        _length("x_s_max", 0.08, "the sliding mass's travel each way from the console's centre, along body x (assumed)"),
         ParameterSpec("rho", "double", 1000.0, "kg/m^3", "water density", minimum=0.0, minimum_exclusive=True),
         ParameterSpec("g", "double", 9.81, "m/s^2", "gravity", minimum=0.0, minimum_exclusive=True),
         _coefficient("c_dn", 1.2, "CC normal (cross-flow) drag coefficient"),
@@ -130,6 +139,8 @@ class VehicleParams:
     m_cc: float = _V.default("m_cc")  # [kg]
     m_hd: float = _V.default("m_hd")  # [kg]
     z_b: float = _V.default("z_b")  # [m]
+    m_s: float = _V.default("m_s")  # [kg]
+    x_s_max: float = _V.default("x_s_max")  # [m]
     rho: float = _V.default("rho")  # [kg/m^3]
     g: float = _V.default("g")  # [m/s^2]
     c_dn: float = _V.default("c_dn")  # [-]
@@ -154,6 +165,10 @@ class VehicleParams:
                 )
             overrides[name] = _V[OVERRIDE_PREFIX + name].coerce(value)
         object.__setattr__(self, "coefficients", types.MappingProxyType(dict(sorted(overrides.items()))))
+        if not self.m_s < self.m_cc:
+            raise ParameterError(f"m_s ({self.m_s} kg) must be less than m_cc ({self.m_cc} kg): it is part of the console")
+        if not self.x_s_max < self.a_cc:
+            raise ParameterError(f"x_s_max ({self.x_s_max} m) must be less than a_cc ({self.a_cc} m): the rail is in the console")
         if not self.a_cc > self.b_cc:
             raise ParameterError(
                 f"a_cc ({self.a_cc} m) must exceed b_cc ({self.b_cc} m): the central console is a"

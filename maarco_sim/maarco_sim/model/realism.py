@@ -10,6 +10,7 @@ import dataclasses
 from maarco_sim.model.current import CurrentSettings
 from maarco_sim.model.screw_drives import ScrewSettings
 from maarco_sim.model.sea_floor import SeaFloorSettings
+from maarco_sim.model.sliding_mass import SlidingMassSettings
 from maarco_sim.model.water_ballast import PumpSettings, SurfaceSettings
 
 
@@ -25,6 +26,7 @@ class RealismSettings:
     current: CurrentSettings = dataclasses.field(default_factory=CurrentSettings)
     screws: ScrewSettings | None = None  # thrust from the screws' rotation; None: ideal force drives
     floor: SeaFloorSettings | None = None  # the sea floor; None: none
+    sliding_mass: SlidingMassSettings | None = None  # the pitch actuator's servo; None: none
 
     @property
     def active(self) -> bool:
@@ -35,4 +37,5 @@ class RealismSettings:
             or self.surface is not None
             or self.screws is not None
             or self.floor is not None
+            or self.sliding_mass is not None
         )

@@ -43,6 +43,7 @@ from maarco_sim.model.integrator import rk4_step
 from maarco_sim.model.kinematics import Array, rotation_from_quaternion, skew
 from maarco_sim.model.screw_drives import ScrewDrives, ScrewSettings
 from maarco_sim.model.sea_floor import SeaFloor, SeaFloorSettings, Wrench
+from maarco_sim.model.sliding_mass import SlidingMassSettings, reaction, servo_acceleration
 
 
 @dataclasses.dataclass(frozen=True)
@@ -74,11 +75,14 @@ class WaterBallastModel:
         surface: SurfaceSettings | None = None,
         screws: ScrewSettings | None = None,
         floor: SeaFloorSettings | None = None,
+        sliding_mass: SlidingMassSettings | None = None,
     ) -> None:
         """With `surface`, the sliced hydrostatics near it (maarco_sim.model.hydrostatics) scale each
         body's added mass, drag and thrust with its immersion. With `screws`, the thrust comes from
         the screws' rotation (maarco_sim.model.screw_drives); with `floor`, the sea floor holds it
-        up (maarco_sim.model.sea_floor)."""
+        up (maarco_sim.model.sea_floor); with `sliding_mass`, the servo moves the vehicle's m_s
+        (maarco_sim.model.sliding_mass)."""
+        self.sliding_mass = sliding_mass
         self.model = model
         self.screws = ScrewDrives(screws, model.coeff.thrust_max) if screws is not None else None
         self.floor = SeaFloor(model.params, floor) if floor is not None else None
@@ -114,18 +118,20 @@ class WaterBallastModel:
         """dm_i = rho (V_i - V_cyl / 2) [kg] for fills [V_L, V_R] [m^3]."""
         return self.rho * (np.asarray(fills, dtype=float) - 0.5 * self.v_cyl)
 
-    def mass_properties(self, fills: Array) -> tuple[float, Array, Array]:
-        """(m [kg], r_g [m] in base_link, I_o = diag(I_xx, I_yy, I_zz) about the origin [kg m^2])."""
+    def mass_properties(self, fills: Array, x_s: float = 0.0) -> tuple[float, Array, Array]:
+        """(m [kg], r_g [m] in base_link, I_o = diag(I_xx, I_yy, I_zz) about the origin [kg m^2]), for
+        the fills [m^3] and the sliding mass at x_s [m] along body x (sliding_mass.py)."""
         p = self.model.params
         dm = self.excess_masses(fills)
         m = self.m_T + float(dm.sum())
-        r_g = (dm[0] * self.drive_positions[0] + dm[1] * self.drive_positions[1]) / m
+        moment = dm[0] * self.drive_positions[0] + dm[1] * self.drive_positions[1] + np.array([p.m_s * x_s, 0.0, 0.0])
         inertia = self.console_inertia + float((p.m_hd + dm).sum()) * np.array(self.drive_inertia_per_kg)
-        return m, r_g, np.diag(inertia)
+        inertia += p.m_s * x_s**2 * np.array([0.0, 1.0, 1.0])
+        return m, moment / m, np.diag(inertia)
 
-    def rigid_body_mass(self, fills: Array) -> Array:
+    def rigid_body_mass(self, fills: Array, x_s: float = 0.0) -> Array:
         """M_RB, 6x6 (Fossen eq. 3.44)."""
-        m, r_g, inertia = self.mass_properties(fills)
+        m, r_g, inertia = self.mass_properties(fills, x_s)
         m_rb = np.zeros((6, 6))
         m_rb[:3, :3] = m * np.eye(3)
         m_rb[:3, 3:] = -m * skew(r_g)
@@ -133,14 +139,14 @@ class WaterBallastModel:
         m_rb[3:, 3:] = inertia
         return m_rb
 
-    def mass_matrix(self, fills: Array) -> Array:
+    def mass_matrix(self, fills: Array, x_s: float = 0.0) -> Array:
         """M = M_RB + M_A, 6x6, symmetric positive definite for every fill."""
-        return self.rigid_body_mass(fills) + self.m_a
+        return self.rigid_body_mass(fills, x_s) + self.m_a
 
     # --- forces ---------------------------------------------------------------------------------
-    def rigid_body_coriolis(self, fills: Array, nu: Array) -> Array:
+    def rigid_body_coriolis(self, fills: Array, nu: Array, x_s: float = 0.0) -> Array:
         """C_RB(nu), 6x6 (Fossen eq. 3.60), skew-symmetric."""
-        m, r_g, inertia = self.mass_properties(fills)
+        m, r_g, inertia = self.mass_properties(fills, x_s)
         w = np.asarray(nu[3:], dtype=float)
         c = np.zeros((6, 6))
         c[:3, :3] = m * skew(w)
@@ -160,10 +166,10 @@ class WaterBallastModel:
         c[3:, 3:] = -skew(a2)
         return c
 
-    def restoring(self, up: Array, fills: Array, immersion: Immersion | None = None) -> Array:
+    def restoring(self, up: Array, fills: Array, immersion: Immersion | None = None, x_s: float = 0.0) -> Array:
         """g(eta): minus the weight m g at r_g and the buoyancy B at r_b, for world up e in body
         axes; near the surface B times the immersed volume fraction, at the immersed centroid."""
-        m, r_g, _ = self.mass_properties(fills)
+        m, r_g, _ = self.mass_properties(fills, x_s)
         e = np.asarray(up, dtype=float)
         weight = m * self.g
         buoyancy, r_b = self.buoyancy, self.r_b
@@ -216,13 +222,15 @@ class WaterBallastModel:
         immersion: Immersion | None = None,
         contact: Wrench | None = None,
         screw_torque: float = 0.0,
+        sliding: tuple[float, float, float] | None = None,
     ) -> Array:
         """nu_dot [m/s^2, rad/s^2] in base_link: the equation above solved for nu_dot, for world up
         e, nu, the fills [m^3] and their rates [m^3/s], thrusts [T_L, T_R] [N], the current's
         velocity in body axes [m/s] and, without water, the ideal ballast forces [b_L, b_R] [N].
         Near the surface, an `immersion` scales the added mass, the drag and the buoyancy (the
         thrusts come scaled); the floor's `contact` wrench [N, N m] and the screws' reaction
-        torque about body x [N m] add to tau."""
+        torque about body x [N m] add to tau; `sliding` = (x_s [m], v_s [m/s], a_s [m/s^2]) of the
+        sliding mass moves the CG and adds its reaction (sliding_mass.reaction)."""
         nu = np.asarray(nu, dtype=float)
         w = nu[3:]
         v_c = np.asarray(current_body, dtype=float)
@@ -240,22 +248,32 @@ class WaterBallastModel:
                 tau += np.concatenate([force, np.cross(position, force)])
         if contact is not None:
             tau += np.array(contact)
+        x_s = 0.0
+        if sliding is not None:
+            x_s, v_s, a_s = sliding
+            tau += np.array(reaction(self.model.params.m_s, x_s, v_s, a_s, float(w[1]), float(w[2])))
         rhs = (
             tau
-            - self.rigid_body_coriolis(fills, nu) @ nu
+            - self.rigid_body_coriolis(fills, nu, x_s) @ nu
             - self.added_mass_coriolis(nu_r, m_a) @ nu_r
             - self.damping(nu_r, immersion) @ nu_r
-            - self.restoring(up, fills, immersion)
+            - self.restoring(up, fills, immersion, x_s)
             + m_a @ nu_c_dot
         )
-        return np.linalg.solve(self.rigid_body_mass(fills) + m_a, rhs)
+        return np.linalg.solve(self.rigid_body_mass(fills, x_s) + m_a, rhs)
 
-    def energy(self, height: float, up: Array, nu: Array, fills: Array) -> float:
-        """Kinetic 1/2 nu^T M nu plus the potential of the weight and the buoyancy [J], for constant
-        fills: height z [m] of the origin in odom, e = world up in body axes (the third row of R)."""
-        m, r_g, _ = self.mass_properties(fills)
+    def energy(
+        self, height: float, up: Array, nu: Array, fills: Array, x_s: float = 0.0, v_s: float = 0.0
+    ) -> float:
+        """Kinetic plus the potential of the weight and the buoyancy [J], for constant fills: height
+        z [m] of the origin in odom, e = world up in body axes (the third row of R), the sliding
+        mass at x_s [m] moving at v_s [m/s]. Kinetic: 1/2 nu^T M nu of the vehicle as a rigid body
+        with the mass where it is, plus the mass's motion in it, m_s v_s u + 1/2 m_s v_s^2 (its
+        rail through the origin: w x rho has no x part)."""
+        m, r_g, _ = self.mass_properties(fills, x_s)
         e = np.asarray(up, dtype=float)
-        kinetic = 0.5 * float(nu @ self.mass_matrix(fills) @ nu)
+        m_s = self.model.params.m_s
+        kinetic = 0.5 * float(nu @ self.mass_matrix(fills, x_s) @ nu) + m_s * v_s * float(nu[0]) + 0.5 * m_s * v_s**2
         return kinetic + m * self.g * (height + float(e @ r_g)) - self.buoyancy * (height + float(e @ self.r_b))
 
 
@@ -263,7 +281,7 @@ class ReferenceVehicle:
     """The slow reference of the compiled kernel (maarco_sim.model.batch_kernel, which the simulator
     and the batch run): the real vehicle's derivative and RK4 step built on the matrix form above,
     the hull's slices (hydrostatics), the screws (screw_drives) and the sea floor (sea_floor). The
-    state is the kernel's, x = [p (3), q (4), nu (6), V_L, V_R, n_L, n_R]; tests hold the kernel to
+    state is the kernel's, x = [p (3), q (4), nu (6), V_L, V_R, n_L, n_R, x_s, v_s]; tests hold the kernel to
     this to rounding. Faults as the kernel takes them: a stuck drum, a leak [m^3/s] into a drum and a
     stopped screw, [left, right]."""
 
@@ -277,10 +295,12 @@ class ReferenceVehicle:
         current: tuple[float, float, float],
         stuck: tuple[bool, bool] = (False, False),
         leak: tuple[float, float] = (0.0, 0.0),
+        mass_command: float = 0.0,
     ) -> list[float]:
-        """d/dt of x[:15] under the produced input u = [T_L, T_R, b_L, b_R] [N] (the gains applied;
-        b the commanded net buoyancy with water, else the ideal ballast force) and the world
-        current [m/s]; the screws' rates x[15:17] are held."""
+        """d/dt of the state x (19) under the produced input u = [T_L, T_R, b_L, b_R] [N] (the gains
+        applied; b the commanded net buoyancy with water, else the ideal ballast force) and the
+        world current [m/s]; the screws' rates x[15:17] are held (their rows 0), the sliding mass
+        x[17:19] follows its servo toward `mass_command` [m]."""
         plant = self.plant
         rotation = np.array(rotation_from_quaternion(x[3:7]))
         up = rotation[2]  # e = R^T z
@@ -309,6 +329,11 @@ class ReferenceVehicle:
             thrusts = (plant.screws.thrust(n[0], axial[0]) * scale[0], plant.screws.thrust(n[1], axial[1]) * scale[1])
             screw_torque = q_l * scale[0] + q_r * scale[1]
         contact = plant.floor.wrench(x[2], (up[0], up[1], up[2]), x[7:13]) if plant.floor is not None else None
+        sliding, mass_rates = None, [0.0, 0.0]
+        if plant.sliding_mass is not None:
+            p = plant.model.params
+            a_s = servo_acceleration(plant.sliding_mass, p.x_s_max, x[17], x[18], mass_command)
+            sliding, mass_rates = (x[17], x[18], a_s), [x[18], a_s]
         nu_dot = plant.acceleration(
             up,
             nu,
@@ -320,10 +345,11 @@ class ReferenceVehicle:
             immersion,
             contact,
             screw_torque,
+            sliding,
         )
         q_w, q_v, omega = x[3], np.array(x[4:7]), nu[3:]
         q_dot = 0.5 * np.concatenate([[-q_v @ omega], q_w * omega + np.cross(q_v, omega)])  # 1/2 q (x) [0, w]
-        return [*(rotation @ nu[:3]).tolist(), *q_dot.tolist(), *nu_dot.tolist(), *rates]
+        return [*(rotation @ nu[:3]).tolist(), *q_dot.tolist(), *nu_dot.tolist(), *rates, 0.0, 0.0, *mass_rates]
 
     def axial_speeds(self, x: list[float], current: tuple[float, float, float]) -> tuple[float, float]:
         """Each drive centre's surge through the water [m/s], [left, right], at the state x."""
@@ -341,16 +367,17 @@ class ReferenceVehicle:
         stuck: tuple[bool, bool] = (False, False),
         leak: tuple[float, float] = (0.0, 0.0),
         stopped: tuple[bool, bool] = (False, False),
+        mass_command: float = 0.0,
     ) -> list[float]:
-        """One RK4 step of h [s] under the commands u [N] (integrator.rk4_step, the gains applied)
-        and the current held, the fills kept within the drums, then the screws' motors stepped
-        toward the set-points of the commanded thrusts exactly (ScrewDrives.next_rates)."""
+        """One RK4 step of h [s] of the state (19) under the commands u [N] (integrator.rk4_step,
+        the gains applied), the current and the sliding mass's set-point [m] held, the fills kept
+        within the drums, then the screws' motors stepped toward the set-points of the commanded
+        thrusts exactly (ScrewDrives.next_rates)."""
         plant = self.plant
         produced = plant.model.produced(u)
-        rates = x[15:17]
-        y = rk4_step(lambda s: self.derivative([*s, *rates], produced, current, stuck, leak), x[:15], h, u)
+        y = rk4_step(lambda s: self.derivative(s, produced, current, stuck, leak, mass_command), x, h, u)
         y[13:15] = [min(max(v, 0.0), plant.v_cyl) for v in y[13:15]]
-        if plant.screws is None:
-            return [*y, *rates]
-        n = plant.screws.next_rates(h, (rates[0], rates[1]), (u[0], u[1]), self.axial_speeds(x, current), stopped)
-        return [*y, *n]
+        if plant.screws is not None:
+            rates = (x[15], x[16])
+            y[15:17] = plant.screws.next_rates(h, rates, (u[0], u[1]), self.axial_speeds(x, current), stopped)
+        return y
