@@ -75,7 +75,9 @@ REALISM = [  # each switch alone, then together, with the parameter sets above i
     RealismSettings(current=CurrentSettings(mean=(0.1, 0.0, 0.0))),
     RealismSettings(floor=SeaFloorSettings(floor_z=-0.2, stiffness=3000.0, damping=150.0)),
     RealismSettings(sliding_mass=SlidingMassSettings()),
-    RealismSettings(water_ballast=True, initial_fill=(0.3, 0.7), surface=SURFACE, sliding_mass=SlidingMassSettings(0.3, 0.08, 0.05)),
+    RealismSettings(
+        water_ballast=True, initial_fill=(0.3, 0.7), surface=SURFACE, sliding_mass=SlidingMassSettings(0.3, 0.08, 0.05)
+    ),
 ]
 
 

@@ -2,8 +2,9 @@
 sim_node and for headless runs, so that both write the same streams on the same schedule.
 
 Once: /tf_static and robot_description. After each step: odometry (the controller answers it), drive
-state, the sliding mass's state (with sliding_mass), /tf, the sensors' readings of the step, the markers and (with realism) the water current
-(10 Hz of sim time), /diagnostics (1 Hz), and /clock last.
+state, the sliding mass's state (with sliding_mass), /tf, the sensors' readings of the step, the
+markers and (with realism) the water current (10 Hz of sim time), /diagnostics (1 Hz), and /clock
+last.
 """
 
 from __future__ import annotations

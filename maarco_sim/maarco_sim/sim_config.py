@@ -160,6 +160,15 @@ class SimConfig:
     """[m] screw_drives: the screw's advance per revolution (assumed) (> 0)"""
     screw_efficiency: float = 0.4
     """[-] screw_drives: efficiency, for the reaction torque (assumed) (> 0 and <= 1)"""
+    sliding_mass: bool = False
+    """the paper's pitch actuator: the vehicle's m_s sliding along body x in the console, within +-x_s_max, on a
+    position servo, commanded on sliding_mass_cmd (docs/realism.md); false: none"""
+    sliding_mass_time_constant: float = 0.2
+    """[s] sliding_mass: the position servo's time constant (assumed) (> 0)"""
+    sliding_mass_rate_max: float = 0.05
+    """[m/s] sliding_mass: the servo's rate limit (assumed) (> 0)"""
+    sliding_mass_velocity_time_constant: float = 0.02
+    """[s] sliding_mass: the carriage's speed loop, under a quarter of the servo's time constant (assumed) (> 0)"""
     current_mean: tuple[float, ...] = (0.0, 0.0, 0.0)
     """3 values, [m/s] the water current's mean velocity in the world frame [x, y, z]; settable at run time"""
     current_sigma: tuple[float, ...] = (0.0, 0.0, 0.0)

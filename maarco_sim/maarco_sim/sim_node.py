@@ -148,7 +148,8 @@ class SimNode(Node):
             return
         if self.sim.realism.sliding_mass is None:
             self.get_logger().warn(
-                "sliding mass command ignored: sim_node runs without sliding_mass (set it true)", throttle_duration_sec=5.0
+                "sliding mass command ignored: sim_node runs without sliding_mass (set it true)",
+                throttle_duration_sec=5.0,
             )
         else:
             self.get_logger().warn(

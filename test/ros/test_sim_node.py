@@ -418,3 +418,42 @@ def test_the_realistic_preset_reports_fills_screw_rates_and_the_water_current(
     assert currents[0].header.frame_id == "odom" and currents[0].vector.x == pytest.approx(0.02)
     assert (currents[-1].vector.x, currents[-1].vector.y) == pytest.approx((0.0, 0.05))  # the new mean
     assert "rejected water current mean" in log
+
+
+def test_the_sliding_mass_follows_its_set_point_and_bad_ones_are_rejected(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from maarco_msgs.msg import SlidingMassCommand, SlidingMassState
+
+    states: list[SlidingMassState] = []
+    ros_peer.node.create_subscription(SlidingMassState, "/maarco/sliding_mass_state", states.append, QOS)
+    mass_pub = ros_peer.node.create_publisher(SlidingMassCommand, "/maarco/sliding_mass_cmd", QOS)
+
+    def command(k: int) -> tuple[float, ...]:
+        if k in (5, 10):
+            set_point = SlidingMassCommand()
+            set_point.position = math.nan if k == 5 else 0.5  # beyond the travel: clipped
+            mass_pub.publish(set_point)
+        return (0.0, 0.0, 0.0, 0.0)
+
+    driver, log = _run(ros_peer, ros_env, tmp_path, command, 150, sliding_mass=True)
+    ros_peer.spin_until(lambda: len(states) >= 140, 5)
+    last = states[-1]
+    assert last.header.frame_id == "base_link" and last.command == 0.08 and last.saturated
+    assert last.rejected_commands == 1 and "rejected sliding mass command nan" in log
+    assert 0.0 < last.position < 0.08 and 0.0 < last.velocity <= 0.05  # on its way at the servo's rate
+    pitch = 2.0 * math.asin(driver.odom[-1].pose.pose.orientation.y)  # nose down as the CG moves forward
+    assert pitch > 0.01
+
+
+def test_a_sliding_mass_command_without_the_mass_is_a_warning(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from maarco_msgs.msg import SlidingMassCommand
+
+    mass_pub = ros_peer.node.create_publisher(SlidingMassCommand, "/maarco/sliding_mass_cmd", QOS)
+
+    def command(k: int) -> tuple[float, ...]:
+        if k == 5:
+            mass_pub.publish(SlidingMassCommand(position=0.02))
+        return (0.0, 0.0, 0.0, 0.0)
+
+    driver, log = _run(ros_peer, ros_env, tmp_path, command, 30)
+    assert "sliding mass command ignored: sim_node runs without sliding_mass" in log
+    assert all(math.isfinite(o.pose.pose.position.z) for o in driver.odom)

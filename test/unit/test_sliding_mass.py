@@ -49,7 +49,9 @@ def test_with_drag_off_the_energy_changes_by_the_servos_work() -> None:
     u, still, h = np.zeros(4), np.zeros(3), 0.001
 
     def energy_and_power(x: np.ndarray) -> tuple[float, float]:
-        up = np.array([2 * (x[4] * x[6] - x[3] * x[5]), 2 * (x[5] * x[6] + x[3] * x[4]), 1 - 2 * (x[4] ** 2 + x[5] ** 2)])
+        up = np.array(
+            [2 * (x[4] * x[6] - x[3] * x[5]), 2 * (x[5] * x[6] + x[3] * x[4]), 1 - 2 * (x[4] ** 2 + x[5] ** 2)]
+        )
         d = vehicle.derivative(x, u, still)
         _, _, w, _, q, r = x[7:13]
         x_s, v_s, a_s = x[17], x[18], d[18]
@@ -57,16 +59,18 @@ def test_with_drag_off_the_energy_changes_by_the_servos_work() -> None:
         force = params.m_s * (a_x + params.g * up[0])
         return plant.energy(x[2], up, x[7:13], half, x_s, v_s), force * v_s
 
-    start, power = energy_and_power(x)
+    start, _ = energy_and_power(x)
     work = 0.0
-    for k in range(4000):  # 4 s: out to the front end, then back past the middle
-        vehicle.set_mass_command(0.08 if k < 1500 else -0.05)
-        x = vehicle.step(x, u, h, still)
-        energy, next_power = energy_and_power(x)
-        work += 0.5 * h * (power + next_power)
-        power = next_power
+    for k in range(0, 4000, 2):  # 4 s: out to the front end, then back past the middle
+        vehicle.set_mass_command(0.08 if k < 1500 else -0.05)  # Simpson's rule over two steps of one set-point
+        powers = [energy_and_power(x)[1]]
+        for _ in range(2):
+            x = vehicle.step(x, u, h, still)
+            energy, power = energy_and_power(x)
+            powers.append(power)
+        work += h / 3.0 * (powers[0] + 4.0 * powers[1] + powers[2])
     assert abs(work) > 1e-4  # the servo did work
-    assert energy - start == pytest.approx(work, rel=1e-4, abs=1e-9)
+    assert energy - start == pytest.approx(work, rel=1e-4)  # (Simpson across the rate limit's kinks)
 
 
 def test_set_points_beyond_the_travel_are_clipped_and_bad_ones_rejected() -> None:
@@ -93,7 +97,9 @@ def test_the_servo_reaches_its_set_point_at_its_rate_then_as_its_time_constant()
     for _ in range(200):  # 4 s
         sim.advance(20_000_000)
         positions.append(sim.sliding_mass[0])
-    assert positions[49] == pytest.approx(SERVO.rate_max * 1.0 - SERVO.rate_max * SERVO.velocity_time_constant, rel=0.02)
+    assert positions[49] == pytest.approx(
+        SERVO.rate_max * 1.0 - SERVO.rate_max * SERVO.velocity_time_constant, rel=0.02
+    )
     assert max(positions) <= DAMPED.x_s_max + 1e-12 and positions[-1] == pytest.approx(DAMPED.x_s_max, abs=1e-5)
 
 

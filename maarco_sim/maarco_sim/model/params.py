@@ -98,7 +98,9 @@ VEHICLE_PARAMETERS = ParameterTable(
             "the sliding mass in the console (part of m_cc; sim_node's sliding_mass; assumed)",
             minimum=0.0,
         ),
-        _length("x_s_max", 0.08, "the sliding mass's travel each way from the console's centre, along body x (assumed)"),
+        _length(
+            "x_s_max", 0.08, "the sliding mass's travel each way from the console's centre, along body x (assumed)"
+        ),
         ParameterSpec("rho", "double", 1000.0, "kg/m^3", "water density", minimum=0.0, minimum_exclusive=True),
         ParameterSpec("g", "double", 9.81, "m/s^2", "gravity", minimum=0.0, minimum_exclusive=True),
         _coefficient("c_dn", 1.2, "CC normal (cross-flow) drag coefficient"),
@@ -166,9 +168,13 @@ class VehicleParams:
             overrides[name] = _V[OVERRIDE_PREFIX + name].coerce(value)
         object.__setattr__(self, "coefficients", types.MappingProxyType(dict(sorted(overrides.items()))))
         if not self.m_s < self.m_cc:
-            raise ParameterError(f"m_s ({self.m_s} kg) must be less than m_cc ({self.m_cc} kg): it is part of the console")
+            raise ParameterError(
+                f"m_s ({self.m_s} kg) must be less than m_cc ({self.m_cc} kg): it is part of the console"
+            )
         if not self.x_s_max < self.a_cc:
-            raise ParameterError(f"x_s_max ({self.x_s_max} m) must be less than a_cc ({self.a_cc} m): the rail is in the console")
+            raise ParameterError(
+                f"x_s_max ({self.x_s_max} m) must be less than a_cc ({self.a_cc} m): the rail is in the console"
+            )
         if not self.a_cc > self.b_cc:
             raise ParameterError(
                 f"a_cc ({self.a_cc} m) must exceed b_cc ({self.b_cc} m): the central console is a"

@@ -51,7 +51,9 @@ class SlidingMassSettings:
             )
 
 
-def servo_acceleration(settings: SlidingMassSettings, x_max: float, position: float, velocity: float, command: float) -> float:
+def servo_acceleration(
+    settings: SlidingMassSettings, x_max: float, position: float, velocity: float, command: float
+) -> float:
     """a_s = v_s_dot [m/s^2] of the carriage at x_s [m], v_s [m/s] for the set-point x_cmd [m]."""
     target = min(max(command, -x_max), x_max)
     wanted = min(max((target - position) / settings.time_constant, -settings.rate_max), settings.rate_max)

@@ -262,9 +262,7 @@ class WaterBallastModel:
         )
         return np.linalg.solve(self.rigid_body_mass(fills, x_s) + m_a, rhs)
 
-    def energy(
-        self, height: float, up: Array, nu: Array, fills: Array, x_s: float = 0.0, v_s: float = 0.0
-    ) -> float:
+    def energy(self, height: float, up: Array, nu: Array, fills: Array, x_s: float = 0.0, v_s: float = 0.0) -> float:
         """Kinetic plus the potential of the weight and the buoyancy [J], for constant fills: height
         z [m] of the origin in odom, e = world up in body axes (the third row of R), the sliding
         mass at x_s [m] moving at v_s [m/s]. Kinetic: 1/2 nu^T M nu of the vehicle as a rigid body
