@@ -171,14 +171,14 @@ class VehicleParams:
             raise ParameterError(
                 f"m_s ({self.m_s} kg) must be less than m_cc ({self.m_cc} kg): it is part of the console"
             )
-        if not self.x_s_max < self.a_cc:
-            raise ParameterError(
-                f"x_s_max ({self.x_s_max} m) must be less than a_cc ({self.a_cc} m): the rail is in the console"
-            )
         if not self.a_cc > self.b_cc:
             raise ParameterError(
                 f"a_cc ({self.a_cc} m) must exceed b_cc ({self.b_cc} m): the central console is a"
                 " prolate spheroid elongated along body x"
+            )
+        if not self.x_s_max < self.a_cc:
+            raise ParameterError(
+                f"x_s_max ({self.x_s_max} m) must be less than a_cc ({self.a_cc} m): the rail is in the console"
             )
 
     def replace(self, **changes: Any) -> VehicleParams:
