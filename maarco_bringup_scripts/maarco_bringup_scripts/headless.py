@@ -24,7 +24,12 @@ from maarco_bringup_scripts.orchestrator import (
     scenario_path,
 )
 from maarco_control.controller_config import ControllerConfig
-from maarco_control.conversions import marker_points, reference_from_path_bytes, serialized_outputs
+from maarco_control.conversions import (
+    marker_points,
+    reference_from_path_bytes,
+    serialized_mass_command,
+    serialized_outputs,
+)
 from maarco_control.health import ControllerHealth
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.tracker import ControlStep, Tracker
@@ -92,6 +97,7 @@ def run_headless(config: TwinConfig) -> RunTiming:
         line = reference_marker(to_ros_time(start_ns), poses.frame_id, marker_points(poses.positions))
         recorded.write(absolute(names.REFERENCE_MARKER), start_ns, serialize_message(line))
         drive_cmd_topic, tracking_topic = absolute(names.DRIVE_CMD), absolute(names.TRACKING)
+        mass_cmd_topic = absolute(names.SLIDING_MASS_CMD)
         controller_health = ControllerHealth(tracker, controller_config.position_error_warn)
         outputs: list[SimulatorOutputs] = []  # made with the Simulator, at the first step
 
@@ -106,6 +112,8 @@ def run_headless(config: TwinConfig) -> RunTiming:
             for topic, stamp_ns, data in outputs[0].step(time.monotonic(), paused=False):  # as sim_node publishes
                 recorded.write(absolute(topic), stamp_ns, data)
             command, status = serialized_outputs(to_ros_time(t), step, tracker)
+            if tracker.sliding_mass is not None:  # as controller_node sends it, before the drive command
+                recorded.write(mass_cmd_topic, t, serialized_mass_command(to_ros_time(t), step))
             recorded.write(drive_cmd_topic, t, command)
             recorded.write(tracking_topic, t, status)
             controller_status = controller_health.update(t, step)

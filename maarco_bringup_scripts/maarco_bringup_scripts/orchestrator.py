@@ -159,6 +159,8 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
     ctrl = {"preset": config.preset, **scenario_ctrl, **user_ctrl, "use_sim_time": True}
     if config.scenario is not None:  # a run answers its first step with the scenario's reference
         ctrl["wait_for_reference"] = True
+    if ctrl.get("sliding_mass") and config.mode == "lockstep":  # each step waits for both of its commands
+        sim["wait_for_mass_command"] = True
     sim, ctrl = (table.typed(values) for table, values in zip(NODE_TABLES, (sim, ctrl), strict=True))
     ControllerConfig.from_values(ctrl)  # checked as the nodes will check them
     try:

@@ -25,7 +25,7 @@ from maarco_bringup_scripts.bag_reader import BagError, open_bag, select_topics
 from maarco_bringup_scripts.recorder import get_message
 from maarco_ros import qos
 from maarco_ros.ros_time import to_ros_time
-from maarco_ros.runtime import StopRequest
+from maarco_ros.runtime import StopRequest, teardown_deadline
 
 CLOCK_PERIOD = 0.01  # /clock between messages with --clock [s of wall]
 DISCOVERY_TIMEOUT = 10.0  # --wait-for-subscribers [s]
@@ -116,8 +116,9 @@ def _play(reader: Reader, options: PlayOptions, stop: StopRequest) -> int:
         raise BagError(f"{bag}: truncated or corrupt ({error})") from None
     finally:
         reader.close()
-        node.destroy_node()
-        rclpy.shutdown()
+        with teardown_deadline():
+            node.destroy_node()
+            rclpy.shutdown()
     return 0
 
 

@@ -31,7 +31,7 @@ from rclpy.subscription import Subscription
 from maarco_bringup_scripts.bag_writer import BagWriter
 from maarco_bringup_scripts.typestore import typestore
 from maarco_ros import qos
-from maarco_ros.runtime import StopRequest, exit_with_parent, make_spinner
+from maarco_ros.runtime import StopRequest, exit_with_parent, make_spinner, teardown_deadline
 
 POLL_PERIOD = 0.05  # how often the graph and the matches are looked at (wall) [s]
 DRAIN_TIME = 0.3  # after a stop request, how long queued messages are still taken (wall) [s]
@@ -220,11 +220,12 @@ def _record(options: RecordOptions, stop: StopRequest) -> int:
             elif not stop.requested and time.monotonic() - quiet_since >= QUIET_TIME:
                 break  # the run's end reached and nothing more in flight
     finally:
-        writer.close()
-        if node is not None:
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+        writer.close()  # the bag first, whatever the teardown does
+        with teardown_deadline():
+            if node is not None:
+                node.destroy_node()
+            if rclpy.ok():
+                rclpy.shutdown()
     counts = ", ".join(f"{topic} {count}" for topic, count in writer.counts.items())
     print(f"recorded {sum(writer.counts.values())} messages to {options.bag}: {counts}", file=sys.stderr)
     return 0

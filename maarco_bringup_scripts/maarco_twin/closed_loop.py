@@ -98,5 +98,7 @@ def run_closed_loop(
         if k == cycles:
             break
         plant.command(step.u.tolist())
+        if tracker.sliding_mass is not None:  # as controller_node sends it with the drive command
+            plant.command_sliding_mass(step.mass_command)
         plant.advance(period_ns)
     return log

@@ -52,5 +52,6 @@
     goal_sample_period: 0.1                        # >= 0.001 [s]
     input_timeout: 0.5                             # > 0 [s]
     water_ballast_mass: false                      # true or false
+    sliding_mass: false                            # true or false
     wait_for_reference: false                      # true or false
     input_schedule: ""                             # any

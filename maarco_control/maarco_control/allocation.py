@@ -4,8 +4,10 @@ Allocation).
 tau = B(eta) u. The four actuated rows (X, Z, K, N) are solved exactly; where |e3| = |cos(theta)
 cos(phi)| < 0.1 (on its side or nose) the system is near singular and a damped least-squares
 solution is used instead. With calibrated drive gains G (force per newton commanded) the commands are
-G^-1 of those forces. Then each command is clipped to its limits. Sway Y and pitch M are not
-actuated: what B(eta) u does not realise of tau is reported, not treated as an error.
+G^-1 of those forces. Then each command is clipped to its limits. Sway Y is not actuated, nor is
+pitch M unless the vehicle has its sliding mass: then M is realised by the mass's position, whose
+weight's moment about the origin is m_s g e3 x_s (e3 = cos(theta) cos(phi)), clipped to its travel.
+What B(eta) u and the mass do not realise of tau is reported, not treated as an error.
 """
 
 from __future__ import annotations
@@ -30,8 +32,32 @@ class Allocation:
     u: Array  # [T_L, T_R, b_L, b_R], within limits [N]
     saturated: tuple[bool, bool, bool, bool]  # clipped at its limit
     singular: bool  # the damped least-squares solution was used
-    realised: Array  # B(eta) u [N, N m]
-    unrealised: Array  # tau - realised: Y, M and anything clipped [N, N m]
+    realised: Array  # B(eta) u, and the sliding mass's moment [N, N m]
+    unrealised: Array  # tau - realised: Y, M (without the sliding mass) and anything clipped [N, N m]
+    mass_command: float = 0.0  # the sliding mass's set-point along body x, within its travel [m]
+    mass_saturated: bool = False  # it was clipped at its travel (or no authority near e3 = 0)
+
+
+@dataclasses.dataclass(frozen=True)
+class SlidingMass:
+    """The pitch actuator as the allocation sees it: m_s [kg] within +-x_max [m], gravity g [m/s^2]."""
+
+    m_s: float
+    x_max: float
+    g: float
+
+    def moment(self, position: float, e3: float) -> float:
+        """The pitch moment [N m] of the mass's weight at x_s [m] about the origin (nose down positive)."""
+        return self.m_s * self.g * e3 * position
+
+    def position_for(self, moment: float, e3: float) -> tuple[float, bool]:
+        """(x_s [m] within the travel, clipped) whose weight gives the pitch moment [N m]; with
+        |e3| < SINGULAR_E3 (on its nose or side) the mass has no authority: the middle, saturated."""
+        if abs(e3) < SINGULAR_E3:
+            return 0.0, moment != 0.0
+        wanted = moment / (self.m_s * self.g * e3)
+        position = min(max(wanted, -self.x_max), self.x_max)
+        return position, position != wanted
 
 
 def damped_allocation(
@@ -71,9 +97,11 @@ def allocate(
     thrust_max: float,
     ballast_max: float,
     gains: tuple[float, float, float, float] | None = None,
+    sliding_mass: SlidingMass | None = None,
 ) -> Allocation:
     """u for the wrench tau [N, N m] at roll phi and pitch theta [rad]; d_hd [m], limits [N], the
-    drives' gains [T_L, T_R, b_L, b_R] [-] (None: all 1)."""
+    drives' gains [T_L, T_R, b_L, b_R] [-] (None: all 1); with a `sliding_mass`, its set-point for
+    the pitch moment tau[4]."""
     ct = math.cos(theta)
     up = (-math.sin(theta), ct * math.sin(phi), ct * math.cos(phi))
     e1, _, e3 = up
@@ -100,10 +128,16 @@ def allocate(
     saturated = (clipped[0] != u[0], clipped[1] != u[1], clipped[2] != u[2], clipped[3] != u[3])
     produced = clipped if gains is None else [ui * gain for ui, gain in zip(clipped, gains, strict=True)]
     realised = np.array(input_wrench(up, d, produced))
+    mass_command, mass_saturated = 0.0, False
+    if sliding_mass is not None:
+        mass_command, mass_saturated = sliding_mass.position_for(float(tau[4]), e3)
+        realised[4] += sliding_mass.moment(mass_command, e3)
     return Allocation(
         u=np.array(clipped),
         saturated=saturated,
         singular=singular,
         realised=realised,
         unrealised=np.asarray(tau, dtype=float) - realised,
+        mass_command=mass_command,
+        mass_saturated=mass_saturated,
     )

@@ -49,6 +49,10 @@ class ControllerConfig:
     water_ballast_mass: bool = False
     """the controller's model carries the water its drums hold (drive_state's ballast_fill, the mean of the two),
     in its mass and inertia; false: the paper's trimmed mass (docs/realism.md)"""
+    sliding_mass: bool = False
+    """the pitch channel: the law's pitch moment realised by the vehicle's sliding mass, its set-point sent on
+    sliding_mass_cmd with every drive command (sim_node's sliding_mass; docs/control.md); false: pitch is not
+    actuated, as in the paper"""
     wait_for_reference: bool = False
     """true: answer no odometry before the first input (a Path, goal_pose, cmd_vel or cmd_wrench); false: hold
     station until then"""

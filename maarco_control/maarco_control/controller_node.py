@@ -8,6 +8,7 @@ Subscribes  odom       (nav_msgs/Odometry)
             drive_state (maarco_msgs/DriveState, with water_ballast_mass: the drums' fills for its model)
 Publishes   reference  (the plans to goals; latched)
             drive_cmd  (maarco_msgs/DriveCommand, stamped with the odometry it answers)
+            sliding_mass_cmd (maarco_msgs/SlidingMassCommand, just before each drive command; sliding_mass)
             tracking   (maarco_msgs/TrackingStatus)
             /diagnostics (diagnostic_msgs/DiagnosticArray, 1 Hz of sim time: maarco_control.health)
             reference_marker (visualization_msgs/MarkerArray, latched: the reference as a line strip)
@@ -39,13 +40,13 @@ from visualization_msgs.msg import MarkerArray
 
 from maarco_control import inputs
 from maarco_control.controller_config import ControllerConfig
-from maarco_control.conversions import marker_points, plan_path_bytes, serialized_outputs
+from maarco_control.conversions import marker_points, plan_path_bytes, serialized_mass_command, serialized_outputs
 from maarco_control.goal_planner import GoalLimits, plan_to_goal
 from maarco_control.health import ControllerHealth
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.reference_builder import ReferenceBuilder
 from maarco_control.tracker import Mode, Tracker
-from maarco_msgs.msg import DriveCommand, DriveState, TrackingStatus
+from maarco_msgs.msg import DriveCommand, DriveState, SlidingMassCommand, TrackingStatus
 from maarco_ros import names, qos
 from maarco_ros.diagnostics import diagnostic_array
 from maarco_ros.parameters import DeclaredParameters
@@ -83,6 +84,11 @@ class ControllerNode(Node):
         self.warned: dict[str, float] = {}  # per kind of rejected input: when last shown (wall)
         self.cmd_pub = self.create_publisher(DriveCommand, names.DRIVE_CMD, qos.PUBLISH)
         self.status_pub = self.create_publisher(TrackingStatus, names.TRACKING, qos.PUBLISH)
+        self.mass_pub = (
+            self.create_publisher(SlidingMassCommand, names.SLIDING_MASS_CMD, qos.PUBLISH)
+            if config.sliding_mass
+            else None
+        )
         self.health = ControllerHealth(self.tracker, config.position_error_warn)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, names.DIAGNOSTICS, qos.PUBLISH)
         self.markers_pub = self.create_publisher(MarkerArray, names.REFERENCE_MARKER, qos.LATCHED)
@@ -253,6 +259,8 @@ class ControllerNode(Node):
             return
         self.last_answered_ns = stamp_ns
         command, status = serialized_outputs(msg.stamp, step, self.tracker)
+        if self.mass_pub is not None:  # first: in lockstep the simulator steps once it has both
+            self.mass_pub.publish(serialized_mass_command(msg.stamp, step))
         self.cmd_pub.publish(command)
         self.status_pub.publish(status)
         health = self.health.update(stamp_ns, step)

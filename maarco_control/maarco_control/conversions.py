@@ -19,6 +19,7 @@ from maarco_ros.wire import (
     decode_path,
     encode_drive_command,
     encode_path,
+    encode_stamped,
     encode_tracking_status,
 )
 
@@ -72,6 +73,11 @@ def serialized_outputs(
     return command, encode_tracking_status(stamp, world_frame, tracking_fields(step, tracker))
 
 
+def serialized_mass_command(stamp: Stamp, step: ControlStep, body_frame: str = names.BODY_FRAME) -> bytes:
+    """The cycle's SlidingMassCommand (its set-point along body x [m]), stamped like the drive command."""
+    return encode_stamped("maarco_msgs/msg/SlidingMassCommand", stamp, body_frame, (step.mass_command,))
+
+
 def tracking_fields(step: ControlStep, tracker: Tracker) -> TrackingFields:
     """What the controller saw and asked for in this cycle (maarco_msgs/TrackingStatus)."""
     eta_d, eta_d_dot, _ = step.desired
@@ -94,4 +100,6 @@ def tracking_fields(step: ControlStep, tracker: Tracker) -> TrackingFields:
         has_reference=step.has_reference,
         reference_time=step.time - reference.start_time if reference is not None else 0.0,
         mode=int(step.mode),
+        sliding_mass_command=allocation.mass_command,
+        sliding_mass_saturated=allocation.mass_saturated,
     )

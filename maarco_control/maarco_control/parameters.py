@@ -118,6 +118,15 @@ CONTROLLER_NODE_PARAMETERS = ParameterTable(
             "mean of the two), in its mass and inertia; false: the paper's trimmed mass (docs/realism.md)",
         ),
         ParameterSpec(
+            "sliding_mass",
+            "bool",
+            False,
+            "",
+            "the pitch channel: the law's pitch moment realised by the vehicle's sliding mass, its "
+            "set-point sent on sliding_mass_cmd with every drive command (sim_node's sliding_mass; "
+            "docs/control.md); false: pitch is not actuated, as in the paper",
+        ),
+        ParameterSpec(
             "wait_for_reference",
             "bool",
             False,

@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from maarco_control.allocation import Allocation, allocate
+from maarco_control.allocation import Allocation, SlidingMass, allocate
 from maarco_control.controller_config import ControllerConfig
 from maarco_control.input_schedule import InputSchedule, InputScheduleError, read_csv
 from maarco_control.law import DEFAULT_K, DEFAULT_LAMBDA, LawOutput, TrackingLaw
@@ -65,6 +65,11 @@ class ControlStep:
         """Drive commands [T_L, T_R, b_L, b_R] [N], within limits."""
         return self.allocation.u
 
+    @property
+    def mass_command(self) -> float:
+        """The sliding mass's set-point [m] (0 without it)."""
+        return self.allocation.mass_command
+
 
 class Tracker:
     """Stateful controller: keeps the current input (or the station-keeping pose)."""
@@ -75,9 +80,13 @@ class Tracker:
         lambda_gain: float | tuple[float, ...] | Array = DEFAULT_LAMBDA,
         k_gain: float | tuple[float, ...] | Array = DEFAULT_K,
         input_timeout: float = DEFAULT_INPUT_TIMEOUT,
+        sliding_mass: bool = False,
     ) -> None:
-        """input_timeout [s] (sim time): how long a velocity or wrench command stays in force."""
+        """input_timeout [s] (sim time): how long a velocity or wrench command stays in force;
+        `sliding_mass`: the model's m_s realises the law's pitch moment (allocation.SlidingMass)."""
         self.model = model
+        p = model.params
+        self.sliding_mass = SlidingMass(p.m_s, p.x_s_max, p.g) if sliding_mass else None
         self.law = TrackingLaw(model, lambda_gain, k_gain)
         self._dry_model = model
         self._water_models: dict[float, VehicleModel] = {}
@@ -95,7 +104,9 @@ class Tracker:
         """controller_node's tracker: the law on the config's vehicle model with its gains and input
         timeout, playing its input_schedule open loop if it names one (ParameterError if that file
         cannot be read)."""
-        tracker = cls(VehicleModel(config.vehicle), config.lambda_gain, config.k_gain, config.input_timeout)
+        tracker = cls(
+            VehicleModel(config.vehicle), config.lambda_gain, config.k_gain, config.input_timeout, config.sliding_mass
+        )
         if config.input_schedule:
             try:
                 tracker.play_schedule(read_csv(config.input_schedule))
@@ -163,7 +174,9 @@ class Tracker:
             return self._open_loop(t, eta)
         if self.mode == Mode.WRENCH:
             if t - self.wrench_time <= self.input_timeout:
-                allocation = allocate(self.wrench, eta[3], eta[4], d_hd, coeff.thrust_max, coeff.ballast_max, gains)
+                allocation = allocate(
+                    self.wrench, eta[3], eta[4], d_hd, coeff.thrust_max, coeff.ballast_max, gains, self.sliding_mass
+                )
                 zeros = np.zeros(6)
                 law = LawOutput(tau=self.wrench.copy(), error=zeros, error_rate=zeros, composite_error=zeros)
                 desired = (np.asarray(eta, dtype=float).copy(), np.zeros(6), np.zeros(6))
@@ -177,7 +190,9 @@ class Tracker:
                 self.reference = Reference.hold(eta, t)
         desired = self.reference.sample(t)
         law = self.law.body_form(eta, nu, *desired)
-        allocation = allocate(law.tau, eta[3], eta[4], d_hd, coeff.thrust_max, coeff.ballast_max, gains)
+        allocation = allocate(
+            law.tau, eta[3], eta[4], d_hd, coeff.thrust_max, coeff.ballast_max, gains, self.sliding_mass
+        )
         return ControlStep(t, desired, law, allocation, self.has_reference, self.mode)
 
     def _open_loop(self, t: float, eta: Array) -> ControlStep:

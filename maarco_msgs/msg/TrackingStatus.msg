@@ -47,3 +47,8 @@ uint8 MODE_VELOCITY = 3  # cmd_vel (holding the reached pose once it times out)
 uint8 MODE_WRENCH = 4    # cmd_wrench, allocated only (the tracking law is bypassed)
 uint8 MODE_OPEN_LOOP = 5 # an input schedule played as it is (no feedback; errors are zero)
 uint8 mode
+
+# The pitch channel (controller_node's sliding_mass): the sliding mass's set-point sent on
+# sliding_mass_cmd [m], and whether the law's pitch moment asked for more than its travel gives.
+float64 sliding_mass_command
+bool sliding_mass_saturated

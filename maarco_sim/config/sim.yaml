@@ -103,6 +103,7 @@
     screw_lead: 0.1                                # > 0 [m]
     screw_efficiency: 0.4                          # > 0 and <= 1 [-]
     sliding_mass: false                            # true or false
+    wait_for_mass_command: false                   # true or false
     sliding_mass_time_constant: 0.2                # > 0 [s]
     sliding_mass_rate_max: 0.05                    # > 0 [m/s]
     sliding_mass_velocity_time_constant: 0.02      # > 0 [s]

@@ -50,6 +50,25 @@ class StopRequest:
                 signal.signal(s, handler)
 
 
+TEARDOWN_DEADLINE = 10  # wall [s] a process's ROS teardown may take before SIGALRM ends it
+
+
+@contextlib.contextmanager
+def teardown_deadline(seconds: int = TEARDOWN_DEADLINE) -> Iterator[None]:
+    """Around destroying a node and shutting rclpy down: if that takes longer than `seconds`, the
+    process ends (SIGALRM's default action, which needs no Python and so works while the stuck
+    call holds the GIL). Fast DDS 2.14 can spin at 100 % of a core in DomainParticipant::set_listener
+    while a discovery callback is in flight (eProsima/Fast-DDS#6513); an orphaned controller_node
+    was found spinning there ten minutes after its orchestrator was killed (docs/runtime.md)."""
+    previous = signal.signal(signal.SIGALRM, signal.SIG_DFL)
+    signal.alarm(seconds)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+
+
 EXIT_WITH_PARENT = "MAARCO_EXIT_WITH_PARENT"  # set to 1 by the orchestrator for its children
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
 
@@ -202,8 +221,9 @@ def _spin(make_node: Callable[[list[str]], Node], argv: list[str], stop: StopReq
             print(f"[FATAL] {message}", file=sys.stderr, flush=True)
         exit_code = 1
     finally:
-        if node is not None:
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+        with teardown_deadline():
+            if node is not None:
+                node.destroy_node()
+            if rclpy.ok():
+                rclpy.shutdown()
     return exit_code

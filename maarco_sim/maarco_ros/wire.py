@@ -115,6 +115,8 @@ TRACKING_STATUS = (
     Field("has_reference", "bool"),
     Field("reference_time", "float64"),
     Field("mode", "uint8"),
+    Field("sliding_mass_command", "float64"),
+    Field("sliding_mass_saturated", "bool"),
 )
 TRANSFORM_STAMPED = (
     *HEADER,
@@ -155,6 +157,7 @@ NAV_SAT_FIX = (
     Field("position_covariance_type", "uint8"),
 )
 VECTOR3_STAMPED = (*HEADER, *_xyz("vector"))
+SLIDING_MASS_COMMAND = (*HEADER, Field("position", "float64"))
 LAYOUTS: dict[str, tuple[Field, ...]] = {
     "geometry_msgs/msg/Vector3Stamped": VECTOR3_STAMPED,
     "sensor_msgs/msg/Imu": IMU,
@@ -167,6 +170,7 @@ LAYOUTS: dict[str, tuple[Field, ...]] = {
     "maarco_msgs/msg/DriveCommand": DRIVE_COMMAND,
     "maarco_msgs/msg/DriveState": DRIVE_STATE,
     "maarco_msgs/msg/SlidingMassState": SLIDING_MASS_STATE,
+    "maarco_msgs/msg/SlidingMassCommand": SLIDING_MASS_COMMAND,
     "rosgraph_msgs/msg/Clock": CLOCK,
     "maarco_msgs/msg/TrackingStatus": TRACKING_STATUS,
 }
@@ -450,6 +454,8 @@ class TrackingFields(NamedTuple):
     has_reference: bool
     reference_time: float  # [s] since the reference's start
     mode: int  # TrackingStatus.MODE_*
+    sliding_mass_command: float = 0.0  # [m]
+    sliding_mass_saturated: bool = False
 
 
 def encode_tracking_status(stamp: Stamp, frame_id: str, fields: TrackingFields) -> bytes:
@@ -476,6 +482,8 @@ def encode_tracking_status(stamp: Stamp, frame_id: str, fields: TrackingFields) 
         f.has_reference,
         f.reference_time,
         f.mode,
+        f.sliding_mass_command,
+        f.sliding_mass_saturated,
     )
 
 

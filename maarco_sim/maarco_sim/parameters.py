@@ -310,6 +310,14 @@ SIM_NODE_PARAMETERS = ParameterTable(
             "the paper's pitch actuator: the vehicle's m_s sliding along body x in the console, within "
             "+-x_s_max, on a position servo, commanded on sliding_mass_cmd (docs/realism.md); false: none",
         ),
+        ParameterSpec(
+            "wait_for_mass_command",
+            "bool",
+            False,
+            "",
+            "lockstep: a step also waits for the sliding mass's command stamped with it (set by maarco run "
+            "when the controller drives the mass: controller_node's sliding_mass)",
+        ),
         _seconds("sliding_mass_time_constant", 0.2, "sliding_mass: the position servo's time constant (assumed)"),
         ParameterSpec(
             "sliding_mass_rate_max",

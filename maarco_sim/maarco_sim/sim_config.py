@@ -163,6 +163,9 @@ class SimConfig:
     sliding_mass: bool = False
     """the paper's pitch actuator: the vehicle's m_s sliding along body x in the console, within +-x_s_max, on a
     position servo, commanded on sliding_mass_cmd (docs/realism.md); false: none"""
+    wait_for_mass_command: bool = False
+    """lockstep: a step also waits for the sliding mass's command stamped with it (set by maarco run when the
+    controller drives the mass: controller_node's sliding_mass)"""
     sliding_mass_time_constant: float = 0.2
     """[s] sliding_mass: the position servo's time constant (assumed) (> 0)"""
     sliding_mass_rate_max: float = 0.05

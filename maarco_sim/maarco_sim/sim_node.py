@@ -79,6 +79,7 @@ class SimNode(Node):
             wait_for_subscribers=config.wait_for_subscribers,
             paused=config.paused,
             last_publish=time.monotonic(),
+            wait_for_mass_command=config.wait_for_mass_command,
         )
         self.parameters.on_change["paused"] = self.on_paused
         self.outputs = SimulatorOutputs(self.sim, config, config.time_mode, time.monotonic())
@@ -144,8 +145,15 @@ class SimNode(Node):
         self.apply(decision)
 
     def on_mass_command(self, msg: SlidingMassCommand) -> None:
-        if self.sim.command_sliding_mass(msg.position):
+        stamp_ns = from_ros_time(msg.header.stamp.sec, msg.header.stamp.nanosec)
+        hold, decision = self.policy.on_mass_command(stamp_ns, self.sim.time_ns)
+        if not hold:
             return
+        if not self.sim.command_sliding_mass(msg.position):
+            self._warn_mass_command(msg.position)
+        self.apply(decision)  # (a rejected set-point answers its step all the same: the last one is kept)
+
+    def _warn_mass_command(self, position: float) -> None:
         if self.sim.realism.sliding_mass is None:
             self.get_logger().warn(
                 "sliding mass command ignored: sim_node runs without sliding_mass (set it true)",
@@ -153,7 +161,7 @@ class SimNode(Node):
             )
         else:
             self.get_logger().warn(
-                f"rejected sliding mass command {msg.position} ({self.sim.rejected_mass_commands} so far); "
+                f"rejected sliding mass command {position} ({self.sim.rejected_mass_commands} so far); "
                 "keeping the last valid one",
                 throttle_duration_sec=1.0,
             )

@@ -4,7 +4,9 @@
 - **Start gate:** the first odometry goes out once `wait_for_subscribers` subscribers have matched
   for `start_settle` wall seconds, so nobody misses the start of a run; never while paused.
 - **lockstep:** a command stamped with the current sim time steps one `period`. Commands stamped
-  otherwise answer an earlier (re-published) step and are ignored. Without a command for
+  otherwise answer an earlier (re-published) step and are ignored. With `wait_for_mass_command`
+  (a controller that drives the sliding mass too) the step waits for both, the drive command and
+  the sliding mass's, stamped with it, whichever comes first. Without a command for
   `lockstep_timeout` wall seconds the odometry is re-published (a late controller gets the current
   state) or, once a controller has answered, the simulation steps on at real-time pace.
 - **realtime:** sim time follows the wall clock times `real_time_factor`, in whole publish periods,
@@ -46,6 +48,7 @@ class SteppingPolicy:
     wait_for_subscribers: int
     paused: bool
     start_settle: float = 0.3  # wall [s] the subscribers must have matched before the first odometry
+    wait_for_mass_command: bool = False  # lockstep: a step needs the sliding mass's command too
 
     started: bool = False
     had_controller: bool = False
@@ -54,6 +57,8 @@ class SteppingPolicy:
     subscribed_since: float | None = None
     last_publish: float = 0.0  # wall [s]
     realtime_anchor: tuple[float, int] = (0.0, 0)  # (wall [s], sim [ns]) the realtime pace counts from
+    drive_stamp_ns: int | None = None  # lockstep: the step the last held drive command answers
+    mass_stamp_ns: int | None = None  # and the last held sliding mass command
 
     # --- events -------------------------------------------------------------------------------
     def on_command(self, stamp_ns: int, sim_time_ns: int) -> tuple[bool, Decision]:
@@ -64,11 +69,28 @@ class SteppingPolicy:
         if stamp_ns != sim_time_ns:
             return False, NOTHING  # answers an earlier step (a re-published odometry): already stepped
         self.had_controller = True
+        self.drive_stamp_ns = stamp_ns
+        return True, self._answered(sim_time_ns)
+
+    def on_mass_command(self, stamp_ns: int, sim_time_ns: int) -> tuple[bool, Decision]:
+        """A sliding mass command stamped stamp_ns arrived: (hold it?, what to do). Only a lockstep
+        run with wait_for_mass_command ties it to a step; otherwise it is held as it comes."""
+        if self.mode == "realtime" or not self.wait_for_mass_command:
+            return True, NOTHING
+        if stamp_ns != sim_time_ns:
+            return False, NOTHING  # answers an earlier step
+        self.mass_stamp_ns = stamp_ns
+        return True, self._answered(sim_time_ns) if self.drive_stamp_ns == sim_time_ns else NOTHING
+
+    def _answered(self, sim_time_ns: int) -> Decision:
+        """The current step has what it waits for, unless the sliding mass's command is still due."""
+        if self.wait_for_mass_command and self.mass_stamp_ns != sim_time_ns:
+            return NOTHING
         if self.paused:
             self.step_on_resume = True
-            return True, NOTHING
+            return NOTHING
         self.overdue = False
-        return True, self._step(self.period_ns, sim_time_ns)
+        return self._step(self.period_ns, sim_time_ns)
 
     def on_lockstep_tick(self, now: float, subscribers: int, sim_time_ns: int) -> Decision:
         """The lockstep watchdog timer fired."""

@@ -110,3 +110,25 @@ def test_a_truncated_mcap_with_its_metadata_points_to_bag_repair(excite_bag: Pat
     done = subprocess.run([*MAARCO, "bag", "info", str(cut)], capture_output=True, text=True, timeout=60, check=False)
     assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1, done.stderr
     assert f"run: maarco bag repair {cut}" in done.stderr
+
+
+def test_a_teardown_that_hangs_ends_at_its_deadline_and_one_that_does_not_is_untouched() -> None:
+    """maarco_ros.runtime.teardown_deadline: SIGALRM's default action ends a stuck process (what a
+    Fast DDS participant that spins in its teardown needs); a quick teardown disarms it."""
+    import sys
+
+    script = (
+        "import time\nfrom maarco_ros.runtime import teardown_deadline\n"
+        "with teardown_deadline(1):\n    time.sleep({})\n"
+    )
+    started = time.monotonic()
+    stuck = subprocess.run([sys.executable, "-c", script.format(30)], capture_output=True, timeout=20, check=False)
+    assert stuck.returncode == -signal.SIGALRM and time.monotonic() - started < 10
+    quick = subprocess.run(
+        [sys.executable, "-c", script.format(0) + "time.sleep(1.5)\nprint('done')"],
+        capture_output=True,
+        text=True,
+        timeout=20,
+        check=False,
+    )
+    assert quick.returncode == 0 and quick.stdout.strip() == "done"

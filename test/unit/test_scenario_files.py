@@ -31,14 +31,18 @@ parameters:
 """
 
 
-def test_the_builtins_are_the_papers_five_three_of_the_real_vehicle_and_the_excitation() -> None:
+def test_the_builtins_are_the_papers_five_three_of_the_real_vehicle_the_excitation_and_pitch() -> None:
     assert list(builtin_scenarios()) == [
         *PAPER_SCENARIO_NAMES,
         "dive-and-surface",
         "current-hold",
         "drive-fault",
         "excite",
+        "pitch-track",
     ]
+    pitch_track = get_scenario("pitch-track")
+    assert [s.pitch for s in pitch_track.segments][2:6] == [0.3, 0.3, -0.3, -0.3]
+    assert pitch_track.pose(32.0)[4] == 0.3 and pitch_track.pose(60.0)[4] == 0.0
     assert get_scenario("yaw").segments[0].target == (0.0, 0.0, 0.0, math.pi / 2)
     assert get_scenario("dive-and-surface").preset == "realistic" and get_scenario("dive-and-surface").initial_fill == (
         0,
@@ -93,6 +97,10 @@ def test_every_section_is_read_and_becomes_the_nodes_parameters() -> None:
         (
             "name: x\nwaypoints:\n  - {time: 2, pose: [0, 0, 0, 0]}\nenvironment: {current_sigma: [-1, 0, 0]}\n",
             "line 4: environment.current_sigma:",
+        ),
+        (
+            "name: x\nwaypoints:\n  - {time: 2, pose: [0, 0, 0, 0], pitch: 2}\n",
+            "line 3: waypoints[0].pitch: the pitch must be within (-pi/2, pi/2), got 2",
         ),
         ("name: x\n  waypoints: [\n", "line 2: not valid YAML"),
     ],

@@ -29,6 +29,7 @@ PATH_RATE = 20.0  # [Hz]: a scenario reaches the controller as a Path sampled at
 class Segment:
     duration: float  # [s]
     target: tuple[float, float, float, float] | None  # [x, y, z, yaw] [m, rad]; None = hold
+    pitch: float = 0.0  # the pitch at the target [rad] (nose down positive; tracked with the sliding mass)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -97,18 +98,20 @@ class Scenario:
 
     def pose(self, t: float) -> Array:
         """eta_d(t) = [x, y, z, roll, pitch, yaw] [m, rad] at scenario time t [s] (held outside)."""
-        start = np.asarray(self.start, dtype=float)
+        start, start_pitch = np.asarray(self.start, dtype=float), 0.0
         elapsed = 0.0
         for segment in self.segments:
             target = start if segment.target is None else np.asarray(segment.target, dtype=float)
+            target_pitch = start_pitch if segment.target is None else segment.pitch
             if t < elapsed + segment.duration:
                 tau = max(0.0, (t - elapsed) / segment.duration)
                 s = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
                 now = start + s * (target - start)
-                return np.array([now[0], now[1], now[2], 0.0, 0.0, now[3]])
-            start = target
+                pitch = start_pitch + s * (target_pitch - start_pitch)
+                return np.array([now[0], now[1], now[2], 0.0, pitch, now[3]])
+            start, start_pitch = target, target_pitch
             elapsed += segment.duration
-        return np.array([start[0], start[1], start[2], 0.0, 0.0, start[3]])
+        return np.array([start[0], start[1], start[2], 0.0, start_pitch, start[3]])
 
     def samples(self, rate: float) -> tuple[Array, Array]:
         """(times, poses) at t = k / rate for k = 0 ... rate * T, the last exactly at the end."""
