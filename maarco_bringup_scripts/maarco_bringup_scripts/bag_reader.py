@@ -123,7 +123,7 @@ class RunCollector:
         odom_t, odom = series(names.ODOM, 12)
         command_t, commands = series(names.DRIVE_CMD, 4)
         drive_t, drive = series(names.DRIVE_STATE, 20)
-        tracking_t, tracking = series(names.TRACKING, 23)
+        tracking_t, tracking = series(names.TRACKING, 25)
         current_t, current = series(names.WATER_CURRENT, 3)
         return RunSeries(
             odom_t,
@@ -146,6 +146,8 @@ class RunCollector:
             current if len(current_t) else None,
             tracking[:, 22].astype(int),
             drive[:, 12:20],
+            tracking[:, 23],
+            tracking[:, 24].astype(bool),
         )
 
 
@@ -198,6 +200,8 @@ _ROW: dict[str, Callable[[dict[str, Any]], list[float]]] = {
         *f["pose_error"],
         *f["saturated"],
         f.get("mode", 0),
+        f.get("sliding_mass_command", 0.0),
+        f.get("sliding_mass_saturated", False),
     ],
 }
 

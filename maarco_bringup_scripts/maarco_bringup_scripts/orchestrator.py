@@ -113,6 +113,7 @@ class TwinConfig:
     preset: Preset = "default"
     params_file: Path | None = None
     verbose: bool = False  # the children's INFO lines on the console too, not only WARN and ERROR
+    sliding_mass: bool = False  # both nodes' sliding_mass on (the pitch actuator), whatever else sets it
 
 
 @dataclasses.dataclass
@@ -157,6 +158,8 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
     if config.scenario is not None:
         sim["stop_time"] = START_TIME + config.scenario.duration
     ctrl = {"preset": config.preset, **scenario_ctrl, **user_ctrl, "use_sim_time": True}
+    if config.sliding_mass:
+        sim["sliding_mass"] = ctrl["sliding_mass"] = True
     if config.scenario is not None:  # a run answers its first step with the scenario's reference
         ctrl["wait_for_reference"] = True
     if ctrl.get("sliding_mass") and config.mode == "lockstep":  # each step waits for both of its commands

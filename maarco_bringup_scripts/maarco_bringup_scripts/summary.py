@@ -24,6 +24,12 @@ def format_summary(summary: dict[str, Any]) -> str:
         f"simulator clipped {_counts(s['saturation_steps']['simulator'])}",
         f"  attitude         max |pitch| {s['pitch_max_rad']:.3e} rad, max |roll| {s['roll_max_rad']:.3e} rad",
     ]
+    mass = s.get("sliding_mass", {})
+    if mass.get("max_abs_m") or mass.get("saturated_steps"):  # the controller drove the sliding mass
+        lines += [
+            f"  pitch error      max {s['pitch_error_max_rad']:.3e} rad",
+            f"  sliding mass     max |set-point| {mass['max_abs_m']:.4f} m, saturated {mass['saturated_steps']} steps",
+        ]
     lines += [f"  WARNING          {warning}" for warning in s["warnings"]]
     lines.append(f"  bag              {s['bag']}")
     if s.get("logs"):

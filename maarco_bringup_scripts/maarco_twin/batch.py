@@ -15,8 +15,8 @@ start time). It is the same closed loop as
 and allocation (batch_kernel here), the simulator's held and clipped commands, the actuator
 dynamics, and the plant's RK4 (maarco_sim.model.batch), each vehicle's step compiled with Numba
 and the columns shared over the cores. test_batch_loop.py holds it to single runs within 1e-9 m.
-What it does not have: faults, the controller's water_ballast_mass, and inputs other than the
-scenario's Path.
+What it does not have: faults, the controller's water_ballast_mass and its pitch channel
+(sliding_mass: the simulator's sliding mass is in it), and inputs other than the scenario's Path.
 """
 
 from __future__ import annotations
@@ -73,6 +73,8 @@ def check_batchable(scenario: Scenario, configs: Sequence[VehicleConfig]) -> Non
     for c in configs:
         if c.controller.water_ballast_mass:
             raise ValueError("the batch's controller has no water_ballast_mass")
+        if c.controller.sliding_mass:
+            raise ValueError("the batch's controller has no pitch channel (controller_node's sliding_mass)")
         if c.sim.fault_schedule.strip() or c.controller.input_schedule:
             raise ValueError("the batch runs no fault_schedule and no input_schedule")
 

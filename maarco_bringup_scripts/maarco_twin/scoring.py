@@ -39,6 +39,8 @@ class RunSeries:
     tracking_mode: np.ndarray | None = None  # N, TrackingStatus.mode at tracking_t (MODE_OPEN_LOOP = 5)
     faults: np.ndarray | None = None  # N x 8 the drives' faults at drive_t (DriveState: efficiency, stopped,
     #                                   stuck, leak, each [left, right])
+    mass_command: np.ndarray | None = None  # N, the sliding mass's set-point [m] at tracking_t (TrackingStatus)
+    mass_saturated: np.ndarray | None = None  # N bool: the pitch moment asked for more than the mass's travel
 
     def fault_times(self) -> np.ndarray:
         """The stamps [s] at which the drives' faults changed (injected, or cleared)."""
@@ -72,6 +74,9 @@ def score(series: RunSeries, scenario: Scenario, start_time: float, envelope: En
     desired = np.array([scenario.pose(ti - start_time) for ti in t])
     position = np.linalg.norm(series.eta[:, :3] - desired[:, :3], axis=1)
     heading = np.array([abs(wrap_angle(a - b)) for a, b in zip(series.eta[:, 5], desired[:, 5], strict=True)])
+    pitch_error = np.abs(series.eta[:, 4] - desired[:, 4])
+    mass = series.mass_command if series.mass_command is not None and len(series.mass_command) else np.zeros(1)
+    mass_saturated = series.mass_saturated if series.mass_saturated is not None else np.zeros(0, dtype=bool)
     applied = np.abs(series.applied) if len(series.applied) else np.zeros((1, 4))
     controller = _steps(series.allocation_saturated)
     simulator = _steps(series.clipped)
@@ -101,6 +106,8 @@ def score(series: RunSeries, scenario: Scenario, start_time: float, envelope: En
         "saturation_steps": {"controller": controller, "simulator": simulator},
         "saturated": any(controller.values()) or any(simulator.values()),
         "pitch_max_rad": float(pitch.max()),
+        "pitch_error_max_rad": float(pitch_error.max()),
+        "sliding_mass": {"max_abs_m": float(np.abs(mass).max()), "saturated_steps": int(mass_saturated.sum())},
         "roll_max_rad": float(roll.max()),
         "diverged": bool(warnings),
         "warnings": warnings,

@@ -67,3 +67,20 @@ def test_a_params_file_with_lists_reaches_both_nodes(example: str, tmp_path: Pat
     else:
         params.write_text(_yaml_block("the calibrated coefficients example", example))
     _both_ways("sink-yaw-surge", tmp_path, ros_env, "--params", str(params))
+
+
+def test_the_sliding_mass_through_the_nodes_is_headless_bit_for_bit(tmp_path: Path, ros_env: dict[str, str]) -> None:
+    """pitch-track to its nose-down hold (32 s): each lockstep step waits for the sliding mass's
+    command as well as the drive command, so the odometry is headless's; the mass's topics are recorded."""
+    bags = {}
+    for how in ("nodes", "headless"):
+        bags[how] = tmp_path / how
+        flags = ["--headless"] if how == "headless" else []
+        done = maarco("run", "pitch-track", "--until", "32", "--no-plots", "--bag", str(bags[how]), *flags, env=ros_env)
+        assert done.returncode == 0 and "sliding mass" in done.stdout, f"{how}: {done.stderr}"
+    through_nodes, headless = read_run(bags["nodes"]), read_run(bags["headless"])
+    np.testing.assert_array_equal(through_nodes.eta, headless.eta)
+    assert through_nodes.eta[-1, 4] > 0.29
+    for run in (through_nodes, headless):
+        assert run.counts["/maarco/sliding_mass_cmd"] == run.counts["/maarco/drive_cmd"] == 32 * 50 + 1
+        assert run.counts["/maarco/sliding_mass_state"] == 32 * 50 + 1

@@ -84,6 +84,10 @@ def test_what_the_batch_does_not_run_is_refused() -> None:
         run_batch(get_scenario("drive-fault"), CONFIGS[:1])
     with pytest.raises(ValueError, match="at least one vehicle"):
         run_batch(get_scenario("surge"), [])
+    from maarco_twin.sweep import SweepSpecError, vehicle_config
+
+    with pytest.raises(SweepSpecError, match="no pitch channel"):  # pitch-track's controller_node sliding_mass
+        vehicle_config({"run": 0, "scenario": "pitch-track"})
 
 
 def test_a_vehicle_whose_step_is_not_finite_stops_there_scored_diverged_and_the_rest_run_on() -> None:

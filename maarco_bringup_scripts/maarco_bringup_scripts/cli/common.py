@@ -115,6 +115,11 @@ def add_twin_arguments(parser: argparse.ArgumentParser, bag_help: str, modes: tu
     preset_help = "paper: z_b = 0; realistic: docs/realism.md (default: the scenario's, else default)"
     parser.add_argument("--preset", choices=PRESETS, help=preset_help)
     parser.add_argument("--params", type=Path, metavar="FILE.yaml", help="--params-file YAML for the nodes")
+    parser.add_argument(
+        "--sliding-mass",
+        action="store_true",
+        help="the paper's pitch actuator, in the simulator and the controller (sliding_mass; docs/realism.md)",
+    )
     parser.add_argument("--verbose", action="store_true", help="show the nodes' INFO lines too (WARN and ERROR always)")
 
 

@@ -90,7 +90,9 @@ def _run(args: argparse.Namespace) -> int:
     args.bag = args.bag or RUNS_DIR / f"{scenario.name}-{time.strftime('%Y%m%d-%H%M%S')}"
     check_run_options(args)
     bag = args.bag
-    config = TwinConfig(bag, scenario, args.storage, args.mode, args.preset, args.params, args.verbose)
+    config = TwinConfig(
+        bag, scenario, args.storage, args.mode, args.preset, args.params, args.verbose, args.sliding_mass
+    )
     try:
         warn_about_params(config, "run")
         sim = sim_config(config)

@@ -35,7 +35,9 @@ def _up(args: argparse.Namespace) -> int:
 
     args.preset = args.preset or "default"
     check_run_options(args)
-    config = TwinConfig(args.bag, None, args.storage, args.mode, args.preset, args.params, args.verbose)
+    config = TwinConfig(
+        args.bag, None, args.storage, args.mode, args.preset, args.params, args.verbose, args.sliding_mass
+    )
     try:
         warn_about_params(config, "up")
         served_s = up(config)
