@@ -342,6 +342,7 @@ def test_scenarios_are_listed(ros_env) -> None:  # type: ignore[no-untyped-def]
         "current-hold",
         "drive-fault",
         "excite",
+        "pitch-track",
     ]
     assert lines[5].endswith("[realistic]")
 
