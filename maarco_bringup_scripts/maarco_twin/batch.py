@@ -15,8 +15,8 @@ start time). It is the same closed loop as
 and allocation (batch_kernel here), the simulator's held and clipped commands, the actuator
 dynamics, and the plant's RK4 (maarco_sim.model.batch), each vehicle's step compiled with Numba
 and the columns shared over the cores. test_batch_loop.py holds it to single runs within 1e-9 m.
-What it does not have: faults, the controller's water_ballast_mass and its pitch channel
-(sliding_mass: the simulator's sliding mass is in it), and inputs other than the scenario's Path.
+It has the sliding mass (the plant's, and the controller's pitch channel). What it does not have:
+faults, the controller's water_ballast_mass, and inputs other than the scenario's Path.
 """
 
 from __future__ import annotations
@@ -73,8 +73,6 @@ def check_batchable(scenario: Scenario, configs: Sequence[VehicleConfig]) -> Non
     for c in configs:
         if c.controller.water_ballast_mass:
             raise ValueError("the batch's controller has no water_ballast_mass")
-        if c.controller.sliding_mass:
-            raise ValueError("the batch's controller has no pitch channel (controller_node's sliding_mass)")
         if c.sim.fault_schedule.strip() or c.controller.input_schedule:
             raise ValueError("the batch runs no fault_schedule and no input_schedule")
 
@@ -109,7 +107,12 @@ def run_batch(
     plant = BatchModel(plants, [c.realism for c in configs])
     ctrl = np.array(
         [
-            _controller_row(VehicleModel(c.controller.vehicle), c.controller.lambda_gain, c.controller.k_gain)
+            _controller_row(
+                VehicleModel(c.controller.vehicle),
+                c.controller.lambda_gain,
+                c.controller.k_gain,
+                c.controller.sliding_mass,
+            )
             for c in configs
         ]
     )
@@ -185,7 +188,9 @@ def run_batch(
     )
 
 
-def _controller_row(model: VehicleModel, lambda_gain: Sequence[float], k_gain: Sequence[float]) -> Array:
+def _controller_row(
+    model: VehicleModel, lambda_gain: Sequence[float], k_gain: Sequence[float], sliding_mass: bool
+) -> Array:
     """One vehicle's row of the controller kernel's table (batch_kernel.Col)."""
     c = model.coeff
     row = np.zeros(Col.COUNT)
@@ -200,6 +205,8 @@ def _controller_row(model: VehicleModel, lambda_gain: Sequence[float], k_gain: S
     row[Col.LIMITS : Col.LIMITS + 4] = [c.thrust_max, c.thrust_max, c.ballast_max, c.ballast_max]
     row[Col.LAMBDA : Col.LAMBDA + 6] = lambda_gain
     row[Col.K : Col.K + 6] = k_gain
+    p = model.params
+    row[Col.SLIDING_MASS], row[Col.M_S], row[Col.X_S_MAX], row[Col.G] = sliding_mass, p.m_s, p.x_s_max, p.g
     return row
 
 
@@ -224,6 +231,8 @@ def _scores(stats: Array, count: int, stopped: NDArray[np.bool_], envelope: Enve
         "peak_ballast_right_n": peak[3],
         "roll_max_rad": tilt[0],
         "pitch_max_rad": tilt[1],
+        "pitch_error_max_rad": s[Stat.PITCH_ERROR_MAX],
+        "mass_saturated_steps": s[Stat.MASS_SATURATED].astype(int),
         "saturated_steps": s[Stat.SATURATED : Stat.SATURATED + 4].sum(axis=0).astype(int),
         "clipped_steps": s[Stat.CLIPPED : Stat.CLIPPED + 4].sum(axis=0).astype(int),
         "flipped": flipped,

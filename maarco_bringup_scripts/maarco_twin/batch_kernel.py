@@ -17,6 +17,7 @@ import numpy as np
 
 from maarco_control.allocation import SINGULAR_E3, damped_allocation
 from maarco_sim.model.batch_kernel import SCRATCH_ROWS, STATE_ROWS, Flags, drive_applied, rk4_column
+from maarco_sim.model.batch_kernel import Col as PlantCol
 from maarco_sim.model.compiled import Columns, compiled
 from maarco_sim.model.kinematics import Array
 
@@ -38,6 +39,10 @@ class Col(enum.IntEnum):
     LIMITS = _col(4)  # T_max, T_max, b_max, b_max [N]
     LAMBDA = _col(6)  # lambda [1/s]
     K = _col(6)  # K [N s/m, N m s/rad]
+    SLIDING_MASS = _col()  # (1) the pitch channel: the law's pitch moment by the sliding mass
+    M_S = _col()  # the controller's m_s [kg]
+    X_S_MAX = _col()  # and its travel [m]
+    G = _col()  # [m/s^2]
     COUNT = _col.count
 
 
@@ -168,6 +173,8 @@ class Stat(enum.IntEnum):
     TILT = _stat(2)  # the largest |roll|, |pitch| [rad]
     SATURATED = _stat(4)  # the cycles the controller clipped each input
     CLIPPED = _stat(4)  # the cycles the plant clipped each command
+    PITCH_ERROR_MAX = _stat()  # [rad]
+    MASS_SATURATED = _stat()  # the cycles the sliding mass's set-point was clipped
     COUNT = _stat.count
 
 
@@ -302,6 +309,7 @@ def _run_columns(
                 stats[j, Stat.PEAK + i] = max(stats[j, Stat.PEAK + i], abs(drive[i]))
             stats[j, Stat.TILT] = max(stats[j, Stat.TILT], abs(phi))
             stats[j, Stat.TILT + 1] = max(stats[j, Stat.TILT + 1], abs(theta))
+            stats[j, Stat.PITCH_ERROR_MAX] = max(stats[j, Stat.PITCH_ERROR_MAX], abs(theta - poses[k, 4]))
             if keep:
                 etas[k, 0, j], etas[k, 1, j], etas[k, 2, j] = x0[0], x0[1], x0[2]
                 etas[k, 3, j], etas[k, 4, j], etas[k, 5, j] = phi, theta, psi
@@ -316,6 +324,10 @@ def _run_columns(
                 stats[j, Stat.SATURATED + i] += held != u
                 command[i] = min(max(held, -limits[j, i]), limits[j, i])
                 stats[j, Stat.CLIPPED + i] += command[i] != held
+            if p[Col.SLIDING_MASS] != 0.0:  # the pitch channel (allocation.SlidingMass), held by the plant's servo
+                position, saturated = _mass_position(p, tau[4], math.cos(theta) * math.cos(phi))
+                v[PlantCol.MASS_COMMAND] = position
+                stats[j, Stat.MASS_SATURATED] += saturated
             if k == cycles - 1 and not step_last:
                 break
             for _ in range(substeps):
@@ -340,6 +352,16 @@ def _run_columns(
             applied[i, j] = app[i]
         for i in range(3):
             current[i, j] = cur[i]
+
+
+@compiled(inline=True)
+def _mass_position(p: Array, moment: float, e3: float) -> tuple[float, bool]:
+    """allocation.SlidingMass.position_for: (x_s [m] within the travel, clipped) for the pitch moment [N m]."""
+    if abs(e3) < SINGULAR_E3:
+        return 0.0, moment != 0.0
+    wanted = moment / (p[Col.M_S] * p[Col.G] * e3)
+    position: float = min(max(wanted, -p[Col.X_S_MAX]), p[Col.X_S_MAX])
+    return position, position != wanted
 
 
 @compiled(inline=True)

@@ -84,10 +84,6 @@ def test_what_the_batch_does_not_run_is_refused() -> None:
         run_batch(get_scenario("drive-fault"), CONFIGS[:1])
     with pytest.raises(ValueError, match="at least one vehicle"):
         run_batch(get_scenario("surge"), [])
-    from maarco_twin.sweep import SweepSpecError, vehicle_config
-
-    with pytest.raises(SweepSpecError, match="no pitch channel"):  # pitch-track's controller_node sliding_mass
-        vehicle_config({"run": 0, "scenario": "pitch-track"})
 
 
 def test_a_vehicle_whose_step_is_not_finite_stops_there_scored_diverged_and_the_rest_run_on() -> None:
@@ -159,3 +155,30 @@ def test_the_real_vehicle_in_the_batch_is_each_single_realistic_run() -> None:
     assert result.scores["pos_max_m"][0] < 0.1
     landed = 2.0 - result.etas[:, 2, 3]  # its lowest points 0.1 m below the origin rest on the floor at 1 m
     assert 0.85 < landed.max() < 0.95
+
+
+def test_the_sliding_mass_in_the_batch_is_each_single_run() -> None:
+    """pitch-track (the scenario's sliding mass in both nodes) with a heavier mass, a shorter rail and
+    a slower servo, and the paper's sink-surge-heave held level by it: poses against single runs."""
+    from maarco_twin.sweep import vehicle_config
+
+    rows = [
+        {"run": 0, "scenario": "pitch-track"},
+        {"run": 1, "scenario": "pitch-track", "vehicle.m_s": 0.6, "vehicle.x_s_max": 0.02},
+        {"run": 2, "scenario": "pitch-track", "sim.sliding_mass_time_constant": 0.5},
+    ]
+    scenario = get_scenario("pitch-track")
+    configs = [vehicle_config(row) for row in rows]
+    result = run_batch(scenario, configs, keep_trajectories=True)
+    assert result.etas is not None
+    for j, config in enumerate(configs):
+        log = run_closed_loop(scenario, config.sim, config.controller)
+        np.testing.assert_allclose(result.etas[:, :, j], log.etas(), rtol=0, atol=1e-9)
+        assert result.scores["mass_saturated_steps"][j] == sum(s.allocation.mass_saturated for s in log.steps)
+    assert result.scores["pitch_error_max_rad"][0] < 0.02 and result.scores["mass_saturated_steps"][1] > 0
+    paper = get_scenario("sink-surge-heave")
+    level = vehicle_config(
+        {"run": 0, "scenario": paper.name, "sim.sliding_mass": True, "controller.sliding_mass": True}
+    )
+    flat = run_batch(paper, [level], keep_trajectories=True)
+    assert flat.etas is not None and np.abs(flat.etas[:, 4, 0]).max() < 0.05
