@@ -93,7 +93,14 @@ class RunCollector:
     def __init__(self, namespace: str = NAMESPACE, topics: dict[str, str] | None = None) -> None:
         wanted = {
             absolute(name, namespace): name
-            for name in (names.ODOM, names.DRIVE_STATE, names.DRIVE_CMD, names.TRACKING, names.WATER_CURRENT)
+            for name in (
+                names.ODOM,
+                names.DRIVE_STATE,
+                names.DRIVE_CMD,
+                names.TRACKING,
+                names.WATER_CURRENT,
+                names.SLIDING_MASS_STATE,
+            )
         }
         for name, topic in (topics or {}).items():
             wanted = {t: n for t, n in wanted.items() if n != name} | {topic: name}
@@ -125,6 +132,7 @@ class RunCollector:
         drive_t, drive = series(names.DRIVE_STATE, 20)
         tracking_t, tracking = series(names.TRACKING, 25)
         current_t, current = series(names.WATER_CURRENT, 3)
+        mass_t, mass = series(names.SLIDING_MASS_STATE, 2)
         return RunSeries(
             odom_t,
             odom[:, :6],
@@ -148,6 +156,8 @@ class RunCollector:
             drive[:, 12:20],
             tracking[:, 23],
             tracking[:, 24].astype(bool),
+            mass_t if len(mass_t) else None,
+            mass if len(mass_t) else None,
         )
 
 
@@ -193,6 +203,7 @@ _ROW: dict[str, Callable[[dict[str, Any]], list[float]]] = {
         *f.get("ballast_leak", (0.0, 0.0)),
     ],
     names.WATER_CURRENT: lambda f: [f["vector.x"], f["vector.y"], f["vector.z"]],
+    names.SLIDING_MASS_STATE: lambda f: [f["position"], f["velocity"]],
     names.DRIVE_CMD: lambda f: [f[d] for d in _DRIVES],
     names.TRACKING: lambda f: [
         *f["desired_pose"],

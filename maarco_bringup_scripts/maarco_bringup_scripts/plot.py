@@ -146,8 +146,9 @@ def figures(
     built["velocities"] = _titled(fig, axes, run, "velocities, actual (solid) and desired (dashed)")
 
     thrust_max, ballast_max = limits
-    fig, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
-    for i, (axis, name) in enumerate(zip(axes, DRIVES, strict=True)):
+    mass = s.mass_state is not None and s.mass_t is not None  # the sliding mass ran: a panel of its own
+    fig, axes = plt.subplots(5 if mass else 4, 1, figsize=(9, 11 if mass else 9), sharex=True)
+    for i, (axis, name) in enumerate(zip(axes, DRIVES, strict=False)):
         limit = thrust_max if i < 2 else ballast_max
         axis.plot(tc, s.commands[:, i], "C0", lw=1.0, label=f"{name} commanded")
         axis.plot(tds, s.applied[:, i], "C1", lw=1.0, ls="-.", label=f"{name} applied")
@@ -156,7 +157,14 @@ def figures(
         # symlog, linear within a thousandth of the limit: small commands and the limits both readable
         axis.set_yscale("symlog", linthresh=10.0 ** math.floor(math.log10(limit) - 3))
         _finish(axis, f"{'thrust' if i < 2 else 'ballast (up)'} [N]", faults)
-    built["drives"] = _titled(fig, axes, run, "drives: commanded by the controller, applied by the simulator (symlog)")
+    if mass:
+        assert s.mass_state is not None and s.mass_t is not None
+        if s.mass_command is not None and len(s.mass_command):
+            axes[4].plot(tt, s.mass_command * 100.0, "C0", lw=1.0, label="set-point")
+        axes[4].plot(s.mass_t - t0, s.mass_state[:, 0] * 100.0, "C1", lw=1.0, ls="-.", label="position")
+        _finish(axes[4], "sliding mass, body x [cm]", faults)
+    title = "drives: commanded by the controller, applied by the simulator (symlog)"
+    built["drives"] = _titled(fig, axes, run, title + (", and the sliding mass" if mass else ""))
 
     if s.current is not None:  # the simulator ran the real vehicle's model (it records the current then)
         built["environment"] = _environment(s, run, t0, faults)

@@ -41,6 +41,8 @@ class RunSeries:
     #                                   stuck, leak, each [left, right])
     mass_command: np.ndarray | None = None  # N, the sliding mass's set-point [m] at tracking_t (TrackingStatus)
     mass_saturated: np.ndarray | None = None  # N bool: the pitch moment asked for more than the mass's travel
+    mass_t: np.ndarray | None = None  # the sliding mass's state's stamps (None: no sliding mass in the run)
+    mass_state: np.ndarray | None = None  # N x 2 its position [m] and velocity [m/s] along body x
 
     def fault_times(self) -> np.ndarray:
         """The stamps [s] at which the drives' faults changed (injected, or cleared)."""
