@@ -24,13 +24,22 @@ Function = TypeVar("Function", bound=Callable[..., Any])
 
 
 def _cache_dir() -> Path:
-    """~/.cache/maarco/numba-<digest of the vehicle kernel and this file> (XDG_CACHE_HOME honoured)."""
+    """~/.cache/maarco/numba-<digest of the vehicle kernel and this file> (XDG_CACHE_HOME honoured),
+    or under the temporary folder where that cannot be written (a read-only home)."""
     here = Path(__file__)
     digest = hashlib.sha256()
     for source in (here, here.with_name("batch_kernel.py")):
         digest.update(source.read_bytes())
-    root = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-    return root / "maarco" / f"numba-{digest.hexdigest()[:16]}"
+    name = f"numba-{digest.hexdigest()[:16]}"
+    user = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "maarco"
+    for root in (user, Path(tempfile.gettempdir()) / f"maarco-{os.getuid()}"):
+        try:
+            (root / name).mkdir(parents=True, exist_ok=True)
+        except OSError:
+            continue
+        if os.access(root / name, os.W_OK):
+            return root / name
+    raise OSError(f"no writable folder for Numba's cache ({user}, {tempfile.gettempdir()}): set NUMBA_CACHE_DIR")
 
 
 if "NUMBA_CACHE_DIR" not in os.environ:  # a user's own choice stands
