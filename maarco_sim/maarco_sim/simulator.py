@@ -51,7 +51,8 @@ class Simulator:
     ) -> None:
         """The paper's model, or with `realism` active the real vehicle's effects it switches on,
         stepped by the compiled kernel (maarco_sim.model.batch.CompiledVehicle: the state then also
-        holds the drums' water [m^3] and the screws' rates [rev/s])."""
+        holds the drums' water [m^3], the screws' rates [rev/s] and the sliding mass's position [m]
+        and velocity [m/s])."""
         if not (math.isfinite(cmd_timeout) and cmd_timeout > 0.0):
             raise ValueError(f"cmd_timeout must be a positive number of seconds, got {cmd_timeout!r}")
         self.model = model
@@ -61,13 +62,14 @@ class Simulator:
         self._x = self.state.as_list()
         self.realism = realism if realism is not None else RealismSettings()
         self._vehicle: CompiledVehicle | None = None  # None: the paper's integrator
+        self._state = np.empty(0)  # the kernel's state (19), with a real vehicle
         self.current: Current | None = None
         if self.realism.active:
             from maarco_sim.model.batch import CompiledVehicle, compile_vehicle_kernels  # Numba: only here
 
             compile_vehicle_kernels()
             self._vehicle = CompiledVehicle(model, self.realism)
-            self._state = self._vehicle.initial_state(self.state.eta(), self.state.velocity)
+            self._state = self._vehicle.initial_state(np.asarray(initial_pose, dtype=float), self.state.velocity)
             self._x = self._state.tolist()
             self.current = Current(self.realism.current)
         self.time_ns = start_time_ns
@@ -212,7 +214,7 @@ class Simulator:
         self._faulty_applied = u
         self._state = vehicle.step(self._state, np.array(u), h, self.current.velocity)
         self.current.step(h)
-        return self._state.tolist()  # type: ignore[no-any-return]
+        return self._state.tolist()
 
     @property
     def realistic(self) -> bool:
