@@ -32,6 +32,7 @@ from rclpy.qos import QoSProfile
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 
+from maarco_bringup_scripts.live_view import ViewOptions
 from maarco_bringup_scripts.processes import Children, RunError
 from maarco_bringup_scripts.ros_env import reserved_domain_id, ros_environment, use_in_this_process
 from maarco_control.controller_config import ControllerConfig
@@ -114,6 +115,7 @@ class TwinConfig:
     params_file: Path | None = None
     verbose: bool = False  # the children's INFO lines on the console too, not only WARN and ERROR
     sliding_mass: bool = False  # both nodes' sliding_mass on (the pitch actuator), whatever else sets it
+    view: ViewOptions | None = None  # the recorder serves the topics live to Foxglove (live_view)
 
 
 @dataclasses.dataclass
@@ -302,6 +304,8 @@ def _start_nodes(children: Children, config: TwinConfig, params: NodeParams, wor
                 "--reached-file",
                 str(work / REACHED_FILE),
             ]
+        if config.view is not None:
+            recorder += ["--view", "--view-host", config.view.host, "--view-port", str(config.view.port)]
         children.start("recorder", recorder, niceness=RECORDER_NICENESS)
         children.wait_for(
             ready.exists, "the recorder did not match the nodes' publishers", time.monotonic() + STARTUP_TIMEOUT

@@ -29,10 +29,12 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
 
 from maarco_bringup_scripts.bag_writer import BagWriter
+from maarco_bringup_scripts.live_view import LiveView, ViewOptions
 from maarco_bringup_scripts.typestore import typestore
 from maarco_ros import qos
 from maarco_ros.runtime import StopRequest, exit_with_parent, make_spinner, teardown_deadline
 
+CLOCK_TOPIC = "/clock"  # rosgraph_msgs/Clock: the live view's time
 POLL_PERIOD = 0.05  # how often the graph and the matches are looked at (wall) [s]
 DRAIN_TIME = 0.3  # after a stop request, how long queued messages are still taken (wall) [s]
 QUIET_TIME = 0.1  # having reached until_stamp, the drain ends once no message came for this long (wall) [s]
@@ -92,6 +94,7 @@ class RecordOptions:
     ready_file: Path | None = None  # written once those publishers are matched
     reached_file: Path | None = None  # gets time.monotonic() [s] at which until_stamp_ns was reached
     warn_unmatched_after: float | None = None  # [wall s]: WARN about a topic with no publisher by then
+    view: ViewOptions | None = None  # also serve every message live to Foxglove (live_view)
 
 
 class Recorder(Node):
@@ -108,6 +111,7 @@ class Recorder(Node):
         # or None for the common one.
         self.until_topics = options.until_topics
         self.writer = writer
+        self.view = LiveView(options.view) if options.view is not None else None
         self.stamp_from_header = options.stamp_from_header
         self.pending = dict(options.topics)
         self.latched = options.latched
@@ -154,6 +158,8 @@ class Recorder(Node):
             del self.pending[topic]
             latched = topic in self.latched
             self.writer.add_topic(topic, found, latched)
+            if self.view is not None:
+                self.view.advertise(topic, found)
             offset = stamp_offset(found) if self.stamp_from_header else None
             if offset is not None and not latched and (self.until_topics is None or topic in self.until_topics):
                 self.last_stamp_ns[topic] = -1
@@ -164,7 +170,18 @@ class Recorder(Node):
     def _writer_for(self, topic: str, offset: int | None) -> Callable[[bytes], None]:
         """The callback that writes a topic's messages: stamped with the time they carry at
         `offset` (see stamp_offset), or with the node's clock."""
-        write = self.writer.write
+        write: Callable[[str, int, bytes], None] = self.writer.write
+        view = self.view
+        if view is not None:  # the bag, and the live view with sim time from /clock
+
+            def to_both(topic: str, stamp_ns: int, data: bytes) -> None:
+                self.writer.write(topic, stamp_ns, data)
+                view.log(topic, stamp_ns, data)
+                if topic == CLOCK_TOPIC:
+                    view.set_time(stamp_ns)
+
+            write = to_both
+
         clock = self.get_clock()
         last = self.last_stamp_ns
 
@@ -221,6 +238,8 @@ def _record(options: RecordOptions, stop: StopRequest) -> int:
                 break  # the run's end reached and nothing more in flight
     finally:
         writer.close()  # the bag first, whatever the teardown does
+        if node is not None and node.view is not None:
+            node.view.stop()
         with teardown_deadline():
             if node is not None:
                 node.destroy_node()

@@ -6,7 +6,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from maarco_bringup_scripts.cli.common import CliError, Commands, Parser, figures_dir
+from maarco_bringup_scripts.cli.common import (
+    CliError,
+    Commands,
+    Parser,
+    add_view_arguments,
+    figures_dir,
+    view_options,
+)
 
 UNMATCHED_WARNING_S = 3.0  # `maarco record` warns about a topic with no publisher by then [wall s]
 
@@ -37,6 +44,7 @@ def register(commands: Commands) -> None:
         metavar="TOPIC[=SECONDS]",
         help="with --until-stamp: only these topics must reach it (or their own last stamp)",
     )
+    add_view_arguments(rec)
     rec.set_defaults(handler=_record)
 
     bag = commands.add_parser("bag", help="inspect bags")
@@ -92,6 +100,7 @@ def _record(args: argparse.Namespace) -> int:
             ready_file=args.ready_file,
             reached_file=args.reached_file,
             warn_unmatched_after=None if args.ready_file is not None else UNMATCHED_WARNING_S,
+            view=view_options(args),
         )
         return record(options)
     except BagExistsError as error:

@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn, TypeAlias
 
+from maarco_bringup_scripts.live_view import ViewOptions
 from maarco_sim.model.params import PRESETS
 from maarco_twin.scenarios import Scenario, builtin_scenarios, get_scenario
 
@@ -95,6 +96,8 @@ def check_run_options(args: argparse.Namespace) -> None:
             raise CliError(f"cannot read parameter file {args.params}: {error.strerror or error}") from None
     if args.bag is not None and args.bag.exists():
         raise CliError(f"{args.bag} exists already; not overwriting it (choose another --bag)")
+    if args.view and getattr(args, "headless", False):
+        raise CliError("--view serves a run through the nodes (the recorder hosts it); not with --headless yet")
 
 
 def check_paper_preset(preset: str, command: str) -> None:
@@ -121,6 +124,29 @@ def add_twin_arguments(parser: argparse.ArgumentParser, bag_help: str, modes: tu
         help="the paper's pitch actuator, in the simulator and the controller (sliding_mass; docs/realism.md)",
     )
     parser.add_argument("--verbose", action="store_true", help="show the nodes' INFO lines too (WARN and ERROR always)")
+    add_view_arguments(parser)
+
+
+def add_view_arguments(parser: argparse.ArgumentParser) -> None:
+    """The live view's options (live_view: a Foxglove WebSocket server)."""
+    parser.add_argument(
+        "--view", action="store_true", help="serve the topics live to Foxglove or Lichtblick (ws://HOST:PORT)"
+    )
+    parser.add_argument("--view-host", default="127.0.0.1", help="the address the view listens on (127.0.0.1)")
+    parser.add_argument("--view-port", type=int, default=8765, help="its port (8765, Foxglove's default)")
+
+
+def view_options(args: argparse.Namespace) -> ViewOptions | None:
+    """The live view the options ask for (None: none), with a warning when it is reachable from
+    other machines."""
+    if not args.view:
+        return None
+    if args.view_host not in ("127.0.0.1", "localhost", "::1"):
+        print(
+            f"maarco: warning: the live view listens on {args.view_host}: anyone who can reach it sees the twin",
+            file=sys.stderr,
+        )
+    return ViewOptions(args.view_host, args.view_port)
 
 
 def add_topic_arguments(parser: argparse.ArgumentParser) -> None:

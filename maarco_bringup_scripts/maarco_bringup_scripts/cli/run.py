@@ -20,6 +20,7 @@ from maarco_bringup_scripts.cli.common import (
     figures_dir,
     process_age,
     scenario_argument,
+    view_options,
     warn_about_params,
 )
 from maarco_twin.scenarios import Scenario
@@ -91,7 +92,15 @@ def _run(args: argparse.Namespace) -> int:
     check_run_options(args)
     bag = args.bag
     config = TwinConfig(
-        bag, scenario, args.storage, args.mode, args.preset, args.params, args.verbose, args.sliding_mass
+        bag,
+        scenario,
+        args.storage,
+        args.mode,
+        args.preset,
+        args.params,
+        args.verbose,
+        args.sliding_mass,
+        None if args.headless else view_options(args),
     )
     try:
         warn_about_params(config, "run")

@@ -12,6 +12,7 @@ from maarco_bringup_scripts.cli.common import (
     Commands,
     add_twin_arguments,
     check_run_options,
+    view_options,
     warn_about_params,
 )
 
@@ -35,8 +36,18 @@ def _up(args: argparse.Namespace) -> int:
 
     args.preset = args.preset or "default"
     check_run_options(args)
+    if args.view and args.bag is None:
+        raise CliError("--view rides on the recorder: give `maarco up` a --bag too")
     config = TwinConfig(
-        args.bag, None, args.storage, args.mode, args.preset, args.params, args.verbose, args.sliding_mass
+        args.bag,
+        None,
+        args.storage,
+        args.mode,
+        args.preset,
+        args.params,
+        args.verbose,
+        args.sliding_mass,
+        view_options(args),
     )
     try:
         warn_about_params(config, "up")
