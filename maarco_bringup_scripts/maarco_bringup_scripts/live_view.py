@@ -7,13 +7,19 @@ it with no plug-in; the payload is the serialized message itself, encapsulation 
 Sim time (from /clock, or each message's stamp) is the server's time. The recorder process hosts
 it (`maarco record --view-port`): it already takes every message serialized, off the lockstep's
 critical path, so the view adds no copy or decode to the nodes.
+
+Unless read-only, a viewer may steer: what it publishes on the steering topics (a goal, a velocity,
+a wrench, with their ROS types in CDR) is queued here, from the server's thread, for the recorder's
+own thread to check and put on DDS (`take_steering`); anything else a client publishes is refused.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import functools
-from typing import TYPE_CHECKING
+import queue
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 from maarco_bringup_scripts.typestore import typestore
 
@@ -31,6 +37,16 @@ class ViewOptions:
 
     host: str = DEFAULT_HOST
     port: int = DEFAULT_PORT  # 0: any free port (the chosen one is in LiveView.port)
+    read_only: bool = False  # refuse what viewers publish (no steering)
+
+
+class ClientMessage(NamedTuple):
+    """What a viewer published: on `topic`, its channel's schema name and encoding, the payload."""
+
+    topic: str
+    schema_name: str
+    encoding: str
+    data: bytes
 
 
 @functools.cache
@@ -45,15 +61,24 @@ def ros2msg_schema(msgtype: str) -> Schema:
 class LiveView:
     """A running server and its channels, one per topic."""
 
-    def __init__(self, options: ViewOptions) -> None:
+    def __init__(self, options: ViewOptions, steering: Mapping[str, str] | None = None) -> None:
+        """`steering`: topic -> ROS type of what viewers may publish (none if read-only)."""
         import foxglove
 
+        capabilities = [foxglove.Capability.Time]
+        self.steering = dict(steering or {}) if not options.read_only else {}
+        self.inbox: queue.SimpleQueue[ClientMessage] = queue.SimpleQueue()
+        listener = None
+        if self.steering:
+            capabilities.append(foxglove.Capability.ClientPublish)
+            listener = _steering_listener(self.inbox)
         self.server = foxglove.start_server(
             name="maarco",
             host=options.host,
             port=options.port,
-            capabilities=[foxglove.Capability.Time],
+            capabilities=capabilities,
             supported_encodings=["cdr"],
+            server_listener=listener,
         )
         self.channels: dict[str, Channel] = {}
 
@@ -78,7 +103,56 @@ class LiveView:
         """The server's time, sim time [ns] (the viewer's clock)."""
         self.server.broadcast_time(stamp_ns)
 
+    def take_steering(self) -> tuple[list[ClientMessage], list[str]]:
+        """What viewers published since the last call: (the messages on steering topics with their
+        type in CDR, the reasons the others were refused)."""
+        accepted: list[ClientMessage] = []
+        refused: list[str] = []
+        while True:
+            try:
+                message = self.inbox.get_nowait()
+            except queue.Empty:
+                return accepted, refused
+            wanted = self.steering.get(message.topic)
+            if wanted is None:
+                refused.append(f"{message.topic}: not a steering topic ({', '.join(self.steering)})")
+            elif (message.schema_name, message.encoding) != (wanted, "cdr"):
+                refused.append(
+                    f"{message.topic}: expected {wanted} in cdr, got {message.schema_name} in {message.encoding}"
+                )
+            else:
+                accepted.append(message)
+
+    def warn(self, message: str) -> None:
+        """A warning the viewers show (the protocol's status message)."""
+        from foxglove.websocket import StatusLevel
+
+        self.server.publish_status(message, StatusLevel.Warning)
+
     def stop(self) -> None:
         for channel in self.channels.values():
             channel.close()
         self.server.stop()
+
+
+def _steering_listener(inbox: queue.SimpleQueue[ClientMessage]) -> Any:
+    """A foxglove ServerListener, called from the server's thread: it keeps each client's channels
+    and queues what they publish (defined here so that foxglove is imported only with a view)."""
+    from foxglove.websocket import ServerListener
+
+    class SteeringListener(ServerListener):
+        def __init__(self) -> None:
+            self.client_channels: dict[tuple[int, int], Any] = {}
+
+        def on_client_advertise(self, client: Any, channel: Any) -> None:
+            self.client_channels[(client.id, channel.id)] = channel
+
+        def on_client_unadvertise(self, client: Any, client_channel_id: int) -> None:
+            self.client_channels.pop((client.id, client_channel_id), None)
+
+        def on_message_data(self, client: Any, client_channel_id: int, data: bytes) -> None:
+            channel = self.client_channels.get((client.id, client_channel_id))
+            if channel is not None:
+                inbox.put(ClientMessage(channel.topic, channel.schema_name, channel.encoding, bytes(data)))
+
+    return SteeringListener()

@@ -94,6 +94,7 @@ LATCHED_TOPICS = {
     absolute(names.WATER_CURRENT_MEAN),
 }
 CONTROLLER_TOPICS = (absolute(names.DRIVE_CMD), absolute(names.TRACKING))
+STEERING_TOPICS = (absolute(names.GOAL_POSE), absolute(names.CMD_VEL), absolute(names.CMD_WRENCH))  # a viewer's
 # A run ends once each of these has its last step in the bag (the sensors, at their own rates, need
 # not have a sample at the very end; they are in before the step's /clock and the recorder's drain).
 STEP_TOPICS = (absolute(names.ODOM), absolute(names.DRIVE_STATE), *CONTROLLER_TOPICS, names.CLOCK)  # and /tf
@@ -306,6 +307,9 @@ def _start_nodes(children: Children, config: TwinConfig, params: NodeParams, wor
             ]
         if config.view is not None:
             recorder += ["--view", "--view-host", config.view.host, "--view-port", str(config.view.port)]
+            if config.view.read_only:
+                recorder.append("--view-read-only")
+            recorder += ["--view-steer", *(f"{topic}:{RECORDED_TOPICS[topic]}" for topic in STEERING_TOPICS)]
         children.start("recorder", recorder, niceness=RECORDER_NICENESS)
         children.wait_for(
             ready.exists, "the recorder did not match the nodes' publishers", time.monotonic() + STARTUP_TIMEOUT

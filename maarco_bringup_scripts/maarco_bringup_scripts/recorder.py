@@ -25,6 +25,7 @@ import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
+from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
 
@@ -95,6 +96,7 @@ class RecordOptions:
     reached_file: Path | None = None  # gets time.monotonic() [s] at which until_stamp_ns was reached
     warn_unmatched_after: float | None = None  # [wall s]: WARN about a topic with no publisher by then
     view: ViewOptions | None = None  # also serve every message live to Foxglove (live_view)
+    steering: Mapping[str, str] = dataclasses.field(default_factory=dict)  # topic -> type viewers may publish
 
 
 class Recorder(Node):
@@ -111,7 +113,11 @@ class Recorder(Node):
         # or None for the common one.
         self.until_topics = options.until_topics
         self.writer = writer
-        self.view = LiveView(options.view) if options.view is not None else None
+        self.view = LiveView(options.view, options.steering) if options.view is not None else None
+        self.steering_publishers = {  # what viewers may publish, put on DDS from this thread (on_poll)
+            topic: (get_message(msgtype), self.create_publisher(get_message(msgtype), topic, qos.SUBSCRIBE))
+            for topic, msgtype in (self.view.steering if self.view is not None else {}).items()
+        }
         self.stamp_from_header = options.stamp_from_header
         self.pending = dict(options.topics)
         self.latched = options.latched
@@ -124,6 +130,8 @@ class Recorder(Node):
         self.create_timer(POLL_PERIOD, self.on_poll, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def on_poll(self) -> None:
+        if self.steering_publishers:
+            self.steer()
         if self.pending:
             self.subscribe_known()
         if self.warn_unmatched_at is not None and time.monotonic() >= self.warn_unmatched_at:
@@ -136,6 +144,23 @@ class Recorder(Node):
         ):
             self.ready_file.write_text("ready\n")
             self.ready_file = None
+
+    def steer(self) -> None:
+        """What viewers published on the steering topics, checked (it must deserialize as its type)
+        and put on DDS as the nodes' inputs; the rest refused with a WARN here and in the viewer."""
+        assert self.view is not None
+        accepted, refused = self.view.take_steering()
+        for message in accepted:
+            msg_class, publisher = self.steering_publishers[message.topic]
+            try:
+                deserialize_message(message.data, msg_class)
+            except Exception as error:  # rclpy raises its own error types for malformed CDR
+                refused.append(f"{message.topic}: not a valid {message.schema_name} ({type(error).__name__})")
+                continue
+            publisher.publish(message.data)
+        for reason in refused:
+            self.get_logger().warn(f"live view: refused a viewer's message on {reason}", throttle_duration_sec=1.0)
+            self.view.warn(f"refused: {reason}")
 
     def warn_about_unmatched(self) -> None:
         """A WARN for each topic asked for that no publisher offers, with the closest names the

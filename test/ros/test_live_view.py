@@ -1,8 +1,9 @@
 """The live view (maarco_bringup_scripts.live_view) as a viewer meets it: a real WebSocket client
 speaking the protocol over a real socket (tornado's, as Foxglove's app speaks it) against `maarco
-run --view` through the nodes."""
+run --view` and `maarco up --view` through the nodes."""
 
 import asyncio
+import contextlib
 import json
 import socket
 import struct
@@ -110,3 +111,77 @@ def test_a_run_is_served_live_with_its_schemas_and_the_bags_own_bytes(tmp_path: 
         reader.close()
     for stamp, payload in messages:  # the viewer gets the bag's bytes at the bag's stamps
         assert odometry[stamp] == payload
+
+
+async def _steer(port: int, payloads: list[bytes], seconds: float) -> None:
+    """Connect, wait for the twin's odometry (the controller plans a goal from it), advertise a
+    goal_pose channel as the viewer's goal tool does, and send each payload."""
+    import tornado.websocket
+
+    deadline = time.monotonic() + 30.0
+    while True:
+        try:
+            connection = await tornado.websocket.websocket_connect(f"ws://127.0.0.1:{port}", subprotocols=[SUBPROTOCOL])
+            break
+        except (ConnectionError, OSError):
+            assert time.monotonic() < deadline, "the live view did not come up"
+            await asyncio.sleep(0.1)
+    info = json.loads(await connection.read_message())  # type: ignore[arg-type]
+    assert "clientPublish" in info["capabilities"]
+    while True:  # subscribe to the odometry once advertised, then wait for its first message
+        message = await asyncio.wait_for(connection.read_message(), timeout=30.0)
+        if isinstance(message, str) and json.loads(message)["op"] == "advertise":
+            odom = next((c for c in json.loads(message)["channels"] if c["topic"] == "/maarco/odom"), None)
+            if odom is not None:
+                subscription = {"id": 1, "channelId": odom["id"]}
+                await connection.write_message(json.dumps({"op": "subscribe", "subscriptions": [subscription]}))
+        elif isinstance(message, bytes) and message[0] == MESSAGE_DATA:
+            break
+    channel = {"id": 3, "topic": "/maarco/goal_pose", "encoding": "cdr", "schemaName": "geometry_msgs/msg/PoseStamped"}
+    await connection.write_message(json.dumps({"op": "advertise", "channels": [channel]}))
+    await asyncio.sleep(0.5)
+    for payload in payloads:
+        await connection.write_message(struct.pack("<BI", 1, 3) + payload, binary=True)  # client message data
+        await asyncio.sleep(0.3)
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:  # keep reading (statuses, advertisements) while the goal is followed
+        with contextlib.suppress(TimeoutError):
+            await asyncio.wait_for(connection.read_message(), timeout=0.5)
+    connection.close()
+
+
+def test_a_goal_from_the_viewer_reaches_the_controller_and_a_malformed_one_is_refused(
+    tmp_path: Path, ros_env: dict[str, str]
+) -> None:
+    import signal
+
+    from geometry_msgs.msg import PoseStamped
+    from rclpy.serialization import serialize_message
+
+    from maarco_bringup_scripts.bag_reader import read_run
+
+    goal = PoseStamped()
+    goal.header.frame_id = "odom"
+    goal.pose.position.x, goal.pose.orientation.w = 0.3, 1.0
+    port, bag = _free_port(), tmp_path / "bag"
+    up = subprocess.Popen(
+        [*MAARCO, "up", "--bag", str(bag), "--view", "--view-port", str(port)],
+        env=ros_env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        asyncio.run(_steer(port, [b"\x00\x01\x00\x00junk", bytes(serialize_message(goal))], 6.0))
+    finally:
+        import os
+
+        os.killpg(up.pid, signal.SIGINT)
+        up.communicate(timeout=60)
+    run = read_run(bag)
+    assert run.counts["/maarco/goal_pose"] == 1  # the valid goal only, put on DDS by the recorder
+    assert run.tracking_mode is not None and run.tracking_mode[-1] == 2  # MODE_GOAL: the controller follows it
+    assert run.eta[-1, 0] > 0.05  # on its way to x = 0.3 m
+    log = (tmp_path / "bag-logs" / "recorder.log").read_text()
+    assert "refused a viewer's message on /maarco/goal_pose: not a valid geometry_msgs/msg/PoseStamped" in log

@@ -45,6 +45,9 @@ def register(commands: Commands) -> None:
         help="with --until-stamp: only these topics must reach it (or their own last stamp)",
     )
     add_view_arguments(rec)
+    rec.add_argument(
+        "--view-steer", nargs="*", default=[], metavar="TOPIC:TYPE", help="with --view: topics viewers may publish on"
+    )
     rec.set_defaults(handler=_record)
 
     bag = commands.add_parser("bag", help="inspect bags")
@@ -101,6 +104,7 @@ def _record(args: argparse.Namespace) -> int:
             reached_file=args.reached_file,
             warn_unmatched_after=None if args.ready_file is not None else UNMATCHED_WARNING_S,
             view=view_options(args),
+            steering=dict(item.split(":", 1) for item in args.view_steer),
         )
         return record(options)
     except BagExistsError as error:

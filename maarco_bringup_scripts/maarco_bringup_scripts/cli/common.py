@@ -134,6 +134,9 @@ def add_view_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--view-host", default="127.0.0.1", help="the address the view listens on (127.0.0.1)")
     parser.add_argument("--view-port", type=int, default=8765, help="its port (8765, Foxglove's default)")
+    parser.add_argument(
+        "--view-read-only", action="store_true", help="refuse what viewers publish (no steering from the viewer)"
+    )
 
 
 def view_options(args: argparse.Namespace) -> ViewOptions | None:
@@ -142,11 +145,12 @@ def view_options(args: argparse.Namespace) -> ViewOptions | None:
     if not args.view:
         return None
     if args.view_host not in ("127.0.0.1", "localhost", "::1"):
+        can = "sees the twin" if args.view_read_only else "can drive the vehicle (--view-read-only stops that)"
         print(
-            f"maarco: warning: the live view listens on {args.view_host}: anyone who can reach it sees the twin",
+            f"maarco: warning: the live view listens on {args.view_host}: anyone who can reach it {can}",
             file=sys.stderr,
         )
-    return ViewOptions(args.view_host, args.view_port)
+    return ViewOptions(args.view_host, args.view_port, args.view_read_only)
 
 
 def add_topic_arguments(parser: argparse.ArgumentParser) -> None:
