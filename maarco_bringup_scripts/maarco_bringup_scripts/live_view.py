@@ -18,8 +18,9 @@ from __future__ import annotations
 import dataclasses
 import functools
 import queue
+import threading
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple, Protocol
 
 from maarco_bringup_scripts.typestore import typestore
 
@@ -49,37 +50,62 @@ class ClientMessage(NamedTuple):
     data: bytes
 
 
+class Playback(Protocol):
+    """A played-back recording as the viewer's playback bar drives it (bag_view.PlaybackClock)."""
+
+    playing: bool
+    speed: float
+
+    def now_ns(self) -> int: ...
+
+    def control(self, play: bool, speed: float, seek_ns: int | None) -> None: ...
+
+    @property
+    def ended(self) -> bool: ...
+
+
 @functools.cache
-def ros2msg_schema(msgtype: str) -> Schema:
-    """The `ros2msg` schema of a type (pkg/msg/Name): its .msg text, then each type it uses."""
+def ros2msg_schema(msgtype: str, text: str | None = None) -> Schema:
+    """The `ros2msg` schema of a type (pkg/msg/Name): `text`, or its .msg text with each type it uses."""
     from foxglove import Schema
 
-    text, _ = typestore().generate_msgdef(msgtype, ros_version=2)
+    if text is None:
+        text, _ = typestore().generate_msgdef(msgtype, ros_version=2)
     return Schema(name=msgtype, encoding="ros2msg", data=text.encode())
 
 
 class LiveView:
     """A running server and its channels, one per topic."""
 
-    def __init__(self, options: ViewOptions, steering: Mapping[str, str] | None = None) -> None:
-        """`steering`: topic -> ROS type of what viewers may publish (none if read-only)."""
+    def __init__(
+        self,
+        options: ViewOptions,
+        steering: Mapping[str, str] | None = None,
+        playback: tuple[Playback, tuple[int, int]] | None = None,
+    ) -> None:
+        """`steering`: topic -> ROS type of what viewers may publish (none if read-only);
+        `playback`: a recording's clock and its time range [ns], for the viewer's playback bar."""
         import foxglove
 
         capabilities = [foxglove.Capability.Time]
+        self._subscribed = threading.Event()
         self.steering = dict(steering or {}) if not options.read_only else {}
         self.inbox: queue.SimpleQueue[ClientMessage] = queue.SimpleQueue()
-        listener = None
         if self.steering:
             capabilities.append(foxglove.Capability.ClientPublish)
-            listener = _steering_listener(self.inbox)
+        if playback is not None:
+            capabilities.append(foxglove.Capability.PlaybackControl)
         self.server = foxglove.start_server(
             name="maarco",
             host=options.host,
             port=options.port,
             capabilities=capabilities,
             supported_encodings=["cdr"],
-            server_listener=listener,
+            server_listener=_listener(self.inbox, playback[0] if playback is not None else None, self._subscribed),
+            playback_time_range=playback[1] if playback is not None else None,
         )
+        self._state_sent: tuple[bool, float, bool] | None = None  # the playback state last broadcast
+        self.subscribed = self._subscribed  # set once a viewer has subscribed to a channel
         self.channels: dict[str, Channel] = {}
 
     @property
@@ -88,12 +114,14 @@ class LiveView:
         port: int = self.server.port
         return port
 
-    def advertise(self, topic: str, msgtype: str) -> None:
-        """A channel for the topic (its messages are then logged with `log`)."""
+    def advertise(self, topic: str, msgtype: str, schema_text: str | None = None) -> None:
+        """A channel for the topic (its messages are then logged with `log`), with the schema text
+        given (a bag's own) or the type's from the type store."""
         from foxglove import Channel
 
         if topic not in self.channels:
-            self.channels[topic] = Channel(topic, schema=ros2msg_schema(msgtype), message_encoding="cdr")
+            schema = ros2msg_schema(msgtype, schema_text)
+            self.channels[topic] = Channel(topic, schema=schema, message_encoding="cdr")
 
     def log(self, topic: str, stamp_ns: int, data: bytes) -> None:
         """One serialized (CDR) message of an advertised topic, at sim time stamp_ns."""
@@ -123,6 +151,13 @@ class LiveView:
             else:
                 accepted.append(message)
 
+    def playback_state(self, playback: Playback) -> None:
+        """Broadcast the playback's state when it changed (playing or not, speed, at the end)."""
+        state = (playback.playing, playback.speed, playback.ended)
+        if state != self._state_sent:
+            self._state_sent = state
+            self.server.broadcast_playback_state(_playback_state(playback, did_seek=False, request_id=None))
+
     def warn(self, message: str) -> None:
         """A warning the viewers show (the protocol's status message)."""
         from foxglove.websocket import StatusLevel
@@ -135,14 +170,31 @@ class LiveView:
         self.server.stop()
 
 
-def _steering_listener(inbox: queue.SimpleQueue[ClientMessage]) -> Any:
-    """A foxglove ServerListener, called from the server's thread: it keeps each client's channels
-    and queues what they publish (defined here so that foxglove is imported only with a view)."""
-    from foxglove.websocket import ServerListener
+def _playback_state(playback: Playback, did_seek: bool, request_id: str | None) -> Any:
+    from foxglove.websocket import PlaybackState, PlaybackStatus
 
-    class SteeringListener(ServerListener):
+    status = (
+        PlaybackStatus.Ended
+        if playback.ended
+        else PlaybackStatus.Playing
+        if playback.playing
+        else PlaybackStatus.Paused
+    )
+    return PlaybackState(status, playback.now_ns(), playback.speed, did_seek, request_id)
+
+
+def _listener(inbox: queue.SimpleQueue[ClientMessage], playback: Playback | None, subscribed: threading.Event) -> Any:
+    """A foxglove ServerListener, called from the server's thread: it keeps each client's channels
+    and queues what they publish, and hands playback requests to `playback` (defined here so that
+    foxglove is imported only with a view)."""
+    from foxglove.websocket import PlaybackCommand, ServerListener
+
+    class Listener(ServerListener):
         def __init__(self) -> None:
             self.client_channels: dict[tuple[int, int], Any] = {}
+
+        def on_subscribe(self, client: Any, channel: Any) -> None:
+            subscribed.set()
 
         def on_client_advertise(self, client: Any, channel: Any) -> None:
             self.client_channels[(client.id, channel.id)] = channel
@@ -155,4 +207,12 @@ def _steering_listener(inbox: queue.SimpleQueue[ClientMessage]) -> Any:
             if channel is not None:
                 inbox.put(ClientMessage(channel.topic, channel.schema_name, channel.encoding, bytes(data)))
 
-    return SteeringListener()
+        def on_playback_control_request(self, request: Any) -> Any:
+            if playback is None:
+                return None
+            play = request.playback_command == PlaybackCommand.Play
+            speed = request.playback_speed if request.playback_speed > 0.0 else playback.speed
+            playback.control(play, speed, request.seek_time)
+            return _playback_state(playback, request.seek_time is not None, request.request_id)
+
+    return Listener()

@@ -1,5 +1,5 @@
-"""`maarco record`, `maarco bag info|play|repair` and `maarco plot`: bags, recorded from any ROS
-graph, inspected, played, repaired and drawn."""
+"""`maarco record`, `maarco bag info|play|repair`, `maarco plot` and `maarco view`: bags, recorded
+from any ROS graph, inspected, played, repaired, drawn and played to Foxglove."""
 
 from __future__ import annotations
 
@@ -79,6 +79,13 @@ def register(commands: Commands) -> None:
     plot.add_argument("--out", type=Path, help="folder for the figures (default: <bag>-figures beside it)")
     plot.add_argument("--surface-z", type=float, metavar="Z", help="draw the water surface at this z [m] in odom")
     plot.set_defaults(handler=_plot)
+
+    watch = commands.add_parser("view", help="play a bag to Foxglove (the live view's server), until Ctrl-C")
+    watch.add_argument("bag", type=Path)
+    watch.add_argument("--view-host", default="127.0.0.1", help="the address the view listens on (127.0.0.1)")
+    watch.add_argument("--view-port", type=int, default=8765, help="its port (8765, Foxglove's default)")
+    watch.add_argument("--speed", type=float, default=1.0, help="playback speed, bag seconds per wall second (1)")
+    watch.set_defaults(handler=_view)
 
 
 def _record(args: argparse.Namespace) -> int:
@@ -180,6 +187,23 @@ def _bag_repair(args: argparse.Namespace) -> int:
     for topic, count in counts.items():
         print(f"  {topic:<28}{count:>8}")
     return 0
+
+
+def _view(args: argparse.Namespace) -> int:
+    from maarco_bringup_scripts.bag_reader import BagError
+    from maarco_bringup_scripts.bag_view import view
+    from maarco_bringup_scripts.live_view import ViewOptions
+
+    if not args.speed > 0.0:
+        raise CliError(f"--speed must be > 0, got {args.speed}")
+
+    def ready(port: int) -> None:
+        print(f"maarco view: {args.bag} on ws://{args.view_host}:{port} (Ctrl-C to stop)", flush=True)
+
+    try:
+        return view(args.bag, ViewOptions(args.view_host, args.view_port, read_only=True), args.speed, ready)
+    except BagError as error:
+        raise CliError(str(error)) from None
 
 
 def _plot(args: argparse.Namespace) -> int:
