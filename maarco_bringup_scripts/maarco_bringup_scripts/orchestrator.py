@@ -144,7 +144,7 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
     user_sim, user_ctrl = (
         {k: v for k, v in node_values(sections, table.node).items() if not table.unknown([k])} for table in NODE_TABLES
     )
-    subscribers = 1 + (config.bag is not None)  # the controller, and the recorder
+    subscribers = 1 + (config.bag is not None or config.view is not None)  # the controller, and the recorder
     scenario = config.scenario
     scenario_sim = scenario.sim_parameters() if scenario is not None else {}
     scenario_ctrl = scenario.controller_parameters() if scenario is not None else {}
@@ -272,7 +272,7 @@ def _start_nodes(children: Children, config: TwinConfig, params: NodeParams, wor
     ros_args = ["--ros-args", "-r", f"__ns:={NAMESPACE}", "--params-file", str(params.file)]
     children.start("controller_node", [py, "-m", "maarco_control.controller_node", *ros_args])
     children.start("sim_node", [py, "-m", "maarco_sim.sim_node", *ros_args])
-    if config.bag is not None:
+    if config.bag is not None or config.view is not None:  # the recorder: the bag, the live view or both
         ready = work / "recorder.ready"
         topics = [f"{topic}:{msgtype}" for topic, msgtype in RECORDED_TOPICS.items()]
         recorder = [
@@ -281,8 +281,7 @@ def _start_nodes(children: Children, config: TwinConfig, params: NodeParams, wor
             "maarco_bringup_scripts.cli",
             "record",
             *topics,
-            "--bag",
-            str(config.bag),
+            *(["--bag", str(config.bag)] if config.bag is not None else []),
             "--storage",
             config.storage,
             "--use-sim-time",

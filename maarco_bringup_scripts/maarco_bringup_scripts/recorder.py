@@ -83,7 +83,7 @@ def subscription_qos(latched: bool) -> QoSProfile:
 class RecordOptions:
     """What `maarco record` records and when it stops (the orchestrator's options too)."""
 
-    bag: Path
+    bag: Path | None  # None: nothing stored, the messages only served to the live view
     topics: Mapping[str, str | None]  # topic -> its type, or None: found from the graph
     storage: str = "mcap"
     use_sim_time: bool = False  # stamp with /clock instead of the wall clock
@@ -99,10 +99,30 @@ class RecordOptions:
     steering: Mapping[str, str] = dataclasses.field(default_factory=dict)  # topic -> type viewers may publish
 
 
+class Unrecorded:
+    """What the recorder writes to when it only serves the live view: it counts, it stores nothing
+    (BagWriter's interface)."""
+
+    def __init__(self) -> None:
+        self.counts: dict[str, int] = {}
+
+    def add_topic(self, topic: str, msgtype: str, latched: bool = False) -> None:
+        self.counts[topic] = 0
+
+    def write(self, topic: str, timestamp_ns: int, data: bytes) -> None:
+        self.counts[topic] += 1
+
+    def flush_if_due(self) -> None:
+        """(nothing to flush)"""
+
+    def close(self) -> None:
+        """(nothing to close)"""
+
+
 class Recorder(Node):
     """Subscribes each topic as soon as its type is known; writes every message to the bag."""
 
-    def __init__(self, writer: BagWriter, options: RecordOptions) -> None:
+    def __init__(self, writer: BagWriter | Unrecorded, options: RecordOptions) -> None:
         """With options.warn_unmatched_after, WARN once about each topic asked for that has no
         publisher by then (a misspelt name records nothing)."""
         super().__init__("maarco_recorder")
@@ -238,7 +258,7 @@ def record(options: RecordOptions) -> int:
 
 
 def _record(options: RecordOptions, stop: StopRequest) -> int:
-    writer = BagWriter(options.bag, options.storage)
+    writer = BagWriter(options.bag, options.storage) if options.bag is not None else Unrecorded()
     rclpy.init(
         args=["--ros-args", "-p", f"use_sim_time:={str(options.use_sim_time).lower()}"],
         signal_handler_options=SignalHandlerOptions.NO,
@@ -271,5 +291,6 @@ def _record(options: RecordOptions, stop: StopRequest) -> int:
             if rclpy.ok():
                 rclpy.shutdown()
     counts = ", ".join(f"{topic} {count}" for topic, count in writer.counts.items())
-    print(f"recorded {sum(writer.counts.values())} messages to {options.bag}: {counts}", file=sys.stderr)
+    where = options.bag if options.bag is not None else "the live view only"
+    print(f"recorded {sum(writer.counts.values())} messages to {where}: {counts}", file=sys.stderr)
     return 0

@@ -185,3 +185,26 @@ def test_a_goal_from_the_viewer_reaches_the_controller_and_a_malformed_one_is_re
     assert run.eta[-1, 0] > 0.05  # on its way to x = 0.3 m
     log = (tmp_path / "bag-logs" / "recorder.log").read_text()
     assert "refused a viewer's message on /maarco/goal_pose: not a valid geometry_msgs/msg/PoseStamped" in log
+
+
+def test_maarco_up_serves_the_view_without_a_bag(tmp_path: Path, ros_env: dict[str, str]) -> None:
+    import os
+    import signal
+
+    port = _free_port()
+    up = subprocess.Popen(
+        [*MAARCO, "up", "--view", "--view-port", str(port)],
+        env=ros_env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        seen = asyncio.run(_watch(port, "/maarco/odom", 4.0))
+    finally:
+        os.killpg(up.pid, signal.SIGINT)
+        _, err = up.communicate(timeout=60)
+    messages: list[tuple[int, bytes]] = seen["messages"]  # type: ignore[assignment]
+    assert len(messages) > 20 and "Traceback" not in err
+    assert [t for t, _ in messages] == sorted(t for t, _ in messages)

@@ -21,7 +21,7 @@ UNMATCHED_WARNING_S = 3.0  # `maarco record` warns about a topic with no publish
 def register(commands: Commands) -> None:
     rec = commands.add_parser("record", help="record live topics to a bag until Ctrl-C")
     rec.add_argument("topics", nargs="+", help="TOPIC or TOPIC:pkg/msg/Type")
-    rec.add_argument("--bag", type=Path, required=True)
+    rec.add_argument("--bag", type=Path, help="the new bag folder (required but with --view, which can serve alone)")
     rec.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
     rec.add_argument("--use-sim-time", action="store_true", help="stamp with /clock instead of the wall clock")
     rec.add_argument(
@@ -92,6 +92,8 @@ def _record(args: argparse.Namespace) -> int:
     from maarco_bringup_scripts.bag_writer import BagExistsError
     from maarco_bringup_scripts.recorder import RecordOptions, record
 
+    if args.bag is None and not args.view:
+        raise CliError("the following arguments are required: --bag (or --view)")
     topics: dict[str, str | None] = {}
     for item in args.topics:
         topic, _, msgtype = item.partition(":")

@@ -36,8 +36,6 @@ def _up(args: argparse.Namespace) -> int:
 
     args.preset = args.preset or "default"
     check_run_options(args)
-    if args.view and args.bag is None:
-        raise CliError("--view rides on the recorder: give `maarco up` a --bag too")
     config = TwinConfig(
         args.bag,
         None,
