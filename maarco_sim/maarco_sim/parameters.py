@@ -13,7 +13,10 @@ from maarco_ros.parameter_table import ParameterSpec, ParameterTable
 from maarco_sim.frames import SENSORS
 from maarco_sim.model.integrator import DEFAULT_STEP
 from maarco_sim.model.params import VEHICLE_PARAMETERS
+from maarco_sim.model.terrain import ContactSettings
 from maarco_sim.sensors import STREAMS, SensorConfig
+
+CONTACT = ContactSettings()  # the ground contact's defaults
 
 TimeMode = Literal["lockstep", "realtime"]
 # What each preset switches on of the real vehicle (docs/realism.md); off in default and paper.
@@ -34,6 +37,10 @@ def _seconds(name: str, default: float, description: str, runtime: bool = False)
     return ParameterSpec(
         name, "double", default, "s", description, minimum=0.0, minimum_exclusive=True, runtime=runtime
     )
+
+
+def _positive(name: str, default: float, unit: str, description: str) -> ParameterSpec:
+    return ParameterSpec(name, "double", default, unit, description, minimum=0.0, minimum_exclusive=True)
 
 
 def _lag(name: str, unit: str, description: str) -> ParameterSpec:
@@ -332,6 +339,46 @@ SIM_NODE_PARAMETERS = ParameterTable(
             "sliding_mass_velocity_time_constant",
             0.02,
             "sliding_mass: the carriage's speed loop, under a quarter of the servo's time constant (assumed)",
+        ),
+        ParameterSpec(
+            "world",
+            "string",
+            "",
+            "",
+            "a world file (YAML): the ground the screws drive on, a plane of a material (docs/terrain.md); "
+            "needs screw_drives; empty = none",
+        ),
+        _positive(
+            "ground_normal_damping",
+            CONTACT.normal_damping,
+            "s/m",
+            "world: Hunt and Crossley's damping of the ground's push, N (1 + lambda dz/dt) (assumed)",
+        ),
+        _positive(
+            "ground_ice_stiffness", CONTACT.ice_stiffness, "N/m", "world: a drive's penalty stiffness on ice (assumed)"
+        ),
+        _positive(
+            "ground_friction_displacement",
+            CONTACT.friction_displacement,
+            "m",
+            "world: Dahl's creep before the blades' friction slides (assumed)",
+        ),
+        _positive(
+            "ground_shear_damping_ratio",
+            CONTACT.shear_damping_ratio,
+            "-",
+            "world: the damping ratio of the soil's shear and the friction's creep (assumed)",
+        ),
+        _positive(
+            "ground_slip_speed",
+            CONTACT.slip_speed,
+            "m/s",
+            "world: the speed over which the ruts' compaction resistance comes in (assumed)",
+        ),
+        _seconds(
+            "ground_lift_time_constant",
+            CONTACT.lift_time_constant,
+            "world: a patch lifted off the ground forgets its shear in this (assumed)",
         ),
         ParameterSpec(
             "current_mean",

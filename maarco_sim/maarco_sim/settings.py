@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 
+from maarco_ros.parameter_table import ParameterError
 from maarco_sim.frames import SENSORS as MOUNTED
 from maarco_sim.model import ActuatorDynamics
 from maarco_sim.model.current import CurrentSettings
@@ -12,9 +13,11 @@ from maarco_sim.model.realism import RealismSettings
 from maarco_sim.model.screw_drives import ScrewSettings
 from maarco_sim.model.sea_floor import SeaFloorSettings
 from maarco_sim.model.sliding_mass import SlidingMassSettings
+from maarco_sim.model.terrain import ContactSettings, GroundSettings
 from maarco_sim.model.water_ballast import PumpSettings, SurfaceSettings
 from maarco_sim.sensors import STREAMS, SensorConfig
 from maarco_sim.sim_config import OWN_FIELDS, SimConfig
+from maarco_sim.world_file import WorldFileError, load_world
 
 
 def _xyz(values: tuple[float, ...]) -> tuple[float, float, float]:
@@ -48,7 +51,31 @@ def realism_settings(config: SimConfig) -> RealismSettings:
         )
         if c.sliding_mass
         else None,
+        ground=ground_settings(c),
     )
+
+
+def ground_settings(config: SimConfig) -> GroundSettings | None:
+    """The ground of the config's world file (none without one); ParameterError naming the file's
+    key and line if it is bad, or if the screws that drive on it are off."""
+    c = config
+    if not c.world:
+        return None
+    if not c.screw_drives:
+        raise ParameterError(f"world {c.world!r} needs screw_drives (on in the realistic preset): screws drive on it")
+    try:
+        world = load_world(c.world)
+    except WorldFileError as error:
+        raise ParameterError(str(error)) from None
+    contact = ContactSettings(
+        c.ground_normal_damping,
+        c.ground_ice_stiffness,
+        c.ground_friction_displacement,
+        c.ground_shear_damping_ratio,
+        c.ground_slip_speed,
+        c.ground_lift_time_constant,
+    )
+    return GroundSettings(world.plane, world.material, contact)
 
 
 def sensor_config(config: SimConfig) -> SensorConfig:

@@ -172,6 +172,21 @@ class SimConfig:
     """[m/s] sliding_mass: the servo's rate limit (assumed) (> 0)"""
     sliding_mass_velocity_time_constant: float = 0.02
     """[s] sliding_mass: the carriage's speed loop, under a quarter of the servo's time constant (assumed) (> 0)"""
+    world: str = ""
+    """a world file (YAML): the ground the screws drive on, a plane of a material (docs/terrain.md); needs
+    screw_drives; empty = none"""
+    ground_normal_damping: float = 20.0
+    """[s/m] world: Hunt and Crossley's damping of the ground's push, N (1 + lambda dz/dt) (assumed) (> 0)"""
+    ground_ice_stiffness: float = 20000.0
+    """[N/m] world: a drive's penalty stiffness on ice (assumed) (> 0)"""
+    ground_friction_displacement: float = 0.005
+    """[m] world: Dahl's creep before the blades' friction slides (assumed) (> 0)"""
+    ground_shear_damping_ratio: float = 0.5
+    """[-] world: the damping ratio of the soil's shear and the friction's creep (assumed) (> 0)"""
+    ground_slip_speed: float = 0.01
+    """[m/s] world: the speed over which the ruts' compaction resistance comes in (assumed) (> 0)"""
+    ground_lift_time_constant: float = 0.05
+    """[s] world: a patch lifted off the ground forgets its shear in this (assumed) (> 0)"""
     current_mean: tuple[float, ...] = (0.0, 0.0, 0.0)
     """3 values, [m/s] the water current's mean velocity in the world frame [x, y, z]; settable at run time"""
     current_sigma: tuple[float, ...] = (0.0, 0.0, 0.0)

@@ -27,9 +27,10 @@ def _free_port() -> int:
         return port
 
 
-async def _watch(port: int, topic: str, seconds: float) -> dict[str, object]:
+async def _watch(port: int, topic: str, seconds: float, enough: int = 0) -> dict[str, object]:
     """Connect (retrying until the server is up), subscribe to `topic` once it is advertised, poke
-    the server with a malformed message, and collect what comes for `seconds`."""
+    the server with a malformed message, and collect what comes for `seconds`, or until more than
+    `enough` messages and time updates have come (a loaded machine starts the nodes late)."""
     import tornado.websocket
 
     deadline = time.monotonic() + 30.0
@@ -51,6 +52,8 @@ async def _watch(port: int, topic: str, seconds: float) -> dict[str, object]:
     subscribed = False
     end = time.monotonic() + seconds
     while time.monotonic() < end:
+        if enough and len(messages) > enough and int(seen["times"]) > enough:  # type: ignore[call-overload]
+            break
         try:
             message = await asyncio.wait_for(connection.read_message(), timeout=0.5)
         except TimeoutError:
@@ -86,7 +89,7 @@ def test_a_run_is_served_live_with_its_schemas_and_the_bags_own_bytes(tmp_path: 
         [*command, "--view", "--view-port", str(port)], env=ros_env, stdout=subprocess.PIPE, text=True
     )
     try:
-        seen = asyncio.run(_watch(port, "/maarco/odom", 7.0))
+        seen = asyncio.run(_watch(port, "/maarco/odom", 30.0, enough=60))
     finally:
         out, _ = run.communicate(timeout=60)
     assert run.returncode == 0, out

@@ -8,19 +8,23 @@ from support import PARAMETER_SETS, REALISM, reference_vehicles, world_up
 
 from maarco_sim.model import Integrator, VehicleModel, VehicleState
 from maarco_sim.model.batch import BatchModel, CompiledVehicle
+from maarco_sim.model.batch_kernel import STATE_ROWS
+from maarco_sim.model.ground_layout import SHEAR_ROW
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.model.water_ballast import PumpSettings, SurfaceSettings
 
 
 def _random_states(rng: np.random.Generator, n: int, v_cyl: float) -> tuple[np.ndarray, np.ndarray]:
-    """(n, 6) poses near the surface z = 0 (some dry, some wet, some cut) and (n, 19) full states."""
+    """(n, 6) poses near the surface z = 0 (some dry, some wet, some cut) and (n, STATE_ROWS) full
+    states (the ground's shear states 0: no ground here, test_ground_contact.py has it)."""
     etas = np.column_stack([rng.uniform(-1, 1, (n, 2)), rng.uniform(-0.4, 0.3, n), rng.uniform(-0.8, 0.8, (n, 3))])
     nus = rng.normal(scale=0.3, size=(n, 6))
     states = [VehicleState.from_pose(e, nu).as_list() for e, nu in zip(etas, nus, strict=True)]
     fills = rng.uniform(0.0, v_cyl, (n, 2))
     screws = rng.normal(scale=2.0, size=(n, 2))
     masses = np.column_stack([rng.uniform(-0.08, 0.08, n), rng.normal(scale=0.05, size=n)])  # x_s, v_s
-    return etas, np.column_stack([np.array(states), fills, screws, masses])
+    ground = np.zeros((n, STATE_ROWS - SHEAR_ROW))
+    return etas, np.column_stack([np.array(states), fills, screws, masses, ground])
 
 
 def test_the_batch_derivative_is_the_paper_models_acceleration() -> None:

@@ -9,6 +9,7 @@ import pytest
 from maarco_sim.faults import DriveFaults
 from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.model.batch import CompiledVehicle
+from maarco_sim.model.batch_kernel import STATE_ROWS
 from maarco_sim.model.current import Current, CurrentSettings
 from maarco_sim.model.kinematics import quaternion_from_euler, rotation_from_quaternion
 from maarco_sim.model.realism import RealismSettings
@@ -175,7 +176,7 @@ def test_the_simulator_at_half_fill_in_still_water_follows_the_papers_model() ->
         sim.command([2.0, 1.0, 0.0, 0.0])
         sim.advance(2_000_000_000)
     np.testing.assert_allclose(water.state.as_list(), paper.state.as_list(), atol=1e-9)
-    assert water.fills == [0.5, 0.5] and len(water._x) == 19 and len(paper._x) == 13
+    assert water.fills == [0.5, 0.5] and len(water._x) == STATE_ROWS and len(paper._x) == 13
 
 
 def test_the_pumps_fill_at_their_rate_and_the_ballast_settles_on_the_command() -> None:
@@ -204,7 +205,7 @@ def test_a_current_alone_carries_the_ideal_ballast_vehicle() -> None:
     realism = RealismSettings(current=CurrentSettings(mean=(0.1, 0.0, 0.0)))
     sim = _simulator(realism)
     sim.advance(10_000_000_000)
-    assert sim.state.position[0] > 0.1 and len(sim._x) == 19 and sim.fills == [0.5, 0.5]
+    assert sim.state.position[0] > 0.1 and len(sim._x) == STATE_ROWS and sim.fills == [0.5, 0.5]
 
 
 def test_the_realistic_preset_switches_on_the_water_ballast() -> None:

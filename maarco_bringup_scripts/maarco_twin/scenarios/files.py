@@ -33,20 +33,15 @@ expression of pi ("-pi/4"). A bad file raises ScenarioFileError naming the key, 
 
 from __future__ import annotations
 
-import ast
 import dataclasses
-import difflib
 import math
-import operator
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
-
-import yaml
 
 from maarco_control.input_schedule import Excitation, InputSchedule, InputScheduleError, excitation, read_csv
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_ros.parameter_table import ParameterError
+from maarco_ros.yaml_document import DocumentReader, read_document
 from maarco_sim.faults import DriveFaults
 from maarco_sim.model import VehicleModel
 from maarco_sim.model.params import PRESETS
@@ -62,130 +57,16 @@ DRIVES = {"left": (0,), "right": (1,), "both": (0, 1)}
 NODE_TABLES = {table.node: table for table in (SIM_NODE_PARAMETERS, CONTROLLER_NODE_PARAMETERS)}
 
 
-LISTED_KEYS = 12  # an unknown key's error lists the allowed ones up to this many
-
-
-def _known_keys(key: str, allowed: set[str]) -> str:
-    """'did you mean X?' for a misspelt key, and the allowed keys where they are few."""
-    close = difflib.get_close_matches(key, sorted(allowed), n=1)
-    hint = [f"did you mean {close[0]}?"] if close else []
-    if len(allowed) <= LISTED_KEYS:
-        hint.append(f"expected one of: {', '.join(sorted(allowed))}")
-    elif not close:
-        hint.append("see `maarco params` for the node's parameters")
-    return " ".join(hint)
-
-
 class ScenarioFileError(ValueError):
     """A scenario file that cannot be run; the message names the file, the key and the line."""
-
-
-class _Lines:
-    """The line of each key of the YAML document, by its path of keys and indices."""
-
-    def __init__(self, node: yaml.Node | None) -> None:
-        self.lines: dict[tuple[Any, ...], int] = {}
-        if node is not None:
-            self._walk(node, ())
-
-    def _walk(self, node: yaml.Node, path: tuple[Any, ...]) -> None:
-        self.lines[path] = node.start_mark.line + 1
-        if isinstance(node, yaml.MappingNode):
-            for key, value in node.value:
-                self.lines[(*path, key.value)] = key.start_mark.line + 1
-                self._walk(value, (*path, key.value))
-        elif isinstance(node, yaml.SequenceNode):
-            for k, item in enumerate(node.value):
-                self._walk(item, (*path, k))
-
-    def of(self, path: tuple[Any, ...]) -> int | None:
-        while path and path not in self.lines:
-            path = path[:-1]
-        return self.lines.get(path)
-
-
-_OPERATORS: dict[type, Callable[..., float]] = {
-    ast.Add: operator.add,
-    ast.Sub: operator.sub,
-    ast.Mult: operator.mul,
-    ast.Div: operator.truediv,
-    ast.USub: operator.neg,
-    ast.UAdd: operator.pos,
-}
-
-
-def _expression(text: str) -> float:
-    """A number written as an arithmetic expression of numbers and pi ("-pi/4", "2*pi")."""
-
-    def value(node: ast.AST) -> float:
-        if isinstance(node, ast.Constant) and isinstance(node.value, int | float):
-            return float(node.value)
-        if isinstance(node, ast.Name) and node.id == "pi":
-            return math.pi
-        if isinstance(node, ast.BinOp) and type(node.op) in _OPERATORS:
-            return _OPERATORS[type(node.op)](value(node.left), value(node.right))
-        if isinstance(node, ast.UnaryOp) and type(node.op) in _OPERATORS:
-            return _OPERATORS[type(node.op)](value(node.operand))
-        raise ValueError(text)
-
-    return value(ast.parse(text, mode="eval").body)
-
-
-class _Reader:
-    """Checks the document's values, each error naming the key and its line."""
-
-    def __init__(self, source: str, lines: _Lines) -> None:
-        self.source = source
-        self.lines = lines
-
-    def fail(self, path: tuple[Any, ...], message: str) -> ScenarioFileError:
-        key = ".".join(str(p) if isinstance(p, str) else f"[{p}]" for p in path).replace(".[", "[")
-        line = self.lines.of(path)
-        where = f"{self.source}, line {line}" if line is not None else self.source
-        return ScenarioFileError(f"{where}: {key or 'the file'}: {message}")
-
-    def number(self, value: Any, path: tuple[Any, ...]) -> float:
-        if isinstance(value, bool):
-            raise self.fail(path, f"expected a number, got {value!r}")
-        if isinstance(value, int | float):
-            number = float(value)
-        elif isinstance(value, str):
-            try:
-                number = _expression(value)
-            except (ValueError, SyntaxError, ZeroDivisionError):
-                raise self.fail(path, f"expected a number (or an expression of pi), got {value!r}") from None
-        else:
-            raise self.fail(path, f"expected a number, got {value!r}")
-        if not math.isfinite(number):
-            raise self.fail(path, f"expected a finite number, got {value!r}")
-        return number
-
-    def numbers(self, value: Any, path: tuple[Any, ...], length: int) -> tuple[float, ...]:
-        if not isinstance(value, list) or len(value) != length:
-            raise self.fail(path, f"expected a list of {length} numbers, got {value!r}")
-        return tuple(self.number(v, (*path, k)) for k, v in enumerate(value))
-
-    def mapping(self, value: Any, path: tuple[Any, ...], allowed: set[str]) -> dict[str, Any]:
-        if not isinstance(value, dict):
-            raise self.fail(path, f"expected a mapping, got {value!r}")
-        for key in value:
-            if key not in allowed:
-                raise self.fail((*path, key), f"unknown key; {_known_keys(str(key), allowed)}")
-        return value
 
 
 def read_scenario(text: str, source: str = "<scenario>", base: Path | None = None) -> Scenario:
     """The scenario of a YAML document; ScenarioFileError naming the key and line if it is bad.
     An `inputs: {file: ...}` is relative to `base` (the scenario file's folder)."""
-    try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        line = f", line {mark.line + 1}" if mark is not None else ""
-        raise ScenarioFileError(f"{source}{line}: not valid YAML: {getattr(error, 'problem', error)}") from None
-    r = _Reader(source, _Lines(node))
-    data = r.mapping(data, (), TOP_KEYS)
+    document = read_document(text, source, ScenarioFileError)
+    r = document.reader
+    data = r.mapping(document.data, (), TOP_KEYS)
     if "name" not in data:
         raise r.fail(("name",), "missing (required)")
     if ("waypoints" in data) == ("inputs" in data):
@@ -229,7 +110,7 @@ def read_scenario(text: str, source: str = "<scenario>", base: Path | None = Non
     )
 
 
-def _segments(r: _Reader, waypoints: Any) -> tuple[Segment, ...]:
+def _segments(r: DocumentReader, waypoints: Any) -> tuple[Segment, ...]:
     if not isinstance(waypoints, list) or not waypoints:
         raise r.fail(("waypoints",), "expected a list of {time, pose}")
     segments, previous = [], 0.0
@@ -251,7 +132,7 @@ def _segments(r: _Reader, waypoints: Any) -> tuple[Segment, ...]:
     return tuple(segments)
 
 
-def _faults(r: _Reader, events: Any) -> tuple[FaultEvent, ...]:
+def _faults(r: DocumentReader, events: Any) -> tuple[FaultEvent, ...]:
     if not isinstance(events, list):
         raise r.fail(("faults",), "expected a list of {time, drive, ...}")
     active = DriveFaults()
@@ -288,7 +169,7 @@ def _faults(r: _Reader, events: Any) -> tuple[FaultEvent, ...]:
     return tuple(out)
 
 
-def _inputs(r: _Reader, raw: Any, base: Path | None) -> InputSchedule:
+def _inputs(r: DocumentReader, raw: Any, base: Path | None) -> InputSchedule:
     inputs = r.mapping(raw, ("inputs",), INPUT_KEYS)
     if len(inputs) != 1:
         raise r.fail(("inputs",), "expected one of: file (a CSV schedule) or excite (the built-in excitation)")
@@ -315,7 +196,7 @@ def _inputs(r: _Reader, raw: Any, base: Path | None) -> InputSchedule:
         raise r.fail(("inputs", "excite"), str(error)) from None
 
 
-def _parameters(r: _Reader, parameters: Any) -> dict[str, dict[str, Any]]:
+def _parameters(r: DocumentReader, parameters: Any) -> dict[str, dict[str, Any]]:
     parameters = r.mapping(parameters, ("parameters",), set(NODE_TABLES))
     out: dict[str, dict[str, Any]] = {}
     for node, raw in parameters.items():

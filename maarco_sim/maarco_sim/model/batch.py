@@ -18,6 +18,7 @@ perturbation at once) run many.
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -28,6 +29,7 @@ from numpy.typing import NDArray
 from maarco_sim.model import batch_kernel as kernel
 from maarco_sim.model.batch_kernel import Col
 from maarco_sim.model.compiled import compile_in_turn
+from maarco_sim.model.derivation import body_heights
 from maarco_sim.model.dynamics import VehicleModel
 from maarco_sim.model.hydrostatics import SlicedHull
 from maarco_sim.model.integrator import NonFiniteStateError
@@ -49,7 +51,7 @@ class BatchModel:
         if len(self.realism) != len(self.models):
             raise ValueError(f"{len(self.realism)} realism settings for {len(self.models)} models")
         plants = [
-            WaterBallastModel(m, r.pumps, r.water_ballast, r.surface, r.screws, r.floor, r.sliding_mass)
+            WaterBallastModel(m, r.pumps, r.water_ballast, r.surface, r.screws, r.floor, r.sliding_mass, r.ground)
             for m, r in zip(self.models, self.realism, strict=True)
         ]
         self.table = np.array([_row(plant, r) for plant, r in zip(plants, self.realism, strict=True)])
@@ -65,7 +67,8 @@ class BatchModel:
         quaternions = np.array([quaternion_from_euler(*eta[3:]) for eta in etas])
         v_cyl = self.table[:, Col.V_CYL]
         fills = np.array([r.initial_fill if r.water_ballast else (0.5, 0.5) for r in self.realism]).T * v_cyl
-        return np.concatenate([etas[:, :3].T, quaternions.T, nus.T, fills, np.zeros((4, len(self)))])
+        rest = np.zeros((kernel.STATE_ROWS - 15, len(self)))  # the screws, the sliding mass, the ground's shear
+        return np.concatenate([etas[:, :3].T, quaternions.T, nus.T, fills, rest])
 
     def derivative(self, x: Array, u: Array, current: Array | None = None) -> Array:
         """(19, N) d/dt of the states x (19, N) under the commands u (4, N) [N] and the world
@@ -160,6 +163,25 @@ def _row(plant: WaterBallastModel, realism: RealismSettings) -> Array:
         servo = realism.sliding_mass
         row[Col.SLIDING_MASS], row[Col.SERVO_TIME_CONSTANT] = 1.0, servo.time_constant
         row[Col.SERVO_RATE_MAX], row[Col.SERVO_VELOCITY_TIME_CONSTANT] = servo.rate_max, servo.velocity_time_constant
+    row[Col.CONSOLE_Z], row[Col.DRIVE_Z] = body_heights(p)
+    row[Col.BLADE_RADIUS], row[Col.BLADE_HEIGHT] = p.r_hd + p.blade_height, p.blade_height
+    if plant.ground is not None:
+        ground = plant.ground
+        settings, material, contact = ground.settings, ground.settings.material, ground.settings.contact
+        row[Col.GROUND], row[Col.GROUND_Z0] = 1.0, settings.plane.z0
+        row[Col.GROUND_NORMAL : Col.GROUND_NORMAL + 3] = settings.plane.normal()
+        row[Col.SOIL_N], row[Col.DRIVE_MODULUS], row[Col.BELLY_MODULUS] = (
+            material.n,
+            ground.drive_modulus,
+            ground.belly_modulus,
+        )
+        row[Col.COHESION], row[Col.TAN_PHI] = material.cohesion, math.tan(material.friction_angle)
+        row[Col.SHEAR_MODULUS], row[Col.SLIDING_FRICTION] = material.shear_modulus, material.sliding_friction
+        row[Col.RIGID], row[Col.BLADE_BITE] = material.rigid, material.blade_bite
+        row[Col.NORMAL_DAMPING], row[Col.ICE_STIFFNESS] = contact.normal_damping, contact.ice_stiffness
+        row[Col.FRICTION_DISPLACEMENT], row[Col.SLIP_SPEED] = contact.friction_displacement, contact.slip_speed
+        row[Col.LIFT_TIME_CONSTANT] = contact.lift_time_constant
+        row[Col.SHEAR_DAMPING] = ground.damping
     if plant.floor is not None:
         floor = plant.floor.settings
         row[Col.FLOOR], row[Col.FLOOR_Z], row[Col.FLOOR_REACH] = 1.0, floor.floor_z, plant.floor.reach
@@ -214,6 +236,24 @@ class CompiledVehicle:
     def set_mass_command(self, position: float) -> None:
         """The sliding mass's set-point [m] along body x (the servo clips it to +-x_s_max)."""
         self.row[Col.MASS_COMMAND] = position
+
+    def set_rate_commands(self, rates: tuple[float | None, float | None]) -> None:
+        """Each drive's motor set-point [rev/s] (within +-n_max), or None: the set-point of its
+        thrust command, as before."""
+        for i, rate in enumerate(rates):
+            self.row[Col.RATE_MODE + i] = rate is not None
+            self.row[Col.RATE_COMMAND + i] = 0.0 if rate is None else rate
+
+    def ground_report(self, x: Array) -> Array:
+        """The ground's contact at the state x (batch_kernel.GROUND_REPORT values): per drive
+        [in contact (1), load [N], sinkage [m], slip [-], the ground's torque on the drum [N m]],
+        then the belly's load [N]; zeros without a ground."""
+        out, scratch = np.empty(kernel.DERIVATIVE_ROWS), np.empty(kernel.STATE_ROWS)
+        kernel.column_derivative(self.row, *self._hull, x, np.zeros(4), 0.0, 0.0, 0.0, out, scratch)
+        report: Array = scratch[kernel.REPORT : kernel.REPORT + kernel.GROUND_REPORT].copy()
+        if self.row[Col.GROUND] == 0.0:
+            report[:] = 0.0
+        return report
 
     def set_faults(self, stuck: tuple[bool, bool], leak: tuple[float, float], stopped: tuple[bool, bool]) -> None:
         """The faults that act in the kernel: a stuck drum, a leak [m^3/s], a stopped screw, [left, right]."""

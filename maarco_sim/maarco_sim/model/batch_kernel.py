@@ -26,13 +26,27 @@ import numpy as np
 from numpy.typing import NDArray
 
 from maarco_sim.model.compiled import Columns, compiled
+from maarco_sim.model.ground_layout import (
+    ALONG_ROW,
+    ARC_NODES_01,
+    ARC_WEIGHTS_01,
+    BELLY_ROW,
+    GROUND_ROWS,
+    SEGMENTS,
+    SHEAR_ROW,
+)
 from maarco_sim.model.kinematics import Array
 
 Flags = NDArray[np.bool_]
 Immersion = tuple[float, float, float, float, float, float, float, bool, bool]  # see _immersion
-STATE_ROWS = 19  # p, q, nu, V_L, V_R, n_L, n_R, x_s, v_s
+Rotation = tuple[float, float, float, float, float, float, float, float, float]  # r00, r01, ... r22
+Wrench = tuple[float, float, float, float, float, float]
+STATE_ROWS = SHEAR_ROW + GROUND_ROWS  # p, q, nu, V_L, V_R, n_L, n_R, x_s, v_s, the ground's shear (18)
 DERIVATIVE_ROWS = STATE_ROWS  # the screws' rows are 0: they are stepped after RK4, exactly (ScrewDrives.next_rates)
-SCRATCH_ROWS = 6  # rk4_column's working space, (SCRATCH_ROWS, STATE_ROWS): u, the hydrodynamics (18), k1 to k4
+SCRATCH_ROWS = 6  # rk4_column's working space, (SCRATCH_ROWS, STATE_ROWS): u, the hydrodynamics, k1 to k4
+HYDRO = 18  # the hydrodynamics' scratch: added mass, quadratic and linear drag (6 each)
+REPORT = HYDRO  # then the ground's report: per drive contact, load, sinkage, slip, torque; the belly's load
+GROUND_REPORT = 11
 
 
 _col = Columns()
@@ -99,6 +113,30 @@ class Col(enum.IntEnum):
     SERVO_RATE_MAX = _col()  # v_max [m/s]
     SERVO_VELOCITY_TIME_CONSTANT = _col()  # tau_v [s]
     MASS_COMMAND = _col()  # the servo's set-point, held like the drives' commands [m]
+    CONSOLE_Z = _col()  # the console's centre and the drive axes above the CM [m] (derivation.body_heights)
+    DRIVE_Z = _col()
+    RATE_MODE = _col(2)  # (1) a drive's motor follows RATE_COMMAND, not a thrust's set-point [left, right]
+    RATE_COMMAND = _col(2)  # [rev/s], held like the drives' commands
+    GROUND = _col()  # (1) the ground (ground_contact.py)
+    GROUND_Z0 = _col()  # its plane through (0, 0, z0) of odom [m]
+    GROUND_NORMAL = _col(3)  # its unit normal in odom, up
+    SOIL_N = _col()  # the material (terrain.Material): Bekker's n [-]
+    DRIVE_MODULUS = _col()  # k = k_c / l_hd + k_phi [N/m^(n+2)]
+    BELLY_MODULUS = _col()  # k = k_c / (2 b_cc) + k_phi [N/m^(n+2)]
+    COHESION = _col()  # c [Pa]
+    TAN_PHI = _col()  # tan(phi) [-]
+    SHEAR_MODULUS = _col()  # K [m]
+    SLIDING_FRICTION = _col()  # mu_t [-]
+    RIGID = _col()  # (1) ice: a penalty contact, the blades biting with BLADE_BITE
+    BLADE_BITE = _col()  # mu_b [-]
+    NORMAL_DAMPING = _col()  # lambda [s/m]
+    ICE_STIFFNESS = _col()  # a drive's [N/m]
+    FRICTION_DISPLACEMENT = _col()  # Dahl's z_max [m]
+    SHEAR_DAMPING = _col()  # 2 zeta sqrt(m_patch) [kg^0.5] (GroundContact.damping)
+    SLIP_SPEED = _col()  # the compaction's regularising speed [m/s]
+    LIFT_TIME_CONSTANT = _col()  # [s]
+    BLADE_RADIUS = _col()  # R = r_hd + h_b [m]
+    BLADE_HEIGHT = _col()  # h_b [m]
     COUNT = _col.count
 
 
@@ -152,9 +190,9 @@ def _immersion(
     else:
         lift = xi_volume / s if s >= 1e-9 else 0.0  # along the discs' in-plane up, (0, e2, e3) / s
         bx, by, bz = cx / immersed, (cy + lift * e2) / immersed, (cz + lift * e3) / immersed
-    d = v[Col.D]
-    wet_left = depth_of_origin - (d * e2 + z_b * e3) > 0.0
-    wet_right = depth_of_origin - (-d * e2 + z_b * e3) > 0.0
+    d, z_d = v[Col.D], v[Col.DRIVE_Z]
+    wet_left = depth_of_origin - (d * e2 + z_d * e3) > 0.0
+    wet_right = depth_of_origin - (-d * e2 + z_d * e3) > 0.0
     f_cc, f_l, f_r = console / v[Col.CONSOLE_VOLUME], left / v[Col.DRIVE_LEFT_VOLUME], right / v[Col.DRIVE_RIGHT_VOLUME]
     return f_cc, f_l, f_r, immersed / v[Col.HULL_VOLUME], bx, by, bz, wet_left, wet_right
 
@@ -214,7 +252,7 @@ def _floor_wrench(
 ) -> tuple[float, float, float, float, float, float]:
     """SeaFloor.wrench: the floor's push [N, N m] in base_link at each body's lowest point below it
     (the console's spheroid, each drive's cylinder), a spring-damper along world up."""
-    a, b, r, z_b = v[Col.A_CC], v[Col.B_CC], v[Col.R_HD], v[Col.Z_B]
+    a, b, r, z_cc, z_d = v[Col.A_CC], v[Col.B_CC], v[Col.R_HD], v[Col.CONSOLE_Z], v[Col.DRIVE_Z]
     norm = math.sqrt((a * e1) ** 2 + (b * e2) ** 2 + (b * e3) ** 2)
     s = math.hypot(e2, e3)
     x_end = -math.copysign(0.5 * v[Col.L_HD], e1) if e1 != 0.0 else 0.0
@@ -223,9 +261,9 @@ def _floor_wrench(
     fx = fy = fz = mx = my = mz = 0.0
     for point in range(3):
         if point == 0:
-            px, py, pz = -a * a * e1 / norm, -b * b * e2 / norm, z_b - b * b * e3 / norm
+            px, py, pz = -a * a * e1 / norm, -b * b * e2 / norm, z_cc - b * b * e3 / norm
         else:
-            px, py, pz = x_end, (d if point == 1 else -d) + ry, z_b + rz
+            px, py, pz = x_end, (d if point == 1 else -d) + ry, z_d + rz
         depth = v[Col.FLOOR_Z] - (height + e1 * px + e2 * py + e3 * pz)
         if depth <= 0.0:
             continue
@@ -235,6 +273,185 @@ def _floor_wrench(
         fx, fy, fz = fx + gx, fy + gy, fz + gz
         mx, my, mz = mx + py * gz - pz * gy, my + pz * gx - px * gz, mz + px * gy - py * gx
     return fx, fy, fz, mx, my, mz
+
+
+@compiled(inline=True)
+def _cross(ax: float, ay: float, az: float, bx: float, by: float, bz: float) -> tuple[float, float, float]:
+    """a x b."""
+    return ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+
+
+@compiled(inline=True)
+def _mobilised(chi: float) -> float:
+    """ground_contact.mobilised: 1 - (1 - e^-chi) / chi."""
+    if chi < 1e-4:
+        return chi / 2.0 - chi * chi / 6.0
+    return 1.0 - (1.0 - math.exp(-chi)) / chi
+
+
+@compiled(inline=True)
+def _mobilised_slope(chi: float) -> float:
+    """ground_contact.mobilised_slope."""
+    if chi < 1e-4:
+        return 0.5 - chi / 3.0
+    return (1.0 - math.exp(-chi) * (1.0 + chi)) / (chi * chi)
+
+
+@compiled(inline=True)
+def _shear_force(strength: float, j: float, j_rate: float, k: float, damping: float) -> float:
+    """ground_contact.shear_force."""
+    chi = abs(j) / k
+    stiffness = strength * _mobilised_slope(chi) / k
+    force = math.copysign(strength * _mobilised(chi), j) + damping * math.sqrt(stiffness) * j_rate
+    return min(max(force, -strength), strength)
+
+
+@compiled(inline=True)
+def _friction_force(limit: float, z: float, z_rate: float, z_max: float, damping: float) -> float:
+    """ground_contact.friction_force."""
+    stiffness = limit / z_max * (1.0 - min(abs(z) / z_max, 1.0))
+    force = limit * z / z_max + damping * math.sqrt(stiffness) * z_rate
+    return min(max(force, -limit), limit)
+
+
+@compiled(inline=True)
+def _resisting(v: Array, speed: float) -> float:
+    """GroundContact._resisting: -speed / sqrt(speed^2 + v_e^2)."""
+    v_e = v[Col.SLIP_SPEED]
+    return -speed / math.sqrt(speed * speed + v_e * v_e)
+
+
+@compiled()
+def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -> Wrench:
+    """GroundContact.evaluate: the ground's wrench [N, N m] in base_link at the state x, the
+    rotation r (r00 ... r22); the shear states' rates into out[SHEAR_ROW:], the drives' contact,
+    load [N], sinkage [m], slip and torque [N m] and the belly's load [N] into report (GROUND_REPORT)."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = r
+    g0, g1, g2 = v[Col.GROUND_NORMAL], v[Col.GROUND_NORMAL + 1], v[Col.GROUND_NORMAL + 2]
+    n0, n1, n2 = r00 * g0 + r10 * g1 + r20 * g2, r01 * g0 + r11 * g1 + r21 * g2, r02 * g0 + r12 * g1 + r22 * g2
+    height0 = g0 * x[0] + g1 * x[1] + g2 * (x[2] - v[Col.GROUND_Z0])
+    uu, vv, ww, pp, qq, rr = x[7], x[8], x[9], x[10], x[11], x[12]
+    rigid = v[Col.RIGID] != 0.0
+    soil_n, k_drive, radius = v[Col.SOIL_N], v[Col.DRIVE_MODULUS], v[Col.BLADE_RADIUS]
+    l_hd, d, lead = v[Col.L_HD], v[Col.D], v[Col.LEAD]
+    segment = l_hd / SEGMENTS
+    z_max, lift, damping = v[Col.FRICTION_DISPLACEMENT], v[Col.LIFT_TIME_CONSTANT], v[Col.NORMAL_DAMPING]
+    shear_damping = v[Col.SHEAR_DAMPING]
+    mu_t = v[Col.SLIDING_FRICTION]
+    fx = fy = fz = mx = my = mz = 0.0
+    for i in range(GROUND_REPORT):
+        report[i] = 0.0
+    across = math.hypot(n1, n2)
+    for i in range(2):
+        hand = -1.0 if i == 0 else 1.0
+        y = d if i == 0 else -d
+        spin = hand * 2.0 * math.pi * x[15 + i]
+        weighted_slip = weighted_spin = 0.0
+        for k in range(SEGMENTS):
+            row_j, row_z = SHEAR_ROW + i * SEGMENTS + k, ALONG_ROW + i * SEGMENTS + k
+            j, z = x[row_j], x[row_z]
+            if across < 1e-9:
+                out[row_j], out[row_z] = -j / lift, -z / lift
+                continue
+            d1, d2 = -n1 / across, -n2 / across  # down, (0, d1, d2)
+            c0, c1, c2 = 0.0, -d2, d1  # e_c = x x down
+            a0, a1, a2 = _cross(c0, c1, c2, n0, n1, n2)
+            px = -0.5 * l_hd + (k + 0.5) * segment
+            py, pz = y + radius * d1, v[Col.DRIVE_Z] + radius * d2
+            depth = -(height0 + (n0 * px + n1 * py + n2 * pz))
+            if depth <= 0.0:
+                out[row_j], out[row_z] = -j / lift, -z / lift
+                continue
+            wx, wy, wz = _cross(pp, qq, rr, px, py, pz)
+            vx, vy, vz = uu + wx, vv + wy, ww + wz
+            depth_rate = -(n0 * vx + n1 * vy + n2 * vz)
+            cos0 = max(1.0 - depth / radius, 0.0)
+            theta0 = math.acos(cos0)
+            if rigid:
+                spring = v[Col.ICE_STIFFNESS] * segment / l_hd * depth
+            else:
+                c_arc = 1.0 - depth / radius
+                total = 0.0
+                for m in range(len(ARC_NODES_01)):
+                    t = theta0 * ARC_NODES_01[m]
+                    total += ARC_WEIGHTS_01[m] * (math.cos(t) - c_arc) ** soil_n * math.cos(t)
+                spring = segment * k_drive * (2.0 * radius ** (soil_n + 1.0) * theta0 * total)
+            normal = max(0.0, spring * (1.0 + damping * depth_rate))
+            chord = 2.0 * radius * math.sin(theta0)
+            sx, sy, sz = spin * radius * c0, spin * radius * c1, spin * radius * c2
+            ex, ey, ez = vx + sx, vy + sy, vz + sz  # v_rel, then in the plane
+            off = n0 * ex + n1 * ey + n2 * ez
+            ex, ey, ez = ex - off * n0, ey - off * n1, ez - off * n2
+            bl0 = lead * a0 + hand * 2.0 * math.pi * radius * c0
+            bl1 = lead * a1 + hand * 2.0 * math.pi * radius * c1
+            bl2 = lead * a2 + hand * 2.0 * math.pi * radius * c2
+            norm = math.sqrt(bl0 * bl0 + bl1 * bl1 + bl2 * bl2)
+            t0, t1, t2 = bl0 / norm, bl1 / norm, bl2 / norm
+            b0, b1, b2 = _cross(t0, t1, t2, n0, n1, n2)
+            v_axial, v_side = vx * a0 + vy * a1 + vz * a2, vx * c0 + vy * c1 + vz * c2
+            relax = max(abs(v_axial) / l_hd, abs(v_side) / max(chord, v[Col.BLADE_HEIGHT]))
+            if rigid:
+                strength = v[Col.BLADE_BITE] * normal
+            else:
+                strength = v[Col.COHESION] * chord * segment + normal * v[Col.TAN_PHI]
+            v_b, v_t = ex * b0 + ey * b1 + ez * b2, ex * t0 + ey * t1 + ez * t2
+            out[row_j] = v_b - relax * j
+            out[row_z] = v_t - abs(v_t) * z / z_max
+            f_b = -_shear_force(strength, j, out[row_j], v[Col.SHEAR_MODULUS], shear_damping)
+            f_t = -_friction_force(mu_t * normal, z, out[row_z], z_max, shear_damping)
+            rut = 0.0 if rigid else k_drive * depth ** (soil_n + 1.0) / (soil_n + 1.0)
+            f_axial = segment / l_hd * chord * rut * _resisting(v, v_axial)
+            f_side = segment * rut * _resisting(v, v_side)
+            gx = normal * n0 + f_b * b0 + f_t * t0 + f_axial * a0 + f_side * c0
+            gy = normal * n1 + f_b * b1 + f_t * t1 + f_axial * a1 + f_side * c1
+            gz = normal * n2 + f_b * b2 + f_t * t2 + f_axial * a2 + f_side * c2
+            fx, fy, fz = fx + gx, fy + gy, fz + gz
+            hx, hy, hz = _cross(px, py, pz, gx, gy, gz)
+            mx, my, mz = mx + hx, my + hy, mz + hz
+            report[5 * i] = 1.0
+            report[5 * i + 1] += normal
+            report[5 * i + 2] = max(report[5 * i + 2], depth)
+            report[5 * i + 4] += radius * (d1 * gz - d2 * gy)  # (R down x g) . x
+            weighted_slip += normal * v_b
+            weighted_spin += normal * (sx * b0 + sy * b1 + sz * b2)
+        report[5 * i + 3] = weighted_slip / weighted_spin if abs(weighted_spin) > 1e-12 else 0.0
+    # the belly: the console's lowest point
+    a, b = v[Col.A_CC], v[Col.B_CC]
+    z1, z2 = x[BELLY_ROW], x[BELLY_ROW + 1]
+    norm = math.sqrt((a * n0) ** 2 + (b * n1) ** 2 + (b * n2) ** 2)
+    px, py, pz = -a * a * n0 / norm, -b * b * n1 / norm, v[Col.CONSOLE_Z] - b * b * n2 / norm
+    depth = -(height0 + (n0 * px + n1 * py + n2 * pz))
+    if depth <= 0.0 or across < 1e-9:
+        out[BELLY_ROW], out[BELLY_ROW + 1] = -z1 / lift, -z2 / lift
+        return fx, fy, fz, mx, my, mz
+    wx, wy, wz = _cross(pp, qq, rr, px, py, pz)
+    vx, vy, vz = uu + wx, vv + wy, ww + wz
+    depth_rate = -(n0 * vx + n1 * vy + n2 * vz)
+    k_belly = v[Col.BELLY_MODULUS]
+    if rigid:
+        spring = v[Col.ICE_STIFFNESS] * depth
+    else:
+        spring = k_belly * 2.0 * math.pi * a * depth ** (soil_n + 1.0) / (soil_n + 1.0)
+    normal = max(0.0, spring * (1.0 + damping * depth_rate))
+    d1, d2 = -n1 / across, -n2 / across
+    p0, p1, p2 = _cross(0.0, -d2, d1, n0, n1, n2)  # body x in the plane
+    q0, q1, q2 = _cross(n0, n1, n2, p0, p1, p2)
+    rut = 0.0 if rigid else k_belly * depth ** (soil_n + 1.0) / (soil_n + 1.0)
+    gx, gy, gz = normal * n0, normal * n1, normal * n2
+    for offset in range(2):
+        e0, e1, e2 = (p0, p1, p2) if offset == 0 else (q0, q1, q2)
+        state = z1 if offset == 0 else z2
+        radius_of_curvature = b if offset == 0 else a * a / b  # across the motion: the width of the rut
+        width = 2.0 * math.sqrt(min(2.0 * radius_of_curvature * depth, radius_of_curvature * radius_of_curvature))
+        speed = vx * e0 + vy * e1 + vz * e2
+        out[BELLY_ROW + offset] = speed - abs(speed) * state / z_max
+        friction = _friction_force(mu_t * normal, state, out[BELLY_ROW + offset], z_max, shear_damping)
+        tangential = width * rut * _resisting(v, speed) - friction
+        gx, gy, gz = gx + tangential * e0, gy + tangential * e1, gz + tangential * e2
+    fx, fy, fz = fx + gx, fy + gy, fz + gz
+    hx, hy, hz = _cross(px, py, pz, gx, gy, gz)
+    report[10] = normal
+    return fx, fy, fz, mx + hx, my + hy, mz + hz
 
 
 @compiled(inline=True)
@@ -254,7 +471,8 @@ def column_derivative(
 ) -> None:
     """ReferenceVehicle.derivative of one vehicle: d/dt of x into out (19), for the inputs u (4)
     [N] as produced (gains applied) and the world current (c0, c1, c2) [m/s] in odom; a vehicle's
-    row of each table; `hydro` (18) is scratch space."""
+    row of each table; `hydro` (HYDRO + GROUND_REPORT) is scratch space, the ground's report
+    (GROUND_REPORT) left in its tail."""
     qw, qx, qy, qz = x[3], x[4], x[5], x[6]
     uu, vv, ww, pp, qq, rr = x[7], x[8], x[9], x[10], x[11], x[12]
     fill_l, fill_r = x[13], x[14]
@@ -401,6 +619,13 @@ def column_derivative(
     if v[Col.FLOOR] != 0.0 and x[2] - v[Col.FLOOR_REACH] <= v[Col.FLOOR_Z]:  # the sea floor's push
         gx, gy, gz, hx, hy, hz = _floor_wrench(v, x[2], e1, e2, e3, uu, vv, ww, pp, qq, rr)
         fx, fy, fz, mx, m_y, mz = fx + gx, fy + gy, fz + gz, mx + hx, m_y + hy, mz + hz
+    if v[Col.GROUND] != 0.0:  # the ground's push and traction; the shear states' rates
+        rotation = (r00, r01, r02, r10, r11, r12, r20, r21, r22)
+        gx, gy, gz, hx, hy, hz = _ground_wrench(v, x, rotation, out, hydro[REPORT : REPORT + GROUND_REPORT])
+        fx, fy, fz, mx, m_y, mz = fx + gx, fy + gy, fz + gz, mx + hx, m_y + hy, mz + hz
+    else:
+        for i in range(SHEAR_ROW, STATE_ROWS):
+            out[i] = 0.0
     # + M_A nu_c_dot, nu_c_dot = v_c x w
     fx += xa * (cv * rr - cw * qq)
     fy += ya * (cw * pp - cu * rr)
@@ -454,7 +679,7 @@ def derivatives(
     here) and the world current (3, N) [m/s]."""
     n = x.shape[1]
     out = np.empty((DERIVATIVE_ROWS, n))
-    xj, uj, dx, hydro = np.empty(STATE_ROWS), np.empty(4), np.empty(DERIVATIVE_ROWS), np.empty(18)
+    xj, uj, dx, hydro = np.empty(STATE_ROWS), np.empty(4), np.empty(DERIVATIVE_ROWS), np.empty(HYDRO + GROUND_REPORT)
     for j in range(n):
         for i in range(STATE_ROWS):
             xj[i] = x[i, j]
@@ -601,10 +826,13 @@ def rk4_column(
     if v[Col.SCREWS] != 0.0:  # the motors toward the set-points of the (unscaled) thrusts
         axial_l, axial_r = axial_speeds(v, x0, c0, c1, c2)
         decay = math.exp(-h / v[Col.MOTOR_TIME_CONSTANT])
-        target = _screw_set_point(v, u[0], axial_l)
-        xs[15] = 0.0 if v[Col.STOPPED] != 0.0 else target + (x0[15] - target) * decay
-        target = _screw_set_point(v, u[1], axial_r)
-        xs[16] = 0.0 if v[Col.STOPPED + 1] != 0.0 else target + (x0[16] - target) * decay
+        n_max = v[Col.N_MAX]
+        for i in range(2):
+            if v[Col.RATE_MODE + i] != 0.0:  # a rate command: the motor's set-point itself
+                target = min(max(v[Col.RATE_COMMAND + i], -n_max), n_max)
+            else:
+                target = _screw_set_point(v, u[i], axial_l if i == 0 else axial_r)
+            xs[15 + i] = 0.0 if v[Col.STOPPED + i] != 0.0 else target + (x0[15 + i] - target) * decay
     return True
 
 

@@ -24,11 +24,12 @@ Function = TypeVar("Function", bound=Callable[..., Any])
 
 
 def _cache_dir() -> Path:
-    """~/.cache/maarco/numba-<digest of the vehicle kernel and this file> (XDG_CACHE_HOME honoured),
+    """~/.cache/maarco/numba-<digest of the vehicle kernel, ground_layout and this file>
+    (XDG_CACHE_HOME honoured),
     or under the temporary folder where that cannot be written (a read-only home)."""
     here = Path(__file__)
     digest = hashlib.sha256()
-    for source in (here, here.with_name("batch_kernel.py")):
+    for source in (here, here.with_name("batch_kernel.py"), here.with_name("ground_layout.py")):
         digest.update(source.read_bytes())
     name = f"numba-{digest.hexdigest()[:16]}"
     user = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "maarco"

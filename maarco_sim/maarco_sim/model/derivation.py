@@ -17,6 +17,17 @@ from maarco_sim.model.coefficients import ADDED_MASS, QUADRATIC_DRAG, BodyHydrod
 from maarco_sim.model.params import VehicleParams
 
 
+def body_heights(p: VehicleParams) -> tuple[float, float]:
+    """(console, drives): the heights [m] in base_link of the console's centre and the drive axes.
+    The hull's volume centroid stays at z_b (the centre of buoyancy, z_b above the CM at the
+    origin) wherever drive_mount_z puts the drives: they sit drive_mount_z from the console's
+    centre, and both move so that the volumes balance. With drive_mount_z = 0 both are at z_b."""
+    drives_volume = 2.0 * math.pi * p.r_hd**2 * p.l_hd
+    hull_volume = 4.0 / 3.0 * math.pi * p.a_cc * p.b_cc**2 + drives_volume
+    console = p.z_b - p.drive_mount_z * drives_volume / hull_volume
+    return console, console + p.drive_mount_z
+
+
 def body_hydrodynamics(p: VehicleParams) -> tuple[BodyHydrodynamics, BodyHydrodynamics]:
     """(console, one drive): each body's share of the added mass and drag (docs/model.md). Where
     `p.coefficients` replaces a total, both shares scale to it (all on the console where the

@@ -3,7 +3,8 @@ surface), ROS-free.
 
 The console (a prolate spheroid, semi-axes a_cc along x and b_cc) and each drive (a cylinder of
 radius r_hd and length l_hd at y = +-d_hd) are cut into `slices` discs along body x; the bodies'
-geometric centres are at z = +z_b in base_link (the CM sits z_b below them). A disc of radius R whose
+geometric centres are at derivation.body_heights in base_link: z = +z_b (the CM sits z_b below
+them) unless drive_mount_z lowers the drives, the hull's centroid staying at z_b. A disc of radius R whose
 centre lies a signed distance delta below the waterline, measured in the disc's own plane, has
 
     A = R^2 acos(-delta / R) + delta sqrt(R^2 - delta^2)            under water, and its centroid
@@ -23,6 +24,7 @@ import math
 
 import numpy as np
 
+from maarco_sim.model.derivation import body_heights
 from maarco_sim.model.params import VehicleParams
 
 BODIES = ("console", "drive left", "drive right")
@@ -49,17 +51,18 @@ class SlicedHull:
         if slices < 1:
             raise ValueError(f"hydrostatic_slices must be at least 1, got {slices}")
         centres, radii, lengths, bodies = [], [], [], []
+        console_z, drive_z = body_heights(p)
         width = 2.0 * p.a_cc / slices
         for k in range(slices):  # the console, midpoints of equal slices
             c = -p.a_cc + (k + 0.5) * width
-            centres.append((c, 0.0, p.z_b))
+            centres.append((c, 0.0, console_z))
             radii.append(p.b_cc * math.sqrt(max(0.0, 1.0 - (c / p.a_cc) ** 2)))
             lengths.append(width)
             bodies.append(0)
         width = p.l_hd / slices
         for body, y in ((1, p.d_hd), (2, -p.d_hd)):
             for k in range(slices):
-                centres.append((-0.5 * p.l_hd + (k + 0.5) * width, y, p.z_b))
+                centres.append((-0.5 * p.l_hd + (k + 0.5) * width, y, drive_z))
                 radii.append(p.r_hd)
                 lengths.append(width)
                 bodies.append(body)
@@ -72,7 +75,7 @@ class SlicedHull:
         self.bodies = np.array(bodies)
         self.body_volumes = self.volumes.reshape(3, -1).sum(axis=1)  # the bodies' discs are contiguous
         self.total_volume = float(self.volumes.sum())
-        self.drive_centres = (np.array([0.0, p.d_hd, p.z_b]), np.array([0.0, -p.d_hd, p.z_b]))
+        self.drive_centres = (np.array([0.0, p.d_hd, drive_z]), np.array([0.0, -p.d_hd, drive_z]))
         # no point of the hull is further than this from the origin: beyond it, fully wet or dry
         self.reach = float(np.max(np.linalg.norm(self.centres, axis=1) + self.radii))
         self.z_b = p.z_b

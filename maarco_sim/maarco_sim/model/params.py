@@ -98,6 +98,23 @@ VEHICLE_PARAMETERS = ParameterTable(
             "the sliding mass in the console (part of m_cc; sim_node's sliding_mass; assumed)",
             minimum=0.0,
         ),
+        ParameterSpec(
+            "blade_height",
+            "double",
+            0.01,
+            "m",
+            "height of the screws' blades above the drums (the drums on the ground; docs/terrain.md; assumed)",
+            minimum=0.0,
+        ),
+        ParameterSpec(
+            "drive_mount_z",
+            "double",
+            0.0,
+            "m",
+            "height of the drive axes above the console's centre, negative below (a land rover's: -0.05;"
+            " docs/terrain.md; assumed)",
+            maximum=0.0,
+        ),
         _length(
             "x_s_max", 0.08, "the sliding mass's travel each way from the console's centre, along body x (assumed)"
         ),
@@ -143,6 +160,8 @@ class VehicleParams:
     z_b: float = _V.default("z_b")  # [m]
     m_s: float = _V.default("m_s")  # [kg]
     x_s_max: float = _V.default("x_s_max")  # [m]
+    blade_height: float = _V.default("blade_height")  # [m]
+    drive_mount_z: float = _V.default("drive_mount_z")  # [m]
     rho: float = _V.default("rho")  # [kg/m^3]
     g: float = _V.default("g")  # [m/s^2]
     c_dn: float = _V.default("c_dn")  # [-]

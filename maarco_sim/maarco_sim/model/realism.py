@@ -11,6 +11,7 @@ from maarco_sim.model.current import CurrentSettings
 from maarco_sim.model.screw_drives import ScrewSettings
 from maarco_sim.model.sea_floor import SeaFloorSettings
 from maarco_sim.model.sliding_mass import SlidingMassSettings
+from maarco_sim.model.terrain import GroundSettings
 from maarco_sim.model.water_ballast import PumpSettings, SurfaceSettings
 
 
@@ -27,6 +28,7 @@ class RealismSettings:
     screws: ScrewSettings | None = None  # thrust from the screws' rotation; None: ideal force drives
     floor: SeaFloorSettings | None = None  # the sea floor; None: none
     sliding_mass: SlidingMassSettings | None = None  # the pitch actuator's servo; None: none
+    ground: GroundSettings | None = None  # the ground the screws drive on (docs/terrain.md); None: none
 
     @property
     def active(self) -> bool:
@@ -38,4 +40,5 @@ class RealismSettings:
             or self.screws is not None
             or self.floor is not None
             or self.sliding_mass is not None
+            or self.ground is not None
         )

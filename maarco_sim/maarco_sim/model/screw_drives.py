@@ -74,13 +74,20 @@ class ScrewDrives:
         thrusts: tuple[float, float],
         axial_speeds: tuple[float, float],
         stopped: tuple[bool, bool] = (False, False),
+        rate_commands: tuple[float | None, float | None] = (None, None),
     ) -> tuple[float, float]:
         """The rates [rev/s] h [s] on from `rates`, the motors following the set-points of the
-        commanded thrusts [N] to first order, exactly; a stopped drive's screw stands still."""
+        commanded thrusts [N] to first order, exactly, or a drive's rate command [rev/s] (within
+        +-n_max) where given; a stopped drive's screw stands still."""
         decay = math.exp(-h / self.settings.motor_time_constant)
+        n_max = self.settings.n_max
         out = [0.0, 0.0]
         for i in (0, 1):
             if not stopped[i]:
-                target = self.set_point(thrusts[i], axial_speeds[i])
+                command = rate_commands[i]
+                if command is None:
+                    target = self.set_point(thrusts[i], axial_speeds[i])
+                else:
+                    target = min(max(command, -n_max), n_max)
                 out[i] = target + (rates[i] - target) * decay
         return out[0], out[1]

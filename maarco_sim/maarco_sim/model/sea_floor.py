@@ -1,8 +1,9 @@
 """The sea floor (docs/realism.md): a horizontal plane the vehicle rests on and cannot pass, ROS-free.
 
 A stiff spring-damper pushes up at each body's lowest point below the floor: the console
-(a spheroid, semi-axes a_cc along x and b_cc, centred at (0, 0, z_b)) and each drive (a cylinder of
-radius r_hd and length l_hd at (0, +-d_hd, z_b)). With e the world up in body axes, a body point P
+(a spheroid, semi-axes a_cc along x and b_cc, centred at (0, 0, z_cc)) and each drive (a cylinder of
+radius r_hd and length l_hd at (0, +-d_hd, z_d)), both at derivation.body_heights (z_b unless the
+drives are mounted lower). With e the world up in body axes, a body point P
 is at height z + e . P; the lowest point of the spheroid is c - A^2 e / |A e| (A = diag(a, b, b)),
 that of a drive c + (-sign(e_x) l/2, -r e_y / s, -r e_z / s) with s = |(e_y, e_z)|. Each pushes with
 F = max(0, k delta - c delta_dot) along world up, delta the depth below the floor. Stiffness and
@@ -14,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
+from maarco_sim.model.derivation import body_heights
 from maarco_sim.model.params import VehicleParams
 
 Wrench = tuple[float, float, float, float, float, float]
@@ -36,7 +38,8 @@ class SeaFloor:
         self.settings = settings
         p = params
         # beyond this depth below the origin no point of the hull reaches: no contact to compute
-        self.reach = math.hypot(p.d_hd + p.r_hd, p.l_hd / 2.0) + abs(p.z_b) + max(p.a_cc, p.b_cc)
+        self.reach = math.hypot(p.d_hd + p.r_hd, p.l_hd / 2.0) + abs(p.z_b) + max(p.a_cc, p.b_cc) + abs(p.drive_mount_z)
+        self.console_z, self.drive_z = body_heights(p)
 
     def lowest_points(self, up: tuple[float, float, float]) -> list[tuple[float, float, float]]:
         """Each body's lowest point in base_link [m] for world up e."""
@@ -44,12 +47,12 @@ class SeaFloor:
         e1, e2, e3 = up
         a, b = p.a_cc, p.b_cc
         norm = math.sqrt((a * e1) ** 2 + (b * e2) ** 2 + (b * e3) ** 2)
-        console = (-a * a * e1 / norm, -b * b * e2 / norm, p.z_b - b * b * e3 / norm)
+        console = (-a * a * e1 / norm, -b * b * e2 / norm, self.console_z - b * b * e3 / norm)
         s = math.hypot(e2, e3)
         half = p.l_hd / 2.0
         x_end = -math.copysign(half, e1) if e1 != 0.0 else 0.0
         ry, rz = (-p.r_hd * e2 / s, -p.r_hd * e3 / s) if s > 1e-12 else (0.0, 0.0)
-        drives = [(x_end, y + ry, p.z_b + rz) for y in (p.d_hd, -p.d_hd)]
+        drives = [(x_end, y + ry, self.drive_z + rz) for y in (p.d_hd, -p.d_hd)]
         return [console, *drives]
 
     def wrench(self, height: float, up: tuple[float, float, float], nu: list[float]) -> Wrench | None:

@@ -35,8 +35,10 @@ import math
 
 import numpy as np
 
-from maarco_sim.model.derivation import body_hydrodynamics
+from maarco_sim.model.derivation import body_heights, body_hydrodynamics
 from maarco_sim.model.dynamics import VehicleModel, input_wrench
+from maarco_sim.model.ground_contact import GroundContact
+from maarco_sim.model.ground_layout import SHEAR_ROW
 from maarco_sim.model.hydrostatics import SUBMERGED_FRACTIONS as SUBMERGED
 from maarco_sim.model.hydrostatics import Immersion, SlicedHull
 from maarco_sim.model.integrator import rk4_step
@@ -44,6 +46,7 @@ from maarco_sim.model.kinematics import Array, rotation_from_quaternion, skew
 from maarco_sim.model.screw_drives import ScrewDrives, ScrewSettings
 from maarco_sim.model.sea_floor import SeaFloor, SeaFloorSettings, Wrench
 from maarco_sim.model.sliding_mass import SlidingMassSettings, reaction, servo_acceleration
+from maarco_sim.model.terrain import GroundSettings
 
 
 @dataclasses.dataclass(frozen=True)
@@ -76,15 +79,23 @@ class WaterBallastModel:
         screws: ScrewSettings | None = None,
         floor: SeaFloorSettings | None = None,
         sliding_mass: SlidingMassSettings | None = None,
+        ground: GroundSettings | None = None,
     ) -> None:
         """With `surface`, the sliced hydrostatics near it (maarco_sim.model.hydrostatics) scale each
         body's added mass, drag and thrust with its immersion. With `screws`, the thrust comes from
         the screws' rotation (maarco_sim.model.screw_drives); with `floor`, the sea floor holds it
         up (maarco_sim.model.sea_floor); with `sliding_mass`, the servo moves the vehicle's m_s
-        (maarco_sim.model.sliding_mass)."""
+        (maarco_sim.model.sliding_mass); with `ground`, the screws drive on it
+        (maarco_sim.model.ground_contact; it needs `screws`)."""
         self.sliding_mass = sliding_mass
         self.model = model
         self.screws = ScrewDrives(screws, model.coeff.thrust_max) if screws is not None else None
+        if ground is not None and screws is None:
+            raise ValueError("the ground needs the screws (sim_node's screws, on in the realistic preset)")
+        if ground is not None and screws is not None:
+            self.ground: GroundContact | None = GroundContact(model.params, ground, screws.lead, model.coeff.m_T)
+        else:
+            self.ground = None
         self.floor = SeaFloor(model.params, floor) if floor is not None else None
         self.pumps = pumps
         self.water = water
@@ -100,12 +111,18 @@ class WaterBallastModel:
         self.drive_positions = (np.array([0.0, p.d_hd, 0.0]), np.array([0.0, -p.d_hd, 0.0]))
         self.m_a = -np.diag([c.X_udot, c.Y_vdot, c.Z_wdot, c.K_pdot, c.M_qdot, c.N_rdot])
         # the console's inertia and each drive's about the origin per kg of its mass [m^2]
+        # (the mounts' offsets from z_b add their parallel-axis terms; z_b's own is neglected, as in the paper)
+        console_z, drive_z = (z - p.z_b for z in body_heights(p))
         hd_y = (3.0 * p.r_hd**2 + p.l_hd**2) / 12.0
-        self.drive_inertia_per_kg = (p.r_hd**2 / 2.0 + p.d_hd**2, hd_y, hd_y + p.d_hd**2)
+        self.drive_inertia_per_kg = (
+            p.r_hd**2 / 2.0 + p.d_hd**2 + drive_z**2,
+            hd_y + drive_z**2,
+            hd_y + p.d_hd**2,
+        )
         self.console_inertia = np.array(
             [
-                p.m_cc * 2.0 * p.b_cc**2 / 5.0,
-                p.m_cc * (p.a_cc**2 + p.b_cc**2) / 5.0,
+                p.m_cc * 2.0 * p.b_cc**2 / 5.0 + p.m_cc * console_z**2,
+                p.m_cc * (p.a_cc**2 + p.b_cc**2) / 5.0 + p.m_cc * console_z**2,
                 p.m_cc * (p.a_cc**2 + p.b_cc**2) / 5.0,
             ]
         )
@@ -279,7 +296,8 @@ class ReferenceVehicle:
     """The slow reference of the compiled kernel (maarco_sim.model.batch_kernel, which the simulator
     and the batch run): the real vehicle's derivative and RK4 step built on the matrix form above,
     the hull's slices (hydrostatics), the screws (screw_drives) and the sea floor (sea_floor). The
-    state is the kernel's, x = [p (3), q (4), nu (6), V_L, V_R, n_L, n_R, x_s, v_s]; tests hold the kernel to
+    state is the kernel's, x = [p (3), q (4), nu (6), V_L, V_R, n_L, n_R, x_s, v_s, the ground's shear
+    (ground_contact)]; tests hold the kernel to
     this to rounding. Faults as the kernel takes them: a stuck drum, a leak [m^3/s] into a drum and a
     stopped screw, [left, right]."""
 
@@ -295,7 +313,7 @@ class ReferenceVehicle:
         leak: tuple[float, float] = (0.0, 0.0),
         mass_command: float = 0.0,
     ) -> list[float]:
-        """d/dt of the state x (19) under the produced input u = [T_L, T_R, b_L, b_R] [N] (the gains
+        """d/dt of the state x (batch_kernel.STATE_ROWS) under the produced input u = [T_L, T_R, b_L, b_R] [N] (gains
         applied; b the commanded net buoyancy with water, else the ideal ballast force) and the
         world current [m/s]; the screws' rates x[15:17] are held (their rows 0), the sliding mass
         x[17:19] follows its servo toward `mass_command` [m]."""
@@ -327,6 +345,12 @@ class ReferenceVehicle:
             thrusts = (plant.screws.thrust(n[0], axial[0]) * scale[0], plant.screws.thrust(n[1], axial[1]) * scale[1])
             screw_torque = q_l * scale[0] + q_r * scale[1]
         contact = plant.floor.wrench(x[2], (up[0], up[1], up[2]), x[7:13]) if plant.floor is not None else None
+        shear_rates = [0.0] * (len(x) - SHEAR_ROW)
+        if plant.ground is not None:  # the ground's push and traction; the shear states' rates
+            report = plant.ground.evaluate(x)
+            wrench = report.wrench if contact is None else np.asarray(contact) + report.wrench
+            contact = (wrench[0], wrench[1], wrench[2], wrench[3], wrench[4], wrench[5])
+            shear_rates = report.rates.tolist()
         sliding, mass_rates = None, [0.0, 0.0]
         if plant.sliding_mass is not None:
             p = plant.model.params
@@ -347,7 +371,16 @@ class ReferenceVehicle:
         )
         q_w, q_v, omega = x[3], np.array(x[4:7]), nu[3:]
         q_dot = 0.5 * np.concatenate([[-q_v @ omega], q_w * omega + np.cross(q_v, omega)])  # 1/2 q (x) [0, w]
-        return [*(rotation @ nu[:3]).tolist(), *q_dot.tolist(), *nu_dot.tolist(), *rates, 0.0, 0.0, *mass_rates]
+        return [
+            *(rotation @ nu[:3]).tolist(),
+            *q_dot.tolist(),
+            *nu_dot.tolist(),
+            *rates,
+            0.0,
+            0.0,
+            *mass_rates,
+            *shear_rates,
+        ]
 
     def axial_speeds(self, x: list[float], current: tuple[float, float, float]) -> tuple[float, float]:
         """Each drive centre's surge through the water [m/s], [left, right], at the state x."""
@@ -366,16 +399,19 @@ class ReferenceVehicle:
         leak: tuple[float, float] = (0.0, 0.0),
         stopped: tuple[bool, bool] = (False, False),
         mass_command: float = 0.0,
+        rate_commands: tuple[float | None, float | None] = (None, None),
     ) -> list[float]:
-        """One RK4 step of h [s] of the state (19) under the commands u [N] (integrator.rk4_step,
+        """One RK4 step of h [s] of the state under the commands u [N] (integrator.rk4_step,
         the gains applied), the current and the sliding mass's set-point [m] held, the fills kept
         within the drums, then the screws' motors stepped toward the set-points of the commanded
-        thrusts exactly (ScrewDrives.next_rates)."""
+        thrusts, or a drive's rate command [rev/s] where given, exactly (ScrewDrives.next_rates)."""
         plant = self.plant
         produced = plant.model.produced(u)
         y = rk4_step(lambda s: self.derivative(s, produced, current, stuck, leak, mass_command), x, h, u)
         y[13:15] = [min(max(v, 0.0), plant.v_cyl) for v in y[13:15]]
         if plant.screws is not None:
             rates = (x[15], x[16])
-            y[15:17] = plant.screws.next_rates(h, rates, (u[0], u[1]), self.axial_speeds(x, current), stopped)
+            y[15:17] = plant.screws.next_rates(
+                h, rates, (u[0], u[1]), self.axial_speeds(x, current), stopped, rate_commands
+            )
         return y

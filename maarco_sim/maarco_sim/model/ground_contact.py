@@ -1,0 +1,277 @@
+"""The screws and the belly on the ground (docs/terrain.md), ROS-free: the slow reference, written
+as vectors; the simulator and the batch run the same equations compiled (batch_kernel._ground_wrench),
+held to this by test_ground_contact.py.
+
+Each drive is cut into SEGMENTS along its axis. A segment is a drum of radius R = r_hd + h_b (the
+blades' tips) at (x_k, +-d_hd, z_b + drive_mount_z) in base_link; its point nearest the ground, L,
+sinks by delta along the ground's normal n. On a deformable ground Bekker's pressure
+p = k z^n (k = k_c / l_hd + k_phi) acts over the sunk arc, so the segment of length dl carries
+
+    N_s = dl k 2 R^(n+1) int_0^theta0 (cos t - cos theta0)^n cos t dt,   cos theta0 = max(1 - delta / R, 0)
+
+(the whole arc bears: a drum at rest, or moving along its axis, presses the soil on both sides of
+its lowest line); on a rigid ground (ice) N_s = k_ice (dl / l_hd) delta. Hunt and Crossley's
+damping, N = max(0, N_s (1 + lambda delta_dot)), keeps a 5 ms RK4 step stable and starts at zero.
+
+In the tangent plane the drum's surface at L slides over the ground at v_rel = v_L + Omega_i R e_c
+(v_L the body's velocity there, Omega_i = h_i 2 pi n_i the drum's spin about body x, h the hand:
+-1 left, +1 right, so that positive rates drive forward; e_c = a x d the drum's circumferential
+direction at L). The blade crosses L along t ~ p a_t + h 2 pi R e_c (a_t the axis in the plane),
+b = t x n across it:
+
+- across the blade the soil's strength S = c A + N tan(phi) (A = chord x dl; ice: S = mu_b N) is
+  mobilised by the shear displacement j of the soil leaving the patch: dj/dt = v_b - j / T, T the
+  time a soil element stays under the patch (l_hd over the axial speed, the chord over the
+  sideways one), F_b = -S Phi(j / K) sign(j), Phi(chi) = 1 - (1 - e^-chi) / chi. At a steady slip s
+  over a patch of length l, j = s l and F_b = S [1 - K / (s l) (1 - e^(-s l / K))]: Wong's
+  integral of Janosi and Hanamoto's law; at rest j holds like a spring (a parked rover holds);
+- along the blade the drum slides with Dahl's friction: dz/dt = v_t - |v_t| z / z_max,
+  F_t = -mu_t N z / z_max (Coulomb's mu_t N while sliding; it holds at rest);
+- the rut: the compaction resistance k delta^(n+1) / (n + 1) per metre of width opposes the
+  segment's motion, over the chord when it moves along its axis and over dl when it rolls sideways.
+
+The console's belly (the spheroid's lowest point) bears as a paraboloid of radii a^2 / b and b,
+N_s = k 2 pi sqrt(rho_x rho_y) delta^(n+1) / (n + 1) (k for its width 2 b_cc), slides with Dahl's
+friction in two directions, and ploughs its own rut.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from maarco_sim.model.derivation import body_heights
+from maarco_sim.model.ground_layout import (
+    ARC_NODES_01,
+    ARC_WEIGHTS_01,
+    BELLY_ROW,
+    GROUND_ROWS,
+    SEGMENTS,
+    SHEAR_ROW,
+)
+from maarco_sim.model.kinematics import Array, rotation_from_quaternion
+from maarco_sim.model.params import VehicleParams
+from maarco_sim.model.terrain import GroundSettings
+
+HANDS = (-1.0, 1.0)  # left, right: the drum's spin about body x is h 2 pi n
+
+
+def mobilised(chi: float) -> float:
+    """Phi(chi) = 1 - (1 - e^-chi) / chi: the mean of 1 - e^(-j/K) over j from 0 to chi K."""
+    if chi < 1e-4:
+        return chi / 2.0 - chi * chi / 6.0
+    return 1.0 - (1.0 - math.exp(-chi)) / chi
+
+
+def mobilised_slope(chi: float) -> float:
+    """dPhi/dchi = (1 - e^-chi (1 + chi)) / chi^2 (1/2 at 0, 0 at saturation)."""
+    if chi < 1e-4:
+        return 0.5 - chi / 3.0
+    return (1.0 - math.exp(-chi) * (1.0 + chi)) / (chi * chi)
+
+
+def shear_force(strength: float, j: float, j_rate: float, k: float, damping: float) -> float:
+    """The soil's resistance [N] to a shear displacement j [m] (growing at j_rate [m/s]) across the
+    blade: S Phi(|j| / K) sign(j), plus LuGre's damping sigma_1 dj/dt with sigma_1 = damping
+    sqrt(k_t), k_t = S Phi'(|j| / K) / K the tangent stiffness (0 in a steady slip, so that Wong's
+    law holds there; `damping` = 2 zeta sqrt(m) [kg^0.5]), within +-S."""
+    chi = abs(j) / k
+    stiffness = strength * mobilised_slope(chi) / k
+    force = math.copysign(strength * mobilised(chi), j) + damping * math.sqrt(stiffness) * j_rate
+    return min(max(force, -strength), strength)
+
+
+def friction_force(limit: float, z: float, z_rate: float, z_max: float, damping: float) -> float:
+    """Dahl's friction [N] at the displacement z [m] (growing at z_rate [m/s]): limit z / z_max,
+    plus the damping of its tangent stiffness (limit / z_max) (1 - |z| / z_max), which fades as
+    it slides, within +-limit."""
+    stiffness = limit / z_max * (1.0 - min(abs(z) / z_max, 1.0))
+    force = limit * z / z_max + damping * math.sqrt(stiffness) * z_rate
+    return min(max(force, -limit), limit)
+
+
+def arc_integral(depth: float, radius: float, n: float) -> float:
+    """int z(x)^n dx over the sunk arc of a drum of `radius` [m] sunk by `depth` [m]: z the local
+    sinkage, 2 R^(n+1) int_0^theta0 (cos t - cos theta0)^n cos t dt [m^(n+1)]."""
+    c0 = 1.0 - depth / radius
+    theta0 = math.acos(max(c0, 0.0))
+    total = 0.0
+    for s, w in zip(ARC_NODES_01, ARC_WEIGHTS_01, strict=True):
+        total += w * math.pow(math.cos(theta0 * s) - c0, n) * math.cos(theta0 * s)
+    return 2.0 * math.pow(radius, n + 1.0) * theta0 * total
+
+
+@dataclasses.dataclass
+class DriveContact:
+    """What one drive feels of the ground: in contact, load N [N], deepest sinkage [m], slip [-]
+    (0 rolling as the blade says, 1 spinning in place; load-weighted) and the ground's torque on
+    the drum about its axis [N m] (what loads the motor)."""
+
+    contact: bool = False
+    load: float = 0.0
+    sinkage: float = 0.0
+    slip: float = 0.0
+    torque: float = 0.0
+
+
+@dataclasses.dataclass
+class GroundReport:
+    """The contact's outcome at a state: the wrench on the vehicle in base_link [N, N m], the shear
+    states' rates (GROUND_ROWS), each drive's contact and the belly's load [N]."""
+
+    wrench: Array
+    rates: Array
+    drives: tuple[DriveContact, DriveContact]
+    belly_load: float
+
+
+class GroundContact:
+    """The ground's push and traction on the vehicle (the module docstring's equations)."""
+
+    def __init__(self, params: VehicleParams, settings: GroundSettings, lead: float, mass: float) -> None:
+        """`lead`: the screws' advance per revolution p [m/rev]; `mass`: the vehicle's, m_T [kg]."""
+        self.params, self.settings, self.lead = params, settings, lead
+        p = params
+        self.radius = p.r_hd + p.blade_height  # R [m]
+        self.console_z, self.drive_z = body_heights(p)  # the console's centre and the drive axes in base_link [m]
+        self.segment = p.l_hd / SEGMENTS  # dl [m]
+        m = settings.material
+        self.drive_modulus = m.modulus(p.l_hd)  # k for the drums' width b = l_hd
+        self.belly_modulus = m.modulus(2.0 * p.b_cc)
+        # the shear states' damping 2 zeta sqrt(m) [kg^0.5], m the vehicle's mass shared over its patches
+        self.damping = 2.0 * settings.contact.shear_damping_ratio * math.sqrt(mass / (2 * SEGMENTS))
+
+    def _tangential(
+        self, normal: float, area: float, v_rel: Array, b: Array, t: Array, j: float, z: float, relax: float
+    ) -> tuple[float, float, float, float]:
+        """(F_b, F_t, dj/dt, dz/dt) of one patch."""
+        m, c = self.settings.material, self.settings.contact
+        strength = m.blade_bite * normal if m.rigid else m.cohesion * area + normal * math.tan(m.friction_angle)
+        v_b, v_t = float(v_rel @ b), float(v_rel @ t)
+        j_rate, z_rate = v_b - relax * j, v_t - abs(v_t) * z / c.friction_displacement
+        return (
+            -shear_force(strength, j, j_rate, m.shear_modulus, self.damping),
+            -friction_force(m.sliding_friction * normal, z, z_rate, c.friction_displacement, self.damping),
+            j_rate,
+            z_rate,
+        )
+
+    def _rut(self, depth: float) -> float:
+        """The compaction resistance per metre of the drums' rut width, k delta^(n+1) / (n + 1) [N/m] (0 on ice)."""
+        m = self.settings.material
+        return 0.0 if m.rigid else self.drive_modulus * depth ** (m.n + 1.0) / (m.n + 1.0)
+
+    def _resisting(self, speed: float) -> float:
+        """-speed / sqrt(speed^2 + v_e^2): the compaction's direction, smooth through rest."""
+        v_e = self.settings.contact.slip_speed
+        return -speed / math.sqrt(speed * speed + v_e * v_e)
+
+    def evaluate(self, x: Array | list[float]) -> GroundReport:
+        """The contact at the state x (the kernel's rows: p, q, nu, ..., n_L, n_R at 15:17, the
+        shear states from SHEAR_ROW)."""
+        x = np.asarray(x, dtype=float)
+        p, s, c = self.params, self.settings, self.settings.contact
+        m = s.material
+        rotation: Array = np.array(rotation_from_quaternion(x[3:7].tolist()))
+        normal_world = np.array(s.plane.normal())
+        n = rotation.T @ normal_world  # the ground's normal in base_link
+        height0 = float(normal_world @ (x[0:3] - np.array([0.0, 0.0, s.plane.z0])))
+        v, w = x[7:10], x[10:13]
+        force, moment = np.zeros(3), np.zeros(3)
+        rates = np.zeros(GROUND_ROWS)
+        drives = (DriveContact(), DriveContact())
+        axis = np.array([1.0, 0.0, 0.0])
+        across = math.hypot(n[1], n[2])
+        for i, (y, hand) in enumerate(zip((p.d_hd, -p.d_hd), HANDS, strict=True)):
+            spin = hand * 2.0 * math.pi * x[15 + i]  # Omega_i [rad/s]
+            report = drives[i]
+            weighted_slip = weighted_spin = 0.0
+            for k in range(SEGMENTS):
+                row_j, row_z = i * SEGMENTS + k, SEGMENTS * 2 + i * SEGMENTS + k
+                j, z = x[SHEAR_ROW + row_j], x[SHEAR_ROW + row_z]
+                if across < 1e-9:  # standing on end: the drum's side does not face the ground
+                    rates[row_j], rates[row_z] = -j / c.lift_time_constant, -z / c.lift_time_constant
+                    continue
+                down = -np.array([0.0, n[1], n[2]]) / across  # d: from the axis toward the ground
+                e_c = np.cross(axis, down)
+                a_t = np.cross(e_c, n)
+                centre = np.array([-0.5 * p.l_hd + (k + 0.5) * self.segment, y, self.drive_z])
+                point = centre + self.radius * down  # L
+                depth = -(height0 + float(n @ point))
+                if depth <= 0.0:
+                    rates[row_j], rates[row_z] = -j / c.lift_time_constant, -z / c.lift_time_constant
+                    continue
+                v_point = v + np.cross(w, point)
+                depth_rate = -float(n @ v_point)
+                if m.rigid:
+                    spring = c.ice_stiffness * self.segment / p.l_hd * depth
+                else:
+                    spring = self.segment * self.drive_modulus * arc_integral(depth, self.radius, m.n)
+                normal = max(0.0, spring * (1.0 + c.normal_damping * depth_rate))
+                theta0 = math.acos(max(1.0 - depth / self.radius, 0.0))
+                chord = 2.0 * self.radius * math.sin(theta0)
+                v_spin = spin * self.radius * e_c
+                v_rel = v_point + v_spin
+                v_rel = v_rel - float(n @ v_rel) * n
+                blade = self.lead * a_t + hand * 2.0 * math.pi * self.radius * e_c
+                t = blade / np.linalg.norm(blade)
+                b = np.cross(t, n)
+                v_axial, v_side = float(v_point @ a_t), float(v_point @ e_c)
+                relax = max(abs(v_axial) / p.l_hd, abs(v_side) / max(chord, p.blade_height))
+                f_b, f_t, rates[row_j], rates[row_z] = self._tangential(
+                    normal, chord * self.segment, v_rel, b, t, j, z, relax
+                )
+                rut = self._rut(depth)
+                f_axial = self.segment / p.l_hd * chord * rut * self._resisting(v_axial)
+                f_side = self.segment * rut * self._resisting(v_side)
+                f = normal * n + f_b * b + f_t * t + f_axial * a_t + f_side * e_c
+                force += f
+                moment += np.cross(point, f)
+                report.contact = True
+                report.load += normal
+                report.sinkage = max(report.sinkage, depth)
+                report.torque += float(np.cross(self.radius * down, f) @ axis)
+                weighted_slip += normal * float(v_rel @ b)
+                weighted_spin += normal * float(v_spin @ b)
+            report.slip = weighted_slip / weighted_spin if abs(weighted_spin) > 1e-12 else 0.0
+        belly_load = self._belly(x, n, height0, force, moment, rates)
+        return GroundReport(np.concatenate([force, moment]), rates, drives, belly_load)
+
+    def _belly(self, x: Array, n: Array, height0: float, force: Array, moment: Array, rates: Array) -> float:
+        """The console's belly: its push, friction and rut added to force and moment; its Dahl
+        states' rates into rates; its load [N]."""
+        p, s, c = self.params, self.settings, self.settings.contact
+        m = s.material
+        a, b = p.a_cc, p.b_cc
+        row = BELLY_ROW - SHEAR_ROW
+        states = x[BELLY_ROW : BELLY_ROW + 2]
+        scale = np.array([a, b, b])
+        point = -(scale**2) * n / np.linalg.norm(scale * n) + np.array([0.0, 0.0, self.console_z])
+        depth = -(height0 + float(n @ point))
+        across = math.hypot(n[1], n[2])
+        if depth <= 0.0 or across < 1e-9:
+            rates[row : row + 2] = -states / c.lift_time_constant
+            return 0.0
+        v_point = x[7:10] + np.cross(x[10:13], point)
+        depth_rate = -float(n @ v_point)
+        rut = 0.0 if m.rigid else self.belly_modulus * depth ** (m.n + 1.0) / (m.n + 1.0)
+        # a paraboloid of radii a^2 / b (along x) and b (across): 2 pi sqrt(a^2 / b * b) = 2 pi a
+        spring = c.ice_stiffness * depth if m.rigid else 2.0 * math.pi * a * rut
+        normal = max(0.0, spring * (1.0 + c.normal_damping * depth_rate))
+        down = -np.array([0.0, n[1], n[2]]) / across
+        along = np.cross(np.cross(np.array([1.0, 0.0, 0.0]), down), n)  # body x in the plane
+        f = normal * n
+        # each direction of motion meets the rut's width across it: the chord of curvature b, then a^2 / b
+        for k, (tangent, curvature) in enumerate(((along, b), (np.cross(n, along), a * a / b))):
+            width = 2.0 * math.sqrt(min(2.0 * curvature * depth, curvature * curvature))
+            speed = float(v_point @ tangent)
+            rates[row + k] = speed - abs(speed) * states[k] / c.friction_displacement
+            friction = friction_force(
+                m.sliding_friction * normal, states[k], rates[row + k], c.friction_displacement, self.damping
+            )
+            f = f + (width * rut * self._resisting(speed) - friction) * tangent
+        force += f
+        moment += np.cross(point, f)
+        return normal

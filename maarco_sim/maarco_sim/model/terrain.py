@@ -1,0 +1,117 @@
+"""The ground under MAARCO (docs/terrain.md), ROS-free: its shape and what it is made of.
+
+A material is Bekker and Wong's: the pressure-sinkage law p = (k_c / b + k_phi) z^n, the soil's
+shear strength s = c + p tan(phi) mobilised over the shear displacement j as Janosi and Hanamoto's
+tau = s (1 - exp(-j / K)), and the friction mu_t of the drum and blade sliding along the blade. Ice
+is rigid: a stiff penalty contact whose blades bite with mu_b across and slide with mu_t along.
+Every figure is in SI units here; the world file (maarco_sim.world_file) takes Wong's kN, kPa and
+degrees. The ground is a plane z = z0 + s_x x + s_y y of odom (a slope; level when s = 0).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from types import MappingProxyType
+
+
+@dataclasses.dataclass(frozen=True)
+class Material:
+    """A ground's terramechanics (docs/terrain.md, Materials). `rigid`: ice-like, a penalty contact
+    (the Bekker and Mohr-Coulomb figures unused), its blades' bite `blade_bite`."""
+
+    name: str
+    n: float = 1.0  # Bekker's sinkage exponent [-]
+    k_c: float = 0.0  # cohesive modulus [N/m^(n+1)]
+    k_phi: float = 0.0  # frictional modulus [N/m^(n+2)]
+    cohesion: float = 0.0  # c [Pa]
+    friction_angle: float = 0.0  # phi [rad]
+    shear_modulus: float = 0.01  # Janosi-Hanamoto's K [m]
+    sliding_friction: float = 0.0  # mu_t, drum and blade sliding along the blade [-]
+    rigid: bool = False  # ice: a penalty contact, no sinkage law, no rut
+    blade_bite: float = 0.0  # mu_b, the blades' resistance across themselves on a rigid ground [-]
+
+    def __post_init__(self) -> None:
+        checks = {
+            "n": self.n > 0.0,
+            "k_c": self.k_c >= 0.0,
+            "k_phi": self.k_phi >= 0.0,
+            "cohesion": self.cohesion >= 0.0,
+            "friction_angle": 0.0 <= self.friction_angle < 0.5 * math.pi,
+            "shear_modulus": self.shear_modulus > 0.0,
+            "sliding_friction": self.sliding_friction >= 0.0,
+            "blade_bite": self.blade_bite >= 0.0,
+        }
+        for key, ok in checks.items():
+            if not (ok and math.isfinite(float(getattr(self, key)))):
+                raise ValueError(f"material {self.name!r}: {key} = {getattr(self, key)!r} is out of range")
+        if not self.rigid and self.k_c + self.k_phi <= 0.0:
+            raise ValueError(f"material {self.name!r}: a deformable ground needs k_c or k_phi above 0")
+
+    def modulus(self, width: float) -> float:
+        """Bekker's k = k_c / b + k_phi [N/m^(n+2)] for a contact of width b [m]."""
+        return self.k_c / width + self.k_phi
+
+
+def _wong(name: str, n: float, k_c: float, k_phi: float, c: float, phi: float, k: float, mu_t: float) -> Material:
+    """A soil from Wong's units: k_c [kN/m^(n+1)], k_phi [kN/m^(n+2)], c [kPa], phi [deg], K [m]."""
+    return Material(name, n, k_c * 1e3, k_phi * 1e3, c * 1e3, math.radians(phi), k, mu_t)
+
+
+# Bekker-Wong figures of Wong, Theory of Ground Vehicles, 4th ed. (2008), Table 2.3; K and mu_t
+# are assumed (docs/terrain.md says where each comes from and how a rig's measurements replace it).
+MATERIALS: MappingProxyType[str, Material] = MappingProxyType(
+    {
+        "dry_sand": _wong("dry_sand", 1.1, 0.99, 1528.43, 1.04, 28.0, 0.025, 0.35),
+        "sandy_loam": _wong("sandy_loam", 0.7, 5.27, 1515.04, 1.72, 29.0, 0.025, 0.35),
+        "clay": _wong("clay", 0.5, 13.19, 692.15, 4.14, 13.0, 0.01, 0.25),
+        "snow": _wong("snow", 1.6, 4.37, 196.72, 1.03, 19.7, 0.04, 0.1),
+        "ice": Material("ice", shear_modulus=0.001, sliding_friction=0.05, rigid=True, blade_bite=0.15),
+    }
+)
+
+
+@dataclasses.dataclass(frozen=True)
+class GroundPlane:
+    """The ground z = z0 + s_x x + s_y y of odom [m] (x, y in odom)."""
+
+    z0: float = 0.0  # [m]
+    slope: tuple[float, float] = (0.0, 0.0)  # (s_x, s_y) = dz/dx, dz/dy [-]
+
+    def height(self, x: float, y: float) -> float:
+        """h(x, y) [m]."""
+        return self.z0 + self.slope[0] * x + self.slope[1] * y
+
+    def normal(self) -> tuple[float, float, float]:
+        """The unit normal, pointing out of the ground (up), in odom."""
+        s_x, s_y = self.slope
+        norm = math.sqrt(1.0 + s_x * s_x + s_y * s_y)
+        return (-s_x / norm, -s_y / norm, 1.0 / norm)
+
+
+@dataclasses.dataclass(frozen=True)
+class ContactSettings:
+    """How the screws and the belly meet the ground (sim_node's ground_* parameters; all assumed,
+    docs/terrain.md says why each)."""
+
+    normal_damping: float = 20.0  # lambda of the Hunt-Crossley damping, N = N_s (1 + lambda dz/dt) [s/m]
+    ice_stiffness: float = 2.0e4  # a drive's penalty stiffness on a rigid ground [N/m], per metre of drum pro rata
+    friction_displacement: float = 0.005  # Dahl's z_max: the creep before friction slides [m]
+    shear_damping_ratio: float = 0.5  # zeta of the shear states: sigma_1 = 2 zeta sqrt(k m), m the mass per patch [-]
+    slip_speed: float = 0.01  # the compaction's resistance reaches its full value above this speed [m/s]
+    lift_time_constant: float = 0.05  # a lifted patch forgets its shear displacement in this [s]
+
+    def __post_init__(self) -> None:
+        for field in dataclasses.fields(self):
+            value = getattr(self, field.name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"ground contact: {field.name} = {value!r} must be a positive number")
+
+
+@dataclasses.dataclass(frozen=True)
+class GroundSettings:
+    """The ground the vehicle drives on: a plane of one material, and how the contact behaves."""
+
+    plane: GroundPlane = dataclasses.field(default_factory=GroundPlane)
+    material: Material = MATERIALS["sandy_loam"]
+    contact: ContactSettings = dataclasses.field(default_factory=ContactSettings)

@@ -1,0 +1,98 @@
+"""World files (docs/terrain.md, World files): the ground MAARCO drives on, as YAML users write,
+read into the model's terrain types, ROS-free. The water is sim_node's (`surface`, `surface_z`).
+
+    ground:
+      plane: {z0: -0.5, slope: [0.15, 0]}   # z = z0 + s_x x + s_y y of odom [m]; slope optional (level)
+      material: sandy_loam                   # dry_sand, sandy_loam, clay, snow, ice, or one of `materials`
+    materials:                               # optional: your own, in Wong's units
+      wet_snow: {n: 1.44, k_c: 10.55, k_phi: 66.08, cohesion: 6, friction_angle: 20.7,
+                 shear_modulus: 0.04, sliding_friction: 0.1}
+      lake_ice: {rigid: true, sliding_friction: 0.03, blade_bite: 0.1, shear_modulus: 0.001}
+
+k_c [kN/m^(n+1)], k_phi [kN/m^(n+2)], cohesion [kPa], friction_angle [deg], shear_modulus K [m];
+the friction coefficients are plain numbers. A bad file raises WorldFileError naming the key,
+with the line.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+from typing import Any
+
+from maarco_ros.yaml_document import DocumentReader, read_document
+from maarco_sim.model.terrain import MATERIALS, GroundPlane, Material
+
+TOP_KEYS = {"ground", "materials"}
+GROUND_KEYS = {"plane", "material"}
+PLANE_KEYS = {"z0", "slope"}
+# a material's keys and the factor from the file's units to SI
+MATERIAL_UNITS = {
+    "n": 1.0,
+    "k_c": 1e3,
+    "k_phi": 1e3,
+    "cohesion": 1e3,
+    "friction_angle": math.pi / 180.0,
+    "shear_modulus": 1.0,
+    "sliding_friction": 1.0,
+    "blade_bite": 1.0,
+}
+
+
+class WorldFileError(ValueError):
+    """A world file that cannot be used; the message names the file, the key and the line."""
+
+
+@dataclasses.dataclass(frozen=True)
+class World:
+    """The ground of a world file: its plane and its material."""
+
+    plane: GroundPlane
+    material: Material
+
+
+def _material(r: DocumentReader, name: str, raw: Any) -> Material:
+    path = ("materials", name)
+    spec = r.mapping(raw, path, {*MATERIAL_UNITS, "rigid"})
+    rigid = spec.get("rigid", False)
+    if not isinstance(rigid, bool):
+        raise r.fail((*path, "rigid"), f"expected true or false, got {rigid!r}")
+    values = {key: r.number(spec[key], (*path, key)) * unit for key, unit in MATERIAL_UNITS.items() if key in spec}
+    try:
+        return Material(name, rigid=rigid, **values)
+    except ValueError as error:
+        raise r.fail(path, str(error)) from None
+
+
+def read_world(text: str, source: str = "<world>") -> World:
+    """The world of a YAML document; WorldFileError naming the key and line if it is bad."""
+    document = read_document(text, source, WorldFileError)
+    r = document.reader
+    data = r.mapping(document.data, (), TOP_KEYS)
+    if "ground" not in data:
+        raise r.fail(("ground",), "missing (required)")
+    materials = dict(MATERIALS)
+    for name, raw in r.mapping(data.get("materials", {}), ("materials",), set(data.get("materials") or {})).items():
+        materials[str(name)] = _material(r, str(name), raw)
+    ground = r.mapping(data["ground"], ("ground",), GROUND_KEYS)
+    for key in sorted(GROUND_KEYS):
+        if key not in ground:
+            raise r.fail(("ground", key), "missing (required)")
+    plane = r.mapping(ground["plane"], ("ground", "plane"), PLANE_KEYS)
+    z0 = r.number(plane.get("z0", 0.0), ("ground", "plane", "z0"))
+    slope = r.numbers(plane.get("slope", [0.0, 0.0]), ("ground", "plane", "slope"), 2)
+    name = ground["material"]
+    if name not in materials:
+        raise r.fail(("ground", "material"), f"unknown material {name!r}; known: {', '.join(sorted(materials))}")
+    return World(GroundPlane(z0, (slope[0], slope[1])), materials[name])
+
+
+def load_world(path: str | Path) -> World:
+    """The world of a file; WorldFileError if it is missing or bad."""
+    file = Path(path)
+    try:
+        text = file.read_text()
+    except OSError as error:
+        raise WorldFileError(f"{file}: cannot read: {error.strerror}") from None
+    return read_world(text, str(file))

@@ -1,0 +1,246 @@
+"""MAARCO on the ground (docs/terrain.md) against closed forms computed here: Bekker's sinkage, the
+screws' no-slip speeds, the frictionless ground, the slope's limit, Wong's traction law under a
+pull, and the energy balance with the motors' work; and the compiled contact against its slow
+reference (ground_contact.GroundContact). No ROS."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from maarco_sim.model import VehicleModel, VehicleParams
+from maarco_sim.model.batch import CompiledVehicle
+from maarco_sim.model.batch_kernel import STATE_ROWS
+from maarco_sim.model.ground_contact import mobilised
+from maarco_sim.model.ground_layout import SHEAR_ROW
+from maarco_sim.model.realism import RealismSettings
+from maarco_sim.model.screw_drives import ScrewSettings
+from maarco_sim.model.terrain import MATERIALS, GroundPlane, GroundSettings, Material
+from maarco_sim.model.water_ballast import ReferenceVehicle, SurfaceSettings, WaterBallastModel
+
+LAND = VehicleParams(drive_mount_z=-0.05)  # the drives under the console, the blades below the belly
+SCREWS = ScrewSettings()
+DRY = SurfaceSettings(surface_z=-100.0)  # no water near
+STEP = 0.005  # [s]
+RADIUS = LAND.r_hd + LAND.blade_height  # the blades' tips [m]
+BLADE = math.hypot(SCREWS.lead, 2.0 * math.pi * RADIUS)  # |p a + 2 pi R e_c| per revolution [m]
+ALONG, ACROSS = SCREWS.lead / BLADE, 2.0 * math.pi * RADIUS / BLADE  # |a . t|, |a . b|
+# a strong ground: sandy loam's stiffness, very cohesive, shearing within 2 mm, the blades sliding easily
+STRONG = Material("strong", 0.7, 5.27e3, 1.515e6, 2.0e5, math.radians(40.0), 0.002, 0.05)
+
+
+def _vehicle(material: Material, slope: tuple[float, float] = (0.0, 0.0), params: VehicleParams = LAND):
+    ground = GroundSettings(GroundPlane(0.0, slope), material)
+    realism = RealismSettings(water_ballast=True, surface=DRY, screws=SCREWS, ground=ground)
+    return CompiledVehicle(VehicleModel(params), realism), realism
+
+
+def _settle(vehicle: CompiledVehicle, x: np.ndarray, seconds: float) -> np.ndarray:
+    for _ in range(round(seconds / STEP)):
+        x = vehicle.step(x, np.zeros(4), STEP, np.zeros(3))
+    return x
+
+
+def _on_the_ground(vehicle: CompiledVehicle, slope: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+    """The vehicle set down on the ground, facing +x (up a slope along x), its screws held still
+    by their motors (rate 0: a zero thrust would let them turn freely), settled for 3 s."""
+    vehicle.set_rate_commands((0.0, 0.0))
+    pitch = -math.atan(slope[0])  # nose up the slope
+    x = vehicle.initial_state(np.array([0.0, 0.0, 0.0665, 0.0, pitch, 0.0]), np.zeros(6))
+    return _settle(vehicle, x, 3.0)
+
+
+def _weight(params: VehicleParams = LAND) -> float:
+    return VehicleModel(params).coeff.m_T * params.g
+
+
+@pytest.mark.parametrize("name", ["sandy_loam", "dry_sand", "clay", "snow", "ice"])
+def test_the_compiled_contact_is_its_reference(name: str) -> None:
+    """The kernel's derivative (the ground's wrench and the shear states' rates) is the slow
+    reference's to rounding, on a slope, in and out of contact, spinning and moving."""
+    vehicle, realism = _vehicle(MATERIALS[name], (0.1, -0.05))
+    model = VehicleModel(LAND)
+    plant = WaterBallastModel(model, realism.pumps, True, DRY, SCREWS, None, None, realism.ground)
+    reference = ReferenceVehicle(plant)
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        eta = np.array([0.1, -0.2, rng.uniform(0.03, 0.08), *rng.normal(0.0, 0.05, 2), rng.normal(0.0, 1.0)])
+        x = vehicle.initial_state(eta, rng.normal(0.0, 0.1, 6))
+        x[15:17] = rng.normal(0.0, 2.0, 2)
+        x[SHEAR_ROW:] = rng.normal(0.0, 0.003, STATE_ROWS - SHEAR_ROW)
+        u = np.array([1.0, 2.0, 0.1, -0.1])
+        compiled = vehicle.derivative(x, u, np.zeros(3))
+        slow = np.array(reference.derivative(x.tolist(), list(model.produced(u.tolist())), (0.0, 0.0, 0.0)))
+        np.testing.assert_allclose(compiled, slow, rtol=1e-12, atol=1e-12)
+
+
+def _bekker_sinkage(material: Material, load: float, params: VehicleParams = LAND) -> float:
+    """Bekker's closed form for a rigid cylinder, each half of the sunk arc carrying half the load
+    (a drum at rest bears on both sides of its lowest line; Bekker's towed wheel on its front
+    half): z0 = [3 (W / 2) / ((3 - n) (k_c + b k_phi) sqrt(D))]^(2 / (2n + 1)), b = l_hd."""
+    n, width, diameter = material.n, params.l_hd, 2.0 * (params.r_hd + params.blade_height)
+    return (1.5 * load / ((3.0 - n) * (material.k_c + width * material.k_phi) * math.sqrt(diameter))) ** (
+        2.0 / (2.0 * n + 1.0)
+    )
+
+
+def _small_sinkage(material: Material, load: float, params: VehicleParams = LAND) -> float:
+    """The same half arcs without Bekker's series for the integral: W / 2 = (k_c + b k_phi)
+    sqrt(D) z0^(n + 1/2) J(n), J(n) = int_0^1 (1 - t^2)^n dt = sqrt(pi) Gamma(n + 1) / (2 Gamma(n + 3/2))."""
+    n, width, diameter = material.n, params.l_hd, 2.0 * (params.r_hd + params.blade_height)
+    j = math.sqrt(math.pi) * math.gamma(n + 1.0) / (2.0 * math.gamma(n + 1.5))
+    return (0.5 * load / ((material.k_c + width * material.k_phi) * math.sqrt(diameter) * j)) ** (1.0 / (n + 0.5))
+
+
+@pytest.mark.parametrize("name, bekker", [("sandy_loam", True), ("dry_sand", True), ("clay", False)])
+def test_at_rest_each_drive_carries_half_the_weight_and_sinks_as_bekker_says(name: str, bekker: bool) -> None:
+    """Within 5 % of Bekker's closed form where its series holds to that (n >= 0.7; at clay's
+    n = 0.5 the series alone is 6 % off), within 1 % of the exact integral of the small-sinkage
+    arc everywhere (what is left is the parabola's geometry, of order z0 / R)."""
+    vehicle, _ = _vehicle(MATERIALS[name])
+    report = vehicle.ground_report(_on_the_ground(vehicle))
+    weight = _weight()
+    assert report[10] == 0.0, "the belly is clear"
+    for drive in (0, 5):
+        assert report[drive + 1] == pytest.approx(weight / 2.0, rel=1e-6)
+        assert report[drive + 2] == pytest.approx(_small_sinkage(MATERIALS[name], weight / 2.0), rel=0.01)
+        if bekker:
+            assert report[drive + 2] == pytest.approx(_bekker_sinkage(MATERIALS[name], weight / 2.0), rel=0.05)
+    if name == "sandy_loam":
+        assert report[2] == pytest.approx(0.65e-3, abs=0.05e-3)  # the drums barely sink
+
+
+def test_on_snow_the_drums_sink_past_their_radius_and_the_belly_bears() -> None:
+    """Bekker's closed form for a drive carrying half the weight exceeds the drum's radius: the
+    console's belly comes down onto the snow and takes part of the load."""
+    snow = MATERIALS["snow"]
+    assert _bekker_sinkage(snow, _weight() / 2.0) > RADIUS
+    vehicle, _ = _vehicle(snow)
+    x = _on_the_ground(vehicle)
+    report = vehicle.ground_report(x)
+    assert report[10] > 0.1 * _weight()
+    assert report[1] + report[6] + report[10] == pytest.approx(_weight(), rel=1e-4)
+    assert np.all(np.isfinite(x)) and abs(x[9]) < 1e-4
+
+
+def _driven(material: Material, rates: tuple[float, float], seconds: float = 4.0) -> tuple[np.ndarray, np.ndarray]:
+    vehicle, _ = _vehicle(material)
+    x = _on_the_ground(vehicle)
+    vehicle.set_rate_commands(rates)
+    x = _settle(vehicle, x, seconds)
+    return x, vehicle.ground_report(x)
+
+
+def test_counter_rotating_drives_move_it_straight_ahead_at_the_rate_times_the_lead() -> None:
+    rate = 2.0  # [rev/s]; the drums spin opposite ways (opposite hands), as in the water
+    x, report = _driven(STRONG, (rate, rate))
+    assert x[7] == pytest.approx(rate * SCREWS.lead, rel=0.01)
+    assert abs(x[8]) < 1e-3 * rate * SCREWS.lead and abs(x[12]) < 1e-6
+    assert abs(report[3]) < 0.01 and abs(report[8]) < 0.01
+
+
+def test_co_rotating_drives_roll_it_sideways_at_the_spin_times_the_radius() -> None:
+    rate = 2.0
+    x, _ = _driven(STRONG, (rate, -rate))  # both drums spin the same way
+    rolling = 2.0 * math.pi * rate * RADIUS
+    assert abs(x[8]) == pytest.approx(rolling, rel=0.01)
+    assert abs(x[7]) < 0.01 * rolling, "no forward motion"
+
+
+def test_a_rate_difference_turns_it() -> None:
+    """The right drive faster: it turns left, slower than the blades' kinematics say (the drums
+    scrub sideways along their length as they turn)."""
+    x, _ = _driven(STRONG, (1.0, 2.0), seconds=2.0)
+    kinematic = (2.0 - 1.0) * SCREWS.lead / (2.0 * LAND.d_hd)  # [rad/s]
+    assert 0.1 * kinematic < x[12] < kinematic
+
+
+def test_on_a_frictionless_ground_the_drives_spin_and_the_centre_of_mass_stays() -> None:
+    """No cohesion, no friction angle, no sliding friction: the ground pushes only along its
+    normal (up), so nothing moves the centre of mass sideways, however the drums spin."""
+    frictionless = dataclasses.replace(MATERIALS["sandy_loam"], cohesion=0.0, friction_angle=0.0, sliding_friction=0.0)
+    vehicle, _ = _vehicle(frictionless)
+    x0 = _on_the_ground(vehicle)
+    vehicle.set_rate_commands((3.0, -1.0))
+    x = _settle(vehicle, x0, 3.0)
+    assert abs(x[15]) > 2.9 and abs(x[16]) > 0.9, "the drums spin"
+    np.testing.assert_allclose(x[0:2], x0[0:2], rtol=0.0, atol=1e-12)
+
+
+def _slope_limit(material: Material) -> float:
+    """The steepest slope [rad] a stopped, cohesionless vehicle facing up it holds: the weight's
+    pull down the slope, split across the blade and along it, within N tan(phi) and mu_t N."""
+    return math.atan(min(math.tan(material.friction_angle) / ACROSS, material.sliding_friction / ALONG))
+
+
+@pytest.mark.parametrize("fraction, holds", [(0.8, True), (1.2, False)])
+def test_a_stopped_vehicle_holds_on_a_slope_below_the_limit_and_slides_above(fraction: float, holds: bool) -> None:
+    loose = Material("cohesionless", 1.0, 0.0, 5.0e6, 0.0, math.radians(30.0), 0.01, 0.3)
+    angle = fraction * _slope_limit(loose)
+    vehicle, _ = _vehicle(loose, (math.tan(angle), 0.0))
+    x = _on_the_ground(vehicle, (math.tan(angle), 0.0))  # the screws stand still (rate 0)
+    x_later = _settle(vehicle, x, 4.0)
+    moved = np.linalg.norm(x_later[0:3] - x[0:3])
+    if holds:
+        assert moved < 1e-3 and np.linalg.norm(x_later[7:10]) < 1e-4
+    else:
+        assert moved > 0.1
+
+
+def test_slip_grows_with_the_pull_as_wongs_traction_law_says() -> None:
+    """Driving up slopes of growing grade (a growing pull, W sin(alpha) on the vehicle): in the
+    steady state the drives' traction across the blades, S Phi(j / K) with j the shear
+    displacement at the patch's end (the across-blade slip speed times the time a soil element
+    spends under the drum, l_hd / u), balances the pull, the blades' sliding friction and the
+    ruts' compaction resistance (the chord times k z^(n+1) / (n+1), z the drums' sinkage)."""
+    soil = Material("cohesionless", 1.0, 0.0, 5.0e6, 0.0, math.radians(35.0), 0.02, 0.1)
+    rate, slips = 2.0, []
+    for grade in (0.05, 0.15, 0.25):
+        vehicle, _ = _vehicle(soil, (grade, 0.0))
+        x = _on_the_ground(vehicle, (grade, 0.0))
+        vehicle.set_rate_commands((rate, rate))
+        x = _settle(vehicle, x, 6.0)
+        report = vehicle.ground_report(x)
+        alpha, weight = math.atan(grade), _weight()
+        speed = x[7]
+        slips.append(1.0 - speed / (rate * SCREWS.lead))
+        j = ACROSS * (rate * SCREWS.lead - speed) * LAND.l_hd / speed  # |v_b| l_hd / u
+        strength = weight * math.cos(alpha) * math.tan(soil.friction_angle)
+        traction = ACROSS * strength * mobilised(j / soil.shear_modulus)
+        ruts = 0.0
+        for sinkage in (report[2], report[7]):
+            chord = 2.0 * math.sqrt(2.0 * RADIUS * sinkage - sinkage**2)
+            ruts += chord * soil.modulus(LAND.l_hd) * sinkage ** (soil.n + 1.0) / (soil.n + 1.0)
+        pull = weight * math.sin(alpha) + ALONG * soil.sliding_friction * weight * math.cos(alpha) + ruts
+        assert traction == pytest.approx(pull, rel=0.01)
+    assert slips[0] < slips[1] < slips[2]
+
+
+def _energy(params: VehicleParams, x: np.ndarray) -> float:
+    """Kinetic (the rigid body's, in air) plus the weight's potential [J], the drums half full."""
+    plant = WaterBallastModel(VehicleModel(params), RealismSettings().pumps)
+    nu = x[7:13]
+    return 0.5 * float(nu @ plant.rigid_body_mass(x[13:15]) @ nu) + VehicleModel(params).coeff.m_T * params.g * x[2]
+
+
+def test_the_traction_never_adds_energy_beyond_the_motors_work() -> None:
+    """E(t) - E(0) <= the motors' work, the integral of -Omega_i Q_i (Q_i the ground's torque on
+    drum i), while driving, turning and stopping on sandy loam."""
+    vehicle, _ = _vehicle(MATERIALS["sandy_loam"])
+    x = _on_the_ground(vehicle)
+    e0, work = _energy(LAND, x), 0.0
+    for rates in ((2.0, 2.0), (1.0, 3.0), (0.0, 0.0), (-2.0, 2.0)):
+        vehicle.set_rate_commands(rates)
+        for _ in range(200):
+            before = vehicle.ground_report(x)
+            x_next = vehicle.step(x, np.zeros(4), STEP, np.zeros(3))
+            after = vehicle.ground_report(x_next)
+            for i, hand in enumerate((-1.0, 1.0)):  # the trapezoid of -Omega Q over the step
+                power = [-hand * 2.0 * math.pi * s[15 + i] * r[5 * i + 4] for s, r in ((x, before), (x_next, after))]
+                work += 0.5 * STEP * sum(power)
+            x = x_next
+        assert _energy(LAND, x) - e0 <= work + 1e-3
+    assert work > 1.0

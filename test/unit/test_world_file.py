@@ -1,0 +1,74 @@
+"""World files (maarco_sim.world_file, docs/terrain.md): read into the model's terrain, a bad one
+one error naming the key and its line; sim_node's `world` parameter builds the ground from it."""
+
+import math
+from pathlib import Path
+
+import pytest
+
+from maarco_ros.parameter_table import ParameterError
+from maarco_sim.model.terrain import MATERIALS
+from maarco_sim.settings import realism_settings
+from maarco_sim.sim_config import SimConfig
+from maarco_sim.world_file import WorldFileError, load_world, read_world
+
+BEACH = """\
+ground:
+  plane: {z0: -0.5, slope: [0.15, 0]}
+  material: wet_snow
+materials:
+  wet_snow: {n: 1.44, k_c: 10.55, k_phi: 66.08, cohesion: 6, friction_angle: 20.7,
+             shear_modulus: 0.04, sliding_friction: 0.1}
+  lake_ice: {rigid: true, sliding_friction: 0.03, blade_bite: 0.1}
+"""
+
+
+def test_a_world_gives_its_plane_and_its_material_in_si_units() -> None:
+    world = read_world(BEACH)
+    assert world.plane.z0 == -0.5 and world.plane.slope == (0.15, 0.0)
+    assert world.plane.height(2.0, 5.0) == pytest.approx(-0.2)
+    snow = world.material
+    assert (snow.n, snow.k_c, snow.k_phi, snow.cohesion) == pytest.approx((1.44, 10550.0, 66080.0, 6000.0))
+    assert snow.friction_angle == pytest.approx(math.radians(20.7)) and not snow.rigid
+    level = read_world("ground: {plane: {z0: 1}, material: ice}")
+    assert level.plane.slope == (0.0, 0.0) and level.material == MATERIALS["ice"]
+
+
+@pytest.mark.parametrize(
+    "text, line, words",
+    [
+        ("ground: {plane: {z0: 0}, material: sandy_loam}\nwater: {surface_z: 0}\n", 2, "water: unknown key"),
+        ("ground:\n  plane: {z0: 0}\n  material: mud\n", 3, "unknown material 'mud'"),
+        ("ground:\n  plane: {z0: 0, slope: [0.1]}\n  material: clay\n", 2, "expected a list of 2 numbers"),
+        ("ground:\n  plane: {z0: low}\n  material: clay\n", 2, "expected a number"),
+        ("ground:\n  plane: {z0: 0}\n", 2, "ground.material: missing"),
+        ("materials: {}\n", None, "ground: missing"),
+        ("ground: {plane: {}, material: m}\nmaterials:\n  m: {n: 1, k_c: -1, k_phi: 1}\n", 3, "k_c"),
+        ("ground: {plane: {}, material: m}\nmaterials:\n  m: {n: 1, stickiness: 2}\n", 3, "expected one of"),
+        ("ground: [\n", 2, "not valid YAML"),
+    ],
+)
+def test_a_bad_world_is_one_error_naming_the_key_and_its_line(text: str, line: int | None, words: str) -> None:
+    with pytest.raises(WorldFileError) as error:
+        read_world(text, "mine.yaml")
+    message = str(error.value)
+    assert message.startswith(f"mine.yaml, line {line}:" if line else "mine.yaml") and words in message
+
+
+def test_a_missing_world_file_is_a_clear_error(tmp_path: Path) -> None:
+    with pytest.raises(WorldFileError, match="cannot read"):
+        load_world(tmp_path / "nowhere.yaml")
+
+
+def test_sim_nodes_world_parameter_builds_the_ground_and_needs_the_screws(tmp_path: Path) -> None:
+    world = tmp_path / "beach.yaml"
+    world.write_text(BEACH)
+    ground = realism_settings(SimConfig.from_values({"preset": "realistic", "world": str(world)})).ground
+    assert ground is not None and ground.plane.slope == (0.15, 0.0) and ground.material.name == "wet_snow"
+    assert ground.contact.normal_damping == SimConfig().ground_normal_damping
+    assert realism_settings(SimConfig.from_values({"preset": "realistic"})).ground is None
+    with pytest.raises(ParameterError, match="needs screw_drives"):
+        realism_settings(SimConfig.from_values({"world": str(world)}))
+    (tmp_path / "bad.yaml").write_text("ground: {plane: {z0: 0}, material: mud}\n")
+    with pytest.raises(ParameterError, match=r"bad\.yaml, line 1: ground\.material"):
+        realism_settings(SimConfig.from_values({"preset": "realistic", "world": str(tmp_path / "bad.yaml")}))
