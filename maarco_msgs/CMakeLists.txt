@@ -9,6 +9,7 @@ find_package(geometry_msgs REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/DriveCommand.msg"
   "msg/DriveFaults.msg"
+  "msg/DriveRateCommand.msg"
   "msg/DriveState.msg"
   "msg/SlidingMassCommand.msg"
   "msg/SlidingMassState.msg"

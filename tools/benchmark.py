@@ -280,6 +280,55 @@ def realtime() -> None:
               f"{result.jitter_ms:>6.2f} ms{result.worst_ms:>6.1f} ms")  # fmt: skip
 
 
+def ground() -> None:
+    """The ground's cost (docs/terrain.md): one vehicle's compiled step driving on sandy loam, and the
+    batch's step of N of them (the figures #26 sets: headless >= 50x real time, >= 2,000 vehicle-s/s
+    at N = 1,000)."""
+    import numba
+
+    from maarco_sim.model import VehicleParams
+    from maarco_sim.model.batch import BatchModel, CompiledVehicle
+    from maarco_sim.model.batch_kernel import Col
+    from maarco_sim.model.realism import RealismSettings
+    from maarco_sim.model.screw_drives import ScrewSettings
+    from maarco_sim.model.terrain import MATERIALS, GroundSettings
+    from maarco_sim.model.water_ballast import SurfaceSettings
+
+    land = VehicleModel(VehicleParams(drive_mount_z=-0.05))
+    realism = RealismSettings(
+        water_ballast=True,
+        surface=SurfaceSettings(surface_z=-100.0),
+        screws=ScrewSettings(),
+        ground=GroundSettings(material=MATERIALS["sandy_loam"]),
+    )
+    vehicle = CompiledVehicle(land, realism)
+    vehicle.set_rate_commands((2.0, 2.0))
+    pose, still, u = np.array([0.0, 0.0, 0.0665, 0.0, 0.0, 0.0]), np.zeros(3), np.zeros(4)
+    x = vehicle.initial_state(pose, np.zeros(6))
+    for _ in range(400):  # set down and under way
+        x = vehicle.step(x, u, 0.005, still)
+    state = [x]
+
+    def step() -> None:
+        state[0] = vehicle.step(state[0], u, 0.005, still)
+
+    print("the ground (sandy loam, driving at 2 rev/s)")
+    print(f"  one vehicle's RK4 step, 5 ms    {per_call_us(step, 4000):8.2f} us/step (compiled, with the water's)")
+    n, steps = 1000, 200
+    batch = BatchModel([land] * n, [realism] * n)
+    batch.table[:, Col.RATE_MODE : Col.RATE_MODE + 2] = 1.0
+    batch.table[:, Col.RATE_COMMAND : Col.RATE_COMMAND + 2] = 2.0
+    states = batch.initial_state(np.tile(pose, (n, 1)), np.zeros((n, 6)))
+    commands = np.zeros((4, n))
+    for _ in range(50):
+        states = batch.step(states, commands, 0.005)
+    start = time.perf_counter()
+    for _ in range(steps):
+        states = batch.step(states, commands, 0.005)
+    rate = n * steps * 0.005 / (time.perf_counter() - start)
+    print(f"  batch step, N = {n}, {numba.get_num_threads()} threads {rate:8.0f} vehicle-s/s")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--libraries", action="store_true", help="only the library figures (no ROS)")
@@ -288,6 +337,7 @@ def main(argv: list[str] | None = None) -> int:
     libraries()
     integrator_accuracy()
     path_ingest()
+    ground()
     if not args.libraries:
         scenarios(args.repeats)
         realistic(args.repeats)

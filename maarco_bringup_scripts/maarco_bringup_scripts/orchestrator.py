@@ -54,7 +54,7 @@ from maarco_sim.faults import parse_fault_schedule
 from maarco_sim.model.kinematics import quaternion_from_euler
 from maarco_sim.model.params import Preset
 from maarco_sim.parameters import SIM_NODE_PARAMETERS, TimeMode
-from maarco_sim.settings import realism_settings
+from maarco_sim.settings import ground_settings, realism_settings
 from maarco_sim.sim_config import SimConfig
 from maarco_twin.scenarios import PATH_RATE, Scenario
 from maarco_twin.scoring import RunSeries
@@ -66,6 +66,7 @@ RECORDED_TOPICS = {
     absolute(names.ODOM): "nav_msgs/msg/Odometry",
     absolute(names.REFERENCE): "nav_msgs/msg/Path",
     absolute(names.DRIVE_CMD): "maarco_msgs/msg/DriveCommand",
+    absolute(names.DRIVE_RATE_CMD): "maarco_msgs/msg/DriveRateCommand",
     absolute(names.DRIVE_STATE): "maarco_msgs/msg/DriveState",
     absolute(names.TRACKING): "maarco_msgs/msg/TrackingStatus",
     names.TF: "tf2_msgs/msg/TFMessage",
@@ -117,6 +118,7 @@ class TwinConfig:
     verbose: bool = False  # the children's INFO lines on the console too, not only WARN and ERROR
     sliding_mass: bool = False  # both nodes' sliding_mass on (the pitch actuator), whatever else sets it
     view: ViewOptions | None = None  # the recorder serves the topics live to Foxglove (live_view)
+    world: Path | None = None  # sim_node's world file (docs/terrain.md), over the scenario's
 
 
 @dataclasses.dataclass
@@ -163,6 +165,8 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
     ctrl = {"preset": config.preset, **scenario_ctrl, **user_ctrl, "use_sim_time": True}
     if config.sliding_mass:
         sim["sliding_mass"] = ctrl["sliding_mass"] = True
+    if config.world is not None:
+        sim["world"] = str(config.world.resolve())
     if config.scenario is not None:  # a run answers its first step with the scenario's reference
         ctrl["wait_for_reference"] = True
     if ctrl.get("sliding_mass") and config.mode == "lockstep":  # each step waits for both of its commands
@@ -232,8 +236,10 @@ def logs_dir(bag: Path) -> Path:
 
 
 def sim_config(config: TwinConfig) -> SimConfig:
-    """sim_node's config for this run (ParameterError if invalid)."""
-    return SimConfig.from_values(node_parameters(config)[f"/**/{SIM_NODE_PARAMETERS.node}"]["ros__parameters"])
+    """sim_node's config for this run (ParameterError if invalid, its world file included)."""
+    sim = SimConfig.from_values(node_parameters(config)[f"/**/{SIM_NODE_PARAMETERS.node}"]["ros__parameters"])
+    ground_settings(sim)  # a bad world file, or one without the screws, before anything starts
+    return sim
 
 
 def surface_z(sim: SimConfig) -> float | None:

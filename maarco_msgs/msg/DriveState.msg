@@ -40,3 +40,30 @@ float64[2] ballast_fill
 # The screws' rotation rates, [left, right] [rev/s], positive in the sense that gives forward thrust
 # (sim_node's screw_drives; 0 with the paper's ideal force drives).
 float64[2] rotation_rate
+
+# True where the drive follows a DriveRateCommand's rate rather than a DriveCommand's thrust.
+bool[2] rate_commanded
+
+# On the ground (sim_node's world; docs/terrain.md), per drive [left, right]:
+# the drum bears on the ground or the ice
+bool[2] ground_contact
+# the ground's push on the drive [N]
+float64[2] ground_load
+# the drum's deepest sinkage into it [m]
+float64[2] sinkage
+# the slip across the blades, load-weighted: 0 the drum goes where its blade says, 1 it spins in
+# place (1 - u / (n p) driving straight ahead) [-]
+float64[2] slip
+# the ground's torque on the drum about its axis: what loads the motor [N m]
+float64[2] ground_torque
+# the console's belly on the ground (the vehicle ploughs) [N]
+float64 belly_load
+
+# Where the vehicle is: the medium a controller switches its mode by.
+uint8 MEDIUM_WATER=0      # wholly under water, off the ground
+uint8 MEDIUM_SURFACE=1    # floating, partly out of the water
+uint8 MEDIUM_GROUND=2     # on the ground (in or out of the water): its screws bear on it
+uint8 MEDIUM_ICE=3        # on a rigid ground (ice)
+uint8 MEDIUM_UNDER_ICE=4  # against the underside of an ice sheet (to come: docs/terrain.md)
+uint8 MEDIUM_AIR=5        # out of the water and off the ground (falling, or no ground under it)
+uint8 medium

@@ -9,6 +9,7 @@ NAMESPACE = "/maarco"
 ODOM = "odom"  # nav_msgs/Odometry, sim
 DRIVE_STATE = "drive_state"  # maarco_msgs/DriveState, sim
 DRIVE_CMD = "drive_cmd"  # maarco_msgs/DriveCommand, controller
+DRIVE_RATE_CMD = "drive_rate_cmd"  # maarco_msgs/DriveRateCommand: the screws' rates (a land controller's)
 TRACKING = "tracking"  # maarco_msgs/TrackingStatus, controller
 REFERENCE = "reference"  # nav_msgs/Path, latched, from the user, the orchestrator or a goal's plan
 GOAL_POSE = "goal_pose"  # geometry_msgs/PoseStamped, world frame: plan a minimum-jerk path to it

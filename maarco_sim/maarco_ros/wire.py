@@ -30,6 +30,11 @@ CDR_BE = b"\x00\x00\x00\x00"
 
 
 DriveFaultFields = tuple[Sequence[float], Sequence[bool], Sequence[bool], Sequence[float]]
+# DriveState's ground fields: rate_commanded, ground_contact, ground_load, sinkage, slip, ground_torque
+# (each [left, right]), belly_load, medium
+GroundFields = tuple[
+    Sequence[bool], Sequence[bool], Sequence[float], Sequence[float], Sequence[float], Sequence[float], float, int
+]
 
 
 class WireError(ValueError):
@@ -77,6 +82,8 @@ ODOMETRY = (
 )
 _DRIVES = ("thrust_left", "thrust_right", "ballast_left", "ballast_right")
 DRIVE_COMMAND = (*HEADER, *(Field(name, "float64") for name in _DRIVES))
+_RATES = ("rate_left", "rate_right", "ballast_left", "ballast_right")
+DRIVE_RATE_COMMAND = (*HEADER, *(Field(name, "float64") for name in _RATES))
 DRIVE_STATE = (
     *DRIVE_COMMAND,
     *(Field(f"{name}_saturated", "bool") for name in _DRIVES),
@@ -88,6 +95,14 @@ DRIVE_STATE = (
     Field("ballast_leak", "float64", 2),
     Field("ballast_fill", "float64", 2),
     Field("rotation_rate", "float64", 2),
+    Field("rate_commanded", "bool", 2),
+    Field("ground_contact", "bool", 2),
+    Field("ground_load", "float64", 2),
+    Field("sinkage", "float64", 2),
+    Field("slip", "float64", 2),
+    Field("ground_torque", "float64", 2),
+    Field("belly_load", "float64"),
+    Field("medium", "uint8"),
 )
 SLIDING_MASS_STATE = (
     *HEADER,
@@ -169,6 +184,7 @@ LAYOUTS: dict[str, tuple[Field, ...]] = {
     "geometry_msgs/msg/TransformStamped": TRANSFORM_STAMPED,
     "maarco_msgs/msg/DriveCommand": DRIVE_COMMAND,
     "maarco_msgs/msg/DriveState": DRIVE_STATE,
+    "maarco_msgs/msg/DriveRateCommand": DRIVE_RATE_COMMAND,
     "maarco_msgs/msg/SlidingMassState": SLIDING_MASS_STATE,
     "maarco_msgs/msg/SlidingMassCommand": SLIDING_MASS_COMMAND,
     "rosgraph_msgs/msg/Clock": CLOCK,
@@ -259,10 +275,13 @@ def encode_drive_state(
     faults: DriveFaultFields = ((1.0, 1.0), (False, False), (False, False), (0.0, 0.0)),
     fills: Sequence[float] = (0.5, 0.5),
     rotation_rates: Sequence[float] = (0.0, 0.0),
+    ground: GroundFields = ((False, False), (False, False), (0.0, 0.0), (0.0, 0.0), (0.0, 0.0), (0.0, 0.0), 0.0, 0),
 ) -> bytes:
     """maarco_msgs/DriveState: applied [N] and saturation flags in [T_L, T_R, b_L, b_R] order, and
     the injected faults [left, right]: thrust efficiency, stopped, ballast stuck, leak [m^3/s], and
-    the drums' fills [-] and the screws' rotation rates [rev/s]."""
+    the drums' fills [-] and the screws' rotation rates [rev/s]; on the ground (`ground`), per drive
+    rate-commanded, in contact, load [N], sinkage [m], slip [-], torque [N m], then the belly's
+    load [N] and the medium."""
     packer, frame = _header_layout("maarco_msgs/msg/DriveState", frame_id)
     efficiency, stopped, stuck, leak = faults
     return CDR_LE + packer.pack(
@@ -280,6 +299,14 @@ def encode_drive_state(
         *leak,
         *fills,
         *rotation_rates,
+        *ground[0],
+        *ground[1],
+        *ground[2],
+        *ground[3],
+        *ground[4],
+        *ground[5],
+        ground[6],
+        ground[7],
     )
 
 
@@ -505,6 +532,12 @@ class DriveCommand(NamedTuple):
     u: tuple[float, float, float, float]  # [T_L, T_R, b_L, b_R] [N]
 
 
+class DriveRateCommand(NamedTuple):
+    stamp: Stamp
+    frame_id: str
+    command: tuple[float, float, float, float]  # [n_L, n_R] [rev/s], [b_L, b_R] [N]
+
+
 class _Reader:
     """Reads CDR fields in order, with alignment, from a serialized message."""
 
@@ -652,3 +685,16 @@ def decode_drive_command(data: bytes) -> DriveCommand:
     reader = _Reader(data, "maarco_msgs/msg/DriveCommand")
     stamp, frame_id = reader.header()
     return DriveCommand(stamp, frame_id, reader.read("d", 8, 4))
+
+
+def encode_drive_rate_command(stamp: Stamp, frame_id: str, command: Sequence[float]) -> bytes:
+    """maarco_msgs/DriveRateCommand: [rate_left, rate_right] [rev/s], [ballast_left, ballast_right] [N]."""
+    packer, frame = _header_layout("maarco_msgs/msg/DriveRateCommand", frame_id)
+    return CDR_LE + packer.pack(stamp[0], stamp[1], len(frame), frame, *command)
+
+
+def decode_drive_rate_command(data: bytes) -> DriveRateCommand:
+    """maarco_msgs/DriveRateCommand; WireError if malformed."""
+    reader = _Reader(data, "maarco_msgs/msg/DriveRateCommand")
+    stamp, frame_id = reader.header()
+    return DriveRateCommand(stamp, frame_id, reader.read("d", 8, 4))

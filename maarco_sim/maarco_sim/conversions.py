@@ -9,6 +9,7 @@ from typing import NamedTuple
 from maarco_ros import names
 from maarco_ros.ros_time import Stamp, to_ros_time
 from maarco_ros.wire import (
+    GroundFields,
     Transform,
     encode_clock,
     encode_drive_state,
@@ -41,6 +42,22 @@ class StepMessages(NamedTuple):
     clock: bytes  # rosgraph_msgs/Clock
 
 
+def ground_fields(sim: Simulator) -> GroundFields:
+    """DriveState's fields of the drives' commands' kind and of the ground (docs/terrain.md)."""
+    contact = sim.ground_contact
+    rates = sim.rate_command is not None
+    return (
+        (rates, rates),
+        contact.contact,
+        contact.load,
+        contact.sinkage,
+        contact.slip,
+        contact.torque,
+        contact.belly_load,
+        int(sim.medium(contact)),
+    )
+
+
 def serialized_state(sim: Simulator, frames: FrameNames = DEFAULT_FRAMES, publish_tf: bool = True) -> StepMessages:
     """Odometry (pose in the world frame, twist in the body frame), DriveState, the ground-truth
     world -> body transform and the Clock of the current step, stamped with the sim time."""
@@ -61,6 +78,7 @@ def serialized_state(sim: Simulator, frames: FrameNames = DEFAULT_FRAMES, publis
         faults,
         sim.fills,
         sim.screw_rates,
+        ground_fields(sim),
     )
     tf = (
         encode_tf_message([Transform(stamp, frames.world, frames.body, position, (x, y, z, w))]) if publish_tf else None

@@ -2,11 +2,12 @@
 `SteppingPolicy` (when to step and publish).
 
 Subscribes  drive_cmd   (maarco_msgs/DriveCommand)
+            drive_rate_cmd (maarco_msgs/DriveRateCommand: the screws' rates instead; the newest wins; screw_drives)
             water_current/mean (geometry_msgs/Vector3Stamped, odom, latched: the current's mean; with realism)
             faults      (maarco_msgs/DriveFaults, latched: faults to inject, from the next step; maarco_sim.faults)
             sliding_mass_cmd (maarco_msgs/SlidingMassCommand: the pitch actuator's set-point; sliding_mass)
 Publishes   odom        (nav_msgs/Odometry: pose in `odom`, twist in `base_link`, REP-103/105)
-            drive_state (maarco_msgs/DriveState: what is applied after limits)
+            drive_state (maarco_msgs/DriveState: what is applied after limits; the ground's contact, the medium)
             sliding_mass_state (maarco_msgs/SlidingMassState: the pitch actuator, every step; sliding_mass)
             /tf         (tf2_msgs/TFMessage: odom -> base_link, ground truth, every step; publish_tf)
             /tf_static  (tf2_msgs/TFMessage, latched: drives, sensor mounts, NED helpers; maarco_sim.frames)
@@ -38,12 +39,19 @@ from std_msgs.msg import String
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
-from maarco_msgs.msg import DriveCommand, DriveFaults, DriveState, SlidingMassCommand, SlidingMassState
+from maarco_msgs.msg import (
+    DriveCommand,
+    DriveFaults,
+    DriveRateCommand,
+    DriveState,
+    SlidingMassCommand,
+    SlidingMassState,
+)
 from maarco_ros import names, qos
 from maarco_ros.parameters import DeclaredParameters
 from maarco_ros.ros_time import from_ros_time, seconds_to_ns
 from maarco_ros.runtime import run_node
-from maarco_ros.wire import WireError, decode_drive_command
+from maarco_ros.wire import WireError, decode_drive_command, decode_drive_rate_command
 from maarco_sim.conversions import SENSOR_TOPICS
 from maarco_sim.faults import DriveFaults as Faults
 from maarco_sim.outputs import SimulatorOutputs
@@ -114,6 +122,7 @@ class SimNode(Node):
             self.create_publisher(latched[topic], topic, qos.LATCHED).publish(data)
         # Messages go in and out serialized (raw): see maarco_ros.wire for why.
         self.create_subscription(DriveCommand, names.DRIVE_CMD, self.on_command, qos.SUBSCRIBE, raw=True)
+        self.create_subscription(DriveRateCommand, names.DRIVE_RATE_CMD, self.on_rate_command, qos.SUBSCRIBE, raw=True)
         self.create_subscription(DriveFaults, names.FAULTS, self.on_faults, qos.LATCHED)
         if config.time_mode == "lockstep":
             tick = min(config.control_period, config.lockstep_timeout / 2, LOCKSTEP_TICK_MAX)
@@ -141,6 +150,25 @@ class SimNode(Node):
                 f"rejected non-finite drive command {list(msg.u)} ({self.sim.rejected_commands} so far); "
                 "keeping the last valid one",
                 throttle_duration_sec=1.0,
+            )
+        self.apply(decision)
+
+    def on_rate_command(self, data: bytes) -> None:
+        try:
+            msg = decode_drive_rate_command(data)
+        except WireError as error:
+            self.get_logger().warn(f"rejected drive rate command: {error}", throttle_duration_sec=1.0)
+            return
+        hold, decision = self.policy.on_command(from_ros_time(*msg.stamp), self.sim.time_ns)
+        if not hold:
+            return
+        if not self.sim.command_rates(list(msg.command)):
+            if self.sim.realism.screws is None:
+                reason = "sim_node runs without screw_drives (on in the realistic preset): a rate needs a screw"
+            else:
+                reason = f"not finite ({self.sim.rejected_commands} rejected so far); keeping the last valid one"
+            self.get_logger().warn(
+                f"rejected drive rate command {list(msg.command)}: {reason}", throttle_duration_sec=1.0
             )
         self.apply(decision)
 

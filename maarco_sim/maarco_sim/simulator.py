@@ -4,9 +4,10 @@ integer-nanosecond sim clock."""
 
 from __future__ import annotations
 
+import enum
 import math
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -33,6 +34,33 @@ if TYPE_CHECKING:
     from maarco_sim.model.batch import CompiledVehicle
 
 Observer = Callable[[int, list[float], list[float]], None]  # (time [ns], state list [p, q, nu], applied u [N])
+
+
+class Medium(enum.IntEnum):
+    """Where the vehicle is (maarco_msgs/DriveState's MEDIUM_* constants)."""
+
+    WATER = 0  # wholly under water, off the ground
+    SURFACE = 1  # floating, partly out of the water
+    GROUND = 2  # its screws bear on the ground
+    ICE = 3  # on a rigid ground
+    UNDER_ICE = 4  # against an ice sheet's underside (to come)
+    AIR = 5  # out of the water and off the ground
+
+
+class GroundContact(NamedTuple):
+    """What the drives feel of the ground, [left, right] (docs/terrain.md): in contact, the load [N],
+    the deepest sinkage [m], the slip across the blades [-], the ground's torque on the drum [N m];
+    and the belly's load [N]."""
+
+    contact: tuple[bool, bool] = (False, False)
+    load: tuple[float, float] = (0.0, 0.0)
+    sinkage: tuple[float, float] = (0.0, 0.0)
+    slip: tuple[float, float] = (0.0, 0.0)
+    torque: tuple[float, float] = (0.0, 0.0)
+    belly_load: float = 0.0
+
+
+NO_CONTACT = GroundContact()
 
 
 class Simulator:
@@ -78,6 +106,7 @@ class Simulator:
         self.saturated = [False, False, False, False]
         self.last_command_ns: int | None = None
         self.rejected_commands = 0
+        self.rate_command: tuple[float, float] | None = None  # the screws' held rates [rev/s], or None: thrust
         self.mass_command = 0.0  # the sliding mass's set-point [m], clipped, held
         self.mass_saturated = False  # the last set-point was clipped to +-x_s_max
         self.rejected_mass_commands = 0
@@ -134,9 +163,35 @@ class Simulator:
             self.rejected_commands += 1
             return False
         self.command_u, self.saturated = clip_command(list(u), self.model.coeff)
+        self._hold_rates(None)
         self.last_command_ns = self.time_ns
         self.timed_out = False
         return True
+
+    def command_rates(self, command: list[float]) -> bool:
+        """Hold a new rate command [n_L, n_R] [rev/s] and ballast [b_L, b_R] [N] (a DriveRateCommand):
+        the screws' motors follow the rates, within +-screw_n_max (clipped and flagged as the
+        thrusts' saturation), the ballast as command()'s. A non-finite one is rejected (counted, the
+        last valid command kept) and False returned; False too, and nothing held, without screws."""
+        if len(command) != 4 or not all(math.isfinite(v) for v in command):
+            self.rejected_commands += 1
+            return False
+        screws = self.realism.screws
+        if self._vehicle is None or screws is None:
+            return False
+        rates = [min(max(n, -screws.n_max), screws.n_max) for n in command[:2]]
+        self.command_u, saturated = clip_command([0.0, 0.0, *command[2:]], self.model.coeff)
+        self.saturated = [rates[0] != command[0], rates[1] != command[1], *saturated[2:]]
+        self._hold_rates((rates[0], rates[1]))
+        self.last_command_ns = self.time_ns
+        self.timed_out = False
+        return True
+
+    def _hold_rates(self, rates: tuple[float, float] | None) -> None:
+        """The screws follow these rates [rev/s] from the next step, or (None) their thrusts' set-points."""
+        if rates != self.rate_command and self._vehicle is not None:
+            self._vehicle.set_rate_commands(rates if rates is not None else (None, None))
+        self.rate_command = rates
 
     def command_sliding_mass(self, position: float) -> bool:
         """Hold a new set-point [m] along body x for the sliding mass, clipped to +-x_s_max (and
@@ -178,6 +233,8 @@ class Simulator:
         if since >= self.cmd_timeout_ns and not self.timed_out:
             self.timed_out = True
             self.command_u = [0.0, 0.0, *self.command_u[2:]]
+            if self.rate_command is not None:  # rate-commanded screws stop
+                self._hold_rates((0.0, 0.0))
         dt = self.integrator.dt
         steps = max(1, math.ceil(duration_ns * 1e-9 / dt - 1e-9))
         h = duration_ns * 1e-9 / steps
@@ -215,6 +272,27 @@ class Simulator:
         self._state = vehicle.step(self._state, np.array(u), h, self.current.velocity)
         self.current.step(h)
         return self._state.tolist()
+
+    @property
+    def ground_contact(self) -> GroundContact:
+        """What the drives feel of the ground now (NO_CONTACT without one)."""
+        if self._vehicle is None or self.realism.ground is None:
+            return NO_CONTACT
+        r = self._vehicle.ground_report(self._state).tolist()
+        return GroundContact((r[0] != 0.0, r[5] != 0.0), (r[1], r[6]), (r[2], r[7]), (r[3], r[8]), (r[4], r[9]), r[10])
+
+    def medium(self, contact: GroundContact | None = None) -> Medium:
+        """Where the vehicle is: on the ground (ICE if it is rigid) while a drive or the belly bears
+        on it, else by the hull's volume under water (all: WATER, some: SURFACE, none: AIR).
+        `contact`: ground_contact, if already at hand."""
+        contact = self.ground_contact if contact is None else contact
+        ground = self.realism.ground
+        if ground is not None and (any(contact.contact) or contact.belly_load > 0.0):
+            return Medium.ICE if ground.material.rigid else Medium.GROUND
+        if self._vehicle is None:
+            return Medium.WATER
+        fraction = self._vehicle.immersed_fraction(self._state)
+        return Medium.WATER if fraction >= 1.0 else Medium.SURFACE if fraction > 0.0 else Medium.AIR
 
     @property
     def realistic(self) -> bool:

@@ -457,3 +457,39 @@ def test_a_sliding_mass_command_without_the_mass_is_a_warning(ros_peer: RosPeer,
     driver, log = _run(ros_peer, ros_env, tmp_path, command, 30)
     assert "sliding mass command ignored: sim_node runs without sliding_mass" in log
     assert all(math.isfinite(o.pose.pose.position.z) for o in driver.odom)
+
+
+def test_rate_commands_drive_the_screws_on_the_ground_and_drive_state_reports_the_contact(
+    ros_peer: RosPeer, ros_env, tmp_path
+) -> None:  # type: ignore[no-untyped-def]
+    """sim_node with a world of sandy loam: a DriveRateCommand makes the screws turn at its rates
+    and the rover drive ahead; DriveState gives the drums' load, sinkage and slip and the medium;
+    a NaN rate is rejected and logged, and the last valid rates kept."""
+    from maarco_msgs.msg import DriveRateCommand
+
+    world = tmp_path / "loam.yaml"
+    world.write_text("ground: {plane: {z0: 5.0}, material: sandy_loam}\n")  # 3 m above the water (surface_z 2)
+    rates_pub = ros_peer.node.create_publisher(DriveRateCommand, "/maarco/drive_rate_cmd", QOS)
+    odom_stamps: list[object] = []
+
+    def command(k: int) -> None:
+        rate = DriveRateCommand()
+        rate.header.stamp = odom_stamps[-1]
+        rate.rate_left = rate.rate_right = math.nan if k == 50 else 9.0  # beyond screw_n_max: clipped
+        rates_pub.publish(rate)
+
+    ros_peer.node.create_subscription(Odometry, "/maarco/odom", lambda m: odom_stamps.append(m.header.stamp), QOS)
+    params = {
+        "preset": "realistic",
+        "world": str(world),
+        "initial_pose": [0.0, 0.0, 5.0665, 0.0, 0.0, 0.0],  # set down on it
+        "drive_mount_z": -0.05,
+    }
+    driver, log = _run(ros_peer, ros_env, tmp_path, command, 200, **params)
+    last = driver.states[-1]
+    assert last.rate_commanded == [True, True] and last.thrust_left_saturated and last.thrust_right_saturated
+    assert last.rotation_rate.tolist() == pytest.approx([5.0, 5.0], abs=1e-3)  # screw_n_max
+    assert last.ground_contact == [True, True] and last.medium == DriveState.MEDIUM_GROUND
+    assert sum(last.ground_load) == pytest.approx(6.457 * 9.81, rel=0.05) and 0.0 < max(last.sinkage) < 0.005
+    assert last.rejected_commands == 1 and "rejected drive rate command [nan, nan" in log
+    assert driver.odom[-1].pose.pose.position.x > 0.2, "it drives ahead on its screws"

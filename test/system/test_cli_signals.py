@@ -132,3 +132,28 @@ def test_a_teardown_that_hangs_ends_at_its_deadline_and_one_that_does_not_is_unt
         check=False,
     )
     assert quick.returncode == 0 and quick.stdout.strip() == "done"
+
+
+@pytest.mark.parametrize(
+    "world, preset, words",
+    [
+        ("nowhere.yaml", "realistic", "nowhere.yaml: cannot read"),
+        ("mud.yaml", "realistic", "mud.yaml, line 1: ground.material: unknown material 'mud'"),
+        ("snow.yaml", "default", "needs screw_drives (on in the realistic preset)"),
+    ],
+)
+def test_a_bad_world_is_a_usage_error_before_anything_starts(
+    tmp_path: Path, world: str, preset: str, words: str
+) -> None:
+    (tmp_path / "mud.yaml").write_text("ground: {plane: {z0: 0}, material: mud}\n")
+    (tmp_path / "snow.yaml").write_text("ground: {plane: {z0: 0}, material: snow}\n")
+    args = ["run", "surge", "--headless", "--until", "1", "--no-plots", "--preset", preset]
+    done = subprocess.run(
+        [*MAARCO, *args, "--world", str(tmp_path / world), "--bag", str(tmp_path / "b")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert done.returncode == 2 and words in done.stderr and "Traceback" not in done.stderr, done.stderr
+    assert not (tmp_path / "b").exists()

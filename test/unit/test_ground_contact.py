@@ -20,6 +20,7 @@ from maarco_sim.model.realism import RealismSettings
 from maarco_sim.model.screw_drives import ScrewSettings
 from maarco_sim.model.terrain import MATERIALS, GroundPlane, GroundSettings, Material
 from maarco_sim.model.water_ballast import ReferenceVehicle, SurfaceSettings, WaterBallastModel
+from maarco_sim.simulator import NO_CONTACT, Medium, Simulator
 
 LAND = VehicleParams(drive_mount_z=-0.05)  # the drives under the console, the blades below the belly
 SCREWS = ScrewSettings()
@@ -244,3 +245,40 @@ def test_the_traction_never_adds_energy_beyond_the_motors_work() -> None:
             x = x_next
         assert _energy(LAND, x) - e0 <= work + 1e-3
     assert work > 1.0
+
+
+def _simulator(world: GroundSettings | None, z: float, surface_z: float = -100.0) -> Simulator:
+    realism = RealismSettings(
+        water_ballast=True, surface=SurfaceSettings(surface_z=surface_z), screws=SCREWS, ground=world
+    )
+    return Simulator(VehicleModel(LAND), [0.0, 0.0, z, 0.0, 0.0, 0.0], 0, STEP, 0.5, None, realism)
+
+
+def test_the_simulator_takes_rate_commands_and_reports_the_contact_and_the_medium() -> None:
+    sim = _simulator(GroundSettings(material=MATERIALS["sandy_loam"]), 0.0665)
+    assert not sim.command_rates([math.nan, 1.0, 0.0, 0.0]) and sim.rejected_commands == 1
+    assert sim.command_rates([9.0, 2.0, 0.0, 0.0]) and sim.saturated == [True, False, False, False]
+    assert sim.rate_command == (SCREWS.n_max, 2.0)
+    sim.advance(200_000_000)
+    assert sim.screw_rates[1] == pytest.approx(2.0 * (1.0 - math.exp(-0.2 / SCREWS.motor_time_constant)), rel=1e-9)
+    contact = sim.ground_contact
+    assert contact.contact == (True, True) and sum(contact.load) == pytest.approx(_weight(), rel=0.05)
+    assert sim.medium() == Medium.GROUND and contact.belly_load == 0.0
+    assert sim.command([0.0, 0.0, 0.0, 0.0]) and sim.rate_command is None  # a thrust command: thrust again
+    sim.command_rates([2.0, 2.0, 0.0, 0.0])
+    sim.advance(1_000_000_000)
+    sim.advance(1_000_000_000)  # begun past cmd_timeout (0.5 s) without a command: the screws stop
+    assert sim.timed_out and sim.rate_command == (0.0, 0.0)
+    assert max(abs(n) for n in sim.screw_rates) < 0.01
+
+
+def test_the_medium_follows_the_ground_and_the_water() -> None:
+    on_ice = _simulator(GroundSettings(material=MATERIALS["ice"]), 0.0665)
+    on_ice.advance(100_000_000)
+    assert on_ice.medium() == Medium.ICE
+    assert _simulator(None, 0.0, surface_z=5.0).medium() == Medium.WATER
+    assert _simulator(None, 0.0, surface_z=0.0).medium() == Medium.SURFACE
+    assert _simulator(None, 0.0).medium() == Medium.AIR  # dry, off any ground
+    paper = Simulator(VehicleModel(), [0.0] * 6, 0)
+    assert paper.medium() == Medium.WATER and paper.ground_contact == NO_CONTACT
+    assert not paper.command_rates([1.0, 1.0, 0.0, 0.0]) and paper.rejected_commands == 0  # no screws

@@ -126,3 +126,19 @@ def test_the_drive_fault_acts_at_30_s_and_not_before() -> None:
     assert all(healthy.states[k].as_list() == faulty.states[k].as_list() for k in before)
     assert all(healthy.states[k].as_list() != faulty.states[k].as_list() for k in after)
     assert faulty.steps[after[-1]].u[0] > faulty.steps[after[-1]].u[1]  # the controller leans on the weak drive
+
+
+def test_a_scenarios_world_is_read_relative_to_it_and_set_on_sim_node(tmp_path: Path) -> None:
+    (tmp_path / "beach.yaml").write_text("ground: {plane: {z0: 0, slope: [0.15, 0]}, material: dry_sand}\n")
+    text = "name: ashore\npreset: realistic\nworld: beach.yaml\nwaypoints:\n  - {time: 5, pose: [1, 0, 0, 0]}\n"
+    (tmp_path / "ashore.yaml").write_text(text)
+    scenario = load_scenario(tmp_path / "ashore.yaml")
+    assert scenario.world == (tmp_path / "beach.yaml").resolve()
+    assert scenario.sim_parameters()["world"] == str((tmp_path / "beach.yaml").resolve())
+    (tmp_path / "beach.yaml").write_text("ground: {plane: {z0: 0}, material: quicksand}\n")
+    with pytest.raises(
+        ScenarioFileError, match=r"ashore\.yaml, line 3: world: .*beach\.yaml, line 1: ground\.material"
+    ):
+        load_scenario(tmp_path / "ashore.yaml")
+    with pytest.raises(ScenarioFileError, match="world: expected a world file's path"):
+        read_scenario("name: x\nworld: 3\nwaypoints:\n  - {time: 5, pose: [1, 0, 0, 0]}\n")

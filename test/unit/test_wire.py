@@ -9,7 +9,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 
 from maarco_bringup_scripts.typestore import typestore
-from maarco_msgs.msg import DriveCommand, DriveState, TrackingStatus
+from maarco_msgs.msg import DriveCommand, DriveRateCommand, DriveState, TrackingStatus
 from maarco_ros import wire
 
 FRAMES = ["odom", "base_link", "", "a", "abc", "abcd", "world/ünïcode"]  # every alignment of what follows
@@ -82,8 +82,30 @@ def test_drive_state_and_clock(frame_id: str) -> None:
     flags = [msg.thrust_left_saturated, msg.thrust_right_saturated, msg.ballast_left_saturated]
     assert [*flags, msg.ballast_right_saturated, msg.command_timed_out] == [True, False, False, True, True]
     assert msg.rejected_commands == 2**32 - 1 and msg.header.frame_id == frame_id
+    assert msg.medium == DriveState.MEDIUM_WATER and msg.ground_contact == [False, False]
     clock = deserialize_message(wire.encode_clock((5, 6)), Clock)
     assert (clock.clock.sec, clock.clock.nanosec) == (5, 6)
+
+
+def test_drive_state_on_the_ground() -> None:
+    ground = ((True, True), (True, False), (30.5, 0.0), (6.5e-4, 0.0), (0.12, 0.0), (-0.8, 0.0), 2.5, 3)
+    data = wire.encode_drive_state((1, 2), "base_link", [0.0] * 4, [False] * 4, False, 0, ground=ground)
+    msg = deserialize_message(data, DriveState)
+    assert msg.rate_commanded == [True, True] and msg.ground_contact == [True, False]
+    assert msg.ground_load.tolist() == [30.5, 0.0] and msg.sinkage.tolist() == [6.5e-4, 0.0]
+    assert msg.slip.tolist() == [0.12, 0.0] and msg.ground_torque.tolist() == [-0.8, 0.0]
+    assert msg.belly_load == 2.5 and msg.medium == DriveState.MEDIUM_ICE
+
+
+@pytest.mark.parametrize("frame_id", FRAMES)
+def test_drive_rate_command_both_ways(frame_id: str) -> None:
+    command = [2.0, -1.5, 0.25, math.nan]
+    msg = deserialize_message(wire.encode_drive_rate_command((7, 8), frame_id, command), DriveRateCommand)
+    assert (msg.rate_left, msg.rate_right, msg.ballast_left) == (2.0, -1.5, 0.25) and math.isnan(msg.ballast_right)
+    msg.ballast_right = 0.5
+    assert wire.decode_drive_rate_command(serialize_message(msg)) == ((7, 8), frame_id, (2.0, -1.5, 0.25, 0.5))
+    with pytest.raises(wire.WireError):
+        wire.decode_drive_rate_command(serialize_message(msg)[:-8])
 
 
 @pytest.mark.parametrize("frame_id", FRAMES)

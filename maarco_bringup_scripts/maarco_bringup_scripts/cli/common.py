@@ -123,6 +123,12 @@ def add_twin_arguments(parser: argparse.ArgumentParser, bag_help: str, modes: tu
         action="store_true",
         help="the paper's pitch actuator, in the simulator and the controller (sliding_mass; docs/realism.md)",
     )
+    parser.add_argument(
+        "--world",
+        type=Path,
+        metavar="FILE.yaml",
+        help="the ground the screws drive on (a world file, docs/terrain.md; --preset realistic)",
+    )
     parser.add_argument("--verbose", action="store_true", help="show the nodes' INFO lines too (WARN and ERROR always)")
     add_view_arguments(parser)
 

@@ -101,6 +101,7 @@ def _run(args: argparse.Namespace) -> int:
         args.verbose,
         args.sliding_mass,
         None if args.headless else view_options(args),
+        args.world,
     )
     try:
         warn_about_params(config, "run")

@@ -30,7 +30,7 @@ def register(commands: Commands) -> None:
 
 
 def _up(args: argparse.Namespace) -> int:
-    from maarco_bringup_scripts.orchestrator import TwinConfig, up
+    from maarco_bringup_scripts.orchestrator import TwinConfig, sim_config, up
     from maarco_bringup_scripts.processes import RunError
     from maarco_sim.model import ParameterError
 
@@ -46,9 +46,11 @@ def _up(args: argparse.Namespace) -> int:
         args.verbose,
         args.sliding_mass,
         view_options(args),
+        args.world,
     )
     try:
         warn_about_params(config, "up")
+        sim_config(config)  # a bad value or world file: a usage error before anything starts
         served_s = up(config)
     except ParameterError as error:
         raise CliError(str(error)) from None

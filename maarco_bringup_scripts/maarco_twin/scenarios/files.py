@@ -8,6 +8,7 @@ ROS-free. The built-ins are such files, in `maarco_twin/scenarios/library/`.
       pose: [0, 0, 0, 0, 0, 0]              # [x, y, z, roll, pitch, yaw] in odom [m, rad]
       velocity: [0, 0, 0, 0, 0, 0]          # nu in base_link [m/s, rad/s]
       fill: [0.5, 0.5]                      # the drums' water, 0 empty to 1 full (water ballast)
+    world: beach.yaml                       # optional: the ground (docs/terrain.md), relative to this file
     environment:                            # optional: the water current (docs/realism.md)
       current_mean: [0, 0.1, 0]             # [m/s] in odom
       current_sigma: [0.02, 0.02, 0]        # [m/s]
@@ -46,9 +47,21 @@ from maarco_sim.faults import DriveFaults
 from maarco_sim.model import VehicleModel
 from maarco_sim.model.params import PRESETS
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
+from maarco_sim.world_file import WorldFileError, load_world
 from maarco_twin.scenarios.scenario import FaultEvent, Scenario, Segment
 
-TOP_KEYS = {"name", "description", "preset", "initial", "environment", "waypoints", "inputs", "faults", "parameters"}
+TOP_KEYS = {
+    "name",
+    "description",
+    "preset",
+    "initial",
+    "environment",
+    "world",
+    "waypoints",
+    "inputs",
+    "faults",
+    "parameters",
+}
 INPUT_KEYS = {"file", "excite"}
 INITIAL_KEYS = {"pose": 6, "velocity": 6, "fill": 2}
 ENVIRONMENT_KEYS = {"current_mean", "current_sigma", "current_time_constant", "current_seed"}
@@ -94,6 +107,7 @@ def read_scenario(text: str, source: str = "<scenario>", base: Path | None = Non
     segments = (Segment(inputs.duration, None),) if inputs is not None else _segments(r, data["waypoints"])
     faults = _faults(r, data.get("faults", []))
     parameters = _parameters(r, data.get("parameters", {}))
+    world = _world(r, data["world"], base) if "world" in data else None
     return Scenario(
         name,
         str(description),
@@ -107,7 +121,21 @@ def read_scenario(text: str, source: str = "<scenario>", base: Path | None = Non
         faults=faults,
         parameters=parameters,
         inputs=inputs,
+        world=world,
     )
+
+
+def _world(r: DocumentReader, value: Any, base: Path | None) -> Path:
+    """The scenario's world file, relative to the scenario's folder, read to check it."""
+    if not isinstance(value, str) or not value:
+        raise r.fail(("world",), f"expected a world file's path, got {value!r}")
+    file = Path(value)
+    file = file if file.is_absolute() or base is None else base / file
+    try:
+        load_world(file)
+    except WorldFileError as error:
+        raise r.fail(("world",), str(error)) from None
+    return file.resolve()
 
 
 def _segments(r: DocumentReader, waypoints: Any) -> tuple[Segment, ...]:

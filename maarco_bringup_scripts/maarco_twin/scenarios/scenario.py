@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -55,6 +56,7 @@ class Scenario:
     parameters: Mapping[str, Mapping[str, Any]] = dataclasses.field(default_factory=dict)  # node -> overrides
     inputs: InputSchedule | None = None  # drive commands played open loop instead of tracking
     until: float | None = None  # [s]: the run ends here, before the segments do (`maarco run --until`)
+    world: Path | None = None  # its world file (docs/terrain.md): the ground sim_node's screws drive on
 
     def with_inputs(self, inputs: InputSchedule) -> Scenario:
         """This scenario (its initial state, environment, faults) open loop: the schedule's commands
@@ -79,6 +81,8 @@ class Scenario:
         values.update(self.environment)
         if self.faults:
             values["fault_schedule"] = fault_schedule_text(self.faults)
+        if self.world is not None:
+            values["world"] = str(self.world)
         return {**values, **self.parameters.get("sim_node", {})}
 
     def controller_parameters(self) -> dict[str, Any]:

@@ -35,7 +35,7 @@ from maarco_sim.model.hydrostatics import SlicedHull
 from maarco_sim.model.integrator import NonFiniteStateError
 from maarco_sim.model.kinematics import Array, quaternion_from_euler
 from maarco_sim.model.realism import RealismSettings
-from maarco_sim.model.water_ballast import WaterBallastModel
+from maarco_sim.model.water_ballast import SurfaceSettings, WaterBallastModel
 
 
 class BatchModel:
@@ -255,6 +255,15 @@ class CompiledVehicle:
             report[:] = 0.0
         return report
 
+    def immersed_fraction(self, x: Array) -> float:
+        """The hull's volume under water [-] at the state x (1 without the surface: always deep)."""
+        if self.row[Col.SURFACE] == 0.0:
+            return 1.0
+        qw, qx, qy, qz = x[3:7]
+        up = (2.0 * (qx * qz - qw * qy), 2.0 * (qy * qz + qw * qx), 1.0 - 2.0 * (qx * qx + qy * qy))
+        immersion = kernel.immersion(self.row, *self._hull, float(x[2]), *up)
+        return float(immersion[3])
+
     def set_faults(self, stuck: tuple[bool, bool], leak: tuple[float, float], stopped: tuple[bool, bool]) -> None:
         """The faults that act in the kernel: a stuck drum, a leak [m^3/s], a stopped screw, [left, right]."""
         self.row[Col.STUCK : Col.STUCK + 2] = stuck
@@ -265,10 +274,12 @@ class CompiledVehicle:
 def warm_up_vehicle() -> None:
     """One call of each kernel a CompiledVehicle runs (what compiles them into the on-disk cache,
     about 20 s once per machine, or loads them from it, well under a second)."""
-    vehicle = CompiledVehicle(VehicleModel(), RealismSettings(water_ballast=True))
+    vehicle = CompiledVehicle(VehicleModel(), RealismSettings(water_ballast=True, surface=SurfaceSettings()))
     x, u, still = vehicle.initial_state(np.zeros(6), np.zeros(6)), np.zeros(4), np.zeros(3)
     vehicle.applied(vehicle.step(x, u, 0.005, still), u, still)
     vehicle.derivative(x, u, still)
+    vehicle.ground_report(x)
+    vehicle.immersed_fraction(x)
 
 
 @functools.cache

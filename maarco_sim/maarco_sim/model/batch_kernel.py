@@ -38,7 +38,7 @@ from maarco_sim.model.ground_layout import (
 from maarco_sim.model.kinematics import Array
 
 Flags = NDArray[np.bool_]
-Immersion = tuple[float, float, float, float, float, float, float, bool, bool]  # see _immersion
+Immersion = tuple[float, float, float, float, float, float, float, bool, bool]  # see immersion
 Rotation = tuple[float, float, float, float, float, float, float, float, float]  # r00, r01, ... r22
 Wrench = tuple[float, float, float, float, float, float]
 STATE_ROWS = SHEAR_ROW + GROUND_ROWS  # p, q, nu, V_L, V_R, n_L, n_R, x_s, v_s, the ground's shear (18)
@@ -141,7 +141,7 @@ class Col(enum.IntEnum):
 
 
 @compiled()
-def _immersion(
+def immersion(
     v: Array,
     centres: Array,
     radii: Array,
@@ -492,7 +492,7 @@ def column_derivative(
     bx, by, bz = 0.0, 0.0, v[Col.Z_B]
     wet_l = wet_r = True
     if surface:
-        f_cc, f_l, f_r, volume_fraction, bx, by, bz, wet_l, wet_r = _immersion(
+        f_cc, f_l, f_r, volume_fraction, bx, by, bz, wet_l, wet_r = immersion(
             v, centres, radii, lengths, bodies, x[2], e1, e2, e3
         )
         submerged = f_cc == 1.0 and f_l == 1.0 and f_r == 1.0
