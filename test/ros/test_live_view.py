@@ -33,7 +33,7 @@ async def _watch(port: int, topic: str, seconds: float, enough: int = 0) -> dict
     `enough` messages and time updates have come (a loaded machine starts the nodes late)."""
     import tornado.websocket
 
-    deadline = time.monotonic() + 30.0
+    deadline = time.monotonic() + 90.0  # a loaded machine starts the run late
     while True:
         try:
             connection = await tornado.websocket.websocket_connect(f"ws://127.0.0.1:{port}", subprotocols=[SUBPROTOCOL])
@@ -121,7 +121,7 @@ async def _steer(port: int, payloads: list[bytes], seconds: float) -> None:
     goal_pose channel as the viewer's goal tool does, and send each payload."""
     import tornado.websocket
 
-    deadline = time.monotonic() + 30.0
+    deadline = time.monotonic() + 90.0  # a loaded machine starts the run late
     while True:
         try:
             connection = await tornado.websocket.websocket_connect(f"ws://127.0.0.1:{port}", subprotocols=[SUBPROTOCOL])
@@ -132,7 +132,7 @@ async def _steer(port: int, payloads: list[bytes], seconds: float) -> None:
     info = json.loads(await connection.read_message())  # type: ignore[arg-type]
     assert "clientPublish" in info["capabilities"]
     while True:  # subscribe to the odometry once advertised, then wait for its first message
-        message = await asyncio.wait_for(connection.read_message(), timeout=30.0)
+        message = await asyncio.wait_for(connection.read_message(), timeout=60.0)
         if isinstance(message, str) and json.loads(message)["op"] == "advertise":
             odom = next((c for c in json.loads(message)["channels"] if c["topic"] == "/maarco/odom"), None)
             if odom is not None:

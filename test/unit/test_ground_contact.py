@@ -14,7 +14,7 @@ import pytest
 from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.model.batch import CompiledVehicle
 from maarco_sim.model.batch_kernel import STATE_ROWS
-from maarco_sim.model.ground_contact import mobilised
+from maarco_sim.model.ground_contact import arc_integral, arc_integral_exact, arc_table, mobilised
 from maarco_sim.model.ground_layout import SHEAR_ROW
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.model.screw_drives import ScrewSettings
@@ -76,6 +76,19 @@ def test_the_compiled_contact_is_its_reference(name: str) -> None:
         compiled = vehicle.derivative(x, u, np.zeros(3))
         slow = np.array(reference.derivative(x.tolist(), list(model.produced(u.tolist())), (0.0, 0.0, 0.0)))
         np.testing.assert_allclose(compiled, slow, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("n", sorted({m.n for m in MATERIALS.values()} | {0.5, 1.6}))
+def test_the_arcs_table_is_its_integral_within_2e_4(n: float) -> None:
+    """The sunk arc's integral interpolated from its table (what every step uses) against the
+    quadrature, from a touch to a drum buried two diameters deep (the table's end; beyond it,
+    extrapolated, within 3 % at 2.5 diameters)."""
+    table = arc_table(n)
+    for sinkage in [*np.geomspace(1e-6, 0.1, 30), *np.linspace(0.1, 4.0, 200)]:
+        assert arc_integral(sinkage, n, table) == pytest.approx(arc_integral_exact(sinkage, n), rel=2e-4)
+    assert arc_integral(5.0, n, table) == pytest.approx(arc_integral_exact(5.0, n), rel=0.03)
+    j = math.sqrt(math.pi) * math.gamma(n + 1.0) / (2.0 * math.gamma(n + 1.5))  # the small-sinkage limit
+    assert arc_integral_exact(1e-8, n) / 1e-8 ** (n + 0.5) == pytest.approx(2.0 * math.sqrt(2.0) * j, rel=1e-6)
 
 
 def _bekker_sinkage(material: Material, load: float, params: VehicleParams = LAND) -> float:

@@ -26,8 +26,10 @@ FILLS = [np.array([a, b]) * V_CYL for a in (0.0, 0.2, 0.5, 0.9, 1.0) for b in (0
 
 
 def _state(eta: list[float], nu: list[float], fills: np.ndarray) -> np.ndarray:
-    """The kernel's state: pose, velocity, the fills [m^3], the screws and the sliding mass (none) at rest."""
-    return np.array([*eta[:3], *quaternion_from_euler(*eta[3:]), *nu, *fills, 0.0, 0.0, 0.0, 0.0])
+    """The kernel's state: pose, velocity, the fills [m^3], the screws, the sliding mass and the
+    ground's shear (none) at rest."""
+    rest = [0.0] * (STATE_ROWS - 15)
+    return np.array([*eta[:3], *quaternion_from_euler(*eta[3:]), *nu, *fills, *rest])
 
 
 def _water_ballast(model: VehicleModel = MODEL) -> CompiledVehicle:

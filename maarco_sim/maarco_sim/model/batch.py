@@ -2,7 +2,7 @@
 
     batch = BatchModel([VehicleModel(p) for p in parameter_sets])       # the paper's model
     batch = BatchModel(models, [RealismSettings(water_ballast=True)] * n)  # or the real vehicle's
-    x = batch.initial_state(etas, nus)          # (19, N): [p, q, nu, V_L, V_R, n_L, n_R, x_s, v_s] per column
+    x = batch.initial_state(etas, nus)          # (37, N): [p, q, nu, V_L, V_R, n_L, n_R, x_s, v_s, shear] per column
     x = batch.step(x, u, h)                     # u (4, N) [N], one RK4 step of h [s]
 
 Vehicle j is column j, with its own coefficients and realism switches. The equations are those
@@ -61,7 +61,7 @@ class BatchModel:
         return len(self.models)
 
     def initial_state(self, etas: Array, nus: Array) -> Array:
-        """(19, N) states from eta (N, 6) [m, rad] and nu (N, 6) [m/s, rad/s]: the drums at their
+        """(STATE_ROWS, N) states from eta (N, 6) [m, rad] and nu (N, 6) [m/s, rad/s]: the drums at their
         initial fill (half without water ballast), the screws and the sliding mass at rest (x_s 0)."""
         etas, nus = np.atleast_2d(etas), np.atleast_2d(nus)
         quaternions = np.array([quaternion_from_euler(*eta[3:]) for eta in etas])
@@ -71,8 +71,9 @@ class BatchModel:
         return np.concatenate([etas[:, :3].T, quaternions.T, nus.T, fills, rest])
 
     def derivative(self, x: Array, u: Array, current: Array | None = None) -> Array:
-        """(19, N) d/dt of the states x (19, N) under the commands u (4, N) [N] and the world
+        """(STATE_ROWS, N) d/dt of the states x (STATE_ROWS, N) under the commands u (4, N) [N] and the world
         current (3, N) [m/s] in odom (none if not given)."""
+        _check_states(x)
         derivatives: Array = kernel.derivatives(
             self.table, *self.discs.arrays(), _float(x), _float(u), self._current(current)
         )
@@ -82,6 +83,7 @@ class BatchModel:
         """One classic RK4 step of h [s] (a number, or one per vehicle) under u (4, N) [N] and the
         world current (3, N) [m/s] held, the quaternions normalised and the fills kept in the
         drums; NonFiniteStateError naming the vehicles whose state is not finite."""
+        _check_states(x)
         steps = np.full(len(self), h) if np.ndim(h) == 0 else np.array(h, dtype=float)
         y, bad = kernel.rk4_steps(
             self.table,
@@ -104,7 +106,7 @@ class BatchModel:
 
     @staticmethod
     def etas(x: Array) -> Array:
-        """(6, N) [x, y, z, roll, pitch, yaw] of the states x (13 or 19, N) (ZYX Euler, as
+        """(6, N) [x, y, z, roll, pitch, yaw] of the states x (13 or STATE_ROWS, N) (ZYX Euler, as
         kinematics.euler_from_quaternion)."""
         return np.concatenate([x[:3], euler_angles(x[3:7])])
 
@@ -175,6 +177,8 @@ def _row(plant: WaterBallastModel, realism: RealismSettings) -> Array:
             ground.drive_modulus,
             ground.belly_modulus,
         )
+        row[Col.ARC_TABLE : Col.ARC_TABLE + len(ground.arc_table)] = ground.arc_table
+        row[Col.SPRING_SCALE], row[Col.RUT_SCALE] = ground.spring_scale, ground.rut_scale
         row[Col.COHESION], row[Col.TAN_PHI] = material.cohesion, math.tan(material.friction_angle)
         row[Col.SHEAR_MODULUS], row[Col.SLIDING_FRICTION] = material.shear_modulus, material.sliding_friction
         row[Col.RIGID], row[Col.BLADE_BITE] = material.rigid, material.blade_bite
@@ -191,9 +195,9 @@ def _row(plant: WaterBallastModel, realism: RealismSettings) -> Array:
 
 class CompiledVehicle:
     """One vehicle on the batch's compiled kernel, called straight from Python without the batch's
-    threads: the simulator's real vehicle. Its state is a batch column, x (19,) =
-    [p, q, nu, V_L, V_R, n_L, n_R, x_s, v_s]; the inputs u (4,) [N] are as commanded (the gains applied here)
-    and the current (3,) [m/s] is in odom."""
+    threads: the simulator's real vehicle. Its state is a batch column, x (STATE_ROWS,) =
+    [p, q, nu, V_L, V_R, n_L, n_R, x_s, v_s, the ground's shear]; the inputs u (4,) [N] are as
+    commanded (the gains applied here) and the current (3,) [m/s] is in odom."""
 
     def __init__(self, model: VehicleModel, realism: RealismSettings) -> None:
         self._batch = BatchModel([model], [realism])
@@ -204,14 +208,15 @@ class CompiledVehicle:
         self._scratch = np.empty((kernel.SCRATCH_ROWS, kernel.STATE_ROWS))
 
     def initial_state(self, eta: Array, nu: Array) -> Array:
-        """x (19,) from eta [m, rad] and nu [m/s, rad/s]: the drums at the initial fill, the screws and
-        the sliding mass at rest."""
+        """x (STATE_ROWS,) from eta [m, rad] and nu [m/s, rad/s]: the drums at the initial fill, the
+        screws, the sliding mass and the ground's shear at rest."""
         state: Array = self._batch.initial_state(np.asarray(eta)[None], np.asarray(nu)[None])[:, 0]
         return state
 
     def step(self, x: Array, u: Array, h: float, current: Array) -> Array:
         """One RK4 step of h [s] (batch_kernel.rk4_column): the new state, or NonFiniteStateError
         (x is left as it was)."""
+        _check_state(x)
         out = np.empty(kernel.STATE_ROWS)
         c0, c1, c2 = current
         if not kernel.rk4_column(self.row, *self._hull, x, u, h, c0, c1, c2, out, self._scratch):
@@ -219,7 +224,8 @@ class CompiledVehicle:
         return out
 
     def derivative(self, x: Array, u: Array, current: Array) -> Array:
-        """(19,) d/dt of the state x under u and the current (what the IMU senses)."""
+        """d/dt of the state x under u and the current (what the IMU senses)."""
+        _check_state(x)
         out = np.empty(kernel.DERIVATIVE_ROWS)
         produced = u * self.row[Col.GAINS : Col.GAINS + 4]
         c0, c1, c2 = current
@@ -269,6 +275,18 @@ class CompiledVehicle:
         self.row[Col.STUCK : Col.STUCK + 2] = stuck
         self.row[Col.LEAK : Col.LEAK + 2] = leak
         self.row[Col.STOPPED : Col.STOPPED + 2] = stopped
+
+
+def _check_states(x: Array) -> None:
+    """ValueError unless x holds a vehicle's state in each column (the kernel reads STATE_ROWS rows)."""
+    if np.ndim(x) != 2 or np.shape(x)[0] != kernel.STATE_ROWS:
+        raise ValueError(f"states are (STATE_ROWS = {kernel.STATE_ROWS}, N), got {np.shape(x)}")
+
+
+def _check_state(x: Array) -> None:
+    """ValueError unless x is a vehicle's state (the kernel reads STATE_ROWS values, unchecked)."""
+    if np.shape(x) != (kernel.STATE_ROWS,):
+        raise ValueError(f"a vehicle's state has STATE_ROWS = {kernel.STATE_ROWS} rows, got {np.shape(x)}")
 
 
 def warm_up_vehicle() -> None:

@@ -4,16 +4,18 @@ each, `batch.BatchModel`).
 
 The equations are those of the slow reference `water_ballast.ReferenceVehicle` (the matrix form),
 the sliced hydrostatics of `SlicedHull.immersion` (.hydrostatics), the screws of `ScrewDrives`
-(.screw_drives) and the contact of `SeaFloor` (.sea_floor), written out in scalars: M couples only
+(.screw_drives), the contact of `SeaFloor` (.sea_floor) and the ground's of `GroundContact`
+(.ground_contact), written out in scalars: M couples only
 (u, r) and (w, p), two 2x2 systems and two scalars, since r_g lies along body y. At half fill, in
 still water and deep, they are the paper's model. `batch` builds the tables these read and is the
 interface; test_batch_model.py and test_batch_integration.py hold them to the reference to rounding.
 
 A vehicle's figures are one row of `table` (N, len(Col)); its hull's discs are rows of the
 (N, D) disc arrays (zero-length discs pad a vehicle with fewer). The state of column j is
-x[:, j] = [p (3), q (4), nu (6), V_L, V_R, n_L, n_R, x_s, v_s]: position in odom [m], the
-body-to-odom quaternion, body velocities [m/s, rad/s], the drums' water [m^3], the screws' rates
-[rev/s] and the sliding mass's position [m] and velocity [m/s] along body x.
+x[:, j] = [p (3), q (4), nu (6), V_L, V_R, n_L, n_R, x_s, v_s, shear (18)]: position in odom [m],
+the body-to-odom quaternion, body velocities [m/s, rad/s], the drums' water [m^3], the screws'
+rates [rev/s], the sliding mass's position [m] and velocity [m/s] along body x, and the ground's
+shear displacements [m] (ground_layout: across and along the blades per segment, the belly's).
 """
 
 from __future__ import annotations
@@ -28,8 +30,8 @@ from numpy.typing import NDArray
 from maarco_sim.model.compiled import Columns, compiled
 from maarco_sim.model.ground_layout import (
     ALONG_ROW,
-    ARC_NODES_01,
-    ARC_WEIGHTS_01,
+    ARC_POINTS,
+    ARC_SINKAGE_MAX,
     BELLY_ROW,
     GROUND_ROWS,
     SEGMENTS,
@@ -122,6 +124,9 @@ class Col(enum.IntEnum):
     GROUND_NORMAL = _col(3)  # its unit normal in odom, up
     SOIL_N = _col()  # the material (terrain.Material): Bekker's n [-]
     DRIVE_MODULUS = _col()  # k = k_c / l_hd + k_phi [N/m^(n+2)]
+    ARC_TABLE = _col(ARC_POINTS)  # ground_contact.arc_table: the sunk arc's integral over zeta^(n+1/2)
+    SPRING_SCALE = _col()  # a segment's push per F(delta / R): dl k R^(n+1) [N]
+    RUT_SCALE = _col()  # the rut's resistance per (delta / R)^(n+1): k R^(n+1) / (n + 1) [N/m]
     BELLY_MODULUS = _col()  # k = k_c / (2 b_cc) + k_phi [N/m^(n+2)]
     COHESION = _col()  # c [Pa]
     TAN_PHI = _col()  # tan(phi) [-]
@@ -282,27 +287,15 @@ def _cross(ax: float, ay: float, az: float, bx: float, by: float, bz: float) -> 
 
 
 @compiled(inline=True)
-def _mobilised(chi: float) -> float:
-    """ground_contact.mobilised: 1 - (1 - e^-chi) / chi."""
-    if chi < 1e-4:
-        return chi / 2.0 - chi * chi / 6.0
-    return 1.0 - (1.0 - math.exp(-chi)) / chi
-
-
-@compiled(inline=True)
-def _mobilised_slope(chi: float) -> float:
-    """ground_contact.mobilised_slope."""
-    if chi < 1e-4:
-        return 0.5 - chi / 3.0
-    return (1.0 - math.exp(-chi) * (1.0 + chi)) / (chi * chi)
-
-
-@compiled(inline=True)
 def _shear_force(strength: float, j: float, j_rate: float, k: float, damping: float) -> float:
-    """ground_contact.shear_force."""
+    """ground_contact.shear_force, with mobilised and mobilised_slope sharing one exponential."""
     chi = abs(j) / k
-    stiffness = strength * _mobilised_slope(chi) / k
-    force = math.copysign(strength * _mobilised(chi), j) + damping * math.sqrt(stiffness) * j_rate
+    if chi < 1e-4:
+        phi, slope = chi / 2.0 - chi * chi / 6.0, 0.5 - chi / 3.0
+    else:
+        e = math.exp(-chi)
+        phi, slope = 1.0 - (1.0 - e) / chi, (1.0 - e * (1.0 + chi)) / (chi * chi)
+    force = math.copysign(strength * phi, j) + damping * math.sqrt(strength * slope / k) * j_rate
     return min(max(force, -strength), strength)
 
 
@@ -332,7 +325,7 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
     height0 = g0 * x[0] + g1 * x[1] + g2 * (x[2] - v[Col.GROUND_Z0])
     uu, vv, ww, pp, qq, rr = x[7], x[8], x[9], x[10], x[11], x[12]
     rigid = v[Col.RIGID] != 0.0
-    soil_n, k_drive, radius = v[Col.SOIL_N], v[Col.DRIVE_MODULUS], v[Col.BLADE_RADIUS]
+    soil_n, radius = v[Col.SOIL_N], v[Col.BLADE_RADIUS]
     l_hd, d, lead = v[Col.L_HD], v[Col.D], v[Col.LEAD]
     segment = l_hd / SEGMENTS
     z_max, lift, damping = v[Col.FRICTION_DISPLACEMENT], v[Col.LIFT_TIME_CONSTANT], v[Col.NORMAL_DAMPING]
@@ -342,22 +335,32 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
     for i in range(GROUND_REPORT):
         report[i] = 0.0
     across = math.hypot(n1, n2)
+    step = ARC_SINKAGE_MAX / (ARC_POINTS - 1)
     for i in range(2):
         hand = -1.0 if i == 0 else 1.0
         y = d if i == 0 else -d
         spin = hand * 2.0 * math.pi * x[15 + i]
         weighted_slip = weighted_spin = 0.0
+        if across < 1e-9:  # standing on end: the drum's side does not face the ground
+            for k in range(SEGMENTS):
+                row_j, row_z = SHEAR_ROW + i * SEGMENTS + k, ALONG_ROW + i * SEGMENTS + k
+                out[row_j], out[row_z] = -x[row_j] / lift, -x[row_z] / lift
+            continue
+        # the drive's directions at its lowest line, the same for every segment
+        d1, d2 = -n1 / across, -n2 / across  # down, (0, d1, d2)
+        c0, c1, c2 = 0.0, -d2, d1  # e_c = x x down
+        a0, a1, a2 = _cross(c0, c1, c2, n0, n1, n2)
+        bl0 = lead * a0 + hand * 2.0 * math.pi * radius * c0
+        bl1 = lead * a1 + hand * 2.0 * math.pi * radius * c1
+        bl2 = lead * a2 + hand * 2.0 * math.pi * radius * c2
+        norm = math.sqrt(bl0 * bl0 + bl1 * bl1 + bl2 * bl2)
+        t0, t1, t2 = bl0 / norm, bl1 / norm, bl2 / norm
+        b0, b1, b2 = _cross(t0, t1, t2, n0, n1, n2)
+        py, pz = y + radius * d1, v[Col.DRIVE_Z] + radius * d2
         for k in range(SEGMENTS):
             row_j, row_z = SHEAR_ROW + i * SEGMENTS + k, ALONG_ROW + i * SEGMENTS + k
             j, z = x[row_j], x[row_z]
-            if across < 1e-9:
-                out[row_j], out[row_z] = -j / lift, -z / lift
-                continue
-            d1, d2 = -n1 / across, -n2 / across  # down, (0, d1, d2)
-            c0, c1, c2 = 0.0, -d2, d1  # e_c = x x down
-            a0, a1, a2 = _cross(c0, c1, c2, n0, n1, n2)
             px = -0.5 * l_hd + (k + 0.5) * segment
-            py, pz = y + radius * d1, v[Col.DRIVE_Z] + radius * d2
             depth = -(height0 + (n0 * px + n1 * py + n2 * pz))
             if depth <= 0.0:
                 out[row_j], out[row_z] = -j / lift, -z / lift
@@ -365,29 +368,24 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
             wx, wy, wz = _cross(pp, qq, rr, px, py, pz)
             vx, vy, vz = uu + wx, vv + wy, ww + wz
             depth_rate = -(n0 * vx + n1 * vy + n2 * vz)
-            cos0 = max(1.0 - depth / radius, 0.0)
-            theta0 = math.acos(cos0)
+            sinkage = depth / radius
+            cos0 = max(1.0 - sinkage, 0.0)
+            rut = 0.0
             if rigid:
                 spring = v[Col.ICE_STIFFNESS] * segment / l_hd * depth
-            else:
-                c_arc = 1.0 - depth / radius
-                total = 0.0
-                for m in range(len(ARC_NODES_01)):
-                    t = theta0 * ARC_NODES_01[m]
-                    total += ARC_WEIGHTS_01[m] * (math.cos(t) - c_arc) ** soil_n * math.cos(t)
-                spring = segment * k_drive * (2.0 * radius ** (soil_n + 1.0) * theta0 * total)
+            else:  # the arc's integral from its table (ground_contact.arc_integral)
+                position = sinkage / step
+                m = min(int(position), ARC_POINTS - 2)
+                g = v[Col.ARC_TABLE + m] + (position - m) * (v[Col.ARC_TABLE + m + 1] - v[Col.ARC_TABLE + m])
+                power = sinkage ** (soil_n + 0.5)
+                spring = v[Col.SPRING_SCALE] * power * g
+                rut = v[Col.RUT_SCALE] * power * math.sqrt(sinkage)
             normal = max(0.0, spring * (1.0 + damping * depth_rate))
-            chord = 2.0 * radius * math.sin(theta0)
+            chord = 2.0 * radius * math.sqrt(1.0 - cos0 * cos0)
             sx, sy, sz = spin * radius * c0, spin * radius * c1, spin * radius * c2
             ex, ey, ez = vx + sx, vy + sy, vz + sz  # v_rel, then in the plane
             off = n0 * ex + n1 * ey + n2 * ez
             ex, ey, ez = ex - off * n0, ey - off * n1, ez - off * n2
-            bl0 = lead * a0 + hand * 2.0 * math.pi * radius * c0
-            bl1 = lead * a1 + hand * 2.0 * math.pi * radius * c1
-            bl2 = lead * a2 + hand * 2.0 * math.pi * radius * c2
-            norm = math.sqrt(bl0 * bl0 + bl1 * bl1 + bl2 * bl2)
-            t0, t1, t2 = bl0 / norm, bl1 / norm, bl2 / norm
-            b0, b1, b2 = _cross(t0, t1, t2, n0, n1, n2)
             v_axial, v_side = vx * a0 + vy * a1 + vz * a2, vx * c0 + vy * c1 + vz * c2
             relax = max(abs(v_axial) / l_hd, abs(v_side) / max(chord, v[Col.BLADE_HEIGHT]))
             if rigid:
@@ -399,7 +397,6 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
             out[row_z] = v_t - abs(v_t) * z / z_max
             f_b = -_shear_force(strength, j, out[row_j], v[Col.SHEAR_MODULUS], shear_damping)
             f_t = -_friction_force(mu_t * normal, z, out[row_z], z_max, shear_damping)
-            rut = 0.0 if rigid else k_drive * depth ** (soil_n + 1.0) / (soil_n + 1.0)
             f_axial = segment / l_hd * chord * rut * _resisting(v, v_axial)
             f_side = segment * rut * _resisting(v, v_side)
             gx = normal * n0 + f_b * b0 + f_t * t0 + f_axial * a0 + f_side * c0
@@ -427,16 +424,12 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
     wx, wy, wz = _cross(pp, qq, rr, px, py, pz)
     vx, vy, vz = uu + wx, vv + wy, ww + wz
     depth_rate = -(n0 * vx + n1 * vy + n2 * vz)
-    k_belly = v[Col.BELLY_MODULUS]
-    if rigid:
-        spring = v[Col.ICE_STIFFNESS] * depth
-    else:
-        spring = k_belly * 2.0 * math.pi * a * depth ** (soil_n + 1.0) / (soil_n + 1.0)
+    rut = 0.0 if rigid else v[Col.BELLY_MODULUS] * depth ** (soil_n + 1.0) / (soil_n + 1.0)
+    spring = v[Col.ICE_STIFFNESS] * depth if rigid else 2.0 * math.pi * a * rut
     normal = max(0.0, spring * (1.0 + damping * depth_rate))
     d1, d2 = -n1 / across, -n2 / across
     p0, p1, p2 = _cross(0.0, -d2, d1, n0, n1, n2)  # body x in the plane
     q0, q1, q2 = _cross(n0, n1, n2, p0, p1, p2)
-    rut = 0.0 if rigid else k_belly * depth ** (soil_n + 1.0) / (soil_n + 1.0)
     gx, gy, gz = normal * n0, normal * n1, normal * n2
     for offset in range(2):
         e0, e1, e2 = (p0, p1, p2) if offset == 0 else (q0, q1, q2)
@@ -469,7 +462,7 @@ def column_derivative(
     out: Array,
     hydro: Array,
 ) -> None:
-    """ReferenceVehicle.derivative of one vehicle: d/dt of x into out (19), for the inputs u (4)
+    """ReferenceVehicle.derivative of one vehicle: d/dt of x into out (STATE_ROWS), for the inputs u (4)
     [N] as produced (gains applied) and the world current (c0, c1, c2) [m/s] in odom; a vehicle's
     row of each table; `hydro` (HYDRO + GROUND_REPORT) is scratch space, the ground's report
     (GROUND_REPORT) left in its tail."""
@@ -675,7 +668,7 @@ def column_derivative(
 def derivatives(
     table: Array, centres: Array, radii: Array, lengths: Array, bodies: Array, x: Array, u: Array, current: Array
 ) -> Array:
-    """(19, N) d/dt of the states x (19, N) under the commands u (4, N) [N] (the gains applied
+    """(STATE_ROWS, N) d/dt of the states x (STATE_ROWS, N) under the commands u (4, N) [N] (the gains applied
     here) and the world current (3, N) [m/s]."""
     n = x.shape[1]
     out = np.empty((DERIVATIVE_ROWS, n))
@@ -717,7 +710,7 @@ def rk4_steps(
     current: Array,
     threads: int,
 ) -> tuple[Array, Flags]:
-    """One RK4 step of h[j] [s] of every column of x (19, N) under u (4, N) [N] and the world
+    """One RK4 step of h[j] [s] of every column of x (STATE_ROWS, N) under u (4, N) [N] and the world
     current (3, N) [m/s] held: the quaternion normalised, the fills kept within the drums, then
     the screws' motors stepped toward their set-points exactly (as ReferenceVehicle.step).
     Returns (the new states, which vehicles' steps were not finite; their states are left as
@@ -790,8 +783,8 @@ def rk4_column(
     xs: Array,
     scratch: Array,
 ) -> bool:
-    """One RK4 step of h [s] of one vehicle (its rows of the tables): the state x0 (19) under the
-    commands u (4) [N] and the world current (c0, c1, c2) [m/s] held, into xs (19): the quaternion
+    """One RK4 step of h [s] of one vehicle (its rows of the tables): the state x0 (STATE_ROWS) under
+    the commands u (4) [N] and the world current (c0, c1, c2) [m/s] held, into xs: the quaternion
     normalised, the fills kept within the drums, then the screws' motors stepped toward their
     set-points exactly (as ReferenceVehicle.step). False if the step is not finite (xs is
     then not a state). `scratch` (SCRATCH_ROWS, STATE_ROWS) is working space."""

@@ -76,9 +76,11 @@ def compiled(inline: bool = False, parallel: bool = False) -> Callable[[Function
 
 def compile_in_turn(warm_up: Callable[[], None]) -> None:
     """Run `warm_up` (calls that compile kernels into the on-disk cache, or load them from it)
-    holding a lock file, so that processes starting at once take turns: the first compiles, the
-    later ones load what it compiled rather than each compiling the same kernel at once."""
-    lock = Path(tempfile.gettempdir()) / f"maarco-kernels-{os.getuid()}.lock"
+    holding the cache's lock file, so that processes starting at once take turns: the first
+    compiles, the later ones load what it compiled rather than each compiling the same kernel at
+    once. The lock is the cache's own (its folder is named by the kernels' digest): a checkout of
+    other kernels compiling beside this one does not hold this one up."""
+    lock = Path(numba.config.CACHE_DIR) / "compile.lock"  # type: ignore[attr-defined]
     with lock.open("w") as handle:
         fcntl.flock(handle, fcntl.LOCK_EX)
         warm_up()

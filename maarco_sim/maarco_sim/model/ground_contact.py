@@ -10,7 +10,9 @@ p = k z^n (k = k_c / l_hd + k_phi) acts over the sunk arc, so the segment of len
     N_s = dl k 2 R^(n+1) int_0^theta0 (cos t - cos theta0)^n cos t dt,   cos theta0 = max(1 - delta / R, 0)
 
 (the whole arc bears: a drum at rest, or moving along its axis, presses the soil on both sides of
-its lowest line); on a rigid ground (ice) N_s = k_ice (dl / l_hd) delta. Hunt and Crossley's
+its lowest line). The integral, R^(n+1) F(delta / R), is tabulated per material at ARC_POINTS
+sinkages (arc_table, by a Gauss-Legendre quadrature) and interpolated, within 2e-4 of F, so that a
+step costs one power per segment. On a rigid ground (ice) N_s = k_ice (dl / l_hd) delta. Hunt and Crossley's
 damping, N = max(0, N_s (1 + lambda delta_dot)), keeps a 5 ms RK4 step stable and starts at zero.
 
 In the tangent plane the drum's surface at L slides over the ground at v_rel = v_L + Omega_i R e_c
@@ -44,8 +46,9 @@ import numpy as np
 
 from maarco_sim.model.derivation import body_heights
 from maarco_sim.model.ground_layout import (
-    ARC_NODES_01,
-    ARC_WEIGHTS_01,
+    ARC_POINTS,
+    ARC_QUADRATURE,
+    ARC_SINKAGE_MAX,
     BELLY_ROW,
     GROUND_ROWS,
     SEGMENTS,
@@ -92,15 +95,37 @@ def friction_force(limit: float, z: float, z_rate: float, z_max: float, damping:
     return min(max(force, -limit), limit)
 
 
-def arc_integral(depth: float, radius: float, n: float) -> float:
-    """int z(x)^n dx over the sunk arc of a drum of `radius` [m] sunk by `depth` [m]: z the local
-    sinkage, 2 R^(n+1) int_0^theta0 (cos t - cos theta0)^n cos t dt [m^(n+1)]."""
-    c0 = 1.0 - depth / radius
+def arc_integral_exact(sinkage: float, n: float) -> float:
+    """F(zeta) = 2 int_0^theta0 (cos t - cos theta0)^n cos t dt, cos theta0 = max(1 - zeta, 0): the
+    integral of z^n over the sunk arc of a drum of radius 1 sunk by zeta (z the local sinkage; a
+    drum of radius R sunk by delta gives R^(n+1) F(delta / R)). By ARC_QUADRATURE Gauss-Legendre
+    nodes in w, t = theta0 (1 - w^2), which makes the integrand smooth where the arc meets the
+    ground; to 1e-9 of an adaptive quadrature."""
+    c0 = 1.0 - sinkage
     theta0 = math.acos(max(c0, 0.0))
-    total = 0.0
-    for s, w in zip(ARC_NODES_01, ARC_WEIGHTS_01, strict=True):
-        total += w * math.pow(math.cos(theta0 * s) - c0, n) * math.cos(theta0 * s)
-    return 2.0 * math.pow(radius, n + 1.0) * theta0 * total
+    nodes, weights = np.polynomial.legendre.leggauss(ARC_QUADRATURE)
+    w = 0.5 * (nodes + 1.0)
+    t = theta0 * (1.0 - w * w)
+    integrand = np.clip(np.cos(t) - c0, 0.0, None) ** n * np.cos(t) * 2.0 * theta0 * w
+    return 2.0 * float(0.5 * weights @ integrand)
+
+
+def arc_table(n: float) -> tuple[float, ...]:
+    """G(zeta) = F(zeta) / zeta^(n + 1/2) at the ARC_POINTS sinkages from 0 to ARC_SINKAGE_MAX: smooth
+    (F's endpoint behaviour divided out), so that a straight line between points is within 2e-4 of
+    F. At 0 its limit, 2 sqrt(2) J(n), J(n) = sqrt(pi) Gamma(n + 1) / (2 Gamma(n + 3/2))."""
+    step = ARC_SINKAGE_MAX / (ARC_POINTS - 1)
+    first = 2.0 * math.sqrt(2.0) * math.sqrt(math.pi) * math.gamma(n + 1.0) / (2.0 * math.gamma(n + 1.5))
+    return (first, *(arc_integral_exact(k * step, n) / (k * step) ** (n + 0.5) for k in range(1, ARC_POINTS)))
+
+
+def arc_integral(sinkage: float, n: float, table: tuple[float, ...]) -> float:
+    """F(zeta) from the table (arc_table(n)): zeta^(n + 1/2) times G interpolated linearly
+    (extrapolated from the last two points beyond ARC_SINKAGE_MAX)."""
+    position = sinkage / (ARC_SINKAGE_MAX / (ARC_POINTS - 1))
+    k = min(int(position), ARC_POINTS - 2)
+    g = table[k] + (position - k) * (table[k + 1] - table[k])
+    return math.pow(sinkage, n + 0.5) * g
 
 
 @dataclasses.dataclass
@@ -140,6 +165,10 @@ class GroundContact:
         m = settings.material
         self.drive_modulus = m.modulus(p.l_hd)  # k for the drums' width b = l_hd
         self.belly_modulus = m.modulus(2.0 * p.b_cc)
+        self.arc_table = arc_table(m.n)
+        # a segment's push per F(delta / R), and the rut's resistance per (delta / R)^(n+1)
+        self.spring_scale = self.segment * self.drive_modulus * self.radius ** (m.n + 1.0)
+        self.rut_scale = self.drive_modulus * self.radius ** (m.n + 1.0) / (m.n + 1.0)
         # the shear states' damping 2 zeta sqrt(m) [kg^0.5], m the vehicle's mass shared over its patches
         self.damping = 2.0 * settings.contact.shear_damping_ratio * math.sqrt(mass / (2 * SEGMENTS))
 
@@ -161,7 +190,7 @@ class GroundContact:
     def _rut(self, depth: float) -> float:
         """The compaction resistance per metre of the drums' rut width, k delta^(n+1) / (n + 1) [N/m] (0 on ice)."""
         m = self.settings.material
-        return 0.0 if m.rigid else self.drive_modulus * depth ** (m.n + 1.0) / (m.n + 1.0)
+        return 0.0 if m.rigid else self.rut_scale * math.pow(depth / self.radius, m.n + 1.0)
 
     def _resisting(self, speed: float) -> float:
         """-speed / sqrt(speed^2 + v_e^2): the compaction's direction, smooth through rest."""
@@ -208,10 +237,10 @@ class GroundContact:
                 if m.rigid:
                     spring = c.ice_stiffness * self.segment / p.l_hd * depth
                 else:
-                    spring = self.segment * self.drive_modulus * arc_integral(depth, self.radius, m.n)
+                    spring = self.spring_scale * arc_integral(depth / self.radius, m.n, self.arc_table)
                 normal = max(0.0, spring * (1.0 + c.normal_damping * depth_rate))
-                theta0 = math.acos(max(1.0 - depth / self.radius, 0.0))
-                chord = 2.0 * self.radius * math.sin(theta0)
+                c0 = max(1.0 - depth / self.radius, 0.0)
+                chord = 2.0 * self.radius * math.sqrt(1.0 - c0 * c0)  # 2 R sin(theta0)
                 v_spin = spin * self.radius * e_c
                 v_rel = v_point + v_spin
                 v_rel = v_rel - float(n @ v_rel) * n
