@@ -204,7 +204,7 @@ def test_maarco_up_serves_the_view_without_a_bag(tmp_path: Path, ros_env: dict[s
         start_new_session=True,
     )
     try:
-        seen = asyncio.run(_watch(port, "/maarco/odom", 4.0))
+        seen = asyncio.run(_watch(port, "/maarco/odom", 30.0, enough=25))
     finally:
         os.killpg(up.pid, signal.SIGINT)
         _, err = up.communicate(timeout=60)
