@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from maarco_sim.model import VehicleModel, VehicleParams
-from maarco_sim.model.batch import CompiledVehicle
-from maarco_sim.model.batch_kernel import STATE_ROWS
+from maarco_sim.model.batch import BatchModel, CompiledVehicle
+from maarco_sim.model.batch_kernel import STATE_ROWS, Col
 from maarco_sim.model.ground_contact import arc_integral, arc_integral_exact, arc_table, mobilised
 from maarco_sim.model.ground_layout import SHEAR_ROW
 from maarco_sim.model.realism import RealismSettings
@@ -295,3 +295,31 @@ def test_the_medium_follows_the_ground_and_the_water() -> None:
     paper = Simulator(VehicleModel(), [0.0] * 6, 0)
     assert paper.medium() == Medium.WATER and paper.ground_contact == NO_CONTACT
     assert not paper.command_rates([1.0, 1.0, 0.0, 0.0]) and paper.rejected_commands == 0  # no screws
+
+
+def test_the_batch_steps_ground_vehicles_as_the_single_vehicle_does() -> None:
+    """The batch's columns (its threads, its tables) and CompiledVehicle on the same ground and
+    commands, bit for bit: materials, slopes and rates varied across the columns."""
+    cases = [
+        ("sandy_loam", (0.0, 0.0), (2.0, 2.0)),
+        ("snow", (0.1, 0.0), (1.0, 3.0)),
+        ("ice", (0.0, 0.05), (2.0, -2.0)),
+    ]
+    singles, realisms = [], []
+    for name, slope, rates in cases:
+        vehicle, realism = _vehicle(MATERIALS[name], slope)
+        vehicle.set_rate_commands(rates)
+        singles.append(vehicle)
+        realisms.append(realism)
+    batch = BatchModel([VehicleModel(LAND)] * len(cases), realisms)
+    for j, (_, _, rates) in enumerate(cases):
+        batch.table[j, Col.RATE_MODE : Col.RATE_MODE + 2] = 1.0
+        batch.table[j, Col.RATE_COMMAND : Col.RATE_COMMAND + 2] = rates
+    pose = np.array([0.0, 0.0, 0.0665, 0.0, 0.0, 0.0])
+    columns = batch.initial_state(np.tile(pose, (len(cases), 1)), np.zeros((len(cases), 6)))
+    states = [vehicle.initial_state(pose, np.zeros(6)) for vehicle in singles]
+    for _ in range(400):  # 2 s: set down, under way
+        columns = batch.step(columns, np.zeros((4, len(cases))), STEP)
+        states = [vehicle.step(x, np.zeros(4), STEP, np.zeros(3)) for vehicle, x in zip(singles, states, strict=True)]
+    np.testing.assert_array_equal(columns, np.array(states).T)
+    assert np.all(np.abs(columns[7]) + np.abs(columns[8]) > 0.05), "every one is moving"
