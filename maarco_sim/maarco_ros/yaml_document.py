@@ -17,6 +17,7 @@ import difflib
 import math
 import operator
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import yaml
@@ -136,6 +137,14 @@ class Document:
 
     data: Any
     reader: DocumentReader
+
+
+def read_text(path: Path, error: type[ValueError]) -> str:
+    """The text of a user's file; `error` naming it and why if it cannot be read."""
+    try:
+        return path.read_text()
+    except OSError as problem:
+        raise error(f"{path}: cannot read: {problem.strerror}") from None
 
 
 def read_document(text: str, source: str, error: type[ValueError]) -> Document:

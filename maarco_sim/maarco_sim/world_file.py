@@ -21,7 +21,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from maarco_ros.yaml_document import DocumentReader, read_document
+from maarco_ros.yaml_document import DocumentReader, read_document, read_text
 from maarco_sim.model.terrain import MATERIALS, GroundPlane, Material
 
 TOP_KEYS = {"ground", "materials"}
@@ -91,8 +91,4 @@ def read_world(text: str, source: str = "<world>") -> World:
 def load_world(path: str | Path) -> World:
     """The world of a file; WorldFileError if it is missing or bad."""
     file = Path(path)
-    try:
-        text = file.read_text()
-    except OSError as error:
-        raise WorldFileError(f"{file}: cannot read: {error.strerror}") from None
-    return read_world(text, str(file))
+    return read_world(read_text(file, WorldFileError), str(file))

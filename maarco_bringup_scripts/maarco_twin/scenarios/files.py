@@ -42,7 +42,7 @@ from typing import Any
 from maarco_control.input_schedule import Excitation, InputSchedule, InputScheduleError, excitation, read_csv
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_ros.parameter_table import ParameterError
-from maarco_ros.yaml_document import DocumentReader, read_document
+from maarco_ros.yaml_document import DocumentReader, read_document, read_text
 from maarco_sim.faults import DriveFaults
 from maarco_sim.model import VehicleModel
 from maarco_sim.model.params import PRESETS
@@ -242,8 +242,4 @@ def _parameters(r: DocumentReader, parameters: Any) -> dict[str, dict[str, Any]]
 def load_scenario(path: str | Path) -> Scenario:
     """The scenario of a file; ScenarioFileError if it is missing or bad."""
     file = Path(path)
-    try:
-        text = file.read_text()
-    except OSError as error:
-        raise ScenarioFileError(f"{file}: cannot read: {error.strerror}") from None
-    return read_scenario(text, str(file), file.parent)
+    return read_scenario(read_text(file, ScenarioFileError), str(file), file.parent)

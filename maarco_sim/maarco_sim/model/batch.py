@@ -172,11 +172,7 @@ def _row(plant: WaterBallastModel, realism: RealismSettings) -> Array:
         settings, material, contact = ground.settings, ground.settings.material, ground.settings.contact
         row[Col.GROUND], row[Col.GROUND_Z0] = 1.0, settings.plane.z0
         row[Col.GROUND_NORMAL : Col.GROUND_NORMAL + 3] = settings.plane.normal()
-        row[Col.SOIL_N], row[Col.DRIVE_MODULUS], row[Col.BELLY_MODULUS] = (
-            material.n,
-            ground.drive_modulus,
-            ground.belly_modulus,
-        )
+        row[Col.SOIL_N], row[Col.BELLY_MODULUS] = material.n, ground.belly_modulus
         row[Col.ARC_TABLE : Col.ARC_TABLE + len(ground.arc_table)] = ground.arc_table
         row[Col.SPRING_SCALE], row[Col.RUT_SCALE] = ground.spring_scale, ground.rut_scale
         row[Col.COHESION], row[Col.TAN_PHI] = material.cohesion, math.tan(material.friction_angle)

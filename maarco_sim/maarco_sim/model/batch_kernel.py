@@ -123,7 +123,6 @@ class Col(enum.IntEnum):
     GROUND_Z0 = _col()  # its plane through (0, 0, z0) of odom [m]
     GROUND_NORMAL = _col(3)  # its unit normal in odom, up
     SOIL_N = _col()  # the material (terrain.Material): Bekker's n [-]
-    DRIVE_MODULUS = _col()  # k = k_c / l_hd + k_phi [N/m^(n+2)]
     ARC_TABLE = _col(ARC_POINTS)  # ground_contact.arc_table: the sunk arc's integral over zeta^(n+1/2)
     SPRING_SCALE = _col()  # a segment's push per F(delta / R): dl k R^(n+1) [N]
     RUT_SCALE = _col()  # the rut's resistance per (delta / R)^(n+1): k R^(n+1) / (n + 1) [N/m]
