@@ -120,6 +120,7 @@ def run_headless(config: TwinConfig) -> RunTiming:
             if controller_status is not None:
                 array = diagnostic_array(to_ros_time(t), [controller_status])
                 recorded.write(names.DIAGNOSTICS, t, serialize_message(array))
+            writer.flush_if_due()  # as the recorder does: a killed run keeps all but the last second
 
         started = time.monotonic()
         run_closed_loop(

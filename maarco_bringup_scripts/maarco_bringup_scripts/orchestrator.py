@@ -146,7 +146,8 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
     user_sim, user_ctrl = (
         {k: v for k, v in node_values(sections, table.node).items() if not table.unknown([k])} for table in NODE_TABLES
     )
-    subscribers = 1 + (config.bag is not None or config.view is not None)  # the controller, and the recorder
+    recorder = config.bag is not None or config.view is not None
+    subscribers = 1 + recorder  # of odom: the controller and the recorder
     scenario = config.scenario
     scenario_sim = scenario.sim_parameters() if scenario is not None else {}
     scenario_ctrl = scenario.controller_parameters() if scenario is not None else {}
@@ -157,12 +158,19 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
         "time_mode": config.mode,
         "start_time": START_TIME,
         "wait_for_subscribers": subscribers,
+        "wait_for_recorder": recorder,
         "publish_clock": True,
         "paused": True,
     }
     if config.scenario is not None:
         sim["stop_time"] = START_TIME + config.scenario.duration
-    ctrl = {"preset": config.preset, **scenario_ctrl, **user_ctrl, "use_sim_time": True}
+    ctrl = {
+        "preset": config.preset,
+        **scenario_ctrl,
+        **user_ctrl,
+        "use_sim_time": True,
+        "wait_for_recorder": recorder,
+    }
     if config.sliding_mass:
         sim["sliding_mass"] = ctrl["sliding_mass"] = True
     if config.world is not None:

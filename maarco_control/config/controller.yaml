@@ -56,4 +56,5 @@
     water_ballast_mass: false                      # true or false
     sliding_mass: false                            # true or false
     wait_for_reference: false                      # true or false
+    wait_for_recorder: false                       # true or false
     input_schedule: ""                             # any

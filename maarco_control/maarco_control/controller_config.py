@@ -56,6 +56,9 @@ class ControllerConfig:
     wait_for_reference: bool = False
     """true: answer no odometry before the first input (a Path, goal_pose, cmd_vel or cmd_wrench); false: hold
     station until then"""
+    wait_for_recorder: bool = False
+    """answer the first odometry once a recorder has matched every output, and the simulator drive_cmd (the
+    orchestrator's start gate: the bag misses no first message)"""
     input_schedule: str = ""
     """a CSV file of drive commands (time,T_L,T_R,b_L,b_R; docs/identification.md) played open loop from the first
     odometry on, instead of the tracking law; every other input is then ignored. Empty: off"""

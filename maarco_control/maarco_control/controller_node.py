@@ -52,6 +52,7 @@ from maarco_ros.diagnostics import diagnostic_array
 from maarco_ros.parameters import DeclaredParameters
 from maarco_ros.ros_time import from_ros_time, to_ros_time
 from maarco_ros.runtime import run_node
+from maarco_ros.start_gate import all_matched
 from maarco_ros.wire import PathPoses, WireError, decode_fields, decode_odometry
 from maarco_sim.markers import reference_marker
 from maarco_sim.model.kinematics import Array, euler_from_quaternion, jacobian
@@ -67,7 +68,8 @@ class ControllerNode(Node):
         self.period_ns = round(1e9 / config.control_rate)
         self.odom_timeout = config.odom_timeout
         self.wait_for_reference = config.wait_for_reference
-        self.unanswered: bytes | None = None  # the latest odometry while waiting for a reference
+        self.matched = not config.wait_for_recorder  # the start gate (maarco_ros.start_gate) is open
+        self.unanswered: bytes | None = None  # the latest odometry while waiting for a reference or the gate
         self.tracker = Tracker.from_config(config)
         if self.tracker.schedule is not None:
             self.get_logger().info(f"playing {config.input_schedule} open loop ({self.tracker.schedule.duration:g} s)")
@@ -216,9 +218,21 @@ class ControllerNode(Node):
                 f"new reference: {len(poses.stamps_ns)} poses from t = {reference.start_time:.3f} s "
                 f"to {reference.end_time:.3f} s"
             )
-        if self.unanswered is not None and self.tracker.has_reference:
+        waiting = self.wait_for_reference and not self.tracker.has_reference
+        if self.unanswered is not None and not waiting and self.gate_open():
             data, self.unanswered = self.unanswered, None
             self.on_odometry(data)
+
+    def gate_open(self) -> bool:
+        """Whether the start gate is open: with wait_for_recorder, once drive_cmd (and
+        sliding_mass_cmd) has matched the simulator and the recorder, and tracking and diagnostics
+        the recorder (maarco_ros.start_gate); once open, never asked again."""
+        if not self.matched:
+            outputs = [(self.cmd_pub, 2), (self.status_pub, 1), (self.diagnostics_pub, 1)]
+            if self.mass_pub is not None:
+                outputs.append((self.mass_pub, 2))
+            self.matched = all_matched(outputs)
+        return self.matched
 
     def publish_reference_marker(self, poses: PathPoses) -> None:
         stamp = to_ros_time(poses.stamps_ns[0])
@@ -244,7 +258,7 @@ class ControllerNode(Node):
             return
         self.latest = (stamp_ns, eta, nu)
         self.last_odom_stamp_ns = stamp_ns
-        if self.wait_for_reference and not self.tracker.has_reference:
+        if (self.wait_for_reference and not self.tracker.has_reference) or not self.gate_open():
             self.unanswered = data
             return
         if self.odom_lost:

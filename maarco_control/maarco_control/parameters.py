@@ -135,6 +135,14 @@ CONTROLLER_NODE_PARAMETERS = ParameterTable(
             "false: hold station until then",
         ),
         ParameterSpec(
+            "wait_for_recorder",
+            "bool",
+            False,
+            "",
+            "answer the first odometry once a recorder has matched every output, and the simulator drive_cmd "
+            "(the orchestrator's start gate: the bag misses no first message)",
+        ),
+        ParameterSpec(
             "input_schedule",
             "string",
             "",

@@ -58,6 +58,7 @@
     ballast_rate_limit: 0.0                        # >= 0 [N/s]
     stop_time: 0.0                                 # >= 0 [s]
     wait_for_subscribers: 0                        # >= 0 [-]
+    wait_for_recorder: false                       # true or false
     publish_tf: true                               # true or false
     world_frame: "odom"                            # any
     body_frame: "base_link"                        # any

@@ -122,6 +122,14 @@ SIM_NODE_PARAMETERS = ParameterTable(
             minimum=0,
         ),
         ParameterSpec(
+            "wait_for_recorder",
+            "bool",
+            False,
+            "",
+            "the start gate also waits until a recorder has matched every other per-step output "
+            "(the bag misses no first message)",
+        ),
+        ParameterSpec(
             "publish_tf",
             "bool",
             True,

@@ -56,6 +56,9 @@ class SimConfig:
     """[s] stop stepping at this sim time; 0 = never (>= 0)"""
     wait_for_subscribers: int = 0
     """[-] publish the first odometry once odom has this many subscribers (the orchestrator's start gate) (>= 0)"""
+    wait_for_recorder: bool = False
+    """the start gate also waits until a recorder has matched every other per-step output (the bag misses no first
+    message)"""
     publish_tf: bool = True
     """publish odom -> base_link on /tf (ground truth); turn it off when your own estimator publishes that
     transform"""

@@ -51,6 +51,7 @@ from maarco_ros import names, qos
 from maarco_ros.parameters import DeclaredParameters
 from maarco_ros.ros_time import from_ros_time, seconds_to_ns
 from maarco_ros.runtime import run_node
+from maarco_ros.start_gate import all_matched
 from maarco_ros.wire import WireError, decode_drive_command, decode_drive_rate_command
 from maarco_sim.conversions import SENSOR_TOPICS
 from maarco_sim.faults import DriveFaults as Faults
@@ -133,7 +134,8 @@ class SimNode(Node):
             f"{config.time_mode} mode, control period {config.control_period} s, preset {config.preset} "
             f"(z_b = {config.vehicle.z_b} m), start at t = {config.start_time} s"
         )
-        self.apply(self.policy.try_start(time.monotonic(), self.odom_pub.get_subscription_count(), self.sim.time_ns))
+        self.wait_for_recorder = config.wait_for_recorder
+        self.apply(self.policy.try_start(time.monotonic(), self.subscribers(), self.sim.time_ns))
 
     # --- events -------------------------------------------------------------------------------
     def on_command(self, data: bytes) -> None:
@@ -246,8 +248,15 @@ class SimNode(Node):
         self.apply(self.policy.set_paused(paused, time.monotonic(), self.subscribers(), self.sim.time_ns))
 
     def subscribers(self) -> int:
-        """Odometry subscribers, for the start gate (not asked once started: it costs a call into rcl)."""
-        return 0 if self.policy.started else self.odom_pub.get_subscription_count()
+        """Odometry subscribers, for the start gate; with wait_for_recorder counted once every other
+        per-step output has matched it too (maarco_ros.start_gate). Not asked once started: it
+        costs calls into rcl."""
+        if self.policy.started:
+            return 0
+        others = ((publisher, 1) for publisher in self.publishers_by_topic.values() if publisher is not self.odom_pub)
+        if self.wait_for_recorder and not all_matched(others):
+            return 0
+        return self.odom_pub.get_subscription_count()
 
     # --- actions ------------------------------------------------------------------------------
     def apply(self, decision: Decision) -> None:

@@ -3,6 +3,7 @@
 import math
 
 import pytest
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -107,6 +108,35 @@ def test_wait_for_reference_answers_the_latest_odometry_on_it(ros_peer: RosPeer,
         stop(controller)
     assert [c.header.stamp.sec for c in commands] == [2]
     assert status[0].has_reference
+
+
+def test_the_start_gate_holds_the_first_odometry_until_the_outputs_have_matched(
+    ros_peer: RosPeer, ros_env, tmp_path
+) -> None:  # type: ignore[no-untyped-def]
+    """With wait_for_recorder, odometry is not answered while drive_cmd has one subscriber and
+    tracking none; once a second reader of drive_cmd and readers of tracking and diagnostics have
+    matched, the held odometry is answered, once (a recorder misses no first command)."""
+    params = {"use_sim_time": False, "wait_for_recorder": True}
+    controller = start_node("maarco_control.controller_node", ros_env, params, tmp_path)
+    commands: list[DriveCommand] = []
+    ros_peer.node.create_subscription(DriveCommand, "/maarco/drive_cmd", commands.append, QOS)
+    odom_pub = ros_peer.node.create_publisher(Odometry, "/maarco/odom", QOS)
+    try:
+        assert ros_peer.spin_until(lambda: odom_pub.get_subscription_count() == 1, 30), stop(controller)
+        odom = Odometry()
+        odom.header.stamp.sec, odom.pose.pose.orientation.w = 3, 1.0
+        odom_pub.publish(odom)
+        ros_peer.spin_until(lambda: False, 1.0)
+        assert commands == []  # one reader of drive_cmd, none of tracking: held
+        recorded: list[DriveCommand] = []
+        status: list[TrackingStatus] = []
+        ros_peer.node.create_subscription(DriveCommand, "/maarco/drive_cmd", recorded.append, QOS)
+        ros_peer.node.create_subscription(TrackingStatus, "/maarco/tracking", status.append, QOS)
+        ros_peer.node.create_subscription(DiagnosticArray, "/diagnostics", lambda _: None, QOS)
+        assert ros_peer.spin_until(lambda: len(commands) == len(recorded) == len(status) == 1, 30), stop(controller)
+    finally:
+        stop(controller)
+    assert commands[0].header.stamp.sec == recorded[0].header.stamp.sec == 3
 
 
 def test_the_odometry_watchdog_counts_on_the_nodes_clock(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]

@@ -6,6 +6,7 @@ import os
 import signal
 import subprocess
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -14,15 +15,15 @@ from support import MAARCO
 from maarco_bringup_scripts.bag_reader import open_bag
 
 
-def _interrupted(args: list[str], ready: Path, after: float = 0.5) -> subprocess.CompletedProcess[str]:
-    """Start `maarco ARGS` in a session of its own, SIGINT its group `after` [s] once `ready`
-    exists, and return what it did."""
+def _interrupted(args: list[str], ready: Callable[[], bool], after: float = 0.0) -> subprocess.CompletedProcess[str]:
+    """Start `maarco ARGS` in a session of its own, SIGINT its group `after` [s] once `ready()`,
+    and return what it did."""
     env = {**os.environ, "PYTHONFAULTHANDLER": "1"}  # a crash shows where it happened
     process = subprocess.Popen(
         [*MAARCO, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, start_new_session=True
     )
     deadline = time.monotonic() + 60.0
-    while not ready.exists() and process.poll() is None and time.monotonic() < deadline:
+    while not ready() and process.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
     time.sleep(after)
     assert process.poll() is None, "it ended before it could be interrupted"
@@ -48,7 +49,11 @@ def excite_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_ctrl_c_in_a_headless_run_is_one_line_and_the_bag_is_finalised(tmp_path: Path) -> None:
     bag = tmp_path / "bag"
-    done = _interrupted(["run", "dive-and-surface", "--headless", "--no-plots", "--bag", str(bag)], bag)  # (a 2 s loop)
+
+    def in_the_loop() -> bool:  # the bag has chunks of messages on disk (flushed every second)
+        return sum(file.stat().st_size for file in bag.glob("*.mcap")) > 256 * 1024
+
+    done = _interrupted(["run", "dive-and-surface", "--headless", "--no-plots", "--bag", str(bag)], in_the_loop)
     assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
     assert done.stderr.strip() == f"maarco run: interrupted (Ctrl-C); the bag {bag} keeps what was recorded"
     reader = open_bag(bag)  # complete, not in need of repair
@@ -59,11 +64,9 @@ def test_ctrl_c_in_a_headless_run_is_one_line_and_the_bag_is_finalised(tmp_path:
 
 
 def test_ctrl_c_in_identify_is_one_line(excite_bag: Path, tmp_path: Path) -> None:
-    started = tmp_path / "started"
-    started.touch()
     done = _interrupted(
         ["identify", str(excite_bag), "--fit", "X_uu,Z_ww,N_rr,X_udot", "--out", str(tmp_path / "fit.yaml")],
-        started,
+        lambda: True,
         after=2.5,
     )  # (while it fits)
     assert done.returncode == 2 and "Traceback" not in done.stderr, done.stderr
