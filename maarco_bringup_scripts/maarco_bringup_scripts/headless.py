@@ -97,6 +97,7 @@ def run_headless(config: TwinConfig) -> RunTiming:
         line = reference_marker(to_ros_time(start_ns), poses.frame_id, marker_points(poses.positions))
         recorded.write(absolute(names.REFERENCE_MARKER), start_ns, serialize_message(line))
         drive_cmd_topic, tracking_topic = absolute(names.DRIVE_CMD), absolute(names.TRACKING)
+        drive_rate_cmd_topic = absolute(names.DRIVE_RATE_CMD)
         mass_cmd_topic = absolute(names.SLIDING_MASS_CMD)
         controller_health = ControllerHealth(tracker, controller_config.position_error_warn)
         outputs: list[SimulatorOutputs] = []  # made with the Simulator, at the first step
@@ -114,7 +115,7 @@ def run_headless(config: TwinConfig) -> RunTiming:
             command, status = serialized_outputs(to_ros_time(t), step, tracker)
             if tracker.sliding_mass is not None:  # as controller_node sends it, before the drive command
                 recorded.write(mass_cmd_topic, t, serialized_mass_command(to_ros_time(t), step))
-            recorded.write(drive_cmd_topic, t, command)
+            recorded.write(drive_cmd_topic if step.rate_command is None else drive_rate_cmd_topic, t, command)
             recorded.write(tracking_topic, t, status)
             controller_status = controller_health.update(t, step)
             if controller_status is not None:

@@ -175,6 +175,8 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
         sim["sliding_mass"] = ctrl["sliding_mass"] = True
     if config.world is not None:
         sim["world"] = str(config.world.resolve())
+    if sim.get("world") and "land" not in user_ctrl:  # the land law on the ground, by the simulator's medium
+        ctrl["land"] = True
     if config.scenario is not None:  # a run answers its first step with the scenario's reference
         ctrl["wait_for_reference"] = True
     if ctrl.get("sliding_mass") and config.mode == "lockstep":  # each step waits for both of its commands
@@ -194,9 +196,10 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
 
 def step_topics(sim: SimConfig) -> list[str]:
     """The topics every step publishes under sim_node's config (/tf only while it publishes it):
-    what the recorder waits for at the run's last stamp."""
+    what the recorder waits for at the run's last stamp. On a world the controller answers with
+    drive_cmd or drive_rate_cmd, by the medium: its tracking stands for both."""
     return [
-        *STEP_TOPICS,
+        *(topic for topic in STEP_TOPICS if not (sim.world and topic == absolute(names.DRIVE_CMD))),
         *([names.TF] if sim.publish_tf else []),
         *([absolute(names.SLIDING_MASS_STATE)] if sim.sliding_mass else []),
     ]

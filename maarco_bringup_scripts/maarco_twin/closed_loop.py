@@ -19,7 +19,7 @@ import numpy as np
 
 from maarco_control.controller_config import ControllerConfig
 from maarco_control.reference import Reference
-from maarco_control.tracker import ControlStep, Tracker
+from maarco_control.tracker import ControlStep, GroundInput, Tracker
 from maarco_ros.ros_time import seconds_to_ns
 from maarco_sim.model import VehicleState
 from maarco_sim.model.kinematics import Array, quaternion_from_euler
@@ -89,7 +89,8 @@ def run_closed_loop(
         if controller.water_ballast_mass:
             tracker.set_water_fill(0.5 * (last_fills[0] + last_fills[1]))
             last_fills = plant.fills
-        step = tracker.update(t, state.eta(), state.velocity)
+        ground = GroundInput(plant.medium(), (plant.screw_rates[0], plant.screw_rates[1])) if controller.land else None
+        step = tracker.update(t, state.eta(), state.velocity, ground)
         log.times.append(t)
         log.states.append(state)
         log.steps.append(step)
@@ -97,7 +98,11 @@ def run_closed_loop(
             on_step(plant, step)
         if k == cycles:
             break
-        plant.command(step.u.tolist())
+        rates = step.rate_command  # on the ground: the land law's (drive_rate_cmd)
+        if rates is not None:
+            plant.command_rates(list(rates))
+        else:
+            plant.command(step.u.tolist())
         if tracker.sliding_mass is not None:  # as controller_node sends it with the drive command
             plant.command_sliding_mass(step.mass_command)
         plant.advance(period_ns)

@@ -67,14 +67,16 @@ class Envelope:
 
 
 def score(series: RunSeries, scenario: Scenario, start_time: float, envelope: Envelope = Envelope()) -> dict[str, Any]:
-    """Tracking errors at the odometry stamps, actuator peaks, saturation counted in steps per
+    """Tracking errors at the odometry stamps (horizontal on a world), actuator peaks, saturation counted in steps per
     actuator (the controller's allocation and the simulator's clipping apart), attitude
     excursions, and warnings where the run left the envelope."""
     if len(series.odom_t) == 0:
         raise ValueError("the bag holds no odometry")
     t = series.odom_t
     desired = np.array([scenario.pose(ti - start_time) for ti in t])
-    position = np.linalg.norm(series.eta[:, :3] - desired[:, :3], axis=1)
+    # On a world the land law follows x, y and yaw, z being the terrain's: the error is horizontal.
+    axes = 2 if scenario.world is not None else 3
+    position = np.linalg.norm(series.eta[:, :axes] - desired[:, :axes], axis=1)
     heading = np.array([abs(wrap_angle(a - b)) for a, b in zip(series.eta[:, 5], desired[:, 5], strict=True)])
     pitch_error = np.abs(series.eta[:, 4] - desired[:, 4])
     mass = series.mass_command if series.mass_command is not None and len(series.mass_command) else np.zeros(1)

@@ -55,6 +55,17 @@
     input_timeout: 0.5                             # > 0 [s]
     water_ballast_mass: false                      # true or false
     sliding_mass: false                            # true or false
+    land: false                                    # true or false
+    land_mode: "auto"                              # one of: auto, steer, crab
+    screw_lead: 0.1                                # > 0 [m]
+    land_k_along: 1.0                              # > 0 [1/s]
+    land_k_lateral: 4.0                            # > 0 [1/m^2]
+    land_k_heading: 2.0                            # > 0 [1/s]
+    land_k_crab: 1.0                               # > 0 [1/s]
+    land_rate_max: 5.0                             # > 0 [rev/s]
+    land_rate_slew: 10.0                           # > 0 [rev/s^2]
+    land_estimate_time: 1.0                        # > 0 [s]
+    land_prior_weight: 0.5                         # > 0 [rev^2/s]
     wait_for_reference: false                      # true or false
     wait_for_recorder: false                       # true or false
     input_schedule: ""                             # any

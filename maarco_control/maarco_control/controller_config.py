@@ -53,6 +53,30 @@ class ControllerConfig:
     """the pitch channel: the law's pitch moment realised by the vehicle's sliding mass, its set-point sent on
     sliding_mass_cmd with every drive command (sim_node's sliding_mass; docs/control.md); false: pitch is not
     actuated, as in the paper"""
+    land: bool = False
+    """the land law drives the screws' rates on drive_rate_cmd while the simulator's DriveState says ground or ice
+    (a world; docs/control.md, On the ground); each odometry is answered with the DriveState of its stamp"""
+    land_mode: Literal["auto", "steer", "crab"] = "auto"
+    """the land law's mode: auto (crab where the path moves sideways to its heading, else steer), steer (forward
+    and steer) or crab (sideways by co-rotation)"""
+    screw_lead: float = 0.1
+    """[m] land: the screws' advance per revolution p (sim_node's screw_lead) (> 0)"""
+    land_k_along: float = 1.0
+    """[1/s] land: along-track position error to forward speed (> 0)"""
+    land_k_lateral: float = 4.0
+    """[1/m^2] land, steer: lateral error times the path's speed to yaw rate (> 0)"""
+    land_k_heading: float = 2.0
+    """[1/s] land, steer: sin(heading error) to yaw rate (> 0)"""
+    land_k_crab: float = 1.0
+    """[1/s] land, crab: lateral position error to sideways speed (> 0)"""
+    land_rate_max: float = 5.0
+    """[rev/s] land: largest screw rate commanded (sim_node's screw_n_max) (> 0)"""
+    land_rate_slew: float = 10.0
+    """[rev/s^2] land: largest change of a commanded rate per second (> 0)"""
+    land_estimate_time: float = 1.0
+    """[s] land: memory of the ground's measured response (slip, turn) (> 0)"""
+    land_prior_weight: float = 0.5
+    """[rev^2/s] land: weight of the no-slip prior in the ground's response (as 1 rev/s driven for 0.5 s) (> 0)"""
     wait_for_reference: bool = False
     """true: answer no odometry before the first input (a Path, goal_pose, cmd_vel or cmd_wrench); false: hold
     station until then"""

@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+from typing import Any
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
@@ -45,8 +46,8 @@ from maarco_control.goal_planner import GoalLimits, plan_to_goal
 from maarco_control.health import ControllerHealth
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.reference_builder import ReferenceBuilder
-from maarco_control.tracker import Mode, Tracker
-from maarco_msgs.msg import DriveCommand, DriveState, SlidingMassCommand, TrackingStatus
+from maarco_control.tracker import GroundInput, Mode, Tracker
+from maarco_msgs.msg import DriveCommand, DriveRateCommand, DriveState, SlidingMassCommand, TrackingStatus
 from maarco_ros import names, qos
 from maarco_ros.diagnostics import diagnostic_array
 from maarco_ros.parameters import DeclaredParameters
@@ -56,8 +57,10 @@ from maarco_ros.start_gate import all_matched
 from maarco_ros.wire import PathPoses, WireError, decode_fields, decode_odometry
 from maarco_sim.markers import reference_marker
 from maarco_sim.model.kinematics import Array, euler_from_quaternion, jacobian
+from maarco_sim.model.terrain import Medium
 
 WATCHDOG_PERIOD = 0.25  # wall [s]
+GROUND_INPUTS_KEPT = 20  # land: DriveStates kept by stamp for the odometry they go with
 REFERENCE_POLL = 0.01  # wall [s]: how often a reference the worker built is looked for
 
 
@@ -85,6 +88,11 @@ class ControllerNode(Node):
         self.own_plan: bytes | None = None  # the goal plan this node published on reference
         self.warned: dict[str, float] = {}  # per kind of rejected input: when last shown (wall)
         self.cmd_pub = self.create_publisher(DriveCommand, names.DRIVE_CMD, qos.PUBLISH)
+        self.land = config.land  # on the ground the land law's rates go on drive_rate_cmd
+        self.rate_pub = (
+            self.create_publisher(DriveRateCommand, names.DRIVE_RATE_CMD, qos.PUBLISH) if self.land else None
+        )
+        self.ground_inputs: dict[int, GroundInput] = {}  # land: the latest DriveStates' by stamp [ns]
         self.status_pub = self.create_publisher(TrackingStatus, names.TRACKING, qos.PUBLISH)
         self.mass_pub = (
             self.create_publisher(SlidingMassCommand, names.SLIDING_MASS_CMD, qos.PUBLISH)
@@ -104,7 +112,8 @@ class ControllerNode(Node):
         self.create_subscription(PoseStamped, names.GOAL_POSE, self.on_goal, qos.SUBSCRIBE)
         self.create_subscription(Twist, names.CMD_VEL, self.on_cmd_vel, qos.INPUT)
         self.create_subscription(WrenchStamped, names.CMD_WRENCH, self.on_cmd_wrench, qos.INPUT)
-        if config.water_ballast_mass:  # the drums' water in the law's model, from the simulator's drive state
+        self.water_ballast_mass = config.water_ballast_mass
+        if config.water_ballast_mass or config.land:  # the drums' water in the law's model; the medium
             self.create_subscription(DriveState, names.DRIVE_STATE, self.on_drive_state, qos.SUBSCRIBE, raw=True)
         self.create_timer(REFERENCE_POLL, self.on_reference_poll, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.last_answered_ns: int | None = None
@@ -123,12 +132,35 @@ class ControllerNode(Node):
 
     def on_drive_state(self, data: bytes) -> None:
         try:
-            fills = decode_fields("maarco_msgs/msg/DriveState", data, older=True).get("ballast_fill", (0.5, 0.5))
+            fields = decode_fields("maarco_msgs/msg/DriveState", data, older=True)
         except WireError as error:
             self.get_logger().warn(f"rejected drive state: {error}", throttle_duration_sec=1.0)
             return
-        if all(math.isfinite(f) and 0.0 <= f <= 1.0 for f in fills):
+        fills = fields.get("ballast_fill", (0.5, 0.5))
+        if self.water_ballast_mass and all(math.isfinite(f) and 0.0 <= f <= 1.0 for f in fills):
             self.tracker.set_water_fill(0.5 * (fills[0] + fills[1]))
+        if self.land:
+            self.on_ground_input(fields)
+
+    def on_ground_input(self, fields: dict[str, Any]) -> None:
+        """Keep the DriveState's medium and screw rates by its stamp; answer the odometry that waited for it."""
+        rates = fields.get("rotation_rate", (0.0, 0.0))
+        try:
+            medium = Medium(fields.get("medium", Medium.WATER))
+        except ValueError:
+            medium = None
+        if medium is None or not all(math.isfinite(n) for n in rates):
+            self.get_logger().warn(
+                f"rejected drive state: medium {fields.get('medium')}, rates {rates}", throttle_duration_sec=1.0
+            )
+            return
+        stamp_ns = from_ros_time(fields["header.stamp.sec"], fields["header.stamp.nanosec"])
+        self.ground_inputs[stamp_ns] = GroundInput(medium, (float(rates[0]), float(rates[1])))
+        while len(self.ground_inputs) > GROUND_INPUTS_KEPT:
+            del self.ground_inputs[next(iter(self.ground_inputs))]
+        if self.unanswered is not None and self.last_odom_stamp_ns == stamp_ns:
+            data, self.unanswered = self.unanswered, None
+            self.on_odometry(data)
 
     def ignored_while_open_loop(self, topic: str) -> bool:
         """True (with a WARN) when an input schedule plays: it has the drives to itself."""
@@ -231,6 +263,8 @@ class ControllerNode(Node):
             outputs = [(self.cmd_pub, 2), (self.status_pub, 1), (self.diagnostics_pub, 1)]
             if self.mass_pub is not None:
                 outputs.append((self.mass_pub, 2))
+            if self.rate_pub is not None:
+                outputs.append((self.rate_pub, 2))
             self.matched = all_matched(outputs)
         return self.matched
 
@@ -258,7 +292,9 @@ class ControllerNode(Node):
             return
         self.latest = (stamp_ns, eta, nu)
         self.last_odom_stamp_ns = stamp_ns
-        if (self.wait_for_reference and not self.tracker.has_reference) or not self.gate_open():
+        ground = self.ground_inputs.get(stamp_ns) if self.land else None
+        waiting_for_ground = self.land and ground is None  # (its DriveState comes on its own topic)
+        if (self.wait_for_reference and not self.tracker.has_reference) or waiting_for_ground or not self.gate_open():
             self.unanswered = data
             return
         if self.odom_lost:
@@ -267,7 +303,7 @@ class ControllerNode(Node):
         last = self.last_answered_ns
         if last is not None and stamp_ns != last and stamp_ns - last < self.period_ns * 0.999:
             return  # not yet due at control_rate (the same stamp again is answered: a re-published step)
-        step = self.tracker.update(stamp_ns * 1e-9, eta, nu)
+        step = self.tracker.update(stamp_ns * 1e-9, eta, nu, ground)
         if not np.all(np.isfinite(step.u)):
             self.get_logger().error("control law gave non-finite commands; not commanding", throttle_duration_sec=1.0)
             return
@@ -275,7 +311,10 @@ class ControllerNode(Node):
         command, status = serialized_outputs(msg.stamp, step, self.tracker)
         if self.mass_pub is not None:  # first: in lockstep the simulator steps once it has both
             self.mass_pub.publish(serialized_mass_command(msg.stamp, step))
-        self.cmd_pub.publish(command)
+        if step.rate_command is not None and self.rate_pub is not None:
+            self.rate_pub.publish(command)
+        else:
+            self.cmd_pub.publish(command)
         self.status_pub.publish(status)
         health = self.health.update(stamp_ns, step)
         if health is not None:

@@ -18,6 +18,7 @@ from maarco_ros.wire import (
     TrackingFields,
     decode_path,
     encode_drive_command,
+    encode_drive_rate_command,
     encode_path,
     encode_stamped,
     encode_tracking_status,
@@ -67,9 +68,14 @@ def serialized_outputs(
     world_frame: str = names.WORLD_FRAME,
     body_frame: str = names.BODY_FRAME,
 ) -> tuple[bytes, bytes]:
-    """The cycle's DriveCommand (in the body frame) and TrackingStatus (in the world frame),
-    stamped with the odometry they answer."""
-    command = encode_drive_command(stamp, body_frame, step.u.tolist())
+    """The cycle's command in the body frame (a DriveCommand, or a DriveRateCommand where
+    step.rate_command is not None: on the ground) and TrackingStatus in the world frame, stamped
+    with the odometry they answer."""
+    rates = step.rate_command
+    if rates is not None:
+        command = encode_drive_rate_command(stamp, body_frame, rates)
+    else:
+        command = encode_drive_command(stamp, body_frame, step.u.tolist())
     return command, encode_tracking_status(stamp, world_frame, tracking_fields(step, tracker))
 
 
@@ -82,6 +88,7 @@ def tracking_fields(step: ControlStep, tracker: Tracker) -> TrackingFields:
     """What the controller saw and asked for in this cycle (maarco_msgs/TrackingStatus)."""
     eta_d, eta_d_dot, _ = step.desired
     law, allocation = step.law, step.allocation
+    land = tracker.land if step.land is not None else None
     error = law.error.tolist()
     reference = tracker.reference
     return TrackingFields(
@@ -102,4 +109,9 @@ def tracking_fields(step: ControlStep, tracker: Tracker) -> TrackingFields:
         mode=int(step.mode),
         sliding_mass_command=allocation.mass_command,
         sliding_mass_saturated=allocation.mass_saturated,
+        land_mode=int(step.land_mode),
+        medium=int(step.medium),
+        rate_command=step.land.rates.tolist() if step.land is not None else (0.0, 0.0),
+        slip_estimate=1.0 - land.response.advance / land.lead if land is not None else 0.0,
+        difference_response=(land.response.sideways, land.response.turn) if land is not None else (0.0, 0.0),
     )

@@ -32,6 +32,7 @@ import math
 
 import numpy as np
 
+from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_sim.model.kinematics import Array
 
 
@@ -43,18 +44,22 @@ class LandMode(enum.IntEnum):
     CRAB = 2
 
 
+def _default(name: str) -> float:
+    return float(CONTROLLER_NODE_PARAMETERS.default(name))
+
+
 @dataclasses.dataclass(frozen=True)
 class LandGains:
-    """The land law's gains and limits."""
+    """The land law's gains and limits (defaults: controller_node's land_* parameters)."""
 
-    k_along: float = 1.0  # [1/s] along-track position error to forward speed
-    k_lateral: float = 4.0  # [1/m^2] STEER: lateral error times the path's speed to yaw rate
-    k_heading: float = 2.0  # [1/s] STEER: sin(heading error) to yaw rate
-    k_crab: float = 1.0  # [1/s] CRAB: lateral position error to sideways speed
-    rate_max: float = 5.0  # [rev/s] largest screw rate commanded
-    rate_slew: float = 10.0  # [rev/s^2] largest change of a commanded rate per second
-    estimate_time: float = 1.0  # [s] the ground response's memory
-    prior_weight: float = 0.5  # [rev^2/s] the prior's weight: as much excitation as 1 rev/s for 0.5 s
+    k_along: float = _default("land_k_along")  # [1/s] along-track position error to forward speed
+    k_lateral: float = _default("land_k_lateral")  # [1/m^2] STEER: lateral error times the path's speed to yaw rate
+    k_heading: float = _default("land_k_heading")  # [1/s] STEER: sin(heading error) to yaw rate
+    k_crab: float = _default("land_k_crab")  # [1/s] CRAB: lateral position error to sideways speed
+    rate_max: float = _default("land_rate_max")  # [rev/s] largest screw rate commanded
+    rate_slew: float = _default("land_rate_slew")  # [rev/s^2] largest change of a commanded rate per second
+    estimate_time: float = _default("land_estimate_time")  # [s] the ground response's memory
+    prior_weight: float = _default("land_prior_weight")  # [rev^2/s] the no-slip prior's weight
 
 
 @dataclasses.dataclass(frozen=True)

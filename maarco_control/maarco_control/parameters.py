@@ -17,6 +17,10 @@ def _gains(name: str, default: tuple[float, ...], unit: str, description: str) -
     )
 
 
+def _positive(name: str, default: float, unit: str, description: str) -> ParameterSpec:
+    return ParameterSpec(name, "double", default, unit, description, minimum=0.0, minimum_exclusive=True)
+
+
 CONTROLLER_NODE_PARAMETERS = ParameterTable(
     "controller_node",
     [
@@ -125,6 +129,38 @@ CONTROLLER_NODE_PARAMETERS = ParameterTable(
             "the pitch channel: the law's pitch moment realised by the vehicle's sliding mass, its "
             "set-point sent on sliding_mass_cmd with every drive command (sim_node's sliding_mass; "
             "docs/control.md); false: pitch is not actuated, as in the paper",
+        ),
+        ParameterSpec(
+            "land",
+            "bool",
+            False,
+            "",
+            "the land law drives the screws' rates on drive_rate_cmd while the simulator's DriveState says "
+            "ground or ice (a world; docs/control.md, On the ground); each odometry is answered with the "
+            "DriveState of its stamp",
+        ),
+        ParameterSpec(
+            "land_mode",
+            "string",
+            "auto",
+            "",
+            "the land law's mode: auto (crab where the path moves sideways to its heading, else steer), "
+            "steer (forward and steer) or crab (sideways by co-rotation)",
+            choices=("auto", "steer", "crab"),
+        ),
+        _positive("screw_lead", 0.1, "m", "land: the screws' advance per revolution p (sim_node's screw_lead)"),
+        _positive("land_k_along", 1.0, "1/s", "land: along-track position error to forward speed"),
+        _positive("land_k_lateral", 4.0, "1/m^2", "land, steer: lateral error times the path's speed to yaw rate"),
+        _positive("land_k_heading", 2.0, "1/s", "land, steer: sin(heading error) to yaw rate"),
+        _positive("land_k_crab", 1.0, "1/s", "land, crab: lateral position error to sideways speed"),
+        _positive("land_rate_max", 5.0, "rev/s", "land: largest screw rate commanded (sim_node's screw_n_max)"),
+        _positive("land_rate_slew", 10.0, "rev/s^2", "land: largest change of a commanded rate per second"),
+        _positive("land_estimate_time", 1.0, "s", "land: memory of the ground's measured response (slip, turn)"),
+        _positive(
+            "land_prior_weight",
+            0.5,
+            "rev^2/s",
+            "land: weight of the no-slip prior in the ground's response (as 1 rev/s driven for 0.5 s)",
         ),
         ParameterSpec(
             "wait_for_reference",

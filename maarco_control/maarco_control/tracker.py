@@ -15,6 +15,10 @@ What it follows is its `mode` (the same numbers as maarco_msgs/TrackingStatus.MO
 - WRENCH: a body wrench, only allocated (the law is bypassed), until it times out;
 - OPEN_LOOP: an `InputSchedule` played as it is (no feedback, no law) to its end; while one plays,
   every other input is ignored.
+
+On the ground (a `GroundInput` whose medium is GROUND or ICE, with `land` on) the reference is
+followed by the land law (maarco_control.land_law) with the screws' rates instead: the step's
+`land` carries them, and its drive commands are the thrusts off and the drums emptied.
 """
 
 from __future__ import annotations
@@ -22,18 +26,21 @@ from __future__ import annotations
 import dataclasses
 import enum
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 from maarco_control.allocation import Allocation, SlidingMass, allocate
 from maarco_control.controller_config import ControllerConfig
 from maarco_control.input_schedule import InputSchedule, InputScheduleError, read_csv
+from maarco_control.land_law import LandGains, LandLaw, LandMode, LandOutput, choose_mode, wrap
 from maarco_control.law import DEFAULT_K, DEFAULT_LAMBDA, LawOutput, TrackingLaw
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.reference import Reference
 from maarco_control.velocity_reference import BodyVelocity, VelocityReference
 from maarco_sim.model import ParameterError, VehicleModel, input_wrench
 from maarco_sim.model.kinematics import Array
+from maarco_sim.model.terrain import Medium
 
 DEFAULT_INPUT_TIMEOUT: float = CONTROLLER_NODE_PARAMETERS.default("input_timeout")  # [s]
 
@@ -49,6 +56,16 @@ class Mode(enum.IntEnum):
     OPEN_LOOP = 5
 
 
+LAND_MEDIA = (Medium.GROUND, Medium.ICE)  # where the land law drives
+
+
+class GroundInput(NamedTuple):
+    """What the tracker reads of the simulator's DriveState for the odometry it answers."""
+
+    medium: Medium
+    rates: tuple[float, float]  # the screws' measured rates [rev/s], [left, right]
+
+
 @dataclasses.dataclass(frozen=True)
 class ControlStep:
     """Everything one control cycle computed (what TrackingStatus carries)."""
@@ -59,6 +76,17 @@ class ControlStep:
     allocation: Allocation
     has_reference: bool  # False until the first input (holding station on the first pose)
     mode: Mode
+    medium: Medium = Medium.WATER  # of the GroundInput it answered (WATER without one)
+    land: LandOutput | None = None  # the land law's rates, when it drives (on the ground)
+    land_mode: LandMode = LandMode.OFF
+
+    @property
+    def rate_command(self) -> tuple[float, float, float, float] | None:
+        """On the ground, [n_L, n_R] [rev/s] and [b_L, b_R] [N] for drive_rate_cmd; else None."""
+        if self.land is None:
+            return None
+        u = self.allocation.u
+        return (float(self.land.rates[0]), float(self.land.rates[1]), float(u[2]), float(u[3]))
 
     @property
     def u(self) -> Array:
@@ -81,11 +109,18 @@ class Tracker:
         k_gain: float | tuple[float, ...] | Array = DEFAULT_K,
         input_timeout: float = DEFAULT_INPUT_TIMEOUT,
         sliding_mass: bool = False,
+        land: LandLaw | None = None,
+        land_mode: str = "auto",
     ) -> None:
         """input_timeout [s] (sim time): how long a velocity or wrench command stays in force;
-        `sliding_mass`: the model's m_s realises the law's pitch moment (allocation.SlidingMass)."""
+        `sliding_mass`: the model's m_s realises the law's pitch moment (allocation.SlidingMass);
+        `land`: the law on the ground, in `land_mode` (auto, steer or crab; None: the water law
+        everywhere)."""
         self.model = model
         p = model.params
+        self.land = land
+        self.land_mode = land_mode
+        self.on_land = False  # the land law drove the last cycle
         self.sliding_mass = SlidingMass(p.m_s, p.x_s_max, p.g) if sliding_mass else None
         self.law = TrackingLaw(model, lambda_gain, k_gain)
         self._dry_model = model
@@ -104,8 +139,28 @@ class Tracker:
         """controller_node's tracker: the law on the config's vehicle model with its gains and input
         timeout, playing its input_schedule open loop if it names one (ParameterError if that file
         cannot be read)."""
+        p = config.vehicle
+        land = None
+        if config.land:
+            gains = LandGains(
+                config.land_k_along,
+                config.land_k_lateral,
+                config.land_k_heading,
+                config.land_k_crab,
+                config.land_rate_max,
+                config.land_rate_slew,
+                config.land_estimate_time,
+                config.land_prior_weight,
+            )
+            land = LandLaw(config.screw_lead, p.r_hd + p.blade_height, p.d_hd, gains)
         tracker = cls(
-            VehicleModel(config.vehicle), config.lambda_gain, config.k_gain, config.input_timeout, config.sliding_mass
+            VehicleModel(p),
+            config.lambda_gain,
+            config.k_gain,
+            config.input_timeout,
+            config.sliding_mass,
+            land,
+            config.land_mode,
         )
         if config.input_schedule:
             try:
@@ -165,8 +220,15 @@ class Tracker:
         self.has_reference = True
         self.mode = Mode.WRENCH
 
-    def update(self, t: float, eta: Array, nu: Array) -> ControlStep:
-        """Commands for the state (eta [m, rad] in odom, nu [m/s, rad/s] in base_link) at t [s]."""
+    def update(self, t: float, eta: Array, nu: Array, ground: GroundInput | None = None) -> ControlStep:
+        """Commands for the state (eta [m, rad] in odom, nu [m/s, rad/s] in base_link) at t [s];
+        `ground`: the DriveState of the same time, for the land law."""
+        step = self._update(t, eta, nu, ground)
+        if ground is not None:
+            step = dataclasses.replace(step, medium=ground.medium)
+        return step
+
+    def _update(self, t: float, eta: Array, nu: Array, ground: GroundInput | None) -> ControlStep:
         coeff = self.model.coeff
         d_hd = self.model.params.d_hd
         gains = self.model.gains
@@ -189,11 +251,38 @@ class Tracker:
             else:
                 self.reference = Reference.hold(eta, t)
         desired = self.reference.sample(t)
+        on_land = self.land is not None and ground is not None and ground.medium in LAND_MEDIA
+        if not on_land:
+            self.on_land = False
+        elif self.land is not None and ground is not None:
+            if not self.on_land:  # the land law takes over from the screws as they turn
+                self.land.start(ground.rates)
+                self.on_land = True
+            return self._on_land(self.land, t, eta, nu, desired)
         law = self.law.body_form(eta, nu, *desired)
         allocation = allocate(
             law.tau, eta[3], eta[4], d_hd, coeff.thrust_max, coeff.ballast_max, gains, self.sliding_mass
         )
         return ControlStep(t, desired, law, allocation, self.has_reference, self.mode)
+
+    def _on_land(
+        self, land: LandLaw, t: float, eta: Array, nu: Array, desired: tuple[Array, Array, Array]
+    ) -> ControlStep:
+        """The land law's cycle: the screws' rates to follow (x, y, psi) of the reference; thrust
+        off and the drums emptied (the most lift: ballast_max each)."""
+        eta_d, eta_d_dot, _ = desired
+        planar_d, planar_rate = eta_d[[0, 1, 5]], eta_d_dot[[0, 1, 5]]
+        forced = {"steer": LandMode.STEER, "crab": LandMode.CRAB}
+        mode = forced[self.land_mode] if self.land_mode in forced else choose_mode(planar_d[2], planar_rate)
+        out = land.update(t, eta[[0, 1, 5]], nu[[0, 1, 5]], planar_d, planar_rate, mode)
+        b_max = self.model.coeff.ballast_max
+        u = np.array([0.0, 0.0, b_max, b_max])
+        zeros = np.zeros(6)
+        error = np.asarray(eta, dtype=float) - eta_d
+        error[3], error[5] = wrap(error[3]), wrap(error[5])
+        allocation = Allocation(u, (out.saturated[0], out.saturated[1], False, False), False, zeros, zeros)
+        law = LawOutput(tau=zeros, error=error, error_rate=zeros, composite_error=zeros)
+        return ControlStep(t, desired, law, allocation, self.has_reference, self.mode, land=out, land_mode=mode)
 
     def _open_loop(self, t: float, eta: Array) -> ControlStep:
         """The schedule's commands at t, within the limits; the errors are zero (nothing is tracked)."""

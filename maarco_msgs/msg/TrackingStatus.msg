@@ -52,3 +52,18 @@ uint8 mode
 # sliding_mass_cmd [m], and whether the law's pitch moment asked for more than its travel gives.
 float64 sliding_mass_command
 bool sliding_mass_saturated
+
+# On the ground the land law drives the screws' rates (DriveRateCommand) instead of the thrusts
+# (docs/control.md, On the ground); it takes over by the medium the simulator reports.
+uint8 LAND_MODE_OFF=0    # the tracking law above drives the thrusts (in the water)
+uint8 LAND_MODE_STEER=1  # forward and steer: heading, and the lateral error through it
+uint8 LAND_MODE_CRAB=2   # crab: sideways by co-rotation, the heading not held
+uint8 land_mode
+# The medium of the DriveState this cycle answered (DriveState.MEDIUM_*).
+uint8 medium
+# The screws' rates sent on drive_rate_cmd while the land law drives, else 0. [rev/s]
+float64[2] rate_command
+# What the land law has measured of the ground: the forward slip s = 1 - a/p [-], and what a rate
+# difference does, (g_v [m/rev] sideways, g_r [rad/rev] yaw).
+float64 slip_estimate
+float64[2] difference_response

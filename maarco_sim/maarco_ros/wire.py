@@ -132,6 +132,11 @@ TRACKING_STATUS = (
     Field("mode", "uint8"),
     Field("sliding_mass_command", "float64"),
     Field("sliding_mass_saturated", "bool"),
+    Field("land_mode", "uint8"),
+    Field("medium", "uint8"),
+    Field("rate_command", "float64", 2),
+    Field("slip_estimate", "float64"),
+    Field("difference_response", "float64", 2),
 )
 TRANSFORM_STAMPED = (
     *HEADER,
@@ -483,6 +488,11 @@ class TrackingFields(NamedTuple):
     mode: int  # TrackingStatus.MODE_*
     sliding_mass_command: float = 0.0  # [m]
     sliding_mass_saturated: bool = False
+    land_mode: int = 0  # TrackingStatus.LAND_MODE_*
+    medium: int = 0  # DriveState.MEDIUM_*
+    rate_command: Sequence[float] = (0.0, 0.0)  # [rev/s]
+    slip_estimate: float = 0.0  # [-]
+    difference_response: Sequence[float] = (0.0, 0.0)  # g_v [m/rev], g_r [rad/rev]
 
 
 def encode_tracking_status(stamp: Stamp, frame_id: str, fields: TrackingFields) -> bytes:
@@ -511,6 +521,11 @@ def encode_tracking_status(stamp: Stamp, frame_id: str, fields: TrackingFields) 
         f.mode,
         f.sliding_mass_command,
         f.sliding_mass_saturated,
+        f.land_mode,
+        f.medium,
+        *f.rate_command,
+        f.slip_estimate,
+        *f.difference_response,
     )
 
 

@@ -4,7 +4,6 @@ integer-nanosecond sim clock."""
 
 from __future__ import annotations
 
-import enum
 import math
 from collections.abc import Callable
 from typing import TYPE_CHECKING, NamedTuple
@@ -26,6 +25,7 @@ from maarco_sim.model import (
 from maarco_sim.model.current import Current
 from maarco_sim.model.kinematics import Array
 from maarco_sim.model.realism import RealismSettings
+from maarco_sim.model.terrain import Medium
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 from maarco_sim.settings import actuator_dynamics, realism_settings
 from maarco_sim.sim_config import SimConfig
@@ -34,17 +34,6 @@ if TYPE_CHECKING:
     from maarco_sim.model.batch import CompiledVehicle
 
 Observer = Callable[[int, list[float], list[float]], None]  # (time [ns], state list [p, q, nu], applied u [N])
-
-
-class Medium(enum.IntEnum):
-    """Where the vehicle is (maarco_msgs/DriveState's MEDIUM_* constants)."""
-
-    WATER = 0  # wholly under water, off the ground
-    SURFACE = 1  # floating, partly out of the water
-    GROUND = 2  # its screws bear on the ground
-    ICE = 3  # on a rigid ground
-    UNDER_ICE = 4  # against an ice sheet's underside (to come)
-    AIR = 5  # out of the water and off the ground
 
 
 class GroundContact(NamedTuple):

@@ -9,7 +9,7 @@ from nav_msgs.msg import Odometry, Path
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from support import RosPeer, start_node, stop
 
-from maarco_msgs.msg import DriveCommand, TrackingStatus
+from maarco_msgs.msg import DriveCommand, DriveRateCommand, DriveState, TrackingStatus
 from maarco_ros.qos import LATCHED
 
 pytestmark = pytest.mark.usefixtures("executor")  # NodeSpinner; rclpy's executor too where marked
@@ -180,3 +180,45 @@ def test_the_odometry_watchdog_counts_on_the_nodes_clock(ros_peer: RosPeer, ros_
     finally:
         log = stop(wall_clock)
     assert "no odometry for 1.0 s: not commanding until it returns" in log, log
+
+
+def test_on_land_each_odometry_is_answered_with_its_drive_states_medium(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """With land: an odometry waits for the DriveState of its stamp (its own topic); on the ground
+    the answer is a DriveRateCommand, in the water a DriveCommand; a DriveState with an unknown
+    medium is a logged rejection."""
+    controller = start_node("maarco_control.controller_node", ros_env, {"use_sim_time": False, "land": True}, tmp_path)
+    commands: list[DriveCommand] = []
+    rates: list[DriveRateCommand] = []
+    node = ros_peer.node
+    node.create_subscription(DriveCommand, "/maarco/drive_cmd", commands.append, QOS)
+    node.create_subscription(DriveRateCommand, "/maarco/drive_rate_cmd", rates.append, QOS)
+    odom_pub = node.create_publisher(Odometry, "/maarco/odom", QOS)
+    state_pub = node.create_publisher(DriveState, "/maarco/drive_state", QOS)
+
+    def odometry(sec: int) -> Odometry:
+        msg = Odometry()
+        msg.header.stamp.sec, msg.pose.pose.orientation.w = sec, 1.0
+        return msg
+
+    def drive_state(sec: int, medium: int) -> DriveState:
+        msg = DriveState()
+        msg.header.stamp.sec, msg.medium = sec, medium
+        return msg
+
+    try:
+        assert ros_peer.spin_until(
+            lambda: odom_pub.get_subscription_count() == 1 and state_pub.get_subscription_count() == 1, 30
+        ), stop(controller)
+        odom_pub.publish(odometry(4))
+        ros_peer.spin_until(lambda: False, 0.5)
+        assert commands == [] and rates == []  # waiting for its DriveState
+        state_pub.publish(drive_state(4, DriveState.MEDIUM_GROUND))
+        assert ros_peer.spin_until(lambda: len(rates) == 1, 30), stop(controller)
+        state_pub.publish(drive_state(5, 9))
+        state_pub.publish(drive_state(6, DriveState.MEDIUM_WATER))
+        odom_pub.publish(odometry(6))
+        assert ros_peer.spin_until(lambda: len(commands) == 1, 30), stop(controller)
+    finally:
+        log = stop(controller)
+    assert rates[0].header.stamp.sec == 4 and commands[0].header.stamp.sec == 6 and len(rates) == 1
+    assert "rejected drive state: medium 9" in log

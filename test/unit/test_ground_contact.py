@@ -18,9 +18,9 @@ from maarco_sim.model.ground_contact import arc_integral, arc_integral_exact, ar
 from maarco_sim.model.ground_layout import SHEAR_ROW
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.model.screw_drives import ScrewSettings
-from maarco_sim.model.terrain import MATERIALS, GroundPlane, GroundSettings, Material
+from maarco_sim.model.terrain import MATERIALS, GroundPlane, GroundSettings, Material, Medium
 from maarco_sim.model.water_ballast import ReferenceVehicle, SurfaceSettings, WaterBallastModel
-from maarco_sim.simulator import NO_CONTACT, Medium, Simulator
+from maarco_sim.simulator import NO_CONTACT, Simulator
 
 LAND = VehicleParams(drive_mount_z=-0.05)  # the drives under the console, the blades below the belly
 SCREWS = ScrewSettings()

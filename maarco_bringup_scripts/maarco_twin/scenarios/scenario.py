@@ -86,8 +86,9 @@ class Scenario:
         return {**values, **self.parameters.get("sim_node", {})}
 
     def controller_parameters(self) -> dict[str, Any]:
-        """What the scenario sets of controller_node's parameters."""
-        return dict(self.parameters.get("controller_node", {}))
+        """What the scenario sets of controller_node's parameters (on a world, the land law on)."""
+        land = {"land": True} if self.world is not None else {}
+        return {**land, **self.parameters.get("controller_node", {})}
 
     @property
     def duration(self) -> float:

@@ -11,6 +11,7 @@ degrees. The ground is a plane z = z0 + s_x x + s_y y of odom (a slope; level wh
 from __future__ import annotations
 
 import dataclasses
+import enum
 import math
 from types import MappingProxyType
 
@@ -115,3 +116,14 @@ class GroundSettings:
     plane: GroundPlane = dataclasses.field(default_factory=GroundPlane)
     material: Material = MATERIALS["sandy_loam"]
     contact: ContactSettings = dataclasses.field(default_factory=ContactSettings)
+
+
+class Medium(enum.IntEnum):
+    """Where the vehicle is (maarco_msgs/DriveState's MEDIUM_* constants)."""
+
+    WATER = 0  # wholly under water, off the ground
+    SURFACE = 1  # floating, partly out of the water
+    GROUND = 2  # its screws bear on the ground
+    ICE = 3  # on a rigid ground
+    UNDER_ICE = 4  # against an ice sheet's underside (to come)
+    AIR = 5  # out of the water and off the ground

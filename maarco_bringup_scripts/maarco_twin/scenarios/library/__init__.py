@@ -24,7 +24,7 @@ def builtin_scenarios() -> dict[str, Scenario]:
     """Every built-in scenario by name, in the order of the files' number prefixes (read once)."""
     folder = Path(__file__).parent
     files = sorted(folder.glob("*.yaml"))
-    scenarios = [read_scenario(f.read_text(), f"scenarios/library/{f.name}") for f in files]
+    scenarios = [read_scenario(f.read_text(), f"scenarios/library/{f.name}", folder) for f in files]
     return {s.name: s for s in scenarios}
 
 

@@ -1,0 +1,43 @@
+"""The land scenarios headless, whole (no ROS): the land law's tracking on the ground, and what
+the bag says of it (test/ros/test_every_scenario.py runs their first seconds through the nodes,
+bit for bit as headless)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from maarco_bringup_scripts.bag_reader import open_bag
+from maarco_bringup_scripts.headless import run_headless
+from maarco_bringup_scripts.orchestrator import START_TIME, TwinConfig
+from maarco_control.land_law import LandMode
+from maarco_ros.wire import decode_fields
+from maarco_sim.model.terrain import Medium
+from maarco_twin.scenarios import get_scenario
+from maarco_twin.scoring import score
+
+
+def _tracking(bag: Path) -> list[dict]:  # type: ignore[type-arg]
+    reader = open_bag(bag)
+    try:
+        connections = [c for c in reader.connections if c.topic == "/maarco/tracking"]
+        return [decode_fields("maarco_msgs/msg/TrackingStatus", data) for _, _, data in reader.messages(connections)]
+    finally:
+        reader.close()
+
+
+def test_snow_traverse_steers_along_its_path_within_the_envelope(tmp_path: Path) -> None:
+    scenario = get_scenario("snow-traverse")
+    bag = tmp_path / "bag"
+    timing = run_headless(TwinConfig(bag, scenario, preset="realistic"))
+    assert timing.series is not None
+    summary = score(timing.series, scenario, START_TIME)
+    assert summary["pos_max_m"] < 0.1 and summary["heading_max_rad"] < 0.05, summary
+    assert not summary["warnings"]
+    status = _tracking(bag)
+    on_the_ground = [s for s in status if s["medium"] == Medium.GROUND]
+    assert len(on_the_ground) >= len(status) - 1  # all but the first cycle, as it is set down
+    assert {s["land_mode"] for s in on_the_ground} == {LandMode.STEER}
+    slips = np.array([s["slip_estimate"] for s in on_the_ground])
+    assert 0.0 < np.max(slips) < 0.1  # the screws slip in the snow a few per cent, and the law knows it

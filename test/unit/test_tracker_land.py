@@ -1,0 +1,81 @@
+"""The tracker's switch between the water law and the land law by the medium the simulator
+reports (maarco_control.tracker, GroundInput), and what a land cycle puts on the wire. No ROS."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from maarco_control.controller_config import ControllerConfig
+from maarco_control.conversions import serialized_outputs
+from maarco_control.land_law import LandMode
+from maarco_control.reference import Reference
+from maarco_control.tracker import GroundInput, Tracker
+from maarco_ros.wire import decode_drive_rate_command, decode_fields
+from maarco_sim.model.terrain import Medium
+
+REST = np.zeros(6)
+
+
+def _tracker(**values: object) -> Tracker:
+    tracker = Tracker.from_config(ControllerConfig.from_values({"land": True, **values}))
+    times = np.array([0.0, 10.0])
+    positions = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    tracker.set_reference(Reference.from_poses(times, positions, np.array([[1.0, 0.0, 0.0, 0.0]] * 2)))
+    return tracker
+
+
+def test_in_the_water_the_paper_law_drives_and_on_the_ground_the_land_law() -> None:
+    tracker = _tracker()
+    water = tracker.update(1.0, REST, REST, GroundInput(Medium.WATER, (0.0, 0.0)))
+    assert water.rate_command is None and water.land_mode == LandMode.OFF and water.medium == Medium.WATER
+    assert water.u[0] != 0.0  # thrust to go ahead
+    ground = tracker.update(1.02, REST, REST, GroundInput(Medium.GROUND, (0.0, 0.0)))
+    assert ground.rate_command is not None and ground.land_mode == LandMode.STEER
+    assert ground.medium == Medium.GROUND
+    ballast_max = tracker.model.coeff.ballast_max
+    assert ground.u.tolist() == [0.0, 0.0, ballast_max, ballast_max]  # thrust off, the drums emptied
+    on_ice = tracker.update(1.04, REST, REST, GroundInput(Medium.ICE, (0.0, 0.0)))
+    assert on_ice.rate_command is not None
+
+
+def test_without_a_ground_input_or_with_land_off_the_water_law_drives_everywhere() -> None:
+    assert _tracker().update(1.0, REST, REST).rate_command is None
+    off = _tracker(land=False).update(1.0, REST, REST, GroundInput(Medium.GROUND, (0.0, 0.0)))
+    assert off.rate_command is None and off.land_mode == LandMode.OFF
+
+
+def test_the_land_law_takes_over_from_the_screws_rates_without_a_jump() -> None:
+    """Out of the water onto a beach: the screws turn at 2 and 2.5 rev/s as the ground takes the
+    vehicle; the first rate command is those rates, and each next one is within the slew."""
+    tracker = _tracker()
+    tracker.update(1.0, REST, REST, GroundInput(Medium.SURFACE, (2.0, 2.5)))
+    rates = []
+    for k in range(1, 20):
+        step = tracker.update(1.0 + 0.02 * k, REST, REST, GroundInput(Medium.GROUND, (2.0, 2.5)))
+        assert step.rate_command is not None
+        rates.append(step.rate_command[:2])
+    assert rates[0] == (2.0, 2.5)
+    slew = tracker.land.gains.rate_slew if tracker.land is not None else math.nan
+    assert np.all(np.abs(np.diff(np.array(rates), axis=0)) <= slew * 0.02 + 1e-12)
+
+
+def test_land_mode_crab_is_forced_by_the_parameter() -> None:
+    step = _tracker(land_mode="crab").update(1.0, REST, REST, GroundInput(Medium.GROUND, (0.0, 0.0)))
+    assert step.land_mode == LandMode.CRAB
+
+
+def test_a_land_cycle_goes_out_as_a_drive_rate_command_and_its_status_says_so() -> None:
+    tracker = _tracker()
+    tracker.update(1.0, REST, REST, GroundInput(Medium.GROUND, (0.0, 0.0)))
+    step = tracker.update(1.02, REST, REST, GroundInput(Medium.GROUND, (0.0, 0.0)))
+    command, status = serialized_outputs((1, 20_000_000), step, tracker)
+    decoded = decode_drive_rate_command(command)
+    assert decoded.stamp == (1, 20_000_000) and decoded.command == pytest.approx(step.rate_command)
+    fields = decode_fields("maarco_msgs/msg/TrackingStatus", status)
+    assert fields["land_mode"] == LandMode.STEER and fields["medium"] == Medium.GROUND
+    assert fields["rate_command"] == pytest.approx(step.rate_command[:2] if step.rate_command else ())
+    assert fields["slip_estimate"] == pytest.approx(0.0)  # the no-slip prior: nothing driven yet
+    assert fields["difference_response"][1] == pytest.approx(-0.1 / tracker.model.params.d_hd)
