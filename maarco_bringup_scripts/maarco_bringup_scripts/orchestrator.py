@@ -38,6 +38,7 @@ from maarco_bringup_scripts.ros_env import reserved_domain_id, ros_environment, 
 from maarco_control.controller_config import ControllerConfig
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_ros import names, qos
+from maarco_ros.health_status import REPORT_PERIOD_NS
 from maarco_ros.names import NAMESPACE, absolute
 from maarco_ros.parameter_table import (
     ParameterError,
@@ -207,16 +208,17 @@ def step_topics(sim: SimConfig) -> list[str]:
 
 def last_sensor_samples(sim: SimConfig, duration: float) -> list[str]:
     """TOPIC=SECONDS of each sensor's last sample in a run of `duration` [s] under sim_node's config
-    (they sample on their own grids, from the start, every period_ns): what the recorder waits for
-    besides the last step."""
+    (they sample on their own grids, from the start, every period_ns), and of /diagnostics (1 Hz
+    from the start): what the recorder waits for besides the last step."""
     start_ns, duration_ns = seconds_to_ns(START_TIME), seconds_to_ns(duration)
+    periodic = [(absolute(topic), getattr(sim, f"{sensor}_rate")) for sensor, (topic, _, _) in SENSOR_TOPICS.items()]
+    periodic.append((names.DIAGNOSTICS, 1e9 / REPORT_PERIOD_NS))
     entries = []
-    for sensor, (topic, _, _) in SENSOR_TOPICS.items():
-        rate = getattr(sim, f"{sensor}_rate")
+    for topic, rate in periodic:
         if rate > 0:
             period_ns = round(1e9 / rate)
             if period_ns <= duration_ns:
-                entries.append(f"{absolute(topic)}={(start_ns + duration_ns // period_ns * period_ns) * 1e-9!r}")
+                entries.append(f"{topic}={(start_ns + duration_ns // period_ns * period_ns) * 1e-9!r}")
     return entries
 
 

@@ -38,7 +38,7 @@ from maarco_ros.runtime import StopRequest, exit_with_parent, make_spinner, tear
 CLOCK_TOPIC = "/clock"  # rosgraph_msgs/Clock: the live view's time
 POLL_PERIOD = 0.05  # how often the graph and the matches are looked at (wall) [s]
 DRAIN_TIME = 0.3  # after a stop request, how long queued messages are still taken (wall) [s]
-QUIET_TIME = 0.1  # having reached until_stamp, the drain ends once no message came for this long (wall) [s]
+QUIET_TIME = 0.25  # having reached until_stamp, the drain ends once no message came for this long (wall) [s]
 
 
 STAMPED_FIRST_FIELDS = ("std_msgs/msg/Header", "builtin_interfaces/msg/Time")

@@ -343,6 +343,7 @@ def test_scenarios_are_listed(ros_env) -> None:  # type: ignore[no-untyped-def]
         "drive-fault",
         "excite",
         "pitch-track",
+        "snow-traverse",
     ]
     assert lines[5].endswith("[realistic]")
 

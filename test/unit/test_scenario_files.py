@@ -31,7 +31,7 @@ parameters:
 """
 
 
-def test_the_builtins_are_the_papers_five_three_of_the_real_vehicle_the_excitation_and_pitch() -> None:
+def test_the_builtins_are_the_papers_five_three_of_the_real_vehicle_the_excitation_pitch_and_land() -> None:
     assert list(builtin_scenarios()) == [
         *PAPER_SCENARIO_NAMES,
         "dive-and-surface",
@@ -39,7 +39,11 @@ def test_the_builtins_are_the_papers_five_three_of_the_real_vehicle_the_excitati
         "drive-fault",
         "excite",
         "pitch-track",
+        "snow-traverse",
     ]
+    snow = get_scenario("snow-traverse")
+    assert snow.world is not None and snow.world.name == "snowfield.yaml" and snow.world.exists()
+    assert snow.controller_parameters()["land"] is True  # the land law on, on a world
     pitch_track = get_scenario("pitch-track")
     assert [s.pitch for s in pitch_track.segments][2:6] == [0.3, 0.3, -0.3, -0.3]
     assert pitch_track.pose(32.0)[4] == 0.3 and pitch_track.pose(60.0)[4] == 0.0
