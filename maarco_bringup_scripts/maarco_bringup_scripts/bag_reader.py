@@ -16,6 +16,7 @@ from maarco_ros import names
 from maarco_ros.names import NAMESPACE, absolute
 from maarco_ros.wire import LAYOUTS, decode_fields
 from maarco_sim.model.kinematics import euler_from_quaternion
+from maarco_sim.model.terrain import Medium
 from maarco_twin.scoring import RunSeries
 
 
@@ -129,8 +130,10 @@ class RunCollector:
 
         odom_t, odom = series(names.ODOM, 12)
         command_t, commands = series(names.DRIVE_CMD, 4)
-        drive_t, drive = series(names.DRIVE_STATE, 20)
-        tracking_t, tracking = series(names.TRACKING, 25)
+        drive_t, drive = series(names.DRIVE_STATE, 30)
+        tracking_t, tracking = series(names.TRACKING, 30)
+        medium = drive[:, 29]
+        on_ground = bool(np.any(drive[:, 20:22]) or np.any((medium == Medium.GROUND) | (medium == Medium.ICE)))
         current_t, current = series(names.WATER_CURRENT, 3)
         mass_t, mass = series(names.SLIDING_MASS_STATE, 2)
         return RunSeries(
@@ -158,6 +161,8 @@ class RunCollector:
             tracking[:, 24].astype(bool),
             mass_t if len(mass_t) else None,
             mass if len(mass_t) else None,
+            drive[:, 20:30] if on_ground else None,
+            tracking[:, 25:30] if on_ground else None,
         )
 
 
@@ -201,6 +206,12 @@ _ROW: dict[str, Callable[[dict[str, Any]], list[float]]] = {
         *f.get("drive_stopped", (False, False)),
         *f.get("ballast_stuck", (False, False)),
         *f.get("ballast_leak", (0.0, 0.0)),
+        *f.get("ground_contact", (False, False)),
+        *f.get("ground_load", (0.0, 0.0)),
+        *f.get("sinkage", (0.0, 0.0)),
+        *f.get("slip", (0.0, 0.0)),
+        f.get("belly_load", 0.0),
+        f.get("medium", 0),
     ],
     names.WATER_CURRENT: lambda f: [f["vector.x"], f["vector.y"], f["vector.z"]],
     names.SLIDING_MASS_STATE: lambda f: [f["position"], f["velocity"]],
@@ -213,6 +224,10 @@ _ROW: dict[str, Callable[[dict[str, Any]], list[float]]] = {
         f.get("mode", 0),
         f.get("sliding_mass_command", 0.0),
         f.get("sliding_mass_saturated", False),
+        f.get("land_mode", 0),
+        f.get("medium", 0),
+        *f.get("rate_command", (0.0, 0.0)),
+        f.get("slip_estimate", 0.0),
     ],
 }
 

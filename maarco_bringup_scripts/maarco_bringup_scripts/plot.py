@@ -29,6 +29,7 @@ from matplotlib.figure import Figure
 
 from maarco_bringup_scripts.bag_reader import read_run
 from maarco_sim.model import VehicleModel, VehicleParams
+from maarco_sim.model.terrain import Medium
 from maarco_twin.scoring import DRIVES, Envelope, RunSeries
 
 DPI = 110
@@ -168,6 +169,8 @@ def figures(
 
     if s.current is not None:  # the simulator ran the real vehicle's model (it records the current then)
         built["environment"] = _environment(s, run, t0, faults)
+    if s.ground is not None:  # the run touched the ground (a world)
+        built["ground"] = _ground(s, run, t0, faults)
 
     fig = plt.figure(figsize=(8, 7))
     axis3d = fig.add_subplot(projection="3d")
@@ -204,6 +207,77 @@ def _environment(s: RunSeries, run: str, t0: float, faults: np.ndarray) -> Figur
             axes[2].plot(s.drive_t - t0, s.rotation_rates[:, i], f"C{i}", lw=1.0, label=f"{side} screw")
     _finish(axes[2], "screw rate [rev/s]", faults)
     return _titled(fig, axes, run, "environment and drives: the water current, the drums' fills, the screws")
+
+
+SLIP_RATE_MIN = 0.2  # [rev/s]: a screw's slip is drawn where it turns at least this fast
+MEDIUM_NAMES = {0: "water", 1: "surface", 2: "ground", 3: "ice", 4: "under ice", 5: "air"}
+LAND_MODE_STYLE = {0: ("C2", "water law"), 1: ("C0", "land law: steer"), 2: ("C1", "land law: crab")}
+
+
+def _ground(s: RunSeries, run: str, t0: float, faults: np.ndarray) -> Figure:
+    """On the ground: the path seen from above (coloured by the controller's law), each drive's
+    load, sinkage and slip, and the screws' rates with the medium the simulator reported."""
+    assert s.ground is not None
+    g, td = s.ground, s.drive_t - t0
+    fig = plt.figure(figsize=(13, 9))
+    grid = fig.add_gridspec(4, 2, width_ratios=(1.0, 1.1))
+    top = fig.add_subplot(grid[:, 0])
+    if not s.open_loop:
+        top.plot(s.desired[:, 0], s.desired[:, 1], "k--", lw=1.2, label="desired")
+    modes = s.land[:, 0].astype(int) if s.land is not None else np.zeros(len(s.tracking_t), dtype=int)
+    position = np.array([np.interp(s.tracking_t, s.odom_t, s.eta[:, i]) for i in (0, 1)]).T
+    for mode, (colour, label) in LAND_MODE_STYLE.items():
+        shown = np.where(modes == mode, position[:, 1], np.nan)  # gaps where another law drove
+        if np.count_nonzero(modes == mode) > 1:
+            top.plot(position[:, 0], shown, colour, lw=1.6, label=label)
+    top.scatter(s.eta[0, 0], s.eta[0, 1], color="C2", marker="o", s=40, label="start", zorder=3)
+    top.scatter(s.eta[-1, 0], s.eta[-1, 1], color="C3", marker="X", s=50, label="end", zorder=3)
+    top.set_aspect("equal", adjustable="datalim")
+    top.set_xlabel("x [m]")
+    top.set_ylabel("y [m]")
+    top.grid(True, alpha=0.3)
+    top.legend(loc="best", fontsize="small")
+    top.set_title("path from above (odom)", fontsize="medium")
+    axes = [fig.add_subplot(grid[k, 1]) for k in range(4)]
+    for k in range(1, 4):
+        axes[k].sharex(axes[0])
+    for i, side in enumerate(("left", "right")):
+        axes[0].plot(td, g[:, 2 + i], f"C{i}", lw=1.0, label=f"{side} drive")
+        axes[1].plot(td, g[:, 4 + i] * 1e3, f"C{i}", lw=1.0, label=f"{side} drive")
+        turning = np.abs(s.rotation_rates[:, i]) > SLIP_RATE_MIN if s.rotation_rates is not None else g[:, i] > 0
+        slip = np.where((g[:, i] > 0) & turning, g[:, 6 + i], np.nan)  # (undefined for a screw at rest)
+        axes[2].plot(td, slip, f"C{i}", lw=1.0, label=f"{side} drive")
+    axes[0].plot(td, g[:, 8], "C2", lw=1.0, label="belly")
+    _finish(axes[0], "load [N]", faults)
+    _finish(axes[1], "sinkage [mm]", faults)
+    if s.land is not None:
+        axes[2].plot(s.tracking_t - t0, s.land[:, 4], "k", lw=1.0, ls="--", label="land law's estimate")
+    axes[2].set_ylim(-1.0, 1.0)
+    _finish(axes[2], "slip across the blades [-]", faults)
+    if s.rotation_rates is not None:
+        for i, side in enumerate(("left", "right")):
+            axes[3].plot(td, s.rotation_rates[:, i], f"C{i}", lw=1.0, label=f"{side} measured")
+    if s.land is not None:
+        on_land = s.land[:, 0] > 0
+        for i, side in enumerate(("left", "right")):
+            commanded = np.where(on_land, s.land[:, 2 + i], np.nan)
+            axes[3].plot(s.tracking_t - t0, commanded, f"C{i}", lw=1.0, ls="--", label=f"{side} commanded")
+    medium = g[:, 9].astype(int)
+    changes = np.flatnonzero(np.diff(medium)) + 1
+    span = td[-1] - td[0] if len(td) > 1 else 1.0
+    for start, end in zip(np.r_[0, changes], np.r_[changes, len(medium)], strict=True):
+        if medium[start] in (Medium.GROUND, Medium.ICE):
+            axes[3].axvspan(td[start], td[end - 1], color="0.9", zorder=0)
+        if td[end - 1] - td[start] > 0.05 * span:  # named where it lasts long enough to read
+            name = MEDIUM_NAMES.get(int(medium[start]), "?")
+            axes[3].text(
+                td[start], 0.97, f" {name}", fontsize="small", va="top", transform=axes[3].get_xaxis_transform()
+            )
+    _finish(axes[3], "screw rates [rev/s]", faults)
+    axes[3].set_xlabel("time [s]")
+    fig.suptitle(f"{run}: on the ground (shaded: the simulator's medium is ground or ice)")
+    fig.tight_layout()
+    return fig
 
 
 def _world_rates(eta: np.ndarray, nu: np.ndarray) -> np.ndarray:

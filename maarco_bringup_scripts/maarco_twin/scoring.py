@@ -43,6 +43,10 @@ class RunSeries:
     mass_saturated: np.ndarray | None = None  # N bool: the pitch moment asked for more than the mass's travel
     mass_t: np.ndarray | None = None  # the sliding mass's state's stamps (None: no sliding mass in the run)
     mass_state: np.ndarray | None = None  # N x 2 its position [m] and velocity [m/s] along body x
+    ground: np.ndarray | None = None  # N x 10 at drive_t (None: never on the ground): in contact [L, R],
+    #   load [L, R] [N], sinkage [L, R] [m], slip [L, R] [-], the belly's load [N], DriveState.medium
+    land: np.ndarray | None = None  # N x 5 at tracking_t: TrackingStatus land_mode, medium, the rate
+    #   command [L, R] [rev/s] and the land law's slip estimate [-]
 
     def fault_times(self) -> np.ndarray:
         """The stamps [s] at which the drives' faults changed (injected, or cleared)."""

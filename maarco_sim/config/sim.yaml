@@ -111,7 +111,7 @@
     sliding_mass_rate_max: 0.05                    # > 0 [m/s]
     sliding_mass_velocity_time_constant: 0.02      # > 0 [s]
     world: ""                                      # any
-    ground_normal_damping: 20.0                    # > 0 [s/m]
+    ground_normal_damping: 10.0                    # > 0 [s/m]
     ground_ice_stiffness: 20000.0                  # > 0 [N/m]
     ground_friction_displacement: 0.005            # > 0 [m]
     ground_shear_damping_ratio: 0.5                # > 0 [-]

@@ -178,7 +178,7 @@ class SimConfig:
     world: str = ""
     """a world file (YAML): the ground the screws drive on, a plane of a material (docs/terrain.md); needs
     screw_drives; empty = none"""
-    ground_normal_damping: float = 20.0
+    ground_normal_damping: float = 10.0
     """[s/m] world: Hunt and Crossley's damping of the ground's push, N (1 + lambda dz/dt) (assumed) (> 0)"""
     ground_ice_stiffness: float = 20000.0
     """[N/m] world: a drive's penalty stiffness on ice (assumed) (> 0)"""

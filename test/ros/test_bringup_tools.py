@@ -344,6 +344,7 @@ def test_scenarios_are_listed(ros_env) -> None:  # type: ignore[no-untyped-def]
         "excite",
         "pitch-track",
         "snow-traverse",
+        "ice-roll",
     ]
     assert lines[5].endswith("[realistic]")
 

@@ -11,11 +11,12 @@ import numpy as np
 from maarco_bringup_scripts.bag_reader import open_bag
 from maarco_bringup_scripts.headless import run_headless
 from maarco_bringup_scripts.orchestrator import START_TIME, TwinConfig
+from maarco_bringup_scripts.plot import plot_series
 from maarco_control.land_law import LandMode
 from maarco_ros.wire import decode_fields
 from maarco_sim.model.terrain import Medium
 from maarco_twin.scenarios import get_scenario
-from maarco_twin.scoring import score
+from maarco_twin.scoring import RunSeries, score
 
 
 def _tracking(bag: Path) -> list[dict]:  # type: ignore[type-arg]
@@ -27,12 +28,16 @@ def _tracking(bag: Path) -> list[dict]:  # type: ignore[type-arg]
         reader.close()
 
 
-def test_snow_traverse_steers_along_its_path_within_the_envelope(tmp_path: Path) -> None:
-    scenario = get_scenario("snow-traverse")
-    bag = tmp_path / "bag"
+def _run(name: str, bag: Path) -> tuple[dict, RunSeries]:  # type: ignore[type-arg]
+    scenario = get_scenario(name)
     timing = run_headless(TwinConfig(bag, scenario, preset="realistic"))
     assert timing.series is not None
-    summary = score(timing.series, scenario, START_TIME)
+    return score(timing.series, scenario, START_TIME), timing.series
+
+
+def test_snow_traverse_steers_along_its_path_within_the_envelope(tmp_path: Path) -> None:
+    bag = tmp_path / "bag"
+    summary, series = _run("snow-traverse", bag)
     assert summary["pos_max_m"] < 0.1 and summary["heading_max_rad"] < 0.05, summary
     assert not summary["warnings"]
     status = _tracking(bag)
@@ -41,3 +46,19 @@ def test_snow_traverse_steers_along_its_path_within_the_envelope(tmp_path: Path)
     assert {s["land_mode"] for s in on_the_ground} == {LandMode.STEER}
     slips = np.array([s["slip_estimate"] for s in on_the_ground])
     assert 0.0 < np.max(slips) < 0.1  # the screws slip in the snow a few per cent, and the law knows it
+    written = plot_series(series, "snow", tmp_path / "figures")
+    assert tmp_path / "figures" / "ground.png" in written  # the path from above, loads, sinkage, slip, rates
+
+
+def test_ice_roll_crabs_sideways_then_slips_as_it_speeds_up_straight_ahead(tmp_path: Path) -> None:
+    bag = tmp_path / "bag"
+    summary, series = _run("ice-roll", bag)
+    assert summary["pos_max_m"] < 0.03 and summary["heading_max_rad"] < 0.01, summary
+    status = _tracking(bag)
+    modes = [int(s["land_mode"]) for s in status]
+    crab = [k for k, mode in enumerate(modes) if mode == LandMode.CRAB]
+    assert crab and 3.0 < crab[0] * 0.02 < 4.0 and 17.0 < crab[-1] * 0.02 < 18.5  # the sideways leg
+    assert all(int(s["medium"]) == Medium.ICE for s in status[1:])
+    slips = [s["slip_estimate"] for s in status[round(20 / 0.02) : round(24 / 0.02)]]
+    assert max(slips) > 0.1  # speeding up, the blades slip on bare ice
+    assert series.ground is not None and series.land is not None

@@ -323,3 +323,17 @@ def test_the_batch_steps_ground_vehicles_as_the_single_vehicle_does() -> None:
         states = [vehicle.step(x, np.zeros(4), STEP, np.zeros(3)) for vehicle, x in zip(singles, states, strict=True)]
     np.testing.assert_array_equal(columns, np.array(states).T)
     assert np.all(np.abs(columns[7]) + np.abs(columns[8]) > 0.05), "every one is moving"
+
+
+@pytest.mark.parametrize("name", sorted(MATERIALS))
+def test_at_rest_with_its_drums_empty_a_small_roll_dies_out_on_every_material(name: str) -> None:
+    """The contact's damping within the 5 ms RK4 step's stability: the lightest vehicle (drums
+    empty) set down with a 1e-6 rad roll comes to rest level, each drive carrying half."""
+    ground = GroundSettings(GroundPlane(0.0, (0.0, 0.0)), MATERIALS[name])
+    realism = RealismSettings(water_ballast=True, surface=DRY, screws=SCREWS, ground=ground, initial_fill=(0.0, 0.0))
+    vehicle = CompiledVehicle(VehicleModel(LAND), realism)
+    vehicle.set_rate_commands((0.0, 0.0))
+    x = _settle(vehicle, vehicle.initial_state(np.array([0.0, 0.0, 0.0665, 1e-6, 0.0, 0.0]), np.zeros(6)), 5.0)
+    report = vehicle.ground_report(x)
+    assert report[1] == pytest.approx(report[6], rel=1e-6)
+    assert np.linalg.norm(x[10:13]) < 1e-9

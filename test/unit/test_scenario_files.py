@@ -40,6 +40,7 @@ def test_the_builtins_are_the_papers_five_three_of_the_real_vehicle_the_excitati
         "excite",
         "pitch-track",
         "snow-traverse",
+        "ice-roll",
     ]
     snow = get_scenario("snow-traverse")
     assert snow.world is not None and snow.world.name == "snowfield.yaml" and snow.world.exists()

@@ -95,7 +95,7 @@ class ContactSettings:
     """How the screws and the belly meet the ground (sim_node's ground_* parameters; all assumed,
     docs/terrain.md says why each)."""
 
-    normal_damping: float = 20.0  # lambda of the Hunt-Crossley damping, N = N_s (1 + lambda dz/dt) [s/m]
+    normal_damping: float = 10.0  # lambda of the Hunt-Crossley damping, N = N_s (1 + lambda dz/dt) [s/m]
     ice_stiffness: float = 2.0e4  # a drive's penalty stiffness on a rigid ground [N/m], per metre of drum pro rata
     friction_displacement: float = 0.005  # Dahl's z_max: the creep before friction slides [m]
     shear_damping_ratio: float = 0.5  # zeta of the shear states: sigma_1 = 2 zeta sqrt(k m), m the mass per patch [-]
