@@ -270,9 +270,7 @@ def _ground(s: RunSeries, run: str, t0: float, faults: np.ndarray) -> Figure:
             axes[3].axvspan(td[start], td[end - 1], color="0.9", zorder=0)
         if td[end - 1] - td[start] > 0.05 * span:  # named where it lasts long enough to read
             name = MEDIUM_NAMES.get(int(medium[start]), "?")
-            axes[3].text(
-                td[start], 0.97, f" {name}", fontsize="small", va="top", transform=axes[3].get_xaxis_transform()
-            )
+            axes[3].text(td[start], 0.03, f" {name}", fontsize="small", transform=axes[3].get_xaxis_transform())
     _finish(axes[3], "screw rates [rev/s]", faults)
     axes[3].set_xlabel("time [s]")
     fig.suptitle(f"{run}: on the ground (shaded: the simulator's medium is ground or ice)")

@@ -57,6 +57,7 @@
     sliding_mass: false                            # true or false
     land: false                                    # true or false
     land_mode: "auto"                              # one of: auto, steer, crab
+    land_hold_time: 0.5                            # >= 0 [s]
     screw_lead: 0.1                                # > 0 [m]
     land_k_along: 1.0                              # > 0 [1/s]
     land_k_lateral: 4.0                            # > 0 [1/m^2]

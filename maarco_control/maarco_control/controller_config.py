@@ -59,6 +59,9 @@ class ControllerConfig:
     land_mode: Literal["auto", "steer", "crab"] = "auto"
     """the land law's mode: auto (crab where the path moves sideways to its heading, else steer), steer (forward
     and steer) or crab (sideways by co-rotation)"""
+    land_hold_time: float = 0.5
+    """[s] land: how long the medium must be off the ground before the water law takes back over (a vehicle
+    touching down bobs on and off the ground) (>= 0)"""
     screw_lead: float = 0.1
     """[m] land: the screws' advance per revolution p (sim_node's screw_lead) (> 0)"""
     land_k_along: float = 1.0

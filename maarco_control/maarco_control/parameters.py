@@ -148,6 +148,15 @@ CONTROLLER_NODE_PARAMETERS = ParameterTable(
             "steer (forward and steer) or crab (sideways by co-rotation)",
             choices=("auto", "steer", "crab"),
         ),
+        ParameterSpec(
+            "land_hold_time",
+            "double",
+            0.5,
+            "s",
+            "land: how long the medium must be off the ground before the water law takes back over (a "
+            "vehicle touching down bobs on and off the ground)",
+            minimum=0.0,
+        ),
         _positive("screw_lead", 0.1, "m", "land: the screws' advance per revolution p (sim_node's screw_lead)"),
         _positive("land_k_along", 1.0, "1/s", "land: along-track position error to forward speed"),
         _positive("land_k_lateral", 4.0, "1/m^2", "land, steer: lateral error times the path's speed to yaw rate"),

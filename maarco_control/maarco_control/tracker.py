@@ -43,6 +43,7 @@ from maarco_sim.model.kinematics import Array
 from maarco_sim.model.terrain import Medium
 
 DEFAULT_INPUT_TIMEOUT: float = CONTROLLER_NODE_PARAMETERS.default("input_timeout")  # [s]
+DEFAULT_LAND_HOLD_TIME: float = CONTROLLER_NODE_PARAMETERS.default("land_hold_time")  # [s]
 
 
 class Mode(enum.IntEnum):
@@ -111,16 +112,19 @@ class Tracker:
         sliding_mass: bool = False,
         land: LandLaw | None = None,
         land_mode: str = "auto",
+        land_hold_time: float = DEFAULT_LAND_HOLD_TIME,
     ) -> None:
         """input_timeout [s] (sim time): how long a velocity or wrench command stays in force;
         `sliding_mass`: the model's m_s realises the law's pitch moment (allocation.SlidingMass);
         `land`: the law on the ground, in `land_mode` (auto, steer or crab; None: the water law
-        everywhere)."""
+        everywhere), kept until the medium has been off the ground for land_hold_time [s]."""
         self.model = model
         p = model.params
         self.land = land
         self.land_mode = land_mode
         self.on_land = False  # the land law drove the last cycle
+        self.land_hold_time = land_hold_time
+        self.off_ground_since: float | None = None  # [s] while on land: when the medium left the ground
         self.sliding_mass = SlidingMass(p.m_s, p.x_s_max, p.g) if sliding_mass else None
         self.law = TrackingLaw(model, lambda_gain, k_gain)
         self._dry_model = model
@@ -161,6 +165,7 @@ class Tracker:
             config.sliding_mass,
             land,
             config.land_mode,
+            config.land_hold_time,
         )
         if config.input_schedule:
             try:
@@ -251,7 +256,7 @@ class Tracker:
             else:
                 self.reference = Reference.hold(eta, t)
         desired = self.reference.sample(t)
-        on_land = self.land is not None and ground is not None and ground.medium in LAND_MEDIA
+        on_land = self.land is not None and ground is not None and self._on_the_ground(t, ground.medium)
         if not on_land:
             self.on_land = False
         elif self.land is not None and ground is not None:
@@ -264,6 +269,17 @@ class Tracker:
             law.tau, eta[3], eta[4], d_hd, coeff.thrust_max, coeff.ballast_max, gains, self.sliding_mass
         )
         return ControlStep(t, desired, law, allocation, self.has_reference, self.mode)
+
+    def _on_the_ground(self, t: float, medium: Medium) -> bool:
+        """Whether the land law drives at t: on the ground or ice, or off it for less than land_hold_time."""
+        if medium in LAND_MEDIA:
+            self.off_ground_since = None
+            return True
+        if not self.on_land:
+            return False
+        if self.off_ground_since is None:
+            self.off_ground_since = t
+        return t - self.off_ground_since < self.land_hold_time
 
     def _on_land(
         self, land: LandLaw, t: float, eta: Array, nu: Array, desired: tuple[Array, Array, Array]

@@ -345,6 +345,7 @@ def test_scenarios_are_listed(ros_env) -> None:  # type: ignore[no-untyped-def]
         "pitch-track",
         "snow-traverse",
         "ice-roll",
+        "shore-exit",
     ]
     assert lines[5].endswith("[realistic]")
 

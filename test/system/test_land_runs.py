@@ -4,9 +4,11 @@ bit for bit as headless)."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from maarco_bringup_scripts.bag_reader import open_bag
 from maarco_bringup_scripts.headless import run_headless
@@ -62,3 +64,19 @@ def test_ice_roll_crabs_sideways_then_slips_as_it_speeds_up_straight_ahead(tmp_p
     slips = [s["slip_estimate"] for s in status[round(20 / 0.02) : round(24 / 0.02)]]
     assert max(slips) > 0.1  # speeding up, the blades slip on bare ice
     assert series.ground is not None and series.land is not None
+
+
+def test_shore_exit_floats_to_the_beach_and_the_land_law_takes_over_from_the_screws_rates(tmp_path: Path) -> None:
+    bag = tmp_path / "bag"
+    summary, series = _run("shore-exit", bag)
+    assert summary["pos_max_m"] < 0.03 and not summary["warnings"], summary
+    status = _tracking(bag)
+    laws = [int(s["land_mode"]) for s in status]
+    first = laws.index(LandMode.STEER)
+    assert all(law == LandMode.OFF for law in laws[: round(20 / 0.02)])  # afloat: the water law, on thrust
+    assert 20.0 < first * 0.02 < 30.0  # the drums touch the sand
+    assert all(law == LandMode.STEER for law in laws[round(36 / 0.02) :])  # out of the water
+    assert series.rotation_rates is not None  # the hand-over: the land law starts from the screws' rates
+    assert status[first]["rate_command"] == tuple(series.rotation_rates[first])
+    assert series.eta[-1, 4] == pytest.approx(-math.atan(0.15), abs=0.01)  # nose up the beach
+    assert series.eta[-1, 2] > 2.3  # out of the water (surface_z 2 m)

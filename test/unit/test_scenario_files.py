@@ -41,6 +41,7 @@ def test_the_builtins_are_the_papers_five_three_of_the_real_vehicle_the_excitati
         "pitch-track",
         "snow-traverse",
         "ice-roll",
+        "shore-exit",
     ]
     snow = get_scenario("snow-traverse")
     assert snow.world is not None and snow.world.name == "snowfield.yaml" and snow.world.exists()

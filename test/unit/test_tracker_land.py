@@ -79,3 +79,17 @@ def test_a_land_cycle_goes_out_as_a_drive_rate_command_and_its_status_says_so() 
     assert fields["rate_command"] == pytest.approx(step.rate_command[:2] if step.rate_command else ())
     assert fields["slip_estimate"] == pytest.approx(0.0)  # the no-slip prior: nothing driven yet
     assert fields["difference_response"][1] == pytest.approx(-0.1 / tracker.model.params.d_hd)
+
+
+def test_touching_down_the_land_law_holds_through_short_lifts_off_the_ground() -> None:
+    """A vehicle touching down bobs on and off the ground: the land law keeps driving until the
+    medium has been off the ground for land_hold_time (0.5 s), then the water law takes over."""
+    tracker = _tracker()
+    assert tracker.update(1.0, REST, REST, GroundInput(Medium.GROUND, (0.0, 0.0))).rate_command is not None
+    bob = tracker.update(1.2, REST, REST, GroundInput(Medium.SURFACE, (0.0, 0.0)))
+    assert bob.rate_command is not None and bob.medium == Medium.SURFACE
+    assert tracker.update(1.6, REST, REST, GroundInput(Medium.GROUND, (0.0, 0.0))).rate_command is not None
+    assert tracker.update(1.8, REST, REST, GroundInput(Medium.SURFACE, (0.0, 0.0))).rate_command is not None
+    assert tracker.update(2.2, REST, REST, GroundInput(Medium.SURFACE, (0.0, 0.0))).rate_command is not None
+    afloat = tracker.update(2.4, REST, REST, GroundInput(Medium.SURFACE, (0.0, 0.0)))
+    assert afloat.rate_command is None and afloat.land_mode == LandMode.OFF
