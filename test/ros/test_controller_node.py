@@ -184,8 +184,8 @@ def test_the_odometry_watchdog_counts_on_the_nodes_clock(ros_peer: RosPeer, ros_
 
 def test_on_land_each_odometry_is_answered_with_its_drive_states_medium(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
     """With land: an odometry waits for the DriveState of its stamp (its own topic); on the ground
-    the answer is a DriveRateCommand, in the water a DriveCommand; a DriveState with an unknown
-    medium is a logged rejection."""
+    the answer is a DriveRateCommand, in the water (once off the ground for land_hold_time) a
+    DriveCommand; a DriveState with an unknown medium is a logged rejection."""
     controller = start_node("maarco_control.controller_node", ros_env, {"use_sim_time": False, "land": True}, tmp_path)
     commands: list[DriveCommand] = []
     rates: list[DriveRateCommand] = []
@@ -216,9 +216,12 @@ def test_on_land_each_odometry_is_answered_with_its_drive_states_medium(ros_peer
         assert ros_peer.spin_until(lambda: len(rates) == 1, 30), stop(controller)
         state_pub.publish(drive_state(5, 9))
         state_pub.publish(drive_state(6, DriveState.MEDIUM_WATER))
-        odom_pub.publish(odometry(6))
+        odom_pub.publish(odometry(6))  # off the ground for less than land_hold_time: still the land law
+        assert ros_peer.spin_until(lambda: len(rates) == 2, 30), stop(controller)
+        state_pub.publish(drive_state(7, DriveState.MEDIUM_WATER))
+        odom_pub.publish(odometry(7))
         assert ros_peer.spin_until(lambda: len(commands) == 1, 30), stop(controller)
     finally:
         log = stop(controller)
-    assert rates[0].header.stamp.sec == 4 and commands[0].header.stamp.sec == 6 and len(rates) == 1
+    assert [r.header.stamp.sec for r in rates] == [4, 6] and commands[0].header.stamp.sec == 7
     assert "rejected drive state: medium 9" in log

@@ -84,7 +84,8 @@ async def _watch(port: int, topic: str, seconds: float, enough: int = 0) -> dict
 
 def test_a_run_is_served_live_with_its_schemas_and_the_bags_own_bytes(tmp_path: Path, ros_env: dict[str, str]) -> None:
     port, bag = _free_port(), tmp_path / "bag"
-    command = [*MAARCO, "run", "sink-yaw-surge", "--mode", "realtime", "--until", "4", "--no-plots", "--bag", str(bag)]
+    # 12 s of real time: a viewer that connects late on a loaded machine still sees a stretch of it
+    command = [*MAARCO, "run", "sink-yaw-surge", "--mode", "realtime", "--until", "12", "--no-plots", "--bag", str(bag)]
     run = subprocess.Popen(
         [*command, "--view", "--view-port", str(port)], env=ros_env, stdout=subprocess.PIPE, text=True
     )
