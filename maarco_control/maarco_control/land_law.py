@@ -29,6 +29,7 @@ from __future__ import annotations
 import dataclasses
 import enum
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -86,35 +87,42 @@ class GroundResponse:
 
     def __init__(self, prior: GroundPrior, gains: LandGains) -> None:
         self.prior, self.gains = prior, gains
-        self.sums = np.zeros(5)  # m u, m^2, d v, d r, d^2 (weighted by dt [s])
+        self.sums = (0.0,) * 5  # m u, m^2, d v, d r, d^2 (weighted by dt [s]); floats: a cycle is a few of them
 
     def reset(self, prior: GroundPrior) -> None:
         self.prior = prior
-        self.sums[:] = 0.0
+        self.sums = (0.0,) * 5
 
     def update(self, mean_rate: float, half_difference: float, u: float, v: float, r: float, dt: float) -> None:
         """The rates [rev/s] commanded over the last dt [s] and the body velocities they gave [m/s, rad/s]."""
         m, d = mean_rate, half_difference
-        self.sums *= math.exp(-dt / self.gains.estimate_time)
-        self.sums += dt * np.array([m * u, m * m, d * v, d * r, d * d])
+        decay = math.exp(-dt / self.gains.estimate_time)
+        mu, mm, dv, dr, dd = self.sums
+        self.sums = (
+            decay * mu + dt * m * u,
+            decay * mm + dt * m * m,
+            decay * dv + dt * d * v,
+            decay * dr + dt * d * r,
+            decay * dd + dt * d * d,
+        )
 
     @property
     def advance(self) -> float:
         """a = p (1 - s) [m/rev]."""
         w = self.gains.prior_weight
-        return float((self.sums[0] + w * self.prior.advance) / (self.sums[1] + w))
+        return (self.sums[0] + w * self.prior.advance) / (self.sums[1] + w)
 
     @property
     def sideways(self) -> float:
         """g_v [m/rev]."""
         w = self.gains.prior_weight
-        return float((self.sums[2] + w * self.prior.sideways) / (self.sums[4] + w))
+        return (self.sums[2] + w * self.prior.sideways) / (self.sums[4] + w)
 
     @property
     def turn(self) -> float:
         """g_r [rad/rev]."""
         w = self.gains.prior_weight
-        return float((self.sums[3] + w * self.prior.turn) / (self.sums[4] + w))
+        return (self.sums[3] + w * self.prior.turn) / (self.sums[4] + w)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -141,7 +149,7 @@ class LandLaw:
         self.gains = gains or LandGains()
         self.mode = LandMode.STEER
         self.response = GroundResponse(self._prior(self.mode), self.gains)
-        self.rates = np.zeros(2)  # the last commanded rates [rev/s]
+        self.rates = (0.0, 0.0)  # the last commanded rates [rev/s]
         self.time: float | None = None  # of the last update [s]
 
     def _prior(self, mode: LandMode) -> GroundPrior:
@@ -150,47 +158,58 @@ class LandLaw:
     def start(self, measured_rates: tuple[float, float]) -> None:
         """The law takes over from the screws' measured rates [rev/s]: its first update holds them,
         the next ones slew from them (no jump); the estimates restart."""
-        self.rates = np.array(measured_rates, dtype=float)
+        self.rates = (float(measured_rates[0]), float(measured_rates[1]))
         self.time = None
         self.response.reset(self._prior(self.mode))
 
     def update(
-        self, t: float, pose: Array, velocity: Array, desired: Array, desired_rate: Array, mode: LandMode
+        self,
+        t: float,
+        pose: Sequence[float],
+        velocity: Sequence[float],
+        desired: Sequence[float],
+        desired_rate: Sequence[float],
+        mode: LandMode,
     ) -> LandOutput:
         """Rates for the planar pose [x, y, psi] (odom) and body velocity [u, v, r] (base_link) at t
         [s], to follow the desired pose [x_d, y_d, psi_d] and its rate (odom)."""
         gains = self.gains
         dt = 0.0 if self.time is None else t - self.time
         self.time = t
+        x, y, psi = pose
+        n_left, n_right = self.rates
         if mode != self.mode:  # the other combination of (v, r): its own prior, no jump in the rates
             self.mode = mode
             self.response.reset(self._prior(mode))
         elif dt > 0.0:
-            m_last, d_last = 0.5 * (self.rates[0] + self.rates[1]), 0.5 * (self.rates[0] - self.rates[1])
-            self.response.update(m_last, d_last, velocity[0], velocity[1], velocity[2], dt)
-        c, s = math.cos(pose[2]), math.sin(pose[2])
-        dx, dy = desired[0] - pose[0], desired[1] - pose[1]
-        error = np.array([c * dx + s * dy, -s * dx + c * dy, wrap(desired[2] - pose[2])])
+            u, v, r = velocity
+            self.response.update(0.5 * (n_left + n_right), 0.5 * (n_left - n_right), u, v, r, dt)
+        c, s = math.cos(psi), math.sin(psi)
+        dx, dy = desired[0] - x, desired[1] - y
+        e_x, e_y, e_psi = c * dx + s * dy, -s * dx + c * dy, wrap(desired[2] - psi)
         # The path's velocity in the body frame.
         u_d = c * desired_rate[0] + s * desired_rate[1]
         v_d = -s * desired_rate[0] + c * desired_rate[1]
         r_d = desired_rate[2]
-        u_star = u_d * math.cos(error[2]) + gains.k_along * error[0]
+        u_star = u_d * math.cos(e_psi) + gains.k_along * e_x
         if mode == LandMode.CRAB:
-            v_star = v_d + gains.k_crab * error[1]
+            v_star = v_d + gains.k_crab * e_y
             r_star = 0.0
             difference = v_star / _away_from_zero(self.response.sideways, 0.05 * self.prior_scale(mode))
         else:
             v_star = 0.0
-            r_star = r_d + gains.k_heading * math.sin(error[2]) + gains.k_lateral * u_d * error[1]
+            r_star = r_d + gains.k_heading * math.sin(e_psi) + gains.k_lateral * u_d * e_y
             difference = r_star / _away_from_zero(self.response.turn, 0.05 * self.prior_scale(mode))
         mean = u_star / _away_from_zero(self.response.advance, 0.05 * self.lead)
-        wanted = np.array([mean + difference, mean - difference])
-        scale = min(1.0, gains.rate_max / max(float(np.max(np.abs(wanted))), 1e-12))
+        wanted_left, wanted_right = mean + difference, mean - difference
+        scale = min(1.0, gains.rate_max / max(abs(wanted_left), abs(wanted_right), 1e-12))
         step = gains.rate_slew * dt  # (0 at the first update after start: the measured rates held)
-        self.rates = self.rates + np.clip(wanted * scale - self.rates, -step, step)
-        saturated = (scale < 1.0 and wanted[0] != 0.0, scale < 1.0 and wanted[1] != 0.0)
-        return LandOutput(self.rates.copy(), error, np.array([u_star, v_star, r_star]), saturated)
+        n_left += min(max(wanted_left * scale - n_left, -step), step)
+        n_right += min(max(wanted_right * scale - n_right, -step), step)
+        self.rates = (n_left, n_right)
+        saturated = (scale < 1.0 and wanted_left != 0.0, scale < 1.0 and wanted_right != 0.0)
+        error, asked = np.array([e_x, e_y, e_psi]), np.array([u_star, v_star, r_star])
+        return LandOutput(np.array(self.rates), error, asked, saturated)
 
     def prior_scale(self, mode: LandMode) -> float:
         """The size of the no-slip response of the mode's combination: 2 pi R or p / d_hd."""
@@ -204,7 +223,7 @@ def _away_from_zero(value: float, smallest: float) -> float:
     return -smallest if value < 0.0 else smallest
 
 
-def choose_mode(psi_d: float, desired_rate: Array) -> LandMode:
+def choose_mode(psi_d: float, desired_rate: Sequence[float]) -> LandMode:
     """The mode a reference asks for: CRAB where the path moves sideways to its own heading faster
     than along it (the heading held while it crabs), else STEER."""
     c, s = math.cos(psi_d), math.sin(psi_d)

@@ -228,17 +228,12 @@ class Tracker:
     def update(self, t: float, eta: Array, nu: Array, ground: GroundInput | None = None) -> ControlStep:
         """Commands for the state (eta [m, rad] in odom, nu [m/s, rad/s] in base_link) at t [s];
         `ground`: the DriveState of the same time, for the land law."""
-        step = self._update(t, eta, nu, ground)
-        if ground is not None:
-            step = dataclasses.replace(step, medium=ground.medium)
-        return step
-
-    def _update(self, t: float, eta: Array, nu: Array, ground: GroundInput | None) -> ControlStep:
+        medium = ground.medium if ground is not None else Medium.WATER
         coeff = self.model.coeff
         d_hd = self.model.params.d_hd
         gains = self.model.gains
         if self.schedule is not None:
-            return self._open_loop(t, eta)
+            return self._open_loop(t, eta, medium)
         if self.mode == Mode.WRENCH:
             if t - self.wrench_time <= self.input_timeout:
                 allocation = allocate(
@@ -247,7 +242,7 @@ class Tracker:
                 zeros = np.zeros(6)
                 law = LawOutput(tau=self.wrench.copy(), error=zeros, error_rate=zeros, composite_error=zeros)
                 desired = (np.asarray(eta, dtype=float).copy(), np.zeros(6), np.zeros(6))
-                return ControlStep(t, desired, law, allocation, self.has_reference, self.mode)
+                return ControlStep(t, desired, law, allocation, self.has_reference, self.mode, medium)
             self.mode, self.reference = Mode.HOLD, Reference.hold(eta, t)
         if self.reference is None:
             if self.mode == Mode.VELOCITY:
@@ -263,12 +258,12 @@ class Tracker:
             if not self.on_land:  # the land law takes over from the screws as they turn
                 self.land.start(ground.rates)
                 self.on_land = True
-            return self._on_land(self.land, t, eta, nu, desired)
+            return self._on_land(self.land, t, eta, nu, desired, medium)
         law = self.law.body_form(eta, nu, *desired)
         allocation = allocate(
             law.tau, eta[3], eta[4], d_hd, coeff.thrust_max, coeff.ballast_max, gains, self.sliding_mass
         )
-        return ControlStep(t, desired, law, allocation, self.has_reference, self.mode)
+        return ControlStep(t, desired, law, allocation, self.has_reference, self.mode, medium)
 
     def _on_the_ground(self, t: float, medium: Medium) -> bool:
         """Whether the land law drives at t: on the ground or ice, or off it for less than land_hold_time."""
@@ -282,15 +277,16 @@ class Tracker:
         return t - self.off_ground_since < self.land_hold_time
 
     def _on_land(
-        self, land: LandLaw, t: float, eta: Array, nu: Array, desired: tuple[Array, Array, Array]
+        self, land: LandLaw, t: float, eta: Array, nu: Array, desired: tuple[Array, Array, Array], medium: Medium
     ) -> ControlStep:
         """The land law's cycle: the screws' rates to follow (x, y, psi) of the reference; thrust
         off and the drums emptied (the most lift: ballast_max each)."""
         eta_d, eta_d_dot, _ = desired
-        planar_d, planar_rate = eta_d[[0, 1, 5]], eta_d_dot[[0, 1, 5]]
+        d, d_dot, e, n = eta_d.tolist(), eta_d_dot.tolist(), eta.tolist(), nu.tolist()
+        planar_d, planar_rate = (d[0], d[1], d[5]), (d_dot[0], d_dot[1], d_dot[5])
         forced = {"steer": LandMode.STEER, "crab": LandMode.CRAB}
         mode = forced[self.land_mode] if self.land_mode in forced else choose_mode(planar_d[2], planar_rate)
-        out = land.update(t, eta[[0, 1, 5]], nu[[0, 1, 5]], planar_d, planar_rate, mode)
+        out = land.update(t, (e[0], e[1], e[5]), (n[0], n[1], n[5]), planar_d, planar_rate, mode)
         b_max = self.model.coeff.ballast_max
         u = np.array([0.0, 0.0, b_max, b_max])
         zeros = np.zeros(6)
@@ -298,9 +294,9 @@ class Tracker:
         error[3], error[5] = wrap(error[3]), wrap(error[5])
         allocation = Allocation(u, (out.saturated[0], out.saturated[1], False, False), False, zeros, zeros)
         law = LawOutput(tau=zeros, error=error, error_rate=zeros, composite_error=zeros)
-        return ControlStep(t, desired, law, allocation, self.has_reference, self.mode, land=out, land_mode=mode)
+        return ControlStep(t, desired, law, allocation, self.has_reference, self.mode, medium, out, mode)
 
-    def _open_loop(self, t: float, eta: Array) -> ControlStep:
+    def _open_loop(self, t: float, eta: Array, medium: Medium) -> ControlStep:
         """The schedule's commands at t, within the limits; the errors are zero (nothing is tracked)."""
         assert self.schedule is not None
         if self.schedule_start is None:
@@ -317,4 +313,4 @@ class Tracker:
         zeros = np.zeros(6)
         law = LawOutput(tau=realised, error=zeros, error_rate=zeros, composite_error=zeros)
         desired = (np.asarray(eta, dtype=float).copy(), zeros, zeros)
-        return ControlStep(t, desired, law, allocation, self.has_reference, Mode.OPEN_LOOP)
+        return ControlStep(t, desired, law, allocation, self.has_reference, Mode.OPEN_LOOP, medium)
