@@ -25,6 +25,7 @@ PRESSURE = "pressure"  # sensor_msgs/FluidPressure, absolute [Pa], frame pressur
 DEPTH = "depth"  # geometry_msgs/PoseWithCovarianceStamped, z only, world frame
 DVL = "dvl/twist"  # geometry_msgs/TwistWithCovarianceStamped, frame dvl_link
 GPS = "gps/fix"  # sensor_msgs/NavSatFix, frame gps_link (NO_FIX under water)
+ALTIMETER = "altimeter"  # sensor_msgs/Range, frame altimeter_link (x along the beam, down): to the ground
 CLOCK = "/clock"  # rosgraph_msgs/Clock, absolute: sim time is global
 MARKERS = "markers"  # visualization_msgs/MarkerArray: the vehicle (sim)
 REFERENCE_MARKER = "reference_marker"  # visualization_msgs/MarkerArray, latched: the reference (controller)

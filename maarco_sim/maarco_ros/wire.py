@@ -177,6 +177,15 @@ NAV_SAT_FIX = (
     Field("position_covariance_type", "uint8"),
 )
 VECTOR3_STAMPED = (*HEADER, *_xyz("vector"))
+RANGE = (
+    *HEADER,
+    Field("radiation_type", "uint8"),
+    Field("field_of_view", "float32"),
+    Field("min_range", "float32"),
+    Field("max_range", "float32"),
+    Field("range", "float32"),
+    Field("variance", "float32"),
+)
 SLIDING_MASS_COMMAND = (*HEADER, Field("position", "float64"))
 LAYOUTS: dict[str, tuple[Field, ...]] = {
     "geometry_msgs/msg/Vector3Stamped": VECTOR3_STAMPED,
@@ -185,6 +194,7 @@ LAYOUTS: dict[str, tuple[Field, ...]] = {
     "geometry_msgs/msg/PoseWithCovarianceStamped": POSE_WITH_COVARIANCE_STAMPED,
     "geometry_msgs/msg/TwistWithCovarianceStamped": TWIST_WITH_COVARIANCE_STAMPED,
     "sensor_msgs/msg/NavSatFix": NAV_SAT_FIX,
+    "sensor_msgs/msg/Range": RANGE,
     "nav_msgs/msg/Odometry": ODOMETRY,
     "geometry_msgs/msg/TransformStamped": TRANSFORM_STAMPED,
     "maarco_msgs/msg/DriveCommand": DRIVE_COMMAND,

@@ -29,6 +29,7 @@ SENSOR_TOPICS: dict[str, tuple[str, str, bool]] = {
     "depth": (names.DEPTH, "geometry_msgs/msg/PoseWithCovarianceStamped", False),
     "dvl": (names.DVL, "geometry_msgs/msg/TwistWithCovarianceStamped", True),
     "gps": (names.GPS, "sensor_msgs/msg/NavSatFix", True),
+    "altimeter": (names.ALTIMETER, "sensor_msgs/msg/Range", True),
 }
 
 

@@ -18,7 +18,7 @@ from collections.abc import Mapping, Sequence
 
 from maarco_sim.model.kinematics import quaternion_from_euler
 
-SENSORS = ("imu", "pressure", "dvl", "gps")
+SENSORS = ("imu", "pressure", "dvl", "gps", "altimeter")
 _HALF_SQRT2 = math.sqrt(0.5)
 # ENU -> NED: x and y swapped, z flipped, a rotation of pi about (1, 1, 0)/sqrt(2); FLU -> FRD: pi about x.
 ODOM_TO_NED_XYZW = (_HALF_SQRT2, _HALF_SQRT2, 0.0, 0.0)

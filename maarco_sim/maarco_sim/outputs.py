@@ -20,6 +20,7 @@ from maarco_sim.conversions import serialized_readings, serialized_state, serial
 from maarco_sim.frames import SENSORS, FrameNames
 from maarco_sim.health import SimulatorHealth
 from maarco_sim.markers import MARKER_PERIOD_NS, VehicleMarkers
+from maarco_sim.model.terrain import GroundPlane
 from maarco_sim.sensors import SensorSuite
 from maarco_sim.settings import sensor_config
 from maarco_sim.sim_config import SimConfig
@@ -27,6 +28,15 @@ from maarco_sim.simulator import Simulator
 from maarco_sim.urdf import robot_description
 
 Message = tuple[str, int, bytes]  # topic (relative unless absolute), stamp [ns], serialized message
+
+
+def ground_planes(sim: Simulator) -> list[GroundPlane]:
+    """The planes the vehicle's altimeter ranges to: its world's ground and the sea floor."""
+    realism = sim.realism
+    planes = [realism.ground.plane] if realism.ground is not None else []
+    if realism.floor is not None:
+        planes.append(GroundPlane(realism.floor.floor_z))
+    return planes
 
 
 class SimulatorOutputs:
@@ -39,7 +49,7 @@ class SimulatorOutputs:
         self.surface_z = config.surface_z
         self.mounts = {sensor: getattr(config, f"{sensor}_mount") for sensor in SENSORS}
         acceleration = sim.body_acceleration if sim.realistic else None
-        self.sensors = SensorSuite(sim.model, sensor_config(config), sim.time_ns, acceleration)
+        self.sensors = SensorSuite(sim.model, sensor_config(config), sim.time_ns, acceleration, ground_planes(sim))
         sim.observers.append(self.sensors.observe)
         self.health = SimulatorHealth(sim, mode, wall_now)
         self.next_markers_ns = sim.time_ns

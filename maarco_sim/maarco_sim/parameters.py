@@ -7,6 +7,7 @@ and the shipped `config/sim.yaml` read the same table (a test checks the YAML ag
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import Any, Literal, get_args
 
 from maarco_ros.parameter_table import ParameterSpec, ParameterTable
@@ -24,12 +25,14 @@ REALISM_PRESETS: dict[str, dict[str, Any]] = {
     "realistic": {"water_ballast": True, "surface": True, "screw_drives": True}
 }
 # Default sensor mounts [x, y, z, roll, pitch, yaw] in base_link: the IMU at the CM, the pressure port
-# on top of the console, the DVL below it looking down along -z, the GPS antenna on a 20 cm mast.
+# on top of the console, the DVL below it looking down along -z, the GPS antenna on a 20 cm mast,
+# the altimeter beside the DVL, its beam (its frame's x, REP-117) pitched down along -z.
 SENSOR_MOUNTS = (
     (0.0,) * 6,
     (0.05, 0.0, 0.06, 0.0, 0.0, 0.0),
     (0.0, 0.0, -0.08, 0.0, 0.0, 0.0),
     (0.0, 0.0, 0.2, 0.0, 0.0, 0.0),
+    (0.03, 0.0, -0.08, 0.0, math.pi / 2, 0.0),
 )
 
 
@@ -48,7 +51,7 @@ def _lag(name: str, unit: str, description: str) -> ParameterSpec:
 
 
 _SENSOR_DEFAULTS: dict[str, Any] = {field.name: field.default for field in dataclasses.fields(SensorConfig)}
-SENSOR_RATES = {"imu": 100.0, "pressure": 20.0, "depth": 20.0, "dvl": 8.0, "gps": 1.0}  # [Hz]
+SENSOR_RATES = {"imu": 100.0, "pressure": 20.0, "depth": 20.0, "dvl": 8.0, "gps": 1.0, "altimeter": 10.0}  # [Hz]
 
 
 def _sensor(name: str, unit: str, description: str, positive: bool = False) -> ParameterSpec:
@@ -182,6 +185,10 @@ SIM_NODE_PARAMETERS = ParameterTable(
         _sensor("pressure_sigma", "Pa", "pressure noise (the depth reading's, through rho g)"),
         _sensor("dvl_sigma", "m/s", "DVL velocity noise, per axis"),
         _sensor("gps_sigma", "m", "GPS horizontal noise, per axis"),
+        _sensor("altimeter_sigma", "m", "altimeter range noise"),
+        _sensor("altimeter_min_range", "m", "altimeter: nearer than this reads -inf (REP-117)"),
+        _sensor("altimeter_max_range", "m", "altimeter: no ground within this reads +inf (REP-117)", positive=True),
+        _sensor("altimeter_field_of_view", "rad", "altimeter beam width (reported; the range is along its axis)"),
         ParameterSpec(
             "gps_datum_latitude",
             "double",

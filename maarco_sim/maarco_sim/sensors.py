@@ -1,5 +1,5 @@
-"""The vehicle's sensors (ROS-free): IMU, pressure, depth, DVL and GPS, sampled from the simulated
-state on their own sim-time grids, with seeded noise.
+"""The vehicle's sensors (ROS-free): IMU, pressure, depth, DVL, GPS and altimeter, sampled from the
+simulated state on their own sim-time grids, with seeded noise.
 
 Noise models (figures of the sim_node table, docs/parameters.md):
 - white noise of density N [unit/sqrt(Hz)] sampled at rate f has sigma = N sqrt(f), whatever the
@@ -14,7 +14,10 @@ Frames: the IMU reports in imu_link (orientation of imu_link in the world, angul
 specific force, +g up at rest as REP-145 asks), the DVL the velocity over ground of its mount in
 dvl_link, the pressure sensor the absolute pressure at its port, depth the vehicle's z from that
 sample (world frame), the GPS the antenna's latitude, longitude and altitude while it is above the
-surface (NO_FIX underwater). The water surface is the plane z = surface_z of the world frame.
+surface (NO_FIX underwater), the altimeter the range along its beam (its frame's x, REP-117) to
+the nearest ground plane it hits (a world's ground, the sea floor), +inf when none is within its
+maximum range and -inf nearer than its minimum. The water surface is the plane z = surface_z of
+the world frame.
 """
 
 from __future__ import annotations
@@ -28,12 +31,14 @@ import numpy as np
 
 from maarco_sim.model.dynamics import VehicleModel
 from maarco_sim.model.kinematics import quaternion_from_euler, rotation_from_quaternion
+from maarco_sim.model.terrain import GroundPlane
 
-STREAMS = ("imu", "pressure", "depth", "dvl", "gps")  # the sensors' outputs; MOUNTED of them have a frame
+STREAMS = ("imu", "pressure", "depth", "dvl", "gps", "altimeter")  # the sensors' outputs; MOUNTED of them have a frame
 EARTH_RADIUS = 6_378_137.0  # WGS-84 equatorial radius [m], for the local tangent plane
 UNKNOWN_VARIANCE = 1e6  # what a depth reading says of the axes it does not measure [m^2, rad^2]
 NO_FIX, FIX = -1, 0  # sensor_msgs/NavSatStatus
 COVARIANCE_DIAGONAL_KNOWN = 2  # sensor_msgs/NavSatFix
+ULTRASOUND = 0  # sensor_msgs/Range: an acoustic altimeter
 
 
 @dataclasses.dataclass(frozen=True)
@@ -41,7 +46,7 @@ class SensorConfig:
     """Rates [Hz], noise figures, mounts and environment of the sensor suite (the sim_node table)."""
 
     rates: Mapping[str, float]  # per STREAMS; 0 turns a sensor off
-    mounts: Mapping[str, Sequence[float]]  # imu, pressure, dvl, gps: [x, y, z, roll, pitch, yaw] in body
+    mounts: Mapping[str, Sequence[float]]  # frames.SENSORS: [x, y, z, roll, pitch, yaw] in body
     noise: bool = True
     seed: int = 0
     surface_z: float = 2.0  # [m] in the world frame
@@ -59,6 +64,10 @@ class SensorConfig:
     dvl_sigma: float = 0.005  # [m/s]
     gps_sigma: float = 1.5  # [m] horizontal
     gps_datum: tuple[float, float] = (78.92, 11.93)  # latitude, longitude of the world origin [deg]
+    altimeter_sigma: float = 0.01  # [m]
+    altimeter_min_range: float = 0.05  # [m]
+    altimeter_max_range: float = 30.0  # [m]
+    altimeter_field_of_view: float = 0.17  # [rad] (about 10 degrees)
 
 
 class Reading(NamedTuple):
@@ -153,10 +162,13 @@ class SensorSuite:
         config: SensorConfig,
         start_time_ns: int,
         acceleration: Callable[[list[float], list[float]], list[float]] | None = None,
+        grounds: Sequence[GroundPlane] = (),
     ) -> None:
         """`acceleration(x, u)` gives nu_dot for the IMU when the plant is not the paper's model
-        (the real vehicle's, maarco_sim.model.water_ballast); by default model.body_acceleration."""
+        (the real vehicle's, maarco_sim.model.water_ballast); by default model.body_acceleration.
+        `grounds`: the planes the altimeter ranges to (a world's ground, the sea floor)."""
         self.model, self.config = model, config
+        self.grounds = tuple(grounds)
         self.acceleration = acceleration
         streams = np.random.SeedSequence(config.seed).spawn(len(STREAMS))
         self.normals = {s: _Normals(np.random.default_rng(seq)) for s, seq in zip(STREAMS, streams, strict=True)}
@@ -260,6 +272,28 @@ class SensorSuite:
             covariance[7 * i] = self.config.dvl_sigma**2
             covariance[7 * (i + 3)] = -1.0  # angular rates not measured (REP-145: -1 for unknown)
         return (*(a + n for a, n in zip(velocity, noise, strict=True)), 0.0, 0.0, 0.0, *covariance)
+
+    def _altimeter(self, time_ns: int, x: list[float], u: list[float]) -> tuple[float, ...]:
+        """The range [m] along the beam to the nearest ground plane z = z0 + s_x x + s_y y it meets."""
+        c = self.config
+        origin = self._point(x, "altimeter")
+        beam = _apply(rotation_from_quaternion(x[3:7]), _apply(self.mount_rotation["altimeter"], (1.0, 0.0, 0.0)))
+        nearest = math.inf
+        for plane in self.grounds:
+            s_x, s_y = plane.slope
+            height = origin[2] - plane.z0 - s_x * origin[0] - s_y * origin[1]  # above the plane, along z
+            closing = beam[2] - s_x * beam[0] - s_y * beam[1]  # d(height)/d(range)
+            if height > 0.0 and closing < 0.0:
+                nearest = min(nearest, -height / closing)
+        noise = self._noise("altimeter", c.altimeter_sigma, 1)[0]  # (drawn every sample: the stream stays in step)
+        if nearest > c.altimeter_max_range:
+            measured = math.inf
+        elif nearest < c.altimeter_min_range:
+            measured = -math.inf
+        else:
+            measured = nearest + noise
+        fov, near, far = c.altimeter_field_of_view, c.altimeter_min_range, c.altimeter_max_range
+        return (ULTRASOUND, fov, near, far, measured, c.altimeter_sigma**2)
 
     def _gps(self, time_ns: int, x: list[float], u: list[float]) -> tuple[float, ...]:
         c = self.config

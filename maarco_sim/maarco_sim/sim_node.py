@@ -34,7 +34,7 @@ from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStam
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
+from sensor_msgs.msg import FluidPressure, Imu, NavSatFix, Range
 from std_msgs.msg import String
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
@@ -68,6 +68,7 @@ SENSOR_MESSAGES: dict[str, type] = {
     "geometry_msgs/msg/PoseWithCovarianceStamped": PoseWithCovarianceStamped,
     "geometry_msgs/msg/TwistWithCovarianceStamped": TwistWithCovarianceStamped,
     "sensor_msgs/msg/NavSatFix": NavSatFix,
+    "sensor_msgs/msg/Range": Range,
 }
 
 

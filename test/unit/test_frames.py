@@ -31,10 +31,13 @@ def test_every_frame_is_there_with_the_drives_at_their_offsets() -> None:
         "pressure_link",
         "dvl_link",
         "gps_link",
+        "altimeter_link",
     }
     assert transforms["drive_left"].translation == (0.0, 0.335, 0.0)
     assert transforms["drive_right"].translation == (0.0, -0.335, 0.0)
     assert transforms["dvl_link"].translation[2] < 0 < transforms["gps_link"].translation[2]
+    beam = _rotate(transforms["altimeter_link"].rotation_xyzw, [0, 0, -1])  # the body's down, in its axes
+    np.testing.assert_allclose(beam, [1, 0, 0], atol=1e-12)  # along its x: the beam (REP-117)
     assert all(t.parent == "base_link" for name, t in transforms.items() if name != "odom_ned")
 
 

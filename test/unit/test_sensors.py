@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 
 from maarco_sim.model import VehicleModel
+from maarco_sim.model.kinematics import quaternion_from_euler, rotation_from_quaternion
+from maarco_sim.model.terrain import GroundPlane
 from maarco_sim.sensors import FIX, NO_FIX, Reading, SensorConfig, SensorSuite
 from maarco_sim.settings import sensor_config
 from maarco_sim.sim_config import SimConfig
@@ -114,3 +116,42 @@ def test_noise_per_sample_does_not_depend_on_the_integrator_step() -> None:
     assert len(fine["imu"]) == len(coarse["imu"]) == 2000
     assert [r.time_ns for r in fine["imu"]] == [r.time_ns for r in coarse["imu"]]
     assert _column(fine["imu"], 13).std() == pytest.approx(_column(coarse["imu"], 13).std(), rel=0.1)
+
+
+def _altimeter(pose: list[float], grounds: list[GroundPlane], config: SensorConfig = DEFAULT) -> list[float]:
+    """The altimeter's ranges over 2 s (20 samples at 10 Hz), the vehicle's state held at `pose`."""
+    model = VehicleModel()
+    sim = Simulator(model, pose, 1_000_000_000, integrator_dt=0.005, cmd_timeout=1e9)
+    sensors = SensorSuite(model, config, sim.time_ns, grounds=grounds)
+    x = [*pose[:3], *quaternion_from_euler(*pose[3:]).tolist(), *([0.0] * 6)]
+    ranges = []
+    for k in range(1, 21):
+        sensors.observe(1_000_000_000 + k * 100_000_000, x, [0.0] * 4)
+    for reading in sensors.take():
+        if reading.sensor == "altimeter":
+            assert reading.values[:4] == pytest.approx((0, config.altimeter_field_of_view, 0.05, 30.0))
+            assert reading.values[5] == pytest.approx(config.altimeter_sigma**2)
+            ranges.append(reading.values[4])
+    return ranges
+
+
+def test_the_altimeter_ranges_down_its_beam_to_the_ground_plane_it_meets() -> None:
+    """Level over a level floor: the mount's height above it; pitched nose down by 0.2 rad over a
+    10 % slope rising ahead: the slant range of the closed form; with no ground within 30 m +inf,
+    nearer than 5 cm -inf (REP-117)."""
+    exact = dataclasses.replace(DEFAULT, noise=False)
+    mount = exact.mounts["altimeter"]
+    level = _altimeter([0.0, 0.0, 1.0, 0.0, 0.0, 0.0], [GroundPlane(-2.0)], exact)
+    assert len(level) == 20 and level == pytest.approx([3.0 + mount[2]] * 20, abs=1e-12)
+    pitch, slope = 0.2, 0.1
+    ranges = _altimeter([0.0, 0.0, 1.0, 0.0, pitch, 0.0], [GroundPlane(-2.0, (slope, 0.0))], exact)
+    rotation = np.array(rotation_from_quaternion(quaternion_from_euler(0.0, pitch, 0.0)))
+    origin = np.array([0.0, 0.0, 1.0]) + rotation @ np.array(mount[:3])
+    beam = rotation @ np.array([0.0, 0.0, -1.0])  # the mount's x is body -z
+    closed_form = (origin[2] + 2.0 - slope * origin[0]) / (slope * beam[0] - beam[2])
+    assert ranges == pytest.approx([closed_form] * 20, abs=1e-12)
+    assert _altimeter([0.0, 0.0, 1.0, 0.0, 0.0, 0.0], [GroundPlane(-40.0)], exact) == [math.inf] * 20
+    assert _altimeter([0.0, 0.0, 1.0, 0.0, 0.0, 0.0], [], exact) == [math.inf] * 20
+    assert _altimeter([0.0, 0.0, -1.89, 0.0, 0.0, 0.0], [GroundPlane(-2.0)], exact) == [-math.inf] * 20  # 3 cm
+    noisy = np.array(_altimeter([0.0, 0.0, 1.0, 0.0, 0.0, 0.0], [GroundPlane(-2.0)]))
+    assert np.all(np.abs(noisy - (3.0 + mount[2])) < 5 * DEFAULT.altimeter_sigma) and np.std(noisy) > 0
