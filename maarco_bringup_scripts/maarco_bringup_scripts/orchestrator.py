@@ -103,7 +103,9 @@ STEP_TOPICS = (absolute(names.ODOM), absolute(names.DRIVE_STATE), *CONTROLLER_TO
 START_TIME: float = SIM_NODE_PARAMETERS.default("start_time")  # sim time of the scenario start [s]
 STARTUP_TIMEOUT = 60.0  # wall [s]
 REACHED_FILE = "recorder.reached"  # the recorder writes there when the run's last step is in the bag
-RECORDER_NICENESS = 19  # the recorder is not on the lockstep's critical path: it queues (KEEP_ALL)
+# The recorder is not on the lockstep's critical path: it queues (KEEP_ALL). A recorder that serves
+# the live view is a viewer's, though: niced 19 on a loaded machine it forwarded nothing for 30 s.
+RECORDER_NICENESS = 19
 
 
 @dataclasses.dataclass
@@ -328,7 +330,7 @@ def _start_nodes(children: Children, config: TwinConfig, params: NodeParams, wor
             if config.view.read_only:
                 recorder.append("--view-read-only")
             recorder += ["--view-steer", *(f"{topic}:{RECORDED_TOPICS[topic]}" for topic in STEERING_TOPICS)]
-        children.start("recorder", recorder, niceness=RECORDER_NICENESS)
+        children.start("recorder", recorder, niceness=RECORDER_NICENESS if config.view is None else 0)
         children.wait_for(
             ready.exists, "the recorder did not match the nodes' publishers", time.monotonic() + STARTUP_TIMEOUT
         )

@@ -130,7 +130,7 @@ async def _steer(port: int, payloads: list[bytes], seconds: float) -> None:
         except (ConnectionError, OSError):
             assert time.monotonic() < deadline, "the live view did not come up"
             await asyncio.sleep(0.1)
-    info = json.loads(await connection.read_message())  # type: ignore[arg-type]
+    info = json.loads(await asyncio.wait_for(connection.read_message(), timeout=60.0))  # type: ignore[arg-type]
     assert "clientPublish" in info["capabilities"]
     while True:  # subscribe to the odometry once advertised, then wait for its first message
         message = await asyncio.wait_for(connection.read_message(), timeout=60.0)
