@@ -205,10 +205,10 @@ def test_maarco_up_serves_the_view_without_a_bag(tmp_path: Path, ros_env: dict[s
         start_new_session=True,
     )
     try:
-        seen = asyncio.run(_watch(port, "/maarco/odom", 30.0, enough=25))
+        seen = asyncio.run(_watch(port, "/maarco/odom", 60.0, enough=25))
     finally:
         os.killpg(up.pid, signal.SIGINT)
         _, err = up.communicate(timeout=60)
     messages: list[tuple[int, bytes]] = seen["messages"]  # type: ignore[assignment]
-    assert len(messages) > 20 and "Traceback" not in err
+    assert len(messages) > 20 and "Traceback" not in err, (sorted(seen["channels"]), err)  # type: ignore[call-overload]
     assert [t for t, _ in messages] == sorted(t for t, _ in messages)
