@@ -86,6 +86,9 @@ class ControllerConfig:
     wait_for_recorder: bool = False
     """answer the first odometry once a recorder has matched every output, and the simulator drive_cmd (the
     orchestrator's start gate: the bag misses no first message)"""
+    recorder_wait_max: float = 10.0
+    """[s] wait_for_recorder: give up waiting after this long (wall), with a WARN naming the unmatched topics (>=
+    0)"""
     input_schedule: str = ""
     """a CSV file of drive commands (time,T_L,T_R,b_L,b_R; docs/identification.md) played open loop from the first
     odometry on, instead of the tracking law; every other input is then ignored. Empty: off"""

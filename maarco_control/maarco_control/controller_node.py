@@ -53,7 +53,7 @@ from maarco_ros.diagnostics import diagnostic_array
 from maarco_ros.parameters import DeclaredParameters
 from maarco_ros.ros_time import from_ros_time, to_ros_time
 from maarco_ros.runtime import run_node
-from maarco_ros.start_gate import all_matched
+from maarco_ros.start_gate import RecorderGate
 from maarco_ros.wire import PathPoses, WireError, decode_fields, decode_odometry
 from maarco_sim.markers import reference_marker
 from maarco_sim.model.kinematics import Array, euler_from_quaternion, jacobian
@@ -71,7 +71,7 @@ class ControllerNode(Node):
         self.period_ns = round(1e9 / config.control_rate)
         self.odom_timeout = config.odom_timeout
         self.wait_for_reference = config.wait_for_reference
-        self.matched = not config.wait_for_recorder  # the start gate (maarco_ros.start_gate) is open
+        self.recorder_gate = RecorderGate(config.recorder_wait_max) if config.wait_for_recorder else None
         self.unanswered: bytes | None = None  # the latest odometry while waiting for a reference or the gate
         self.tracker = Tracker.from_config(config)
         if self.tracker.schedule is not None:
@@ -259,14 +259,20 @@ class ControllerNode(Node):
         """Whether the start gate is open: with wait_for_recorder, once drive_cmd (and
         sliding_mass_cmd) has matched the simulator and the recorder, and tracking and diagnostics
         the recorder (maarco_ros.start_gate); once open, never asked again."""
-        if not self.matched:
-            outputs = [(self.cmd_pub, 2), (self.status_pub, 1), (self.diagnostics_pub, 1)]
-            if self.mass_pub is not None:
-                outputs.append((self.mass_pub, 2))
-            if self.rate_pub is not None:
-                outputs.append((self.rate_pub, 2))
-            self.matched = all_matched(outputs)
-        return self.matched
+        gate = self.recorder_gate
+        if gate is None or gate.open:
+            return True
+        outputs = [(self.cmd_pub, 2), (self.status_pub, 1), (self.diagnostics_pub, 1)]
+        if self.mass_pub is not None:
+            outputs.append((self.mass_pub, 2))
+        if self.rate_pub is not None:
+            outputs.append((self.rate_pub, 2))
+        if gate.check(outputs) and gate.given_up:
+            self.get_logger().warn(
+                f"no recorder matched {', '.join(gate.given_up)} within {gate.wait_max:g} s: answering "
+                "anyway (a bag may miss their first messages)"
+            )
+        return gate.open
 
     def publish_reference_marker(self, poses: PathPoses) -> None:
         stamp = to_ros_time(poses.stamps_ns[0])

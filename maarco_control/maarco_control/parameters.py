@@ -188,6 +188,14 @@ CONTROLLER_NODE_PARAMETERS = ParameterTable(
             "(the orchestrator's start gate: the bag misses no first message)",
         ),
         ParameterSpec(
+            "recorder_wait_max",
+            "double",
+            10.0,
+            "s",
+            "wait_for_recorder: give up waiting after this long (wall), with a WARN naming the unmatched topics",
+            minimum=0.0,
+        ),
+        ParameterSpec(
             "input_schedule",
             "string",
             "",

@@ -133,6 +133,14 @@ SIM_NODE_PARAMETERS = ParameterTable(
             "(the bag misses no first message)",
         ),
         ParameterSpec(
+            "recorder_wait_max",
+            "double",
+            10.0,
+            "s",
+            "wait_for_recorder: give up waiting after this long (wall), with a WARN naming the unmatched topics",
+            minimum=0.0,
+        ),
+        ParameterSpec(
             "publish_tf",
             "bool",
             True,

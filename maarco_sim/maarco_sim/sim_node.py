@@ -51,7 +51,7 @@ from maarco_ros import names, qos
 from maarco_ros.parameters import DeclaredParameters
 from maarco_ros.ros_time import from_ros_time, seconds_to_ns
 from maarco_ros.runtime import run_node
-from maarco_ros.start_gate import all_matched
+from maarco_ros.start_gate import RecorderGate
 from maarco_ros.wire import WireError, decode_drive_command, decode_drive_rate_command
 from maarco_sim.conversions import SENSOR_TOPICS
 from maarco_sim.faults import DriveFaults as Faults
@@ -135,7 +135,7 @@ class SimNode(Node):
             f"{config.time_mode} mode, control period {config.control_period} s, preset {config.preset} "
             f"(z_b = {config.vehicle.z_b} m), start at t = {config.start_time} s"
         )
-        self.wait_for_recorder = config.wait_for_recorder
+        self.recorder_gate = RecorderGate(config.recorder_wait_max) if config.wait_for_recorder else None
         self.apply(self.policy.try_start(time.monotonic(), self.subscribers(), self.sim.time_ns))
 
     # --- events -------------------------------------------------------------------------------
@@ -254,9 +254,20 @@ class SimNode(Node):
         costs calls into rcl."""
         if self.policy.started:
             return 0
-        others = ((publisher, 1) for publisher in self.publishers_by_topic.values() if publisher is not self.odom_pub)
-        if self.wait_for_recorder and not all_matched(others):
-            return 0
+        gate = self.recorder_gate
+        if gate is not None and not gate.open:
+            if self.policy.paused:  # (no start while paused: the wait counts from the resume)
+                return 0
+            others = [
+                (publisher, 1) for publisher in self.publishers_by_topic.values() if publisher is not self.odom_pub
+            ]
+            if not gate.check(others):
+                return 0
+            if gate.given_up:
+                self.get_logger().warn(
+                    f"no recorder matched {', '.join(gate.given_up)} within {gate.wait_max:g} s: starting "
+                    "anyway (a bag may miss their first messages)"
+                )
         return self.odom_pub.get_subscription_count()
 
     # --- actions ------------------------------------------------------------------------------

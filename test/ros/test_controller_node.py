@@ -225,3 +225,23 @@ def test_on_land_each_odometry_is_answered_with_its_drive_states_medium(ros_peer
         log = stop(controller)
     assert [r.header.stamp.sec for r in rates] == [4, 6] and commands[0].header.stamp.sec == 7
     assert "rejected drive state: medium 9" in log
+
+
+def test_the_start_gate_gives_up_on_a_recorder_that_does_not_come(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """With wait_for_recorder and no recorder, the held odometry is answered after
+    recorder_wait_max, with a WARN naming the topics no recorder matched (never a silent hang)."""
+    params = {"use_sim_time": False, "wait_for_recorder": True, "recorder_wait_max": 1.0}
+    controller = start_node("maarco_control.controller_node", ros_env, params, tmp_path)
+    commands: list[DriveCommand] = []
+    ros_peer.node.create_subscription(DriveCommand, "/maarco/drive_cmd", commands.append, QOS)
+    odom_pub = ros_peer.node.create_publisher(Odometry, "/maarco/odom", QOS)
+    try:
+        assert ros_peer.spin_until(lambda: odom_pub.get_subscription_count() == 1, 30), stop(controller)
+        odom = Odometry()
+        odom.header.stamp.sec, odom.pose.pose.orientation.w = 3, 1.0
+        odom_pub.publish(odom)
+        assert ros_peer.spin_until(lambda: len(commands) == 1, 30), stop(controller)
+    finally:
+        log = stop(controller)
+    assert commands[0].header.stamp.sec == 3
+    assert "no recorder matched /maarco/drive_cmd, /maarco/tracking, /diagnostics within 1 s" in log
