@@ -133,11 +133,12 @@ SIM_NODE_PARAMETERS = ParameterTable(
             "(the bag misses no first message)",
         ),
         ParameterSpec(
-            "recorder_wait_max",
+            "start_wait_max",
             "double",
             10.0,
             "s",
-            "wait_for_recorder: give up waiting after this long (wall), with a WARN naming the unmatched topics",
+            "the start gate gives up waiting (for its subscribers, a recorder) after this long (wall, from the "
+            "resume), with a WARN naming what did not match",
             minimum=0.0,
         ),
         ParameterSpec(
