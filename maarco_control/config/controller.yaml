@@ -69,5 +69,5 @@
     land_prior_weight: 0.5                         # > 0 [rev^2/s]
     wait_for_reference: false                      # true or false
     wait_for_recorder: false                       # true or false
-    start_wait_max: 10.0                           # >= 0 [s]
+    recorder_wait_max: 10.0                        # >= 0 [s]
     input_schedule: ""                             # any

@@ -86,7 +86,7 @@ class ControllerConfig:
     wait_for_recorder: bool = False
     """answer the first odometry once a recorder has matched every output, and the simulator drive_cmd (the
     orchestrator's start gate: the bag misses no first message)"""
-    start_wait_max: float = 10.0
+    recorder_wait_max: float = 10.0
     """[s] wait_for_recorder: give up waiting after this long (wall), with a WARN naming the unmatched topics (>=
     0)"""
     input_schedule: str = ""

@@ -71,7 +71,7 @@ class ControllerNode(Node):
         self.period_ns = round(1e9 / config.control_rate)
         self.odom_timeout = config.odom_timeout
         self.wait_for_reference = config.wait_for_reference
-        self.recorder_gate = RecorderGate(config.start_wait_max) if config.wait_for_recorder else None
+        self.recorder_gate = RecorderGate(config.recorder_wait_max) if config.wait_for_recorder else None
         self.unanswered: bytes | None = None  # the latest odometry while waiting for a reference or the gate
         self.tracker = Tracker.from_config(config)
         if self.tracker.schedule is not None:

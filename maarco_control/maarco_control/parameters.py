@@ -188,7 +188,7 @@ CONTROLLER_NODE_PARAMETERS = ParameterTable(
             "(the orchestrator's start gate: the bag misses no first message)",
         ),
         ParameterSpec(
-            "start_wait_max",
+            "recorder_wait_max",
             "double",
             10.0,
             "s",

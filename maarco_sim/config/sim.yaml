@@ -59,7 +59,7 @@
     stop_time: 0.0                                 # >= 0 [s]
     wait_for_subscribers: 0                        # >= 0 [-]
     wait_for_recorder: false                       # true or false
-    start_wait_max: 10.0                           # >= 0 [s]
+    recorder_wait_max: 10.0                        # >= 0 [s]
     publish_tf: true                               # true or false
     world_frame: "odom"                            # any
     body_frame: "base_link"                        # any

@@ -6,7 +6,7 @@ Matching is one-sided in DDS: a recorder's reader can have matched a node's writ
 writer sends nothing to a reader it has not matched. So a node counts on its writers' side
 (`get_subscription_count()`), with `wait_for_recorder`: each of its per-step outputs has one
 subscriber more than the nodes that read it (docs/runtime.md, Discovery). The wait is bounded:
-`RecorderGate` gives up after `start_wait_max` wall seconds with the topics still unmatched, so
+`RecorderGate` gives up after `recorder_wait_max` wall seconds with the topics still unmatched, so
 that a node never hangs silently on a recorder that does not come.
 """
 

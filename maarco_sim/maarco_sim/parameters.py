@@ -133,12 +133,11 @@ SIM_NODE_PARAMETERS = ParameterTable(
             "(the bag misses no first message)",
         ),
         ParameterSpec(
-            "start_wait_max",
+            "recorder_wait_max",
             "double",
             10.0,
             "s",
-            "the start gate gives up waiting (for its subscribers, a recorder) after this long (wall, from the "
-            "resume), with a WARN naming what did not match",
+            "wait_for_recorder: give up waiting after this long (wall), with a WARN naming the unmatched topics",
             minimum=0.0,
         ),
         ParameterSpec(

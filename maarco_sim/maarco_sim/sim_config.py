@@ -59,9 +59,9 @@ class SimConfig:
     wait_for_recorder: bool = False
     """the start gate also waits until a recorder has matched every other per-step output (the bag misses no first
     message)"""
-    start_wait_max: float = 10.0
-    """[s] the start gate gives up waiting (for its subscribers, a recorder) after this long (wall, from the
-    resume), with a WARN naming what did not match (>= 0)"""
+    recorder_wait_max: float = 10.0
+    """[s] wait_for_recorder: give up waiting after this long (wall), with a WARN naming the unmatched topics (>=
+    0)"""
     publish_tf: bool = True
     """publish odom -> base_link on /tf (ground truth); turn it off when your own estimator publishes that
     transform"""

@@ -90,7 +90,6 @@ class SimNode(Node):
             paused=config.paused,
             last_publish=time.monotonic(),
             wait_for_mass_command=config.wait_for_mass_command,
-            start_wait_max=config.start_wait_max,
         )
         self.parameters.on_change["paused"] = self.on_paused
         self.outputs = SimulatorOutputs(self.sim, config, config.time_mode, time.monotonic())
@@ -136,7 +135,7 @@ class SimNode(Node):
             f"{config.time_mode} mode, control period {config.control_period} s, preset {config.preset} "
             f"(z_b = {config.vehicle.z_b} m), start at t = {config.start_time} s"
         )
-        self.recorder_gate = RecorderGate(config.start_wait_max) if config.wait_for_recorder else None
+        self.recorder_gate = RecorderGate(config.recorder_wait_max) if config.wait_for_recorder else None
         self.apply(self.policy.try_start(time.monotonic(), self.subscribers(), self.sim.time_ns))
 
     # --- events -------------------------------------------------------------------------------

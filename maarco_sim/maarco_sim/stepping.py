@@ -2,8 +2,7 @@
 `sim_node`, as a pure class (no ROS, no clock of its own) that the node feeds with events.
 
 - **Start gate:** the first odometry goes out once `wait_for_subscribers` subscribers have matched
-  for `start_settle` wall seconds, so nobody misses the start of a run; never while paused. After
-  `start_wait_max` wall seconds of waiting (from the resume) it starts anyway, with a warning.
+  for `start_settle` wall seconds, so nobody misses the start of a run; never while paused.
 - **lockstep:** a command stamped with the current sim time steps one `period`. Commands stamped
   otherwise answer an earlier (re-published) step and are ignored. With `wait_for_mass_command`
   (a controller that drives the sliding mass too) the step waits for both, the drive command and
@@ -22,7 +21,6 @@ Every method takes the wall time `now` [s] (monotonic) and returns a `Decision`.
 from __future__ import annotations
 
 import dataclasses
-import math
 from typing import NamedTuple
 
 from maarco_sim.parameters import TimeMode
@@ -51,14 +49,12 @@ class SteppingPolicy:
     paused: bool
     start_settle: float = 0.3  # wall [s] the subscribers must have matched before the first odometry
     wait_for_mass_command: bool = False  # lockstep: a step needs the sliding mass's command too
-    start_wait_max: float = math.inf  # wall [s] from the resume: start anyway after this, with a warning
 
     started: bool = False
     had_controller: bool = False
     step_on_resume: bool = False
     overdue: bool = False  # lockstep: stepping on at real-time pace without commands
     subscribed_since: float | None = None
-    waiting_since: float | None = None  # wall [s]: when the start gate first waited, not paused
     last_publish: float = 0.0  # wall [s]
     realtime_anchor: tuple[float, int] = (0.0, 0)  # (wall [s], sim [ns]) the realtime pace counts from
     drive_stamp_ns: int | None = None  # lockstep: the step the last held drive command answers
@@ -148,26 +144,16 @@ class SteppingPolicy:
         """The start gate (see the module); also called once when the node is up."""
         if self.started or self.paused:
             return NOTHING
-        if self.waiting_since is None:
-            self.waiting_since = now
         if subscribers < self.wait_for_subscribers:
             self.subscribed_since = None
-            if now - self.waiting_since < self.start_wait_max:
-                return NOTHING
-            return self._start(now, sim_time_ns)._replace(
-                warning=f"odom has {subscribers} of {self.wait_for_subscribers} subscribers after "
-                f"{self.start_wait_max:g} s: starting anyway"
-            )
+            return NOTHING
         if self.subscribed_since is None:
             self.subscribed_since = now
         if self.wait_for_subscribers == 0 or now - self.subscribed_since >= self.start_settle:
-            return self._start(now, sim_time_ns)
+            self.started = True
+            self.realtime_anchor = (now, sim_time_ns)  # realtime counts from the start
+            return Decision(publish=True)
         return NOTHING
-
-    def _start(self, now: float, sim_time_ns: int) -> Decision:
-        self.started = True
-        self.realtime_anchor = (now, sim_time_ns)  # realtime counts from the start
-        return Decision(publish=True)
 
     def _step(self, duration_ns: int, sim_time_ns: int) -> Decision:
         if self.stop_time_ns is not None:

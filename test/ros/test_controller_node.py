@@ -229,8 +229,8 @@ def test_on_land_each_odometry_is_answered_with_its_drive_states_medium(ros_peer
 
 def test_the_start_gate_gives_up_on_a_recorder_that_does_not_come(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
     """With wait_for_recorder and no recorder, the held odometry is answered after
-    start_wait_max, with a WARN naming the topics no recorder matched (never a silent hang)."""
-    params = {"use_sim_time": False, "wait_for_recorder": True, "start_wait_max": 1.0}
+    recorder_wait_max, with a WARN naming the topics no recorder matched (never a silent hang)."""
+    params = {"use_sim_time": False, "wait_for_recorder": True, "recorder_wait_max": 1.0}
     controller = start_node("maarco_control.controller_node", ros_env, params, tmp_path)
     commands: list[DriveCommand] = []
     ros_peer.node.create_subscription(DriveCommand, "/maarco/drive_cmd", commands.append, QOS)

@@ -40,17 +40,6 @@ def test_start_gate_restarts_its_settle_time_when_a_subscriber_leaves() -> None:
     assert p.try_start(0.7, 2, START) == Decision(publish=True)
 
 
-def test_start_gate_starts_anyway_after_start_wait_max_with_a_warning() -> None:
-    """Never a silent hang: counted from the resume, not while paused."""
-    p = policy(wait_for_subscribers=2, start_wait_max=5.0, paused=True)
-    assert p.try_start(0.0, 1, START) == Decision()
-    assert p.set_paused(False, 10.0, 1, START) == Decision()  # the wait starts here
-    assert p.try_start(14.9, 1, START) == Decision()
-    decision = p.try_start(15.0, 1, START)
-    assert decision.publish and p.started
-    assert decision.warning == "odom has 1 of 2 subscribers after 5 s: starting anyway"
-
-
 def test_no_start_while_paused_then_start_on_resume() -> None:
     p = policy(paused=True)
     assert p.try_start(0.0, 0, START) == Decision()
