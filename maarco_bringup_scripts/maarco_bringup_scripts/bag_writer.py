@@ -11,6 +11,7 @@ without its footer or metadata.yaml by a crash is made whole again by `maarco ba
 
 from __future__ import annotations
 
+import struct
 import time
 from pathlib import Path
 from typing import Literal
@@ -24,7 +25,8 @@ from rosbags.interfaces import (
     QosReliability,
     QosTime,
 )
-from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2 import CompressionMode, StoragePlugin, Writer
+from rosbags.rosbag2.storage_mcap import McapWriter
 
 from maarco_bringup_scripts.typestore import typestore
 
@@ -32,6 +34,32 @@ STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
 _ZERO = QosTime(sec=0, nsec=0)
 FLUSH_INTERVAL = 1.0  # wall seconds of messages a killed recorder can lose at most [s]
 BAG_VERSION: Literal[9] = 9  # rosbag2's metadata.yaml version that Jazzy's `ros2 bag` writes and reads
+
+
+_MESSAGE_RECORD = struct.Struct("<BQHIQQ")  # mcap's Message: opcode, length, channel, sequence, log and publish time
+_MESSAGE_FIELDS = _MESSAGE_RECORD.size - 9  # the record's length counts what follows its opcode and length
+
+
+def _write_mcap_message(storage: McapWriter, channel: int, timestamp_ns: int, data: bytes) -> None:
+    """McapWriter.write of rosbags 0.11.9, the same bytes and bookkeeping in one struct and plain
+    comparisons (min and max cost more than the record): two thirds of its cost, which is most of a
+    headless run's writes (test_bag_roundtrip.py holds the file to rosbags' byte for byte)."""
+    chunk = storage.chunk
+    if timestamp_ns < storage.message_start_time:  # noqa: PLR1730
+        storage.message_start_time = timestamp_ns
+    if timestamp_ns > storage.message_end_time:  # noqa: PLR1730
+        storage.message_end_time = timestamp_ns
+    if timestamp_ns < chunk.message_start_time:  # noqa: PLR1730
+        chunk.message_start_time = timestamp_ns
+    if timestamp_ns > chunk.message_end_time:  # noqa: PLR1730
+        chunk.message_end_time = timestamp_ns
+    storage.channel_stats[channel] += 1
+    bio = chunk.bio
+    chunk.msgs[channel].append((timestamp_ns, bio.tell()))
+    bio.write(_MESSAGE_RECORD.pack(0x05, _MESSAGE_FIELDS + len(data), channel, 0, timestamp_ns, timestamp_ns))
+    bio.write(data)
+    if bio.tell() > 2**20:
+        storage.close_chunk()
 
 
 class BagExistsError(FileExistsError):
@@ -78,7 +106,18 @@ class BagWriter:
         self.counts[topic] = 0
 
     def write(self, topic: str, timestamp_ns: int, data: bytes) -> None:
-        self.writer.write(self.connections[topic], timestamp_ns, data)
+        connection = self.connections[topic]
+        storage = self.writer.storage
+        if isinstance(storage, McapWriter) and self.writer.compression_mode != CompressionMode.MESSAGE:
+            _write_mcap_message(storage, connection.id, timestamp_ns, data)
+            writer = self.writer  # what Writer.write counts for metadata.yaml
+            writer.counts[connection.id] += 1
+            if timestamp_ns < writer.min_timestamp:  # noqa: PLR1730
+                writer.min_timestamp = timestamp_ns
+            if timestamp_ns > writer.max_timestamp:  # noqa: PLR1730
+                writer.max_timestamp = timestamp_ns
+        else:
+            self.writer.write(connection, timestamp_ns, data)
         self.counts[topic] += 1
 
     def write_message(self, topic: str, timestamp_ns: int, message: object) -> None:

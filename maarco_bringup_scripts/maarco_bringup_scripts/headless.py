@@ -27,8 +27,9 @@ from maarco_control.controller_config import ControllerConfig
 from maarco_control.conversions import (
     marker_points,
     reference_from_path_bytes,
+    serialized_command,
     serialized_mass_command,
-    serialized_outputs,
+    serialized_status,
 )
 from maarco_control.health import ControllerHealth
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
@@ -112,11 +113,12 @@ def run_headless(config: TwinConfig) -> RunTiming:
             t = sim.time_ns
             for topic, stamp_ns, data in outputs[0].step(time.monotonic(), paused=False):  # as sim_node publishes
                 recorded.write(absolute(topic), stamp_ns, data)
-            command, status = serialized_outputs(to_ros_time(t), step, tracker)
+            stamp = to_ros_time(t)
             if tracker.sliding_mass is not None:  # as controller_node sends it, before the drive command
-                recorded.write(mass_cmd_topic, t, serialized_mass_command(to_ros_time(t), step))
+                recorded.write(mass_cmd_topic, t, serialized_mass_command(stamp, step))
+            command = serialized_command(stamp, step)
             recorded.write(drive_cmd_topic if step.rate_command is None else drive_rate_cmd_topic, t, command)
-            recorded.write(tracking_topic, t, status)
+            recorded.write(tracking_topic, t, serialized_status(stamp, step, tracker))
             controller_status = controller_health.update(t, step)
             if controller_status is not None:
                 array = diagnostic_array(to_ros_time(t), [controller_status])

@@ -41,7 +41,13 @@ from visualization_msgs.msg import MarkerArray
 
 from maarco_control import inputs
 from maarco_control.controller_config import ControllerConfig
-from maarco_control.conversions import marker_points, plan_path_bytes, serialized_mass_command, serialized_outputs
+from maarco_control.conversions import (
+    marker_points,
+    plan_path_bytes,
+    serialized_command,
+    serialized_mass_command,
+    serialized_status,
+)
 from maarco_control.goal_planner import GoalLimits, plan_to_goal
 from maarco_control.health import ControllerHealth
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
@@ -314,14 +320,14 @@ class ControllerNode(Node):
             self.get_logger().error("control law gave non-finite commands; not commanding", throttle_duration_sec=1.0)
             return
         self.last_answered_ns = stamp_ns
-        command, status = serialized_outputs(msg.stamp, step, self.tracker)
         if self.mass_pub is not None:  # first: in lockstep the simulator steps once it has both
             self.mass_pub.publish(serialized_mass_command(msg.stamp, step))
+        command = serialized_command(msg.stamp, step)
         if step.rate_command is not None and self.rate_pub is not None:
             self.rate_pub.publish(command)
         else:
             self.cmd_pub.publish(command)
-        self.status_pub.publish(status)
+        self.status_pub.publish(serialized_status(msg.stamp, step, self.tracker))  # after: off the lockstep's path
         health = self.health.update(stamp_ns, step)
         if health is not None:
             self.diagnostics_pub.publish(diagnostic_array(msg.stamp, [health]))

@@ -61,22 +61,18 @@ def marker_points(positions: list[tuple[float, float, float]]) -> list[tuple[flo
     return [*positions[::step], positions[-1]] if positions else []
 
 
-def serialized_outputs(
-    stamp: Stamp,
-    step: ControlStep,
-    tracker: Tracker,
-    world_frame: str = names.WORLD_FRAME,
-    body_frame: str = names.BODY_FRAME,
-) -> tuple[bytes, bytes]:
-    """The cycle's command in the body frame (a DriveCommand, or a DriveRateCommand where
-    step.rate_command is not None: on the ground) and TrackingStatus in the world frame, stamped
-    with the odometry they answer."""
+def serialized_command(stamp: Stamp, step: ControlStep, body_frame: str = names.BODY_FRAME) -> bytes:
+    """The cycle's command in the body frame, stamped with the odometry it answers: a DriveCommand,
+    or a DriveRateCommand where step.rate_command is not None (on the ground)."""
     rates = step.rate_command
     if rates is not None:
-        command = encode_drive_rate_command(stamp, body_frame, rates)
-    else:
-        command = encode_drive_command(stamp, body_frame, step.u.tolist())
-    return command, encode_tracking_status(stamp, world_frame, tracking_fields(step, tracker))
+        return encode_drive_rate_command(stamp, body_frame, rates)
+    return encode_drive_command(stamp, body_frame, step.u.tolist())
+
+
+def serialized_status(stamp: Stamp, step: ControlStep, tracker: Tracker, world_frame: str = names.WORLD_FRAME) -> bytes:
+    """The cycle's TrackingStatus in the world frame, stamped like its command."""
+    return encode_tracking_status(stamp, world_frame, tracking_fields(step, tracker))
 
 
 def serialized_mass_command(stamp: Stamp, step: ControlStep, body_frame: str = names.BODY_FRAME) -> bytes:

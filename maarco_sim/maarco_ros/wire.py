@@ -686,11 +686,94 @@ def decode_path(data: bytes) -> PathPoses:
     return PathPoses(frame_id, stamps, positions, quaternions)
 
 
+class _Block(NamedTuple):
+    """A run of a layout's numeric fields between its strings, unpacked with one struct: per start
+    offset modulo 8 (CDR aligns each field to its size, counted from the encapsulation's end)."""
+
+    fields: tuple[Field, ...]
+    structs: dict[int, tuple[struct.Struct, tuple[tuple[str, int, int], ...]]]  # by start % 8
+
+
+def _blocks(msgtype: str) -> tuple[_Block | str, ...]:
+    """The layout of msgtype as its blocks and string paths, in order (cached)."""
+    plan = _PLANS.get(msgtype)
+    if plan is None:
+        segments: list[_Block | str] = []
+        run: list[Field] = []
+        for field in LAYOUTS[msgtype]:
+            if field.type == "string":
+                if run:
+                    segments.append(_Block(tuple(run), {}))
+                    run = []
+                segments.append(field.path)
+            else:
+                run.append(field)
+        if run:
+            segments.append(_Block(tuple(run), {}))
+        plan = _PLANS[msgtype] = tuple(segments)
+    return plan
+
+
+def _block_struct(block: _Block, start: int) -> tuple[struct.Struct, tuple[tuple[str, int, int], ...]]:
+    """The little-endian struct of a block that starts at offset `start`, with its paddings, and
+    each field's (path, first value, count)."""
+    compiled = block.structs.get(start % 8)
+    if compiled is None:
+        offset, codes, slices, index = start % 8, ["<"], [], 0
+        for field in block.fields:
+            code, size = _STRUCT_CODES[field.type]
+            pad = -offset % size
+            codes.append(f"{pad}x{field.length}{code}" if pad else f"{field.length}{code}")
+            offset += pad + size * field.length
+            slices.append((field.path, index, field.length))
+            index += field.length
+        compiled = block.structs[start % 8] = (struct.Struct("".join(codes)), tuple(slices))
+    return compiled
+
+
+_PLANS: dict[str, tuple[_Block | str, ...]] = {}
+
+
+def _decode_little_endian(msgtype: str, data: bytes) -> dict[str, Any] | None:
+    """decode_fields' fast path: a whole little-endian message, a struct per block; None if the
+    message is not that (the field-by-field path then says what is wrong, or reads an older one)."""
+    if data[:4] != CDR_LE:
+        return None
+    view = memoryview(data)[4:]
+    offset = 0
+    values: dict[str, Any] = {}
+    try:
+        for segment in _blocks(msgtype):
+            if isinstance(segment, str):
+                offset += -offset % 4
+                (length,) = _LENGTH.unpack_from(view, offset)
+                end = offset + 4 + length
+                if length == 0 or end > len(view):
+                    return None
+                values[segment] = bytes(view[offset + 4 : end - 1]).decode(errors="replace")
+                offset = end
+                continue
+            packer, slices = _block_struct(segment, offset)
+            unpacked = packer.unpack_from(view, offset)
+            offset += packer.size
+            for path, first, count in slices:
+                values[path] = unpacked[first] if count == 1 else unpacked[first : first + count]
+    except struct.error:
+        return None
+    return values
+
+
 def decode_fields(msgtype: str, data: bytes, older: bool = False) -> dict[str, Any]:
     """Every field of a message of LAYOUTS by its dotted path (a fixed array as a tuple), read in
     .msg order; WireError if malformed. For reading bags fast (rosbags' generic deserialization
     costs several times as much per message). With `older`, a message that ends early (recorded
     before fields were added at the end of its type) gives the fields it has."""
+    fast = _decode_little_endian(msgtype, data)
+    return fast if fast is not None else _decode_field_by_field(msgtype, data, older)
+
+
+def _decode_field_by_field(msgtype: str, data: bytes, older: bool) -> dict[str, Any]:
+    """decode_fields' general path: any byte order, an older message, and the errors."""
     reader = _Reader(data, msgtype)
     values: dict[str, Any] = {}
     for field in LAYOUTS[msgtype]:

@@ -4,14 +4,12 @@ the node and for headless runs alike."""
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import NamedTuple
 
 from maarco_ros import names
 from maarco_ros.ros_time import Stamp, to_ros_time
 from maarco_ros.wire import (
     GroundFields,
     Transform,
-    encode_clock,
     encode_drive_state,
     encode_odometry,
     encode_stamped,
@@ -33,16 +31,6 @@ SENSOR_TOPICS: dict[str, tuple[str, str, bool]] = {
 }
 
 
-class StepMessages(NamedTuple):
-    """What one step publishes, in the order it publishes them (the odometry first: the controller
-    answers it; the clock last)."""
-
-    odom: bytes  # nav_msgs/Odometry
-    drive_state: bytes  # maarco_msgs/DriveState
-    tf: bytes | None  # tf2_msgs/TFMessage with world -> body, or None when /tf is off
-    clock: bytes  # rosgraph_msgs/Clock
-
-
 def ground_fields(sim: Simulator) -> GroundFields:
     """DriveState's fields of the drives' commands' kind and of the ground (docs/terrain.md)."""
     contact = sim.ground_contact
@@ -59,18 +47,27 @@ def ground_fields(sim: Simulator) -> GroundFields:
     )
 
 
-def serialized_state(sim: Simulator, frames: FrameNames = DEFAULT_FRAMES, publish_tf: bool = True) -> StepMessages:
-    """Odometry (pose in the world frame, twist in the body frame), DriveState, the ground-truth
-    world -> body transform and the Clock of the current step, stamped with the sim time."""
-    stamp = to_ros_time(sim.time_ns)
+def serialized_odometry(sim: Simulator, frames: FrameNames = DEFAULT_FRAMES) -> bytes:
+    """nav_msgs/Odometry of the current step (pose in the world frame, twist in the body frame),
+    stamped with the sim time: what the controller answers, so sim_node sends it first."""
     state = sim.state
     w, x, y, z = state.quaternion.tolist()
-    position = state.position.tolist()
-    odom = encode_odometry(stamp, frames.world, frames.body, position, (x, y, z, w), state.velocity.tolist())
+    return encode_odometry(
+        to_ros_time(sim.time_ns),
+        frames.world,
+        frames.body,
+        state.position.tolist(),
+        (x, y, z, w),
+        state.velocity.tolist(),
+    )
+
+
+def serialized_drive_state(sim: Simulator, frames: FrameNames = DEFAULT_FRAMES) -> bytes:
+    """maarco_msgs/DriveState of the current step: the drives, their faults, water and ground."""
     f = sim.faults
     faults = (f.thrust_efficiency, f.drive_stopped, f.ballast_stuck, f.ballast_leak)
-    drive = encode_drive_state(
-        stamp,
+    return encode_drive_state(
+        to_ros_time(sim.time_ns),
         frames.body,
         sim.applied,
         sim.saturated,
@@ -81,10 +78,14 @@ def serialized_state(sim: Simulator, frames: FrameNames = DEFAULT_FRAMES, publis
         sim.screw_rates,
         ground_fields(sim),
     )
-    tf = (
-        encode_tf_message([Transform(stamp, frames.world, frames.body, position, (x, y, z, w))]) if publish_tf else None
-    )
-    return StepMessages(odom, drive, tf, encode_clock(stamp))
+
+
+def serialized_tf(sim: Simulator, frames: FrameNames = DEFAULT_FRAMES) -> bytes:
+    """tf2_msgs/TFMessage with the ground-truth world -> body transform of the current step."""
+    state = sim.state
+    w, x, y, z = state.quaternion.tolist()
+    transform = Transform(to_ros_time(sim.time_ns), frames.world, frames.body, state.position.tolist(), (x, y, z, w))
+    return encode_tf_message([transform])
 
 
 def serialized_static_tf(

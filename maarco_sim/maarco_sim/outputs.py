@@ -9,14 +9,22 @@ last.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 from rclpy.serialization import serialize_message
 from std_msgs.msg import String
 
 from maarco_ros import names
 from maarco_ros.diagnostics import diagnostic_array
 from maarco_ros.ros_time import to_ros_time
-from maarco_ros.wire import encode_stamped
-from maarco_sim.conversions import serialized_readings, serialized_state, serialized_static_tf
+from maarco_ros.wire import encode_clock, encode_stamped
+from maarco_sim.conversions import (
+    serialized_drive_state,
+    serialized_odometry,
+    serialized_readings,
+    serialized_static_tf,
+    serialized_tf,
+)
 from maarco_sim.frames import SENSORS, FrameNames
 from maarco_sim.health import SimulatorHealth
 from maarco_sim.markers import MARKER_PERIOD_NS, VehicleMarkers
@@ -69,30 +77,31 @@ class SimulatorOutputs:
         """After each step the simulator advanced (the health report counts them)."""
         self.health.stepped()
 
-    def step(self, wall_now: float, paused: bool) -> list[Message]:
-        """What the current state publishes, in order."""
+    def step(self, wall_now: float, paused: bool) -> Iterator[Message]:
+        """What the current state publishes, in order, each message made as it is asked for: the
+        odometry (the controller's input) and the drive state (its input on the ground) go out
+        before the sensors' readings and the rest are computed."""
         sim = self.sim
         t = sim.time_ns
+        yield names.ODOM, t, serialized_odometry(sim, self.frames)
+        yield names.DRIVE_STATE, t, serialized_drive_state(sim, self.frames)
         stamp = to_ros_time(t)
-        state = serialized_state(sim, self.frames, self.publish_tf)
-        out: list[Message] = [(names.ODOM, t, state.odom), (names.DRIVE_STATE, t, state.drive_state)]
         if sim.realism.sliding_mass is not None:
             position, velocity = sim.sliding_mass
             values = (position, velocity, sim.mass_command, sim.mass_saturated, sim.rejected_mass_commands)
             mass = encode_stamped("maarco_msgs/msg/SlidingMassState", stamp, self.frames.body, values)
-            out.append((names.SLIDING_MASS_STATE, t, mass))
-        if state.tf is not None:
-            out.append((names.TF, t, state.tf))
-        out += serialized_readings(self.sensors.take(), self.frames)
+            yield names.SLIDING_MASS_STATE, t, mass
+        if self.publish_tf:
+            yield names.TF, t, serialized_tf(sim, self.frames)
+        yield from serialized_readings(self.sensors.take(), self.frames)
         if t >= self.next_markers_ns:
             self.next_markers_ns += MARKER_PERIOD_NS * ((t - self.next_markers_ns) // MARKER_PERIOD_NS + 1)
-            out.append((names.MARKERS, t, self.markers.serialized(stamp, sim, self.surface_z)))
+            yield names.MARKERS, t, self.markers.serialized(stamp, sim, self.surface_z)
             if sim.current is not None:
                 velocity = sim.current.velocity.tolist()  # [m/s] in the world frame
                 current = encode_stamped("geometry_msgs/msg/Vector3Stamped", stamp, self.frames.world, velocity)
-                out.append((names.WATER_CURRENT, t, current))
+                yield names.WATER_CURRENT, t, current
         if self.health.due():
             statuses = self.health.report(wall_now, paused)
-            out.append((names.DIAGNOSTICS, t, serialize_message(diagnostic_array(stamp, statuses))))
-        out.append((names.CLOCK, t, state.clock))
-        return out
+            yield names.DIAGNOSTICS, t, serialize_message(diagnostic_array(stamp, statuses))
+        yield names.CLOCK, t, encode_clock(stamp)

@@ -79,6 +79,17 @@ class Reading(NamedTuple):
     values: tuple[float, ...]
 
 
+class _Sample(NamedTuple):
+    """What a due sample needs: its sensor, time [ns], the state list x and applied u of that
+    instant, and (the real vehicle) nu_dot there."""
+
+    sensor: str
+    time_ns: int
+    x: list[float]
+    u: list[float]
+    nu_dot: list[float] | None
+
+
 class _Normals:
     """Standard normal draws of one stream, taken in order from blocks drawn at once (numpy's
     per-call overhead is many times a draw)."""
@@ -182,7 +193,8 @@ class SensorSuite:
         self.mount_position: dict[str, Vector] = {s: (m[0], m[1], m[2]) for s, m in c.mounts.items()}
         self.mount_quaternion = {s: tuple(quaternion_from_euler(*m[3:]).tolist()) for s, m in c.mounts.items()}
         self.mount_rotation = {s: rotation_from_quaternion(q) for s, q in self.mount_quaternion.items()}
-        self.readings: list[Reading] = []
+        self.pending: list[_Sample] = []  # noted by observe, computed by take
+        self.samplers: dict[str, Callable[..., tuple[float, ...]]] = {s: getattr(self, f"_{s}") for s in STREAMS}
         rates = c.rates
         self.sigma_gyro = c.gyro_noise_density * math.sqrt(rates["imu"])
         self.sigma_accel = c.accel_noise_density * math.sqrt(rates["imu"])
@@ -191,17 +203,23 @@ class SensorSuite:
 
     # --- sampling -------------------------------------------------------------------------------
     def observe(self, time_ns: int, x: list[float], u: list[float]) -> None:
-        """After an integrator step ending at time_ns: sample what is due (stamped time_ns)."""
+        """After an integrator step ending at time_ns: note the state of what is due (stamped
+        time_ns). The readings are computed by `take`, off the simulator's critical path: sim_node
+        publishes the odometry first. Only the real vehicle's acceleration is taken now, as it
+        depends on the water current of this instant."""
         for sensor, due in self.next_ns.items():
             if time_ns >= due:
-                self.readings.append(Reading(sensor, time_ns, getattr(self, f"_{sensor}")(time_ns, x, u)))
+                nu_dot = self.acceleration(x, u) if sensor == "imu" and self.acceleration is not None else None
+                self.pending.append(_Sample(sensor, time_ns, x, u, nu_dot))
                 while self.next_ns[sensor] <= time_ns:
                     self.next_ns[sensor] += self.period_ns[sensor]
 
     def take(self) -> list[Reading]:
-        """The readings since the last take, in the order they were sampled."""
-        readings, self.readings = self.readings, []
-        return readings
+        """The readings since the last take, in the order they were sampled (each stream's noise
+        drawn in its own order, so a reading does not depend on when it is taken)."""
+        pending, self.pending = self.pending, []
+        samplers = self.samplers
+        return [Reading(s.sensor, s.time_ns, samplers[s.sensor](s.time_ns, s.x, s.u, s.nu_dot)) for s in pending]
 
     def _noise(self, sensor: str, sigma: float, count: int = 3) -> list[float]:
         return [sigma * n for n in self.normals[sensor].take(count)] if self.config.noise else [0.0] * count
@@ -211,14 +229,15 @@ class SensorSuite:
         offset = _apply(rotation_from_quaternion(x[3:7]), self.mount_position[sensor])
         return (x[0] + offset[0], x[1] + offset[1], x[2] + offset[2])
 
-    def _imu(self, time_ns: int, x: list[float], u: list[float]) -> tuple[float, ...]:
+    def _imu(self, time_ns: int, x: list[float], u: list[float], nu_dot: list[float] | None) -> tuple[float, ...]:
         c = self.config
         dt = (time_ns - self.last_imu_ns) * 1e-9
         self.last_imu_ns = time_ns
         rotation = rotation_from_quaternion(x[3:7])
         up = rotation[2]  # e = R^T z, world up in body axes
         nu = x[7:13]
-        nu_dot = self.model.body_acceleration(up, nu, u) if self.acceleration is None else self.acceleration(x, u)
+        if nu_dot is None:  # the paper's model (the real vehicle's came with the sample)
+            nu_dot = self.model.body_acceleration(up, nu, u)
         v, w, w_dot = nu[:3], nu[3:], nu_dot[3:]
         r = self.mount_position["imu"]
         # specific force at the mount, body axes: a_CM + w_dot x r + w x (w x r) - g, with -g = g e
@@ -246,11 +265,11 @@ class SensorSuite:
         depth = max(0.0, self.config.surface_z - self._point(x, "pressure")[2])
         return self.config.atmospheric_pressure + p.rho * p.g * depth
 
-    def _pressure(self, time_ns: int, x: list[float], u: list[float]) -> tuple[float, ...]:
+    def _pressure(self, time_ns: int, x: list[float], u: list[float], _: object = None) -> tuple[float, ...]:
         measured = self._pressure_at_port(x) + self._noise("pressure", self.config.pressure_sigma, 1)[0]
         return (measured, self.config.pressure_sigma**2)
 
-    def _depth(self, time_ns: int, x: list[float], u: list[float]) -> tuple[float, ...]:
+    def _depth(self, time_ns: int, x: list[float], u: list[float], _: object = None) -> tuple[float, ...]:
         """The vehicle's z from a pressure reading (the port's offset taken off at level attitude)."""
         p = self.model.params
         pressure = self._pressure_at_port(x) + self._noise("depth", self.config.pressure_sigma, 1)[0]
@@ -262,7 +281,7 @@ class SensorSuite:
         covariance[14] = self.depth_sigma**2
         return (0.0, 0.0, z, 0.0, 0.0, 0.0, 1.0, *covariance)
 
-    def _dvl(self, time_ns: int, x: list[float], u: list[float]) -> tuple[float, ...]:
+    def _dvl(self, time_ns: int, x: list[float], u: list[float], _: object = None) -> tuple[float, ...]:
         v, w = x[7:10], x[10:13]
         wr = _cross(w, self.mount_position["dvl"])
         velocity = _apply_transposed(self.mount_rotation["dvl"], (v[0] + wr[0], v[1] + wr[1], v[2] + wr[2]))
@@ -273,7 +292,7 @@ class SensorSuite:
             covariance[7 * (i + 3)] = -1.0  # angular rates not measured (REP-145: -1 for unknown)
         return (*(a + n for a, n in zip(velocity, noise, strict=True)), 0.0, 0.0, 0.0, *covariance)
 
-    def _altimeter(self, time_ns: int, x: list[float], u: list[float]) -> tuple[float, ...]:
+    def _altimeter(self, time_ns: int, x: list[float], u: list[float], _: object = None) -> tuple[float, ...]:
         """The range [m] along the beam to the nearest ground plane z = z0 + s_x x + s_y y it meets."""
         c = self.config
         origin = self._point(x, "altimeter")
@@ -295,7 +314,7 @@ class SensorSuite:
         fov, near, far = c.altimeter_field_of_view, c.altimeter_min_range, c.altimeter_max_range
         return (ULTRASOUND, fov, near, far, measured, c.altimeter_sigma**2)
 
-    def _gps(self, time_ns: int, x: list[float], u: list[float]) -> tuple[float, ...]:
+    def _gps(self, time_ns: int, x: list[float], u: list[float], _: object = None) -> tuple[float, ...]:
         c = self.config
         antenna = self._point(x, "gps")
         if antenna[2] <= c.surface_z:

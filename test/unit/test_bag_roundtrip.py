@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 
+from maarco_bringup_scripts.bag_writer import BagWriter
 from maarco_bringup_scripts.typestore import typestore
 
 
@@ -100,3 +101,28 @@ def test_bag_reads_back_equal(tmp_path: Path, storage: StoragePlugin) -> None:
         assert (topic, msgtype) == (topic_r, msgtype_r)
         assert store.serialize_cdr(msg_r, msgtype) == store.serialize_cdr(msg, msgtype)
         assert repr(msg_r) == repr(msg)
+
+
+def test_bag_writer_writes_the_mcap_file_rosbags_writes(tmp_path: Path) -> None:
+    """BagWriter writes mcap's Message records itself (a third of rosbags' cost per message): the
+    file is byte for byte the one rosbags' Writer.write gives, over more than one chunk, and its
+    metadata counts the same."""
+    store = typestore()
+    messages = [(topic, msgtype, bytes(store.serialize_cdr(msg, msgtype))) for topic, msgtype, msg in _messages()]
+    messages = [messages[k % len(messages)] for k in range(4000)]  # about 2.5 MiB: three chunks
+    ours = BagWriter(tmp_path / "ours" / "bag")
+    theirs = BagWriter(tmp_path / "theirs" / "bag")
+    for writer in (ours, theirs):
+        for topic, msgtype, _ in messages:
+            if topic not in writer.connections:
+                writer.add_topic(topic, msgtype)
+    for k, (topic, _, data) in enumerate(messages):
+        ours.write(topic, 1_000 + k, data)
+        theirs.writer.write(theirs.connections[topic], 1_000 + k, data)  # rosbags' own path
+        theirs.counts[topic] += 1
+    chunks = ours.writer.storage.chunks  # type: ignore[union-attr]
+    ours.close()
+    theirs.close()
+    assert len(chunks) >= 2  # closed ones, and the last one closes with the file
+    for name in ("bag.mcap", "metadata.yaml"):
+        assert (tmp_path / "ours" / "bag" / name).read_bytes() == (tmp_path / "theirs" / "bag" / name).read_bytes()

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from maarco_control.controller_config import ControllerConfig
-from maarco_control.conversions import serialized_outputs
+from maarco_control.conversions import serialized_command, serialized_status
 from maarco_control.land_law import LandMode
 from maarco_control.reference import Reference
 from maarco_control.tracker import GroundInput, Tracker
@@ -71,7 +71,8 @@ def test_a_land_cycle_goes_out_as_a_drive_rate_command_and_its_status_says_so() 
     tracker = _tracker()
     tracker.update(1.0, REST, REST, GroundInput(Medium.GROUND, (0.0, 0.0)))
     step = tracker.update(1.02, REST, REST, GroundInput(Medium.GROUND, (0.0, 0.0)))
-    command, status = serialized_outputs((1, 20_000_000), step, tracker)
+    command = serialized_command((1, 20_000_000), step)
+    status = serialized_status((1, 20_000_000), step, tracker)
     decoded = decode_drive_rate_command(command)
     assert decoded.stamp == (1, 20_000_000) and decoded.command == pytest.approx(step.rate_command)
     fields = decode_fields("maarco_msgs/msg/TrackingStatus", status)

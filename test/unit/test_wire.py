@@ -172,9 +172,11 @@ def test_codec_layouts_are_the_msg_definitions_field_by_field(msgtype: str) -> N
     assert list(wire.LAYOUTS[msgtype]) == _flattened(msgtype)
 
 
+@pytest.mark.parametrize("padding", range(8))
 @pytest.mark.parametrize("msgtype", sorted(wire.LAYOUTS))
-def test_decode_fields_reads_every_field_as_rosbags_does(msgtype: str) -> None:
-    """The bag reader's fast path: each field by its path, equal to rosbags' deserialization."""
+def test_decode_fields_reads_every_field_as_rosbags_does(msgtype: str, padding: int) -> None:
+    """The bag reader's fast path: each field by its path, equal to rosbags' deserialization and to
+    the field-by-field path, with strings of every length modulo 8 (every alignment of what follows)."""
     import numpy as np
 
     store = typestore()
@@ -191,7 +193,7 @@ def test_decode_fields_reads_every_field_as_rosbags_does(msgtype: str) -> None:
                 continue
             kind = detail[0] if nodetype == Nodetype.BASE else detail[0][1][0]
             integers = {"int32": -k, "uint32": k, "int8": -k, "uint8": k, "uint16": k}
-            sample = {"string": f"frame{k}", "bool": k % 2 == 0, **integers}.get(kind, k + 0.25)
+            sample = {"string": f"frame{k}" + "x" * padding, "bool": k % 2 == 0, **integers}.get(kind, k + 0.25)
             value = sample if nodetype == Nodetype.BASE else np.array([sample] * detail[1], dtype=type(sample))
             kwargs[field] = value
             values[path] = value
@@ -199,6 +201,7 @@ def test_decode_fields_reads_every_field_as_rosbags_does(msgtype: str) -> None:
 
     data = bytes(store.serialize_cdr(build(msgtype), msgtype))
     decoded = wire.decode_fields(msgtype, data)
+    assert decoded == wire._decode_field_by_field(msgtype, data, older=False)
     assert set(decoded) == set(values)
     for path, value in values.items():
         expected = tuple(value.tolist()) if isinstance(value, np.ndarray) else value
