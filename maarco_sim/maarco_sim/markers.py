@@ -1,6 +1,7 @@
 """The vehicle as visualization_msgs/MarkerArray for RViz and Foxglove (the `markers` topic): the
-console, the drives with their ballast fill, a thrust arrow per drive, and the water surface when
-the vehicle is near it. Built from the simulator's state; the controller adds the reference.
+console, the drives with their ballast fill, a thrust arrow per drive, the water surface when
+the vehicle is near it, and on a world the ground around it, coloured by its material. Built from
+the simulator's state; the controller adds the reference.
 """
 
 from __future__ import annotations
@@ -19,6 +20,17 @@ MARKER_PERIOD_NS = 100_000_000  # 10 Hz of sim time
 THRUST_ARROW_SCALE = 0.05  # [m/N]: an arrow's length per newton of thrust
 SURFACE_SHOWN_WITHIN = 1.0  # [m]: the surface is drawn while the vehicle is this close to it
 SURFACE_SIZE = 4.0  # [m]
+TERRAIN_SIZE = 12.0  # [m]: the ground is drawn as a square this wide under the vehicle ...
+TERRAIN_GRID = 2.0  # [m]: ... its centre on this grid, so that it moves in steps, not every frame
+MATERIAL_COLOURS: dict[str, tuple[float, float, float, float]] = {  # RGBA of the built-in materials
+    "dry_sand": (0.87, 0.77, 0.53, 1.0),
+    "sandy_loam": (0.6, 0.46, 0.3, 1.0),
+    "clay": (0.68, 0.38, 0.24, 1.0),
+    "snow": (0.94, 0.95, 0.98, 1.0),
+    "ice": (0.67, 0.84, 0.95, 0.9),
+}
+SOIL_COLOUR = (0.5, 0.45, 0.4, 1.0)  # a world file's own deformable material
+RIGID_COLOUR = (0.75, 0.8, 0.85, 0.9)  # ... and its own rigid one
 _ALONG_X = (0.0, math.sqrt(0.5), 0.0, math.sqrt(0.5))  # a marker's z axis turned onto x (x, y, z, w)
 
 
@@ -63,6 +75,16 @@ class VehicleMarkers:
             self.arrows.append(arrow)
         self.surface = MarkerFields(frames.world, "maarco/surface", 0, Marker.CUBE, (0.2, 0.6, 0.9, 0.25))
         self.markers.append(self.surface)
+        ground = sim.realism.ground
+        self.ground_plane = ground.plane if ground is not None else None
+        self.terrain: MarkerFields | None = None
+        if ground is not None:
+            material = ground.material
+            colour = MATERIAL_COLOURS.get(material.name, RIGID_COLOUR if material.rigid else SOIL_COLOUR)
+            self.terrain = MarkerFields(frames.world, "maarco/terrain", 0, Marker.TRIANGLE_LIST, colour)
+            self.terrain.scale, self.terrain.frame_locked = [1.0, 1.0, 1.0], False
+            self.terrain_centre: tuple[float, float] | None = None
+            self.markers.append(self.terrain)
 
     def serialized(self, stamp: Stamp, sim: Simulator, surface_z: float) -> bytes:
         """The MarkerArray at the current step, serialized (CDR)."""
@@ -79,7 +101,21 @@ class VehicleMarkers:
         surface.action = Marker.ADD if near else Marker.DELETE
         surface.position = [x, y, surface_z] if near else [0.0, 0.0, 0.0]
         surface.scale = [SURFACE_SIZE, SURFACE_SIZE, 0.002] if near else [0.0, 0.0, 0.0]
+        if self.terrain is not None:
+            self._place_terrain(x, y)
         return encode_marker_array(stamp, self.markers)
+
+    def _place_terrain(self, x: float, y: float) -> None:
+        """The ground's square (two triangles, exact on a plane) on the grid point nearest (x, y)."""
+        assert self.terrain is not None and self.ground_plane is not None
+        centre = (TERRAIN_GRID * round(x / TERRAIN_GRID), TERRAIN_GRID * round(y / TERRAIN_GRID))
+        if centre == self.terrain_centre:
+            return
+        self.terrain_centre = centre
+        half, plane = 0.5 * TERRAIN_SIZE, self.ground_plane
+        corners = [(centre[0] + sx * half, centre[1] + sy * half) for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+        a, b, c, d = ([cx, cy, plane.height(cx, cy)] for cx, cy in corners)
+        self.terrain.points = [a, b, c, a, c, d]  # counter-clockwise from above: the face up
 
 
 def reference_marker(stamp: Stamp, frame: str, points: list[tuple[float, float, float]]) -> MarkerArray:

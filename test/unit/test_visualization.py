@@ -11,8 +11,11 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from maarco_ros.wire import MarkerFields
 from maarco_sim.frames import SENSORS, static_transforms
-from maarco_sim.markers import VehicleMarkers
+from maarco_sim.markers import MATERIAL_COLOURS, TERRAIN_SIZE, VehicleMarkers
 from maarco_sim.model import VehicleModel, VehicleParams
+from maarco_sim.model.realism import RealismSettings
+from maarco_sim.model.screw_drives import ScrewSettings
+from maarco_sim.model.terrain import MATERIALS, GroundPlane, GroundSettings
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 from maarco_sim.simulator import Simulator
 from maarco_sim.urdf import robot_description
@@ -88,3 +91,27 @@ def test_the_codecs_markers_are_rclpys_as_the_vehicle_moves() -> None:
         built = MarkerArray(markers=[_as_rclpy(stamp, m) for m in kept.markers])
         assert got == deserialize_message(serialize_message(built), MarkerArray)  # (the colours as float32)
         assert len(got.markers) == 8 and got.markers[3].text == kept.arrows[0].text != ""
+
+
+@pytest.mark.parametrize("material", ["snow", "ice", "dry_sand"])
+def test_on_a_world_the_markers_draw_the_ground_under_the_vehicle_in_its_materials_colour(material: str) -> None:
+    """Two triangles of the ground plane, TERRAIN_SIZE wide, centred on the grid point nearest the
+    vehicle (they move in steps of TERRAIN_GRID), their corners on the plane."""
+    plane = GroundPlane(-0.5, (0.15, -0.05))
+    realism = RealismSettings(screws=ScrewSettings(), ground=GroundSettings(plane, MATERIALS[material]))
+    sim = Simulator(VehicleModel(), [2.9, -1.2, 0.0, 0.0, 0.0, 0.0], 0, realism=realism)
+    drawn = VehicleMarkers(sim)
+    terrain = {(m.ns, m.id): m for m in _markers(drawn.serialized((1, 0), sim, surface_z=5.0))}[("maarco/terrain", 0)]
+    assert terrain.type == Marker.TRIANGLE_LIST and terrain.header.frame_id == "odom" and len(terrain.points) == 6
+    assert (terrain.color.r, terrain.color.g, terrain.color.b) == pytest.approx(MATERIAL_COLOURS[material][:3])
+    corners = np.array([[p.x, p.y, p.z] for p in terrain.points])
+    assert corners[:, 2] == pytest.approx([plane.height(px, py) for px, py, _ in corners], abs=1e-12)
+    assert corners[:, :2].min(axis=0) == pytest.approx(np.array([2.0, -2.0]) - TERRAIN_SIZE / 2)
+    assert corners[:, :2].max(axis=0) == pytest.approx(np.array([2.0, -2.0]) + TERRAIN_SIZE / 2)
+    a, b, c = corners[:3]
+    assert np.cross(b - a, c - a)[2] > 0.0  # its face up
+
+
+def test_in_the_water_there_is_no_terrain_marker() -> None:
+    sim = Simulator(VehicleModel(), [0.0, 0.0, 1.5, 0.0, 0.0, 0.0], 0)
+    assert "maarco/terrain" not in {m.ns for m in _markers(VehicleMarkers(sim).serialized((1, 0), sim, 2.0))}
