@@ -204,11 +204,18 @@ def test_maarco_up_serves_the_view_without_a_bag(tmp_path: Path, ros_env: dict[s
         text=True,
         start_new_session=True,
     )
+    started = time.monotonic()
     try:
-        seen = asyncio.run(_watch(port, "/maarco/odom", 60.0, enough=25))
+        # Watch once `maarco up` says it serves (its nodes up, the simulator resumed): under the
+        # full suite's load its start-up alone has taken most of a minute.
+        assert up.stdout is not None
+        serving = next((line for line in up.stdout if line.startswith("maarco up:")), None)
+        start_up = time.monotonic() - started
+        seen = asyncio.run(_watch(port, "/maarco/odom", 60.0, enough=25)) if serving is not None else {}
     finally:
         os.killpg(up.pid, signal.SIGINT)
-        _, err = up.communicate(timeout=60)
+        out, err = up.communicate(timeout=60)
+    assert serving is not None, (out, err)
     messages: list[tuple[int, bytes]] = seen["messages"]  # type: ignore[assignment]
-    assert len(messages) > 20 and "Traceback" not in err, (sorted(seen["channels"]), err)  # type: ignore[call-overload]
+    assert len(messages) > 20 and "Traceback" not in err, (sorted(seen["channels"]), start_up, err)  # type: ignore[call-overload]
     assert [t for t, _ in messages] == sorted(t for t, _ in messages)
