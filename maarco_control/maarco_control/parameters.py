@@ -7,6 +7,7 @@ model of the plant, which a node section can make deliberately wrong), then the 
 
 from __future__ import annotations
 
+from maarco_ros.common_parameters import RECORDER_WAIT_MAX
 from maarco_ros.parameter_table import ParameterSpec, ParameterTable
 from maarco_sim.model.params import VEHICLE_PARAMETERS
 
@@ -187,14 +188,7 @@ CONTROLLER_NODE_PARAMETERS = ParameterTable(
             "answer the first odometry once a recorder has matched every output, and the simulator drive_cmd "
             "(the orchestrator's start gate: the bag misses no first message)",
         ),
-        ParameterSpec(
-            "recorder_wait_max",
-            "double",
-            10.0,
-            "s",
-            "wait_for_recorder: give up waiting after this long (wall), with a WARN naming the unmatched topics",
-            minimum=0.0,
-        ),
+        RECORDER_WAIT_MAX,
         ParameterSpec(
             "input_schedule",
             "string",

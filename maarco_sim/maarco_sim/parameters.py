@@ -10,6 +10,7 @@ import dataclasses
 import math
 from typing import Any, Literal, get_args
 
+from maarco_ros.common_parameters import RECORDER_WAIT_MAX
 from maarco_ros.parameter_table import ParameterSpec, ParameterTable
 from maarco_sim.frames import SENSORS
 from maarco_sim.model.integrator import DEFAULT_STEP
@@ -132,14 +133,7 @@ SIM_NODE_PARAMETERS = ParameterTable(
             "the start gate also waits until a recorder has matched every other per-step output "
             "(the bag misses no first message)",
         ),
-        ParameterSpec(
-            "recorder_wait_max",
-            "double",
-            10.0,
-            "s",
-            "wait_for_recorder: give up waiting after this long (wall), with a WARN naming the unmatched topics",
-            minimum=0.0,
-        ),
+        RECORDER_WAIT_MAX,
         ParameterSpec(
             "publish_tf",
             "bool",
