@@ -16,7 +16,9 @@ Figures, for every paper scenario unless said:
 - `maarco run surge --headless --no-plots` and `maarco run sink-yaw-surge` (through the nodes,
   with its figures): the whole command, wall seconds from launch to exit;
 - the peak memory of `maarco run sink-yaw-surge --no-plots`: the sum of the resident sets of its
-  process tree (the orchestrator, the nodes, the recorder), sampled from /proc every 20 ms.
+  process tree (the orchestrator, the nodes, the recorder), sampled from /proc every 20 ms, and
+  the sum of their proportional sets (PSS, /proc/PID/smaps_rollup: the shared libraries' pages
+  split among the processes that map them, where the resident sets count them in each).
 """
 
 from __future__ import annotations
@@ -86,16 +88,16 @@ def _run(side: Side, args: list[str], work: Path) -> tuple[float, dict[str, floa
     return elapsed, json.loads(summary.read_text())
 
 
-def _peak_memory_mb(side: Side, args: list[str], work: Path) -> float:
-    """The largest sum of the resident sets [MB] of `maarco run ARGS`'s process tree, sampled."""
+def _peak_memory_mb(side: Side, args: list[str], work: Path, size: Callable[[int], int]) -> float:
+    """The largest sum of `size(pid)` [bytes] over `maarco run ARGS`'s process tree, sampled [MB]."""
     tag = f"{len(list(work.iterdir()))}"
     command = [side.maarco, "run", *args, "--bag", str(work / f"mem-{tag}")]
     process = subprocess.Popen(command, cwd=work, env=side.env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     peak = 0
     while process.poll() is None:
-        peak = max(peak, sum(_rss(pid) for pid in _tree(process.pid)))
-        time.sleep(0.02)
-    return peak * PAGE / 1e6
+        peak = max(peak, sum(size(pid) for pid in _tree(process.pid)))
+        time.sleep(0.02 if size is _rss else 0.1)  # (smaps_rollup takes milliseconds to read)
+    return peak / 1e6
 
 
 def _tree(root: int) -> list[int]:
@@ -116,11 +118,24 @@ def _tree(root: int) -> list[int]:
 
 
 def _rss(pid: int) -> int:
-    """Resident pages of a process (0 if it is gone)."""
+    """The resident set of a process [bytes] (0 if it is gone): every page it maps, the shared
+    libraries' too, so a sum over processes counts rclpy's and Fast DDS's libraries once each."""
     try:
-        return int(Path(f"/proc/{pid}/statm").read_text().split()[1])
+        return int(Path(f"/proc/{pid}/statm").read_text().split()[1]) * PAGE
     except (OSError, IndexError, ValueError):
         return 0
+
+
+def _pss(pid: int) -> int:
+    """The proportional set of a process [bytes] (0 if it is gone): each shared page split among
+    the processes that map it, so that a sum over processes is the memory they take together."""
+    try:
+        for line in Path(f"/proc/{pid}/smaps_rollup").read_text().splitlines():
+            if line.startswith("Pss:"):
+                return int(line.split()[1]) * 1024
+    except (OSError, IndexError, ValueError):
+        pass
+    return 0
 
 
 Measure = Callable[[Side, Path], float]
@@ -154,9 +169,13 @@ def figures(scenarios: tuple[str, ...]) -> list[tuple[str, str, Measure]]:
     table.append(("run sink-yaw-surge, with figures [s]", "lower", _command_s(["sink-yaw-surge"])))
 
     def memory(side: Side, work: Path) -> float:
-        return _peak_memory_mb(side, ["sink-yaw-surge", "--no-plots"], work)
+        return _peak_memory_mb(side, ["sink-yaw-surge", "--no-plots"], work, _rss)
+
+    def proportional_memory(side: Side, work: Path) -> float:
+        return _peak_memory_mb(side, ["sink-yaw-surge", "--no-plots"], work, _pss)
 
     table.append(("peak memory, run sink-yaw-surge [MB]", "lower", memory))
+    table.append(("  the same, proportional (PSS) [MB]", "lower", proportional_memory))
     return table
 
 
