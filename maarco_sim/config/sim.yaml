@@ -89,6 +89,8 @@
     accel_turn_on_sigma: 0.196                     # >= 0 [m/s^2]
     pressure_sigma: 20.0                           # >= 0 [Pa]
     dvl_sigma: 0.005                               # >= 0 [m/s]
+    dvl_min_range: 0.3                             # >= 0 [m]
+    dvl_max_range: 80.0                            # > 0 [m]
     gps_sigma: 1.5                                 # >= 0 [m]
     altimeter_sigma: 0.01                          # >= 0 [m]
     altimeter_min_range: 0.05                      # >= 0 [m]

@@ -186,6 +186,14 @@ SIM_NODE_PARAMETERS = ParameterTable(
         _sensor("accel_turn_on_sigma", "m/s^2", "accelerometer turn-on bias sigma"),
         _sensor("pressure_sigma", "Pa", "pressure noise (the depth reading's, through rho g)"),
         _sensor("dvl_sigma", "m/s", "DVL velocity noise, per axis"),
+        _sensor("dvl_min_range", "m", "DVL: no bottom lock (no message) nearer the ground below than this"),
+        _sensor(
+            "dvl_max_range",
+            "m",
+            "DVL: no bottom lock (no message) further than this from the ground below (a world's, the sea "
+            "floor); without one it is taken to be in range",
+            positive=True,
+        ),
         _sensor("gps_sigma", "m", "GPS horizontal noise, per axis"),
         _sensor("altimeter_sigma", "m", "altimeter range noise"),
         _sensor("altimeter_min_range", "m", "altimeter: nearer than this reads -inf (REP-117)"),

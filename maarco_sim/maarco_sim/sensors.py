@@ -12,7 +12,8 @@ Noise models (figures of the sim_node table, docs/parameters.md):
 
 Frames: the IMU reports in imu_link (orientation of imu_link in the world, angular velocity, and
 specific force, +g up at rest as REP-145 asks), the DVL the velocity over ground of its mount in
-dvl_link, the pressure sensor the absolute pressure at its port, depth the vehicle's z from that
+dvl_link while it has bottom lock (under water, the ground below within its range; no reading
+otherwise), the pressure sensor the absolute pressure at its port, depth the vehicle's z from that
 sample (world frame), the GPS the antenna's latitude, longitude and altitude while it is above the
 surface (NO_FIX underwater), the altimeter the range along its beam (its frame's x, REP-117) to
 the nearest ground plane it hits (a world's ground, the sea floor), +inf when none is within its
@@ -68,6 +69,8 @@ class SensorConfig:
     altimeter_min_range: float = 0.05  # [m]
     altimeter_max_range: float = 30.0  # [m]
     altimeter_field_of_view: float = 0.17  # [rad] (about 10 degrees)
+    dvl_min_range: float = 0.3  # [m] of the ground below: nearer, no bottom lock
+    dvl_max_range: float = 80.0  # [m] ... and further
 
 
 class Reading(NamedTuple):
@@ -219,7 +222,8 @@ class SensorSuite:
         drawn in its own order, so a reading does not depend on when it is taken)."""
         pending, self.pending = self.pending, []
         samplers = self.samplers
-        return [Reading(s.sensor, s.time_ns, samplers[s.sensor](s.time_ns, s.x, s.u, s.nu_dot)) for s in pending]
+        readings = [Reading(s.sensor, s.time_ns, samplers[s.sensor](s.time_ns, s.x, s.u, s.nu_dot)) for s in pending]
+        return [r for r in readings if r.values]  # (a DVL without bottom lock gives none)
 
     def _noise(self, sensor: str, sigma: float, count: int = 3) -> list[float]:
         return [sigma * n for n in self.normals[sensor].take(count)] if self.config.noise else [0.0] * count
@@ -282,15 +286,34 @@ class SensorSuite:
         return (0.0, 0.0, z, 0.0, 0.0, 0.0, 1.0, *covariance)
 
     def _dvl(self, time_ns: int, x: list[float], u: list[float], _: object = None) -> tuple[float, ...]:
+        """The velocity over ground of the mount, in dvl_link; () without bottom lock: out of the
+        water, or the nearest ground below (a world's, the sea floor) outside [dvl_min_range,
+        dvl_max_range]. With no ground at all the bottom is taken to be in range (the paper's twin)."""
         v, w = x[7:10], x[10:13]
         wr = _cross(w, self.mount_position["dvl"])
         velocity = _apply_transposed(self.mount_rotation["dvl"], (v[0] + wr[0], v[1] + wr[1], v[2] + wr[2]))
-        noise = self._noise("dvl", self.config.dvl_sigma)
+        noise = self._noise("dvl", self.config.dvl_sigma)  # (drawn every sample: the stream stays in step)
+        if self.grounds and not self._bottom_lock(self._point(x, "dvl")):
+            return ()
         covariance = [0.0] * 36
         for i in range(3):
             covariance[7 * i] = self.config.dvl_sigma**2
             covariance[7 * (i + 3)] = -1.0  # angular rates not measured (REP-145: -1 for unknown)
         return (*(a + n for a, n in zip(velocity, noise, strict=True)), 0.0, 0.0, 0.0, *covariance)
+
+    def _bottom_lock(self, mount: Vector) -> bool:
+        """The DVL's transducer is under water and the nearest ground plane below it lies within its
+        range, measured along the plane's normal (its four beams' common altitude)."""
+        c = self.config
+        if mount[2] >= c.surface_z:
+            return False
+        altitudes = []
+        for plane in self.grounds:
+            s_x, s_y = plane.slope
+            height = mount[2] - plane.height(mount[0], mount[1])
+            if height > 0.0:
+                altitudes.append(height / math.sqrt(1.0 + s_x * s_x + s_y * s_y))
+        return bool(altitudes) and c.dvl_min_range <= min(altitudes) <= c.dvl_max_range
 
     def _altimeter(self, time_ns: int, x: list[float], u: list[float], _: object = None) -> tuple[float, ...]:
         """The range [m] along the beam to the nearest ground plane z = z0 + s_x x + s_y y it meets."""

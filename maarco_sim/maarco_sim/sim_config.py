@@ -127,6 +127,11 @@ class SimConfig:
     """[Pa] pressure noise (the depth reading's, through rho g) (>= 0)"""
     dvl_sigma: float = 0.005
     """[m/s] DVL velocity noise, per axis (>= 0)"""
+    dvl_min_range: float = 0.3
+    """[m] DVL: no bottom lock (no message) nearer the ground below than this (>= 0)"""
+    dvl_max_range: float = 80.0
+    """[m] DVL: no bottom lock (no message) further than this from the ground below (a world's, the sea floor);
+    without one it is taken to be in range (> 0)"""
     gps_sigma: float = 1.5
     """[m] GPS horizontal noise, per axis (>= 0)"""
     altimeter_sigma: float = 0.01

@@ -155,3 +155,28 @@ def test_the_altimeter_ranges_down_its_beam_to_the_ground_plane_it_meets() -> No
     assert _altimeter([0.0, 0.0, -1.89, 0.0, 0.0, 0.0], [GroundPlane(-2.0)], exact) == [-math.inf] * 20  # 3 cm
     noisy = np.array(_altimeter([0.0, 0.0, 1.0, 0.0, 0.0, 0.0], [GroundPlane(-2.0)]))
     assert np.all(np.abs(noisy - (3.0 + mount[2])) < 5 * DEFAULT.altimeter_sigma) and np.std(noisy) > 0
+
+
+def _dvl_count(pose: list[float], grounds: list[GroundPlane], config: SensorConfig = DEFAULT) -> int:
+    """How many DVL readings 2 s give (16 at 8 Hz with bottom lock), the vehicle held at `pose`."""
+    sensors = SensorSuite(VehicleModel(), config, 1_000_000_000, grounds=grounds)
+    x = [*pose[:3], *quaternion_from_euler(*pose[3:]).tolist(), 0.1, *([0.0] * 5)]
+    for k in range(1, 41):
+        sensors.observe(1_000_000_000 + k * 50_000_000, x, [0.0] * 4)
+    return sum(reading.sensor == "dvl" for reading in sensors.take())
+
+
+def test_the_dvl_reads_only_with_bottom_lock_under_water_and_within_its_range() -> None:
+    """surface_z 2 m; the DVL 8 cm below the CM. With no ground at all it always reads (the
+    paper's twin); over a floor it reads within 0.3-80 m of it, along the floor's normal on a slope,
+    and never out of the water (on land)."""
+    z_mount = DEFAULT.mounts["dvl"][2]
+    assert _dvl_count([0.0, 0.0, 0.0, 0.0, 0.0, 0.0], []) == 16
+    assert _dvl_count([0.0, 0.0, 0.0, 0.0, 0.0, 0.0], [GroundPlane(-10.0)]) == 16
+    assert _dvl_count([0.0, 0.0, -10.0 + 0.29 - z_mount, 0.0, 0.0, 0.0], [GroundPlane(-10.0)]) == 0  # too near
+    assert _dvl_count([0.0, 0.0, -10.0 + 0.31 - z_mount, 0.0, 0.0, 0.0], [GroundPlane(-10.0)]) == 16
+    assert _dvl_count([0.0, 0.0, 0.0, 0.0, 0.0, 0.0], [GroundPlane(-90.0)]) == 0  # beyond 80 m
+    assert _dvl_count([0.0, 0.0, 0.0, 0.0, 0.0, 0.0], [GroundPlane(-90.0), GroundPlane(-20.0)]) == 16  # the nearer
+    slope = 0.5  # 80.5 m below along z, 72 m along the normal: in range
+    assert _dvl_count([0.0, 0.0, -80.5 - z_mount, 0.0, 0.0, 0.0], [GroundPlane(-161.0, (slope, 0.0))]) == 16
+    assert _dvl_count([0.0, 0.0, 3.0, 0.0, 0.0, 0.0], [GroundPlane(0.0)]) == 0  # on land: out of the water
