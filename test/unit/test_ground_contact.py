@@ -337,3 +337,38 @@ def test_at_rest_with_its_drums_empty_a_small_roll_dies_out_on_every_material(na
     report = vehicle.ground_report(x)
     assert report[1] == pytest.approx(report[6], rel=1e-6)
     assert np.linalg.norm(x[10:13]) < 1e-9
+
+
+def _under_a_ceiling(rates: tuple[float, float], seconds: float) -> tuple[np.ndarray, np.ndarray]:
+    """The land vehicle deep in water, its drums empty and upside down (roll pi: the drums, under
+    the console on land, are then its highest points) against a plane of ice 0.5 m up whose normal
+    points down: the ice sheets' underside to come. The kernel's contact is written for any
+    normal; this holds it to what that must mean. Returns the state and the ground's report."""
+    realism = RealismSettings(
+        water_ballast=True,
+        initial_fill=(0.0, 0.0),
+        surface=SurfaceSettings(surface_z=100.0),
+        screws=SCREWS,
+        ground=GroundSettings(GroundPlane(0.5), MATERIALS["ice"]),
+    )
+    vehicle = CompiledVehicle(VehicleModel(LAND), realism)
+    vehicle.row[Col.GROUND_NORMAL : Col.GROUND_NORMAL + 3] = (0.0, 0.0, -1.0)
+    vehicle.set_rate_commands((0.0, 0.0))
+    tips = -LAND.drive_mount_z + RADIUS  # above the CM, upside down (the CM is near the console's centre)
+    x = vehicle.initial_state(np.array([0.0, 0.0, 0.5 - tips - 0.005, math.pi, 0.0, 0.0]), np.zeros(6))
+    x = _settle(vehicle, x, 3.0)
+    vehicle.set_rate_commands(rates)
+    return _settle(vehicle, x, seconds), vehicle.ground_report(x)
+
+
+def test_upside_down_under_ice_the_empty_drums_bear_on_its_underside_and_the_screws_drive() -> None:
+    """At rest the buoyant vehicle is held by its drums against the ice, the console clear;
+    counter-rotation drives it along body x at about the rate times the lead, as on the ground
+    (the contact is on the same side of the body). (Co-rotation, which rolls it sideways on the
+    ground, here also yaws it: the light load under ice is still to be looked into.)"""
+    x, report = _under_a_ceiling((0.0, 0.0), 0.0)
+    assert report[0] == report[5] == 1.0 and report[10] == 0.0  # the drums touch, the console does not
+    assert report[1] == pytest.approx(report[6], rel=1e-6) and report[1] > 1.0  # [N] each
+    assert np.all(np.abs(x[7:13]) < 1e-4) and abs(x[4]) == pytest.approx(1.0, abs=1e-6)  # at rest, upside down
+    ahead, _ = _under_a_ceiling((2.0, 2.0), 4.0)
+    assert ahead[7] == pytest.approx(2.0 * SCREWS.lead, rel=0.05) and abs(ahead[8]) < 0.01 * ahead[7]
