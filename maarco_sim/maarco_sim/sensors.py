@@ -121,12 +121,16 @@ class _GaussMarkov:
         self.turn_on = [turn_on_sigma * n for n in normals.take(3)]
         self.value = [sigma * n for n in normals.take(3)]  # stationary start
 
-    def advance(self, dt: float) -> list[float]:
-        """The bias after dt [s] (exact discretisation), turn-on part included."""
+    def advance(self, dt: float, draws: Sequence[float]) -> tuple[float, float, float]:
+        """The bias after dt [s] (exact discretisation) with the three standard normal draws of
+        this interval (the IMU takes each sample's draws from its stream at once), turn-on part
+        included."""
         phi = math.exp(-max(dt, 0.0) / self.tau)
         gain = self.sigma * math.sqrt(1.0 - phi * phi)
-        self.value = [phi * b + gain * n for b, n in zip(self.value, self.normals.take(3), strict=True)]
-        return [b + b0 for b, b0 in zip(self.value, self.turn_on, strict=True)]
+        b0, b1, b2 = self.value
+        self.value = [phi * b0 + gain * draws[0], phi * b1 + gain * draws[1], phi * b2 + gain * draws[2]]
+        t0, t1, t2 = self.turn_on
+        return (self.value[0] + t0, self.value[1] + t1, self.value[2] + t2)
 
 
 Vector = tuple[float, float, float]
@@ -234,35 +238,56 @@ class SensorSuite:
         return (x[0] + offset[0], x[1] + offset[1], x[2] + offset[2])
 
     def _imu(self, time_ns: int, x: list[float], u: list[float], nu_dot: list[float] | None) -> tuple[float, ...]:
+        """Orientation, angular velocity and specific force in imu_link, with their noise; written
+        out in scalars (at 100 Hz it is most of the sensors' cost). Its 15 draws per sample come from
+        its stream in one take, in the order gyro bias, accelerometer bias, gyro and accelerometer
+        white noise, orientation."""
         c = self.config
         dt = (time_ns - self.last_imu_ns) * 1e-9
         self.last_imu_ns = time_ns
-        rotation = rotation_from_quaternion(x[3:7])
-        up = rotation[2]  # e = R^T z, world up in body axes
+        qw, qx, qy, qz = x[3:7]
+        e1, e2, e3 = 2.0 * (qx * qz - qw * qy), 2.0 * (qy * qz + qw * qx), 1.0 - 2.0 * (qx * qx + qy * qy)  # R^T z
         nu = x[7:13]
         if nu_dot is None:  # the paper's model (the real vehicle's came with the sample)
-            nu_dot = self.model.body_acceleration(up, nu, u)
-        v, w, w_dot = nu[:3], nu[3:], nu_dot[3:]
-        r = self.mount_position["imu"]
-        # specific force at the mount, body axes: a_CM + w_dot x r + w x (w x r) - g, with -g = g e
-        wv, wr, wwr = _cross(w, v), _cross(w_dot, r), _cross(w, _cross(w, r))
+            nu_dot = self.model.body_acceleration((e1, e2, e3), nu, u)
+        vu, vv, vw, p, q, r = nu
+        a0, a1, a2, ap, aq, ar = nu_dot
+        rx, ry, rz = self.mount_position["imu"]
+        # specific force at the mount, body axes: a_CM + w x v + w_dot x r + w x (w x r) - g, -g = g e
+        cx, cy, cz = q * rz - r * ry, r * rx - p * rz, p * ry - q * rx  # w x r
         g = self.model.params.g
-        accel = [nu_dot[i] + wv[i] + wr[i] + wwr[i] + g * up[i] for i in range(3)]
-        mount = self.mount_rotation["imu"]
-        gyro_bias = self.gyro_bias.advance(dt) if c.noise else [0.0] * 3
-        accel_bias = self.accel_bias.advance(dt) if c.noise else [0.0] * 3
-        gyro_noise, accel_noise = self._noise("imu", self.sigma_gyro), self._noise("imu", self.sigma_accel)
-        gyro = [a + b + n for a, b, n in zip(_apply_transposed(mount, w), gyro_bias, gyro_noise, strict=True)]
-        force = [a + b + n for a, b, n in zip(_apply_transposed(mount, accel), accel_bias, accel_noise, strict=True)]
-        attitude = _multiply(x[3:7], self.mount_quaternion["imu"])
-        delta = self._noise("imu", c.orientation_sigma)  # a small rotation, in the sensor's axes
-        angle = math.sqrt(delta[0] ** 2 + delta[1] ** 2 + delta[2] ** 2)
-        if angle > 0.0:
-            k = math.sin(angle / 2) / angle
-            attitude = _multiply(attitude, (math.cos(angle / 2), k * delta[0], k * delta[1], k * delta[2]))
-        qw, qx, qy, qz = attitude
+        f0 = a0 + (q * vw - r * vv) + (aq * rz - ar * ry) + (q * cz - r * cy) + g * e1
+        f1 = a1 + (r * vu - p * vw) + (ar * rx - ap * rz) + (r * cx - p * cz) + g * e2
+        f2 = a2 + (p * vv - q * vu) + (ap * ry - aq * rx) + (p * cy - q * cx) + g * e3
+        (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = self.mount_rotation["imu"]
+        gyro = [m00 * p + m10 * q + m20 * r, m01 * p + m11 * q + m21 * r, m02 * p + m12 * q + m22 * r]
+        force = [m00 * f0 + m10 * f1 + m20 * f2, m01 * f0 + m11 * f1 + m21 * f2, m02 * f0 + m12 * f1 + m22 * f2]
+        mw, mx, my, mz = self.mount_quaternion["imu"]
+        aw, ax, ay, az = (  # the mount's attitude in the world, x[3:7] times the mount's quaternion
+            qw * mw - qx * mx - qy * my - qz * mz,
+            qw * mx + qx * mw + qy * mz - qz * my,
+            qw * my - qx * mz + qy * mw + qz * mx,
+            qw * mz + qx * my - qy * mx + qz * mw,
+        )
+        if c.noise:
+            n = self.normals["imu"].take(15)
+            gyro_bias, accel_bias = self.gyro_bias.advance(dt, n[0:3]), self.accel_bias.advance(dt, n[3:6])
+            sg, sa, so = self.sigma_gyro, self.sigma_accel, c.orientation_sigma
+            gyro = [gyro[i] + gyro_bias[i] + sg * n[6 + i] for i in range(3)]
+            force = [force[i] + accel_bias[i] + sa * n[9 + i] for i in range(3)]
+            d0, d1, d2 = so * n[12], so * n[13], so * n[14]  # a small rotation, in the sensor's axes
+            angle = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+            if angle > 0.0:
+                k = math.sin(angle / 2) / angle
+                bw, bx, by, bz = math.cos(angle / 2), k * d0, k * d1, k * d2
+                aw, ax, ay, az = (
+                    aw * bw - ax * bx - ay * by - az * bz,
+                    aw * bx + ax * bw + ay * bz - az * by,
+                    aw * by - ax * bz + ay * bw + az * bx,
+                    aw * bz + ax * by - ay * bx + az * bw,
+                )
         var_o, var_g, var_a = c.orientation_sigma**2, self.sigma_gyro**2, self.sigma_accel**2
-        return (qx, qy, qz, qw, *_diagonal(var_o), *gyro, *_diagonal(var_g), *force, *_diagonal(var_a))
+        return (ax, ay, az, aw, *_diagonal(var_o), *gyro, *_diagonal(var_g), *force, *_diagonal(var_a))
 
     def _pressure_at_port(self, x: list[float]) -> float:
         p = self.model.params
