@@ -28,6 +28,7 @@ from rosbags.interfaces import (
 from rosbags.rosbag2 import CompressionMode, StoragePlugin, Writer
 from rosbags.rosbag2.storage_mcap import McapWriter
 
+from maarco_bringup_scripts.bag_schemas import schema
 from maarco_bringup_scripts.typestore import typestore
 
 STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
@@ -100,8 +101,9 @@ class BagWriter:
         self.last_flush = time.monotonic()
 
     def add_topic(self, topic: str, msgtype: str, latched: bool = False) -> None:
+        known = schema(msgtype)
         self.connections[topic] = self.writer.add_connection(
-            topic, msgtype, typestore=typestore(), offered_qos_profiles=[qos(latched)]
+            topic, msgtype, msgdef=known.msgdef, rihs01=known.rihs01, offered_qos_profiles=[qos(latched)]
         )
         self.counts[topic] = 0
 

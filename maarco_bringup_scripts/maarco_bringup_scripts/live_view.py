@@ -22,7 +22,7 @@ import threading
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any, NamedTuple, Protocol
 
-from maarco_bringup_scripts.typestore import typestore
+from maarco_bringup_scripts.bag_schemas import schema
 
 if TYPE_CHECKING:  # foxglove-sdk is imported where a view starts, not by every command
     from foxglove import Channel, Schema
@@ -70,7 +70,7 @@ def ros2msg_schema(msgtype: str, text: str | None = None) -> Schema:
     from foxglove import Schema
 
     if text is None:
-        text, _ = typestore().generate_msgdef(msgtype, ros_version=2)
+        text = schema(msgtype).msgdef
     return Schema(name=msgtype, encoding="ros2msg", data=text.encode())
 
 

@@ -29,9 +29,9 @@ from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from rclpy.subscription import Subscription
 
+from maarco_bringup_scripts.bag_schemas import schema
 from maarco_bringup_scripts.bag_writer import BagWriter
 from maarco_bringup_scripts.live_view import LiveView, ViewOptions
-from maarco_bringup_scripts.typestore import typestore
 from maarco_ros import qos
 from maarco_ros.runtime import StopRequest, exit_with_parent, make_spinner, teardown_deadline
 
@@ -56,8 +56,7 @@ def stamp_offset(msgtype: str) -> int | None:
     is a Header or a Time, the offset of STAMP_OFFSETS, else None (not stamped)."""
     if msgtype in STAMP_OFFSETS:
         return STAMP_OFFSETS[msgtype]
-    first_field = typestore().fielddefs[msgtype][1][0]
-    return 4 if first_field[1][1] in STAMPED_FIRST_FIELDS else None
+    return 4 if schema(msgtype).first_field in STAMPED_FIRST_FIELDS else None
 
 
 def carried_time_ns(data: bytes, offset: int = 4) -> int | None:
