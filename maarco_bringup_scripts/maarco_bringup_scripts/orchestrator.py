@@ -211,9 +211,15 @@ def step_topics(sim: SimConfig) -> list[str]:
 def last_sensor_samples(sim: SimConfig, duration: float) -> list[str]:
     """TOPIC=SECONDS of each sensor's last sample in a run of `duration` [s] under sim_node's config
     (they sample on their own grids, from the start, every period_ns), and of /diagnostics (1 Hz
-    from the start): what the recorder waits for besides the last step."""
+    from the start): what the recorder waits for besides the last step. Not the DVL's where it has a
+    ground to lose its bottom lock over (a world, the sea floor): then it may have none."""
     start_ns, duration_ns = seconds_to_ns(START_TIME), seconds_to_ns(duration)
-    periodic = [(absolute(topic), getattr(sim, f"{sensor}_rate")) for sensor, (topic, _, _) in SENSOR_TOPICS.items()]
+    may_lose_lock = {"dvl"} if sim.world or sim.sea_floor_depth > 0 else set()
+    periodic = [
+        (absolute(topic), getattr(sim, f"{sensor}_rate"))
+        for sensor, (topic, _, _) in SENSOR_TOPICS.items()
+        if sensor not in may_lose_lock
+    ]
     periodic.append((names.DIAGNOSTICS, 1e9 / REPORT_PERIOD_NS))
     entries = []
     for topic, rate in periodic:

@@ -180,3 +180,16 @@ def test_the_dvl_reads_only_with_bottom_lock_under_water_and_within_its_range() 
     slope = 0.5  # 80.5 m below along z, 72 m along the normal: in range
     assert _dvl_count([0.0, 0.0, -80.5 - z_mount, 0.0, 0.0, 0.0], [GroundPlane(-161.0, (slope, 0.0))]) == 16
     assert _dvl_count([0.0, 0.0, 3.0, 0.0, 0.0, 0.0], [GroundPlane(0.0)]) == 0  # on land: out of the water
+
+
+def test_the_recorder_waits_for_the_dvls_last_sample_only_where_it_cannot_lose_its_lock() -> None:
+    """The run's end: each sensor's last sample on its grid, but the DVL's only with no ground
+    below it at all (a world or a sea floor can take its bottom lock, and then its last sample)."""
+    from maarco_bringup_scripts.orchestrator import last_sensor_samples
+
+    def topics(config: SimConfig) -> set[str]:
+        return {entry.split("=")[0] for entry in last_sensor_samples(config, 3.0)}
+
+    assert "/maarco/dvl/twist" in topics(SimConfig()) and "/maarco/imu/data" in topics(SimConfig())
+    assert "/maarco/dvl/twist" not in topics(dataclasses.replace(SimConfig(), sea_floor_depth=10.0))
+    assert "/maarco/dvl/twist" not in topics(dataclasses.replace(SimConfig(), world="snowfield.yaml"))
