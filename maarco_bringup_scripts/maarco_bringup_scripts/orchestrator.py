@@ -103,8 +103,11 @@ STEP_TOPICS = (absolute(names.ODOM), absolute(names.DRIVE_STATE), *CONTROLLER_TO
 START_TIME: float = SIM_NODE_PARAMETERS.default("start_time")  # sim time of the scenario start [s]
 STARTUP_TIMEOUT = 60.0  # wall [s]
 REACHED_FILE = "recorder.reached"  # the recorder writes there when the run's last step is in the bag
-# The recorder is not on the lockstep's critical path: it queues (KEEP_ALL). A recorder that serves
-# the live view is a viewer's, though: niced 19 on a loaded machine it forwarded nothing for 30 s.
+# The recorder is not on the lockstep's critical path once the run has started: it queues
+# (KEEP_ALL), so it is niced then. Not before: niced 19 on a loaded machine it answered discovery so
+# late that the nodes' start gates gave up on it (the controller's first 17 s of /diagnostics went
+# unrecorded in one CI run). A recorder that serves the live view is a viewer's, and stays at 0
+# (niced, it forwarded nothing for 30 s).
 RECORDER_NICENESS = 19
 
 
@@ -336,7 +339,7 @@ def _start_nodes(children: Children, config: TwinConfig, params: NodeParams, wor
             if config.view.read_only:
                 recorder.append("--view-read-only")
             recorder += ["--view-steer", *(f"{topic}:{RECORDED_TOPICS[topic]}" for topic in STEERING_TOPICS)]
-        children.start("recorder", recorder, niceness=RECORDER_NICENESS if config.view is None else 0)
+        children.start("recorder", recorder)  # niced once the run has started (_recorder_yields)
         children.wait_for(
             ready.exists, "the recorder did not match the nodes' publishers", time.monotonic() + STARTUP_TIMEOUT
         )
@@ -354,6 +357,13 @@ def prepare_vehicle_kernels() -> None:
         compile_vehicle_kernels()
     finally:
         note.cancel()
+
+
+def _recorder_yields(children: Children, config: TwinConfig) -> None:
+    """Once the run has started (everything matched), the recorder, unless it serves a view, gives
+    the CPU to the lockstep pair (RECORDER_NICENESS)."""
+    if "recorder" in children.processes and config.view is None:
+        children.renice("recorder", RECORDER_NICENESS)
 
 
 def _resume_simulator(node: Node, children: Children, deadline: float, spin: Callable[[], None]) -> None:
@@ -476,6 +486,7 @@ def _drive(
     _resume_simulator(node, children, deadline, spin)
     children.wait_for(lambda: bool(first_clock), "the simulation did not start", deadline, spin)
     node.destroy_subscription(clock_sub)
+    _recorder_yields(children, config)
     recorder = children.processes["recorder"]
     reached = work / REACHED_FILE  # when the last step was in the bag
     finished = frozenset({"recorder"})
@@ -505,6 +516,7 @@ def up(config: TwinConfig) -> float:
             with _own_node(None) as (node, spin):  # joins the graph with the children
                 _start_nodes(children, config, params, work)
                 _resume_simulator(node, children, time.monotonic() + STARTUP_TIMEOUT, spin)
+            _recorder_yields(children, config)  # (the simulator starts once its gate opens: soon after)
             print(
                 f"maarco up: {config.mode} twin on {NAMESPACE}/* (ROS_DOMAIN_ID="
                 f"{os.environ.get('ROS_DOMAIN_ID', '0')}); publish a nav_msgs/Path on {NAMESPACE}/reference."

@@ -95,6 +95,13 @@ class Children:
         pump.start()
         self.pumps.append(pump)
 
+    def renice(self, name: str, niceness: int) -> None:
+        """Set the niceness of every thread of a running child (Linux's nice is per thread: its
+        DDS threads too); a child already gone is left alone."""
+        for task in Path(f"/proc/{self.processes[name].pid}/task").glob("*"):
+            with contextlib.suppress(OSError, ValueError):  # (a thread that just ended)
+                os.setpriority(os.PRIO_PROCESS, int(task.name), niceness)
+
     def _pump(self, name: str, stream: IO[bytes], log: IO[bytes]) -> None:
         """Copy a child's output to its log file, line by line, echoing what the console shows."""
         with log:

@@ -30,3 +30,27 @@ def test_else_an_error_line_else_the_last_line(tmp_path: Path) -> None:
     assert _children(tmp_path, error).failure("sim_node").startswith("[ERROR] [2.0] [maarco.sim_node]: integrator_dt")
     assert _children(tmp_path, "just this\n\n").failure("sim_node") == "just this"
     assert _children(tmp_path, "").failure("sim_node") == "no output"
+
+
+def test_renice_lowers_every_thread_of_a_child(tmp_path: Path) -> None:
+    """The recorder yields the CPU once a run has started: all its threads (its DDS threads too),
+    not only the one Linux's setpriority on its PID would reach."""
+    import os
+    import sys
+    import time
+
+    threads = "import threading, time; [threading.Thread(target=time.sleep, args=(30,)).start() for _ in range(3)]"
+    children = Children(dict(os.environ), tmp_path, StopRequest(), console=None)
+    children.start("threaded", [sys.executable, "-c", f"{threads}; time.sleep(30)"])
+    process = children.processes["threaded"]
+    try:
+        tasks = Path(f"/proc/{process.pid}/task")
+        deadline = time.monotonic() + 10.0
+        while len(list(tasks.glob("*"))) < 4 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        children.renice("threaded", 19)
+        nice = [int((task / "stat").read_text().rsplit(")", 1)[1].split()[16]) for task in tasks.glob("*")]
+        assert len(nice) >= 4 and set(nice) == {19}
+    finally:
+        process.kill()
+        process.wait()
