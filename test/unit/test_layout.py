@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 REPO = Path(__file__).resolve().parents[2]
 PACKAGES = {
     "maarco_ros": REPO / "maarco_sim" / "maarco_ros",
@@ -87,6 +89,7 @@ def test_no_import_circle() -> None:
         visit(module, ())
 
 
+@pytest.mark.timeout(60)  # a fresh interpreter importing numpy, scipy and Numba: 2-3 s here, over 5 s on a loaded CI
 def test_the_libraries_import_no_ros() -> None:
     code = f"import importlib, sys\nfor m in {ROS_FREE!r}: importlib.import_module(m)\nprint('rclpy' in sys.modules)"
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
