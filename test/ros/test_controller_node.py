@@ -1,6 +1,8 @@
 """controller_node in a real process against a real sim_node process, fed a Path by this test."""
 
 import math
+import pathlib
+import subprocess
 
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
@@ -31,6 +33,32 @@ def _path(frame: str, x_end: float, stamps: list[float]) -> Path:
 
 
 @pytest.mark.both_spinners
+def _odometry(sec: int) -> Odometry:
+    """An odometry at rest at the origin, stamped sec [s]."""
+    msg = Odometry()
+    msg.header.stamp.sec, msg.pose.pose.orientation.w = sec, 1.0
+    return msg
+
+
+def _gated_controller(
+    ros_peer: RosPeer, ros_env: dict[str, str], tmp_path: pathlib.Path, **params: object
+) -> tuple[subprocess.Popen[str], list[DriveCommand]]:
+    """controller_node with wait_for_recorder (and `params`), this peer reading its drive_cmd and
+    sending it one odometry stamped 3 s once it has matched: (the node's process, the commands)."""
+    controller = start_node(
+        "maarco_control.controller_node",
+        ros_env,
+        {"use_sim_time": False, "wait_for_recorder": True, **params},
+        tmp_path,
+    )
+    commands: list[DriveCommand] = []
+    ros_peer.node.create_subscription(DriveCommand, "/maarco/drive_cmd", commands.append, QOS)
+    odom_pub = ros_peer.node.create_publisher(Odometry, "/maarco/odom", QOS)
+    assert ros_peer.spin_until(lambda: odom_pub.get_subscription_count() == 1, 30), stop(controller)
+    odom_pub.publish(_odometry(3))
+    return controller, commands
+
+
 def test_tracks_a_path_and_rejects_a_bad_one(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
     odom: list[Odometry] = []
     status: list[TrackingStatus] = []
@@ -70,8 +98,7 @@ def test_malformed_odometry_is_rejected_and_good_odometry_answered(ros_peer: Ros
     commands: list[DriveCommand] = []
     ros_peer.node.create_subscription(DriveCommand, "/maarco/drive_cmd", commands.append, QOS)
     odom_pub = ros_peer.node.create_publisher(Odometry, "/maarco/odom", QOS)
-    good = Odometry()
-    good.header.stamp.sec, good.pose.pose.orientation.w = 5, 1.0
+    good = _odometry(5)
     try:
         assert ros_peer.spin_until(lambda: odom_pub.get_subscription_count() == 1, 30), stop(controller)
         odom_pub.publish(b"\x00\x01\x00\x00" + bytes(40))  # a string length of 0: not CDR of an Odometry
@@ -97,9 +124,7 @@ def test_wait_for_reference_answers_the_latest_odometry_on_it(ros_peer: RosPeer,
     try:
         assert ros_peer.spin_until(lambda: odom_pub.get_subscription_count() == 1, 30), stop(controller)
         for sec in (1, 2):
-            odom = Odometry()
-            odom.header.stamp.sec, odom.pose.pose.orientation.w = sec, 1.0
-            odom_pub.publish(odom)
+            odom_pub.publish(_odometry(sec))
         ros_peer.spin_until(lambda: False, 0.5)
         assert commands == []
         path_pub.publish(_path("odom", 0.2, [1.0 + 0.05 * k for k in range(41)]))
@@ -116,16 +141,8 @@ def test_the_start_gate_holds_the_first_odometry_until_the_outputs_have_matched(
     """With wait_for_recorder, odometry is not answered while drive_cmd has one subscriber and
     tracking none; once a second reader of drive_cmd and readers of tracking and diagnostics have
     matched, the held odometry is answered, once (a recorder misses no first command)."""
-    params = {"use_sim_time": False, "wait_for_recorder": True}
-    controller = start_node("maarco_control.controller_node", ros_env, params, tmp_path)
-    commands: list[DriveCommand] = []
-    ros_peer.node.create_subscription(DriveCommand, "/maarco/drive_cmd", commands.append, QOS)
-    odom_pub = ros_peer.node.create_publisher(Odometry, "/maarco/odom", QOS)
+    controller, commands = _gated_controller(ros_peer, ros_env, tmp_path)
     try:
-        assert ros_peer.spin_until(lambda: odom_pub.get_subscription_count() == 1, 30), stop(controller)
-        odom = Odometry()
-        odom.header.stamp.sec, odom.pose.pose.orientation.w = 3, 1.0
-        odom_pub.publish(odom)
         ros_peer.spin_until(lambda: False, 1.0)
         assert commands == []  # one reader of drive_cmd, none of tracking: held
         recorded: list[DriveCommand] = []
@@ -171,8 +188,7 @@ def test_the_odometry_watchdog_counts_on_the_nodes_clock(ros_peer: RosPeer, ros_
     publisher = ros_peer.node.create_publisher(Odometry, "/maarco/odom", QOS)
     try:
         assert ros_peer.spin_until(lambda: publisher.get_subscription_count() >= 2, 30), stop(wall_clock)  # and ours
-        message = Odometry()
-        message.pose.pose.orientation.w = 1.0
+        message = _odometry(0)
         for _ in range(5):  # (one sent as the match completes may be missed)
             publisher.publish(message)
             ros_peer.spin_until(lambda: False, 0.1)
@@ -195,11 +211,6 @@ def test_on_land_each_odometry_is_answered_with_its_drive_states_medium(ros_peer
     odom_pub = node.create_publisher(Odometry, "/maarco/odom", QOS)
     state_pub = node.create_publisher(DriveState, "/maarco/drive_state", QOS)
 
-    def odometry(sec: int) -> Odometry:
-        msg = Odometry()
-        msg.header.stamp.sec, msg.pose.pose.orientation.w = sec, 1.0
-        return msg
-
     def drive_state(sec: int, medium: int) -> DriveState:
         msg = DriveState()
         msg.header.stamp.sec, msg.medium = sec, medium
@@ -209,17 +220,17 @@ def test_on_land_each_odometry_is_answered_with_its_drive_states_medium(ros_peer
         assert ros_peer.spin_until(
             lambda: odom_pub.get_subscription_count() == 1 and state_pub.get_subscription_count() == 1, 30
         ), stop(controller)
-        odom_pub.publish(odometry(4))
+        odom_pub.publish(_odometry(4))
         ros_peer.spin_until(lambda: False, 0.5)
         assert commands == [] and rates == []  # waiting for its DriveState
         state_pub.publish(drive_state(4, DriveState.MEDIUM_GROUND))
         assert ros_peer.spin_until(lambda: len(rates) == 1, 30), stop(controller)
         state_pub.publish(drive_state(5, 9))
         state_pub.publish(drive_state(6, DriveState.MEDIUM_WATER))
-        odom_pub.publish(odometry(6))  # off the ground for less than land_hold_time: still the land law
+        odom_pub.publish(_odometry(6))  # off the ground for less than land_hold_time: still the land law
         assert ros_peer.spin_until(lambda: len(rates) == 2, 30), stop(controller)
         state_pub.publish(drive_state(7, DriveState.MEDIUM_WATER))
-        odom_pub.publish(odometry(7))
+        odom_pub.publish(_odometry(7))
         assert ros_peer.spin_until(lambda: len(commands) == 1, 30), stop(controller)
     finally:
         log = stop(controller)
@@ -230,16 +241,8 @@ def test_on_land_each_odometry_is_answered_with_its_drive_states_medium(ros_peer
 def test_the_start_gate_gives_up_on_a_recorder_that_does_not_come(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
     """With wait_for_recorder and no recorder, the held odometry is answered after
     recorder_wait_max, with a WARN naming the topics no recorder matched (never a silent hang)."""
-    params = {"use_sim_time": False, "wait_for_recorder": True, "recorder_wait_max": 1.0}
-    controller = start_node("maarco_control.controller_node", ros_env, params, tmp_path)
-    commands: list[DriveCommand] = []
-    ros_peer.node.create_subscription(DriveCommand, "/maarco/drive_cmd", commands.append, QOS)
-    odom_pub = ros_peer.node.create_publisher(Odometry, "/maarco/odom", QOS)
+    controller, commands = _gated_controller(ros_peer, ros_env, tmp_path, recorder_wait_max=1.0)
     try:
-        assert ros_peer.spin_until(lambda: odom_pub.get_subscription_count() == 1, 30), stop(controller)
-        odom = Odometry()
-        odom.header.stamp.sec, odom.pose.pose.orientation.w = 3, 1.0
-        odom_pub.publish(odom)
         assert ros_peer.spin_until(lambda: len(commands) == 1, 30), stop(controller)
     finally:
         log = stop(controller)
