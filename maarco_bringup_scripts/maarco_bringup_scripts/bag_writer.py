@@ -94,6 +94,10 @@ class BagWriter:
         self.path = path
         self.writer = Writer(path, version=BAG_VERSION, storage_plugin=STORAGES[storage])
         self.writer.open()
+        # mcap without per-message compression: write() puts the Message records in itself
+        self.own_mcap_records = (
+            isinstance(self.writer.storage, McapWriter) and self.writer.compression_mode != CompressionMode.MESSAGE
+        )
         self.connections: dict[str, Connection] = {}
         self.counts: dict[str, int] = {}
         self.closed = False
@@ -109,9 +113,8 @@ class BagWriter:
 
     def write(self, topic: str, timestamp_ns: int, data: bytes) -> None:
         connection = self.connections[topic]
-        storage = self.writer.storage
-        if isinstance(storage, McapWriter) and self.writer.compression_mode != CompressionMode.MESSAGE:
-            _write_mcap_message(storage, connection.id, timestamp_ns, data)
+        if self.own_mcap_records:
+            _write_mcap_message(self.writer.storage, connection.id, timestamp_ns, data)  # type: ignore[arg-type]
             writer = self.writer  # what Writer.write counts for metadata.yaml
             writer.counts[connection.id] += 1
             if timestamp_ns < writer.min_timestamp:  # noqa: PLR1730

@@ -121,7 +121,7 @@ def run_headless(config: TwinConfig) -> RunTiming:
             recorded.write(tracking_topic, t, serialized_status(stamp, step, tracker))
             controller_status = controller_health.update(t, step)
             if controller_status is not None:
-                array = diagnostic_array(to_ros_time(t), [controller_status])
+                array = diagnostic_array(stamp, [controller_status])
                 recorded.write(names.DIAGNOSTICS, t, serialize_message(array))
             writer.flush_if_due()  # as the recorder does: a killed run keeps all but the last second
 

@@ -274,10 +274,7 @@ class ControllerNode(Node):
         if self.rate_pub is not None:
             outputs.append((self.rate_pub, 2))
         if gate.check(outputs) and gate.given_up:
-            self.get_logger().warn(
-                f"no recorder matched {', '.join(gate.given_up)} within {gate.wait_max:g} s: answering "
-                "anyway (a bag may miss their first messages)"
-            )
+            self.get_logger().warn(gate.warning("answering"))
         return gate.open
 
     def publish_reference_marker(self, poses: PathPoses) -> None:

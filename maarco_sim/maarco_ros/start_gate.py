@@ -44,3 +44,10 @@ class RecorderGate:
         elif now - self.since >= self.wait_max:
             self.open, self.given_up = True, missing
         return self.open
+
+    def warning(self, doing: str) -> str:
+        """The node's WARN once the gate has given up: what it does anyway, and what went unmatched."""
+        return (
+            f"no recorder matched {', '.join(self.given_up)} within {self.wait_max:g} s: {doing} anyway "
+            "(a bag may miss their first messages)"
+        )

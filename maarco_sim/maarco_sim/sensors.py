@@ -117,7 +117,7 @@ class _GaussMarkov:
     """A first-order Gauss-Markov bias per axis, with a constant turn-on part."""
 
     def __init__(self, normals: _Normals, sigma: float, tau: float, turn_on_sigma: float) -> None:
-        self.normals, self.sigma, self.tau = normals, sigma, tau
+        self.sigma, self.tau = sigma, tau
         self.turn_on = [turn_on_sigma * n for n in normals.take(3)]
         self.value = [sigma * n for n in normals.take(3)]  # stationary start
 
@@ -238,10 +238,9 @@ class SensorSuite:
         return (x[0] + offset[0], x[1] + offset[1], x[2] + offset[2])
 
     def _imu(self, time_ns: int, x: list[float], u: list[float], nu_dot: list[float] | None) -> tuple[float, ...]:
-        """Orientation, angular velocity and specific force in imu_link, with their noise; written
-        out in scalars (at 100 Hz it is most of the sensors' cost). Its 15 draws per sample come from
-        its stream in one take, in the order gyro bias, accelerometer bias, gyro and accelerometer
-        white noise, orientation."""
+        """Orientation, angular velocity and specific force in imu_link, with their noise. At 100 Hz it
+        is most of the sensors' cost: its 15 draws per sample come from its stream in one take, in
+        the order gyro bias, accelerometer bias, gyro and accelerometer white noise, orientation."""
         c = self.config
         dt = (time_ns - self.last_imu_ns) * 1e-9
         self.last_imu_ns = time_ns
@@ -250,25 +249,19 @@ class SensorSuite:
         nu = x[7:13]
         if nu_dot is None:  # the paper's model (the real vehicle's came with the sample)
             nu_dot = self.model.body_acceleration((e1, e2, e3), nu, u)
-        vu, vv, vw, p, q, r = nu
-        a0, a1, a2, ap, aq, ar = nu_dot
-        rx, ry, rz = self.mount_position["imu"]
+        v, w, w_dot = nu[:3], nu[3:], nu_dot[3:]
+        r = self.mount_position["imu"]
         # specific force at the mount, body axes: a_CM + w x v + w_dot x r + w x (w x r) - g, -g = g e
-        cx, cy, cz = q * rz - r * ry, r * rx - p * rz, p * ry - q * rx  # w x r
+        wv, wr, wwr = _cross(w, v), _cross(w_dot, r), _cross(w, _cross(w, r))
         g = self.model.params.g
-        f0 = a0 + (q * vw - r * vv) + (aq * rz - ar * ry) + (q * cz - r * cy) + g * e1
-        f1 = a1 + (r * vu - p * vw) + (ar * rx - ap * rz) + (r * cx - p * cz) + g * e2
-        f2 = a2 + (p * vv - q * vu) + (ap * ry - aq * rx) + (p * cy - q * cx) + g * e3
-        (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = self.mount_rotation["imu"]
-        gyro = [m00 * p + m10 * q + m20 * r, m01 * p + m11 * q + m21 * r, m02 * p + m12 * q + m22 * r]
-        force = [m00 * f0 + m10 * f1 + m20 * f2, m01 * f0 + m11 * f1 + m21 * f2, m02 * f0 + m12 * f1 + m22 * f2]
-        mw, mx, my, mz = self.mount_quaternion["imu"]
-        aw, ax, ay, az = (  # the mount's attitude in the world, x[3:7] times the mount's quaternion
-            qw * mw - qx * mx - qy * my - qz * mz,
-            qw * mx + qx * mw + qy * mz - qz * my,
-            qw * my - qx * mz + qy * mw + qz * mx,
-            qw * mz + qx * my - qy * mx + qz * mw,
+        accel = (
+            nu_dot[0] + wv[0] + wr[0] + wwr[0] + g * e1,
+            nu_dot[1] + wv[1] + wr[1] + wwr[1] + g * e2,
+            nu_dot[2] + wv[2] + wr[2] + wwr[2] + g * e3,
         )
+        mount = self.mount_rotation["imu"]
+        gyro, force = list(_apply_transposed(mount, w)), list(_apply_transposed(mount, accel))
+        aw, ax, ay, az = _multiply(x[3:7], self.mount_quaternion["imu"])  # the mount's attitude in the world
         if c.noise:
             n = self.normals["imu"].take(15)
             gyro_bias, accel_bias = self.gyro_bias.advance(dt, n[0:3]), self.accel_bias.advance(dt, n[3:6])
@@ -279,13 +272,7 @@ class SensorSuite:
             angle = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
             if angle > 0.0:
                 k = math.sin(angle / 2) / angle
-                bw, bx, by, bz = math.cos(angle / 2), k * d0, k * d1, k * d2
-                aw, ax, ay, az = (
-                    aw * bw - ax * bx - ay * by - az * bz,
-                    aw * bx + ax * bw + ay * bz - az * by,
-                    aw * by - ax * bz + ay * bw + az * bx,
-                    aw * bz + ax * by - ay * bx + az * bw,
-                )
+                aw, ax, ay, az = _multiply((aw, ax, ay, az), (math.cos(angle / 2), k * d0, k * d1, k * d2))
         var_o, var_g, var_a = c.orientation_sigma**2, self.sigma_gyro**2, self.sigma_accel**2
         return (ax, ay, az, aw, *_diagonal(var_o), *gyro, *_diagonal(var_g), *force, *_diagonal(var_a))
 
@@ -334,10 +321,9 @@ class SensorSuite:
             return False
         altitudes = []
         for plane in self.grounds:
-            s_x, s_y = plane.slope
-            height = mount[2] - plane.height(mount[0], mount[1])
+            height = mount[2] - plane.height(mount[0], mount[1])  # along z; times n_z along the normal
             if height > 0.0:
-                altitudes.append(height / math.sqrt(1.0 + s_x * s_x + s_y * s_y))
+                altitudes.append(height * plane.normal()[2])
         return bool(altitudes) and c.dvl_min_range <= min(altitudes) <= c.dvl_max_range
 
     def _altimeter(self, time_ns: int, x: list[float], u: list[float], _: object = None) -> tuple[float, ...]:

@@ -264,10 +264,7 @@ class SimNode(Node):
             if not gate.check(others):
                 return 0
             if gate.given_up:
-                self.get_logger().warn(
-                    f"no recorder matched {', '.join(gate.given_up)} within {gate.wait_max:g} s: starting "
-                    "anyway (a bag may miss their first messages)"
-                )
+                self.get_logger().warn(gate.warning("starting"))
         return self.odom_pub.get_subscription_count()
 
     # --- actions ------------------------------------------------------------------------------
