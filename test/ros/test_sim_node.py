@@ -471,15 +471,15 @@ def test_rate_commands_drive_the_screws_on_the_ground_and_drive_state_reports_th
     world = tmp_path / "loam.yaml"
     world.write_text("ground: {plane: {z0: 5.0}, material: sandy_loam}\n")  # 3 m above the water (surface_z 2)
     rates_pub = ros_peer.node.create_publisher(DriveRateCommand, "/maarco/drive_rate_cmd", QOS)
-    odom_stamps: list[object] = []
 
     def command(k: int) -> None:
+        """Answers odometry k, stamped 1 s + (k - 1) x 20 ms (the Driver calls this before any other
+        subscription of the peer may have seen that odometry, so the stamp is computed, not looked up)."""
         rate = DriveRateCommand()
-        rate.header.stamp = odom_stamps[-1]
+        rate.header.stamp.sec, rate.header.stamp.nanosec = divmod(10**9 + (k - 1) * 20_000_000, 10**9)
         rate.rate_left = rate.rate_right = math.nan if k == 50 else 9.0  # beyond screw_n_max: clipped
         rates_pub.publish(rate)
 
-    ros_peer.node.create_subscription(Odometry, "/maarco/odom", lambda m: odom_stamps.append(m.header.stamp), QOS)
     params = {
         "preset": "realistic",
         "world": str(world),
