@@ -9,7 +9,7 @@ last.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Sequence
 
 from rclpy.serialization import serialize_message
 from std_msgs.msg import String
@@ -29,7 +29,7 @@ from maarco_sim.frames import SENSORS, FrameNames
 from maarco_sim.health import SimulatorHealth
 from maarco_sim.markers import MARKER_PERIOD_NS, VehicleMarkers
 from maarco_sim.model.terrain import GroundPlane
-from maarco_sim.sensors import SensorSuite
+from maarco_sim.sensors import SampleSchedule, SensorSample, SensorSuite
 from maarco_sim.settings import sensor_config
 from maarco_sim.sim_config import SimConfig
 from maarco_sim.simulator import Simulator
@@ -47,6 +47,18 @@ def ground_planes(sim: Simulator) -> list[GroundPlane]:
     return planes
 
 
+def imu_acceleration(sim: Simulator) -> Callable[[list[float], list[float]], list[float]] | None:
+    """What an IMU sample takes of the plant when it is noted: the real vehicle's nu_dot (it depends
+    on the water current of that instant); None for the paper's model, which the readings compute."""
+    return sim.body_acceleration if sim.realistic else None
+
+
+def sample_schedule(sim: Simulator, config: SimConfig) -> SampleSchedule:
+    """The sensors' sampling of sim_node's config from the simulator's time on, to attach where the
+    readings are computed in another process (headless's bag writer): `sim.observers.append(it.observe)`."""
+    return SampleSchedule(sensor_config(config).rates, sim.time_ns, imu_acceleration(sim))
+
+
 class SimulatorOutputs:
     """The messages of one simulator, from sim_node's config; attaches the sensors to it."""
 
@@ -56,9 +68,10 @@ class SimulatorOutputs:
         self.publish_tf = config.publish_tf
         self.surface_z = config.surface_z
         self.mounts = {sensor: getattr(config, f"{sensor}_mount") for sensor in SENSORS}
-        acceleration = sim.body_acceleration if sim.realistic else None
-        self.sensors = SensorSuite(sim.model, sensor_config(config), sim.time_ns, acceleration, ground_planes(sim))
-        sim.observers.append(self.sensors.observe)
+        self.sensors = SensorSuite(
+            sim.model, sensor_config(config), sim.time_ns, imu_acceleration(sim), ground_planes(sim)
+        )
+        sim.observers.append(self.sensors.schedule.observe)
         self.health = SimulatorHealth(sim, mode, wall_now)
         self.next_markers_ns = sim.time_ns
         self.markers = VehicleMarkers(sim, self.frames)
@@ -77,10 +90,12 @@ class SimulatorOutputs:
         """After each step the simulator advanced (the health report counts them)."""
         self.health.stepped()
 
-    def step(self, wall_now: float, paused: bool) -> Iterator[Message]:
+    def step(self, wall_now: float, paused: bool, samples: Sequence[SensorSample] | None = None) -> Iterator[Message]:
         """What the current state publishes, in order, each message made as it is asked for: the
         odometry (the controller's input) and the drive state (its input on the ground) go out
-        before the sensors' readings and the rest are computed."""
+        before the sensors' readings and the rest are computed. `samples`: the sensors' samples of
+        the step, where another process noted them (headless's bag writer, which reports a replica
+        restored from Simulator.snapshot); by default what the sensors noted here."""
         sim = self.sim
         t = sim.time_ns
         yield names.ODOM, t, serialized_odometry(sim, self.frames)
@@ -93,7 +108,7 @@ class SimulatorOutputs:
             yield names.SLIDING_MASS_STATE, t, mass
         if self.publish_tf:
             yield names.TF, t, serialized_tf(sim, self.frames)
-        yield from serialized_readings(self.sensors.take(), self.frames)
+        yield from serialized_readings(self.sensors.take(samples), self.frames)
         if t >= self.next_markers_ns:
             self.next_markers_ns += MARKER_PERIOD_NS * ((t - self.next_markers_ns) // MARKER_PERIOD_NS + 1)
             yield names.MARKERS, t, self.markers.serialized(stamp, sim, self.surface_z)

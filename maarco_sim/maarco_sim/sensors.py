@@ -82,15 +82,49 @@ class Reading(NamedTuple):
     values: tuple[float, ...]
 
 
-class _Sample(NamedTuple):
+class SensorSample(NamedTuple):
     """What a due sample needs: its sensor, time [ns], the state list x and applied u of that
-    instant, and (the real vehicle) nu_dot there."""
+    instant, and (the real vehicle) nu_dot there. Picklable: headless runs note samples in the
+    simulator's process and compute their readings in the bag writer's."""
 
     sensor: str
     time_ns: int
     x: list[float]
     u: list[float]
     nu_dot: list[float] | None
+
+
+class SampleSchedule:
+    """When each sensor samples, on its own sim-time grid from the start: `observe` (a Simulator
+    observer, called after each integrator step) notes the state of every sample that has come
+    due, for SensorSuite.take to compute the readings from."""
+
+    def __init__(
+        self,
+        rates: Mapping[str, float],
+        start_time_ns: int,
+        acceleration: Callable[[list[float], list[float]], list[float]] | None = None,
+    ) -> None:
+        """`rates` [Hz] per STREAMS (0: off); `acceleration(x, u)`: nu_dot of the real vehicle for
+        the IMU, taken when the sample is noted (it depends on the water current of that instant)."""
+        self.acceleration = acceleration
+        self.period_ns = {s: round(1e9 / r) for s, r in rates.items() if r > 0}
+        self.next_ns = {s: start_time_ns + period for s, period in self.period_ns.items()}
+        self.pending: list[SensorSample] = []
+
+    def observe(self, time_ns: int, x: list[float], u: list[float]) -> None:
+        """After an integrator step ending at time_ns: note the state of what is due (stamped time_ns)."""
+        for sensor, due in self.next_ns.items():
+            if time_ns >= due:
+                nu_dot = self.acceleration(x, u) if sensor == "imu" and self.acceleration is not None else None
+                self.pending.append(SensorSample(sensor, time_ns, x, u, nu_dot))
+                while self.next_ns[sensor] <= time_ns:
+                    self.next_ns[sensor] += self.period_ns[sensor]
+
+    def drain(self) -> list[SensorSample]:
+        """The samples noted since the last drain, in the order they came due."""
+        pending, self.pending = self.pending, []
+        return pending
 
 
 class _Normals:
@@ -187,11 +221,9 @@ class SensorSuite:
         `grounds`: the planes the altimeter ranges to (a world's ground, the sea floor)."""
         self.model, self.config = model, config
         self.grounds = tuple(grounds)
-        self.acceleration = acceleration
+        self.schedule = SampleSchedule(config.rates, start_time_ns, acceleration)
         streams = np.random.SeedSequence(config.seed).spawn(len(STREAMS))
         self.normals = {s: _Normals(np.random.default_rng(seq)) for s, seq in zip(STREAMS, streams, strict=True)}
-        self.period_ns = {s: round(1e9 / r) for s, r in config.rates.items() if r > 0}
-        self.next_ns = {s: start_time_ns + period for s, period in self.period_ns.items()}
         self.last_imu_ns = start_time_ns
         c = config
         imu = self.normals["imu"]
@@ -200,7 +232,6 @@ class SensorSuite:
         self.mount_position: dict[str, Vector] = {s: (m[0], m[1], m[2]) for s, m in c.mounts.items()}
         self.mount_quaternion = {s: tuple(quaternion_from_euler(*m[3:]).tolist()) for s, m in c.mounts.items()}
         self.mount_rotation = {s: rotation_from_quaternion(q) for s, q in self.mount_quaternion.items()}
-        self.pending: list[_Sample] = []  # noted by observe, computed by take
         self.samplers: dict[str, Callable[..., tuple[float, ...]]] = {s: getattr(self, f"_{s}") for s in STREAMS}
         rates = c.rates
         self.sigma_gyro = c.gyro_noise_density * math.sqrt(rates["imu"])
@@ -210,21 +241,16 @@ class SensorSuite:
 
     # --- sampling -------------------------------------------------------------------------------
     def observe(self, time_ns: int, x: list[float], u: list[float]) -> None:
-        """After an integrator step ending at time_ns: note the state of what is due (stamped
-        time_ns). The readings are computed by `take`, off the simulator's critical path: sim_node
-        publishes the odometry first. Only the real vehicle's acceleration is taken now, as it
-        depends on the water current of this instant."""
-        for sensor, due in self.next_ns.items():
-            if time_ns >= due:
-                nu_dot = self.acceleration(x, u) if sensor == "imu" and self.acceleration is not None else None
-                self.pending.append(_Sample(sensor, time_ns, x, u, nu_dot))
-                while self.next_ns[sensor] <= time_ns:
-                    self.next_ns[sensor] += self.period_ns[sensor]
+        """After an integrator step ending at time_ns: note the state of what is due (the suite's
+        SampleSchedule). The readings are computed by `take`, off the simulator's critical path:
+        sim_node publishes the odometry first."""
+        self.schedule.observe(time_ns, x, u)
 
-    def take(self) -> list[Reading]:
-        """The readings since the last take, in the order they were sampled (each stream's noise
-        drawn in its own order, so a reading does not depend on when it is taken)."""
-        pending, self.pending = self.pending, []
+    def take(self, samples: Sequence[SensorSample] | None = None) -> list[Reading]:
+        """The readings of `samples` (by default those the schedule noted since the last take), in
+        the order they were sampled (each stream's noise drawn in its own order, so a reading does
+        not depend on when it is taken)."""
+        pending = self.schedule.drain() if samples is None else samples
         samplers = self.samplers
         readings = [Reading(s.sensor, s.time_ns, samplers[s.sensor](s.time_ns, s.x, s.u, s.nu_dot)) for s in pending]
         return [r for r in readings if r.values]  # (a DVL without bottom lock gives none)

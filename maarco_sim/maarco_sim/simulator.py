@@ -52,6 +52,27 @@ class GroundContact(NamedTuple):
 NO_CONTACT = GroundContact()
 
 
+class SimulatorSnapshot(NamedTuple):
+    """What a simulator reports at one instant (its odometry, drive state, health and markers,
+    maarco_sim.outputs), picklable: headless runs send one a step to the process that writes the
+    bag, where a replica of the same config is restored from it."""
+
+    time_ns: int
+    x: list[float]  # the state list: [p, q, nu], and the kernel's further rows with a real vehicle
+    command_u: list[float]  # the held command [N], clipped
+    saturated: list[bool]
+    timed_out: bool
+    rejected_commands: int
+    failed_steps: int
+    drive_input: list[float]  # what the actuators apply [N], faults included, before the kernel's drives
+    faults: DriveFaults
+    rate_command: tuple[float, float] | None
+    mass_command: float
+    mass_saturated: bool
+    rejected_mass_commands: int
+    current_velocity: list[float] | None  # the water current [m/s] in odom, with a real vehicle
+
+
 class Simulator:
     """One vehicle: `command()` sets the held input, `advance()` integrates it in sim time."""
 
@@ -261,6 +282,52 @@ class Simulator:
         self._state = vehicle.step(self._state, np.array(u), h, self.current.velocity)
         self.current.step(h)
         return self._state.tolist()
+
+    def snapshot(self) -> SimulatorSnapshot:
+        """This instant, as its outputs report it (restore gives it to a replica)."""
+        current = self.current.velocity.tolist() if self.current is not None else None
+        drive_input = self._faulty_applied if self._faulty is not None else self.actuators.applied
+        return SimulatorSnapshot(
+            self.time_ns,
+            list(self._x),
+            list(self.command_u),
+            list(self.saturated),
+            self.timed_out,
+            self.rejected_commands,
+            self.failed_steps,
+            list(drive_input),
+            self.faults,
+            self.rate_command,
+            self.mass_command,
+            self.mass_saturated,
+            self.rejected_mass_commands,
+            current,
+        )
+
+    def restore(self, snapshot: SimulatorSnapshot) -> None:
+        """Take on a snapshot of a simulator of the same config: this one then reports as that one
+        did at that instant (every output of maarco_sim.outputs the same). The memory of the
+        dynamics behind it (actuator lags, the current's noise, the fault schedule) is not carried:
+        a restored simulator is for reporting, not for stepping on."""
+        s = snapshot
+        self.time_ns = s.time_ns
+        self._x = list(s.x)
+        self.state = VehicleState.from_list(self._x)
+        if s.faults != self.faults:
+            self.set_faults(s.faults)
+        self.actuators.applied = list(s.drive_input)
+        self._faulty_applied = list(s.drive_input)
+        self.command_u, self.saturated = list(s.command_u), list(s.saturated)
+        self.timed_out, self.rejected_commands, self.failed_steps = s.timed_out, s.rejected_commands, s.failed_steps
+        self._hold_rates(s.rate_command)
+        self.mass_saturated, self.rejected_mass_commands = s.mass_saturated, s.rejected_mass_commands
+        if self._vehicle is not None:
+            assert self.current is not None and s.current_velocity is not None
+            self._state = np.array(self._x)
+            self.current.velocity = np.array(s.current_velocity)
+            if s.mass_command != self.mass_command:
+                self._vehicle.set_mass_command(s.mass_command)
+        self.mass_command = s.mass_command
 
     @property
     def ground_contact(self) -> GroundContact:

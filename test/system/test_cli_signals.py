@@ -63,6 +63,34 @@ def test_ctrl_c_in_a_headless_run_is_one_line_and_the_bag_is_finalised(tmp_path:
         reader.close()
 
 
+def test_a_headless_run_killed_leaves_its_bag_finished_by_the_writer_process(tmp_path: Path) -> None:
+    """SIGKILL to the loop's process alone: its bag writer sees the pipe close and finishes the bag."""
+    bag = tmp_path / "bag"
+    process = subprocess.Popen(
+        [*MAARCO, "run", "dive-and-surface", "--headless", "--no-plots", "--bag", str(bag)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
+    try:
+        deadline = time.monotonic() + 60.0
+        while sum(f.stat().st_size for f in bag.glob("*.mcap")) <= 256 * 1024 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert process.poll() is None, "it ended before it could be killed"
+        process.kill()
+        process.wait(timeout=30)
+        deadline = time.monotonic() + 30.0  # the writer, orphaned, closes the bag
+        while not (bag / "metadata.yaml").exists() and time.monotonic() < deadline:
+            time.sleep(0.05)
+    finally:
+        os.killpg(process.pid, signal.SIGKILL) if process.poll() is None else None
+    reader = open_bag(bag)  # complete, not in need of repair
+    try:
+        assert reader.message_count > 1000
+    finally:
+        reader.close()
+
+
 def test_ctrl_c_in_identify_is_one_line(excite_bag: Path, tmp_path: Path) -> None:
     done = _interrupted(
         ["identify", str(excite_bag), "--fit", "X_uu,Z_ww,N_rr,X_udot", "--out", str(tmp_path / "fit.yaml")],
