@@ -184,6 +184,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("base", help="the commit to compare against (a hash, tag or branch)")
     parser.add_argument("--pairs", type=int, default=3, help="interleaved pairs per figure (3)")
     parser.add_argument("--scenarios", nargs="+", default=list(PAPER_SCENARIOS))
+    parser.add_argument(
+        "--only", nargs="+", metavar="WORD", help="only the figures whose name has one of these (e.g. headless)"
+    )
     args = parser.parse_args(argv)
     base, head = base_checkout(args.base), Side("head", REPO)
     subprocess.run(["bash", "tools/setup.sh"], cwd=REPO, check=True)
@@ -195,6 +198,8 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix="maarco-ab-") as tmp:
         work = Path(tmp)
         for name, better, measure in figures(tuple(args.scenarios)):
+            if args.only and not any(word in name for word in args.only):
+                continue
             values: dict[str, list[float]] = {base.name: [], head.name: []}
             try:
                 for pair in range(args.pairs):
