@@ -19,6 +19,10 @@ Figures, for every paper scenario unless said:
   process tree (the orchestrator, the nodes, the recorder), sampled from /proc every 20 ms, and
   the sum of their proportional sets (PSS, /proc/PID/smaps_rollup: the shared libraries' pages
   split among the processes that map them, where the resident sets count them in each).
+
+Before and after the figures it prints the CPUs the machine gives at once: a busy loop alone
+against two side by side (a shared machine's steal time can leave one, and a run of two busy
+processes, a lockstep run's nodes or a headless run's loop and bag writer, gains only from two).
 """
 
 from __future__ import annotations
@@ -179,6 +183,19 @@ def figures(scenarios: tuple[str, ...]) -> list[tuple[str, str, Measure]]:
     return table
 
 
+_BUSY_LOOP = "import time; t = time.perf_counter(); sum(range(20_000_000)); print(time.perf_counter() - t)"
+
+
+def parallel_cpus() -> float:
+    """The CPUs two busy processes get at once: 2 x the time of one alone / the time of two side by side."""
+
+    def busy(count: int) -> float:
+        started = [subprocess.Popen([sys.executable, "-c", _BUSY_LOOP], stdout=subprocess.PIPE) for _ in range(count)]
+        return max(float(process.communicate()[0]) for process in started)
+
+    return 2.0 * busy(1) / busy(2)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("base", help="the commit to compare against (a hash, tag or branch)")
@@ -194,6 +211,7 @@ def main(argv: list[str] | None = None) -> int:
         f"{time.strftime('%Y-%m-%d %H:%M')}: {head.name} ({_describe(REPO)}) against {base.name}, "
         f"medians of {args.pairs} interleaved pairs"
     )
+    print(f"CPUs at once: {parallel_cpus():.2f} of {len(os.sched_getaffinity(0))} (two busy loops against one)")
     print(f"{'figure':<40}{'base':>10}{'head':>10}{'head/base':>11}")
     with tempfile.TemporaryDirectory(prefix="maarco-ab-") as tmp:
         work = Path(tmp)
@@ -210,6 +228,7 @@ def main(argv: list[str] | None = None) -> int:
                 continue
             b, h = statistics.median(values[base.name]), statistics.median(values[head.name])
             print(f"{name:<40}{b:>10.2f}{h:>10.2f}{h / b:>10.2f}x  ({better} is better)", flush=True)
+    print(f"CPUs at once: {parallel_cpus():.2f}, at the end")
     return 0
 
 
