@@ -76,7 +76,7 @@ class VehicleMarkers:
         self.surface = MarkerFields(frames.world, "maarco/surface", 0, Marker.CUBE, (0.2, 0.6, 0.9, 0.25))
         self.markers.append(self.surface)
         ground = sim.realism.ground
-        self.ground_plane = ground.plane if ground is not None else None
+        self.ground_plane = ground.seen_from_above if ground is not None else None
         self.terrain: MarkerFields | None = None
         if ground is not None:
             material = ground.material

@@ -41,7 +41,7 @@ Message = tuple[str, int, bytes]  # topic (relative unless absolute), stamp [ns]
 def ground_planes(sim: Simulator) -> list[GroundPlane]:
     """The planes the vehicle's altimeter ranges to: its world's ground and the sea floor."""
     realism = sim.realism
-    planes = [realism.ground.plane] if realism.ground is not None else []
+    planes = [realism.ground.seen_from_above] if realism.ground is not None else []
     if realism.floor is not None:
         planes.append(GroundPlane(realism.floor.floor_z))
     return planes

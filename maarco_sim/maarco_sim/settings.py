@@ -13,7 +13,7 @@ from maarco_sim.model.realism import RealismSettings
 from maarco_sim.model.screw_drives import ScrewSettings
 from maarco_sim.model.sea_floor import SeaFloorSettings
 from maarco_sim.model.sliding_mass import SlidingMassSettings
-from maarco_sim.model.terrain import ContactSettings, GroundSettings
+from maarco_sim.model.terrain import ContactSettings, GroundSettings, IceSheet
 from maarco_sim.model.water_ballast import PumpSettings, SurfaceSettings
 from maarco_sim.sensors import STREAMS, SensorConfig
 from maarco_sim.sim_config import OWN_FIELDS, SimConfig
@@ -75,7 +75,14 @@ def ground_settings(config: SimConfig) -> GroundSettings | None:
         c.ground_slip_speed,
         c.ground_lift_time_constant,
     )
-    return GroundSettings(world.plane, world.material, contact)
+    spec = world.sheet
+    if spec is None:
+        return GroundSettings(world.plane, world.material, contact)
+    try:
+        sheet = IceSheet(spec.thickness, c.surface_z, c.vehicle.rho, spec.leads, spec.density)
+    except ValueError as error:
+        raise ParameterError(f"world {c.world!r}: {error}") from None
+    return GroundSettings(world.plane, world.material, contact, sheet)
 
 
 def sensor_config(config: SimConfig) -> SensorConfig:

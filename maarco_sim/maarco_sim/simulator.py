@@ -338,12 +338,14 @@ class Simulator:
         return GroundContact((r[0] != 0.0, r[5] != 0.0), (r[1], r[6]), (r[2], r[7]), (r[3], r[8]), (r[4], r[9]), r[10])
 
     def medium(self, contact: GroundContact | None = None) -> Medium:
-        """Where the vehicle is: on the ground (ICE if it is rigid) while a drive or the belly bears
-        on it, else by the hull's volume under water (all: WATER, some: SURFACE, none: AIR).
-        `contact`: ground_contact, if already at hand."""
+        """Where the vehicle is: on the ground (ICE if it is rigid; UNDER_ICE against an ice
+        sheet's underside) while a drive or the belly bears on it, else by the hull's volume under
+        water (all: WATER, some: SURFACE, none: AIR). `contact`: ground_contact, if already at hand."""
         contact = self.ground_contact if contact is None else contact
         ground = self.realism.ground
         if ground is not None and (any(contact.contact) or contact.belly_load > 0.0):
+            if ground.sheet is not None and ground.sheet.below(self._x[2]):
+                return Medium.UNDER_ICE
             return Medium.ICE if ground.material.rigid else Medium.GROUND
         if self._vehicle is None:
             return Medium.WATER

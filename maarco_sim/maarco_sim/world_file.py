@@ -4,6 +4,14 @@ read into the model's terrain types, ROS-free. The water is sim_node's (`surface
     ground:
       plane: {z0: -0.5, slope: [0.15, 0]}   # z = z0 + s_x x + s_y y of odom [m]; slope optional (level)
       material: sandy_loam                   # dry_sand, sandy_loam, clay, snow, ice, or one of `materials`
+
+or, instead of `ground`, a sheet of ice floating on the water (its top and underside the ground):
+
+    ice:
+      thickness: 0.5                         # [m]
+      material: ice                          # optional (ice)
+      density: 917                           # optional, [kg/m^3]
+      leads: [{centre: [3.0, 0.0], radius: 1.5}]   # optional: circles of open water, (x, y) of odom [m]
     materials:                               # optional: your own, in Wong's units
       wet_snow: {n: 1.44, k_c: 10.55, k_phi: 66.08, cohesion: 6, friction_angle: 20.7,
                  shear_modulus: 0.04, sliding_friction: 0.1}
@@ -22,11 +30,14 @@ from pathlib import Path
 from typing import Any
 
 from maarco_ros.yaml_document import DocumentReader, read_document, read_text
-from maarco_sim.model.terrain import MATERIALS, GroundPlane, Material
+from maarco_sim.model.ground_layout import MAX_LEADS
+from maarco_sim.model.terrain import MATERIALS, GroundPlane, Lead, Material
 
-TOP_KEYS = {"ground", "materials"}
+TOP_KEYS = {"ground", "ice", "materials"}
 GROUND_KEYS = {"plane", "material"}
 PLANE_KEYS = {"z0", "slope"}
+ICE_KEYS = {"thickness", "material", "density", "leads"}
+LEAD_KEYS = {"centre", "radius"}
 # a material's keys and the factor from the file's units to SI
 MATERIAL_UNITS = {
     "n": 1.0,
@@ -45,11 +56,22 @@ class WorldFileError(ValueError):
 
 
 @dataclasses.dataclass(frozen=True)
+class SheetSpec:
+    """A world file's ice sheet, as written (terrain.IceSheet places it on sim_node's water)."""
+
+    thickness: float  # [m]
+    density: float  # [kg/m^3]
+    leads: tuple[Lead, ...]
+
+
+@dataclasses.dataclass(frozen=True)
 class World:
-    """The ground of a world file: its plane and its material."""
+    """The ground of a world file: its plane and its material, or an ice sheet (`sheet`, the
+    material its faces', the plane unused)."""
 
     plane: GroundPlane
     material: Material
+    sheet: SheetSpec | None = None
 
 
 def _material(r: DocumentReader, name: str, raw: Any) -> Material:
@@ -70,11 +92,15 @@ def read_world(text: str, source: str = "<world>") -> World:
     document = read_document(text, source, WorldFileError)
     r = document.reader
     data = r.mapping(document.data, (), TOP_KEYS)
-    if "ground" not in data:
-        raise r.fail(("ground",), "missing (required)")
+    if "ground" not in data and "ice" not in data:
+        raise r.fail(("ground",), "missing (required; or an ice sheet, ice)")
+    if "ground" in data and "ice" in data:
+        raise r.fail(("ice",), "a world has a ground or an ice sheet, not both")
     materials = dict(MATERIALS)
     for name, raw in r.mapping(data.get("materials", {}), ("materials",), set(data.get("materials") or {})).items():
         materials[str(name)] = _material(r, str(name), raw)
+    if "ice" in data:
+        return _ice_world(r, data["ice"], materials)
     ground = r.mapping(data["ground"], ("ground",), GROUND_KEYS)
     for key in sorted(GROUND_KEYS):
         if key not in ground:
@@ -86,6 +112,38 @@ def read_world(text: str, source: str = "<world>") -> World:
     if name not in materials:
         raise r.fail(("ground", "material"), f"unknown material {name!r}; known: {', '.join(sorted(materials))}")
     return World(GroundPlane(z0, (slope[0], slope[1])), materials[name])
+
+
+def _ice_world(r: DocumentReader, raw: Any, materials: dict[str, Material]) -> World:
+    ice = r.mapping(raw, ("ice",), ICE_KEYS)
+    if "thickness" not in ice:
+        raise r.fail(("ice", "thickness"), "missing (required)")
+    thickness = r.number(ice["thickness"], ("ice", "thickness"))
+    density = r.number(ice.get("density", 917.0), ("ice", "density"))
+    if not (thickness > 0.0 and density > 0.0):
+        key = "thickness" if thickness <= 0.0 else "density"
+        raise r.fail(("ice", key), f"must be above 0, got {ice[key]!r}")
+    name = ice.get("material", "ice")
+    if name not in materials:
+        raise r.fail(("ice", "material"), f"unknown material {name!r}; known: {', '.join(sorted(materials))}")
+    raw_leads = ice.get("leads", [])
+    if not isinstance(raw_leads, list):
+        raise r.fail(("ice", "leads"), f"expected a list of {{centre: [x, y], radius: r}}, got {raw_leads!r}")
+    if len(raw_leads) > MAX_LEADS:
+        raise r.fail(("ice", "leads"), f"at most {MAX_LEADS} leads, got {len(raw_leads)}")
+    leads = []
+    for k, raw_lead in enumerate(raw_leads):
+        path = ("ice", "leads", k)
+        lead = r.mapping(raw_lead, path, LEAD_KEYS)
+        for key in sorted(LEAD_KEYS):
+            if key not in lead:
+                raise r.fail((*path, key), "missing (required)")
+        centre = r.numbers(lead["centre"], (*path, "centre"), 2)
+        radius = r.number(lead["radius"], (*path, "radius"))
+        if not radius > 0.0:
+            raise r.fail((*path, "radius"), f"must be above 0 m, got {lead['radius']!r}")
+        leads.append(Lead((centre[0], centre[1]), radius))
+    return World(GroundPlane(), materials[name], SheetSpec(thickness, density, tuple(leads)))
 
 
 def load_world(path: str | Path) -> World:

@@ -18,7 +18,7 @@ from maarco_sim.model.ground_contact import arc_integral, arc_integral_exact, ar
 from maarco_sim.model.ground_layout import SHEAR_ROW
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.model.screw_drives import ScrewSettings
-from maarco_sim.model.terrain import MATERIALS, GroundPlane, GroundSettings, Material, Medium
+from maarco_sim.model.terrain import MATERIALS, GroundPlane, GroundSettings, IceSheet, Lead, Material, Medium
 from maarco_sim.model.water_ballast import ReferenceVehicle, SurfaceSettings, WaterBallastModel
 from maarco_sim.simulator import NO_CONTACT, Simulator
 
@@ -26,6 +26,7 @@ LAND = VehicleParams(drive_mount_z=-0.05)  # the drives under the console, the b
 SCREWS = ScrewSettings()
 DRY = SurfaceSettings(surface_z=-100.0)  # no water near
 STEP = 0.005  # [s]
+SURFACE_Z = 2.0  # the water's surface under an ice sheet [m]
 RADIUS = LAND.r_hd + LAND.blade_height  # the blades' tips [m]
 BLADE = math.hypot(SCREWS.lead, 2.0 * math.pi * RADIUS)  # |p a + 2 pi R e_c| per revolution [m]
 ALONG, ACROSS = SCREWS.lead / BLADE, 2.0 * math.pi * RADIUS / BLADE  # |a . t|, |a . b|
@@ -56,6 +57,38 @@ def _on_the_ground(vehicle: CompiledVehicle, slope: tuple[float, float] = (0.0, 
 
 def _weight(params: VehicleParams = LAND) -> float:
     return VehicleModel(params).coeff.m_T * params.g
+
+
+@pytest.mark.parametrize("under", [False, True])
+def test_the_compiled_contact_is_its_reference_on_an_ice_sheet_and_over_its_leads(under: bool) -> None:
+    """On the sheet's top, and upside down against its underside, with a lead under part of the
+    drives: the kernel's derivative is the reference's to rounding."""
+    sheet = IceSheet(0.5, SURFACE_Z, LAND.rho, (Lead((0.1, -0.1), 0.12), Lead((3.0, 3.0), 1.0)))
+    ground = GroundSettings(material=MATERIALS["snow" if not under else "ice"], sheet=sheet)
+    realism = RealismSettings(
+        water_ballast=True, surface=SurfaceSettings(surface_z=SURFACE_Z), screws=SCREWS, ground=ground
+    )
+    vehicle = CompiledVehicle(VehicleModel(LAND), realism)
+    model = VehicleModel(LAND)
+    plant = WaterBallastModel(model, realism.pumps, True, realism.surface, SCREWS, None, None, ground)
+    reference = ReferenceVehicle(plant)
+    rng = np.random.default_rng(11)
+    tips = -LAND.drive_mount_z + RADIUS
+    touching = 0
+    for _ in range(20):
+        z = sheet.underside - tips + rng.uniform(-0.01, 0.02) if under else sheet.top + rng.uniform(0.03, 0.08)
+        roll = math.pi + rng.normal(0.0, 0.05) if under else rng.normal(0.0, 0.05)
+        eta = np.array([0.1, -0.2, z, roll, rng.normal(0.0, 0.05), rng.normal(0.0, 1.0)])
+        x = vehicle.initial_state(eta, rng.normal(0.0, 0.1, 6))
+        x[15:17] = rng.normal(0.0, 2.0, 2)
+        x[SHEAR_ROW:] = rng.normal(0.0, 0.003, STATE_ROWS - SHEAR_ROW)
+        u = np.array([1.0, 2.0, 0.1, -0.1])
+        compiled = vehicle.derivative(x, u, np.zeros(3))
+        slow = np.array(reference.derivative(x.tolist(), list(model.produced(u.tolist())), (0.0, 0.0, 0.0)))
+        np.testing.assert_allclose(compiled, slow, rtol=1e-12, atol=1e-12)
+        report = vehicle.ground_report(x)
+        touching += int(report[0] + report[5])
+    assert 5 < touching < 40  # some drives touch, some are over the lead or off the face
 
 
 @pytest.mark.parametrize("name", ["sandy_loam", "dry_sand", "clay", "snow", "ice"])
@@ -339,26 +372,29 @@ def test_at_rest_with_its_drums_empty_a_small_roll_dies_out_on_every_material(na
     assert np.linalg.norm(x[10:13]) < 1e-9
 
 
-def _under_a_ceiling(rates: tuple[float, float], seconds: float) -> tuple[np.ndarray, np.ndarray]:
-    """The land vehicle deep in water, its drums empty and upside down (roll pi: the drums, under
-    the console on land, are then its highest points) against a plane of ice 0.5 m up whose normal
-    points down: the ice sheets' underside to come. The kernel's contact is written for any
-    normal; this holds it to what that must mean. Returns the state and the ground's report."""
+def _under_the_sheet(
+    rates: tuple[float, float], seconds: float, leads: tuple[Lead, ...] = ()
+) -> tuple[np.ndarray, np.ndarray]:
+    """The land vehicle under a sheet of ice 0.5 m thick, its drums empty and upside down (roll pi:
+    the drums, under the console on land, are then its highest points), set just below the
+    underside and settled for 3 s, then driven at `rates` for `seconds`. Returns the state and the
+    ground's report of the settled state."""
+    sheet = IceSheet(0.5, SURFACE_Z, LAND.rho, leads)
     realism = RealismSettings(
         water_ballast=True,
         initial_fill=(0.0, 0.0),
-        surface=SurfaceSettings(surface_z=100.0),
+        surface=SurfaceSettings(surface_z=SURFACE_Z),
         screws=SCREWS,
-        ground=GroundSettings(GroundPlane(0.5), MATERIALS["ice"]),
+        ground=GroundSettings(material=MATERIALS["ice"], sheet=sheet),
     )
     vehicle = CompiledVehicle(VehicleModel(LAND), realism)
-    vehicle.row[Col.GROUND_NORMAL : Col.GROUND_NORMAL + 3] = (0.0, 0.0, -1.0)
     vehicle.set_rate_commands((0.0, 0.0))
     tips = -LAND.drive_mount_z + RADIUS  # above the CM, upside down (the CM is near the console's centre)
-    x = vehicle.initial_state(np.array([0.0, 0.0, 0.5 - tips - 0.005, math.pi, 0.0, 0.0]), np.zeros(6))
+    x = vehicle.initial_state(np.array([0.0, 0.0, sheet.underside - tips - 0.005, math.pi, 0.0, 0.0]), np.zeros(6))
     x = _settle(vehicle, x, 3.0)
+    report = vehicle.ground_report(x)
     vehicle.set_rate_commands(rates)
-    return _settle(vehicle, x, seconds), vehicle.ground_report(x)
+    return _settle(vehicle, x, seconds), report
 
 
 def test_upside_down_under_ice_the_empty_drums_bear_on_its_underside_and_the_screws_drive() -> None:
@@ -366,9 +402,61 @@ def test_upside_down_under_ice_the_empty_drums_bear_on_its_underside_and_the_scr
     counter-rotation drives it along body x at about the rate times the lead, as on the ground
     (the contact is on the same side of the body). (Co-rotation, which rolls it sideways on the
     ground, here also yaws it: the light load under ice is still to be looked into.)"""
-    x, report = _under_a_ceiling((0.0, 0.0), 0.0)
+    x, report = _under_the_sheet((0.0, 0.0), 0.0)
     assert report[0] == report[5] == 1.0 and report[10] == 0.0  # the drums touch, the console does not
     assert report[1] == pytest.approx(report[6], rel=1e-6) and report[1] > 1.0  # [N] each
     assert np.all(np.abs(x[7:13]) < 1e-4) and abs(x[4]) == pytest.approx(1.0, abs=1e-6)  # at rest, upside down
-    ahead, _ = _under_a_ceiling((2.0, 2.0), 4.0)
+    ahead, _ = _under_the_sheet((2.0, 2.0), 4.0)
     assert ahead[7] == pytest.approx(2.0 * SCREWS.lead, rel=0.05) and abs(ahead[8]) < 0.01 * ahead[7]
+
+
+def test_under_a_lead_nothing_holds_it_down_and_it_rises_through_the_open_water() -> None:
+    """The same vehicle under a lead (a circle of open water 1 m across above it) touches no face:
+    buoyant, it rises past the underside into the lead."""
+    x, report = _under_the_sheet((0.0, 0.0), 2.0, (Lead((0.0, 0.0), 0.5),))
+    assert not report[0] and not report[5] and report[10] == 0.0
+    assert x[2] > IceSheet(0.5, SURFACE_Z, LAND.rho).underside
+
+
+def test_on_the_sheet_it_rests_on_the_top_face_and_drives_as_on_ice() -> None:
+    """Set down on the sheet's top (a freeboard above the water), the drums bear the whole weight
+    and the simulator says ICE; a drive over a lead loses its support."""
+    sheet = IceSheet(0.5, SURFACE_Z, LAND.rho, (Lead((0.0, -1.5), 0.9),))  # its edge at y = -0.6
+    realism = RealismSettings(
+        water_ballast=True,
+        surface=SurfaceSettings(surface_z=SURFACE_Z),
+        screws=SCREWS,
+        ground=GroundSettings(material=MATERIALS["ice"], sheet=sheet),
+    )
+    vehicle = CompiledVehicle(VehicleModel(LAND), realism)
+    vehicle.set_rate_commands((0.0, 0.0))
+    x = _settle(
+        vehicle, vehicle.initial_state(np.array([0.0, 0.0, sheet.top + 0.0665, 0.0, 0.0, 0.0]), np.zeros(6)), 3.0
+    )
+    report = vehicle.ground_report(x)
+    assert report[0] == report[5] == 1.0 and report[1] + report[6] == pytest.approx(_weight(), rel=0.02)
+    assert x[2] > sheet.top
+    over = x.copy()
+    over[1] = -0.6 + 0.5 * LAND.d_hd  # its right drive (body -y) over the lead, the left not
+    edge = vehicle.ground_report(over)
+    assert edge[0] == 1.0 and edge[5] == 0.0
+    sim = Simulator(VehicleModel(LAND), [*x[:3].tolist(), 0.0, 0.0, 0.0], 0, STEP, 0.5, None, realism)
+    sim.advance(100_000_000)
+    assert sim.medium() == Medium.ICE
+
+
+def test_against_the_underside_the_simulator_says_under_ice() -> None:
+    sheet = IceSheet(0.5, SURFACE_Z, LAND.rho)
+    realism = RealismSettings(
+        water_ballast=True,
+        initial_fill=(0.0, 0.0),
+        surface=SurfaceSettings(surface_z=SURFACE_Z),
+        screws=SCREWS,
+        ground=GroundSettings(material=MATERIALS["ice"], sheet=sheet),
+    )
+    tips = -LAND.drive_mount_z + RADIUS
+    pose = [0.0, 0.0, sheet.underside - tips - 0.005, math.pi, 0.0, 0.0]
+    sim = Simulator(VehicleModel(LAND), pose, 0, STEP, 0.5, None, realism)
+    assert sim.medium() == Medium.WATER
+    sim.advance(3_000_000_000)  # buoyant, it rises against the ice and settles there
+    assert sim.ground_contact.contact == (True, True) and sim.medium() == Medium.UNDER_ICE

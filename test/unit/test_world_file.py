@@ -46,6 +46,14 @@ def test_a_world_gives_its_plane_and_its_material_in_si_units() -> None:
         ("ground: {plane: {}, material: m}\nmaterials:\n  m: {n: 1, k_c: -1, k_phi: 1}\n", 3, "k_c"),
         ("ground: {plane: {}, material: m}\nmaterials:\n  m: {n: 1, stickiness: 2}\n", 3, "expected one of"),
         ("ground: [\n", 2, "not valid YAML"),
+        ("ground: {plane: {}, material: clay}\nice: {thickness: 1}\n", 2, "not both"),
+        ("ice: {material: ice}\n", 1, "ice.thickness: missing"),
+        ("ice: {thickness: -0.2}\n", 1, "must be above 0"),
+        ("ice: {thickness: 1, leads: {centre: [0, 0]}}\n", 1, "expected a list"),
+        ("ice:\n  thickness: 1\n  leads:\n    - {centre: [0, 0], radius: 0}\n", 4, "ice.leads[0].radius"),
+        ("ice:\n  thickness: 1\n  leads:\n    - {radius: 1}\n", 4, "centre: missing"),
+        ("ice: {thickness: 1, material: slush}\n", 1, "unknown material 'slush'"),
+        ("ice: {thickness: 1, leads: [" + ", ".join(["{centre: [0, 0], radius: 1}"] * 9) + "]}\n", 1, "at most 8"),
     ],
 )
 def test_a_bad_world_is_one_error_naming_the_key_and_its_line(text: str, line: int | None, words: str) -> None:
@@ -72,3 +80,32 @@ def test_sim_nodes_world_parameter_builds_the_ground_and_needs_the_screws(tmp_pa
     (tmp_path / "bad.yaml").write_text("ground: {plane: {z0: 0}, material: mud}\n")
     with pytest.raises(ParameterError, match=r"bad\.yaml, line 1: ground\.material"):
         realism_settings(SimConfig.from_values({"preset": "realistic", "world": str(tmp_path / "bad.yaml")}))
+
+
+ARCTIC = """\
+ice:
+  thickness: 0.6
+  leads:
+    - {centre: [3.0, 0.0], radius: 1.5}
+    - {centre: [-4.0, 2.0], radius: 0.5}
+"""
+
+
+def test_an_ice_sheet_floats_on_sim_nodes_water_with_its_leads(tmp_path: Path) -> None:
+    world = read_world(ARCTIC)
+    assert world.sheet is not None and world.sheet.thickness == 0.6 and world.sheet.density == 917.0
+    assert world.material == MATERIALS["ice"] and [lead.radius for lead in world.sheet.leads] == [1.5, 0.5]
+    path = tmp_path / "arctic.yaml"
+    path.write_text(ARCTIC)
+    config = SimConfig.from_values({"preset": "realistic", "world": str(path), "surface_z": 2.0})
+    ground = realism_settings(config).ground
+    assert ground is not None and ground.sheet is not None
+    sheet, rho = ground.sheet, config.vehicle.rho
+    assert sheet.top == pytest.approx(2.0 + 0.6 * (1.0 - 917.0 / rho)) and sheet.underside == pytest.approx(
+        2.0 - 0.6 * 917.0 / rho
+    )
+    assert sheet.top - sheet.underside == pytest.approx(0.6)
+    assert sheet.in_lead(3.0, 1.4) and not sheet.in_lead(3.0, 1.6) and sheet.in_lead(-4.2, 2.2)
+    assert ground.face(sheet.top + 0.1) == (sheet.top, (0.0, 0.0, 1.0))
+    assert ground.face(sheet.underside - 0.1) == (sheet.underside, (0.0, 0.0, -1.0))
+    assert ground.seen_from_above.z0 == sheet.top

@@ -182,6 +182,12 @@ def _row(plant: WaterBallastModel, realism: RealismSettings) -> Array:
         row[Col.FRICTION_DISPLACEMENT], row[Col.SLIP_SPEED] = contact.friction_displacement, contact.slip_speed
         row[Col.LIFT_TIME_CONSTANT] = contact.lift_time_constant
         row[Col.SHEAR_DAMPING] = ground.damping
+        sheet = settings.sheet
+        if sheet is not None:
+            row[Col.ICE], row[Col.ICE_TOP], row[Col.ICE_UNDERSIDE] = 1.0, sheet.top, sheet.underside
+            row[Col.LEAD_COUNT] = len(sheet.leads)
+            for k, lead in enumerate(sheet.leads):
+                row[Col.LEADS + 3 * k : Col.LEADS + 3 * k + 3] = (*lead.centre, lead.radius)
     if plant.floor is not None:
         floor = plant.floor.settings
         row[Col.FLOOR], row[Col.FLOOR_Z], row[Col.FLOOR_REACH] = 1.0, floor.floor_z, plant.floor.reach

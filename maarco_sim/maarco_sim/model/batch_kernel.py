@@ -34,6 +34,7 @@ from maarco_sim.model.ground_layout import (
     ARC_SINKAGE_MAX,
     BELLY_ROW,
     GROUND_ROWS,
+    MAX_LEADS,
     SEGMENTS,
     SHEAR_ROW,
 )
@@ -141,6 +142,11 @@ class Col(enum.IntEnum):
     LIFT_TIME_CONSTANT = _col()  # [s]
     BLADE_RADIUS = _col()  # R = r_hd + h_b [m]
     BLADE_HEIGHT = _col()  # h_b [m]
+    ICE = _col()  # (1) the ground is an ice sheet's two faces (terrain.IceSheet), not the plane
+    ICE_TOP = _col()  # its top, z of odom [m]
+    ICE_UNDERSIDE = _col()  # its underside [m]
+    LEAD_COUNT = _col()  # its leads ...
+    LEADS = _col(3 * MAX_LEADS)  # ... each (x, y) of its centre in odom and its radius [m]
     COUNT = _col.count
 
 
@@ -313,15 +319,34 @@ def _resisting(v: Array, speed: float) -> float:
     return -speed / math.sqrt(speed * speed + v_e * v_e)
 
 
+@compiled(inline=True)
+def _over_a_lead(v: Array, x: Array, r: Rotation, px: float, py: float, pz: float) -> bool:
+    """GroundContact._over_a_lead: the body point (px, py, pz) [m] is over one of the ice sheet's leads."""
+    wx = x[0] + r[0] * px + r[1] * py + r[2] * pz
+    wy = x[1] + r[3] * px + r[4] * py + r[5] * pz
+    for k in range(int(v[Col.LEAD_COUNT])):
+        lead = Col.LEADS + 3 * k
+        if math.hypot(wx - v[lead], wy - v[lead + 1]) < v[lead + 2]:
+            return True
+    return False
+
+
 @compiled()
 def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -> Wrench:
     """GroundContact.evaluate: the ground's wrench [N, N m] in base_link at the state x, the
     rotation r (r00 ... r22); the shear states' rates into out[SHEAR_ROW:], the drives' contact,
-    load [N], sinkage [m], slip and torque [N m] and the belly's load [N] into report (GROUND_REPORT)."""
+    load [N], sinkage [m], slip and torque [N m] and the belly's load [N] into report (GROUND_REPORT).
+    On an ice sheet the face on the vehicle's side of its mid-surface (GroundSettings.face)."""
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = r
-    g0, g1, g2 = v[Col.GROUND_NORMAL], v[Col.GROUND_NORMAL + 1], v[Col.GROUND_NORMAL + 2]
+    if v[Col.ICE] == 0.0:
+        g0, g1, g2, z0 = v[Col.GROUND_NORMAL], v[Col.GROUND_NORMAL + 1], v[Col.GROUND_NORMAL + 2], v[Col.GROUND_Z0]
+    elif x[2] < 0.5 * (v[Col.ICE_TOP] + v[Col.ICE_UNDERSIDE]):
+        g0, g1, g2, z0 = 0.0, 0.0, -1.0, v[Col.ICE_UNDERSIDE]
+    else:
+        g0, g1, g2, z0 = 0.0, 0.0, 1.0, v[Col.ICE_TOP]
+    leads = v[Col.LEAD_COUNT] != 0.0
     n0, n1, n2 = r00 * g0 + r10 * g1 + r20 * g2, r01 * g0 + r11 * g1 + r21 * g2, r02 * g0 + r12 * g1 + r22 * g2
-    height0 = g0 * x[0] + g1 * x[1] + g2 * (x[2] - v[Col.GROUND_Z0])
+    height0 = g0 * x[0] + g1 * x[1] + g2 * (x[2] - z0)
     uu, vv, ww, pp, qq, rr = x[7], x[8], x[9], x[10], x[11], x[12]
     rigid = v[Col.RIGID] != 0.0
     soil_n, radius = v[Col.SOIL_N], v[Col.BLADE_RADIUS]
@@ -361,7 +386,7 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
             j, z = x[row_j], x[row_z]
             px = -0.5 * l_hd + (k + 0.5) * segment
             depth = -(height0 + (n0 * px + n1 * py + n2 * pz))
-            if depth <= 0.0:
+            if depth <= 0.0 or (leads and _over_a_lead(v, x, r, px, py, pz)):
                 out[row_j], out[row_z] = -j / lift, -z / lift
                 continue
             wx, wy, wz = _cross(pp, qq, rr, px, py, pz)
@@ -417,7 +442,7 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
     norm = math.sqrt((a * n0) ** 2 + (b * n1) ** 2 + (b * n2) ** 2)
     px, py, pz = -a * a * n0 / norm, -b * b * n1 / norm, v[Col.CONSOLE_Z] - b * b * n2 / norm
     depth = -(height0 + (n0 * px + n1 * py + n2 * pz))
-    if depth <= 0.0 or across < 1e-9:
+    if depth <= 0.0 or across < 1e-9 or (leads and _over_a_lead(v, x, r, px, py, pz)):
         out[BELLY_ROW], out[BELLY_ROW + 1] = -z1 / lift, -z2 / lift
         return fx, fy, fz, mx, my, mz
     wx, wy, wz = _cross(pp, qq, rr, px, py, pz)

@@ -32,6 +32,10 @@ b = t x n across it:
 - the rut: the compaction resistance k delta^(n+1) / (n + 1) per metre of width opposes the
   segment's motion, over the chord when it moves along its axis and over dl when it rolls sideways.
 
+On an ice sheet the ground is the face on the vehicle's side of the sheet's mid-surface, its top
+(normal up) or its underside (normal down: L is then the drum's point nearest the ice above); a
+point over a lead touches nothing.
+
 The console's belly (the spheroid's lowest point) bears as a paraboloid of radii a^2 / b and b,
 N_s = k 2 pi sqrt(rho_x rho_y) delta^(n+1) / (n + 1) (k for its width 2 b_cc), slides with Dahl's
 friction in two directions, and ploughs its own rut.
@@ -204,9 +208,10 @@ class GroundContact:
         p, s, c = self.params, self.settings, self.settings.contact
         m = s.material
         rotation: Array = np.array(rotation_from_quaternion(x[3:7].tolist()))
-        normal_world = np.array(s.plane.normal())
-        n = rotation.T @ normal_world  # the ground's normal in base_link
-        height0 = float(normal_world @ (x[0:3] - np.array([0.0, 0.0, s.plane.z0])))
+        z0, face_normal = s.face(float(x[2]))  # the ground, or the ice sheet's face on this side
+        normal_world = np.array(face_normal)
+        n = rotation.T @ normal_world  # the face's normal in base_link
+        height0 = float(normal_world @ (x[0:3] - np.array([0.0, 0.0, z0])))
         v, w = x[7:10], x[10:13]
         force, moment = np.zeros(3), np.zeros(3)
         rates = np.zeros(GROUND_ROWS)
@@ -229,7 +234,7 @@ class GroundContact:
                 centre = np.array([-0.5 * p.l_hd + (k + 0.5) * self.segment, y, self.drive_z])
                 point = centre + self.radius * down  # L
                 depth = -(height0 + float(n @ point))
-                if depth <= 0.0:
+                if depth <= 0.0 or self._over_a_lead(x, rotation, point):
                     rates[row_j], rates[row_z] = -j / c.lift_time_constant, -z / c.lift_time_constant
                     continue
                 v_point = v + np.cross(w, point)
@@ -265,10 +270,20 @@ class GroundContact:
                 weighted_slip += normal * float(v_rel @ b)
                 weighted_spin += normal * float(v_spin @ b)
             report.slip = weighted_slip / weighted_spin if abs(weighted_spin) > 1e-12 else 0.0
-        belly_load = self._belly(x, n, height0, force, moment, rates)
+        belly_load = self._belly(x, rotation, n, height0, force, moment, rates)
         return GroundReport(np.concatenate([force, moment]), rates, drives, belly_load)
 
-    def _belly(self, x: Array, n: Array, height0: float, force: Array, moment: Array, rates: Array) -> float:
+    def _over_a_lead(self, x: Array, rotation: Array, point: Array) -> bool:
+        """The body point (base_link [m]) is over an ice sheet's lead, where no face is."""
+        sheet = self.settings.sheet
+        if sheet is None or not sheet.leads:
+            return False
+        world = x[0:3] + rotation @ point
+        return sheet.in_lead(float(world[0]), float(world[1]))
+
+    def _belly(
+        self, x: Array, rotation: Array, n: Array, height0: float, force: Array, moment: Array, rates: Array
+    ) -> float:
         """The console's belly: its push, friction and rut added to force and moment; its Dahl
         states' rates into rates; its load [N]."""
         p, s, c = self.params, self.settings, self.settings.contact
@@ -280,7 +295,7 @@ class GroundContact:
         point = -(scale**2) * n / np.linalg.norm(scale * n) + np.array([0.0, 0.0, self.console_z])
         depth = -(height0 + float(n @ point))
         across = math.hypot(n[1], n[2])
-        if depth <= 0.0 or across < 1e-9:
+        if depth <= 0.0 or across < 1e-9 or self._over_a_lead(x, rotation, point):
             rates[row : row + 2] = -states / c.lift_time_constant
             return 0.0
         v_point = x[7:10] + np.cross(x[10:13], point)

@@ -12,3 +12,4 @@ GROUND_ROWS = 4 * SEGMENTS + 2
 ARC_POINTS = 65  # the sunk arc's integral tabulated at these sinkages delta / R, evenly from 0 ...
 ARC_SINKAGE_MAX = 4.0  # ... to this (a drum buried two diameters deep); linear beyond
 ARC_QUADRATURE = 64  # Gauss-Legendre nodes that compute each point of the table
+MAX_LEADS = 8  # an ice sheet's leads (circles) the kernel's row holds

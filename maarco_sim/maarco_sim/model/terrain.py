@@ -15,6 +15,8 @@ import enum
 import math
 from types import MappingProxyType
 
+from maarco_sim.model.ground_layout import MAX_LEADS
+
 
 @dataclasses.dataclass(frozen=True)
 class Material:
@@ -91,6 +93,58 @@ class GroundPlane:
 
 
 @dataclasses.dataclass(frozen=True)
+class Lead:
+    """A lead: a circle of open water in an ice sheet."""
+
+    centre: tuple[float, float]  # (x, y) of odom [m]
+    radius: float  # [m]
+
+    def __post_init__(self) -> None:
+        if not (all(math.isfinite(c) for c in self.centre) and math.isfinite(self.radius) and self.radius > 0.0):
+            raise ValueError(f"a lead needs a finite centre and a radius above 0 m, got {self!r}")
+
+
+@dataclasses.dataclass(frozen=True)
+class IceSheet:
+    """A level sheet of ice floating on the water at rest (it does not move), over the whole world
+    but for its leads. Its draft is t rho_ice / rho, the rest above the surface; its top and its
+    underside are the contact's two faces, and a vehicle meets the one on its side of the sheet's
+    mid-surface (docs/terrain.md, Ice sheets)."""
+
+    thickness: float  # t [m]
+    surface_z: float  # the water's surface, z of odom [m] (sim_node's surface_z)
+    water_density: float  # rho [kg/m^3] (the vehicle's)
+    leads: tuple[Lead, ...] = ()
+    density: float = 917.0  # rho_ice [kg/m^3]
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.thickness) and self.thickness > 0.0):
+            raise ValueError(f"an ice sheet's thickness must be above 0 m, got {self.thickness!r}")
+        if not (math.isfinite(self.density) and 0.0 < self.density < self.water_density):
+            raise ValueError(f"ice of density {self.density!r} kg/m^3 does not float on {self.water_density} kg/m^3")
+        if len(self.leads) > MAX_LEADS:
+            raise ValueError(f"an ice sheet has at most {MAX_LEADS} leads, got {len(self.leads)}")
+
+    @property
+    def top(self) -> float:
+        """Its top face, z of odom [m]: the surface plus the freeboard t (1 - rho_ice / rho)."""
+        return self.surface_z + self.thickness * (1.0 - self.density / self.water_density)
+
+    @property
+    def underside(self) -> float:
+        """Its underside, z of odom [m]: the surface less the draft t rho_ice / rho."""
+        return self.surface_z - self.thickness * self.density / self.water_density
+
+    def below(self, z: float) -> bool:
+        """A vehicle whose origin is at height z [m] meets the underside (below the mid-surface), else the top."""
+        return z < 0.5 * (self.top + self.underside)
+
+    def in_lead(self, x: float, y: float) -> bool:
+        """(x, y) of odom [m] is over open water."""
+        return any(math.hypot(x - lead.centre[0], y - lead.centre[1]) < lead.radius for lead in self.leads)
+
+
+@dataclasses.dataclass(frozen=True)
 class ContactSettings:
     """How the screws and the belly meet the ground (sim_node's ground_* parameters; all assumed,
     docs/terrain.md says why each)."""
@@ -111,11 +165,27 @@ class ContactSettings:
 
 @dataclasses.dataclass(frozen=True)
 class GroundSettings:
-    """The ground the vehicle drives on: a plane of one material, and how the contact behaves."""
+    """The ground the vehicle drives on: a plane of one material, or (`sheet`) an ice sheet's two
+    faces of it (the plane then unused), and how the contact behaves."""
 
     plane: GroundPlane = dataclasses.field(default_factory=GroundPlane)
     material: Material = MATERIALS["sandy_loam"]
     contact: ContactSettings = dataclasses.field(default_factory=ContactSettings)
+    sheet: IceSheet | None = None
+
+    @property
+    def seen_from_above(self) -> GroundPlane:
+        """What a downward sensor or a viewer sees of it: the ground's plane, or the sheet's top."""
+        return self.plane if self.sheet is None else GroundPlane(self.sheet.top)
+
+    def face(self, z: float) -> tuple[float, tuple[float, float, float]]:
+        """The plane a vehicle whose origin is at height z [m] meets: (z0 [m], its unit normal in
+        odom, out of the solid): the ground, or the sheet's top (up) or underside (down)."""
+        if self.sheet is None:
+            return self.plane.z0, self.plane.normal()
+        if self.sheet.below(z):
+            return self.sheet.underside, (0.0, 0.0, -1.0)
+        return self.sheet.top, (0.0, 0.0, 1.0)
 
 
 class Medium(enum.IntEnum):
@@ -125,5 +195,5 @@ class Medium(enum.IntEnum):
     SURFACE = 1  # floating, partly out of the water
     GROUND = 2  # its screws bear on the ground
     ICE = 3  # on a rigid ground
-    UNDER_ICE = 4  # against an ice sheet's underside (to come)
+    UNDER_ICE = 4  # against an ice sheet's underside
     AIR = 5  # out of the water and off the ground
