@@ -64,6 +64,6 @@ uint8 MEDIUM_WATER=0      # wholly under water, off the ground
 uint8 MEDIUM_SURFACE=1    # floating, partly out of the water
 uint8 MEDIUM_GROUND=2     # on the ground (in or out of the water): its screws bear on it
 uint8 MEDIUM_ICE=3        # on a rigid ground (ice)
-uint8 MEDIUM_UNDER_ICE=4  # against the underside of an ice sheet (to come: docs/terrain.md)
+uint8 MEDIUM_UNDER_ICE=4  # against the underside of an ice sheet (a world file's ice: docs/terrain.md)
 uint8 MEDIUM_AIR=5        # out of the water and off the ground (falling, or no ground under it)
 uint8 medium

@@ -494,3 +494,25 @@ def test_rate_commands_drive_the_screws_on_the_ground_and_drive_state_reports_th
     assert sum(last.ground_load) == pytest.approx(6.457 * 9.81, rel=0.05) and 0.0 < max(last.sinkage) < 0.005
     assert last.rejected_commands == 1 and "rejected drive rate command [nan, nan" in log
     assert driver.odom[-1].pose.pose.position.x > 0.2, "it drives ahead on its screws"
+
+
+def test_under_an_ice_sheet_drive_state_says_under_ice(ros_peer: RosPeer, ros_env, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """sim_node with a world of floating ice: the land vehicle, its drums empty and upside down
+    just under the sheet, rises against its underside, and DriveState says so."""
+    world = tmp_path / "arctic.yaml"
+    world.write_text("ice: {thickness: 0.5, leads: [{centre: [5.0, 0.0], radius: 1.0}]}\n")
+    underside = 2.0 - 0.5 * 917.0 / 1000.0  # surface_z 2, the vehicle's water 1000 kg/m^3
+    params = {
+        "preset": "realistic",
+        "world": str(world),
+        "initial_pose": [0.0, 0.0, underside - 0.15, math.pi, 0.0, 0.0],  # the drums' tips a few cm under it
+        "initial_fill": [0.0, 0.0],
+        "drive_mount_z": -0.05,
+    }
+    driver, _ = _run(ros_peer, ros_env, tmp_path, lambda k: (0.0, 0.0, 0.0, 0.0), 150, **params)
+    last = driver.states[-1]
+    assert last.ground_contact == [True, True] and last.medium == DriveState.MEDIUM_UNDER_ICE
+    assert last.ground_load[0] == pytest.approx(last.ground_load[1], rel=1e-3) and last.ground_load[0] > 1.0
+    odom = driver.odom[-1]
+    assert driver.odom[0].pose.pose.position.z < odom.pose.pose.position.z < underside  # it rose against it
+    assert abs(odom.pose.pose.orientation.x) == pytest.approx(1.0, abs=1e-3)  # upside down
