@@ -28,7 +28,7 @@ from maarco_sim.conversions import (
 from maarco_sim.frames import SENSORS, FrameNames
 from maarco_sim.health import SimulatorHealth
 from maarco_sim.markers import MARKER_PERIOD_NS, VehicleMarkers
-from maarco_sim.model.terrain import GroundPlane
+from maarco_sim.model.terrain import Face, GroundPlane
 from maarco_sim.sensors import SampleSchedule, SensorSample, SensorSuite
 from maarco_sim.settings import sensor_config
 from maarco_sim.sim_config import SimConfig
@@ -38,13 +38,14 @@ from maarco_sim.urdf import robot_description
 Message = tuple[str, int, bytes]  # topic (relative unless absolute), stamp [ns], serialized message
 
 
-def ground_planes(sim: Simulator) -> list[GroundPlane]:
-    """The planes the vehicle's altimeter ranges to: its world's ground and the sea floor."""
+def sensed_faces(sim: Simulator) -> list[Face]:
+    """The planes the vehicle's altimeter and DVL range to: its world's ground (an ice sheet's top
+    and underside) and the sea floor."""
     realism = sim.realism
-    planes = [realism.ground.seen_from_above] if realism.ground is not None else []
+    faces = realism.ground.faces() if realism.ground is not None else []
     if realism.floor is not None:
-        planes.append(GroundPlane(realism.floor.floor_z))
-    return planes
+        faces.append(GroundPlane(realism.floor.floor_z))
+    return faces
 
 
 def imu_acceleration(sim: Simulator) -> Callable[[list[float], list[float]], list[float]] | None:
@@ -69,7 +70,7 @@ class SimulatorOutputs:
         self.surface_z = config.surface_z
         self.mounts = {sensor: getattr(config, f"{sensor}_mount") for sensor in SENSORS}
         self.sensors = SensorSuite(
-            sim.model, sensor_config(config), sim.time_ns, imu_acceleration(sim), ground_planes(sim)
+            sim.model, sensor_config(config), sim.time_ns, imu_acceleration(sim), sensed_faces(sim)
         )
         sim.observers.append(self.sensors.schedule.observe)
         self.health = SimulatorHealth(sim, mode, wall_now)

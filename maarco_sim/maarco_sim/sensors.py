@@ -12,11 +12,13 @@ Noise models (figures of the sim_node table, docs/parameters.md):
 
 Frames: the IMU reports in imu_link (orientation of imu_link in the world, angular velocity, and
 specific force, +g up at rest as REP-145 asks), the DVL the velocity over ground of its mount in
-dvl_link while it has bottom lock (under water, the ground below within its range; no reading
+dvl_link while it has bottom lock (under water, the face it looks toward within its range: the
+ground below, or an ice sheet's underside above a vehicle upside down under it; no reading
 otherwise), the pressure sensor the absolute pressure at its port, depth the vehicle's z from that
 sample (world frame), the GPS the antenna's latitude, longitude and altitude while it is above the
 surface (NO_FIX underwater), the altimeter the range along its beam (its frame's x, REP-117) to
-the nearest ground plane it hits (a world's ground, the sea floor), +inf when none is within its
+the nearest face it hits (a world's ground or an ice sheet's top or underside, not over a lead;
+the sea floor), +inf when none is within its
 maximum range and -inf nearer than its minimum. The water surface is the plane z = surface_z of
 the world frame.
 """
@@ -32,7 +34,7 @@ import numpy as np
 
 from maarco_sim.model.dynamics import VehicleModel
 from maarco_sim.model.kinematics import quaternion_from_euler, rotation_from_quaternion
-from maarco_sim.model.terrain import GroundPlane
+from maarco_sim.model.terrain import Face
 
 STREAMS = ("imu", "pressure", "depth", "dvl", "gps", "altimeter")  # the sensors' outputs; MOUNTED of them have a frame
 EARTH_RADIUS = 6_378_137.0  # WGS-84 equatorial radius [m], for the local tangent plane
@@ -214,11 +216,12 @@ class SensorSuite:
         config: SensorConfig,
         start_time_ns: int,
         acceleration: Callable[[list[float], list[float]], list[float]] | None = None,
-        grounds: Sequence[GroundPlane] = (),
+        grounds: Sequence[Face] = (),
     ) -> None:
         """`acceleration(x, u)` gives nu_dot for the IMU when the plant is not the paper's model
         (the real vehicle's, maarco_sim.model.water_ballast); by default model.body_acceleration.
-        `grounds`: the planes the altimeter ranges to (a world's ground, the sea floor)."""
+        `grounds`: the faces the altimeter and the DVL range to (a world's ground or an ice sheet's
+        top and underside, the sea floor)."""
         self.model, self.config = model, config
         self.grounds = tuple(grounds)
         self.schedule = SampleSchedule(config.rates, start_time_ns, acceleration)
@@ -331,7 +334,7 @@ class SensorSuite:
         wr = _cross(w, self.mount_position["dvl"])
         velocity = _apply_transposed(self.mount_rotation["dvl"], (v[0] + wr[0], v[1] + wr[1], v[2] + wr[2]))
         noise = self._noise("dvl", self.config.dvl_sigma)  # (drawn every sample: the stream stays in step)
-        if self.grounds and not self._bottom_lock(self._point(x, "dvl")):
+        if self.grounds and not self._bottom_lock(x):
             return ()
         covariance = [0.0] * 36
         for i in range(3):
@@ -339,31 +342,40 @@ class SensorSuite:
             covariance[7 * (i + 3)] = -1.0  # angular rates not measured (REP-145: -1 for unknown)
         return (*(a + n for a, n in zip(velocity, noise, strict=True)), 0.0, 0.0, 0.0, *covariance)
 
-    def _bottom_lock(self, mount: Vector) -> bool:
-        """The DVL's transducer is under water and the nearest ground plane below it lies within its
-        range, measured along the plane's normal (its four beams' common altitude)."""
+    def _bottom_lock(self, x: list[float]) -> bool:
+        """The DVL's transducer is under water and the nearest face it looks toward (its boresight,
+        dvl_link's -z, against the face's normal), not open there, lies within its range, measured
+        along the face's normal (its four beams' common altitude): the ground below, or an ice
+        sheet's underside when the vehicle is upside down under it."""
         c = self.config
+        mount = self._point(x, "dvl")
         if mount[2] >= c.surface_z:
             return False
+        rotation = rotation_from_quaternion(x[3:7])
+        boresight = _apply(rotation, _apply(self.mount_rotation["dvl"], (0.0, 0.0, -1.0)))
         altitudes = []
-        for plane in self.grounds:
-            height = mount[2] - plane.height(mount[0], mount[1])  # along z; times n_z along the normal
-            if height > 0.0:
-                altitudes.append(height * plane.normal()[2])
+        for face in self.grounds:
+            n = face.normal()
+            height = face.distance(mount)
+            facing = n[0] * boresight[0] + n[1] * boresight[1] + n[2] * boresight[2] < 0.0
+            if height > 0.0 and facing and not face.open_at(mount[0], mount[1]):
+                altitudes.append(height)
         return bool(altitudes) and c.dvl_min_range <= min(altitudes) <= c.dvl_max_range
 
     def _altimeter(self, time_ns: int, x: list[float], u: list[float], _: object = None) -> tuple[float, ...]:
-        """The range [m] along the beam to the nearest ground plane z = z0 + s_x x + s_y y it meets."""
+        """The range [m] along the beam to the nearest face it meets (not where it is open: a lead)."""
         c = self.config
         origin = self._point(x, "altimeter")
         beam = _apply(rotation_from_quaternion(x[3:7]), _apply(self.mount_rotation["altimeter"], (1.0, 0.0, 0.0)))
         nearest = math.inf
-        for plane in self.grounds:
-            s_x, s_y = plane.slope
-            height = origin[2] - plane.z0 - s_x * origin[0] - s_y * origin[1]  # above the plane, along z
-            closing = beam[2] - s_x * beam[0] - s_y * beam[1]  # d(height)/d(range)
+        for face in self.grounds:
+            n = face.normal()
+            height = face.distance(origin)  # on the face's side, along its normal
+            closing = n[0] * beam[0] + n[1] * beam[1] + n[2] * beam[2]  # d(height)/d(range)
             if height > 0.0 and closing < 0.0:
-                nearest = min(nearest, -height / closing)
+                reach = -height / closing
+                if reach < nearest and not face.open_at(origin[0] + reach * beam[0], origin[1] + reach * beam[1]):
+                    nearest = reach
         noise = self._noise("altimeter", c.altimeter_sigma, 1)[0]  # (drawn every sample: the stream stays in step)
         if nearest > c.altimeter_max_range:
             measured = math.inf

@@ -3,13 +3,14 @@ advertised covariances, GPS under water and at the surface, seeds, and independe
 
 import dataclasses
 import math
+from collections.abc import Sequence
 
 import numpy as np
 import pytest
 
 from maarco_sim.model import VehicleModel
 from maarco_sim.model.kinematics import quaternion_from_euler, rotation_from_quaternion
-from maarco_sim.model.terrain import GroundPlane
+from maarco_sim.model.terrain import Face, GroundPlane, GroundSettings, IceSheet, Lead
 from maarco_sim.sensors import FIX, NO_FIX, Reading, SensorConfig, SensorSuite
 from maarco_sim.settings import sensor_config
 from maarco_sim.sim_config import SimConfig
@@ -118,7 +119,7 @@ def test_noise_per_sample_does_not_depend_on_the_integrator_step() -> None:
     assert _column(fine["imu"], 13).std() == pytest.approx(_column(coarse["imu"], 13).std(), rel=0.1)
 
 
-def _altimeter(pose: list[float], grounds: list[GroundPlane], config: SensorConfig = DEFAULT) -> list[float]:
+def _altimeter(pose: list[float], grounds: Sequence[Face], config: SensorConfig = DEFAULT) -> list[float]:
     """The altimeter's ranges over 2 s (20 samples at 10 Hz), the vehicle's state held at `pose`."""
     model = VehicleModel()
     sim = Simulator(model, pose, 1_000_000_000, integrator_dt=0.005, cmd_timeout=1e9)
@@ -157,7 +158,7 @@ def test_the_altimeter_ranges_down_its_beam_to_the_ground_plane_it_meets() -> No
     assert np.all(np.abs(noisy - (3.0 + mount[2])) < 5 * DEFAULT.altimeter_sigma) and np.std(noisy) > 0
 
 
-def _dvl_count(pose: list[float], grounds: list[GroundPlane], config: SensorConfig = DEFAULT) -> int:
+def _dvl_count(pose: list[float], grounds: Sequence[Face], config: SensorConfig = DEFAULT) -> int:
     """How many DVL readings 2 s give (16 at 8 Hz with bottom lock), the vehicle held at `pose`."""
     sensors = SensorSuite(VehicleModel(), config, 1_000_000_000, grounds=grounds)
     x = [*pose[:3], *quaternion_from_euler(*pose[3:]).tolist(), 0.1, *([0.0] * 5)]
@@ -180,6 +181,30 @@ def test_the_dvl_reads_only_with_bottom_lock_under_water_and_within_its_range() 
     slope = 0.5  # 80.5 m below along z, 72 m along the normal: in range
     assert _dvl_count([0.0, 0.0, -80.5 - z_mount, 0.0, 0.0, 0.0], [GroundPlane(-161.0, (slope, 0.0))]) == 16
     assert _dvl_count([0.0, 0.0, 3.0, 0.0, 0.0, 0.0], [GroundPlane(0.0)]) == 0  # on land: out of the water
+
+
+def test_over_and_under_an_ice_sheet_the_altimeter_and_the_dvl_see_its_faces_but_not_through_its_leads() -> None:
+    """surface_z 2 m, a sheet 0.5 m thick in water of 1000 kg/m^3 with a lead of radius 1 m at
+    x = 10, the sea floor at -20 m. Upright over the sheet the altimeter ranges to its top, over the
+    lead through it to the floor; upside down under the sheet (its beam then up) to the underside,
+    and the DVL, looking up, locks on it, but not under the lead; upright under the sheet the DVL
+    looks down, to the floor."""
+    exact = dataclasses.replace(DEFAULT, noise=False)
+    sheet = IceSheet(0.5, 2.0, 1000.0, (Lead((10.0, 0.0), 1.0),))
+    ice = GroundSettings(sheet=sheet).faces()
+    faces = [*ice, GroundPlane(-20.0)]
+    altimeter_z, dvl_z = exact.mounts["altimeter"][2], exact.mounts["dvl"][2]  # in base_link
+    over = _altimeter([0.0, 0.0, 3.0, 0.0, 0.0, 0.0], faces, exact)
+    assert over == pytest.approx([3.0 + altimeter_z - sheet.top] * 20, abs=1e-12)
+    through = _altimeter([10.0, 0.0, 3.0, 0.0, 0.0, 0.0], faces, exact)
+    assert through == pytest.approx([3.0 + altimeter_z + 20.0] * 20, abs=1e-12)
+    upside_down = _altimeter([0.0, 0.0, 1.0, math.pi, 0.0, 0.0], faces, exact)
+    assert upside_down == pytest.approx([sheet.underside - (1.0 - altimeter_z)] * 20, abs=1e-12)
+    assert _dvl_count([0.0, 0.0, 0.5, math.pi, 0.0, 0.0], faces) == 16  # on the underside, 1 m above
+    assert sheet.underside - (0.5 - dvl_z) > DEFAULT.dvl_min_range
+    assert _dvl_count([10.0, 0.0, 0.5, math.pi, 0.0, 0.0], faces) == 0  # under the lead: open water above
+    assert _dvl_count([0.0, 0.0, 0.5, 0.0, 0.0, 0.0], faces) == 16  # upright: the floor
+    assert _dvl_count([0.0, 0.0, 0.5, 0.0, 0.0, 0.0], ice) == 0  # ... and without one, nothing below
 
 
 def test_the_recorder_waits_for_the_dvls_last_sample_only_where_it_cannot_lose_its_lock() -> None:

@@ -13,7 +13,9 @@ from __future__ import annotations
 import dataclasses
 import enum
 import math
+from collections.abc import Sequence
 from types import MappingProxyType
+from typing import Protocol
 
 from maarco_sim.model.ground_layout import MAX_LEADS
 
@@ -91,6 +93,25 @@ class GroundPlane:
         norm = math.sqrt(1.0 + s_x * s_x + s_y * s_y)
         return (-s_x / norm, -s_y / norm, 1.0 / norm)
 
+    def distance(self, point: Sequence[float]) -> float:
+        """How far the point (x, y, z of odom) [m] is above the plane, along its normal (negative: under it)."""
+        return (point[2] - self.height(point[0], point[1])) * self.normal()[2]
+
+    def open_at(self, x: float, y: float) -> bool:
+        """Nowhere open: a ground has no leads."""
+        return False
+
+
+class Face(Protocol):
+    """A plane a sensor's beam meets (GroundPlane, SheetFace): its unit normal out of the solid, a
+    point's distance on that side [m], and where it is open (an ice sheet's leads)."""
+
+    def normal(self) -> tuple[float, float, float]: ...
+
+    def distance(self, point: Sequence[float]) -> float: ...
+
+    def open_at(self, x: float, y: float) -> bool: ...
+
 
 @dataclasses.dataclass(frozen=True)
 class Lead:
@@ -145,6 +166,23 @@ class IceSheet:
 
 
 @dataclasses.dataclass(frozen=True)
+class SheetFace:
+    """An ice sheet's top (`up`) or underside as a sensor's beam meets it: open over its leads."""
+
+    sheet: IceSheet
+    up: bool
+
+    def normal(self) -> tuple[float, float, float]:
+        return (0.0, 0.0, 1.0) if self.up else (0.0, 0.0, -1.0)
+
+    def distance(self, point: Sequence[float]) -> float:
+        return point[2] - self.sheet.top if self.up else self.sheet.underside - point[2]
+
+    def open_at(self, x: float, y: float) -> bool:
+        return self.sheet.in_lead(x, y)
+
+
+@dataclasses.dataclass(frozen=True)
 class ContactSettings:
     """How the screws and the belly meet the ground (sim_node's ground_* parameters; all assumed,
     docs/terrain.md says why each)."""
@@ -175,8 +213,14 @@ class GroundSettings:
 
     @property
     def seen_from_above(self) -> GroundPlane:
-        """What a downward sensor or a viewer sees of it: the ground's plane, or the sheet's top."""
+        """What a viewer sees of it from above: the ground's plane, or the sheet's top."""
         return self.plane if self.sheet is None else GroundPlane(self.sheet.top)
+
+    def faces(self) -> list[Face]:
+        """What the sensors' beams meet: the ground's plane, or the sheet's top and underside."""
+        if self.sheet is None:
+            return [self.plane]
+        return [SheetFace(self.sheet, True), SheetFace(self.sheet, False)]
 
     def face(self, z: float) -> tuple[float, tuple[float, float, float]]:
         """The plane a vehicle whose origin is at height z [m] meets: (z0 [m], its unit normal in
