@@ -26,6 +26,7 @@ DEPTH = "depth"  # geometry_msgs/PoseWithCovarianceStamped, z only, world frame
 DVL = "dvl/twist"  # geometry_msgs/TwistWithCovarianceStamped, frame dvl_link
 GPS = "gps/fix"  # sensor_msgs/NavSatFix, frame gps_link (NO_FIX under water)
 ALTIMETER = "altimeter"  # sensor_msgs/Range, frame altimeter_link (x along the beam, down): to the ground
+ICE_RANGE = "ice_range"  # sensor_msgs/Range, frame ice_range_link (x along the beam, up): to an ice sheet's underside
 CLOCK = "/clock"  # rosgraph_msgs/Clock, absolute: sim time is global
 MARKERS = "markers"  # visualization_msgs/MarkerArray: the vehicle (sim)
 REFERENCE_MARKER = "reference_marker"  # visualization_msgs/MarkerArray, latched: the reference (controller)

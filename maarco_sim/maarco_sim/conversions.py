@@ -28,6 +28,7 @@ SENSOR_TOPICS: dict[str, tuple[str, str, bool]] = {
     "dvl": (names.DVL, "geometry_msgs/msg/TwistWithCovarianceStamped", True),
     "gps": (names.GPS, "sensor_msgs/msg/NavSatFix", True),
     "altimeter": (names.ALTIMETER, "sensor_msgs/msg/Range", True),
+    "ice_range": (names.ICE_RANGE, "sensor_msgs/msg/Range", True),
 }
 
 

@@ -5,7 +5,8 @@
                                          and ArduSub publish it
     base_link -> base_link_frd           the FRD body helper (x forward, y right, z down)
     base_link -> drive_left, drive_right the drive centres, (0, +-d_hd, 0)
-    base_link -> imu_link, pressure_link, dvl_link, gps_link   the sensor mounts (parameters)
+    base_link -> imu_link, pressure_link, dvl_link, gps_link, altimeter_link, ice_range_link
+                                         the sensor mounts (parameters)
 
 `odom -> base_link` itself is dynamic (the odometry pose); `sim_node` publishes it on /tf.
 """
@@ -18,7 +19,7 @@ from collections.abc import Mapping, Sequence
 
 from maarco_sim.model.kinematics import quaternion_from_euler
 
-SENSORS = ("imu", "pressure", "dvl", "gps", "altimeter")
+SENSORS = ("imu", "pressure", "dvl", "gps", "altimeter", "ice_range")
 _HALF_SQRT2 = math.sqrt(0.5)
 # ENU -> NED: x and y swapped, z flipped, a rotation of pi about (1, 1, 0)/sqrt(2); FLU -> FRD: pi about x.
 ODOM_TO_NED_XYZW = (_HALF_SQRT2, _HALF_SQRT2, 0.0, 0.0)

@@ -27,13 +27,15 @@ REALISM_PRESETS: dict[str, dict[str, Any]] = {
 }
 # Default sensor mounts [x, y, z, roll, pitch, yaw] in base_link: the IMU at the CM, the pressure port
 # on top of the console, the DVL below it looking down along -z, the GPS antenna on a 20 cm mast,
-# the altimeter beside the DVL, its beam (its frame's x, REP-117) pitched down along -z.
+# the altimeter beside the DVL, its beam (its frame's x, REP-117) pitched down along -z, and the ice
+# range's sonar on top of the console behind the pressure port, its beam pitched up along +z.
 SENSOR_MOUNTS = (
     (0.0,) * 6,
     (0.05, 0.0, 0.06, 0.0, 0.0, 0.0),
     (0.0, 0.0, -0.08, 0.0, 0.0, 0.0),
     (0.0, 0.0, 0.2, 0.0, 0.0, 0.0),
     (0.03, 0.0, -0.08, 0.0, math.pi / 2, 0.0),
+    (-0.05, 0.0, 0.06, 0.0, -math.pi / 2, 0.0),
 )
 
 
@@ -52,7 +54,15 @@ def _lag(name: str, unit: str, description: str) -> ParameterSpec:
 
 
 _SENSOR_DEFAULTS: dict[str, Any] = {field.name: field.default for field in dataclasses.fields(SensorConfig)}
-SENSOR_RATES = {"imu": 100.0, "pressure": 20.0, "depth": 20.0, "dvl": 8.0, "gps": 1.0, "altimeter": 10.0}  # [Hz]
+SENSOR_RATES = {
+    "imu": 100.0,
+    "pressure": 20.0,
+    "depth": 20.0,
+    "dvl": 8.0,
+    "gps": 1.0,
+    "altimeter": 10.0,
+    "ice_range": 10.0,
+}  # [Hz]
 
 
 def _sensor(name: str, unit: str, description: str, positive: bool = False) -> ParameterSpec:
@@ -199,6 +209,10 @@ SIM_NODE_PARAMETERS = ParameterTable(
         _sensor("altimeter_min_range", "m", "altimeter: nearer than this reads -inf (REP-117)"),
         _sensor("altimeter_max_range", "m", "altimeter: no ground within this reads +inf (REP-117)", positive=True),
         _sensor("altimeter_field_of_view", "rad", "altimeter beam width (reported; the range is along its axis)"),
+        _sensor("ice_range_sigma", "m", "ice range (the upward sonar) noise"),
+        _sensor("ice_range_min_range", "m", "ice range: nearer than this reads -inf (REP-117)"),
+        _sensor("ice_range_max_range", "m", "ice range: no ice within this reads +inf (REP-117)", positive=True),
+        _sensor("ice_range_field_of_view", "rad", "ice range beam width (reported; the range is along its axis)"),
         ParameterSpec(
             "gps_datum_latitude",
             "double",

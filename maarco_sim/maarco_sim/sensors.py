@@ -1,4 +1,4 @@
-"""The vehicle's sensors (ROS-free): IMU, pressure, depth, DVL, GPS and altimeter, sampled from the
+"""The vehicle's sensors (ROS-free): IMU, pressure, depth, DVL, GPS, altimeter and ice range, sampled from the
 simulated state on their own sim-time grids, with seeded noise.
 
 Noise models (figures of the sim_node table, docs/parameters.md):
@@ -18,9 +18,10 @@ otherwise), the pressure sensor the absolute pressure at its port, depth the veh
 sample (world frame), the GPS the antenna's latitude, longitude and altitude while it is above the
 surface (NO_FIX underwater), the altimeter the range along its beam (its frame's x, REP-117) to
 the nearest face it hits (a world's ground or an ice sheet's top or underside, not over a lead;
-the sea floor), +inf when none is within its
-maximum range and -inf nearer than its minimum. The water surface is the plane z = surface_z of
-the world frame.
+the sea floor), +inf when none is within its maximum range and -inf nearer than its minimum, and
+the ice range likewise up its beam (on top of the console, looking up: to an ice sheet's
+underside over an upright vehicle). The water surface is the plane z = surface_z of the world
+frame.
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ from maarco_sim.model.dynamics import VehicleModel
 from maarco_sim.model.kinematics import quaternion_from_euler, rotation_from_quaternion
 from maarco_sim.model.terrain import Face
 
-STREAMS = ("imu", "pressure", "depth", "dvl", "gps", "altimeter")  # the sensors' outputs; MOUNTED of them have a frame
+STREAMS = ("imu", "pressure", "depth", "dvl", "gps", "altimeter", "ice_range")  # MOUNTED of them have a frame
 EARTH_RADIUS = 6_378_137.0  # WGS-84 equatorial radius [m], for the local tangent plane
 UNKNOWN_VARIANCE = 1e6  # what a depth reading says of the axes it does not measure [m^2, rad^2]
 NO_FIX, FIX = -1, 0  # sensor_msgs/NavSatStatus
@@ -71,6 +72,10 @@ class SensorConfig:
     altimeter_min_range: float = 0.05  # [m]
     altimeter_max_range: float = 30.0  # [m]
     altimeter_field_of_view: float = 0.17  # [rad] (about 10 degrees)
+    ice_range_sigma: float = 0.01  # [m]: the upward sonar's, as the altimeter's
+    ice_range_min_range: float = 0.05  # [m]
+    ice_range_max_range: float = 30.0  # [m]
+    ice_range_field_of_view: float = 0.17  # [rad]
     dvl_min_range: float = 0.3  # [m] of the ground below: nearer, no bottom lock
     dvl_max_range: float = 80.0  # [m] ... and further
 
@@ -363,10 +368,22 @@ class SensorSuite:
         return bool(altitudes) and c.dvl_min_range <= min(altitudes) <= c.dvl_max_range
 
     def _altimeter(self, time_ns: int, x: list[float], u: list[float], _: object = None) -> tuple[float, ...]:
-        """The range [m] along the beam to the nearest face it meets (not where it is open: a lead)."""
         c = self.config
-        origin = self._point(x, "altimeter")
-        beam = _apply(rotation_from_quaternion(x[3:7]), _apply(self.mount_rotation["altimeter"], (1.0, 0.0, 0.0)))
+        fov, near, far = c.altimeter_field_of_view, c.altimeter_min_range, c.altimeter_max_range
+        return self._range("altimeter", x, c.altimeter_sigma, near, far, fov)
+
+    def _ice_range(self, time_ns: int, x: list[float], u: list[float], _: object = None) -> tuple[float, ...]:
+        c = self.config
+        fov, near, far = c.ice_range_field_of_view, c.ice_range_min_range, c.ice_range_max_range
+        return self._range("ice_range", x, c.ice_range_sigma, near, far, fov)
+
+    def _range(
+        self, sensor: str, x: list[float], sigma: float, near: float, far: float, fov: float
+    ) -> tuple[float, ...]:
+        """A sonar's sensor_msgs/Range: along its beam (its frame's x) to the nearest face it meets,
+        not where that is open (a lead); +inf beyond `far`, -inf nearer than `near` (REP-117)."""
+        origin = self._point(x, sensor)
+        beam = _apply(rotation_from_quaternion(x[3:7]), _apply(self.mount_rotation[sensor], (1.0, 0.0, 0.0)))
         nearest = math.inf
         for face in self.grounds:
             n = face.normal()
@@ -376,15 +393,14 @@ class SensorSuite:
                 reach = -height / closing
                 if reach < nearest and not face.open_at(origin[0] + reach * beam[0], origin[1] + reach * beam[1]):
                     nearest = reach
-        noise = self._noise("altimeter", c.altimeter_sigma, 1)[0]  # (drawn every sample: the stream stays in step)
-        if nearest > c.altimeter_max_range:
+        noise = self._noise(sensor, sigma, 1)[0]  # (drawn every sample: the stream stays in step)
+        if nearest > far:
             measured = math.inf
-        elif nearest < c.altimeter_min_range:
+        elif nearest < near:
             measured = -math.inf
         else:
             measured = nearest + noise
-        fov, near, far = c.altimeter_field_of_view, c.altimeter_min_range, c.altimeter_max_range
-        return (ULTRASOUND, fov, near, far, measured, c.altimeter_sigma**2)
+        return (ULTRASOUND, fov, near, far, measured, sigma**2)
 
     def _gps(self, time_ns: int, x: list[float], u: list[float], _: object = None) -> tuple[float, ...]:
         c = self.config

@@ -79,6 +79,8 @@ class SimConfig:
     """6 values, [m, rad] gps_link in the body frame: [x, y, z, roll, pitch, yaw] (/tf_static)"""
     altimeter_mount: tuple[float, ...] = (0.03, 0.0, -0.08, 0.0, 1.5707963267948966, 0.0)
     """6 values, [m, rad] altimeter_link in the body frame: [x, y, z, roll, pitch, yaw] (/tf_static)"""
+    ice_range_mount: tuple[float, ...] = (-0.05, 0.0, 0.06, 0.0, -1.5707963267948966, 0.0)
+    """6 values, [m, rad] ice_range_link in the body frame: [x, y, z, roll, pitch, yaw] (/tf_static)"""
     surface_z: float = 2.0
     """[m] the water surface, the plane z = surface_z of the world frame (depth = surface_z - z) (>= 0)"""
     sensor_noise: bool = True
@@ -102,6 +104,9 @@ class SimConfig:
     exact) (>= 0)"""
     altimeter_rate: float = 10.0
     """[Hz] altimeter sample rate in sim time; 0 = off (sampled at the integrator steps: a divisor of
+    1/integrator_dt is exact) (>= 0)"""
+    ice_range_rate: float = 10.0
+    """[Hz] ice_range sample rate in sim time; 0 = off (sampled at the integrator steps: a divisor of
     1/integrator_dt is exact) (>= 0)"""
     atmospheric_pressure: float = 101325.0
     """[Pa] air pressure on the surface (> 0)"""
@@ -142,6 +147,14 @@ class SimConfig:
     """[m] altimeter: no ground within this reads +inf (REP-117) (> 0)"""
     altimeter_field_of_view: float = 0.17
     """[rad] altimeter beam width (reported; the range is along its axis) (>= 0)"""
+    ice_range_sigma: float = 0.01
+    """[m] ice range (the upward sonar) noise (>= 0)"""
+    ice_range_min_range: float = 0.05
+    """[m] ice range: nearer than this reads -inf (REP-117) (>= 0)"""
+    ice_range_max_range: float = 30.0
+    """[m] ice range: no ice within this reads +inf (REP-117) (> 0)"""
+    ice_range_field_of_view: float = 0.17
+    """[rad] ice range beam width (reported; the range is along its axis) (>= 0)"""
     gps_datum_latitude: float = 78.92
     """[deg] latitude of the world origin (local tangent plane) (>= -90 and <= 90)"""
     gps_datum_longitude: float = 11.93

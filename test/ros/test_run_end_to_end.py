@@ -42,7 +42,7 @@ def test_a_whole_scenario_tracks_through_dds_and_the_recorder_loses_nothing(
         assert counts[topic] == steps, (topic, counts)  # the recorder lost nothing
     assert counts["/maarco/reference"] == 1 and counts["/tf_static"] == 1
     duration = get_scenario(name).duration
-    for topic, rate in zip(SENSOR_TOPICS_RECORDED, (100, 20, 20, 8, 1, 10), strict=True):
+    for topic, rate in zip(SENSOR_TOPICS_RECORDED, (100, 20, 20, 8, 1, 10, 10), strict=True):
         assert counts[topic] == round(duration * rate), (topic, counts)
     for key in ("scenario", "mode", "storage", "sim_time_s", "loop_s", "startup_s", "total_s", "real_time_factor"):
         assert key in summary
@@ -80,6 +80,7 @@ SENSOR_TOPICS_RECORDED = (
     "/maarco/dvl/twist",
     "/maarco/gps/fix",
     "/maarco/altimeter",
+    "/maarco/ice_range",
 )
 
 

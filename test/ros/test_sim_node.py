@@ -277,6 +277,7 @@ def test_tf_is_the_odometry_pose_and_a_late_subscriber_gets_every_static_frame(
         "dvl_link",
         "gps_link",
         "altimeter_link",
+        "ice_range_link",
     }
     assert children["drive_left"].transform.translation.y == pytest.approx(0.335)
 

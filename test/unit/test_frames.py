@@ -32,6 +32,7 @@ def test_every_frame_is_there_with_the_drives_at_their_offsets() -> None:
         "dvl_link",
         "gps_link",
         "altimeter_link",
+        "ice_range_link",
     }
     assert transforms["drive_left"].translation == (0.0, 0.335, 0.0)
     assert transforms["drive_right"].translation == (0.0, -0.335, 0.0)

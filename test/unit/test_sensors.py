@@ -119,8 +119,11 @@ def test_noise_per_sample_does_not_depend_on_the_integrator_step() -> None:
     assert _column(fine["imu"], 13).std() == pytest.approx(_column(coarse["imu"], 13).std(), rel=0.1)
 
 
-def _altimeter(pose: list[float], grounds: Sequence[Face], config: SensorConfig = DEFAULT) -> list[float]:
-    """The altimeter's ranges over 2 s (20 samples at 10 Hz), the vehicle's state held at `pose`."""
+def _altimeter(
+    pose: list[float], grounds: Sequence[Face], config: SensorConfig = DEFAULT, sensor: str = "altimeter"
+) -> list[float]:
+    """The altimeter's (or the ice range's) ranges over 2 s (20 samples at 10 Hz), the vehicle's
+    state held at `pose`."""
     model = VehicleModel()
     sim = Simulator(model, pose, 1_000_000_000, integrator_dt=0.005, cmd_timeout=1e9)
     sensors = SensorSuite(model, config, sim.time_ns, grounds=grounds)
@@ -129,9 +132,9 @@ def _altimeter(pose: list[float], grounds: Sequence[Face], config: SensorConfig 
     for k in range(1, 21):
         sensors.observe(1_000_000_000 + k * 100_000_000, x, [0.0] * 4)
     for reading in sensors.take():
-        if reading.sensor == "altimeter":
-            assert reading.values[:4] == pytest.approx((0, config.altimeter_field_of_view, 0.05, 30.0))
-            assert reading.values[5] == pytest.approx(config.altimeter_sigma**2)
+        if reading.sensor == sensor:
+            assert reading.values[:4] == pytest.approx((0, getattr(config, f"{sensor}_field_of_view"), 0.05, 30.0))
+            assert reading.values[5] == pytest.approx(getattr(config, f"{sensor}_sigma") ** 2)
             ranges.append(reading.values[4])
     return ranges
 
@@ -205,6 +208,23 @@ def test_over_and_under_an_ice_sheet_the_altimeter_and_the_dvl_see_its_faces_but
     assert _dvl_count([10.0, 0.0, 0.5, math.pi, 0.0, 0.0], faces) == 0  # under the lead: open water above
     assert _dvl_count([0.0, 0.0, 0.5, 0.0, 0.0, 0.0], faces) == 16  # upright: the floor
     assert _dvl_count([0.0, 0.0, 0.5, 0.0, 0.0, 0.0], ice) == 0  # ... and without one, nothing below
+
+
+def test_the_ice_range_looks_up_to_an_ice_sheets_underside() -> None:
+    """Its sonar on top of the console, its beam up: upright under the sheet, the range to the
+    underside; under a lead or in open water +inf; upside down its beam looks down, to the floor."""
+    exact = dataclasses.replace(DEFAULT, noise=False)
+    sheet = IceSheet(0.5, 2.0, 1000.0, (Lead((10.0, 0.0), 1.0),))
+    faces = [*GroundSettings(sheet=sheet).faces(), GroundPlane(-20.0)]
+    mount = exact.mounts["ice_range"][2]
+
+    def ranges(pose: list[float], grounds: Sequence[Face]) -> list[float]:
+        return _altimeter(pose, grounds, exact, "ice_range")
+
+    assert ranges([0.0, 0.0, 0.0, 0.0, 0.0, 0.0], faces) == pytest.approx([sheet.underside - mount] * 20, abs=1e-12)
+    assert ranges([10.0, 0.0, 0.0, 0.0, 0.0, 0.0], faces) == [math.inf] * 20  # the lead: open water above
+    assert ranges([0.0, 0.0, 0.0, 0.0, 0.0, 0.0], [GroundPlane(-20.0)]) == [math.inf] * 20
+    assert ranges([0.0, 0.0, 0.0, math.pi, 0.0, 0.0], faces) == pytest.approx([20.0 - mount] * 20, abs=1e-12)
 
 
 def test_the_recorder_waits_for_the_dvls_last_sample_only_where_it_cannot_lose_its_lock() -> None:
