@@ -79,6 +79,12 @@ class GroundPrior:
             return cls(lead, 2.0 * math.pi * blade_radius, 0.0)
         return cls(lead, 0.0, -lead / half_track)
 
+    def mirrored(self) -> GroundPrior:
+        """Upside down under ice, as the law sees it (its v and r in a frame with z up): the drums
+        push on the same side of the body as on the ground, so body y and yaw turn over and g_v
+        and g_r change sign; a stays."""
+        return GroundPrior(self.advance, -self.sideways, -self.turn)
+
 
 class GroundResponse:
     """Online estimates of a, g_v and g_r: each the ratio of exponentially weighted sums of
@@ -148,12 +154,14 @@ class LandLaw:
         self.lead, self.blade_radius, self.half_track = lead, blade_radius, half_track
         self.gains = gains or LandGains()
         self.mode = LandMode.STEER
+        self.under_ice = False  # upside down (against an ice sheet's underside): the prior mirrored
         self.response = GroundResponse(self._prior(self.mode), self.gains)
         self.rates = (0.0, 0.0)  # the last commanded rates [rev/s]
         self.time: float | None = None  # of the last update [s]
 
     def _prior(self, mode: LandMode) -> GroundPrior:
-        return GroundPrior.no_slip(self.lead, self.blade_radius, self.half_track, mode)
+        prior = GroundPrior.no_slip(self.lead, self.blade_radius, self.half_track, mode)
+        return prior.mirrored() if self.under_ice else prior
 
     def start(self, measured_rates: tuple[float, float]) -> None:
         """The law takes over from the screws' measured rates [rev/s]: its first update holds them,
@@ -170,16 +178,19 @@ class LandLaw:
         desired: Sequence[float],
         desired_rate: Sequence[float],
         mode: LandMode,
+        under_ice: bool = False,
     ) -> LandOutput:
-        """Rates for the planar pose [x, y, psi] (odom) and body velocity [u, v, r] (base_link) at t
-        [s], to follow the desired pose [x_d, y_d, psi_d] and its rate (odom)."""
+        """Rates for the planar pose [x, y, psi] (odom) and planar velocity [u, v, r] at t [s], to
+        follow the desired pose [x_d, y_d, psi_d] and its rate (odom). The velocity is base_link's
+        on the ground; `under_ice` (upside down, against an ice sheet's underside) it is in the
+        frame of body x with z up, v and r of base_link negated, and the prior is mirrored."""
         gains = self.gains
         dt = 0.0 if self.time is None else t - self.time
         self.time = t
         x, y, psi = pose
         n_left, n_right = self.rates
-        if mode != self.mode:  # the other combination of (v, r): its own prior, no jump in the rates
-            self.mode = mode
+        if mode != self.mode or under_ice != self.under_ice:  # its own prior, no jump in the rates
+            self.mode, self.under_ice = mode, under_ice
             self.response.reset(self._prior(mode))
         elif dt > 0.0:
             u, v, r = velocity

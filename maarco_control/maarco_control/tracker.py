@@ -16,7 +16,7 @@ What it follows is its `mode` (the same numbers as maarco_msgs/TrackingStatus.MO
 - OPEN_LOOP: an `InputSchedule` played as it is (no feedback, no law) to its end; while one plays,
   every other input is ignored.
 
-On the ground (a `GroundInput` whose medium is GROUND or ICE, with `land` on) the reference is
+On the ground (a `GroundInput` whose medium is GROUND, ICE or UNDER_ICE, with `land` on) the reference is
 followed by the land law (maarco_control.land_law) with the screws' rates instead: the step's
 `land` carries them, and its drive commands are the thrusts off and the drums emptied.
 """
@@ -57,7 +57,7 @@ class Mode(enum.IntEnum):
     OPEN_LOOP = 5
 
 
-LAND_MEDIA = (Medium.GROUND, Medium.ICE)  # where the land law drives
+LAND_MEDIA = (Medium.GROUND, Medium.ICE, Medium.UNDER_ICE)  # where the land law drives
 
 
 class GroundInput(NamedTuple):
@@ -266,7 +266,8 @@ class Tracker:
         return ControlStep(t, desired, law, allocation, self.has_reference, self.mode, medium)
 
     def _on_the_ground(self, t: float, medium: Medium) -> bool:
-        """Whether the land law drives at t: on the ground or ice, or off it for less than land_hold_time."""
+        """Whether the land law drives at t: on the ground or ice or under it, or off it for less than
+        land_hold_time."""
         if medium in LAND_MEDIA:
             self.off_ground_since = None
             return True
@@ -286,7 +287,11 @@ class Tracker:
         planar_d, planar_rate = (d[0], d[1], d[5]), (d_dot[0], d_dot[1], d_dot[5])
         forced = {"steer": LandMode.STEER, "crab": LandMode.CRAB}
         mode = forced[self.land_mode] if self.land_mode in forced else choose_mode(planar_d[2], planar_rate)
-        out = land.update(t, (e[0], e[1], e[5]), (n[0], n[1], n[5]), planar_d, planar_rate, mode)
+        # Upside down (under ice; by the attitude, so that a moment off the ice changes nothing):
+        # v and r in the frame of body x with z up.
+        upside_down = math.cos(e[3]) * math.cos(e[4]) < 0.0
+        velocity = (n[0], -n[1], -n[5]) if upside_down else (n[0], n[1], n[5])
+        out = land.update(t, (e[0], e[1], e[5]), velocity, planar_d, planar_rate, mode, upside_down)
         b_max = self.model.coeff.ballast_max
         u = np.array([0.0, 0.0, b_max, b_max])
         zeros = np.zeros(6)

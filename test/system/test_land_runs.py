@@ -17,7 +17,9 @@ from maarco_bringup_scripts.plot import plot_series
 from maarco_control.land_law import LandMode
 from maarco_ros.wire import decode_fields
 from maarco_sim.model.terrain import Medium
+from maarco_twin.closed_loop import run_closed_loop, scenario_configs
 from maarco_twin.scenarios import get_scenario
+from maarco_twin.scenarios.files import load_scenario
 from maarco_twin.scoring import RunSeries, score
 
 
@@ -80,3 +82,41 @@ def test_shore_exit_floats_to_the_beach_and_the_land_law_takes_over_from_the_scr
     assert status[first]["rate_command"] == tuple(series.rotation_rates[first])
     assert series.eta[-1, 4] == pytest.approx(-math.atan(0.15), abs=0.01)  # nose up the beach
     assert series.eta[-1, 2] > 2.3  # out of the water (surface_z 2 m)
+
+
+UNDER_ICE = """\
+name: under-ice
+description: upside down against the underside of a sheet of ice, drums empty; 2 m ahead, a turn of 1 rad (30 s)
+preset: realistic
+world: arctic.yaml
+initial:
+  pose: [0, 0, 1.476, 3.141592653589793, 0, 0]
+  fill: [0, 0]
+parameters:
+  sim_node: {drive_mount_z: -0.05}
+  controller_node: {drive_mount_z: -0.05}
+waypoints:
+  - {time: 3, pose: [0, 0, 1.476, 0]}
+  - {time: 18, pose: [2, 0, 1.476, 0]}
+  - {time: 20, pose: [2, 0, 1.476, 0]}
+  - {time: 28, pose: [2, 0, 1.476, 1.0]}
+  - {time: 30, pose: [2, 0, 1.476, 1.0]}
+"""
+
+
+def test_upside_down_under_the_ice_the_land_law_drives_along_its_underside_and_turns(tmp_path: Path) -> None:
+    """The land law under an ice sheet (surface_z 2, 0.5 m thick: its underside at 1.5415 m): body y
+    and yaw are turned over, so its prior is mirrored. Against the underside it drives 2 m ahead
+    and turns by 1 rad, the medium UNDER_ICE (after the first bounce). Turning on the spot the
+    lightly loaded drums also roll it sideways (docs/terrain.md, Limits): its position drifts."""
+    (tmp_path / "arctic.yaml").write_text("ice: {thickness: 0.5}\n")
+    (tmp_path / "under-ice.yaml").write_text(UNDER_ICE)
+    scenario = load_scenario(tmp_path / "under-ice.yaml")
+    log = run_closed_loop(scenario, *scenario_configs(scenario))
+    media = [step.medium for time, step in zip(log.times, log.steps, strict=True) if time >= 3.0]
+    assert all(medium == Medium.UNDER_ICE for medium in media), sorted(set(media))
+    ahead = log.states[round(19 / 0.02)].eta()
+    assert abs(ahead[0] - 2.0) < 0.02 and abs(ahead[1]) < 0.01 and abs(ahead[5]) < 0.01  # 2 m along x
+    x, y, _, roll, _, yaw = log.states[-1].eta().tolist()
+    assert abs(yaw - 1.0) < 0.05 and abs(abs(roll) - math.pi) < 0.05  # turned, still on its back
+    assert math.hypot(x - 2.0, y) < 0.6, (x, y)

@@ -117,3 +117,22 @@ def test_the_mode_follows_the_references_direction_and_the_prior_its_kinematics(
     steer = GroundPrior.no_slip(0.1, RADIUS, LAND.d_hd, LandMode.STEER)
     crab = GroundPrior.no_slip(0.1, RADIUS, LAND.d_hd, LandMode.CRAB)
     assert steer.turn == pytest.approx(-0.1 / LAND.d_hd) and crab.sideways == pytest.approx(2 * math.pi * RADIUS)
+
+
+def test_upside_down_the_prior_is_mirrored_and_a_change_of_side_restarts_the_estimates() -> None:
+    """Under ice (upside down) body y and yaw turn over: g_v and g_r change sign, a stays; the law
+    restarts its estimates from that prior when it turns over, as on a change of mode, and the same
+    heading error asks for the opposite difference of the rates."""
+    steer = GroundPrior.no_slip(0.1, RADIUS, LAND.d_hd, LandMode.STEER)
+    assert steer.mirrored() == GroundPrior(steer.advance, -steer.sideways, -steer.turn)
+    pose, velocity, desired, rate = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.5), (0.0, 0.0, 0.0)
+    difference = {}
+    for under_ice in (False, True):
+        law = LandLaw(0.1, RADIUS, LAND.d_hd)
+        law.start((0.0, 0.0))
+        law.update(0.0, pose, velocity, desired, rate, LandMode.STEER)
+        out = law.update(0.1, pose, velocity, desired, rate, LandMode.STEER, under_ice)
+        assert law.under_ice == under_ice and out.velocity[2] > 0.0  # a left turn asked for
+        assert law.response.turn == pytest.approx(-steer.turn if under_ice else steer.turn)
+        difference[under_ice] = out.rates[0] - out.rates[1]
+    assert difference[False] < 0.0 < difference[True]  # upright the left drive slower, upside down faster
