@@ -266,14 +266,14 @@ def _ground(s: RunSeries, run: str, t0: float, faults: np.ndarray) -> Figure:
     changes = np.flatnonzero(np.diff(medium)) + 1
     span = td[-1] - td[0] if len(td) > 1 else 1.0
     for start, end in zip(np.r_[0, changes], np.r_[changes, len(medium)], strict=True):
-        if medium[start] in (Medium.GROUND, Medium.ICE):
+        if medium[start] in (Medium.GROUND, Medium.ICE, Medium.UNDER_ICE):
             axes[3].axvspan(td[start], td[end - 1], color="0.9", zorder=0)
         if td[end - 1] - td[start] > 0.05 * span:  # named where it lasts long enough to read
             name = MEDIUM_NAMES.get(int(medium[start]), "?")
             axes[3].text(td[start], 0.03, f" {name}", fontsize="small", transform=axes[3].get_xaxis_transform())
     _finish(axes[3], "screw rates [rev/s]", faults)
     axes[3].set_xlabel("time [s]")
-    fig.suptitle(f"{run}: on the ground (shaded: the simulator's medium is ground or ice)")
+    fig.suptitle(f"{run}: on the ground (shaded: the simulator's medium is ground, ice or under ice)")
     fig.tight_layout()
     return fig
 

@@ -65,7 +65,7 @@ class RunSeries:
 class Envelope:
     """Where a run counts as diverged (a warning in the summary, not a failure of the run)."""
 
-    max_tilt_rad: float = 0.5  # |roll| or |pitch| beyond about 29 degrees: the vehicle is turning over
+    max_tilt_rad: float = 0.5  # |pitch| or the roll from the start's beyond about 29 degrees: turning over
     max_position_error_m: float = 0.1
     max_heading_error_rad: float = 0.1
 
@@ -88,7 +88,10 @@ def score(series: RunSeries, scenario: Scenario, start_time: float, envelope: En
     applied = np.abs(series.applied) if len(series.applied) else np.zeros((1, 4))
     controller = _steps(series.allocation_saturated)
     simulator = _steps(series.clipped)
-    roll, pitch = np.abs(series.eta[:, 3]), np.abs(series.eta[:, 4])
+    # the roll from the scenario's own (upside down under ice it starts at pi): turning over is leaving it
+    initial_roll = scenario.initial_pose[3]
+    roll = np.array([abs(wrap_angle(value - initial_roll)) for value in series.eta[:, 3]])
+    pitch = np.abs(series.eta[:, 4])
     open_loop = scenario.inputs is not None  # nothing is tracked: the "errors" are from the start pose
     checked = [("pitch", pitch, "rad", envelope.max_tilt_rad), ("roll", roll, "rad", envelope.max_tilt_rad)]
     if not open_loop:

@@ -346,6 +346,7 @@ def test_scenarios_are_listed(ros_env) -> None:  # type: ignore[no-untyped-def]
         "snow-traverse",
         "ice-roll",
         "shore-exit",
+        "under-ice",
     ]
     assert lines[5].endswith("[realistic]")
 

@@ -84,6 +84,15 @@ def test_shore_exit_floats_to_the_beach_and_the_land_law_takes_over_from_the_scr
     assert series.eta[-1, 2] > 2.3  # out of the water (surface_z 2 m)
 
 
+def test_under_ice_crawls_along_the_underside_of_sea_ice_on_its_back(tmp_path: Path) -> None:
+    bag = tmp_path / "bag"
+    summary, _ = _run("under-ice", bag)
+    assert summary["pos_max_m"] < 0.03 and summary["heading_max_rad"] < 0.01 and not summary["diverged"], summary
+    assert summary["roll_max_rad"] < 0.01  # on its back throughout: the roll measured from the start's, pi
+    status = _tracking(bag)
+    assert all(int(s["medium"]) == Medium.UNDER_ICE for s in status[round(3 / 0.02) :])
+
+
 UNDER_ICE = """\
 name: under-ice
 description: upside down against the underside of a sheet of ice, drums empty; 2 m ahead, a turn of 1 rad (30 s)

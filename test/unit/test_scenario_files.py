@@ -42,6 +42,7 @@ def test_the_builtins_are_the_papers_five_three_of_the_real_vehicle_the_excitati
         "snow-traverse",
         "ice-roll",
         "shore-exit",
+        "under-ice",
     ]
     snow = get_scenario("snow-traverse")
     assert snow.world is not None and snow.world.name == "snowfield.yaml" and snow.world.exists()
