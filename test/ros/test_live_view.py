@@ -132,7 +132,9 @@ async def _steer(port: int, payloads: list[bytes], seconds: float) -> None:
             await asyncio.sleep(0.1)
     info = json.loads(await asyncio.wait_for(connection.read_message(), timeout=60.0))  # type: ignore[arg-type]
     assert "clientPublish" in info["capabilities"]
+    deadline = time.monotonic() + 90.0
     while True:  # subscribe to the odometry once advertised, then wait for its first message
+        assert time.monotonic() < deadline, "no odometry reached the viewer within 90 s"
         message = await asyncio.wait_for(connection.read_message(), timeout=60.0)
         if isinstance(message, str) and json.loads(message)["op"] == "advertise":
             odom = next((c for c in json.loads(message)["channels"] if c["topic"] == "/maarco/odom"), None)
@@ -168,21 +170,26 @@ def test_a_goal_from_the_viewer_reaches_the_controller_and_a_malformed_one_is_re
     goal.header.frame_id = "odom"
     goal.pose.position.x, goal.pose.orientation.w = 0.3, 1.0
     port, bag = _free_port(), tmp_path / "bag"
-    up = subprocess.Popen(
-        [*MAARCO, "up", "--bag", str(bag), "--view", "--view-port", str(port)],
-        env=ros_env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-    )
-    try:
-        asyncio.run(_steer(port, [b"\x00\x01\x00\x00junk", bytes(serialize_message(goal))], 6.0))
-    finally:
-        import os
+    with (tmp_path / "up.err").open("w") as errors:  # (a file: a pipe nobody reads could fill and stall it)
+        up = subprocess.Popen(
+            [*MAARCO, "up", "--bag", str(bag), "--view", "--view-port", str(port)],
+            env=ros_env,
+            stdout=subprocess.PIPE,
+            stderr=errors,
+            text=True,
+            start_new_session=True,
+        )
+        try:
+            # Steer once `maarco up` says it serves (its nodes up, the simulator resumed), as below.
+            assert up.stdout is not None
+            serving = next((line for line in up.stdout if line.startswith("maarco up:")), None)
+            assert serving is not None, (tmp_path / "up.err").read_text()
+            asyncio.run(_steer(port, [b"\x00\x01\x00\x00junk", bytes(serialize_message(goal))], 6.0))
+        finally:
+            import os
 
-        os.killpg(up.pid, signal.SIGINT)
-        up.communicate(timeout=60)
+            os.killpg(up.pid, signal.SIGINT)
+            up.communicate(timeout=60)
     run = read_run(bag)
     assert run.counts["/maarco/goal_pose"] == 1  # the valid goal only, put on DDS by the recorder
     assert run.tracking_mode is not None and run.tracking_mode[-1] == 2  # MODE_GOAL: the controller follows it
