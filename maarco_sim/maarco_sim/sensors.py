@@ -194,6 +194,10 @@ def _apply_transposed(m: Matrix, v: Sequence[float]) -> Vector:
     )
 
 
+def _dot(a: Sequence[float], b: Sequence[float]) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
 def _cross(a: Sequence[float], b: Sequence[float]) -> Vector:
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
@@ -266,10 +270,14 @@ class SensorSuite:
     def _noise(self, sensor: str, sigma: float, count: int = 3) -> list[float]:
         return [sigma * n for n in self.normals[sensor].take(count)] if self.config.noise else [0.0] * count
 
-    def _point(self, x: list[float], sensor: str) -> Vector:
-        """The world position of a sensor's mount."""
-        offset = _apply(rotation_from_quaternion(x[3:7]), self.mount_position[sensor])
+    def _point(self, x: list[float], sensor: str, rotation: Matrix | None = None) -> Vector:
+        """The world position of a sensor's mount (`rotation`: the body's, if already at hand)."""
+        offset = _apply(rotation or rotation_from_quaternion(x[3:7]), self.mount_position[sensor])
         return (x[0] + offset[0], x[1] + offset[1], x[2] + offset[2])
+
+    def _axis(self, rotation: Matrix, sensor: str, axis: Vector) -> Vector:
+        """An axis of a sensor's frame (a beam, a boresight), in the world."""
+        return _apply(rotation, _apply(self.mount_rotation[sensor], axis))
 
     def _imu(self, time_ns: int, x: list[float], u: list[float], nu_dot: list[float] | None) -> tuple[float, ...]:
         """Orientation, angular velocity and specific force in imu_link, with their noise. At 100 Hz it
@@ -353,16 +361,15 @@ class SensorSuite:
         along the face's normal (its four beams' common altitude): the ground below, or an ice
         sheet's underside when the vehicle is upside down under it."""
         c = self.config
-        mount = self._point(x, "dvl")
+        rotation = rotation_from_quaternion(x[3:7])
+        mount = self._point(x, "dvl", rotation)
         if mount[2] >= c.surface_z:
             return False
-        rotation = rotation_from_quaternion(x[3:7])
-        boresight = _apply(rotation, _apply(self.mount_rotation["dvl"], (0.0, 0.0, -1.0)))
+        boresight = self._axis(rotation, "dvl", (0.0, 0.0, -1.0))
         altitudes = []
         for face in self.grounds:
-            n = face.normal()
             height = face.distance(mount)
-            facing = n[0] * boresight[0] + n[1] * boresight[1] + n[2] * boresight[2] < 0.0
+            facing = _dot(face.normal(), boresight) < 0.0
             if height > 0.0 and facing and not face.open_at(mount[0], mount[1]):
                 altitudes.append(height)
         return bool(altitudes) and c.dvl_min_range <= min(altitudes) <= c.dvl_max_range
@@ -382,13 +389,13 @@ class SensorSuite:
     ) -> tuple[float, ...]:
         """A sonar's sensor_msgs/Range: along its beam (its frame's x) to the nearest face it meets,
         not where that is open (a lead); +inf beyond `far`, -inf nearer than `near` (REP-117)."""
-        origin = self._point(x, sensor)
-        beam = _apply(rotation_from_quaternion(x[3:7]), _apply(self.mount_rotation[sensor], (1.0, 0.0, 0.0)))
+        rotation = rotation_from_quaternion(x[3:7])
+        origin = self._point(x, sensor, rotation)
+        beam = self._axis(rotation, sensor, (1.0, 0.0, 0.0))
         nearest = math.inf
         for face in self.grounds:
-            n = face.normal()
             height = face.distance(origin)  # on the face's side, along its normal
-            closing = n[0] * beam[0] + n[1] * beam[1] + n[2] * beam[2]  # d(height)/d(range)
+            closing = _dot(face.normal(), beam)  # d(height)/d(range)
             if height > 0.0 and closing < 0.0:
                 reach = -height / closing
                 if reach < nearest and not face.open_at(origin[0] + reach * beam[0], origin[1] + reach * beam[1]):

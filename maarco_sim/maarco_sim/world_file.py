@@ -140,9 +140,10 @@ def _ice_world(r: DocumentReader, raw: Any, materials: dict[str, Material]) -> W
                 raise r.fail((*path, key), "missing (required)")
         centre = r.numbers(lead["centre"], (*path, "centre"), 2)
         radius = r.number(lead["radius"], (*path, "radius"))
-        if not radius > 0.0:
-            raise r.fail((*path, "radius"), f"must be above 0 m, got {lead['radius']!r}")
-        leads.append(Lead((centre[0], centre[1]), radius))
+        try:
+            leads.append(Lead((centre[0], centre[1]), radius))
+        except ValueError as error:  # (terrain.Lead's own check, with this file's line)
+            raise r.fail((*path, "radius"), str(error)) from None
     return World(GroundPlane(), materials[name], SheetSpec(thickness, density, tuple(leads)))
 
 

@@ -106,6 +106,7 @@ def test_an_ice_sheet_floats_on_sim_nodes_water_with_its_leads(tmp_path: Path) -
     )
     assert sheet.top - sheet.underside == pytest.approx(0.6)
     assert sheet.in_lead(3.0, 1.4) and not sheet.in_lead(3.0, 1.6) and sheet.in_lead(-4.2, 2.2)
-    assert ground.face(sheet.top + 0.1) == (sheet.top, (0.0, 0.0, 1.0))
-    assert ground.face(sheet.underside - 0.1) == (sheet.underside, (0.0, 0.0, -1.0))
+    above, below = ground.face(sheet.top + 0.1), ground.face(sheet.underside - 0.1)
+    assert above.normal() == (0.0, 0.0, 1.0) and above.distance((0.0, 0.0, sheet.top)) == 0.0
+    assert below.normal() == (0.0, 0.0, -1.0) and below.distance((0.0, 0.0, sheet.underside)) == 0.0
     assert ground.seen_from_above.z0 == sheet.top

@@ -208,10 +208,9 @@ class GroundContact:
         p, s, c = self.params, self.settings, self.settings.contact
         m = s.material
         rotation: Array = np.array(rotation_from_quaternion(x[3:7].tolist()))
-        z0, face_normal = s.face(float(x[2]))  # the ground, or the ice sheet's face on this side
-        normal_world = np.array(face_normal)
-        n = rotation.T @ normal_world  # the face's normal in base_link
-        height0 = float(normal_world @ (x[0:3] - np.array([0.0, 0.0, z0])))
+        face = s.face(float(x[2]))  # the ground, or the ice sheet's face on this side
+        n = rotation.T @ np.array(face.normal())  # the face's normal in base_link
+        height0 = face.distance(x[0:3].tolist())  # the origin's, along the normal
         v, w = x[7:10], x[10:13]
         force, moment = np.zeros(3), np.zeros(3)
         rates = np.zeros(GROUND_ROWS)

@@ -222,14 +222,12 @@ class GroundSettings:
             return [self.plane]
         return [SheetFace(self.sheet, True), SheetFace(self.sheet, False)]
 
-    def face(self, z: float) -> tuple[float, tuple[float, float, float]]:
-        """The plane a vehicle whose origin is at height z [m] meets: (z0 [m], its unit normal in
-        odom, out of the solid): the ground, or the sheet's top (up) or underside (down)."""
+    def face(self, z: float) -> Face:
+        """The face a vehicle whose origin is at height z [m] meets: the ground's plane, or the
+        sheet's top (normal up) or underside (normal down), by the side of its mid-surface."""
         if self.sheet is None:
-            return self.plane.z0, self.plane.normal()
-        if self.sheet.below(z):
-            return self.sheet.underside, (0.0, 0.0, -1.0)
-        return self.sheet.top, (0.0, 0.0, 1.0)
+            return self.plane
+        return SheetFace(self.sheet, up=not self.sheet.below(z))
 
 
 class Medium(enum.IntEnum):
