@@ -81,13 +81,13 @@ def run_headless(config: TwinConfig, writer_process: bool | None = None) -> RunT
         drive_rate_cmd_topic = absolute(names.DRIVE_RATE_CMD)
         mass_cmd_topic = absolute(names.SLIDING_MASS_CMD)
         controller_health = ControllerHealth(tracker, controller_config.position_error_warn)
-        samples: list[SampleSchedule] = []  # the sensors' schedule, attached at the first step
+        schedule: list[SampleSchedule] = []  # the sensors' sampling, attached at the first step
 
         def record_step(sim: Simulator, step: ControlStep) -> None:
-            if not samples:  # before the first step: the reference, and the sensors' schedule attached
+            if not schedule:  # before the first step: the reference, and the sensors' sampling attached
                 writer.send(StepFrame(None, [], 0.0, reference_messages))
-                samples.append(sample_schedule(sim, sim_config))
-                sim.observers.append(samples[0].observe)
+                schedule.append(sample_schedule(sim, sim_config))
+                sim.observers.append(schedule[0].observe)
             t = sim.time_ns
             stamp = to_ros_time(t)
             messages = []
@@ -100,7 +100,7 @@ def run_headless(config: TwinConfig, writer_process: bool | None = None) -> RunT
             if controller_status is not None:
                 array = diagnostic_array(stamp, [controller_status])
                 messages.append((names.DIAGNOSTICS, t, serialize_message(array)))
-            writer.send(StepFrame(sim.snapshot(), samples[0].drain(), time.monotonic(), messages))
+            writer.send(StepFrame(sim.snapshot(), schedule[0].drain(), time.monotonic(), messages))
 
         writer.ready()
         started = time.monotonic()

@@ -28,6 +28,7 @@ DRY = SurfaceSettings(surface_z=-100.0)  # no water near
 STEP = 0.005  # [s]
 SURFACE_Z = 2.0  # the water's surface under an ice sheet [m]
 RADIUS = LAND.r_hd + LAND.blade_height  # the blades' tips [m]
+TIPS = -LAND.drive_mount_z + RADIUS  # the blades' tips above the CM upside down (near the console's centre) [m]
 BLADE = math.hypot(SCREWS.lead, 2.0 * math.pi * RADIUS)  # |p a + 2 pi R e_c| per revolution [m]
 ALONG, ACROSS = SCREWS.lead / BLADE, 2.0 * math.pi * RADIUS / BLADE  # |a . t|, |a . b|
 # a strong ground: sandy loam's stiffness, very cohesive, shearing within 2 mm, the blades sliding easily
@@ -59,34 +60,55 @@ def _weight(params: VehicleParams = LAND) -> float:
     return VehicleModel(params).coeff.m_T * params.g
 
 
+def _reference(realism: RealismSettings) -> tuple[VehicleModel, ReferenceVehicle]:
+    """The land vehicle's slow reference (water_ballast.ReferenceVehicle) with these effects."""
+    model = VehicleModel(LAND)
+    plant = WaterBallastModel(model, realism.pumps, True, realism.surface, SCREWS, None, None, realism.ground)
+    return model, ReferenceVehicle(plant)
+
+
+def _holds_to_its_reference(
+    vehicle: CompiledVehicle, realism: RealismSettings, rng: np.random.Generator, eta: np.ndarray
+) -> np.ndarray:
+    """At eta, with velocities, screw rates and shear states drawn from rng (in that order): the
+    kernel's derivative is the reference's to rounding. Returns the state."""
+    model, reference = _reference(realism)
+    x = vehicle.initial_state(eta, rng.normal(0.0, 0.1, 6))
+    x[15:17] = rng.normal(0.0, 2.0, 2)
+    x[SHEAR_ROW:] = rng.normal(0.0, 0.003, STATE_ROWS - SHEAR_ROW)
+    u = np.array([1.0, 2.0, 0.1, -0.1])
+    compiled = vehicle.derivative(x, u, np.zeros(3))
+    slow = np.array(reference.derivative(x.tolist(), list(model.produced(u.tolist())), (0.0, 0.0, 0.0)))
+    np.testing.assert_allclose(compiled, slow, rtol=1e-12, atol=1e-12)
+    return x
+
+
+def _on_a_sheet(sheet: IceSheet, material: str = "ice", empty: bool = False) -> RealismSettings:
+    """The land vehicle's effects with an ice sheet for its ground, on the water at SURFACE_Z;
+    `empty`: its drums (else half full)."""
+    return RealismSettings(
+        water_ballast=True,
+        initial_fill=(0.0, 0.0) if empty else (0.5, 0.5),
+        surface=SurfaceSettings(surface_z=SURFACE_Z),
+        screws=SCREWS,
+        ground=GroundSettings(material=MATERIALS[material], sheet=sheet),
+    )
+
+
 @pytest.mark.parametrize("under", [False, True])
 def test_the_compiled_contact_is_its_reference_on_an_ice_sheet_and_over_its_leads(under: bool) -> None:
     """On the sheet's top, and upside down against its underside, with a lead under part of the
     drives: the kernel's derivative is the reference's to rounding."""
     sheet = IceSheet(0.5, SURFACE_Z, LAND.rho, (Lead((0.1, -0.1), 0.12), Lead((3.0, 3.0), 1.0)))
-    ground = GroundSettings(material=MATERIALS["snow" if not under else "ice"], sheet=sheet)
-    realism = RealismSettings(
-        water_ballast=True, surface=SurfaceSettings(surface_z=SURFACE_Z), screws=SCREWS, ground=ground
-    )
+    realism = _on_a_sheet(sheet, "ice" if under else "snow")
     vehicle = CompiledVehicle(VehicleModel(LAND), realism)
-    model = VehicleModel(LAND)
-    plant = WaterBallastModel(model, realism.pumps, True, realism.surface, SCREWS, None, None, ground)
-    reference = ReferenceVehicle(plant)
     rng = np.random.default_rng(11)
-    tips = -LAND.drive_mount_z + RADIUS
     touching = 0
     for _ in range(20):
-        z = sheet.underside - tips + rng.uniform(-0.01, 0.02) if under else sheet.top + rng.uniform(0.03, 0.08)
+        z = sheet.underside - TIPS + rng.uniform(-0.01, 0.02) if under else sheet.top + rng.uniform(0.03, 0.08)
         roll = math.pi + rng.normal(0.0, 0.05) if under else rng.normal(0.0, 0.05)
         eta = np.array([0.1, -0.2, z, roll, rng.normal(0.0, 0.05), rng.normal(0.0, 1.0)])
-        x = vehicle.initial_state(eta, rng.normal(0.0, 0.1, 6))
-        x[15:17] = rng.normal(0.0, 2.0, 2)
-        x[SHEAR_ROW:] = rng.normal(0.0, 0.003, STATE_ROWS - SHEAR_ROW)
-        u = np.array([1.0, 2.0, 0.1, -0.1])
-        compiled = vehicle.derivative(x, u, np.zeros(3))
-        slow = np.array(reference.derivative(x.tolist(), list(model.produced(u.tolist())), (0.0, 0.0, 0.0)))
-        np.testing.assert_allclose(compiled, slow, rtol=1e-12, atol=1e-12)
-        report = vehicle.ground_report(x)
+        report = vehicle.ground_report(_holds_to_its_reference(vehicle, realism, rng, eta))
         touching += int(report[0] + report[5])
     assert 5 < touching < 40  # some drives touch, some are over the lead or off the face
 
@@ -96,19 +118,10 @@ def test_the_compiled_contact_is_its_reference(name: str) -> None:
     """The kernel's derivative (the ground's wrench and the shear states' rates) is the slow
     reference's to rounding, on a slope, in and out of contact, spinning and moving."""
     vehicle, realism = _vehicle(MATERIALS[name], (0.1, -0.05))
-    model = VehicleModel(LAND)
-    plant = WaterBallastModel(model, realism.pumps, True, DRY, SCREWS, None, None, realism.ground)
-    reference = ReferenceVehicle(plant)
     rng = np.random.default_rng(7)
     for _ in range(20):
         eta = np.array([0.1, -0.2, rng.uniform(0.03, 0.08), *rng.normal(0.0, 0.05, 2), rng.normal(0.0, 1.0)])
-        x = vehicle.initial_state(eta, rng.normal(0.0, 0.1, 6))
-        x[15:17] = rng.normal(0.0, 2.0, 2)
-        x[SHEAR_ROW:] = rng.normal(0.0, 0.003, STATE_ROWS - SHEAR_ROW)
-        u = np.array([1.0, 2.0, 0.1, -0.1])
-        compiled = vehicle.derivative(x, u, np.zeros(3))
-        slow = np.array(reference.derivative(x.tolist(), list(model.produced(u.tolist())), (0.0, 0.0, 0.0)))
-        np.testing.assert_allclose(compiled, slow, rtol=1e-12, atol=1e-12)
+        _holds_to_its_reference(vehicle, realism, rng, eta)
 
 
 @pytest.mark.parametrize("n", sorted({m.n for m in MATERIALS.values()} | {0.5, 1.6}))
@@ -380,17 +393,9 @@ def _under_the_sheet(
     underside and settled for 3 s, then driven at `rates` for `seconds`. Returns the state and the
     ground's report of the settled state."""
     sheet = IceSheet(0.5, SURFACE_Z, LAND.rho, leads)
-    realism = RealismSettings(
-        water_ballast=True,
-        initial_fill=(0.0, 0.0),
-        surface=SurfaceSettings(surface_z=SURFACE_Z),
-        screws=SCREWS,
-        ground=GroundSettings(material=MATERIALS["ice"], sheet=sheet),
-    )
-    vehicle = CompiledVehicle(VehicleModel(LAND), realism)
+    vehicle = CompiledVehicle(VehicleModel(LAND), _on_a_sheet(sheet, empty=True))
     vehicle.set_rate_commands((0.0, 0.0))
-    tips = -LAND.drive_mount_z + RADIUS  # above the CM, upside down (the CM is near the console's centre)
-    x = vehicle.initial_state(np.array([0.0, 0.0, sheet.underside - tips - 0.005, math.pi, 0.0, 0.0]), np.zeros(6))
+    x = vehicle.initial_state(np.array([0.0, 0.0, sheet.underside - TIPS - 0.005, math.pi, 0.0, 0.0]), np.zeros(6))
     x = _settle(vehicle, x, 3.0)
     report = vehicle.ground_report(x)
     vehicle.set_rate_commands(rates)
@@ -422,12 +427,7 @@ def test_on_the_sheet_it_rests_on_the_top_face_and_drives_as_on_ice() -> None:
     """Set down on the sheet's top (a freeboard above the water), the drums bear the whole weight
     and the simulator says ICE; a drive over a lead loses its support."""
     sheet = IceSheet(0.5, SURFACE_Z, LAND.rho, (Lead((0.0, -1.5), 0.9),))  # its edge at y = -0.6
-    realism = RealismSettings(
-        water_ballast=True,
-        surface=SurfaceSettings(surface_z=SURFACE_Z),
-        screws=SCREWS,
-        ground=GroundSettings(material=MATERIALS["ice"], sheet=sheet),
-    )
+    realism = _on_a_sheet(sheet)
     vehicle = CompiledVehicle(VehicleModel(LAND), realism)
     vehicle.set_rate_commands((0.0, 0.0))
     x = _settle(
@@ -447,16 +447,8 @@ def test_on_the_sheet_it_rests_on_the_top_face_and_drives_as_on_ice() -> None:
 
 def test_against_the_underside_the_simulator_says_under_ice() -> None:
     sheet = IceSheet(0.5, SURFACE_Z, LAND.rho)
-    realism = RealismSettings(
-        water_ballast=True,
-        initial_fill=(0.0, 0.0),
-        surface=SurfaceSettings(surface_z=SURFACE_Z),
-        screws=SCREWS,
-        ground=GroundSettings(material=MATERIALS["ice"], sheet=sheet),
-    )
-    tips = -LAND.drive_mount_z + RADIUS
-    pose = [0.0, 0.0, sheet.underside - tips - 0.005, math.pi, 0.0, 0.0]
-    sim = Simulator(VehicleModel(LAND), pose, 0, STEP, 0.5, None, realism)
+    pose = [0.0, 0.0, sheet.underside - TIPS - 0.005, math.pi, 0.0, 0.0]
+    sim = Simulator(VehicleModel(LAND), pose, 0, STEP, 0.5, None, _on_a_sheet(sheet, empty=True))
     assert sim.medium() == Medium.WATER
     sim.advance(3_000_000_000)  # buoyant, it rises against the ice and settles there
     assert sim.ground_contact.contact == (True, True) and sim.medium() == Medium.UNDER_ICE
