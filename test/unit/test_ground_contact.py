@@ -68,18 +68,22 @@ def _reference(realism: RealismSettings) -> tuple[VehicleModel, ReferenceVehicle
 
 
 def _holds_to_its_reference(
-    vehicle: CompiledVehicle, realism: RealismSettings, rng: np.random.Generator, eta: np.ndarray
+    vehicle: CompiledVehicle,
+    slow: tuple[VehicleModel, ReferenceVehicle],
+    rng: np.random.Generator,
+    eta: np.ndarray,
 ) -> np.ndarray:
     """At eta, with velocities, screw rates and shear states drawn from rng (in that order): the
-    kernel's derivative is the reference's to rounding. Returns the state."""
-    model, reference = _reference(realism)
+    kernel's derivative is the reference's (`slow`, from _reference, made once) to rounding.
+    Returns the state."""
+    model, reference = slow
     x = vehicle.initial_state(eta, rng.normal(0.0, 0.1, 6))
     x[15:17] = rng.normal(0.0, 2.0, 2)
     x[SHEAR_ROW:] = rng.normal(0.0, 0.003, STATE_ROWS - SHEAR_ROW)
     u = np.array([1.0, 2.0, 0.1, -0.1])
     compiled = vehicle.derivative(x, u, np.zeros(3))
-    slow = np.array(reference.derivative(x.tolist(), list(model.produced(u.tolist())), (0.0, 0.0, 0.0)))
-    np.testing.assert_allclose(compiled, slow, rtol=1e-12, atol=1e-12)
+    expected = np.array(reference.derivative(x.tolist(), list(model.produced(u.tolist())), (0.0, 0.0, 0.0)))
+    np.testing.assert_allclose(compiled, expected, rtol=1e-12, atol=1e-12)
     return x
 
 
@@ -102,13 +106,13 @@ def test_the_compiled_contact_is_its_reference_on_an_ice_sheet_and_over_its_lead
     sheet = IceSheet(0.5, SURFACE_Z, LAND.rho, (Lead((0.1, -0.1), 0.12), Lead((3.0, 3.0), 1.0)))
     realism = _on_a_sheet(sheet, "ice" if under else "snow")
     vehicle = CompiledVehicle(VehicleModel(LAND), realism)
-    rng = np.random.default_rng(11)
+    rng, slow = np.random.default_rng(11), _reference(realism)
     touching = 0
     for _ in range(20):
         z = sheet.underside - TIPS + rng.uniform(-0.01, 0.02) if under else sheet.top + rng.uniform(0.03, 0.08)
         roll = math.pi + rng.normal(0.0, 0.05) if under else rng.normal(0.0, 0.05)
         eta = np.array([0.1, -0.2, z, roll, rng.normal(0.0, 0.05), rng.normal(0.0, 1.0)])
-        report = vehicle.ground_report(_holds_to_its_reference(vehicle, realism, rng, eta))
+        report = vehicle.ground_report(_holds_to_its_reference(vehicle, slow, rng, eta))
         touching += int(report[0] + report[5])
     assert 5 < touching < 40  # some drives touch, some are over the lead or off the face
 
@@ -118,10 +122,10 @@ def test_the_compiled_contact_is_its_reference(name: str) -> None:
     """The kernel's derivative (the ground's wrench and the shear states' rates) is the slow
     reference's to rounding, on a slope, in and out of contact, spinning and moving."""
     vehicle, realism = _vehicle(MATERIALS[name], (0.1, -0.05))
-    rng = np.random.default_rng(7)
+    rng, slow = np.random.default_rng(7), _reference(realism)
     for _ in range(20):
         eta = np.array([0.1, -0.2, rng.uniform(0.03, 0.08), *rng.normal(0.0, 0.05, 2), rng.normal(0.0, 1.0)])
-        _holds_to_its_reference(vehicle, realism, rng, eta)
+        _holds_to_its_reference(vehicle, slow, rng, eta)
 
 
 @pytest.mark.parametrize("n", sorted({m.n for m in MATERIALS.values()} | {0.5, 1.6}))
