@@ -5,7 +5,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import yaml
@@ -14,7 +13,7 @@ from rosbags.rosbag2.errors import ReaderError
 
 from maarco_ros import names
 from maarco_ros.names import NAMESPACE, absolute
-from maarco_ros.wire import LAYOUTS, decode_fields
+from maarco_ros.wire import LAYOUTS, WireError, decode_columns, decode_fields
 from maarco_sim.model.kinematics import euler_from_quaternion
 from maarco_sim.model.terrain import Medium
 from maarco_twin.scoring import RunSeries
@@ -107,26 +106,29 @@ class RunCollector:
             wanted = {t: n for t, n in wanted.items() if n != name} | {topic: name}
         self.wanted = wanted
         self.odom_topic = (topics or {}).get(names.ODOM, absolute(names.ODOM, namespace))
-        self.rows: dict[str, list[tuple[float, list[float]]]] = {name: [] for name in wanted.values()}
+        self.raw: dict[str, list[bytes]] = {name: [] for name in wanted.values()}  # in the order added
+        self.types: dict[str, str] = {}
 
     def wants(self, topic: str, msgtype: str) -> bool:
         return topic in self.wanted and msgtype in LAYOUTS
 
     def add(self, topic: str, msgtype: str, raw: bytes) -> None:
-        """One serialized message of a wanted topic (ValueError if it does not decode)."""
+        """One serialized message of a wanted topic, kept to be decoded with the rest by `series`."""
         name = self.wanted[topic]
-        fields = decode_fields(msgtype, raw, older=True)
-        stamp = fields["header.stamp.sec"] + fields["header.stamp.nanosec"] * 1e-9
-        self.rows[name].append((stamp, _ROW[name](fields)))
+        self.types[name] = msgtype
+        self.raw[name].append(raw)
 
     def series(self, counts: dict[str, int], source: Path) -> RunSeries:
-        """The collected series with `counts` (messages per topic); BagError if there was no odometry."""
-        if not self.rows[names.ODOM]:
+        """The collected series with `counts` (messages per topic); BagError if there was no
+        odometry, WireError (a ValueError) if a message does not decode."""
+        if not self.raw[names.ODOM]:
             raise BagError(f"{source}: no {self.odom_topic} messages")
 
         def series(name: str, width: int) -> tuple[np.ndarray, np.ndarray]:
-            times = np.array([t for t, _ in self.rows[name]])
-            return times, np.array([r for _, r in self.rows[name]], dtype=float).reshape(-1, width)
+            if not self.raw[name]:
+                return np.zeros(0), np.zeros((0, width))
+            columns = _Columns(self.types[name], self.raw[name])
+            return columns.stamps(), _ROWS[name](columns).reshape(-1, width)
 
         odom_t, odom = series(names.ODOM, 12)
         command_t, commands = series(names.DRIVE_CMD, 4)
@@ -176,59 +178,90 @@ def read_run(path: Path, namespace: str = NAMESPACE, topics: dict[str, str] | No
         connections = [c for c in reader.connections if collector.wants(c.topic, c.msgtype)]
         for connection, _, raw in reader.messages(connections=connections) if connections else ():
             collector.add(connection.topic, connection.msgtype, raw)
+        return collector.series(counts, path)
     except (ReaderError, OSError, ValueError) as error:
         raise BagError(f"{path}: truncated or corrupt ({error}); run: maarco bag repair {path}") from None
     finally:
         reader.close()
-    return collector.series(counts, path)
 
 
-def _odometry_row(f: dict[str, Any]) -> list[float]:
-    q = [
-        f["pose.pose.orientation.w"],
-        f["pose.pose.orientation.x"],
-        f["pose.pose.orientation.y"],
-        f["pose.pose.orientation.z"],
-    ]
-    twist = [f[f"twist.twist.{part}.{a}"] for part in ("linear", "angular") for a in "xyz"]
-    return [*(f[f"pose.pose.position.{a}"] for a in "xyz"), *euler_from_quaternion(q), *twist]
+class _Columns:
+    """One topic's messages decoded together: each numeric field a column (wire.decode_columns, or
+    message by message for an older or a mixed recording); `get` gives a field an older message
+    type lacks as its default."""
+
+    def __init__(self, msgtype: str, messages: list[bytes]) -> None:
+        self.msgtype, self.count = msgtype, len(messages)
+        columns = decode_columns(msgtype, messages)
+        if columns is None:
+            decoded = [decode_fields(msgtype, raw, older=True) for raw in messages]
+            common = set(decoded[0]).intersection(*decoded[1:])
+            columns = {path: np.array([fields[path] for fields in decoded]) for path in common}
+        self.columns = columns
+
+    def __getitem__(self, path: str) -> np.ndarray:
+        column = self.columns.get(path)
+        if column is None:
+            raise WireError(f"a {self.msgtype} without {path} (cut short?)")
+        return column
+
+    def get(self, path: str, default: float | tuple[float, ...]) -> np.ndarray:
+        column = self.columns.get(path)
+        if column is not None:
+            return column
+        return np.broadcast_to(np.asarray(default, dtype=float), (self.count, *np.shape(default)))
+
+    def stamps(self) -> np.ndarray:
+        """header.stamp [s]."""
+        return self["header.stamp.sec"] + self["header.stamp.nanosec"] * 1e-9
+
+    def rows(self, *parts: np.ndarray) -> np.ndarray:
+        """The columns side by side, as floats: (count, width)."""
+        return np.column_stack([np.asarray(part, dtype=float).reshape(self.count, -1) for part in parts])
+
+
+def _odometry_rows(c: _Columns) -> np.ndarray:
+    quaternions = c.rows(*(c[f"pose.pose.orientation.{a}"] for a in "wxyz"))
+    attitude = np.array([euler_from_quaternion(q) for q in quaternions.tolist()]).reshape(-1, 3)
+    twist = [c[f"twist.twist.{part}.{a}"] for part in ("linear", "angular") for a in "xyz"]
+    return c.rows(*(c[f"pose.pose.position.{a}"] for a in "xyz"), attitude, *twist)
 
 
 _DRIVES = ("thrust_left", "thrust_right", "ballast_left", "ballast_right")
-_ROW: dict[str, Callable[[dict[str, Any]], list[float]]] = {
-    names.ODOM: _odometry_row,
-    names.DRIVE_STATE: lambda f: [
-        *(f[d] for d in _DRIVES),
-        *(f[f"{d}_saturated"] for d in _DRIVES),
-        *f.get("ballast_fill", (0.5, 0.5)),
-        *f.get("rotation_rate", (0.0, 0.0)),
-        *f.get("thrust_efficiency", (1.0, 1.0)),
-        *f.get("drive_stopped", (False, False)),
-        *f.get("ballast_stuck", (False, False)),
-        *f.get("ballast_leak", (0.0, 0.0)),
-        *f.get("ground_contact", (False, False)),
-        *f.get("ground_load", (0.0, 0.0)),
-        *f.get("sinkage", (0.0, 0.0)),
-        *f.get("slip", (0.0, 0.0)),
-        f.get("belly_load", 0.0),
-        f.get("medium", 0),
-    ],
-    names.WATER_CURRENT: lambda f: [f["vector.x"], f["vector.y"], f["vector.z"]],
-    names.SLIDING_MASS_STATE: lambda f: [f["position"], f["velocity"]],
-    names.DRIVE_CMD: lambda f: [f[d] for d in _DRIVES],
-    names.TRACKING: lambda f: [
-        *f["desired_pose"],
-        *f["desired_velocity"],
-        *f["pose_error"],
-        *f["saturated"],
-        f.get("mode", 0),
-        f.get("sliding_mass_command", 0.0),
-        f.get("sliding_mass_saturated", False),
-        f.get("land_mode", 0),
-        f.get("medium", 0),
-        *f.get("rate_command", (0.0, 0.0)),
-        f.get("slip_estimate", 0.0),
-    ],
+_ROWS: dict[str, Callable[[_Columns], np.ndarray]] = {
+    names.ODOM: _odometry_rows,
+    names.DRIVE_STATE: lambda c: c.rows(
+        *(c[d] for d in _DRIVES),
+        *(c[f"{d}_saturated"] for d in _DRIVES),
+        c.get("ballast_fill", (0.5, 0.5)),
+        c.get("rotation_rate", (0.0, 0.0)),
+        c.get("thrust_efficiency", (1.0, 1.0)),
+        c.get("drive_stopped", (0.0, 0.0)),
+        c.get("ballast_stuck", (0.0, 0.0)),
+        c.get("ballast_leak", (0.0, 0.0)),
+        c.get("ground_contact", (0.0, 0.0)),
+        c.get("ground_load", (0.0, 0.0)),
+        c.get("sinkage", (0.0, 0.0)),
+        c.get("slip", (0.0, 0.0)),
+        c.get("belly_load", 0.0),
+        c.get("medium", 0.0),
+    ),
+    names.WATER_CURRENT: lambda c: c.rows(c["vector.x"], c["vector.y"], c["vector.z"]),
+    names.SLIDING_MASS_STATE: lambda c: c.rows(c["position"], c["velocity"]),
+    names.DRIVE_CMD: lambda c: c.rows(*(c[d] for d in _DRIVES)),
+    names.TRACKING: lambda c: c.rows(
+        c["desired_pose"],
+        c["desired_velocity"],
+        c["pose_error"],
+        c["saturated"],
+        c.get("mode", 0.0),
+        c.get("sliding_mass_command", 0.0),
+        c.get("sliding_mass_saturated", 0.0),
+        c.get("land_mode", 0.0),
+        c.get("medium", 0.0),
+        c.get("rate_command", (0.0, 0.0)),
+        c.get("slip_estimate", 0.0),
+    ),
 }
 
 

@@ -23,6 +23,8 @@ import struct
 from collections.abc import Sequence
 from typing import Any, NamedTuple
 
+import numpy as np
+
 from maarco_ros.ros_time import Stamp
 
 CDR_LE = b"\x00\x01\x00\x00"  # encapsulation: plain CDR, little endian
@@ -770,6 +772,54 @@ def decode_fields(msgtype: str, data: bytes, older: bool = False) -> dict[str, A
     before fields were added at the end of its type) gives the fields it has."""
     fast = _decode_little_endian(msgtype, data)
     return fast if fast is not None else _decode_field_by_field(msgtype, data, older)
+
+
+def decode_columns(msgtype: str, messages: Sequence[bytes]) -> dict[str, np.ndarray] | None:
+    """Every numeric field of many messages of LAYOUTS at once, a column each (a fixed array as
+    one column per element, shape (count, length)); strings are left out. For a run's series: one
+    numpy view of the joined bytes instead of a struct per message. None unless every message is
+    little endian, of the first's length and with its string lengths (so the fields sit at the
+    same offsets): decode_fields then reads them one by one (an older or a malformed message)."""
+    if not messages:
+        return None
+    first = messages[0]
+    size = len(first)
+    if first[:4] != CDR_LE or any(len(m) != size for m in messages):
+        return None
+    names: list[str] = []
+    formats: list[tuple[str, tuple[int, ...]] | str] = []
+    offsets: list[int] = []
+    string_offsets: list[int] = []
+    offset = 0  # from the end of the encapsulation header
+    for field in LAYOUTS[msgtype]:
+        if field.type == "string":
+            offset += -offset % 4
+            if offset + 4 > size - 4:
+                return None
+            (length,) = _LENGTH.unpack_from(first, 4 + offset)
+            string_offsets.append(4 + offset)
+            offset += 4 + length
+            continue
+        code, item = _STRUCT_CODES[field.type]
+        offset += -offset % item
+        names.append(field.path)
+        formats.append(f"<{code}" if field.length == 1 else (f"<{code}", (field.length,)))
+        offsets.append(4 + offset)
+        offset += item * field.length
+    if offset > size - 4:
+        return None
+    dtype = np.dtype(
+        {"names": ["_cdr", *names], "formats": ["<u4", *formats], "offsets": [0, *offsets], "itemsize": size}
+    )
+    joined = b"".join(messages)
+    records = np.frombuffer(joined, dtype=dtype)
+    if np.any(records["_cdr"] != records["_cdr"][0]):
+        return None
+    raw = np.frombuffer(joined, dtype=np.uint8).reshape(len(messages), size)
+    for at in string_offsets:  # every string of the first's length: the fields at the same offsets
+        if np.any(raw[:, at : at + 4] != raw[0, at : at + 4]):
+            return None
+    return {name: records[name] for name in names}
 
 
 def _decode_field_by_field(msgtype: str, data: bytes, older: bool) -> dict[str, Any]:

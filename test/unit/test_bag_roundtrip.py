@@ -126,3 +126,45 @@ def test_bag_writer_writes_the_mcap_file_rosbags_writes(tmp_path: Path) -> None:
     assert len(chunks) >= 2  # closed ones, and the last one closes with the file
     for name in ("bag.mcap", "metadata.yaml"):
         assert (tmp_path / "ours" / "bag" / name).read_bytes() == (tmp_path / "theirs" / "bag" / name).read_bytes()
+
+
+def _odometry_bag(path: Path, frames: list[str], cut_last: bool = False) -> None:
+    """A bag of one odometry message per frame id, at k seconds, at x = 0.1 k, yawed 0.2 k rad (the
+    last cut in its pose with `cut_last`)."""
+    import math
+
+    from maarco_ros import wire
+
+    writer = BagWriter(path)
+    writer.add_topic("/maarco/odom", "nav_msgs/msg/Odometry")
+    for k, frame in enumerate(frames):
+        half = 0.1 * k
+        data = wire.encode_odometry(
+            (k, 0), frame, "base_link", (0.1 * k, 0.0, -1.0), (0.0, 0.0, math.sin(half), math.cos(half)), [0.0] * 6
+        )
+        writer.write("/maarco/odom", k * 1_000_000_000, data[:60] if cut_last and k == len(frames) - 1 else data)
+    writer.close()
+
+
+@pytest.mark.parametrize("frames", [["odom"] * 4, ["odom", "world", "odom", "o"]], ids=["one-layout", "mixed"])
+def test_a_runs_series_reads_the_same_decoded_a_topic_at_once_or_message_by_message(
+    tmp_path: Path, frames: list[str]
+) -> None:
+    """read_run decodes each topic's messages together (wire.decode_columns); frame ids of other
+    lengths take the message-by-message path, with the same series."""
+    from maarco_bringup_scripts.bag_reader import read_run
+
+    _odometry_bag(tmp_path / "bag", frames)
+    run = read_run(tmp_path / "bag")
+    k = np.arange(4)
+    np.testing.assert_array_equal(run.odom_t, k * 1.0)
+    np.testing.assert_allclose(run.eta[:, 0], 0.1 * k, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(run.eta[:, 5], 0.2 * k, rtol=0, atol=1e-12)
+
+
+def test_a_message_cut_short_in_a_bag_is_a_clear_error(tmp_path: Path) -> None:
+    from maarco_bringup_scripts.bag_reader import BagError, read_run
+
+    _odometry_bag(tmp_path / "bag", ["odom"] * 3, cut_last=True)
+    with pytest.raises(BagError, match="truncated or corrupt.*Odometry without pose.pose.orientation"):
+        read_run(tmp_path / "bag")

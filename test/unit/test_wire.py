@@ -172,19 +172,16 @@ def test_codec_layouts_are_the_msg_definitions_field_by_field(msgtype: str) -> N
     assert list(wire.LAYOUTS[msgtype]) == _flattened(msgtype)
 
 
-@pytest.mark.parametrize("padding", range(8))
-@pytest.mark.parametrize("msgtype", sorted(wire.LAYOUTS))
-def test_decode_fields_reads_every_field_as_rosbags_does(msgtype: str, padding: int) -> None:
-    """The bag reader's fast path: each field by its path, equal to rosbags' deserialization and to
-    the field-by-field path, with strings of every length modulo 8 (every alignment of what follows)."""
+def _sample(msgtype: str, padding: int, shift: int = 0) -> tuple[bytes, dict[str, object]]:
+    """A message of msgtype serialized by rosbags, every field a value of its own (its strings
+    `padding` characters longer, its numbers `shift` on), and the values by path."""
     import numpy as np
+    from rosbags.typesys.base import Nodetype
 
     store = typestore()
     values: dict[str, object] = {}
 
     def build(name: str, prefix: str = "") -> object:
-        from rosbags.typesys.base import Nodetype
-
         kwargs = {}
         for k, (field, (nodetype, detail)) in enumerate(store.fielddefs[name][1]):
             path = f"{prefix}{field}"
@@ -192,20 +189,71 @@ def test_decode_fields_reads_every_field_as_rosbags_does(msgtype: str, padding: 
                 kwargs[field] = build(detail, f"{path}.")
                 continue
             kind = detail[0] if nodetype == Nodetype.BASE else detail[0][1][0]
-            integers = {"int32": -k, "uint32": k, "int8": -k, "uint8": k, "uint16": k}
-            sample = {"string": f"frame{k}" + "x" * padding, "bool": k % 2 == 0, **integers}.get(kind, k + 0.25)
+            n = k + shift
+            integers = {"int32": -n, "uint32": n, "int8": -n, "uint8": n, "uint16": n}
+            sample = {"string": f"frame{k}" + "x" * padding, "bool": n % 2 == 0, **integers}.get(kind, n + 0.25)
             value = sample if nodetype == Nodetype.BASE else np.array([sample] * detail[1], dtype=type(sample))
             kwargs[field] = value
             values[path] = value
         return store.types[name](**kwargs)
 
-    data = bytes(store.serialize_cdr(build(msgtype), msgtype))
+    return bytes(store.serialize_cdr(build(msgtype), msgtype)), values
+
+
+@pytest.mark.parametrize("padding", range(8))
+@pytest.mark.parametrize("msgtype", sorted(wire.LAYOUTS))
+def test_decode_fields_reads_every_field_as_rosbags_does(msgtype: str, padding: int) -> None:
+    """The bag reader's fast path: each field by its path, equal to rosbags' deserialization and to
+    the field-by-field path, with strings of every length modulo 8 (every alignment of what follows)."""
+    import numpy as np
+
+    data, values = _sample(msgtype, padding)
     decoded = wire.decode_fields(msgtype, data)
     assert decoded == wire._decode_field_by_field(msgtype, data, older=False)
     assert set(decoded) == set(values)
     for path, value in values.items():
         expected = tuple(value.tolist()) if isinstance(value, np.ndarray) else value
         assert decoded[path] == expected, path
+
+
+@pytest.mark.parametrize("padding", range(8))
+@pytest.mark.parametrize("msgtype", sorted(wire.LAYOUTS))
+def test_decode_columns_gives_each_numeric_field_of_many_messages_as_decode_fields_does(
+    msgtype: str, padding: int
+) -> None:
+    """A run's series are decoded a topic at a time: every numeric field a column, row k equal to
+    decode_fields of message k, its type kept (a bool a bool, an integer an integer)."""
+    import numpy as np
+
+    messages = [_sample(msgtype, padding, shift)[0] for shift in (0, 3, 10)]
+    columns = wire.decode_columns(msgtype, messages)
+    assert columns is not None
+    one_by_one = [wire.decode_fields(msgtype, data) for data in messages]
+    numeric = [f.path for f in wire.LAYOUTS[msgtype] if f.type != "string"]
+    assert sorted(columns) == sorted(numeric)
+    for path in numeric:
+        for k, fields in enumerate(one_by_one):
+            expected = fields[path]
+            got = columns[path][k]
+            assert (tuple(got.tolist()) if isinstance(got, np.ndarray) else got.item()) == expected, (path, k)
+            assert type(got.item() if not isinstance(got, np.ndarray) else got.tolist()[0]) is type(
+                expected if not isinstance(expected, tuple) else expected[0]
+            ), path
+
+
+def test_decode_columns_leaves_what_is_not_one_layout_to_decode_fields() -> None:
+    """None (each message then decoded on its own, which says what is wrong) for strings of other
+    lengths, a message cut short, big-endian bytes or none at all."""
+    msgtype = "nav_msgs/msg/Odometry"
+    first, other_frame = _sample(msgtype, 0)[0], _sample(msgtype, 1)[0]
+    assert wire.decode_columns(msgtype, [first, first]) is not None
+    assert wire.decode_columns(msgtype, [first, other_frame]) is None
+    assert wire.decode_columns(msgtype, [first[:-8], first[:-8]]) is None
+    assert wire.decode_columns(msgtype, [wire.CDR_BE + first[4:]]) is None
+    assert wire.decode_columns(msgtype, []) is None
+    same_length = bytearray(first)
+    same_length[12:16] = (len("frame2x") + 1).to_bytes(4, "little")  # the frame_id's length, after the stamp
+    assert wire.decode_columns(msgtype, [first, bytes(same_length)]) is None
 
 
 @pytest.mark.parametrize("count", [0, 1, 3])
