@@ -1,7 +1,9 @@
 """The vehicle as visualization_msgs/MarkerArray for RViz and Foxglove (the `markers` topic): the
 console, the drives with their ballast fill, a thrust arrow per drive, the water surface when
-the vehicle is near it, and on a world the ground around it, coloured by its material. Built from
-the simulator's state; the controller adds the reference.
+the vehicle is near it, and on a world the ground around it, coloured by its material: a ground's
+plane as a square of two triangles, an ice sheet as a slab from its underside to its top with its
+leads as discs of open water through it. Built from the simulator's state; the controller adds
+the reference.
 """
 
 from __future__ import annotations
@@ -30,6 +32,9 @@ MATERIAL_COLOURS: dict[str, tuple[float, float, float, float]] = {  # RGBA of th
     "ice": (0.67, 0.84, 0.95, 0.9),
 }
 SOIL_COLOUR = (0.5, 0.45, 0.4, 1.0)  # a world file's own deformable material
+LEAD_COLOUR = (0.1, 0.35, 0.6, 0.85)  # open water in an ice sheet
+SHEET_ALPHA = 0.6  # an ice sheet's slab is see-through: the vehicle under it stays in view
+LEAD_MARGIN = 0.002  # [m]: a lead's disc stands this far out of the slab's faces, so that it shows
 RIGID_COLOUR = (0.75, 0.8, 0.85, 0.9)  # ... and its own rigid one
 _ALONG_X = (0.0, math.sqrt(0.5), 0.0, math.sqrt(0.5))  # a marker's z axis turned onto x (x, y, z, w)
 
@@ -78,13 +83,23 @@ class VehicleMarkers:
         ground = sim.realism.ground
         self.ground_plane = ground.seen_from_above if ground is not None else None
         self.terrain: MarkerFields | None = None
+        self.sheet = ground.sheet if ground is not None else None
+        self.leads: list[MarkerFields] = []
         if ground is not None:
             material = ground.material
             colour = MATERIAL_COLOURS.get(material.name, RIGID_COLOUR if material.rigid else SOIL_COLOUR)
-            self.terrain = MarkerFields(frames.world, "maarco/terrain", 0, Marker.TRIANGLE_LIST, colour)
-            self.terrain.scale, self.terrain.frame_locked = [1.0, 1.0, 1.0], False
+            if self.sheet is None:
+                self.terrain = MarkerFields(frames.world, "maarco/terrain", 0, Marker.TRIANGLE_LIST, colour)
+                self.terrain.scale = [1.0, 1.0, 1.0]
+            else:
+                self.terrain = MarkerFields(frames.world, "maarco/ice", 0, Marker.CUBE, (*colour[:3], SHEET_ALPHA))
+                self.leads = [
+                    MarkerFields(frames.world, "maarco/leads", k, Marker.CYLINDER, LEAD_COLOUR, frame_locked=False)
+                    for k in range(len(self.sheet.leads))
+                ]
+            self.terrain.frame_locked = False
             self.terrain_centre: tuple[float, float] | None = None
-            self.markers.append(self.terrain)
+            self.markers += [self.terrain, *self.leads]
 
     def serialized(self, stamp: Stamp, sim: Simulator, surface_z: float) -> bytes:
         """The MarkerArray at the current step, serialized (CDR)."""
@@ -106,16 +121,38 @@ class VehicleMarkers:
         return encode_marker_array(stamp, self.markers)
 
     def _place_terrain(self, x: float, y: float) -> None:
-        """The ground's square (two triangles, exact on a plane) on the grid point nearest (x, y)."""
+        """The ground's square (two triangles, exact on a plane), or the ice sheet's slab and the
+        leads within it, on the grid point nearest (x, y)."""
         assert self.terrain is not None and self.ground_plane is not None
         centre = (TERRAIN_GRID * round(x / TERRAIN_GRID), TERRAIN_GRID * round(y / TERRAIN_GRID))
         if centre == self.terrain_centre:
             return
         self.terrain_centre = centre
-        half, plane = 0.5 * TERRAIN_SIZE, self.ground_plane
+        half = 0.5 * TERRAIN_SIZE
+        if self.sheet is not None:
+            self._place_sheet(centre, half)
+            return
+        plane = self.ground_plane
         corners = [(centre[0] + sx * half, centre[1] + sy * half) for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
         a, b, c, d = ([cx, cy, plane.height(cx, cy)] for cx, cy in corners)
         self.terrain.points = [a, b, c, a, c, d]  # counter-clockwise from above: the face up
+
+    def _place_sheet(self, centre: tuple[float, float], half: float) -> None:
+        """The slab, TERRAIN_SIZE square, underside to top; a lead whose disc reaches into the
+        square is drawn through it (a cylinder of open water), the others deleted."""
+        assert self.terrain is not None and self.sheet is not None
+        sheet = self.sheet
+        thickness = sheet.top - sheet.underside
+        self.terrain.position = [centre[0], centre[1], 0.5 * (sheet.top + sheet.underside)]
+        self.terrain.scale = [TERRAIN_SIZE, TERRAIN_SIZE, thickness]
+        for lead, drawn in zip(sheet.leads, self.leads, strict=True):
+            dx = max(abs(lead.centre[0] - centre[0]) - half, 0.0)
+            dy = max(abs(lead.centre[1] - centre[1]) - half, 0.0)
+            inside = math.hypot(dx, dy) < lead.radius
+            drawn.action = Marker.ADD if inside else Marker.DELETE
+            drawn.position = [lead.centre[0], lead.centre[1], self.terrain.position[2]] if inside else [0.0] * 3
+            diameter = 2.0 * lead.radius
+            drawn.scale = [diameter, diameter, thickness + 2 * LEAD_MARGIN] if inside else [0.0] * 3
 
 
 def reference_marker(stamp: Stamp, frame: str, points: list[tuple[float, float, float]]) -> MarkerArray:

@@ -166,5 +166,5 @@ def test_a_message_cut_short_in_a_bag_is_a_clear_error(tmp_path: Path) -> None:
     from maarco_bringup_scripts.bag_reader import BagError, read_run
 
     _odometry_bag(tmp_path / "bag", ["odom"] * 3, cut_last=True)
-    with pytest.raises(BagError, match="truncated or corrupt.*Odometry without pose.pose.orientation"):
+    with pytest.raises(BagError, match=r"truncated or corrupt.*Odometry without pose\.pose\.orientation"):
         read_run(tmp_path / "bag")

@@ -11,11 +11,11 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from maarco_ros.wire import MarkerFields
 from maarco_sim.frames import SENSORS, static_transforms
-from maarco_sim.markers import MATERIAL_COLOURS, TERRAIN_SIZE, VehicleMarkers
+from maarco_sim.markers import LEAD_COLOUR, MATERIAL_COLOURS, TERRAIN_SIZE, VehicleMarkers
 from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.model.screw_drives import ScrewSettings
-from maarco_sim.model.terrain import MATERIALS, GroundPlane, GroundSettings
+from maarco_sim.model.terrain import MATERIALS, GroundPlane, GroundSettings, IceSheet, Lead
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 from maarco_sim.simulator import Simulator
 from maarco_sim.urdf import robot_description
@@ -110,6 +110,31 @@ def test_on_a_world_the_markers_draw_the_ground_under_the_vehicle_in_its_materia
     assert corners[:, :2].max(axis=0) == pytest.approx(np.array([2.0, -2.0]) + TERRAIN_SIZE / 2)
     a, b, c = corners[:3]
     assert np.cross(b - a, c - a)[2] > 0.0  # its face up
+
+
+def test_an_ice_sheet_is_drawn_as_its_slab_with_its_leads_through_it() -> None:
+    """The slab from the underside to the top, TERRAIN_SIZE square on the vehicle's grid point, in
+    the ice's colour; a lead that reaches into the square a disc of open water through it, the
+    others deleted."""
+    sheet = IceSheet(0.6, 0.0, 1025.0, (Lead((3.0, 0.5), 1.5), Lead((40.0, 0.0), 1.0), Lead((7.0, 7.0), 1.0)))
+    realism = RealismSettings(screws=ScrewSettings(), ground=GroundSettings(material=MATERIALS["ice"], sheet=sheet))
+    sim = Simulator(VehicleModel(), [0.4, 0.3, -0.8, np.pi, 0.0, 0.0], 0, realism=realism)
+    markers = {(m.ns, m.id): m for m in _markers(VehicleMarkers(sim).serialized((1, 0), sim, surface_z=0.0))}
+    assert ("maarco/terrain", 0) not in markers
+    slab = markers[("maarco/ice", 0)]
+    mid = 0.5 * (sheet.top + sheet.underside)
+    assert slab.type == Marker.CUBE and slab.header.frame_id == "odom" and not slab.frame_locked
+    assert [slab.pose.position.x, slab.pose.position.y, slab.pose.position.z] == pytest.approx([0.0, 0.0, mid])
+    assert [slab.scale.x, slab.scale.y, slab.scale.z] == pytest.approx([TERRAIN_SIZE, TERRAIN_SIZE, 0.6])
+    assert (slab.color.r, slab.color.g, slab.color.b) == pytest.approx(MATERIAL_COLOURS["ice"][:3])
+    assert 0.0 < slab.color.a < 1.0  # see-through: the vehicle under it stays in view
+    lead, far, corner = (markers[("maarco/leads", k)] for k in range(3))
+    assert lead.type == Marker.CYLINDER and lead.action == Marker.ADD
+    assert [lead.pose.position.x, lead.pose.position.y, lead.pose.position.z] == pytest.approx([3.0, 0.5, mid])
+    assert lead.scale.x == lead.scale.y == pytest.approx(3.0) and lead.scale.z > 0.6
+    assert (lead.color.r, lead.color.g, lead.color.b, lead.color.a) == pytest.approx(LEAD_COLOUR)
+    assert far.action == Marker.DELETE
+    assert corner.action == Marker.DELETE  # its disc misses the square's corner (6, 6) by 0.41 m
 
 
 def test_in_the_water_there_is_no_terrain_marker() -> None:
