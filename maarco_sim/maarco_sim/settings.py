@@ -79,7 +79,7 @@ def ground_settings(config: SimConfig) -> GroundSettings | None:
     if spec is None:
         return GroundSettings(world.plane, world.material, contact)
     try:
-        sheet = IceSheet(spec.thickness, c.surface_z, c.vehicle.rho, spec.leads, spec.density)
+        sheet = IceSheet(spec.thickness, c.surface_z, c.vehicle.rho, spec.leads, spec.density, spec.edge_width)
     except ValueError as error:
         raise ParameterError(f"world {c.world!r}: {error}") from None
     return GroundSettings(world.plane, world.material, contact, sheet)

@@ -12,6 +12,7 @@ or, instead of `ground`, a sheet of ice floating on the water (its top and under
       material: ice                          # optional (ice)
       density: 917                           # optional, [kg/m^3]
       leads: [{centre: [3.0, 0.0], radius: 1.5}]   # optional: circles of open water, (x, y) of odom [m]
+      edge_width: 0.3                        # optional (0): a lead's edge slopes down this far in [m]
     materials:                               # optional: your own, in Wong's units
       wet_snow: {n: 1.44, k_c: 10.55, k_phi: 66.08, cohesion: 6, friction_angle: 20.7,
                  shear_modulus: 0.04, sliding_friction: 0.1}
@@ -36,7 +37,7 @@ from maarco_sim.model.terrain import MATERIALS, GroundPlane, Lead, Material
 TOP_KEYS = {"ground", "ice", "materials"}
 GROUND_KEYS = {"plane", "material"}
 PLANE_KEYS = {"z0", "slope"}
-ICE_KEYS = {"thickness", "material", "density", "leads"}
+ICE_KEYS = {"thickness", "material", "density", "leads", "edge_width"}
 LEAD_KEYS = {"centre", "radius"}
 # a material's keys and the factor from the file's units to SI
 MATERIAL_UNITS = {
@@ -62,6 +63,7 @@ class SheetSpec:
     thickness: float  # [m]
     density: float  # [kg/m^3]
     leads: tuple[Lead, ...]
+    edge_width: float = 0.0  # [m]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -144,7 +146,13 @@ def _ice_world(r: DocumentReader, raw: Any, materials: dict[str, Material]) -> W
             leads.append(Lead((centre[0], centre[1]), radius))
         except ValueError as error:  # (terrain.Lead's own check, with this file's line)
             raise r.fail((*path, "radius"), str(error)) from None
-    return World(GroundPlane(), materials[name], SheetSpec(thickness, density, tuple(leads)))
+    edge_width = r.number(ice.get("edge_width", 0.0), ("ice", "edge_width"))
+    if edge_width < 0.0:
+        raise r.fail(("ice", "edge_width"), f"must be 0 or more, got {ice['edge_width']!r}")
+    for k, placed in enumerate(leads):
+        if edge_width >= placed.radius:
+            raise r.fail(("ice", "edge_width"), f"{edge_width} m is not less than lead {k}'s radius {placed.radius} m")
+    return World(GroundPlane(), materials[name], SheetSpec(thickness, density, tuple(leads), edge_width))
 
 
 def load_world(path: str | Path) -> World:

@@ -117,6 +117,24 @@ def test_the_compiled_contact_is_its_reference_on_an_ice_sheet_and_over_its_lead
     assert 5 < touching < 40  # some drives touch, some are over the lead or off the face
 
 
+def test_the_compiled_contact_is_its_reference_on_a_leads_sloping_edge() -> None:
+    """A lead with an edge 0.3 m wide, the vehicle's segments on its cone, on the top beyond it
+    and over the open water inside it: the kernel's derivative is the reference's to rounding."""
+    sheet = IceSheet(0.3, SURFACE_Z, LAND.rho, (Lead((0.1, LAND.d_hd), 0.5), Lead((3.0, 3.0), 1.0)), edge_width=0.3)
+    realism = _on_a_sheet(sheet, "snow")
+    vehicle = CompiledVehicle(VehicleModel(LAND), realism)
+    rng, slow = np.random.default_rng(5), _reference(realism)
+    planes = set()
+    for _ in range(30):
+        eta = np.array([*rng.uniform(-0.15, 0.15, 2), sheet.top + rng.uniform(-0.12, 0.06), *rng.normal(0.0, 0.1, 3)])
+        x = _holds_to_its_reference(vehicle, slow, rng, eta)
+        for along in (-0.1, 0.1):
+            for side in (LAND.d_hd, -LAND.d_hd):
+                plane = sheet.contact_plane(True, x[0] + along, x[1] + side)
+                planes.add("open" if plane is None else "top" if plane.g == (0.0, 0.0, 1.0) else "edge")
+    assert planes == {"open", "top", "edge"}
+
+
 @pytest.mark.parametrize("name", ["sandy_loam", "dry_sand", "clay", "snow", "ice"])
 def test_the_compiled_contact_is_its_reference(name: str) -> None:
     """The kernel's derivative (the ground's wrench and the shear states' rates) is the slow
@@ -456,3 +474,23 @@ def test_against_the_underside_the_simulator_says_under_ice() -> None:
     assert sim.medium() == Medium.WATER
     sim.advance(3_000_000_000)  # buoyant, it rises against the ice and settles there
     assert sim.ground_contact.contact == (True, True) and sim.medium() == Medium.UNDER_ICE
+
+
+@pytest.mark.parametrize("material", ["snow", "ice"])
+def test_from_a_lead_it_climbs_a_snowy_edge_onto_the_sheet_and_stalls_on_a_bare_ice_one(material: str) -> None:
+    """Afloat in a lead 3 m in radius (its drums empty), driven at the sheet's edge (0.3 m of ice,
+    a cone 1 m wide: 17 degrees): on snow its blades climb the edge onto the top and drive on; on
+    bare ice, whose blades bite with 0.15 (less than tan 17 degrees = 0.3), it stops on the edge."""
+    sheet = IceSheet(0.3, SURFACE_Z, LAND.rho, (Lead((0.0, 0.0), 3.0),), edge_width=1.0)
+    vehicle = CompiledVehicle(VehicleModel(LAND), _on_a_sheet(sheet, material, empty=True))
+    vehicle.set_rate_commands((0.0, 0.0))
+    x = _settle(vehicle, vehicle.initial_state(np.array([1.5, 0.0, SURFACE_Z, 0.0, 0.0, 0.0]), np.zeros(6)), 2.0)
+    assert vehicle.ground_report(x)[[0, 5]].tolist() == [0.0, 0.0]  # afloat, off the ice
+    vehicle.set_rate_commands((2.0, 2.0))
+    x = _settle(vehicle, x, 12.0)
+    report = vehicle.ground_report(x)
+    assert report[0] == report[5] == 1.0
+    if material == "snow":  # on the top beyond the rim, driving on
+        assert x[0] > 3.4 and x[2] > sheet.top and x[7] > 0.15
+    else:  # held on the cone, short of the rim
+        assert 2.0 < x[0] < 2.9 and x[2] < sheet.top and abs(x[7]) < 0.01

@@ -4,10 +4,11 @@ one error naming the key and its line; sim_node's `world` parameter builds the g
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from maarco_ros.parameter_table import ParameterError
-from maarco_sim.model.terrain import MATERIALS
+from maarco_sim.model.terrain import MATERIALS, ContactPlane, IceSheet
 from maarco_sim.settings import realism_settings
 from maarco_sim.sim_config import SimConfig
 from maarco_sim.world_file import WorldFileError, load_world, read_world
@@ -54,6 +55,8 @@ def test_a_world_gives_its_plane_and_its_material_in_si_units() -> None:
         ("ice:\n  thickness: 1\n  leads:\n    - {radius: 1}\n", 4, "centre: missing"),
         ("ice: {thickness: 1, material: slush}\n", 1, "unknown material 'slush'"),
         ("ice: {thickness: 1, leads: [" + ", ".join(["{centre: [0, 0], radius: 1}"] * 9) + "]}\n", 1, "at most 8"),
+        ("ice:\n  thickness: 1\n  edge_width: -0.1\n", 3, "ice.edge_width: must be 0 or more"),
+        ("ice:\n  thickness: 1\n  leads: [{centre: [0, 0], radius: 0.5}]\n  edge_width: 0.5\n", 4, "lead 0's radius"),
     ],
 )
 def test_a_bad_world_is_one_error_naming_the_key_and_its_line(text: str, line: int | None, words: str) -> None:
@@ -110,3 +113,30 @@ def test_an_ice_sheet_floats_on_sim_nodes_water_with_its_leads(tmp_path: Path) -
     assert above.normal() == (0.0, 0.0, 1.0) and above.distance((0.0, 0.0, sheet.top)) == 0.0
     assert below.normal() == (0.0, 0.0, -1.0) and below.distance((0.0, 0.0, sheet.underside)) == 0.0
     assert ground.seen_from_above.z0 == sheet.top
+
+
+def test_a_leads_edge_slopes_from_the_tops_rim_down_to_the_undersides() -> None:
+    """edge_width w: the top ends at the lead's radius r and falls as a cone to the underside at
+    r - w, where the open water through the sheet begins; on that cone a contact meets its tangent
+    plane, tilted toward the lead's centre. Without an edge both faces end at r."""
+    world = read_world(ARCTIC + "  edge_width: 0.4\n")
+    assert world.sheet is not None and world.sheet.edge_width == 0.4
+    sheet = IceSheet(0.6, 2.0, 1025.0, world.sheet.leads, edge_width=0.4)
+    top, underside = sheet.top, sheet.underside
+    assert sheet.contact_plane(True, 3.0 + 1.6, 0.0) == ContactPlane((0.0, 0.0, 1.0), (0.0, 0.0, top))
+    assert sheet.contact_plane(True, 3.0 + 1.05, 0.0) is None and sheet.contact_plane(False, 3.0 + 1.05, 0.0) is None
+    assert sheet.contact_plane(False, 3.0 + 1.2, 0.0) == ContactPlane((0.0, 0.0, -1.0), (0.0, 0.0, underside))
+    for angle in (0.0, 2.0):  # on the edge, two azimuths
+        ex, ey = math.cos(angle), math.sin(angle)
+        plane = sheet.contact_plane(True, 3.0 + 1.3 * ex, 1.3 * ey)
+        assert plane is not None
+        tip, rim = (3.0 + 1.1 * ex, 1.1 * ey, underside), (3.0 + 1.5 * ex, 1.5 * ey, top)
+        assert plane.height(tip) == pytest.approx(0.0, abs=1e-12) and plane.height(rim) == pytest.approx(0.0, abs=1e-12)
+        g = np.array(plane.g)
+        assert np.linalg.norm(g) == pytest.approx(1.0) and g[2] > 0.0
+        assert g[:2] @ [ex, ey] < 0.0 and abs(g[:2] @ [-ey, ex]) < 1e-12  # tilted toward the lead's centre
+        assert math.atan2(math.hypot(*g[:2]), g[2]) == pytest.approx(math.atan(0.6 / 0.4))
+    square = IceSheet(0.6, 2.0, 1025.0, world.sheet.leads)
+    assert square.contact_plane(True, 3.0 + 1.45, 0.0) is None and square.contact_plane(False, 3.0 + 1.45, 0.0) is None
+    with pytest.raises(ValueError, match="less than every lead's radius"):
+        IceSheet(0.6, 2.0, 1025.0, world.sheet.leads, edge_width=0.5)

@@ -185,7 +185,7 @@ def _row(plant: WaterBallastModel, realism: RealismSettings) -> Array:
         sheet = settings.sheet
         if sheet is not None:
             row[Col.ICE], row[Col.ICE_TOP], row[Col.ICE_UNDERSIDE] = 1.0, sheet.top, sheet.underside
-            row[Col.LEAD_COUNT] = len(sheet.leads)
+            row[Col.LEAD_COUNT], row[Col.ICE_EDGE] = len(sheet.leads), sheet.edge_width
             for k, lead in enumerate(sheet.leads):
                 row[Col.LEADS + 3 * k : Col.LEADS + 3 * k + 3] = (*lead.centre, lead.radius)
     if plant.floor is not None:

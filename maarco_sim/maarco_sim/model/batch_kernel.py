@@ -145,6 +145,7 @@ class Col(enum.IntEnum):
     ICE = _col()  # (1) the ground is an ice sheet's two faces (terrain.IceSheet), not the plane
     ICE_TOP = _col()  # its top, z of odom [m]
     ICE_UNDERSIDE = _col()  # its underside [m]
+    ICE_EDGE = _col()  # a lead's edge, the wedge from its top's rim to its underside's [m]
     LEAD_COUNT = _col()  # its leads ...
     LEADS = _col(3 * MAX_LEADS)  # ... each (x, y) of its centre in odom and its radius [m]
     COUNT = _col.count
@@ -320,15 +321,35 @@ def _resisting(v: Array, speed: float) -> float:
 
 
 @compiled(inline=True)
-def _over_a_lead(v: Array, x: Array, r: Rotation, px: float, py: float, pz: float) -> bool:
-    """GroundContact._over_a_lead: the body point (px, py, pz) [m] is over one of the ice sheet's leads."""
-    wx = x[0] + r[0] * px + r[1] * py + r[2] * pz
-    wy = x[1] + r[3] * px + r[4] * py + r[5] * pz
+def _sheet_plane(v: Array, up: bool, wx: float, wy: float) -> tuple[bool, float, float, float, float, float, float]:
+    """IceSheet.contact_plane at (wx, wy) of odom [m]: (over open water, then the plane's unit
+    normal g and a point p of it, odom)."""
+    width, top, underside = v[Col.ICE_EDGE], v[Col.ICE_TOP], v[Col.ICE_UNDERSIDE]
+    edge, ex, ey = -1, 0.0, 0.0
     for k in range(int(v[Col.LEAD_COUNT])):
         lead = Col.LEADS + 3 * k
-        if math.hypot(wx - v[lead], wy - v[lead + 1]) < v[lead + 2]:
-            return True
-    return False
+        dx, dy = wx - v[lead], wy - v[lead + 1]
+        rho = math.hypot(dx, dy)
+        if rho < v[lead + 2] - width:
+            return True, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        if up and rho < v[lead + 2] and edge < 0:
+            edge, ex, ey = k, dx / rho, dy / rho
+    if not up:
+        return False, 0.0, 0.0, -1.0, 0.0, 0.0, underside
+    if edge < 0:
+        return False, 0.0, 0.0, 1.0, 0.0, 0.0, top
+    slope = (top - underside) / width
+    norm = math.sqrt(1.0 + slope * slope)
+    lead = Col.LEADS + 3 * edge
+    inner = v[lead + 2] - width
+    g0, g1, g2 = -slope * ex / norm, -slope * ey / norm, 1.0 / norm
+    return False, g0, g1, g2, v[lead] + inner * ex, v[lead + 1] + inner * ey, underside
+
+
+@compiled(inline=True)
+def _in_body(r: Rotation, g0: float, g1: float, g2: float) -> tuple[float, float, float]:
+    """R^T g: a direction of odom in base_link."""
+    return r[0] * g0 + r[3] * g1 + r[6] * g2, r[1] * g0 + r[4] * g1 + r[7] * g2, r[2] * g0 + r[5] * g1 + r[8] * g2
 
 
 @compiled()
@@ -336,16 +357,20 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
     """GroundContact.evaluate: the ground's wrench [N, N m] in base_link at the state x, the
     rotation r (r00 ... r22); the shear states' rates into out[SHEAR_ROW:], the drives' contact,
     load [N], sinkage [m], slip and torque [N m] and the belly's load [N] into report (GROUND_REPORT).
-    On an ice sheet the face on the vehicle's side of its mid-surface (GroundSettings.face)."""
-    r00, r01, r02, r10, r11, r12, r20, r21, r22 = r
-    if v[Col.ICE] == 0.0:
+    On an ice sheet the face on the vehicle's side of its mid-surface, each contact on the plane
+    under its centre (GroundSettings.contact_plane: a face, a lead's edge or open water)."""
+    r00, r01, r02, r10, r11, r12 = r[0], r[1], r[2], r[3], r[4], r[5]
+    sheet = v[Col.ICE] != 0.0
+    up = not sheet or x[2] >= 0.5 * (v[Col.ICE_TOP] + v[Col.ICE_UNDERSIDE])  # GroundSettings.contact_plane
+    if not sheet:
         g0, g1, g2, z0 = v[Col.GROUND_NORMAL], v[Col.GROUND_NORMAL + 1], v[Col.GROUND_NORMAL + 2], v[Col.GROUND_Z0]
-    elif x[2] < 0.5 * (v[Col.ICE_TOP] + v[Col.ICE_UNDERSIDE]):
-        g0, g1, g2, z0 = 0.0, 0.0, -1.0, v[Col.ICE_UNDERSIDE]
-    else:
+    elif up:
         g0, g1, g2, z0 = 0.0, 0.0, 1.0, v[Col.ICE_TOP]
-    leads = v[Col.LEAD_COUNT] != 0.0
-    n0, n1, n2 = r00 * g0 + r10 * g1 + r20 * g2, r01 * g0 + r11 * g1 + r21 * g2, r02 * g0 + r12 * g1 + r22 * g2
+    else:
+        g0, g1, g2, z0 = 0.0, 0.0, -1.0, v[Col.ICE_UNDERSIDE]
+    per_point = sheet and v[Col.LEAD_COUNT] != 0.0  # each contact meets the plane under it: a face, an edge or none
+    # the plane's normal in base_link and the origin's height along it (each contact's own with per_point)
+    n0, n1, n2 = _in_body(r, g0, g1, g2)
     height0 = g0 * x[0] + g1 * x[1] + g2 * (x[2] - z0)
     uu, vv, ww, pp, qq, rr = x[7], x[8], x[9], x[10], x[11], x[12]
     rigid = v[Col.RIGID] != 0.0
@@ -358,35 +383,43 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
     fx = fy = fz = mx = my = mz = 0.0
     for i in range(GROUND_REPORT):
         report[i] = 0.0
-    across = math.hypot(n1, n2)
     step = ARC_SINKAGE_MAX / (ARC_POINTS - 1)
+    drive_z = v[Col.DRIVE_Z]
     for i in range(2):
         hand = -1.0 if i == 0 else 1.0
         y = d if i == 0 else -d
         spin = hand * 2.0 * math.pi * x[15 + i]
         weighted_slip = weighted_spin = 0.0
-        if across < 1e-9:  # standing on end: the drum's side does not face the ground
-            for k in range(SEGMENTS):
-                row_j, row_z = SHEAR_ROW + i * SEGMENTS + k, ALONG_ROW + i * SEGMENTS + k
-                out[row_j], out[row_z] = -x[row_j] / lift, -x[row_z] / lift
-            continue
-        # the drive's directions at its lowest line, the same for every segment
-        d1, d2 = -n1 / across, -n2 / across  # down, (0, d1, d2)
-        c0, c1, c2 = 0.0, -d2, d1  # e_c = x x down
-        a0, a1, a2 = _cross(c0, c1, c2, n0, n1, n2)
-        bl0 = lead * a0 + hand * 2.0 * math.pi * radius * c0
-        bl1 = lead * a1 + hand * 2.0 * math.pi * radius * c1
-        bl2 = lead * a2 + hand * 2.0 * math.pi * radius * c2
-        norm = math.sqrt(bl0 * bl0 + bl1 * bl1 + bl2 * bl2)
-        t0, t1, t2 = bl0 / norm, bl1 / norm, bl2 / norm
-        b0, b1, b2 = _cross(t0, t1, t2, n0, n1, n2)
-        py, pz = y + radius * d1, v[Col.DRIVE_Z] + radius * d2
         for k in range(SEGMENTS):
             row_j, row_z = SHEAR_ROW + i * SEGMENTS + k, ALONG_ROW + i * SEGMENTS + k
             j, z = x[row_j], x[row_z]
             px = -0.5 * l_hd + (k + 0.5) * segment
+            if per_point:  # the plane under the segment's centre
+                wx = x[0] + r00 * px + r01 * y + r02 * drive_z
+                wy = x[1] + r10 * px + r11 * y + r12 * drive_z
+                opened, g0, g1, g2, q0, q1, q2 = _sheet_plane(v, up, wx, wy)
+                if opened:
+                    out[row_j], out[row_z] = -j / lift, -z / lift
+                    continue
+                n0, n1, n2 = _in_body(r, g0, g1, g2)
+                height0 = g0 * (x[0] - q0) + g1 * (x[1] - q1) + g2 * (x[2] - q2)
+            across = math.hypot(n1, n2)
+            if across < 1e-9:  # standing on end: the drum's side does not face the ground
+                out[row_j], out[row_z] = -j / lift, -z / lift
+                continue
+            # the drive's directions at its lowest line
+            d1, d2 = -n1 / across, -n2 / across  # down, (0, d1, d2)
+            c0, c1, c2 = 0.0, -d2, d1  # e_c = x x down
+            a0, a1, a2 = _cross(c0, c1, c2, n0, n1, n2)
+            bl0 = lead * a0 + hand * 2.0 * math.pi * radius * c0
+            bl1 = lead * a1 + hand * 2.0 * math.pi * radius * c1
+            bl2 = lead * a2 + hand * 2.0 * math.pi * radius * c2
+            norm = math.sqrt(bl0 * bl0 + bl1 * bl1 + bl2 * bl2)
+            t0, t1, t2 = bl0 / norm, bl1 / norm, bl2 / norm
+            b0, b1, b2 = _cross(t0, t1, t2, n0, n1, n2)
+            py, pz = y + radius * d1, drive_z + radius * d2
             depth = -(height0 + (n0 * px + n1 * py + n2 * pz))
-            if depth <= 0.0 or (leads and _over_a_lead(v, x, r, px, py, pz)):
+            if depth <= 0.0:
                 out[row_j], out[row_z] = -j / lift, -z / lift
                 continue
             wx, wy, wz = _cross(pp, qq, rr, px, py, pz)
@@ -436,13 +469,23 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
             weighted_slip += normal * v_b
             weighted_spin += normal * (sx * b0 + sy * b1 + sz * b2)
         report[5 * i + 3] = weighted_slip / weighted_spin if abs(weighted_spin) > 1e-12 else 0.0
-    # the belly: the console's lowest point
+    # the belly: the console's lowest point, on the plane under the console's centre
     a, b = v[Col.A_CC], v[Col.B_CC]
     z1, z2 = x[BELLY_ROW], x[BELLY_ROW + 1]
+    console_z = v[Col.CONSOLE_Z]
+    if per_point:
+        wx, wy = x[0] + r02 * console_z, x[1] + r12 * console_z
+        opened, g0, g1, g2, q0, q1, q2 = _sheet_plane(v, up, wx, wy)
+        if opened:
+            out[BELLY_ROW], out[BELLY_ROW + 1] = -z1 / lift, -z2 / lift
+            return fx, fy, fz, mx, my, mz
+        n0, n1, n2 = _in_body(r, g0, g1, g2)
+        height0 = g0 * (x[0] - q0) + g1 * (x[1] - q1) + g2 * (x[2] - q2)
+    across = math.hypot(n1, n2)
     norm = math.sqrt((a * n0) ** 2 + (b * n1) ** 2 + (b * n2) ** 2)
-    px, py, pz = -a * a * n0 / norm, -b * b * n1 / norm, v[Col.CONSOLE_Z] - b * b * n2 / norm
+    px, py, pz = -a * a * n0 / norm, -b * b * n1 / norm, console_z - b * b * n2 / norm
     depth = -(height0 + (n0 * px + n1 * py + n2 * pz))
-    if depth <= 0.0 or across < 1e-9 or (leads and _over_a_lead(v, x, r, px, py, pz)):
+    if depth <= 0.0 or across < 1e-9:
         out[BELLY_ROW], out[BELLY_ROW + 1] = -z1 / lift, -z2 / lift
         return fx, fy, fz, mx, my, mz
     wx, wy, wz = _cross(pp, qq, rr, px, py, pz)

@@ -33,8 +33,9 @@ b = t x n across it:
   segment's motion, over the chord when it moves along its axis and over dl when it rolls sideways.
 
 On an ice sheet the ground is the face on the vehicle's side of the sheet's mid-surface, its top
-(normal up) or its underside (normal down: L is then the drum's point nearest the ice above); a
-point over a lead touches nothing.
+(normal up) or its underside (normal down: L is then the drum's point nearest the ice above). Each
+segment and the belly meet the plane under their centre (GroundSettings.contact_plane): on a
+lead's edge the tangent plane of its cone, over open water nothing.
 
 The console's belly (the spheroid's lowest point) bears as a paraboloid of radii a^2 / b and b,
 N_s = k 2 pi sqrt(rho_x rho_y) delta^(n+1) / (n + 1) (k for its width 2 b_cc), slides with Dahl's
@@ -208,15 +209,11 @@ class GroundContact:
         p, s, c = self.params, self.settings, self.settings.contact
         m = s.material
         rotation: Array = np.array(rotation_from_quaternion(x[3:7].tolist()))
-        face = s.face(float(x[2]))  # the ground, or the ice sheet's face on this side
-        n = rotation.T @ np.array(face.normal())  # the face's normal in base_link
-        height0 = face.distance(x[0:3].tolist())  # the origin's, along the normal
         v, w = x[7:10], x[10:13]
         force, moment = np.zeros(3), np.zeros(3)
         rates = np.zeros(GROUND_ROWS)
         drives = (DriveContact(), DriveContact())
         axis = np.array([1.0, 0.0, 0.0])
-        across = math.hypot(n[1], n[2])
         for i, (y, hand) in enumerate(zip((p.d_hd, -p.d_hd), HANDS, strict=True)):
             spin = hand * 2.0 * math.pi * x[15 + i]  # Omega_i [rad/s]
             report = drives[i]
@@ -224,16 +221,22 @@ class GroundContact:
             for k in range(SEGMENTS):
                 row_j, row_z = i * SEGMENTS + k, SEGMENTS * 2 + i * SEGMENTS + k
                 j, z = x[SHEAR_ROW + row_j], x[SHEAR_ROW + row_z]
+                centre = np.array([-0.5 * p.l_hd + (k + 0.5) * self.segment, y, self.drive_z])
+                face = self._plane(x, rotation, centre)
+                if face is None:  # over open water
+                    rates[row_j], rates[row_z] = -j / c.lift_time_constant, -z / c.lift_time_constant
+                    continue
+                n, height0 = face
+                across = math.hypot(n[1], n[2])
                 if across < 1e-9:  # standing on end: the drum's side does not face the ground
                     rates[row_j], rates[row_z] = -j / c.lift_time_constant, -z / c.lift_time_constant
                     continue
                 down = -np.array([0.0, n[1], n[2]]) / across  # d: from the axis toward the ground
                 e_c = np.cross(axis, down)
                 a_t = np.cross(e_c, n)
-                centre = np.array([-0.5 * p.l_hd + (k + 0.5) * self.segment, y, self.drive_z])
                 point = centre + self.radius * down  # L
                 depth = -(height0 + float(n @ point))
-                if depth <= 0.0 or self._over_a_lead(x, rotation, point):
+                if depth <= 0.0:
                     rates[row_j], rates[row_z] = -j / c.lift_time_constant, -z / c.lift_time_constant
                     continue
                 v_point = v + np.cross(w, point)
@@ -269,20 +272,20 @@ class GroundContact:
                 weighted_slip += normal * float(v_rel @ b)
                 weighted_spin += normal * float(v_spin @ b)
             report.slip = weighted_slip / weighted_spin if abs(weighted_spin) > 1e-12 else 0.0
-        belly_load = self._belly(x, rotation, n, height0, force, moment, rates)
+        belly_load = self._belly(x, rotation, force, moment, rates)
         return GroundReport(np.concatenate([force, moment]), rates, drives, belly_load)
 
-    def _over_a_lead(self, x: Array, rotation: Array, point: Array) -> bool:
-        """The body point (base_link [m]) is over an ice sheet's lead, where no face is."""
-        sheet = self.settings.sheet
-        if sheet is None or not sheet.leads:
-            return False
-        world = x[0:3] + rotation @ point
-        return sheet.in_lead(float(world[0]), float(world[1]))
+    def _plane(self, x: Array, rotation: Array, centre: Array) -> tuple[Array, float] | None:
+        """The plane that the contact of a body point (a segment's centre on its axis, the console's;
+        base_link [m]) meets, as its normal in base_link and the body origin's height along it
+        [m]; None over open water (GroundSettings.contact_plane)."""
+        world = x[0:3] + rotation @ centre
+        plane = self.settings.contact_plane(float(x[2]), float(world[0]), float(world[1]))
+        if plane is None:
+            return None
+        return rotation.T @ np.array(plane.g), plane.height(x[0:3].tolist())
 
-    def _belly(
-        self, x: Array, rotation: Array, n: Array, height0: float, force: Array, moment: Array, rates: Array
-    ) -> float:
+    def _belly(self, x: Array, rotation: Array, force: Array, moment: Array, rates: Array) -> float:
         """The console's belly: its push, friction and rut added to force and moment; its Dahl
         states' rates into rates; its load [N]."""
         p, s, c = self.params, self.settings, self.settings.contact
@@ -290,11 +293,16 @@ class GroundContact:
         a, b = p.a_cc, p.b_cc
         row = BELLY_ROW - SHEAR_ROW
         states = x[BELLY_ROW : BELLY_ROW + 2]
+        face = self._plane(x, rotation, np.array([0.0, 0.0, self.console_z]))
+        if face is None:  # over open water
+            rates[row : row + 2] = -states / c.lift_time_constant
+            return 0.0
+        n, height0 = face
         scale = np.array([a, b, b])
         point = -(scale**2) * n / np.linalg.norm(scale * n) + np.array([0.0, 0.0, self.console_z])
         depth = -(height0 + float(n @ point))
         across = math.hypot(n[1], n[2])
-        if depth <= 0.0 or across < 1e-9 or self._over_a_lead(x, rotation, point):
+        if depth <= 0.0 or across < 1e-9:
             rates[row : row + 2] = -states / c.lift_time_constant
             return 0.0
         v_point = x[7:10] + np.cross(x[10:13], point)

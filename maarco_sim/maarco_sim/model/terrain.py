@@ -126,17 +126,34 @@ class Lead:
 
 
 @dataclasses.dataclass(frozen=True)
+class ContactPlane:
+    """The plane a contact point meets: g . (w - p) = 0 for w in odom, g its unit normal out of the
+    solid, p a point of it [m]."""
+
+    g: tuple[float, float, float]
+    p: tuple[float, float, float]
+
+    def height(self, point: Sequence[float]) -> float:
+        """How far the point (odom [m]) is out of the solid, along g (negative: in it)."""
+        g, p = self.g, self.p
+        return g[0] * (point[0] - p[0]) + g[1] * (point[1] - p[1]) + g[2] * (point[2] - p[2])
+
+
+@dataclasses.dataclass(frozen=True)
 class IceSheet:
     """A level sheet of ice floating on the water at rest (it does not move), over the whole world
     but for its leads. Its draft is t rho_ice / rho, the rest above the surface; its top and its
     underside are the contact's two faces, and a vehicle meets the one on its side of the sheet's
-    mid-surface (docs/terrain.md, Ice sheets)."""
+    mid-surface (docs/terrain.md, Ice sheets). A lead's edge is a wedge `edge_width` wide: the top
+    ends at the lead's radius r and falls, as a cone, to the underside at r - edge_width, where the
+    open water through the sheet begins (0: a vertical edge)."""
 
     thickness: float  # t [m]
     surface_z: float  # the water's surface, z of odom [m] (sim_node's surface_z)
     water_density: float  # rho [kg/m^3] (the vehicle's)
     leads: tuple[Lead, ...] = ()
     density: float = 917.0  # rho_ice [kg/m^3]
+    edge_width: float = 0.0  # w [m]: a lead's edge, from its top's rim in to its underside's
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.thickness) and self.thickness > 0.0):
@@ -145,6 +162,40 @@ class IceSheet:
             raise ValueError(f"ice of density {self.density!r} kg/m^3 does not float on {self.water_density} kg/m^3")
         if len(self.leads) > MAX_LEADS:
             raise ValueError(f"an ice sheet has at most {MAX_LEADS} leads, got {len(self.leads)}")
+        if not (math.isfinite(self.edge_width) and self.edge_width >= 0.0):
+            raise ValueError(f"an ice sheet's edge_width must be 0 m or more, got {self.edge_width!r}")
+        for lead in self.leads:
+            if self.edge_width >= lead.radius:
+                raise ValueError(f"the edge_width {self.edge_width} m must be less than every lead's radius: {lead}")
+
+    def contact_plane(self, up: bool, x: float, y: float) -> ContactPlane | None:
+        """The plane that a contact at (x, y) of odom [m] meets on the top (`up`) or the underside:
+        the face itself, a lead's edge (the cone's tangent plane there, on the top), or None over
+        open water (within r - edge_width of a lead's centre; on the top, within r without an edge)."""
+        if not up:
+            for lead in self.leads:
+                if math.hypot(x - lead.centre[0], y - lead.centre[1]) < lead.radius - self.edge_width:
+                    return None
+            return ContactPlane((0.0, 0.0, -1.0), (0.0, 0.0, self.underside))
+        edge: ContactPlane | None = None
+        for lead in self.leads:
+            dx, dy = x - lead.centre[0], y - lead.centre[1]
+            rho = math.hypot(dx, dy)
+            inner = lead.radius - self.edge_width
+            if rho < inner:
+                return None
+            if rho < lead.radius and edge is None:  # on its edge: the cone rising from the tip at r - w
+                edge = self._edge_plane(lead, dx / rho, dy / rho)
+        return edge if edge is not None else ContactPlane((0.0, 0.0, 1.0), (0.0, 0.0, self.top))
+
+    def _edge_plane(self, lead: Lead, ex: float, ey: float) -> ContactPlane:
+        """The tangent plane of a lead's edge along the radial direction (ex, ey): through the
+        wedge's tip (r - w, the underside) and its rim (r, the top)."""
+        slope = (self.top - self.underside) / self.edge_width
+        norm = math.sqrt(1.0 + slope * slope)
+        inner = lead.radius - self.edge_width
+        tip = (lead.centre[0] + inner * ex, lead.centre[1] + inner * ey, self.underside)
+        return ContactPlane((-slope * ex / norm, -slope * ey / norm, 1.0 / norm), tip)
 
     @property
     def top(self) -> float:
@@ -161,8 +212,14 @@ class IceSheet:
         return z < 0.5 * (self.top + self.underside)
 
     def in_lead(self, x: float, y: float) -> bool:
-        """(x, y) of odom [m] is over open water."""
+        """(x, y) of odom [m] is within a lead's rim: no top there (seen from above)."""
         return any(math.hypot(x - lead.centre[0], y - lead.centre[1]) < lead.radius for lead in self.leads)
+
+    def open_below(self, x: float, y: float) -> bool:
+        """(x, y) of odom [m] is open water through the sheet: no underside there (seen from below)."""
+        return any(
+            math.hypot(x - lead.centre[0], y - lead.centre[1]) < lead.radius - self.edge_width for lead in self.leads
+        )
 
 
 @dataclasses.dataclass(frozen=True)
@@ -179,7 +236,7 @@ class SheetFace:
         return point[2] - self.sheet.top if self.up else self.sheet.underside - point[2]
 
     def open_at(self, x: float, y: float) -> bool:
-        return self.sheet.in_lead(x, y)
+        return self.sheet.in_lead(x, y) if self.up else self.sheet.open_below(x, y)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -228,6 +285,14 @@ class GroundSettings:
         if self.sheet is None:
             return self.plane
         return SheetFace(self.sheet, up=not self.sheet.below(z))
+
+    def contact_plane(self, z: float, x: float, y: float) -> ContactPlane | None:
+        """The plane a contact at (x, y) of odom [m] meets, for a vehicle whose origin is at height
+        z [m]: the ground's plane; on an ice sheet its face on that side, a lead's edge, or None
+        over open water (IceSheet.contact_plane)."""
+        if self.sheet is None:
+            return ContactPlane(self.plane.normal(), (0.0, 0.0, self.plane.z0))
+        return self.sheet.contact_plane(not self.sheet.below(z), x, y)
 
 
 class Medium(enum.IntEnum):
