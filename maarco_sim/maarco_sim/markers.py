@@ -138,8 +138,9 @@ class VehicleMarkers:
         self.terrain.points = [a, b, c, a, c, d]  # counter-clockwise from above: the face up
 
     def _place_sheet(self, centre: tuple[float, float], half: float) -> None:
-        """The slab, TERRAIN_SIZE square, underside to top; a lead whose disc reaches into the
-        square is drawn through it (a cylinder of open water), the others deleted."""
+        """The slab, TERRAIN_SIZE square, underside to top; a lead whose open water (inside its
+        edge, r - edge_width) reaches into the square is drawn through it as a cylinder, the
+        others deleted."""
         assert self.terrain is not None and self.sheet is not None
         sheet = self.sheet
         thickness = sheet.top - sheet.underside
@@ -148,11 +149,11 @@ class VehicleMarkers:
         for lead, drawn in zip(sheet.leads, self.leads, strict=True):
             dx = max(abs(lead.centre[0] - centre[0]) - half, 0.0)
             dy = max(abs(lead.centre[1] - centre[1]) - half, 0.0)
-            inside = math.hypot(dx, dy) < lead.radius
+            radius = lead.radius - sheet.edge_width  # the open water through the sheet, inside its edge
+            inside = math.hypot(dx, dy) < radius
             drawn.action = Marker.ADD if inside else Marker.DELETE
             drawn.position = [lead.centre[0], lead.centre[1], self.terrain.position[2]] if inside else [0.0] * 3
-            diameter = 2.0 * lead.radius
-            drawn.scale = [diameter, diameter, thickness + 2 * LEAD_MARGIN] if inside else [0.0] * 3
+            drawn.scale = [2.0 * radius, 2.0 * radius, thickness + 2 * LEAD_MARGIN] if inside else [0.0] * 3
 
 
 def reference_marker(stamp: Stamp, frame: str, points: list[tuple[float, float, float]]) -> MarkerArray:

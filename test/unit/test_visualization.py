@@ -114,9 +114,10 @@ def test_on_a_world_the_markers_draw_the_ground_under_the_vehicle_in_its_materia
 
 def test_an_ice_sheet_is_drawn_as_its_slab_with_its_leads_through_it() -> None:
     """The slab from the underside to the top, TERRAIN_SIZE square on the vehicle's grid point, in
-    the ice's colour; a lead that reaches into the square a disc of open water through it, the
-    others deleted."""
-    sheet = IceSheet(0.6, 0.0, 1025.0, (Lead((3.0, 0.5), 1.5), Lead((40.0, 0.0), 1.0), Lead((7.0, 7.0), 1.0)))
+    the ice's colour; a lead whose open water (inside its edge) reaches into the square a disc
+    of it through the slab, the others deleted."""
+    leads = (Lead((3.0, 0.5), 1.7), Lead((40.0, 0.0), 1.2), Lead((7.0, 7.0), 1.2))
+    sheet = IceSheet(0.6, 0.0, 1025.0, leads, edge_width=0.2)  # the open water inside the edge: 1.5, 1, 1 m
     realism = RealismSettings(screws=ScrewSettings(), ground=GroundSettings(material=MATERIALS["ice"], sheet=sheet))
     sim = Simulator(VehicleModel(), [0.4, 0.3, -0.8, np.pi, 0.0, 0.0], 0, realism=realism)
     markers = {(m.ns, m.id): m for m in _markers(VehicleMarkers(sim).serialized((1, 0), sim, surface_z=0.0))}
