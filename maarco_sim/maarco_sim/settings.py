@@ -82,7 +82,7 @@ def ground_settings(config: SimConfig) -> GroundSettings | None:
         sheet = IceSheet(spec.thickness, c.surface_z, c.vehicle.rho, spec.leads, spec.density, spec.edge_width)
     except ValueError as error:
         raise ParameterError(f"world {c.world!r}: {error}") from None
-    return GroundSettings(world.plane, world.material, contact, sheet)
+    return GroundSettings(world.plane, world.material, contact, sheet, world.underside_material)
 
 
 def sensor_config(config: SimConfig) -> SensorConfig:

@@ -9,7 +9,8 @@ or, instead of `ground`, a sheet of ice floating on the water (its top and under
 
     ice:
       thickness: 0.5                         # [m]
-      material: ice                          # optional (ice)
+      material: ice                          # optional (ice): its underside's, and its top's without snow
+      snow: snow                             # optional: the top covered with this material
       density: 917                           # optional, [kg/m^3]
       leads: [{centre: [3.0, 0.0], radius: 1.5}]   # optional: circles of open water, (x, y) of odom [m]
       edge_width: 0.3                        # optional (0): a lead's edge slopes down this far in [m]
@@ -37,7 +38,7 @@ from maarco_sim.model.terrain import MATERIALS, GroundPlane, Lead, Material
 TOP_KEYS = {"ground", "ice", "materials"}
 GROUND_KEYS = {"plane", "material"}
 PLANE_KEYS = {"z0", "slope"}
-ICE_KEYS = {"thickness", "material", "density", "leads", "edge_width"}
+ICE_KEYS = {"thickness", "material", "snow", "density", "leads", "edge_width"}
 LEAD_KEYS = {"centre", "radius"}
 # a material's keys and the factor from the file's units to SI
 MATERIAL_UNITS = {
@@ -68,12 +69,13 @@ class SheetSpec:
 
 @dataclasses.dataclass(frozen=True)
 class World:
-    """The ground of a world file: its plane and its material, or an ice sheet (`sheet`, the
-    material its faces', the plane unused)."""
+    """The ground of a world file: its plane and its material, or an ice sheet (`sheet`, the plane
+    unused; `material` its top's, and its underside's unless `underside_material`: snow on ice)."""
 
     plane: GroundPlane
     material: Material
     sheet: SheetSpec | None = None
+    underside_material: Material | None = None  # an ice sheet's ice under snow on its top (`material`)
 
 
 def _material(r: DocumentReader, name: str, raw: Any) -> Material:
@@ -152,7 +154,13 @@ def _ice_world(r: DocumentReader, raw: Any, materials: dict[str, Material]) -> W
     for k, placed in enumerate(leads):
         if edge_width >= placed.radius:
             raise r.fail(("ice", "edge_width"), f"{edge_width} m is not less than lead {k}'s radius {placed.radius} m")
-    return World(GroundPlane(), materials[name], SheetSpec(thickness, density, tuple(leads), edge_width))
+    sheet = SheetSpec(thickness, density, tuple(leads), edge_width)
+    if "snow" not in ice:
+        return World(GroundPlane(), materials[name], sheet)
+    snow = ice["snow"]
+    if snow not in materials:
+        raise r.fail(("ice", "snow"), f"unknown material {snow!r}; known: {', '.join(sorted(materials))}")
+    return World(GroundPlane(), materials[snow], sheet, materials[name])
 
 
 def load_world(path: str | Path) -> World:

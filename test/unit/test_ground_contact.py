@@ -87,24 +87,30 @@ def _holds_to_its_reference(
     return x
 
 
-def _on_a_sheet(sheet: IceSheet, material: str = "ice", empty: bool = False) -> RealismSettings:
-    """The land vehicle's effects with an ice sheet for its ground, on the water at SURFACE_Z;
-    `empty`: its drums (else half full)."""
+def _on_a_sheet(
+    sheet: IceSheet, material: str = "ice", empty: bool = False, underside: str | None = None
+) -> RealismSettings:
+    """The land vehicle's effects with an ice sheet for its ground, on the water at SURFACE_Z:
+    its top of `material`, its underside of `underside` (the same if None); `empty`: its drums
+    (else half full)."""
+    ground = GroundSettings(
+        material=MATERIALS[material], sheet=sheet, underside_material=underside and MATERIALS[underside]
+    )
     return RealismSettings(
         water_ballast=True,
         initial_fill=(0.0, 0.0) if empty else (0.5, 0.5),
         surface=SurfaceSettings(surface_z=SURFACE_Z),
         screws=SCREWS,
-        ground=GroundSettings(material=MATERIALS[material], sheet=sheet),
+        ground=ground,
     )
 
 
 @pytest.mark.parametrize("under", [False, True])
 def test_the_compiled_contact_is_its_reference_on_an_ice_sheet_and_over_its_leads(under: bool) -> None:
-    """On the sheet's top, and upside down against its underside, with a lead under part of the
-    drives: the kernel's derivative is the reference's to rounding."""
+    """On the sheet's top (snow on its ice), and upside down against its underside (the ice),
+    with a lead under part of the drives: the kernel's derivative is the reference's to rounding."""
     sheet = IceSheet(0.5, SURFACE_Z, LAND.rho, (Lead((0.1, -0.1), 0.12), Lead((3.0, 3.0), 1.0)))
-    realism = _on_a_sheet(sheet, "ice" if under else "snow")
+    realism = _on_a_sheet(sheet, "snow", underside="ice")
     vehicle = CompiledVehicle(VehicleModel(LAND), realism)
     rng, slow = np.random.default_rng(11), _reference(realism)
     touching = 0
@@ -494,3 +500,21 @@ def test_from_a_lead_it_climbs_a_snowy_edge_onto_the_sheet_and_stalls_on_a_bare_
         assert x[0] > 3.4 and x[2] > sheet.top and x[7] > 0.15
     else:  # held on the cone, short of the rim
         assert 2.0 < x[0] < 2.9 and x[2] < sheet.top and abs(x[7]) < 0.01
+
+
+def test_on_a_snow_covered_sheet_the_drums_sink_into_the_snow_on_top_and_bear_on_the_bare_ice_below() -> None:
+    """The top of snow, the underside of ice: set down on the top, the drums sink into the snow as
+    on a snowfield (centimetres); against the underside, upside down, they press the rigid ice
+    (a millimetre and a half at most)."""
+    sheet = IceSheet(0.5, SURFACE_Z, LAND.rho)
+    vehicle = CompiledVehicle(VehicleModel(LAND), _on_a_sheet(sheet, "snow", underside="ice"))
+    vehicle.set_rate_commands((0.0, 0.0))
+    on_top = _settle(
+        vehicle, vehicle.initial_state(np.array([0.0, 0.0, sheet.top + 0.0665, 0.0, 0.0, 0.0]), np.zeros(6)), 3.0
+    )
+    assert vehicle.ground_report(on_top)[2] > 0.01
+    empty = CompiledVehicle(VehicleModel(LAND), _on_a_sheet(sheet, "snow", empty=True, underside="ice"))
+    empty.set_rate_commands((0.0, 0.0))
+    pose = np.array([0.0, 0.0, sheet.underside - TIPS - 0.005, math.pi, 0.0, 0.0])
+    below = empty.ground_report(_settle(empty, empty.initial_state(pose, np.zeros(6)), 3.0))
+    assert below[0] == below[5] == 1.0 and 0.0 < below[2] < 0.0015

@@ -56,6 +56,7 @@ def test_a_world_gives_its_plane_and_its_material_in_si_units() -> None:
         ("ice: {thickness: 1, material: slush}\n", 1, "unknown material 'slush'"),
         ("ice: {thickness: 1, leads: [" + ", ".join(["{centre: [0, 0], radius: 1}"] * 9) + "]}\n", 1, "at most 8"),
         ("ice:\n  thickness: 1\n  edge_width: -0.1\n", 3, "ice.edge_width: must be 0 or more"),
+        ("ice:\n  thickness: 1\n  snow: powder\n", 3, "ice.snow: unknown material 'powder'"),
         ("ice:\n  thickness: 1\n  leads: [{centre: [0, 0], radius: 0.5}]\n  edge_width: 0.5\n", 4, "lead 0's radius"),
     ],
 )
@@ -140,3 +141,13 @@ def test_a_leads_edge_slopes_from_the_tops_rim_down_to_the_undersides() -> None:
     assert square.contact_plane(True, 3.0 + 1.45, 0.0) is None and square.contact_plane(False, 3.0 + 1.45, 0.0) is None
     with pytest.raises(ValueError, match="less than every lead's radius"):
         IceSheet(0.6, 2.0, 1025.0, world.sheet.leads, edge_width=0.5)
+
+
+def test_snow_on_an_ice_sheet_is_its_tops_material_and_the_ice_its_undersides(tmp_path: Path) -> None:
+    world = read_world(ARCTIC + "  snow: snow\n")
+    assert world.material == MATERIALS["snow"] and world.underside_material == MATERIALS["ice"]
+    path = tmp_path / "snowy.yaml"
+    path.write_text(ARCTIC + "  snow: snow\n")
+    ground = realism_settings(SimConfig.from_values({"preset": "realistic", "world": str(path)})).ground
+    assert ground is not None and ground.material == MATERIALS["snow"] and ground.underside == MATERIALS["ice"]
+    assert read_world(ARCTIC).underside_material is None  # bare ice: both faces its material

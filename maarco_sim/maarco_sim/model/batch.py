@@ -31,6 +31,7 @@ from maarco_sim.model.batch_kernel import Col
 from maarco_sim.model.compiled import compile_in_turn
 from maarco_sim.model.derivation import body_heights
 from maarco_sim.model.dynamics import VehicleModel
+from maarco_sim.model.ground_contact import MaterialTerms
 from maarco_sim.model.hydrostatics import SlicedHull
 from maarco_sim.model.integrator import NonFiniteStateError
 from maarco_sim.model.kinematics import Array, quaternion_from_euler
@@ -169,15 +170,11 @@ def _row(plant: WaterBallastModel, realism: RealismSettings) -> Array:
     row[Col.BLADE_RADIUS], row[Col.BLADE_HEIGHT] = p.r_hd + p.blade_height, p.blade_height
     if plant.ground is not None:
         ground = plant.ground
-        settings, material, contact = ground.settings, ground.settings.material, ground.settings.contact
+        settings, contact = ground.settings, ground.settings.contact
         row[Col.GROUND], row[Col.GROUND_Z0] = 1.0, settings.plane.z0
         row[Col.GROUND_NORMAL : Col.GROUND_NORMAL + 3] = settings.plane.normal()
-        row[Col.SOIL_N], row[Col.BELLY_MODULUS] = material.n, ground.belly_modulus
-        row[Col.ARC_TABLE : Col.ARC_TABLE + len(ground.arc_table)] = ground.arc_table
-        row[Col.SPRING_SCALE], row[Col.RUT_SCALE] = ground.spring_scale, ground.rut_scale
-        row[Col.COHESION], row[Col.TAN_PHI] = material.cohesion, math.tan(material.friction_angle)
-        row[Col.SHEAR_MODULUS], row[Col.SLIDING_FRICTION] = material.shear_modulus, material.sliding_friction
-        row[Col.RIGID], row[Col.BLADE_BITE] = material.rigid, material.blade_bite
+        _material_columns(row, 0, ground.top)
+        _material_columns(row, Col.UNDERSIDE_MATERIAL - Col.SOIL_N, ground.underside)
         row[Col.NORMAL_DAMPING], row[Col.ICE_STIFFNESS] = contact.normal_damping, contact.ice_stiffness
         row[Col.FRICTION_DISPLACEMENT], row[Col.SLIP_SPEED] = contact.friction_displacement, contact.slip_speed
         row[Col.LIFT_TIME_CONSTANT] = contact.lift_time_constant
@@ -277,6 +274,17 @@ class CompiledVehicle:
         self.row[Col.STUCK : Col.STUCK + 2] = stuck
         self.row[Col.LEAK : Col.LEAK + 2] = leak
         self.row[Col.STOPPED : Col.STOPPED + 2] = stopped
+
+
+def _material_columns(row: Array, offset: int, terms: MaterialTerms) -> None:
+    """A material's columns SOIL_N ... BLADE_BITE, `offset` on (0: the top's or the ground's)."""
+    m = terms.material
+    row[Col.SOIL_N + offset], row[Col.BELLY_MODULUS + offset] = m.n, terms.belly_modulus
+    row[Col.ARC_TABLE + offset : Col.ARC_TABLE + offset + len(terms.arc_table)] = terms.arc_table
+    row[Col.SPRING_SCALE + offset], row[Col.RUT_SCALE + offset] = terms.spring_scale, terms.rut_scale
+    row[Col.COHESION + offset], row[Col.TAN_PHI + offset] = m.cohesion, math.tan(m.friction_angle)
+    row[Col.SHEAR_MODULUS + offset], row[Col.SLIDING_FRICTION + offset] = m.shear_modulus, m.sliding_friction
+    row[Col.RIGID + offset], row[Col.BLADE_BITE + offset] = m.rigid, m.blade_bite
 
 
 def _check_states(x: Array) -> None:

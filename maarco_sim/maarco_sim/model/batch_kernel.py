@@ -133,7 +133,7 @@ class Col(enum.IntEnum):
     SHEAR_MODULUS = _col()  # K [m]
     SLIDING_FRICTION = _col()  # mu_t [-]
     RIGID = _col()  # (1) ice: a penalty contact, the blades biting with BLADE_BITE
-    BLADE_BITE = _col()  # mu_b [-]
+    BLADE_BITE = _col()  # mu_b [-] (SOIL_N ... BLADE_BITE: a material's columns)
     NORMAL_DAMPING = _col()  # lambda [s/m]
     ICE_STIFFNESS = _col()  # a drive's [N/m]
     FRICTION_DISPLACEMENT = _col()  # Dahl's z_max [m]
@@ -146,6 +146,7 @@ class Col(enum.IntEnum):
     ICE_TOP = _col()  # its top, z of odom [m]
     ICE_UNDERSIDE = _col()  # its underside [m]
     ICE_EDGE = _col()  # a lead's edge, the wedge from its top's rim to its underside's [m]
+    UNDERSIDE_MATERIAL = _col(BLADE_BITE - SOIL_N + 1)  # its underside's material (SOIL_N ... BLADE_BITE: the top's)
     LEAD_COUNT = _col()  # its leads ...
     LEADS = _col(3 * MAX_LEADS)  # ... each (x, y) of its centre in odom and its radius [m]
     COUNT = _col.count
@@ -373,13 +374,14 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
     n0, n1, n2 = _in_body(r, g0, g1, g2)
     height0 = g0 * x[0] + g1 * x[1] + g2 * (x[2] - z0)
     uu, vv, ww, pp, qq, rr = x[7], x[8], x[9], x[10], x[11], x[12]
-    rigid = v[Col.RIGID] != 0.0
-    soil_n, radius = v[Col.SOIL_N], v[Col.BLADE_RADIUS]
+    mat = 0 if up else Col.UNDERSIDE_MATERIAL - Col.SOIL_N  # the face's material columns: the top's, or the underside's
+    rigid = v[Col.RIGID + mat] != 0.0
+    soil_n, radius = v[Col.SOIL_N + mat], v[Col.BLADE_RADIUS]
     l_hd, d, lead = v[Col.L_HD], v[Col.D], v[Col.LEAD]
     segment = l_hd / SEGMENTS
     z_max, lift, damping = v[Col.FRICTION_DISPLACEMENT], v[Col.LIFT_TIME_CONSTANT], v[Col.NORMAL_DAMPING]
     shear_damping = v[Col.SHEAR_DAMPING]
-    mu_t = v[Col.SLIDING_FRICTION]
+    mu_t = v[Col.SLIDING_FRICTION + mat]
     fx = fy = fz = mx = my = mz = 0.0
     for i in range(GROUND_REPORT):
         report[i] = 0.0
@@ -433,10 +435,11 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
             else:  # the arc's integral from its table (ground_contact.arc_integral)
                 position = sinkage / step
                 m = min(int(position), ARC_POINTS - 2)
-                g = v[Col.ARC_TABLE + m] + (position - m) * (v[Col.ARC_TABLE + m + 1] - v[Col.ARC_TABLE + m])
+                table = Col.ARC_TABLE + mat + m
+                g = v[table] + (position - m) * (v[table + 1] - v[table])
                 power = sinkage ** (soil_n + 0.5)
-                spring = v[Col.SPRING_SCALE] * power * g
-                rut = v[Col.RUT_SCALE] * power * math.sqrt(sinkage)
+                spring = v[Col.SPRING_SCALE + mat] * power * g
+                rut = v[Col.RUT_SCALE + mat] * power * math.sqrt(sinkage)
             normal = max(0.0, spring * (1.0 + damping * depth_rate))
             chord = 2.0 * radius * math.sqrt(1.0 - cos0 * cos0)
             sx, sy, sz = spin * radius * c0, spin * radius * c1, spin * radius * c2
@@ -446,13 +449,13 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
             v_axial, v_side = vx * a0 + vy * a1 + vz * a2, vx * c0 + vy * c1 + vz * c2
             relax = max(abs(v_axial) / l_hd, abs(v_side) / max(chord, v[Col.BLADE_HEIGHT]))
             if rigid:
-                strength = v[Col.BLADE_BITE] * normal
+                strength = v[Col.BLADE_BITE + mat] * normal
             else:
-                strength = v[Col.COHESION] * chord * segment + normal * v[Col.TAN_PHI]
+                strength = v[Col.COHESION + mat] * chord * segment + normal * v[Col.TAN_PHI + mat]
             v_b, v_t = ex * b0 + ey * b1 + ez * b2, ex * t0 + ey * t1 + ez * t2
             out[row_j] = v_b - relax * j
             out[row_z] = v_t - abs(v_t) * z / z_max
-            f_b = -_shear_force(strength, j, out[row_j], v[Col.SHEAR_MODULUS], shear_damping)
+            f_b = -_shear_force(strength, j, out[row_j], v[Col.SHEAR_MODULUS + mat], shear_damping)
             f_t = -_friction_force(mu_t * normal, z, out[row_z], z_max, shear_damping)
             f_axial = segment / l_hd * chord * rut * _resisting(v, v_axial)
             f_side = segment * rut * _resisting(v, v_side)
@@ -491,7 +494,7 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
     wx, wy, wz = _cross(pp, qq, rr, px, py, pz)
     vx, vy, vz = uu + wx, vv + wy, ww + wz
     depth_rate = -(n0 * vx + n1 * vy + n2 * vz)
-    rut = 0.0 if rigid else v[Col.BELLY_MODULUS] * depth ** (soil_n + 1.0) / (soil_n + 1.0)
+    rut = 0.0 if rigid else v[Col.BELLY_MODULUS + mat] * depth ** (soil_n + 1.0) / (soil_n + 1.0)
     spring = v[Col.ICE_STIFFNESS] * depth if rigid else 2.0 * math.pi * a * rut
     normal = max(0.0, spring * (1.0 + damping * depth_rate))
     d1, d2 = -n1 / across, -n2 / across

@@ -33,7 +33,8 @@ b = t x n across it:
   segment's motion, over the chord when it moves along its axis and over dl when it rolls sideways.
 
 On an ice sheet the ground is the face on the vehicle's side of the sheet's mid-surface, its top
-(normal up) or its underside (normal down: L is then the drum's point nearest the ice above). Each
+(normal up) or its underside (normal down: L is then the drum's point nearest the ice above), each
+of its own material (the top may be snow on the ice: GroundSettings.underside). Each
 segment and the belly meet the plane under their centre (GroundSettings.contact_plane): on a
 lead's edge the tangent plane of its cone, over open water nothing.
 
@@ -61,7 +62,7 @@ from maarco_sim.model.ground_layout import (
 )
 from maarco_sim.model.kinematics import Array, rotation_from_quaternion
 from maarco_sim.model.params import VehicleParams
-from maarco_sim.model.terrain import GroundSettings
+from maarco_sim.model.terrain import GroundSettings, Material
 
 HANDS = (-1.0, 1.0)  # left, right: the drum's spin about body x is h 2 pi n
 
@@ -157,6 +158,27 @@ class GroundReport:
     belly_load: float
 
 
+@dataclasses.dataclass(frozen=True)
+class MaterialTerms:
+    """What the contact computes once of a material for this vehicle's drums and belly."""
+
+    material: Material
+    drive_modulus: float  # k for the drums' width b = l_hd [N/m^(n+2)]
+    belly_modulus: float  # k for the console's width 2 b_cc
+    arc_table: tuple[float, ...]  # arc_table(n)
+    spring_scale: float  # a segment's push per F(delta / R): dl k R^(n+1) [N]
+    rut_scale: float  # the rut's resistance per (delta / R)^(n+1): k R^(n+1) / (n + 1) [N/m]
+
+    @classmethod
+    def of(cls, m: Material, params: VehicleParams) -> MaterialTerms:
+        radius, segment = params.r_hd + params.blade_height, params.l_hd / SEGMENTS
+        drive = m.modulus(params.l_hd)
+        power = radius ** (m.n + 1.0)
+        return cls(
+            m, drive, m.modulus(2.0 * params.b_cc), arc_table(m.n), segment * drive * power, drive * power / (m.n + 1.0)
+        )
+
+
 class GroundContact:
     """The ground's push and traction on the vehicle (the module docstring's equations)."""
 
@@ -167,21 +189,25 @@ class GroundContact:
         self.radius = p.r_hd + p.blade_height  # R [m]
         self.console_z, self.drive_z = body_heights(p)  # the console's centre and the drive axes in base_link [m]
         self.segment = p.l_hd / SEGMENTS  # dl [m]
-        m = settings.material
-        self.drive_modulus = m.modulus(p.l_hd)  # k for the drums' width b = l_hd
-        self.belly_modulus = m.modulus(2.0 * p.b_cc)
-        self.arc_table = arc_table(m.n)
-        # a segment's push per F(delta / R), and the rut's resistance per (delta / R)^(n+1)
-        self.spring_scale = self.segment * self.drive_modulus * self.radius ** (m.n + 1.0)
-        self.rut_scale = self.drive_modulus * self.radius ** (m.n + 1.0) / (m.n + 1.0)
+        self.top = MaterialTerms.of(settings.material, p)  # the ground's, or an ice sheet's top's
+        self.underside = MaterialTerms.of(settings.underside, p)  # an ice sheet's underside's
         # the shear states' damping 2 zeta sqrt(m) [kg^0.5], m the vehicle's mass shared over its patches
         self.damping = 2.0 * settings.contact.shear_damping_ratio * math.sqrt(mass / (2 * SEGMENTS))
 
     def _tangential(
-        self, normal: float, area: float, v_rel: Array, b: Array, t: Array, j: float, z: float, relax: float
+        self,
+        terms: MaterialTerms,
+        normal: float,
+        area: float,
+        v_rel: Array,
+        b: Array,
+        t: Array,
+        j: float,
+        z: float,
+        relax: float,
     ) -> tuple[float, float, float, float]:
         """(F_b, F_t, dj/dt, dz/dt) of one patch."""
-        m, c = self.settings.material, self.settings.contact
+        m, c = terms.material, self.settings.contact
         strength = m.blade_bite * normal if m.rigid else m.cohesion * area + normal * math.tan(m.friction_angle)
         v_b, v_t = float(v_rel @ b), float(v_rel @ t)
         j_rate, z_rate = v_b - relax * j, v_t - abs(v_t) * z / c.friction_displacement
@@ -192,10 +218,10 @@ class GroundContact:
             z_rate,
         )
 
-    def _rut(self, depth: float) -> float:
+    def _rut(self, terms: MaterialTerms, depth: float) -> float:
         """The compaction resistance per metre of the drums' rut width, k delta^(n+1) / (n + 1) [N/m] (0 on ice)."""
-        m = self.settings.material
-        return 0.0 if m.rigid else self.rut_scale * math.pow(depth / self.radius, m.n + 1.0)
+        m = terms.material
+        return 0.0 if m.rigid else terms.rut_scale * math.pow(depth / self.radius, m.n + 1.0)
 
     def _resisting(self, speed: float) -> float:
         """-speed / sqrt(speed^2 + v_e^2): the compaction's direction, smooth through rest."""
@@ -206,8 +232,9 @@ class GroundContact:
         """The contact at the state x (the kernel's rows: p, q, nu, ..., n_L, n_R at 15:17, the
         shear states from SHEAR_ROW)."""
         x = np.asarray(x, dtype=float)
-        p, s, c = self.params, self.settings, self.settings.contact
-        m = s.material
+        p, c = self.params, self.settings.contact
+        terms = self.underside if self.settings.underneath(float(x[2])) else self.top  # the face's material
+        m = terms.material
         rotation: Array = np.array(rotation_from_quaternion(x[3:7].tolist()))
         v, w = x[7:10], x[10:13]
         force, moment = np.zeros(3), np.zeros(3)
@@ -244,7 +271,7 @@ class GroundContact:
                 if m.rigid:
                     spring = c.ice_stiffness * self.segment / p.l_hd * depth
                 else:
-                    spring = self.spring_scale * arc_integral(depth / self.radius, m.n, self.arc_table)
+                    spring = terms.spring_scale * arc_integral(depth / self.radius, m.n, terms.arc_table)
                 normal = max(0.0, spring * (1.0 + c.normal_damping * depth_rate))
                 c0 = max(1.0 - depth / self.radius, 0.0)
                 chord = 2.0 * self.radius * math.sqrt(1.0 - c0 * c0)  # 2 R sin(theta0)
@@ -257,9 +284,9 @@ class GroundContact:
                 v_axial, v_side = float(v_point @ a_t), float(v_point @ e_c)
                 relax = max(abs(v_axial) / p.l_hd, abs(v_side) / max(chord, p.blade_height))
                 f_b, f_t, rates[row_j], rates[row_z] = self._tangential(
-                    normal, chord * self.segment, v_rel, b, t, j, z, relax
+                    terms, normal, chord * self.segment, v_rel, b, t, j, z, relax
                 )
-                rut = self._rut(depth)
+                rut = self._rut(terms, depth)
                 f_axial = self.segment / p.l_hd * chord * rut * self._resisting(v_axial)
                 f_side = self.segment * rut * self._resisting(v_side)
                 f = normal * n + f_b * b + f_t * t + f_axial * a_t + f_side * e_c
@@ -272,7 +299,7 @@ class GroundContact:
                 weighted_slip += normal * float(v_rel @ b)
                 weighted_spin += normal * float(v_spin @ b)
             report.slip = weighted_slip / weighted_spin if abs(weighted_spin) > 1e-12 else 0.0
-        belly_load = self._belly(x, rotation, force, moment, rates)
+        belly_load = self._belly(terms, x, rotation, force, moment, rates)
         return GroundReport(np.concatenate([force, moment]), rates, drives, belly_load)
 
     def _plane(self, x: Array, rotation: Array, centre: Array) -> tuple[Array, float] | None:
@@ -285,11 +312,13 @@ class GroundContact:
             return None
         return rotation.T @ np.array(plane.g), plane.height(x[0:3].tolist())
 
-    def _belly(self, x: Array, rotation: Array, force: Array, moment: Array, rates: Array) -> float:
+    def _belly(
+        self, terms: MaterialTerms, x: Array, rotation: Array, force: Array, moment: Array, rates: Array
+    ) -> float:
         """The console's belly: its push, friction and rut added to force and moment; its Dahl
         states' rates into rates; its load [N]."""
-        p, s, c = self.params, self.settings, self.settings.contact
-        m = s.material
+        p, c = self.params, self.settings.contact
+        m = terms.material
         a, b = p.a_cc, p.b_cc
         row = BELLY_ROW - SHEAR_ROW
         states = x[BELLY_ROW : BELLY_ROW + 2]
@@ -307,7 +336,7 @@ class GroundContact:
             return 0.0
         v_point = x[7:10] + np.cross(x[10:13], point)
         depth_rate = -float(n @ v_point)
-        rut = 0.0 if m.rigid else self.belly_modulus * depth ** (m.n + 1.0) / (m.n + 1.0)
+        rut = 0.0 if m.rigid else terms.belly_modulus * depth ** (m.n + 1.0) / (m.n + 1.0)
         # a paraboloid of radii a^2 / b (along x) and b (across): 2 pi sqrt(a^2 / b * b) = 2 pi a
         spring = c.ice_stiffness * depth if m.rigid else 2.0 * math.pi * a * rut
         normal = max(0.0, spring * (1.0 + c.normal_damping * depth_rate))

@@ -261,12 +261,23 @@ class ContactSettings:
 @dataclasses.dataclass(frozen=True)
 class GroundSettings:
     """The ground the vehicle drives on: a plane of one material, or (`sheet`) an ice sheet's two
-    faces of it (the plane then unused), and how the contact behaves."""
+    faces (the plane then unused; its top of `material`, its underside of `underside`), and how
+    the contact behaves."""
 
     plane: GroundPlane = dataclasses.field(default_factory=GroundPlane)
-    material: Material = MATERIALS["sandy_loam"]
+    material: Material = MATERIALS["sandy_loam"]  # the ground's; an ice sheet's top's (snow on it, or its ice)
     contact: ContactSettings = dataclasses.field(default_factory=ContactSettings)
     sheet: IceSheet | None = None
+    underside_material: Material | None = None  # an ice sheet's underside's, if not the top's
+
+    @property
+    def underside(self) -> Material:
+        """The material of an ice sheet's underside: its ice (the top's material unless set apart)."""
+        return self.material if self.underside_material is None else self.underside_material
+
+    def underneath(self, z: float) -> bool:
+        """A vehicle whose origin is at height z [m] is under an ice sheet (meets its underside)."""
+        return self.sheet is not None and self.sheet.below(z)
 
     @property
     def seen_from_above(self) -> GroundPlane:
