@@ -1,9 +1,11 @@
 """The vehicle as visualization_msgs/MarkerArray for RViz and Foxglove (the `markers` topic): the
 console, the drives with their ballast fill, a thrust arrow per drive, the water surface when
 the vehicle is near it, and on a world the ground around it, coloured by its material: a ground's
-plane as a square of two triangles, an ice sheet as a slab from its underside to its top with its
-leads as discs of open water through it. Built from the simulator's state; the controller adds
-the reference.
+plane as a square of two triangles (a height map as its cells), an ice sheet as a slab from its
+underside to its top with its leads as discs of open water through it. The world's markers go in
+the array when they move and once a second: RViz and Foxglove keep a marker until it is
+replaced, and a height map's cells are many. Built from the simulator's state; the controller
+adds the reference.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from maarco_ros.ros_time import Stamp
 from maarco_ros.wire import MarkerFields, encode_marker_array
 from maarco_sim.frames import DEFAULT_FRAMES, FrameNames
+from maarco_sim.model.terrain import HeightMap
 from maarco_sim.simulator import Simulator
 
 MARKER_PERIOD_NS = 100_000_000  # 10 Hz of sim time
@@ -24,6 +27,8 @@ SURFACE_SHOWN_WITHIN = 1.0  # [m]: the surface is drawn while the vehicle is thi
 SURFACE_SIZE = 4.0  # [m]
 TERRAIN_SIZE = 12.0  # [m]: the ground is drawn as a square this wide under the vehicle ...
 TERRAIN_GRID = 2.0  # [m]: ... its centre on this grid, so that it moves in steps, not every frame
+HEIGHTMAP_VIEW = 6.0  # [m]: a height map's cells drawn within a square this wide under the vehicle
+WORLD_REPEAT = 10  # the world's markers (terrain, ice, leads) go in every 10th array (1 s), and when they move
 MATERIAL_COLOURS: dict[str, tuple[float, float, float, float]] = {  # RGBA of the built-in materials
     "dry_sand": (0.87, 0.77, 0.53, 1.0),
     "sandy_loam": (0.6, 0.46, 0.3, 1.0),
@@ -98,8 +103,9 @@ class VehicleMarkers:
                     for k in range(len(self.sheet.leads))
                 ]
             self.terrain.frame_locked = False
-            self.terrain_centre: tuple[float, float] | None = None
-            self.markers += [self.terrain, *self.leads]
+        self.terrain_centre: tuple[float, float] | None = None
+        self.world = [self.terrain, *self.leads] if self.terrain is not None else []
+        self.sent = 0  # arrays serialized: the world's markers go in when they move, and every WORLD_REPEAT
 
     def serialized(self, stamp: Stamp, sim: Simulator, surface_z: float) -> bytes:
         """The MarkerArray at the current step, serialized (CDR)."""
@@ -116,26 +122,32 @@ class VehicleMarkers:
         surface.action = Marker.ADD if near else Marker.DELETE
         surface.position = [x, y, surface_z] if near else [0.0, 0.0, 0.0]
         surface.scale = [SURFACE_SIZE, SURFACE_SIZE, 0.002] if near else [0.0, 0.0, 0.0]
-        if self.terrain is not None:
-            self._place_terrain(x, y)
-        return encode_marker_array(stamp, self.markers)
+        moved = self.terrain is not None and self._place_terrain(x, y)
+        world = moved or self.sent % WORLD_REPEAT == 0
+        self.sent += 1
+        return encode_marker_array(stamp, [*self.markers, *self.world] if world else self.markers)
 
-    def _place_terrain(self, x: float, y: float) -> None:
-        """The ground's square (two triangles, exact on a plane), or the ice sheet's slab and the
-        leads within it, on the grid point nearest (x, y)."""
+    def _place_terrain(self, x: float, y: float) -> bool:
+        """The ground's square (two triangles, exact on a plane; a height map's cells within it), or
+        the ice sheet's slab and the leads within it, on the grid point nearest (x, y). False if
+        that is where they were."""
         assert self.terrain is not None and self.ground_plane is not None
         centre = (TERRAIN_GRID * round(x / TERRAIN_GRID), TERRAIN_GRID * round(y / TERRAIN_GRID))
         if centre == self.terrain_centre:
-            return
+            return False
         self.terrain_centre = centre
         half = 0.5 * TERRAIN_SIZE
         if self.sheet is not None:
             self._place_sheet(centre, half)
-            return
-        plane = self.ground_plane
+            return True
+        shape = self.ground_plane
+        if isinstance(shape, HeightMap):
+            self.terrain.points = _heightmap_triangles(shape, centre, 0.5 * HEIGHTMAP_VIEW)
+            return True
         corners = [(centre[0] + sx * half, centre[1] + sy * half) for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
-        a, b, c, d = ([cx, cy, plane.height(cx, cy)] for cx, cy in corners)
+        a, b, c, d = ([cx, cy, shape.height(cx, cy)] for cx, cy in corners)
         self.terrain.points = [a, b, c, a, c, d]  # counter-clockwise from above: the face up
+        return True
 
     def _place_sheet(self, centre: tuple[float, float], half: float) -> None:
         """The slab, TERRAIN_SIZE square, underside to top; a lead whose open water (inside its
@@ -154,6 +166,29 @@ class VehicleMarkers:
             drawn.action = Marker.ADD if inside else Marker.DELETE
             drawn.position = [lead.centre[0], lead.centre[1], self.terrain.position[2]] if inside else [0.0] * 3
             drawn.scale = [2.0 * radius, 2.0 * radius, thickness + 2 * LEAD_MARGIN] if inside else [0.0] * 3
+
+
+def _heightmap_triangles(shape: HeightMap, centre: tuple[float, float], half: float) -> list[list[float]]:
+    """The height map's cells within the square of half-width `half` [m] around `centre`, two
+    triangles each through its four samples, counter-clockwise from above."""
+    (nx, ny), (x0, y0), h = shape.shape, shape.origin, shape.spacing
+    first_i, last_i = (
+        max(0, math.floor((centre[0] - half - x0) / h)),
+        min(nx - 1, math.ceil((centre[0] + half - x0) / h)),
+    )
+    first_j, last_j = (
+        max(0, math.floor((centre[1] - half - y0) / h)),
+        min(ny - 1, math.ceil((centre[1] + half - y0) / h)),
+    )
+    points: list[list[float]] = []
+    for j in range(first_j, last_j):
+        for i in range(first_i, last_i):
+            a, b, c, d = (
+                [x0 + ci * h, y0 + cj * h, shape.heights[cj][ci]]
+                for ci, cj in ((i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1))
+            )
+            points += [a, b, c, a, c, d]
+    return points
 
 
 def reference_marker(stamp: Stamp, frame: str, points: list[tuple[float, float, float]]) -> MarkerArray:

@@ -28,7 +28,7 @@ from maarco_sim.conversions import (
 from maarco_sim.frames import SENSORS, FrameNames
 from maarco_sim.health import SimulatorHealth
 from maarco_sim.markers import MARKER_PERIOD_NS, VehicleMarkers
-from maarco_sim.model.terrain import Face, GroundPlane
+from maarco_sim.model.terrain import GroundPlane, Surface
 from maarco_sim.sensors import SampleSchedule, SensorSample, SensorSuite
 from maarco_sim.settings import sensor_config
 from maarco_sim.sim_config import SimConfig
@@ -38,8 +38,8 @@ from maarco_sim.urdf import robot_description
 Message = tuple[str, int, bytes]  # topic (relative unless absolute), stamp [ns], serialized message
 
 
-def sensed_faces(sim: Simulator) -> list[Face]:
-    """The planes the vehicle's altimeter and DVL range to: its world's ground (an ice sheet's top
+def sensed_faces(sim: Simulator) -> list[Surface]:
+    """What the vehicle's altimeter and DVL range to: its world's ground (an ice sheet's top
     and underside) and the sea floor."""
     realism = sim.realism
     faces = realism.ground.faces() if realism.ground is not None else []

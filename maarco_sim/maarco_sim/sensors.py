@@ -35,7 +35,7 @@ import numpy as np
 
 from maarco_sim.model.dynamics import VehicleModel
 from maarco_sim.model.kinematics import quaternion_from_euler, rotation_from_quaternion
-from maarco_sim.model.terrain import Face
+from maarco_sim.model.terrain import Surface
 
 STREAMS = ("imu", "pressure", "depth", "dvl", "gps", "altimeter", "ice_range")  # MOUNTED of them have a frame
 EARTH_RADIUS = 6_378_137.0  # WGS-84 equatorial radius [m], for the local tangent plane
@@ -225,7 +225,7 @@ class SensorSuite:
         config: SensorConfig,
         start_time_ns: int,
         acceleration: Callable[[list[float], list[float]], list[float]] | None = None,
-        grounds: Sequence[Face] = (),
+        grounds: Sequence[Surface] = (),
     ) -> None:
         """`acceleration(x, u)` gives nu_dot for the IMU when the plant is not the paper's model
         (the real vehicle's, maarco_sim.model.water_ballast); by default model.body_acceleration.
@@ -367,7 +367,8 @@ class SensorSuite:
             return False
         boresight = self._axis(rotation, "dvl", (0.0, 0.0, -1.0))
         altitudes = []
-        for face in self.grounds:
+        for surface in self.grounds:
+            face = surface.local(mount[0], mount[1])
             height = face.distance(mount)
             facing = _dot(face.normal(), boresight) < 0.0
             if height > 0.0 and facing and not face.open_at(mount[0], mount[1]):
@@ -393,7 +394,8 @@ class SensorSuite:
         origin = self._point(x, sensor, rotation)
         beam = self._axis(rotation, sensor, (1.0, 0.0, 0.0))
         nearest = math.inf
-        for face in self.grounds:
+        for surface in self.grounds:
+            face = surface.local(origin[0], origin[1])  # (a height map: its tangent plane under the sensor)
             height = face.distance(origin)  # on the face's side, along its normal
             closing = _dot(face.normal(), beam)  # d(height)/d(range)
             if height > 0.0 and closing < 0.0:

@@ -5,6 +5,10 @@ read into the model's terrain types, ROS-free. The water is sim_node's (`surface
       plane: {z0: -0.5, slope: [0.15, 0]}   # z = z0 + s_x x + s_y y of odom [m]; slope optional (level)
       material: sandy_loam                   # dry_sand, sandy_loam, clay, snow, ice, or one of `materials`
 
+or, in place of `plane`, a height map (bilinear between its samples, level beyond its edge):
+
+      heightmap: {origin: [-2, -2], spacing: 0.5, heights: [[0, 0.1, ...], ...]}  # rows along y [m]
+
 or, instead of `ground`, a sheet of ice floating on the water (its top and underside the ground):
 
     ice:
@@ -33,10 +37,11 @@ from typing import Any
 
 from maarco_ros.yaml_document import DocumentReader, read_document, read_text
 from maarco_sim.model.ground_layout import MAX_LEADS
-from maarco_sim.model.terrain import MATERIALS, GroundPlane, Lead, Material
+from maarco_sim.model.terrain import MATERIALS, GroundPlane, HeightMap, Lead, Material
 
 TOP_KEYS = {"ground", "ice", "materials"}
-GROUND_KEYS = {"plane", "material"}
+GROUND_KEYS = {"plane", "heightmap", "material"}
+HEIGHTMAP_KEYS = {"origin", "spacing", "heights"}
 PLANE_KEYS = {"z0", "slope"}
 ICE_KEYS = {"thickness", "material", "snow", "density", "leads", "edge_width"}
 LEAD_KEYS = {"centre", "radius"}
@@ -76,6 +81,7 @@ class World:
     material: Material
     sheet: SheetSpec | None = None
     underside_material: Material | None = None  # an ice sheet's ice under snow on its top (`material`)
+    heightmap: HeightMap | None = None  # the ground's shape, in place of `plane`
 
 
 def _material(r: DocumentReader, name: str, raw: Any) -> Material:
@@ -106,16 +112,39 @@ def read_world(text: str, source: str = "<world>") -> World:
     if "ice" in data:
         return _ice_world(r, data["ice"], materials)
     ground = r.mapping(data["ground"], ("ground",), GROUND_KEYS)
-    for key in sorted(GROUND_KEYS):
-        if key not in ground:
-            raise r.fail(("ground", key), "missing (required)")
-    plane = r.mapping(ground["plane"], ("ground", "plane"), PLANE_KEYS)
-    z0 = r.number(plane.get("z0", 0.0), ("ground", "plane", "z0"))
-    slope = r.numbers(plane.get("slope", [0.0, 0.0]), ("ground", "plane", "slope"), 2)
+    if "material" not in ground:
+        raise r.fail(("ground", "material"), "missing (required)")
+    if ("plane" in ground) == ("heightmap" in ground):
+        raise r.fail(("ground",), "expected its shape, plane or heightmap (one of them)")
     name = ground["material"]
     if name not in materials:
         raise r.fail(("ground", "material"), f"unknown material {name!r}; known: {', '.join(sorted(materials))}")
+    if "heightmap" in ground:
+        return World(GroundPlane(), materials[name], heightmap=_heightmap(r, ground["heightmap"]))
+    plane = r.mapping(ground["plane"], ("ground", "plane"), PLANE_KEYS)
+    z0 = r.number(plane.get("z0", 0.0), ("ground", "plane", "z0"))
+    slope = r.numbers(plane.get("slope", [0.0, 0.0]), ("ground", "plane", "slope"), 2)
     return World(GroundPlane(z0, (slope[0], slope[1])), materials[name])
+
+
+def _heightmap(r: DocumentReader, raw: Any) -> HeightMap:
+    path = ("ground", "heightmap")
+    spec = r.mapping(raw, path, HEIGHTMAP_KEYS)
+    for key in sorted(HEIGHTMAP_KEYS):
+        if key not in spec:
+            raise r.fail((*path, key), "missing (required)")
+    origin = r.numbers(spec["origin"], (*path, "origin"), 2)
+    spacing = r.number(spec["spacing"], (*path, "spacing"))
+    rows = spec["heights"]
+    if not isinstance(rows, list) or not rows or not all(isinstance(row, list) for row in rows):
+        raise r.fail((*path, "heights"), f"expected a list of rows (lists of heights along x), got {rows!r}")
+    heights = tuple(
+        tuple(r.number(h, (*path, "heights", j, i)) for i, h in enumerate(row)) for j, row in enumerate(rows)
+    )
+    try:
+        return HeightMap((origin[0], origin[1]), spacing, heights)
+    except ValueError as error:  # (terrain.HeightMap's own check, with this file's line)
+        raise r.fail(path, str(error)) from None
 
 
 def _ice_world(r: DocumentReader, raw: Any, materials: dict[str, Material]) -> World:

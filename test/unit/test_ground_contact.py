@@ -18,7 +18,7 @@ from maarco_sim.model.ground_contact import arc_integral, arc_integral_exact, ar
 from maarco_sim.model.ground_layout import SHEAR_ROW
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.model.screw_drives import ScrewSettings
-from maarco_sim.model.terrain import MATERIALS, GroundPlane, GroundSettings, IceSheet, Lead, Material, Medium
+from maarco_sim.model.terrain import MATERIALS, GroundPlane, GroundSettings, HeightMap, IceSheet, Lead, Material, Medium
 from maarco_sim.model.water_ballast import ReferenceVehicle, SurfaceSettings, WaterBallastModel
 from maarco_sim.simulator import NO_CONTACT, Simulator
 
@@ -35,8 +35,10 @@ ALONG, ACROSS = SCREWS.lead / BLADE, 2.0 * math.pi * RADIUS / BLADE  # |a . t|, 
 STRONG = Material("strong", 0.7, 5.27e3, 1.515e6, 2.0e5, math.radians(40.0), 0.002, 0.05)
 
 
-def _vehicle(material: Material, slope: tuple[float, float] = (0.0, 0.0), params: VehicleParams = LAND):
-    ground = GroundSettings(GroundPlane(0.0, slope), material)
+def _vehicle(
+    material: Material, slope: tuple[float, float] = (0.0, 0.0), params: VehicleParams = LAND, z0: float = 0.0
+):
+    ground = GroundSettings(GroundPlane(z0, slope), material)
     realism = RealismSettings(water_ballast=True, surface=DRY, screws=SCREWS, ground=ground)
     return CompiledVehicle(VehicleModel(params), realism), realism
 
@@ -139,6 +141,55 @@ def test_the_compiled_contact_is_its_reference_on_a_leads_sloping_edge() -> None
                 plane = sheet.contact_plane(True, x[0] + along, x[1] + side)
                 planes.add("open" if plane is None else "top" if plane.g == (0.0, 0.0, 1.0) else "edge")
     assert planes == {"open", "top", "edge"}
+
+
+def _bumps(spacing: float = 0.25) -> HeightMap:
+    """A bumpy 9 x 7 height map around the origin: a ridge across x and a hollow [m]."""
+    heights = tuple(
+        tuple(0.04 * math.sin(1.7 * i) + 0.03 * math.cos(2.3 * j) + 0.02 * i for i in range(9)) for j in range(7)
+    )
+    return HeightMap((-1.0, -0.75), spacing, heights)
+
+
+def _on_a_heightmap(shape: HeightMap, material: str) -> RealismSettings:
+    ground = GroundSettings(material=MATERIALS[material], heightmap=shape)
+    return RealismSettings(water_ballast=True, surface=DRY, screws=SCREWS, ground=ground)
+
+
+@pytest.mark.parametrize("name", ["sandy_loam", "ice"])
+def test_the_compiled_contact_is_its_reference_on_a_height_map(name: str) -> None:
+    """Each contact on the tangent plane of a bumpy height map under it, some beyond the grid's
+    edge: the kernel's derivative is the reference's to rounding."""
+    shape = _bumps()
+    realism = _on_a_heightmap(shape, name)
+    vehicle = CompiledVehicle(VehicleModel(LAND), realism)
+    rng, slow = np.random.default_rng(3), _reference(realism)
+    touching = 0
+    for _ in range(20):
+        x, y = rng.uniform(-0.9, 1.2), rng.uniform(-0.9, 0.9)
+        z = shape.height(x, y) + rng.uniform(0.03, 0.08)
+        eta = np.array([x, y, z, *rng.normal(0.0, 0.1, 2), rng.normal(0.0, 1.0)])
+        report = vehicle.ground_report(_holds_to_its_reference(vehicle, slow, rng, eta))
+        touching += int(report[0] + report[5])
+    assert touching > 5
+
+
+def test_a_height_map_of_a_plane_is_that_plane() -> None:
+    """Heights sampled from a slope give the slope's contact: the same derivative, to rounding."""
+    plane = GroundPlane(0.02, (0.1, -0.05))
+    heights = tuple(tuple(plane.height(-2.0 + 0.5 * i, -2.0 + 0.5 * j) for i in range(9)) for j in range(9))
+    on_map = CompiledVehicle(VehicleModel(LAND), _on_a_heightmap(HeightMap((-2.0, -2.0), 0.5, heights), "snow"))
+    on_plane, _ = _vehicle(MATERIALS["snow"], plane.slope, z0=plane.z0)
+    rng = np.random.default_rng(9)
+    for _ in range(10):
+        eta = np.array([*rng.uniform(-1.0, 1.0, 2), 0.0, *rng.normal(0.0, 0.05, 3)])
+        eta[2] = plane.height(eta[0], eta[1]) + rng.uniform(0.03, 0.07)
+        x = on_map.initial_state(eta, rng.normal(0.0, 0.1, 6))
+        x[15:17] = rng.normal(0.0, 2.0, 2)
+        u = np.array([1.0, -1.0, 0.0, 0.0])
+        np.testing.assert_allclose(
+            on_map.derivative(x, u, np.zeros(3)), on_plane.derivative(x, u, np.zeros(3)), rtol=1e-9, atol=1e-9
+        )
 
 
 @pytest.mark.parametrize("name", ["sandy_loam", "dry_sand", "clay", "snow", "ice"])

@@ -10,7 +10,7 @@ import pytest
 
 from maarco_sim.model import VehicleModel
 from maarco_sim.model.kinematics import quaternion_from_euler, rotation_from_quaternion
-from maarco_sim.model.terrain import Face, GroundPlane, GroundSettings, IceSheet, Lead
+from maarco_sim.model.terrain import GroundPlane, GroundSettings, HeightMap, IceSheet, Lead, Surface
 from maarco_sim.sensors import FIX, NO_FIX, Reading, SensorConfig, SensorSuite
 from maarco_sim.settings import sensor_config
 from maarco_sim.sim_config import SimConfig
@@ -120,7 +120,7 @@ def test_noise_per_sample_does_not_depend_on_the_integrator_step() -> None:
 
 
 def _altimeter(
-    pose: list[float], grounds: Sequence[Face], config: SensorConfig = DEFAULT, sensor: str = "altimeter"
+    pose: list[float], grounds: Sequence[Surface], config: SensorConfig = DEFAULT, sensor: str = "altimeter"
 ) -> list[float]:
     """The altimeter's (or the ice range's) ranges over 2 s (20 samples at 10 Hz), the vehicle's
     state held at `pose`."""
@@ -137,6 +137,19 @@ def _altimeter(
             assert reading.values[5] == pytest.approx(getattr(config, f"{sensor}_sigma") ** 2)
             ranges.append(reading.values[4])
     return ranges
+
+
+def test_over_a_height_map_the_altimeter_ranges_to_its_tangent_plane_under_the_sensor() -> None:
+    """Level, over a height map: the mount's height above the tangent plane of the ground under it."""
+    exact = dataclasses.replace(DEFAULT, noise=False)
+    shape = HeightMap(
+        (-2.0, -2.0), 1.0, tuple(tuple(-2.0 + 0.1 * i + 0.05 * j * j for i in range(5)) for j in range(5))
+    )
+    mount = exact.mounts["altimeter"]
+    ranges = _altimeter([0.3, 0.2, 1.0, 0.0, 0.0, 0.0], [shape], exact)
+    under = shape.local(0.3 + mount[0], 0.2 + mount[1])
+    expected = under.distance((0.3 + mount[0], 0.2 + mount[1], 1.0 + mount[2])) / under.normal()[2]
+    assert ranges == pytest.approx([expected] * 20, abs=1e-12)
 
 
 def test_the_altimeter_ranges_down_its_beam_to_the_ground_plane_it_meets() -> None:
@@ -161,7 +174,7 @@ def test_the_altimeter_ranges_down_its_beam_to_the_ground_plane_it_meets() -> No
     assert np.all(np.abs(noisy - (3.0 + mount[2])) < 5 * DEFAULT.altimeter_sigma) and np.std(noisy) > 0
 
 
-def _dvl_count(pose: list[float], grounds: Sequence[Face], config: SensorConfig = DEFAULT) -> int:
+def _dvl_count(pose: list[float], grounds: Sequence[Surface], config: SensorConfig = DEFAULT) -> int:
     """How many DVL readings 2 s give (16 at 8 Hz with bottom lock), the vehicle held at `pose`."""
     sensors = SensorSuite(VehicleModel(), config, 1_000_000_000, grounds=grounds)
     x = [*pose[:3], *quaternion_from_euler(*pose[3:]).tolist(), 0.1, *([0.0] * 5)]
@@ -218,7 +231,7 @@ def test_the_ice_range_looks_up_to_an_ice_sheets_underside() -> None:
     faces = [*GroundSettings(sheet=sheet).faces(), GroundPlane(-20.0)]
     mount = exact.mounts["ice_range"][2]
 
-    def ranges(pose: list[float], grounds: Sequence[Face]) -> list[float]:
+    def ranges(pose: list[float], grounds: Sequence[Surface]) -> list[float]:
         return _altimeter(pose, grounds, exact, "ice_range")
 
     assert ranges([0.0, 0.0, 0.0, 0.0, 0.0, 0.0], faces) == pytest.approx([sheet.underside - mount] * 20, abs=1e-12)

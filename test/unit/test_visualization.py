@@ -11,11 +11,11 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from maarco_ros.wire import MarkerFields
 from maarco_sim.frames import SENSORS, static_transforms
-from maarco_sim.markers import LEAD_COLOUR, MATERIAL_COLOURS, TERRAIN_SIZE, VehicleMarkers
+from maarco_sim.markers import HEIGHTMAP_VIEW, LEAD_COLOUR, MATERIAL_COLOURS, TERRAIN_SIZE, WORLD_REPEAT, VehicleMarkers
 from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.model.screw_drives import ScrewSettings
-from maarco_sim.model.terrain import MATERIALS, GroundPlane, GroundSettings, IceSheet, Lead
+from maarco_sim.model.terrain import MATERIALS, GroundPlane, GroundSettings, HeightMap, IceSheet, Lead
 from maarco_sim.parameters import SIM_NODE_PARAMETERS
 from maarco_sim.simulator import Simulator
 from maarco_sim.urdf import robot_description
@@ -136,6 +136,29 @@ def test_an_ice_sheet_is_drawn_as_its_slab_with_its_leads_through_it() -> None:
     assert (lead.color.r, lead.color.g, lead.color.b, lead.color.a) == pytest.approx(LEAD_COLOUR)
     assert far.action == Marker.DELETE
     assert corner.action == Marker.DELETE  # its disc misses the square's corner (6, 6) by 0.41 m
+
+
+def test_a_height_map_is_drawn_as_its_cells_under_the_vehicle_and_the_worlds_markers_once_a_second() -> None:
+    """The cells within HEIGHTMAP_VIEW of the vehicle's grid point, two triangles each through
+    their samples, face up; the world's markers go in the first array, then every WORLD_REPEAT-th
+    (viewers keep a marker until it is replaced) and whenever they move."""
+    shape = HeightMap((-10.0, -10.0), 0.5, tuple(tuple(0.01 * i - 0.02 * j for i in range(32)) for j in range(32)))
+    realism = RealismSettings(
+        screws=ScrewSettings(), ground=GroundSettings(material=MATERIALS["snow"], heightmap=shape)
+    )
+    sim = Simulator(VehicleModel(), [0.3, -0.2, 0.5, 0.0, 0.0, 0.0], 0, realism=realism)
+    drawn = VehicleMarkers(sim)
+    arrays = [{(m.ns, m.id): m for m in _markers(drawn.serialized((1, k), sim, surface_z=5.0))} for k in range(12)]
+    terrain = arrays[0][("maarco/terrain", 0)]
+    cells = round(HEIGHTMAP_VIEW / 0.5)
+    assert terrain.type == Marker.TRIANGLE_LIST and len(terrain.points) == 6 * cells * cells
+    corners = np.array([[p.x, p.y, p.z] for p in terrain.points])
+    assert corners[:, 2] == pytest.approx([shape.height(px, py) for px, py, _ in corners], abs=1e-12)
+    assert corners[:, :2].min(axis=0) == pytest.approx([-HEIGHTMAP_VIEW / 2] * 2)
+    a, b, c = corners[:3]
+    assert np.cross(b - a, c - a)[2] > 0.0
+    with_world = [k for k, array in enumerate(arrays) if ("maarco/terrain", 0) in array]
+    assert with_world == [0, WORLD_REPEAT]
 
 
 def test_in_the_water_there_is_no_terrain_marker() -> None:

@@ -57,6 +57,25 @@ def test_a_world_gives_its_plane_and_its_material_in_si_units() -> None:
         ("ice: {thickness: 1, leads: [" + ", ".join(["{centre: [0, 0], radius: 1}"] * 9) + "]}\n", 1, "at most 8"),
         ("ice:\n  thickness: 1\n  edge_width: -0.1\n", 3, "ice.edge_width: must be 0 or more"),
         ("ice:\n  thickness: 1\n  snow: powder\n", 3, "ice.snow: unknown material 'powder'"),
+        ("ground:\n  material: clay\n", 2, "plane or heightmap"),
+        ("ground:\n  plane: {}\n  heightmap: {}\n  material: clay\n", 2, "plane or heightmap"),
+        ("ground:\n  heightmap: {origin: [0, 0], spacing: 1}\n  material: clay\n", 2, "heights: missing"),
+        (
+            "ground:\n  heightmap: {origin: [0, 0], spacing: 1, heights: [[0, 1], [0]]}\n  material: clay\n",
+            2,
+            "rows of one length",
+        ),
+        (
+            "ground:\n  heightmap:\n    origin: [0, 0]\n    spacing: 1\n"
+            "    heights:\n      - [0, 1]\n      - [0, high]\n  material: clay\n",
+            7,
+            "heights[1][1]: expected a number",
+        ),
+        (
+            "ground:\n  heightmap: {origin: [0, 0], spacing: 0, heights: [[0, 1], [0, 1]]}\n  material: clay\n",
+            2,
+            "spacing must be above 0",
+        ),
         ("ice:\n  thickness: 1\n  leads: [{centre: [0, 0], radius: 0.5}]\n  edge_width: 0.5\n", 4, "lead 0's radius"),
     ],
 )
@@ -110,9 +129,12 @@ def test_an_ice_sheet_floats_on_sim_nodes_water_with_its_leads(tmp_path: Path) -
     )
     assert sheet.top - sheet.underside == pytest.approx(0.6)
     assert sheet.in_lead(3.0, 1.4) and not sheet.in_lead(3.0, 1.6) and sheet.in_lead(-4.2, 2.2)
-    above, below = ground.face(sheet.top + 0.1), ground.face(sheet.underside - 0.1)
-    assert above.normal() == (0.0, 0.0, 1.0) and above.distance((0.0, 0.0, sheet.top)) == 0.0
-    assert below.normal() == (0.0, 0.0, -1.0) and below.distance((0.0, 0.0, sheet.underside)) == 0.0
+    above, below = (
+        ground.contact_plane(sheet.top + 0.1, 0.0, 0.0),
+        ground.contact_plane(sheet.underside - 0.1, 0.0, 0.0),
+    )
+    assert above is not None and above.g == (0.0, 0.0, 1.0) and above.height((0.0, 0.0, sheet.top)) == 0.0
+    assert below is not None and below.g == (0.0, 0.0, -1.0) and below.height((0.0, 0.0, sheet.underside)) == 0.0
     assert ground.seen_from_above.z0 == sheet.top
 
 
@@ -151,3 +173,26 @@ def test_snow_on_an_ice_sheet_is_its_tops_material_and_the_ice_its_undersides(tm
     ground = realism_settings(SimConfig.from_values({"preset": "realistic", "world": str(path)})).ground
     assert ground is not None and ground.material == MATERIALS["snow"] and ground.underside == MATERIALS["ice"]
     assert read_world(ARCTIC).underside_material is None  # bare ice: both faces its material
+
+
+def test_a_height_map_is_bilinear_between_its_samples_and_level_beyond_its_edge(tmp_path: Path) -> None:
+    text = (
+        "ground:\n  heightmap: {origin: [1, 2], spacing: 0.5, heights: [[0, 0.1, 0.4], [0.2, 0.3, 0.2]]}\n"
+        "  material: snow\n"
+    )
+    world = read_world(text)
+    shape = world.heightmap
+    assert shape is not None and shape.shape == (3, 2) and world.material == MATERIALS["snow"]
+    assert shape.height(1.5, 2.5) == 0.3 and shape.height(2.0, 2.0) == 0.4  # its samples
+    h, sx, sy = shape.sample(1.25, 2.25)  # the first cell's middle: the mean of its corners
+    assert h == pytest.approx((0.0 + 0.1 + 0.2 + 0.3) / 4) and sx == pytest.approx(0.2) and sy == pytest.approx(0.4)
+    assert shape.sample(0.0, 2.25) == (0.1, 0.0, pytest.approx(0.4))  # beyond x's edge: level along x
+    assert shape.sample(5.0, 9.0) == (0.2, 0.0, 0.0)  # beyond the corner: its height
+    plane = shape.contact_plane(1.25, 2.25)
+    assert plane.height((1.25, 2.25, h)) == 0.0 and np.linalg.norm(plane.g) == pytest.approx(1.0)
+    seen = shape.local(1.25, 2.25)
+    assert seen.height(1.25, 2.25) == pytest.approx(h) and seen.slope == (sx, sy)
+    path = tmp_path / "hills.yaml"
+    path.write_text(text)
+    ground = realism_settings(SimConfig.from_values({"preset": "realistic", "world": str(path)})).ground
+    assert ground is not None and ground.heightmap == shape and ground.faces() == [shape]

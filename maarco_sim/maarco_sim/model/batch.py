@@ -179,6 +179,13 @@ def _row(plant: WaterBallastModel, realism: RealismSettings) -> Array:
         row[Col.FRICTION_DISPLACEMENT], row[Col.SLIP_SPEED] = contact.friction_displacement, contact.slip_speed
         row[Col.LIFT_TIME_CONSTANT] = contact.lift_time_constant
         row[Col.SHEAR_DAMPING] = ground.damping
+        heightmap = settings.heightmap
+        if heightmap is not None:
+            (nx, ny), samples = heightmap.shape, [h for row in heightmap.heights for h in row]
+            row[Col.HEIGHTMAP], row[Col.HEIGHTMAP_SPACING] = 1.0, heightmap.spacing
+            row[Col.HEIGHTMAP_ORIGIN : Col.HEIGHTMAP_ORIGIN + 2] = heightmap.origin
+            row[Col.HEIGHTMAP_SHAPE], row[Col.HEIGHTMAP_SHAPE + 1] = nx, ny
+            row[Col.HEIGHTS : Col.HEIGHTS + len(samples)] = samples
         sheet = settings.sheet
         if sheet is not None:
             row[Col.ICE], row[Col.ICE_TOP], row[Col.ICE_UNDERSIDE] = 1.0, sheet.top, sheet.underside

@@ -34,6 +34,7 @@ from maarco_sim.model.ground_layout import (
     ARC_SINKAGE_MAX,
     BELLY_ROW,
     GROUND_ROWS,
+    MAX_HEIGHTS,
     MAX_LEADS,
     SEGMENTS,
     SHEAR_ROW,
@@ -149,6 +150,11 @@ class Col(enum.IntEnum):
     UNDERSIDE_MATERIAL = _col(BLADE_BITE - SOIL_N + 1)  # its underside's material (SOIL_N ... BLADE_BITE: the top's)
     LEAD_COUNT = _col()  # its leads ...
     LEADS = _col(3 * MAX_LEADS)  # ... each (x, y) of its centre in odom and its radius [m]
+    HEIGHTMAP = _col()  # (1) the ground's shape is a height map (terrain.HeightMap), not the plane
+    HEIGHTMAP_ORIGIN = _col(2)  # (x0, y0) of odom of its first sample [m]
+    HEIGHTMAP_SPACING = _col()  # [m]
+    HEIGHTMAP_SHAPE = _col(2)  # its samples along x, along y
+    HEIGHTS = _col(MAX_HEIGHTS)  # heights[j][i] at HEIGHTS + j * (samples along x) + i [m]
     COUNT = _col.count
 
 
@@ -348,6 +354,34 @@ def _sheet_plane(v: Array, up: bool, wx: float, wy: float) -> tuple[bool, float,
 
 
 @compiled(inline=True)
+def _heightmap_plane(v: Array, wx: float, wy: float) -> tuple[float, float, float, float, float, float]:
+    """HeightMap.contact_plane at (wx, wy) of odom [m]: the tangent plane's unit normal g and its
+    point p under (wx, wy), odom."""
+    spacing, nx, ny = v[Col.HEIGHTMAP_SPACING], int(v[Col.HEIGHTMAP_SHAPE]), int(v[Col.HEIGHTMAP_SHAPE + 1])
+    ux, uy = (wx - v[Col.HEIGHTMAP_ORIGIN]) / spacing, (wy - v[Col.HEIGHTMAP_ORIGIN + 1]) / spacing
+    fx, fy = min(max(ux, 0.0), nx - 1.0), min(max(uy, 0.0), ny - 1.0)
+    i, j = min(int(fx), nx - 2), min(int(fy), ny - 2)
+    s, t = fx - i, fy - j
+    k = Col.HEIGHTS + j * nx + i
+    h00, h10, h01, h11 = v[k], v[k + 1], v[k + nx], v[k + nx + 1]
+    h = h00 * (1.0 - s) * (1.0 - t) + h10 * s * (1.0 - t) + h01 * (1.0 - s) * t + h11 * s * t
+    sx = ((h10 - h00) * (1.0 - t) + (h11 - h01) * t) / spacing if 0.0 < ux < nx - 1.0 else 0.0
+    sy = ((h01 - h00) * (1.0 - s) + (h11 - h10) * s) / spacing if 0.0 < uy < ny - 1.0 else 0.0
+    norm = math.sqrt(1.0 + sx * sx + sy * sy)
+    return -sx / norm, -sy / norm, 1.0 / norm, wx, wy, h
+
+
+@compiled(inline=True)
+def _local_plane(v: Array, up: bool, wx: float, wy: float) -> tuple[bool, float, float, float, float, float, float]:
+    """GroundSettings.contact_plane at (wx, wy) of odom [m] where it varies (a height map, an ice
+    sheet with leads): (over open water, then the plane's unit normal g and a point p of it)."""
+    if v[Col.HEIGHTMAP] != 0.0:
+        g0, g1, g2, p0, p1, p2 = _heightmap_plane(v, wx, wy)
+        return False, g0, g1, g2, p0, p1, p2
+    return _sheet_plane(v, up, wx, wy)
+
+
+@compiled(inline=True)
 def _in_body(r: Rotation, g0: float, g1: float, g2: float) -> tuple[float, float, float]:
     """R^T g: a direction of odom in base_link."""
     return r[0] * g0 + r[3] * g1 + r[6] * g2, r[1] * g0 + r[4] * g1 + r[7] * g2, r[2] * g0 + r[5] * g1 + r[8] * g2
@@ -369,7 +403,8 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
         g0, g1, g2, z0 = 0.0, 0.0, 1.0, v[Col.ICE_TOP]
     else:
         g0, g1, g2, z0 = 0.0, 0.0, -1.0, v[Col.ICE_UNDERSIDE]
-    per_point = sheet and v[Col.LEAD_COUNT] != 0.0  # each contact meets the plane under it: a face, an edge or none
+    # each contact meets the plane under it: a height map's tangent plane; a sheet's face, edge or none
+    per_point = v[Col.HEIGHTMAP] != 0.0 or (sheet and v[Col.LEAD_COUNT] != 0.0)
     # the plane's normal in base_link and the origin's height along it (each contact's own with per_point)
     n0, n1, n2 = _in_body(r, g0, g1, g2)
     height0 = g0 * x[0] + g1 * x[1] + g2 * (x[2] - z0)
@@ -399,7 +434,7 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
             if per_point:  # the plane under the segment's centre
                 wx = x[0] + r00 * px + r01 * y + r02 * drive_z
                 wy = x[1] + r10 * px + r11 * y + r12 * drive_z
-                opened, g0, g1, g2, q0, q1, q2 = _sheet_plane(v, up, wx, wy)
+                opened, g0, g1, g2, q0, q1, q2 = _local_plane(v, up, wx, wy)
                 if opened:
                     out[row_j], out[row_z] = -j / lift, -z / lift
                     continue
@@ -478,7 +513,7 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
     console_z = v[Col.CONSOLE_Z]
     if per_point:
         wx, wy = x[0] + r02 * console_z, x[1] + r12 * console_z
-        opened, g0, g1, g2, q0, q1, q2 = _sheet_plane(v, up, wx, wy)
+        opened, g0, g1, g2, q0, q1, q2 = _local_plane(v, up, wx, wy)
         if opened:
             out[BELLY_ROW], out[BELLY_ROW + 1] = -z1 / lift, -z2 / lift
             return fx, fy, fz, mx, my, mz

@@ -46,6 +46,7 @@ friction in two directions, and ploughs its own rut.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -109,13 +110,21 @@ def arc_integral_exact(sinkage: float, n: float) -> float:
     ground; to 1e-9 of an adaptive quadrature."""
     c0 = 1.0 - sinkage
     theta0 = math.acos(max(c0, 0.0))
-    nodes, weights = np.polynomial.legendre.leggauss(ARC_QUADRATURE)
+    nodes, weights = _gauss_legendre()
     w = 0.5 * (nodes + 1.0)
     t = theta0 * (1.0 - w * w)
     integrand = np.clip(np.cos(t) - c0, 0.0, None) ** n * np.cos(t) * 2.0 * theta0 * w
     return 2.0 * float(0.5 * weights @ integrand)
 
 
+@functools.cache
+def _gauss_legendre() -> tuple[Array, Array]:
+    """ARC_QUADRATURE Gauss-Legendre nodes and weights on [-1, 1]."""
+    nodes, weights = np.polynomial.legendre.leggauss(ARC_QUADRATURE)
+    return nodes, weights
+
+
+@functools.cache
 def arc_table(n: float) -> tuple[float, ...]:
     """G(zeta) = F(zeta) / zeta^(n + 1/2) at the ARC_POINTS sinkages from 0 to ARC_SINKAGE_MAX: smooth
     (F's endpoint behaviour divided out), so that a straight line between points is within 2e-4 of

@@ -13,3 +13,4 @@ ARC_POINTS = 65  # the sunk arc's integral tabulated at these sinkages delta / R
 ARC_SINKAGE_MAX = 4.0  # ... to this (a drum buried two diameters deep); linear beyond
 ARC_QUADRATURE = 64  # Gauss-Legendre nodes that compute each point of the table
 MAX_LEADS = 8  # an ice sheet's leads (circles) the kernel's row holds
+MAX_HEIGHTS = 1024  # a height map's samples the kernel's row holds (32 x 32, or 64 x 16, ...)

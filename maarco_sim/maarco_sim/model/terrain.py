@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from types import MappingProxyType
 from typing import Protocol
 
-from maarco_sim.model.ground_layout import MAX_LEADS
+from maarco_sim.model.ground_layout import MAX_HEIGHTS, MAX_LEADS
 
 
 @dataclasses.dataclass(frozen=True)
@@ -101,10 +101,79 @@ class GroundPlane:
         """Nowhere open: a ground has no leads."""
         return False
 
+    def local(self, x: float, y: float) -> GroundPlane:
+        """The plane itself, wherever it is looked at."""
+        return self
 
-class Face(Protocol):
-    """A plane a sensor's beam meets (GroundPlane, SheetFace): its unit normal out of the solid, a
-    point's distance on that side [m], and where it is open (an ice sheet's leads)."""
+
+@dataclasses.dataclass(frozen=True)
+class HeightMap:
+    """The ground z = h(x, y) of odom [m] from a grid of heights, bilinear between its samples:
+    heights[j][i] at (x0 + i spacing, y0 + j spacing). Beyond the grid its edge is held level."""
+
+    origin: tuple[float, float]  # (x0, y0) of odom [m]: where heights[0][0] is
+    spacing: float  # between neighbouring samples [m]
+    heights: tuple[tuple[float, ...], ...]  # rows along y, each along x [m]
+
+    def __post_init__(self) -> None:
+        rows, columns = len(self.heights), len(self.heights[0]) if self.heights else 0
+        if rows < 2 or columns < 2 or any(len(row) != columns for row in self.heights):
+            raise ValueError(f"a height map needs rows of one length, at least 2 x 2 samples, got {rows} rows")
+        if rows * columns > MAX_HEIGHTS:
+            raise ValueError(f"a height map has at most {MAX_HEIGHTS} samples, got {rows} x {columns}")
+        if not (math.isfinite(self.spacing) and self.spacing > 0.0):
+            raise ValueError(f"a height map's spacing must be above 0 m, got {self.spacing!r}")
+        if not all(math.isfinite(h) for row in self.heights for h in row) or not all(map(math.isfinite, self.origin)):
+            raise ValueError("a height map's origin and heights must be finite")
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(samples along x, along y)."""
+        return len(self.heights[0]), len(self.heights)
+
+    def sample(self, x: float, y: float) -> tuple[float, float, float]:
+        """(h, dh/dx, dh/dy) at (x, y) of odom [m, -, -]: the cell's bilinear surface (level across
+        the grid's edge, beyond it)."""
+        nx, ny = self.shape
+        fx = min(max((x - self.origin[0]) / self.spacing, 0.0), nx - 1.0)
+        fy = min(max((y - self.origin[1]) / self.spacing, 0.0), ny - 1.0)
+        i, j = min(int(fx), nx - 2), min(int(fy), ny - 2)
+        s, t = fx - i, fy - j
+        h00, h10 = self.heights[j][i], self.heights[j][i + 1]
+        h01, h11 = self.heights[j + 1][i], self.heights[j + 1][i + 1]
+        h = h00 * (1.0 - s) * (1.0 - t) + h10 * s * (1.0 - t) + h01 * (1.0 - s) * t + h11 * s * t
+        inside_x = 0.0 < (x - self.origin[0]) / self.spacing < nx - 1.0
+        inside_y = 0.0 < (y - self.origin[1]) / self.spacing < ny - 1.0
+        sx = ((h10 - h00) * (1.0 - t) + (h11 - h01) * t) / self.spacing if inside_x else 0.0
+        sy = ((h01 - h00) * (1.0 - s) + (h11 - h10) * s) / self.spacing if inside_y else 0.0
+        return h, sx, sy
+
+    def height(self, x: float, y: float) -> float:
+        """h(x, y) [m]."""
+        return self.sample(x, y)[0]
+
+    def local(self, x: float, y: float) -> GroundPlane:
+        """The tangent plane of the ground at (x, y) of odom [m] (what a sensor there sees)."""
+        h, sx, sy = self.sample(x, y)
+        return GroundPlane(h - sx * x - sy * y, (sx, sy))
+
+    def contact_plane(self, x: float, y: float) -> ContactPlane:
+        """The tangent plane at (x, y), through the ground's point there."""
+        h, sx, sy = self.sample(x, y)
+        norm = math.sqrt(1.0 + sx * sx + sy * sy)
+        return ContactPlane((-sx / norm, -sy / norm, 1.0 / norm), (x, y, h))
+
+
+class Surface(Protocol):
+    """What a sensor's beam meets (a Face, a HeightMap): the plane to take for it near (x, y) of odom [m]."""
+
+    def local(self, x: float, y: float) -> Face: ...
+
+
+class Face(Surface, Protocol):
+    """A plane a sensor's beam meets (GroundPlane, SheetFace; a height map's tangent plane): its
+    unit normal out of the solid, a point's distance on that side [m], and where it is open (an
+    ice sheet's leads)."""
 
     def normal(self) -> tuple[float, float, float]: ...
 
@@ -238,6 +307,9 @@ class SheetFace:
     def open_at(self, x: float, y: float) -> bool:
         return self.sheet.in_lead(x, y) if self.up else self.sheet.open_below(x, y)
 
+    def local(self, x: float, y: float) -> SheetFace:
+        return self
+
 
 @dataclasses.dataclass(frozen=True)
 class ContactSettings:
@@ -260,15 +332,16 @@ class ContactSettings:
 
 @dataclasses.dataclass(frozen=True)
 class GroundSettings:
-    """The ground the vehicle drives on: a plane of one material, or (`sheet`) an ice sheet's two
-    faces (the plane then unused; its top of `material`, its underside of `underside`), and how
-    the contact behaves."""
+    """The ground the vehicle drives on: a plane (or a height map) of one material, or (`sheet`) an
+    ice sheet's two faces (the plane then unused; its top of `material`, its underside of
+    `underside`), and how the contact behaves."""
 
     plane: GroundPlane = dataclasses.field(default_factory=GroundPlane)
     material: Material = MATERIALS["sandy_loam"]  # the ground's; an ice sheet's top's (snow on it, or its ice)
     contact: ContactSettings = dataclasses.field(default_factory=ContactSettings)
     sheet: IceSheet | None = None
     underside_material: Material | None = None  # an ice sheet's underside's, if not the top's
+    heightmap: HeightMap | None = None  # the ground's shape, in place of `plane`
 
     @property
     def underside(self) -> Material:
@@ -280,27 +353,26 @@ class GroundSettings:
         return self.sheet is not None and self.sheet.below(z)
 
     @property
-    def seen_from_above(self) -> GroundPlane:
-        """What a viewer sees of it from above: the ground's plane, or the sheet's top."""
-        return self.plane if self.sheet is None else GroundPlane(self.sheet.top)
+    def seen_from_above(self) -> GroundPlane | HeightMap:
+        """What a viewer sees of it from above (its `height(x, y)`): the ground's plane or height
+        map, or the sheet's top."""
+        if self.sheet is not None:
+            return GroundPlane(self.sheet.top)
+        return self.plane if self.heightmap is None else self.heightmap
 
-    def faces(self) -> list[Face]:
-        """What the sensors' beams meet: the ground's plane, or the sheet's top and underside."""
+    def faces(self) -> list[Surface]:
+        """What the sensors' beams meet: the ground (its plane or its height map), or the sheet's top
+        and underside."""
         if self.sheet is None:
-            return [self.plane]
+            return [self.plane if self.heightmap is None else self.heightmap]
         return [SheetFace(self.sheet, True), SheetFace(self.sheet, False)]
-
-    def face(self, z: float) -> Face:
-        """The face a vehicle whose origin is at height z [m] meets: the ground's plane, or the
-        sheet's top (normal up) or underside (normal down), by the side of its mid-surface."""
-        if self.sheet is None:
-            return self.plane
-        return SheetFace(self.sheet, up=not self.sheet.below(z))
 
     def contact_plane(self, z: float, x: float, y: float) -> ContactPlane | None:
         """The plane a contact at (x, y) of odom [m] meets, for a vehicle whose origin is at height
         z [m]: the ground's plane; on an ice sheet its face on that side, a lead's edge, or None
         over open water (IceSheet.contact_plane)."""
+        if self.heightmap is not None:
+            return self.heightmap.contact_plane(x, y)
         if self.sheet is None:
             return ContactPlane(self.plane.normal(), (0.0, 0.0, self.plane.z0))
         return self.sheet.contact_plane(not self.sheet.below(z), x, y)
