@@ -1,11 +1,11 @@
 """The vehicle as visualization_msgs/MarkerArray for RViz and Foxglove (the `markers` topic): the
 console, the drives with their ballast fill, a thrust arrow per drive, the water surface when
 the vehicle is near it, and on a world the ground around it, coloured by its material: a ground's
-plane as a square of two triangles (a height map as its cells), an ice sheet as a slab from its
-underside to its top with its leads as discs of open water through it. The world's markers go in
-the array when they move and once a second: RViz and Foxglove keep a marker until it is
-replaced, and a height map's cells are many. Built from the simulator's state; the controller
-adds the reference.
+plane as a square of two triangles (a height map as its cells; a region of another material as
+its outline), an ice sheet as a slab from its underside to its top with its leads as discs of
+open water through it. The world's markers go in the array when they move and once a second:
+RViz and Foxglove keep a marker until it is replaced, and a height map's cells are many. Built
+from the simulator's state; the controller adds the reference.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from maarco_ros.ros_time import Stamp
 from maarco_ros.wire import MarkerFields, encode_marker_array
 from maarco_sim.frames import DEFAULT_FRAMES, FrameNames
-from maarco_sim.model.terrain import HeightMap
+from maarco_sim.model.terrain import HeightMap, Material
 from maarco_sim.simulator import Simulator
 
 MARKER_PERIOD_NS = 100_000_000  # 10 Hz of sim time
@@ -28,7 +28,8 @@ SURFACE_SIZE = 4.0  # [m]
 TERRAIN_SIZE = 12.0  # [m]: the ground is drawn as a square this wide under the vehicle ...
 TERRAIN_GRID = 2.0  # [m]: ... its centre on this grid, so that it moves in steps, not every frame
 HEIGHTMAP_VIEW = 6.0  # [m]: a height map's cells drawn within a square this wide under the vehicle
-WORLD_REPEAT = 10  # the world's markers (terrain, ice, leads) go in every 10th array (1 s), and when they move
+WORLD_REPEAT = 10  # the world's markers (terrain, ice, leads, regions) go in every 10th array (1 s), and when they move
+REGION_LINE = 0.03  # [m]: a region's outline, this wide and this far above the ground
 MATERIAL_COLOURS: dict[str, tuple[float, float, float, float]] = {  # RGBA of the built-in materials
     "dry_sand": (0.87, 0.77, 0.53, 1.0),
     "sandy_loam": (0.6, 0.46, 0.3, 1.0),
@@ -90,9 +91,9 @@ class VehicleMarkers:
         self.terrain: MarkerFields | None = None
         self.sheet = ground.sheet if ground is not None else None
         self.leads: list[MarkerFields] = []
+        self.regions: list[MarkerFields] = []
         if ground is not None:
-            material = ground.material
-            colour = MATERIAL_COLOURS.get(material.name, RIGID_COLOUR if material.rigid else SOIL_COLOUR)
+            colour = _colour(ground.material)
             if self.sheet is None:
                 self.terrain = MarkerFields(frames.world, "maarco/terrain", 0, Marker.TRIANGLE_LIST, colour)
                 self.terrain.scale = [1.0, 1.0, 1.0]
@@ -103,8 +104,15 @@ class VehicleMarkers:
                     for k in range(len(self.sheet.leads))
                 ]
             self.terrain.frame_locked = False
+            for k, region in enumerate(ground.regions):  # its outline on the ground, in its material's colour
+                outline = MarkerFields(frames.world, "maarco/regions", k, Marker.LINE_STRIP, _colour(region.material))
+                outline.scale, outline.frame_locked = [REGION_LINE, 0.0, 0.0], False
+                shape = ground.seen_from_above
+                outline.points = [[vx, vy, shape.height(vx, vy) + REGION_LINE] for vx, vy in region.polygon]
+                outline.points.append(list(outline.points[0]))
+                self.regions.append(outline)
         self.terrain_centre: tuple[float, float] | None = None
-        self.world = [self.terrain, *self.leads] if self.terrain is not None else []
+        self.world = [self.terrain, *self.leads, *self.regions] if self.terrain is not None else []
         self.sent = 0  # arrays serialized: the world's markers go in when they move, and every WORLD_REPEAT
 
     def serialized(self, stamp: Stamp, sim: Simulator, surface_z: float) -> bytes:
@@ -166,6 +174,11 @@ class VehicleMarkers:
             drawn.action = Marker.ADD if inside else Marker.DELETE
             drawn.position = [lead.centre[0], lead.centre[1], self.terrain.position[2]] if inside else [0.0] * 3
             drawn.scale = [2.0 * radius, 2.0 * radius, thickness + 2 * LEAD_MARGIN] if inside else [0.0] * 3
+
+
+def _colour(material: Material) -> tuple[float, float, float, float]:
+    """A material's RGBA: a built-in's own, else one for soil or for ice."""
+    return MATERIAL_COLOURS.get(material.name, RIGID_COLOUR if material.rigid else SOIL_COLOUR)
 
 
 def _heightmap_triangles(shape: HeightMap, centre: tuple[float, float], half: float) -> list[list[float]]:

@@ -77,7 +77,7 @@ def ground_settings(config: SimConfig) -> GroundSettings | None:
     )
     spec = world.sheet
     if spec is None:
-        return GroundSettings(world.plane, world.material, contact, heightmap=world.heightmap)
+        return GroundSettings(world.plane, world.material, contact, heightmap=world.heightmap, regions=world.regions)
     try:
         sheet = IceSheet(spec.thickness, c.surface_z, c.vehicle.rho, spec.leads, spec.density, spec.edge_width)
     except ValueError as error:

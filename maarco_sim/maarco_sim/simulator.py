@@ -346,7 +346,8 @@ class Simulator:
         if ground is not None and (any(contact.contact) or contact.belly_load > 0.0):
             if ground.sheet is not None and ground.sheet.below(self._x[2]):
                 return Medium.UNDER_ICE
-            return Medium.ICE if ground.material.rigid else Medium.GROUND
+            under = ground.material_at(self._x[2], self._x[0], self._x[1])  # (a region's, where it holds the vehicle)
+            return Medium.ICE if under.rigid else Medium.GROUND
         if self._vehicle is None:
             return Medium.WATER
         fraction = self._vehicle.immersed_fraction(self._state)

@@ -9,6 +9,10 @@ or, in place of `plane`, a height map (bilinear between its samples, level beyon
 
       heightmap: {origin: [-2, -2], spacing: 0.5, heights: [[0, 0.1, ...], ...]}  # rows along y [m]
 
+and, on either, patches of other materials (the first that holds a point):
+
+      regions: [{polygon: [[2, -1], [6, -1], [6, 1], [2, 1]], material: snow}]   # (x, y) of odom [m]
+
 or, instead of `ground`, a sheet of ice floating on the water (its top and underside the ground):
 
     ice:
@@ -36,11 +40,12 @@ from pathlib import Path
 from typing import Any
 
 from maarco_ros.yaml_document import DocumentReader, read_document, read_text
-from maarco_sim.model.ground_layout import MAX_LEADS
-from maarco_sim.model.terrain import MATERIALS, GroundPlane, HeightMap, Lead, Material
+from maarco_sim.model.ground_layout import MAX_LEADS, MAX_REGIONS
+from maarco_sim.model.terrain import MATERIALS, GroundPlane, HeightMap, Lead, Material, Region
 
 TOP_KEYS = {"ground", "ice", "materials"}
-GROUND_KEYS = {"plane", "heightmap", "material"}
+GROUND_KEYS = {"plane", "heightmap", "material", "regions"}
+REGION_KEYS = {"polygon", "material"}
 HEIGHTMAP_KEYS = {"origin", "spacing", "heights"}
 PLANE_KEYS = {"z0", "slope"}
 ICE_KEYS = {"thickness", "material", "snow", "density", "leads", "edge_width"}
@@ -82,6 +87,7 @@ class World:
     sheet: SheetSpec | None = None
     underside_material: Material | None = None  # an ice sheet's ice under snow on its top (`material`)
     heightmap: HeightMap | None = None  # the ground's shape, in place of `plane`
+    regions: tuple[Region, ...] = ()  # patches of the ground of other materials
 
 
 def _material(r: DocumentReader, name: str, raw: Any) -> Material:
@@ -119,12 +125,39 @@ def read_world(text: str, source: str = "<world>") -> World:
     name = ground["material"]
     if name not in materials:
         raise r.fail(("ground", "material"), f"unknown material {name!r}; known: {', '.join(sorted(materials))}")
+    regions = _regions(r, ground.get("regions", []), materials)
     if "heightmap" in ground:
-        return World(GroundPlane(), materials[name], heightmap=_heightmap(r, ground["heightmap"]))
+        return World(GroundPlane(), materials[name], heightmap=_heightmap(r, ground["heightmap"]), regions=regions)
     plane = r.mapping(ground["plane"], ("ground", "plane"), PLANE_KEYS)
     z0 = r.number(plane.get("z0", 0.0), ("ground", "plane", "z0"))
     slope = r.numbers(plane.get("slope", [0.0, 0.0]), ("ground", "plane", "slope"), 2)
-    return World(GroundPlane(z0, (slope[0], slope[1])), materials[name])
+    return World(GroundPlane(z0, (slope[0], slope[1])), materials[name], regions=regions)
+
+
+def _regions(r: DocumentReader, raw: Any, materials: dict[str, Material]) -> tuple[Region, ...]:
+    if not isinstance(raw, list):
+        raise r.fail(("ground", "regions"), f"expected a list of {{polygon: [[x, y], ...], material: m}}, got {raw!r}")
+    if len(raw) > MAX_REGIONS:
+        raise r.fail(("ground", "regions"), f"at most {MAX_REGIONS} regions, got {len(raw)}")
+    regions = []
+    for k, raw_region in enumerate(raw):
+        path = ("ground", "regions", k)
+        spec = r.mapping(raw_region, path, REGION_KEYS)
+        for key in sorted(REGION_KEYS):
+            if key not in spec:
+                raise r.fail((*path, key), "missing (required)")
+        vertices = spec["polygon"]
+        if not isinstance(vertices, list):
+            raise r.fail((*path, "polygon"), f"expected a list of [x, y], got {vertices!r}")
+        polygon = tuple(r.numbers(vertex, (*path, "polygon", i), 2) for i, vertex in enumerate(vertices))
+        name = spec["material"]
+        if name not in materials:
+            raise r.fail((*path, "material"), f"unknown material {name!r}; known: {', '.join(sorted(materials))}")
+        try:
+            regions.append(Region(tuple((v[0], v[1]) for v in polygon), materials[name]))
+        except ValueError as error:  # (terrain.Region's own check, with this file's line)
+            raise r.fail((*path, "polygon"), str(error)) from None
+    return tuple(regions)
 
 
 def _heightmap(r: DocumentReader, raw: Any) -> HeightMap:

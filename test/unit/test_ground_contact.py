@@ -18,7 +18,17 @@ from maarco_sim.model.ground_contact import arc_integral, arc_integral_exact, ar
 from maarco_sim.model.ground_layout import SHEAR_ROW
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.model.screw_drives import ScrewSettings
-from maarco_sim.model.terrain import MATERIALS, GroundPlane, GroundSettings, HeightMap, IceSheet, Lead, Material, Medium
+from maarco_sim.model.terrain import (
+    MATERIALS,
+    GroundPlane,
+    GroundSettings,
+    HeightMap,
+    IceSheet,
+    Lead,
+    Material,
+    Medium,
+    Region,
+)
 from maarco_sim.model.water_ballast import ReferenceVehicle, SurfaceSettings, WaterBallastModel
 from maarco_sim.simulator import NO_CONTACT, Simulator
 
@@ -172,6 +182,51 @@ def test_the_compiled_contact_is_its_reference_on_a_height_map(name: str) -> Non
         report = vehicle.ground_report(_holds_to_its_reference(vehicle, slow, rng, eta))
         touching += int(report[0] + report[5])
     assert touching > 5
+
+
+SNOW_PATCH = Region(((0.05, -1.0), (2.0, -1.0), (2.0, 1.0), (0.05, 1.0)), MATERIALS["snow"])  # ahead, x > 0.05
+ICE_WEDGE = Region(((-1.0, 0.0), (-0.1, -0.9), (-1.0, -0.9)), MATERIALS["ice"])  # behind, to the right
+
+
+def _with_regions(slope: tuple[float, float] = (0.0, 0.0)) -> RealismSettings:
+    ground = GroundSettings(GroundPlane(0.0, slope), MATERIALS["sandy_loam"], regions=(SNOW_PATCH, ICE_WEDGE))
+    return RealismSettings(water_ballast=True, surface=DRY, screws=SCREWS, ground=ground)
+
+
+def test_the_compiled_contact_is_its_reference_across_regions_of_other_materials() -> None:
+    """Sandy loam with a snow patch ahead and an ice wedge behind: the segments on either side of
+    the regions' edges, each of its own material; the kernel's derivative is the reference's."""
+    realism = _with_regions((0.05, 0.0))
+    vehicle = CompiledVehicle(VehicleModel(LAND), realism)
+    rng, slow = np.random.default_rng(4), _reference(realism)
+    seen = set()
+    for _ in range(30):
+        eta = np.array(
+            [*rng.uniform(-0.6, 0.3, 2), rng.uniform(0.03, 0.07), *rng.normal(0.0, 0.05, 2), rng.normal(0.0, 0.5)]
+        )
+        x = _holds_to_its_reference(vehicle, slow, rng, eta)
+        for along in (-0.1, 0.1):
+            for side in (LAND.d_hd, -LAND.d_hd):
+                seen.add(realism.ground.material_at(x[2], x[0] + along, x[1] + side).name)
+    assert seen == {"sandy_loam", "snow", "ice"}
+
+
+def test_driving_from_sand_onto_a_snow_patch_the_drums_sink_into_the_snow_and_the_medium_follows() -> None:
+    """On sandy loam the drums sink under a millimetre; driven ahead onto the snow patch they sink
+    centimetres, as on a snowfield; over the ice wedge the simulator says ICE."""
+    realism = _with_regions()
+    vehicle = CompiledVehicle(VehicleModel(LAND), realism)
+    vehicle.set_rate_commands((0.0, 0.0))
+    x = vehicle.initial_state(np.array([-0.5, 0.0, 0.0665, 0.0, 0.0, 0.0]), np.zeros(6))
+    x = _settle(vehicle, x, 2.0)
+    on_sand = vehicle.ground_report(x)[2]
+    vehicle.set_rate_commands((2.0, 2.0))
+    x = _settle(vehicle, x, 12.0)
+    assert x[0] > 1.0  # on the patch, whole
+    assert on_sand < 1e-3 and vehicle.ground_report(x)[2] > 0.01
+    sim = Simulator(VehicleModel(LAND), [-0.7, -0.6, 0.0665, 0.0, 0.0, 0.0], 0, STEP, 0.5, None, realism)
+    sim.advance(500_000_000)
+    assert sim.medium() == Medium.ICE
 
 
 def test_a_height_map_of_a_plane_is_that_plane() -> None:

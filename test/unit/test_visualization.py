@@ -161,6 +161,27 @@ def test_a_height_map_is_drawn_as_its_cells_under_the_vehicle_and_the_worlds_mar
     assert with_world == [0, WORLD_REPEAT]
 
 
+def test_a_region_is_drawn_as_its_outline_on_the_ground_in_its_materials_colour() -> None:
+    from maarco_sim.model.terrain import Region
+
+    plane = GroundPlane(-0.5, (0.1, 0.0))
+    patch = Region(((0.0, 0.0), (3.0, 0.0), (3.0, 2.0)), MATERIALS["snow"])
+    ground = GroundSettings(plane, MATERIALS["sandy_loam"], regions=(patch,))
+    sim = Simulator(
+        VehicleModel(),
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        0,
+        realism=RealismSettings(screws=ScrewSettings(), ground=ground),
+    )
+    outline = {(m.ns, m.id): m for m in _markers(VehicleMarkers(sim).serialized((1, 0), sim, surface_z=5.0))}[
+        ("maarco/regions", 0)
+    ]
+    assert outline.type == Marker.LINE_STRIP and len(outline.points) == 4  # closed
+    assert (outline.color.r, outline.color.g, outline.color.b) == pytest.approx(MATERIAL_COLOURS["snow"][:3])
+    assert [(p.x, p.y) for p in outline.points] == [(0.0, 0.0), (3.0, 0.0), (3.0, 2.0), (0.0, 0.0)]
+    assert [p.z for p in outline.points] == pytest.approx([plane.height(p.x, p.y) + 0.03 for p in outline.points])
+
+
 def test_in_the_water_there_is_no_terrain_marker() -> None:
     sim = Simulator(VehicleModel(), [0.0, 0.0, 1.5, 0.0, 0.0, 0.0], 0)
     assert "maarco/terrain" not in {m.ns for m in _markers(VehicleMarkers(sim).serialized((1, 0), sim, 2.0))}

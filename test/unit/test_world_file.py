@@ -58,6 +58,18 @@ def test_a_world_gives_its_plane_and_its_material_in_si_units() -> None:
         ("ice:\n  thickness: 1\n  edge_width: -0.1\n", 3, "ice.edge_width: must be 0 or more"),
         ("ice:\n  thickness: 1\n  snow: powder\n", 3, "ice.snow: unknown material 'powder'"),
         ("ground:\n  material: clay\n", 2, "plane or heightmap"),
+        (
+            "ground:\n  plane: {}\n  material: clay\n  regions: [{polygon: [[0, 0], [1, 0]], material: snow}]\n",
+            4,
+            "3 to 8 vertices",
+        ),
+        (
+            "ground:\n  plane: {}\n  material: clay\n  regions:\n"
+            "    - {polygon: [[0, 0], [1, 0], [1, 1]], material: mud}\n",
+            5,
+            "regions[0].material: unknown material 'mud'",
+        ),
+        ("ground:\n  plane: {}\n  material: clay\n  regions: {polygon: []}\n", 4, "expected a list"),
         ("ground:\n  plane: {}\n  heightmap: {}\n  material: clay\n", 2, "plane or heightmap"),
         ("ground:\n  heightmap: {origin: [0, 0], spacing: 1}\n  material: clay\n", 2, "heights: missing"),
         (
@@ -196,3 +208,20 @@ def test_a_height_map_is_bilinear_between_its_samples_and_level_beyond_its_edge(
     path.write_text(text)
     ground = realism_settings(SimConfig.from_values({"preset": "realistic", "world": str(path)})).ground
     assert ground is not None and ground.heightmap == shape and ground.faces() == [shape]
+
+
+def test_a_grounds_regions_are_patches_of_other_materials(tmp_path: Path) -> None:
+    text = (
+        "ground:\n  plane: {z0: 0}\n  material: sandy_loam\n  regions:\n"
+        "    - {polygon: [[0, 0], [4, 0], [4, 2], [0, 2]], material: snow}\n"
+        "    - {polygon: [[1, 1], [2, 1], [1.5, 3]], material: ice}\n"
+    )
+    world = read_world(text)
+    assert [region.material.name for region in world.regions] == ["snow", "ice"]
+    path = tmp_path / "patches.yaml"
+    path.write_text(text)
+    ground = realism_settings(SimConfig.from_values({"preset": "realistic", "world": str(path)})).ground
+    assert ground is not None and ground.regions == world.regions
+    assert ground.material_at(0.0, 3.0, 1.0).name == "snow" and ground.material_at(0.0, 5.0, 1.0).name == "sandy_loam"
+    assert ground.material_at(0.0, 1.5, 1.5).name == "snow"  # the first region that holds it
+    assert ground.material_at(0.0, 1.5, 2.5).name == "ice" and ground.material_at(0.0, 1.1, 2.5).name == "sandy_loam"

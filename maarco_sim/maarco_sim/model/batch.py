@@ -32,6 +32,7 @@ from maarco_sim.model.compiled import compile_in_turn
 from maarco_sim.model.derivation import body_heights
 from maarco_sim.model.dynamics import VehicleModel
 from maarco_sim.model.ground_contact import MaterialTerms
+from maarco_sim.model.ground_layout import MAX_REGION_VERTICES
 from maarco_sim.model.hydrostatics import SlicedHull
 from maarco_sim.model.integrator import NonFiniteStateError
 from maarco_sim.model.kinematics import Array, quaternion_from_euler
@@ -179,6 +180,12 @@ def _row(plant: WaterBallastModel, realism: RealismSettings) -> Array:
         row[Col.FRICTION_DISPLACEMENT], row[Col.SLIP_SPEED] = contact.friction_displacement, contact.slip_speed
         row[Col.LIFT_TIME_CONSTANT] = contact.lift_time_constant
         row[Col.SHEAR_DAMPING] = ground.damping
+        row[Col.REGION_COUNT] = len(settings.regions)
+        for k, (region, terms) in enumerate(zip(settings.regions, ground.regions, strict=True)):
+            first = Col.REGION_POLYGONS + 2 * MAX_REGION_VERTICES * k
+            row[Col.REGION_SIZES + k] = len(region.polygon)
+            row[first : first + 2 * len(region.polygon)] = [c for vertex in region.polygon for c in vertex]
+            _material_columns(row, Col.REGION_MATERIALS + kernel.MATERIAL_WIDTH * k - Col.SOIL_N, terms)
         heightmap = settings.heightmap
         if heightmap is not None:
             (nx, ny), samples = heightmap.shape, [h for row in heightmap.heights for h in row]

@@ -36,6 +36,8 @@ from maarco_sim.model.ground_layout import (
     GROUND_ROWS,
     MAX_HEIGHTS,
     MAX_LEADS,
+    MAX_REGION_VERTICES,
+    MAX_REGIONS,
     SEGMENTS,
     SHEAR_ROW,
 )
@@ -155,7 +157,14 @@ class Col(enum.IntEnum):
     HEIGHTMAP_SPACING = _col()  # [m]
     HEIGHTMAP_SHAPE = _col(2)  # its samples along x, along y
     HEIGHTS = _col(MAX_HEIGHTS)  # heights[j][i] at HEIGHTS + j * (samples along x) + i [m]
+    REGION_COUNT = _col()  # the ground's regions of other materials (terrain.Region) ...
+    REGION_SIZES = _col(MAX_REGIONS)  # ... each one's vertices ...
+    REGION_POLYGONS = _col(2 * MAX_REGION_VERTICES * MAX_REGIONS)  # ... (x, y) of odom each [m] ...
+    REGION_MATERIALS = _col((BLADE_BITE - SOIL_N + 1) * MAX_REGIONS)  # ... and its material (as SOIL_N ... BLADE_BITE)
     COUNT = _col.count
+
+
+MATERIAL_WIDTH = Col.BLADE_BITE - Col.SOIL_N + 1  # a material's columns
 
 
 @compiled()
@@ -382,6 +391,24 @@ def _local_plane(v: Array, up: bool, wx: float, wy: float) -> tuple[bool, float,
 
 
 @compiled(inline=True)
+def _region_material(v: Array, wx: float, wy: float, base: int) -> int:
+    """GroundSettings.material_at on the ground at (wx, wy) of odom [m]: the material columns'
+    offset from SOIL_N of the first region whose polygon holds it (even-odd), else `base`."""
+    for k in range(int(v[Col.REGION_COUNT])):
+        count = int(v[Col.REGION_SIZES + k])
+        first = Col.REGION_POLYGONS + 2 * MAX_REGION_VERTICES * k
+        inside = False
+        for e in range(count):
+            a, b = first + 2 * e, first + 2 * ((e + 1) % count)
+            x1, y1, x2, y2 = v[a], v[a + 1], v[b], v[b + 1]
+            if (y1 > wy) != (y2 > wy) and wx < x1 + (wy - y1) * (x2 - x1) / (y2 - y1):
+                inside = not inside
+        if inside:
+            return Col.REGION_MATERIALS + MATERIAL_WIDTH * k - Col.SOIL_N
+    return base
+
+
+@compiled(inline=True)
 def _in_body(r: Rotation, g0: float, g1: float, g2: float) -> tuple[float, float, float]:
     """R^T g: a direction of odom in base_link."""
     return r[0] * g0 + r[3] * g1 + r[6] * g2, r[1] * g0 + r[4] * g1 + r[7] * g2, r[2] * g0 + r[5] * g1 + r[8] * g2
@@ -392,8 +419,9 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
     """GroundContact.evaluate: the ground's wrench [N, N m] in base_link at the state x, the
     rotation r (r00 ... r22); the shear states' rates into out[SHEAR_ROW:], the drives' contact,
     load [N], sinkage [m], slip and torque [N m] and the belly's load [N] into report (GROUND_REPORT).
-    On an ice sheet the face on the vehicle's side of its mid-surface, each contact on the plane
-    under its centre (GroundSettings.contact_plane: a face, a lead's edge or open water)."""
+    On an ice sheet the face on the vehicle's side of its mid-surface; each contact on the plane
+    under its centre (GroundSettings.contact_plane: a height map's tangent plane; a face, a lead's
+    edge or open water) and of the material there (material_at: a region's)."""
     r00, r01, r02, r10, r11, r12 = r[0], r[1], r[2], r[3], r[4], r[5]
     sheet = v[Col.ICE] != 0.0
     up = not sheet or x[2] >= 0.5 * (v[Col.ICE_TOP] + v[Col.ICE_UNDERSIDE])  # GroundSettings.contact_plane
@@ -403,13 +431,19 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
         g0, g1, g2, z0 = 0.0, 0.0, 1.0, v[Col.ICE_TOP]
     else:
         g0, g1, g2, z0 = 0.0, 0.0, -1.0, v[Col.ICE_UNDERSIDE]
-    # each contact meets the plane under it: a height map's tangent plane; a sheet's face, edge or none
-    per_point = v[Col.HEIGHTMAP] != 0.0 or (sheet and v[Col.LEAD_COUNT] != 0.0)
+    # each contact meets the plane under it (a height map's tangent plane; a sheet's face, edge or
+    # none) and the material there (a region's)
+    planes = v[Col.HEIGHTMAP] != 0.0 or (sheet and v[Col.LEAD_COUNT] != 0.0)
+    regions = v[Col.REGION_COUNT] != 0.0
+    per_point = planes or regions
     # the plane's normal in base_link and the origin's height along it (each contact's own with per_point)
     n0, n1, n2 = _in_body(r, g0, g1, g2)
     height0 = g0 * x[0] + g1 * x[1] + g2 * (x[2] - z0)
     uu, vv, ww, pp, qq, rr = x[7], x[8], x[9], x[10], x[11], x[12]
-    mat = 0 if up else Col.UNDERSIDE_MATERIAL - Col.SOIL_N  # the face's material columns: the top's, or the underside's
+    face_mat = (
+        0 if up else Col.UNDERSIDE_MATERIAL - Col.SOIL_N
+    )  # the face's material columns: the top's, or the underside's
+    mat = face_mat
     rigid = v[Col.RIGID + mat] != 0.0
     soil_n, radius = v[Col.SOIL_N + mat], v[Col.BLADE_RADIUS]
     l_hd, d, lead = v[Col.L_HD], v[Col.D], v[Col.LEAD]
@@ -431,15 +465,19 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
             row_j, row_z = SHEAR_ROW + i * SEGMENTS + k, ALONG_ROW + i * SEGMENTS + k
             j, z = x[row_j], x[row_z]
             px = -0.5 * l_hd + (k + 0.5) * segment
-            if per_point:  # the plane under the segment's centre
+            if per_point:  # the plane and the material under the segment's centre
                 wx = x[0] + r00 * px + r01 * y + r02 * drive_z
                 wy = x[1] + r10 * px + r11 * y + r12 * drive_z
-                opened, g0, g1, g2, q0, q1, q2 = _local_plane(v, up, wx, wy)
-                if opened:
-                    out[row_j], out[row_z] = -j / lift, -z / lift
-                    continue
-                n0, n1, n2 = _in_body(r, g0, g1, g2)
-                height0 = g0 * (x[0] - q0) + g1 * (x[1] - q1) + g2 * (x[2] - q2)
+                if planes:
+                    opened, g0, g1, g2, q0, q1, q2 = _local_plane(v, up, wx, wy)
+                    if opened:
+                        out[row_j], out[row_z] = -j / lift, -z / lift
+                        continue
+                    n0, n1, n2 = _in_body(r, g0, g1, g2)
+                    height0 = g0 * (x[0] - q0) + g1 * (x[1] - q1) + g2 * (x[2] - q2)
+                if regions:
+                    mat = _region_material(v, wx, wy, face_mat)
+                    rigid, soil_n, mu_t = v[Col.RIGID + mat] != 0.0, v[Col.SOIL_N + mat], v[Col.SLIDING_FRICTION + mat]
             across = math.hypot(n1, n2)
             if across < 1e-9:  # standing on end: the drum's side does not face the ground
                 out[row_j], out[row_z] = -j / lift, -z / lift
@@ -513,12 +551,16 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
     console_z = v[Col.CONSOLE_Z]
     if per_point:
         wx, wy = x[0] + r02 * console_z, x[1] + r12 * console_z
-        opened, g0, g1, g2, q0, q1, q2 = _local_plane(v, up, wx, wy)
-        if opened:
-            out[BELLY_ROW], out[BELLY_ROW + 1] = -z1 / lift, -z2 / lift
-            return fx, fy, fz, mx, my, mz
-        n0, n1, n2 = _in_body(r, g0, g1, g2)
-        height0 = g0 * (x[0] - q0) + g1 * (x[1] - q1) + g2 * (x[2] - q2)
+        if planes:
+            opened, g0, g1, g2, q0, q1, q2 = _local_plane(v, up, wx, wy)
+            if opened:
+                out[BELLY_ROW], out[BELLY_ROW + 1] = -z1 / lift, -z2 / lift
+                return fx, fy, fz, mx, my, mz
+            n0, n1, n2 = _in_body(r, g0, g1, g2)
+            height0 = g0 * (x[0] - q0) + g1 * (x[1] - q1) + g2 * (x[2] - q2)
+        if regions:
+            mat = _region_material(v, wx, wy, face_mat)
+            rigid, soil_n, mu_t = v[Col.RIGID + mat] != 0.0, v[Col.SOIL_N + mat], v[Col.SLIDING_FRICTION + mat]
     across = math.hypot(n1, n2)
     norm = math.sqrt((a * n0) ** 2 + (b * n1) ** 2 + (b * n2) ** 2)
     px, py, pz = -a * a * n0 / norm, -b * b * n1 / norm, console_z - b * b * n2 / norm

@@ -34,7 +34,8 @@ b = t x n across it:
 
 On an ice sheet the ground is the face on the vehicle's side of the sheet's mid-surface, its top
 (normal up) or its underside (normal down: L is then the drum's point nearest the ice above), each
-of its own material (the top may be snow on the ice: GroundSettings.underside). Each
+of its own material (the top may be snow on the ice: GroundSettings.underside); on the ground a
+region's material where it holds the contact (GroundSettings.material_at). Each
 segment and the belly meet the plane under their centre (GroundSettings.contact_plane): on a
 lead's edge the tangent plane of its cone, over open water nothing.
 
@@ -200,6 +201,8 @@ class GroundContact:
         self.segment = p.l_hd / SEGMENTS  # dl [m]
         self.top = MaterialTerms.of(settings.material, p)  # the ground's, or an ice sheet's top's
         self.underside = MaterialTerms.of(settings.underside, p)  # an ice sheet's underside's
+        self.regions = tuple(MaterialTerms.of(region.material, p) for region in settings.regions)
+        self._terms = {t.material: t for t in (*self.regions, self.underside, self.top)}  # by material
         # the shear states' damping 2 zeta sqrt(m) [kg^0.5], m the vehicle's mass shared over its patches
         self.damping = 2.0 * settings.contact.shear_damping_ratio * math.sqrt(mass / (2 * SEGMENTS))
 
@@ -242,8 +245,6 @@ class GroundContact:
         shear states from SHEAR_ROW)."""
         x = np.asarray(x, dtype=float)
         p, c = self.params, self.settings.contact
-        terms = self.underside if self.settings.underneath(float(x[2])) else self.top  # the face's material
-        m = terms.material
         rotation: Array = np.array(rotation_from_quaternion(x[3:7].tolist()))
         v, w = x[7:10], x[10:13]
         force, moment = np.zeros(3), np.zeros(3)
@@ -262,7 +263,8 @@ class GroundContact:
                 if face is None:  # over open water
                     rates[row_j], rates[row_z] = -j / c.lift_time_constant, -z / c.lift_time_constant
                     continue
-                n, height0 = face
+                n, height0, terms = face
+                m = terms.material
                 across = math.hypot(n[1], n[2])
                 if across < 1e-9:  # standing on end: the drum's side does not face the ground
                     rates[row_j], rates[row_z] = -j / c.lift_time_constant, -z / c.lift_time_constant
@@ -308,26 +310,29 @@ class GroundContact:
                 weighted_slip += normal * float(v_rel @ b)
                 weighted_spin += normal * float(v_spin @ b)
             report.slip = weighted_slip / weighted_spin if abs(weighted_spin) > 1e-12 else 0.0
-        belly_load = self._belly(terms, x, rotation, force, moment, rates)
+        belly_load = self._belly(x, rotation, force, moment, rates)
         return GroundReport(np.concatenate([force, moment]), rates, drives, belly_load)
 
-    def _plane(self, x: Array, rotation: Array, centre: Array) -> tuple[Array, float] | None:
+    def _plane(self, x: Array, rotation: Array, centre: Array) -> tuple[Array, float, MaterialTerms] | None:
         """The plane that the contact of a body point (a segment's centre on its axis, the console's;
         base_link [m]) meets, as its normal in base_link and the body origin's height along it
-        [m]; None over open water (GroundSettings.contact_plane)."""
+        [m], and the material there; None over open water (GroundSettings.contact_plane,
+        material_at)."""
         world = x[0:3] + rotation @ centre
-        plane = self.settings.contact_plane(float(x[2]), float(world[0]), float(world[1]))
+        z, wx, wy = float(x[2]), float(world[0]), float(world[1])
+        plane = self.settings.contact_plane(z, wx, wy)
         if plane is None:
             return None
-        return rotation.T @ np.array(plane.g), plane.height(x[0:3].tolist())
+        return (
+            rotation.T @ np.array(plane.g),
+            plane.height(x[0:3].tolist()),
+            self._terms[self.settings.material_at(z, wx, wy)],
+        )
 
-    def _belly(
-        self, terms: MaterialTerms, x: Array, rotation: Array, force: Array, moment: Array, rates: Array
-    ) -> float:
+    def _belly(self, x: Array, rotation: Array, force: Array, moment: Array, rates: Array) -> float:
         """The console's belly: its push, friction and rut added to force and moment; its Dahl
         states' rates into rates; its load [N]."""
         p, c = self.params, self.settings.contact
-        m = terms.material
         a, b = p.a_cc, p.b_cc
         row = BELLY_ROW - SHEAR_ROW
         states = x[BELLY_ROW : BELLY_ROW + 2]
@@ -335,7 +340,8 @@ class GroundContact:
         if face is None:  # over open water
             rates[row : row + 2] = -states / c.lift_time_constant
             return 0.0
-        n, height0 = face
+        n, height0, terms = face
+        m = terms.material
         scale = np.array([a, b, b])
         point = -(scale**2) * n / np.linalg.norm(scale * n) + np.array([0.0, 0.0, self.console_z])
         depth = -(height0 + float(n @ point))

@@ -14,3 +14,5 @@ ARC_SINKAGE_MAX = 4.0  # ... to this (a drum buried two diameters deep); linear 
 ARC_QUADRATURE = 64  # Gauss-Legendre nodes that compute each point of the table
 MAX_LEADS = 8  # an ice sheet's leads (circles) the kernel's row holds
 MAX_HEIGHTS = 1024  # a height map's samples the kernel's row holds (32 x 32, or 64 x 16, ...)
+MAX_REGIONS = 4  # a ground's regions of other materials the kernel's row holds ...
+MAX_REGION_VERTICES = 8  # ... each a polygon of at most this many vertices

@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from types import MappingProxyType
 from typing import Protocol
 
-from maarco_sim.model.ground_layout import MAX_HEIGHTS, MAX_LEADS
+from maarco_sim.model.ground_layout import MAX_HEIGHTS, MAX_LEADS, MAX_REGION_VERTICES, MAX_REGIONS
 
 
 @dataclasses.dataclass(frozen=True)
@@ -183,6 +183,31 @@ class Face(Surface, Protocol):
 
 
 @dataclasses.dataclass(frozen=True)
+class Region:
+    """A patch of the ground of another material: a polygon of odom's (x, y) [m], its vertices in
+    order (either way round), closed from the last back to the first."""
+
+    polygon: tuple[tuple[float, float], ...]
+    material: Material
+
+    def __post_init__(self) -> None:
+        if not 3 <= len(self.polygon) <= MAX_REGION_VERTICES:
+            raise ValueError(f"a region's polygon has 3 to {MAX_REGION_VERTICES} vertices, got {len(self.polygon)}")
+        if not all(math.isfinite(c) for vertex in self.polygon for c in vertex):
+            raise ValueError(f"a region's vertices must be finite, got {self.polygon}")
+
+    def contains(self, x: float, y: float) -> bool:
+        """(x, y) of odom [m] is inside the polygon (even-odd: a ray along +x crosses it an odd number of times)."""
+        inside = False
+        count = len(self.polygon)
+        for k in range(count):
+            (x1, y1), (x2, y2) = self.polygon[k], self.polygon[(k + 1) % count]
+            if (y1 > y) != (y2 > y) and x < x1 + (y - y1) * (x2 - x1) / (y2 - y1):
+                inside = not inside
+        return inside
+
+
+@dataclasses.dataclass(frozen=True)
 class Lead:
     """A lead: a circle of open water in an ice sheet."""
 
@@ -342,6 +367,24 @@ class GroundSettings:
     sheet: IceSheet | None = None
     underside_material: Material | None = None  # an ice sheet's underside's, if not the top's
     heightmap: HeightMap | None = None  # the ground's shape, in place of `plane`
+    regions: tuple[Region, ...] = ()  # patches of other materials on the ground (the first that holds a point)
+
+    def __post_init__(self) -> None:
+        if len(self.regions) > MAX_REGIONS:
+            raise ValueError(f"a ground has at most {MAX_REGIONS} regions, got {len(self.regions)}")
+        if self.regions and self.sheet is not None:
+            raise ValueError("an ice sheet has no regions (its top's material is `material`, snow or its ice)")
+
+    def material_at(self, z: float, x: float, y: float) -> Material:
+        """The material a contact at (x, y) of odom [m] meets, for a vehicle whose origin is at
+        height z [m]: the first region that holds (x, y), else the ground's; on an ice sheet its
+        top's or its underside's by the side of its mid-surface."""
+        if self.underneath(z):
+            return self.underside
+        for region in self.regions:
+            if region.contains(x, y):
+                return region.material
+        return self.material
 
     @property
     def underside(self) -> Material:
