@@ -8,6 +8,7 @@ read into the model's terrain types, ROS-free. The water is sim_node's (`surface
 or, in place of `plane`, a height map (bilinear between its samples, level beyond its edge):
 
       heightmap: {origin: [-2, -2], spacing: 0.5, heights: [[0, 0.1, ...], ...]}  # rows along y [m]
+      heightmap: {origin: [-2, -2], spacing: 0.5, file: dem.csv}   # or the heights in a .csv or .npy file
 
 and, on either, patches of other materials (the first that holds a point):
 
@@ -39,6 +40,8 @@ import math
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from maarco_ros.yaml_document import DocumentReader, read_document, read_text
 from maarco_sim.model.ground_layout import MAX_LEADS, MAX_REGIONS
 from maarco_sim.model.terrain import MATERIALS, GroundPlane, HeightMap, Lead, Material, Region
@@ -46,7 +49,7 @@ from maarco_sim.model.terrain import MATERIALS, GroundPlane, HeightMap, Lead, Ma
 TOP_KEYS = {"ground", "ice", "materials"}
 GROUND_KEYS = {"plane", "heightmap", "material", "regions"}
 REGION_KEYS = {"polygon", "material"}
-HEIGHTMAP_KEYS = {"origin", "spacing", "heights"}
+HEIGHTMAP_KEYS = {"origin", "spacing", "heights", "file"}
 PLANE_KEYS = {"z0", "slope"}
 ICE_KEYS = {"thickness", "material", "snow", "density", "leads", "edge_width"}
 LEAD_KEYS = {"centre", "radius"}
@@ -103,8 +106,9 @@ def _material(r: DocumentReader, name: str, raw: Any) -> Material:
         raise r.fail(path, str(error)) from None
 
 
-def read_world(text: str, source: str = "<world>") -> World:
-    """The world of a YAML document; WorldFileError naming the key and line if it is bad."""
+def read_world(text: str, source: str = "<world>", base: Path | None = None) -> World:
+    """The world of a YAML document; WorldFileError naming the key and line if it is bad. A height
+    map's `file` is relative to `base` (load_world: the world file's folder)."""
     document = read_document(text, source, WorldFileError)
     r = document.reader
     data = r.mapping(document.data, (), TOP_KEYS)
@@ -127,7 +131,8 @@ def read_world(text: str, source: str = "<world>") -> World:
         raise r.fail(("ground", "material"), f"unknown material {name!r}; known: {', '.join(sorted(materials))}")
     regions = _regions(r, ground.get("regions", []), materials)
     if "heightmap" in ground:
-        return World(GroundPlane(), materials[name], heightmap=_heightmap(r, ground["heightmap"]), regions=regions)
+        heightmap = _heightmap(r, ground["heightmap"], base)
+        return World(GroundPlane(), materials[name], heightmap=heightmap, regions=regions)
     plane = r.mapping(ground["plane"], ("ground", "plane"), PLANE_KEYS)
     z0 = r.number(plane.get("z0", 0.0), ("ground", "plane", "z0"))
     slope = r.numbers(plane.get("slope", [0.0, 0.0]), ("ground", "plane", "slope"), 2)
@@ -160,24 +165,48 @@ def _regions(r: DocumentReader, raw: Any, materials: dict[str, Material]) -> tup
     return tuple(regions)
 
 
-def _heightmap(r: DocumentReader, raw: Any) -> HeightMap:
+def _heightmap(r: DocumentReader, raw: Any, base: Path | None) -> HeightMap:
     path = ("ground", "heightmap")
     spec = r.mapping(raw, path, HEIGHTMAP_KEYS)
-    for key in sorted(HEIGHTMAP_KEYS):
+    for key in ("origin", "spacing"):
         if key not in spec:
             raise r.fail((*path, key), "missing (required)")
+    if ("heights" in spec) == ("file" in spec):
+        raise r.fail(path, "expected its heights, or a file of them (one of heights and file)")
     origin = r.numbers(spec["origin"], (*path, "origin"), 2)
     spacing = r.number(spec["spacing"], (*path, "spacing"))
-    rows = spec["heights"]
-    if not isinstance(rows, list) or not rows or not all(isinstance(row, list) for row in rows):
-        raise r.fail((*path, "heights"), f"expected a list of rows (lists of heights along x), got {rows!r}")
-    heights = tuple(
-        tuple(r.number(h, (*path, "heights", j, i)) for i, h in enumerate(row)) for j, row in enumerate(rows)
-    )
+    if "file" in spec:
+        heights = _heights_file(r, spec["file"], base)
+    else:
+        rows = spec["heights"]
+        if not isinstance(rows, list) or not rows or not all(isinstance(row, list) for row in rows):
+            raise r.fail((*path, "heights"), f"expected a list of rows (lists of heights along x), got {rows!r}")
+        heights = tuple(
+            tuple(r.number(h, (*path, "heights", j, i)) for i, h in enumerate(row)) for j, row in enumerate(rows)
+        )
     try:
         return HeightMap((origin[0], origin[1]), spacing, heights)
     except ValueError as error:  # (terrain.HeightMap's own check, with this file's line)
         raise r.fail(path, str(error)) from None
+
+
+def _heights_file(r: DocumentReader, value: Any, base: Path | None) -> tuple[tuple[float, ...], ...]:
+    """The heights [m] of a .csv (a row per y, comma-separated along x) or a .npy (a 2-D array,
+    [y, x]) file, relative to `base`."""
+    path = ("ground", "heightmap", "file")
+    if not isinstance(value, str) or Path(value).suffix not in (".csv", ".npy"):
+        raise r.fail(path, f"expected a .csv or .npy file's path, got {value!r}")
+    file = Path(value) if Path(value).is_absolute() or base is None else base / value
+    try:
+        if file.suffix == ".npy":
+            array = np.load(file, allow_pickle=False)
+        else:
+            array = np.loadtxt(file, delimiter=",", ndmin=2)
+    except (OSError, ValueError, EOFError) as error:  # (missing, not numbers, cut short)
+        raise r.fail(path, f"cannot read {file}: {error}") from None
+    if array.ndim != 2 or not np.issubdtype(array.dtype, np.number):
+        raise r.fail(path, f"{file}: expected a 2-D array of heights, got shape {array.shape} of {array.dtype}")
+    return tuple(tuple(float(h) for h in row) for row in array)
 
 
 def _ice_world(r: DocumentReader, raw: Any, materials: dict[str, Material]) -> World:
@@ -228,4 +257,4 @@ def _ice_world(r: DocumentReader, raw: Any, materials: dict[str, Material]) -> W
 def load_world(path: str | Path) -> World:
     """The world of a file; WorldFileError if it is missing or bad."""
     file = Path(path)
-    return read_world(read_text(file, WorldFileError), str(file))
+    return read_world(read_text(file, WorldFileError), str(file), file.parent)

@@ -71,7 +71,9 @@ def test_a_world_gives_its_plane_and_its_material_in_si_units() -> None:
         ),
         ("ground:\n  plane: {}\n  material: clay\n  regions: {polygon: []}\n", 4, "expected a list"),
         ("ground:\n  plane: {}\n  heightmap: {}\n  material: clay\n", 2, "plane or heightmap"),
-        ("ground:\n  heightmap: {origin: [0, 0], spacing: 1}\n  material: clay\n", 2, "heights: missing"),
+        ("ground:\n  heightmap: {origin: [0, 0], spacing: 1}\n  material: clay\n", 2, "one of heights and file"),
+        ("ground:\n  heightmap: {origin: [0, 0], spacing: 1, file: dem.tif}\n  material: clay\n", 2, ".csv or .npy"),
+        ("ground:\n  heightmap: {origin: [0, 0], spacing: 1, file: none.csv}\n  material: clay\n", 2, "cannot read"),
         (
             "ground:\n  heightmap: {origin: [0, 0], spacing: 1, heights: [[0, 1], [0]]}\n  material: clay\n",
             2,
@@ -208,6 +210,32 @@ def test_a_height_map_is_bilinear_between_its_samples_and_level_beyond_its_edge(
     path.write_text(text)
     ground = realism_settings(SimConfig.from_values({"preset": "realistic", "world": str(path)})).ground
     assert ground is not None and ground.heightmap == shape and ground.faces() == [shape]
+
+
+def test_a_height_maps_heights_may_be_a_csv_or_npy_file_beside_the_world_file(tmp_path: Path) -> None:
+    heights = np.array([[0.0, 0.1, 0.4], [0.2, 0.3, 0.2]])
+    np.savetxt(tmp_path / "dem.csv", heights, delimiter=",")
+    np.save(tmp_path / "dem.npy", heights)
+    inline = read_world(
+        "ground:\n  heightmap: {origin: [1, 2], spacing: 0.5, heights: [[0, 0.1, 0.4], [0.2, 0.3, 0.2]]}\n"
+        "  material: snow\n"
+    )
+    for name in ("dem.csv", "dem.npy"):
+        path = tmp_path / f"{name}.yaml"
+        path.write_text(f"ground:\n  heightmap: {{origin: [1, 2], spacing: 0.5, file: {name}}}\n  material: snow\n")
+        assert load_world(path).heightmap == inline.heightmap
+    (tmp_path / "flat.npy").write_bytes(b"")
+    (tmp_path / "bad.yaml").write_text(
+        "ground:\n  heightmap: {origin: [1, 2], spacing: 0.5, file: flat.npy}\n  material: snow\n"
+    )
+    with pytest.raises(WorldFileError, match="line 2: ground.heightmap.file: cannot read"):
+        load_world(tmp_path / "bad.yaml")
+    np.save(tmp_path / "line.npy", np.zeros(4))
+    (tmp_path / "line.yaml").write_text(
+        "ground:\n  heightmap: {origin: [1, 2], spacing: 0.5, file: line.npy}\n  material: snow\n"
+    )
+    with pytest.raises(WorldFileError, match="expected a 2-D array"):
+        load_world(tmp_path / "line.yaml")
 
 
 def test_a_grounds_regions_are_patches_of_other_materials(tmp_path: Path) -> None:
