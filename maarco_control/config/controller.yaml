@@ -58,6 +58,7 @@
     land: false                                    # true or false
     land_mode: "auto"                              # one of: auto, steer, crab
     land_hold_time: 0.5                            # >= 0 [s]
+    land_leave_distance: 0.3                       # >= 0 [m]
     screw_lead: 0.1                                # > 0 [m]
     land_k_along: 1.0                              # > 0 [1/s]
     land_k_lateral: 4.0                            # > 0 [1/m^2]

@@ -62,6 +62,10 @@ class ControllerConfig:
     land_hold_time: float = 0.5
     """[s] land: how long the medium must be off the ground before the water law takes back over (a vehicle
     touching down bobs on and off the ground) (>= 0)"""
+    land_leave_distance: float = 0.3
+    """[m] land: the water law takes back over while the reference is this far off the face the vehicle is on, away
+    from it (below it under ice, above it on the ground): how a path leaves an ice sheet's underside or the sea
+    floor (>= 0)"""
     screw_lead: float = 0.1
     """[m] land: the screws' advance per revolution p (sim_node's screw_lead) (> 0)"""
     land_k_along: float = 1.0

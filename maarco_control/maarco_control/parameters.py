@@ -158,6 +158,16 @@ CONTROLLER_NODE_PARAMETERS = ParameterTable(
             "vehicle touching down bobs on and off the ground)",
             minimum=0.0,
         ),
+        ParameterSpec(
+            "land_leave_distance",
+            "double",
+            0.3,
+            "m",
+            "land: the water law takes back over while the reference is this far off the face the vehicle "
+            "is on, away from it (below it under ice, above it on the ground): how a path leaves an ice "
+            "sheet's underside or the sea floor",
+            minimum=0.0,
+        ),
         _positive("screw_lead", 0.1, "m", "land: the screws' advance per revolution p (sim_node's screw_lead)"),
         _positive("land_k_along", 1.0, "1/s", "land: along-track position error to forward speed"),
         _positive("land_k_lateral", 4.0, "1/m^2", "land, steer: lateral error times the path's speed to yaw rate"),

@@ -18,7 +18,9 @@ What it follows is its `mode` (the same numbers as maarco_msgs/TrackingStatus.MO
 
 On the ground (a `GroundInput` whose medium is GROUND, ICE or UNDER_ICE, with `land` on) the reference is
 followed by the land law (maarco_control.land_law) with the screws' rates instead: the step's
-`land` carries them, and its drive commands are the thrusts off and the drums emptied.
+`land` carries them, and its drive commands are the thrusts off and the drums emptied. A reference
+that leaves the face (well below the vehicle under ice, above it on the sea floor) gives it back
+to the water law, which floods the drums (or empties them) to follow it.
 """
 
 from __future__ import annotations
@@ -44,6 +46,7 @@ from maarco_sim.model.terrain import Medium
 
 DEFAULT_INPUT_TIMEOUT: float = CONTROLLER_NODE_PARAMETERS.default("input_timeout")  # [s]
 DEFAULT_LAND_HOLD_TIME: float = CONTROLLER_NODE_PARAMETERS.default("land_hold_time")  # [s]
+DEFAULT_LAND_LEAVE_DISTANCE: float = CONTROLLER_NODE_PARAMETERS.default("land_leave_distance")  # [m]
 
 
 class Mode(enum.IntEnum):
@@ -113,17 +116,20 @@ class Tracker:
         land: LandLaw | None = None,
         land_mode: str = "auto",
         land_hold_time: float = DEFAULT_LAND_HOLD_TIME,
+        land_leave_distance: float = DEFAULT_LAND_LEAVE_DISTANCE,
     ) -> None:
         """input_timeout [s] (sim time): how long a velocity or wrench command stays in force;
         `sliding_mass`: the model's m_s realises the law's pitch moment (allocation.SlidingMass);
         `land`: the law on the ground, in `land_mode` (auto, steer or crab; None: the water law
-        everywhere), kept until the medium has been off the ground for land_hold_time [s]."""
+        everywhere), kept until the medium has been off the ground for land_hold_time [s], or while
+        the reference is more than land_leave_distance [m] off the face it is on, away from it."""
         self.model = model
         p = model.params
         self.land = land
         self.land_mode = land_mode
         self.on_land = False  # the land law drove the last cycle
         self.land_hold_time = land_hold_time
+        self.land_leave_distance = land_leave_distance
         self.off_ground_since: float | None = None  # [s] while on land: when the medium left the ground
         self.sliding_mass = SlidingMass(p.m_s, p.x_s_max, p.g) if sliding_mass else None
         self.law = TrackingLaw(model, lambda_gain, k_gain)
@@ -166,6 +172,7 @@ class Tracker:
             land,
             config.land_mode,
             config.land_hold_time,
+            config.land_leave_distance,
         )
         if config.input_schedule:
             try:
@@ -251,7 +258,12 @@ class Tracker:
             else:
                 self.reference = Reference.hold(eta, t)
         desired = self.reference.sample(t)
-        on_land = self.land is not None and ground is not None and self._on_the_ground(t, ground.medium)
+        on_land = (
+            self.land is not None
+            and ground is not None
+            and self._on_the_ground(t, ground.medium)
+            and not self._leaving(ground.medium, float(eta[2]), float(desired[0][2]))
+        )
         if not on_land:
             self.on_land = False
         elif self.land is not None and ground is not None:
@@ -276,6 +288,12 @@ class Tracker:
         if self.off_ground_since is None:
             self.off_ground_since = t
         return t - self.off_ground_since < self.land_hold_time
+
+    def _leaving(self, medium: Medium, z: float, z_d: float) -> bool:
+        """The reference asks to leave the face the vehicle is on: its height z_d [m] is more than
+        land_leave_distance from the vehicle's z [m], below it under ice or above it on the ground."""
+        away = z - z_d if medium == Medium.UNDER_ICE else z_d - z
+        return away > self.land_leave_distance
 
     def _on_land(
         self, land: LandLaw, t: float, eta: Array, nu: Array, desired: tuple[Array, Array, Array], medium: Medium

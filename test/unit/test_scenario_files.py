@@ -149,3 +149,30 @@ def test_a_scenarios_world_is_read_relative_to_it_and_set_on_sim_node(tmp_path: 
         load_scenario(tmp_path / "ashore.yaml")
     with pytest.raises(ScenarioFileError, match="world: expected a world file's path"):
         read_scenario("name: x\nworld: 3\nwaypoints:\n  - {time: 5, pose: [1, 0, 0, 0]}\n")
+
+
+HEEL = """
+name: heel
+description: the realistic vehicle at depth heels 0.5 rad by its drums' ballast difference, and back
+preset: realistic
+initial: {pose: [0, 0, -1, 0, 0, 0]}
+waypoints:
+  - {time: 15, pose: [0, 0, -1, 0], roll: 0.5}
+  - {time: 30, pose: [0, 0, -1, 0], roll: 0.5}
+  - {time: 45, pose: [0, 0, -1, 0]}
+"""
+
+
+def test_a_waypoints_roll_is_tracked_by_the_drums_ballast_difference() -> None:
+    """`roll` [rad] at a waypoint, reached by the same minimum-jerk profile as the pose; the water
+    law tracks it with one drum heavier than the other."""
+    scenario = read_scenario(HEEL)
+    assert [s.roll for s in scenario.segments] == [0.5, 0.5, 0.0]
+    assert scenario.pose(7.5)[3] == pytest.approx(0.25) and scenario.pose(20.0)[3] == 0.5
+    log = run_closed_loop(scenario, *scenario_configs(scenario))
+    etas = log.etas()
+    held = (np.array(log.times) > 25.0) & (np.array(log.times) < 30.0)
+    assert np.abs(etas[held, 3] - 0.5).max() < 0.05
+    assert abs(etas[-1, 3]) < 0.05 and np.abs(etas[:, 2] + 1.0).max() < 0.1
+    left, right = log.steps[int(np.argmax(held))].u[2:]
+    assert left * right < 0.0  # one drum heavier, the other lighter

@@ -94,3 +94,32 @@ def test_touching_down_the_land_law_holds_through_short_lifts_off_the_ground() -
     assert tracker.update(2.2, REST, REST, GroundInput(Medium.SURFACE, (0.0, 0.0))).rate_command is not None
     afloat = tracker.update(2.4, REST, REST, GroundInput(Medium.SURFACE, (0.0, 0.0)))
     assert afloat.rate_command is None and afloat.land_mode == LandMode.OFF
+
+
+def _held_at(z: float, **values: object) -> Tracker:
+    """A tracker holding the pose at height z [m] (odom)."""
+    tracker = Tracker.from_config(ControllerConfig.from_values({"land": True, **values}))
+    positions = np.array([[0.0, 0.0, z]] * 2)
+    tracker.set_reference(Reference.from_poses(np.array([0.0, 10.0]), positions, np.array([[1.0, 0.0, 0.0, 0.0]] * 2)))
+    return tracker
+
+
+@pytest.mark.parametrize(
+    ("medium", "reference_z", "land"),
+    [
+        (Medium.UNDER_ICE, -0.2, True),  # under ice, 0.2 m below: still crawling
+        (Medium.UNDER_ICE, -0.4, False),  # 0.4 m below: the water law floods the drums and dives
+        (Medium.UNDER_ICE, 0.5, True),  # above it: into the ice, the land law
+        (Medium.GROUND, 0.4, False),  # on the sea floor, 0.4 m above: the water law rises
+        (Medium.GROUND, -0.4, True),  # below the ground: the land law
+    ],
+)
+def test_a_reference_that_leaves_the_face_gives_the_vehicle_back_to_the_water_law(
+    medium: Medium, reference_z: float, land: bool
+) -> None:
+    """land_leave_distance (0.3 m): under ice a reference that far below the vehicle, on the ground
+    one that far above it, is followed by the water law (and its ballast), not the land law."""
+    step = _held_at(reference_z).update(1.0, REST, REST, GroundInput(medium, (0.0, 0.0)))
+    assert (step.rate_command is not None) == land
+    if not land and medium == Medium.UNDER_ICE:  # heavier, to leave the ice
+        assert step.u[2] < 0.0 and step.u[3] < 0.0

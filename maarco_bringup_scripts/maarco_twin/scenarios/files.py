@@ -18,6 +18,7 @@ ROS-free. The built-ins are such files, in `maarco_twin/scenarios/library/`.
       - {time: 15, pose: [0, 0, -1, 0]}     # [x, y, z, yaw]; from the previous one, minimum jerk
       - {time: 17, pose: [0, 0, -1, 0]}     # the same pose again: a hold
       - {time: 27, pose: [0, 0, -1, 0], pitch: 0.3}  # optional: pitch [rad], nose down (sliding mass)
+      - {time: 40, pose: [0, 0, -1, 0], roll: pi}    # optional: roll [rad], starboard down (the drums' ballast)
     inputs:                                 # instead of waypoints: drive commands played open loop
       file: schedule.csv                    # time,T_L,T_R,b_L,b_R (relative to this file), or
       excite: {duration: 60, seed: 1}       # the built-in excitation (maarco_control.input_schedule)
@@ -144,7 +145,7 @@ def _segments(r: DocumentReader, waypoints: Any) -> tuple[Segment, ...]:
     segments, previous = [], 0.0
     for k, raw in enumerate(waypoints):
         path = ("waypoints", k)
-        item = r.mapping(raw, path, {"time", "pose", "pitch"})
+        item = r.mapping(raw, path, {"time", "pose", "pitch", "roll"})
         for key in ("time", "pose"):
             if key not in item:
                 raise r.fail((*path, key), "missing (required)")
@@ -155,7 +156,8 @@ def _segments(r: DocumentReader, waypoints: Any) -> tuple[Segment, ...]:
         pitch = r.number(item["pitch"], (*path, "pitch")) if "pitch" in item else 0.0
         if not abs(pitch) < math.pi / 2:
             raise r.fail((*path, "pitch"), f"the pitch must be within (-pi/2, pi/2), got {pitch}")
-        segments.append(Segment(time - previous, (x, y, z, yaw), pitch))
+        roll = r.number(item["roll"], (*path, "roll")) if "roll" in item else 0.0
+        segments.append(Segment(time - previous, (x, y, z, yaw), pitch, roll))
         previous = time
     return tuple(segments)
 

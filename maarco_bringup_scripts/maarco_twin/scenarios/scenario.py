@@ -2,9 +2,10 @@
 
 The reference is a sequence of segments from the previous pose to a target, with the minimum-jerk
 profile s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5; a hold keeps the pose. Poses are [x, y, z, yaw] in
-`odom` (roll = pitch = 0), time from the scenario start [s]. A scenario may also set the vehicle's
-initial state, the environment (the current), fault events and parameters, or play drive
-commands open loop instead of a reference (`inputs`, for identification). Scenario files
+`odom` with a roll and a pitch of their own (0 unless given), time from the scenario start [s].
+A scenario may also set the vehicle's initial state, the environment (the current), fault events
+and parameters, or play drive commands open loop instead of a reference (`inputs`, for
+identification). Scenario files
 (`maarco_twin.scenarios.files`) are read into this type; the built-ins are such files, in
 `maarco_twin.scenarios.library`, the paper's five starting at rest at the origin.
 """
@@ -31,6 +32,7 @@ class Segment:
     duration: float  # [s]
     target: tuple[float, float, float, float] | None  # [x, y, z, yaw] [m, rad]; None = hold
     pitch: float = 0.0  # the pitch at the target [rad] (nose down positive; tracked with the sliding mass)
+    roll: float = 0.0  # the roll at the target [rad] (starboard down positive; by the drums' ballast difference)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -103,20 +105,23 @@ class Scenario:
 
     def pose(self, t: float) -> Array:
         """eta_d(t) = [x, y, z, roll, pitch, yaw] [m, rad] at scenario time t [s] (held outside)."""
-        start, start_pitch = np.asarray(self.start, dtype=float), 0.0
+        start, start_attitude = np.asarray(self.start, dtype=float), np.zeros(2)  # [roll, pitch]
         elapsed = 0.0
         for segment in self.segments:
-            target = start if segment.target is None else np.asarray(segment.target, dtype=float)
-            target_pitch = start_pitch if segment.target is None else segment.pitch
+            if segment.target is None:
+                target, target_attitude = start, start_attitude
+            else:
+                target = np.asarray(segment.target, dtype=float)
+                target_attitude = np.array([segment.roll, segment.pitch])
             if t < elapsed + segment.duration:
                 tau = max(0.0, (t - elapsed) / segment.duration)
                 s = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
                 now = start + s * (target - start)
-                pitch = start_pitch + s * (target_pitch - start_pitch)
-                return np.array([now[0], now[1], now[2], 0.0, pitch, now[3]])
-            start, start_pitch = target, target_pitch
+                roll, pitch = start_attitude + s * (target_attitude - start_attitude)
+                return np.array([now[0], now[1], now[2], roll, pitch, now[3]])
+            start, start_attitude = target, target_attitude
             elapsed += segment.duration
-        return np.array([start[0], start[1], start[2], 0.0, start_pitch, start[3]])
+        return np.array([start[0], start[1], start[2], start_attitude[0], start_attitude[1], start[3]])
 
     def samples(self, rate: float) -> tuple[Array, Array]:
         """(times, poses) at t = k / rate for k = 0 ... rate * T, the last exactly at the end."""
