@@ -15,8 +15,10 @@ start time). It is the same closed loop as
 and allocation (batch_kernel here), the simulator's held and clipped commands, the actuator
 dynamics, and the plant's RK4 (maarco_sim.model.batch), each vehicle's step compiled with Numba
 and the columns shared over the cores. test_batch_loop.py holds it to single runs within 1e-9 m.
-It has the sliding mass (the plant's, and the controller's pitch channel). What it does not have:
-faults, the controller's water_ballast_mass, and inputs other than the scenario's Path.
+It has the sliding mass (the plant's, and the controller's pitch channel) and, on a world, the
+land law: the switch by the medium each cycle, the law, and its rates held by the plant as a
+DriveRateCommand. What it does not have: faults, the controller's water_ballast_mass, and inputs
+other than the scenario's Path.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from maarco_control.controller_config import ControllerConfig
+from maarco_control.land_law import LandMode
 from maarco_ros.ros_time import seconds_to_ns
 from maarco_sim.model import ActuatorDynamics, VehicleModel
 from maarco_sim.model.batch import BatchModel, warm_up_vehicle
@@ -105,17 +108,8 @@ def run_batch(
     timing = configs[0].sim
     plants = [VehicleModel(c.sim.vehicle) for c in configs]
     plant = BatchModel(plants, [c.realism for c in configs])
-    ctrl = np.array(
-        [
-            _controller_row(
-                VehicleModel(c.controller.vehicle),
-                c.controller.lambda_gain,
-                c.controller.k_gain,
-                c.controller.sliding_mass,
-            )
-            for c in configs
-        ]
-    )
+    ctrl = np.array([_controller_row(c.controller) for c in configs])
+    land = kernel.land_state(n)
     limits = np.array([[m.coeff.thrust_max] * 2 + [m.coeff.ballast_max] * 2 for m in plants])
     actuators = np.array(
         [
@@ -154,6 +148,7 @@ def run_batch(
             draws[:, :, slot] = stream.standard_normal((steps, 3))
         desired = np.array([reference.sample(t) for t in block], dtype=float)
         poses = np.array([scenario.pose(t - start_time) for t in block], dtype=float)
+        block_times = np.ascontiguousarray(block)
         kept = len(block) if keep_trajectories else 0
         block_etas, block_drives = np.zeros((kept, 6, n)), np.zeros((kept, 4, n))
         kernel.run_cycles(
@@ -169,6 +164,8 @@ def run_batch(
             draws,
             desired,
             poses,
+            block_times,
+            land,
             not last,
             substeps,
             h,
@@ -188,10 +185,10 @@ def run_batch(
     )
 
 
-def _controller_row(
-    model: VehicleModel, lambda_gain: Sequence[float], k_gain: Sequence[float], sliding_mass: bool
-) -> Array:
+def _controller_row(config: ControllerConfig) -> Array:
     """One vehicle's row of the controller kernel's table (batch_kernel.Col)."""
+    model = VehicleModel(config.vehicle)
+    lambda_gain, k_gain, sliding_mass = config.lambda_gain, config.k_gain, config.sliding_mass
     c = model.coeff
     row = np.zeros(Col.COUNT)
     row[Col.M] = c.m_T
@@ -207,6 +204,22 @@ def _controller_row(
     row[Col.K : Col.K + 6] = k_gain
     p = model.params
     row[Col.SLIDING_MASS], row[Col.M_S], row[Col.X_S_MAX], row[Col.G] = sliding_mass, p.m_s, p.x_s_max, p.g
+    if config.land:  # Tracker.from_config's land law
+        modes = {"auto": 0.0, "steer": float(LandMode.STEER), "crab": float(LandMode.CRAB)}
+        row[Col.LAND], row[Col.LAND_MODE] = 1.0, modes[config.land_mode]
+        row[Col.LAND_HOLD_TIME], row[Col.LAND_LEAVE_DISTANCE] = config.land_hold_time, config.land_leave_distance
+        row[Col.LAND_K_ALONG : Col.LAND_PRIOR_WEIGHT + 1] = [
+            config.land_k_along,
+            config.land_k_lateral,
+            config.land_k_heading,
+            config.land_k_crab,
+            config.land_rate_max,
+            config.land_rate_slew,
+            config.land_estimate_time,
+            config.land_prior_weight,
+        ]
+        row[Col.LAND_LEAD], row[Col.LAND_BLADE_RADIUS] = config.screw_lead, p.r_hd + p.blade_height
+        row[Col.LAND_HALF_TRACK] = p.d_hd
     return row
 
 

@@ -1,7 +1,9 @@
 """The tracker's PATH mode for one column of a batch, compiled with Numba (ROS-free): the body-form
 law (maarco_control.law) and the allocation (maarco_control.allocation) in the same order as the
-scalar forms, on the paper's model of each vehicle's controller. `batch._BatchController` builds
-the table and is the interface; test_batch_loop.py holds the batch to single runs.
+scalar forms, on the paper's model of each vehicle's controller; on a world, the switch to the land
+law by the medium (maarco_control.tracker) and the land law itself (maarco_control.land_law), its
+rates held by the plant as a DriveRateCommand is. `batch.run_batch` builds the tables and is the
+interface; test_batch_loop.py and test_batch_short.py hold the batch to single runs.
 
 Column j of the states x (19, N) is maarco_sim.model.batch's [p, q, nu, ...]; the controller's
 figures for vehicle j are row j of `table` (N, len(Col)).
@@ -16,10 +18,24 @@ import numba
 import numpy as np
 
 from maarco_control.allocation import SINGULAR_E3, damped_allocation
-from maarco_sim.model.batch_kernel import SCRATCH_ROWS, STATE_ROWS, Flags, drive_applied, rk4_column
+from maarco_control.land_law import LandMode
+from maarco_sim.model.batch_kernel import (
+    DERIVATIVE_ROWS,
+    GROUND_REPORT,
+    REPORT,
+    SCRATCH_ROWS,
+    STATE_ROWS,
+    Flags,
+    _region_material,
+    column_derivative,
+    drive_applied,
+    immersion,
+    rk4_column,
+)
 from maarco_sim.model.batch_kernel import Col as PlantCol
 from maarco_sim.model.compiled import Columns, compiled
 from maarco_sim.model.kinematics import Array
+from maarco_sim.model.terrain import Medium
 
 _col = Columns()
 
@@ -43,7 +59,51 @@ class Col(enum.IntEnum):
     M_S = _col()  # the controller's m_s [kg]
     X_S_MAX = _col()  # and its travel [m]
     G = _col()  # [m/s^2]
+    LAND = _col()  # (1) the land law drives on the ground (controller_node's land)
+    LAND_MODE = _col()  # its mode: 0 auto (by the reference), LandMode.STEER or LandMode.CRAB
+    LAND_HOLD_TIME = _col()  # [s] off the ground before the water law takes back over
+    LAND_LEAVE_DISTANCE = _col()  # [m] a reference this far off the face, away from it, leaves it
+    LAND_K_ALONG = _col()  # [1/s] (land_law.LandGains, in its order)
+    LAND_K_LATERAL = _col()  # [1/m^2]
+    LAND_K_HEADING = _col()  # [1/s]
+    LAND_K_CRAB = _col()  # [1/s]
+    LAND_RATE_MAX = _col()  # [rev/s]
+    LAND_RATE_SLEW = _col()  # [rev/s^2]
+    LAND_ESTIMATE_TIME = _col()  # [s]
+    LAND_PRIOR_WEIGHT = _col()  # [rev^2/s]
+    LAND_LEAD = _col()  # the screws' lead p [m/rev]
+    LAND_BLADE_RADIUS = _col()  # R = r_hd + h_b [m]
+    LAND_HALF_TRACK = _col()  # d_hd [m]
     COUNT = _col.count
+
+
+STEER, CRAB = float(LandMode.STEER), float(LandMode.CRAB)  # the land law's modes, as its state holds them
+WATER, SURFACE, GROUND = int(Medium.WATER), int(Medium.SURFACE), int(Medium.GROUND)  # terrain.Medium
+ICE, UNDER_ICE, AIR = int(Medium.ICE), int(Medium.UNDER_ICE), int(Medium.AIR)
+
+_land = Columns()
+
+
+class Land(enum.IntEnum):
+    """The columns of a vehicle's row of the land law's state (tracker.Tracker's and land_law.LandLaw's)."""
+
+    ON_LAND = _land()  # (1) the land law drove the last cycle
+    OFF_SINCE = _land()  # [s] on land, when the medium left the ground (nan: it has not)
+    MODE = _land()  # LandMode.STEER or CRAB
+    UNDER_ICE = _land()  # (1) upside down, the prior mirrored
+    RATES = _land(2)  # the last commanded rates [rev/s]
+    TIME = _land()  # of its last update [s] (nan: none since it started)
+    SUMS = _land(5)  # GroundResponse's weighted sums: m u, m^2, d v, d r, d^2
+    PRIOR = _land(3)  # GroundPrior: a [m/rev], g_v [m/rev], g_r [rad/rev]
+    COUNT = _land.count
+
+
+def land_state(count: int) -> Array:
+    """The land law's state of `count` vehicles before their first cycle (LandLaw's initial state)."""
+    state = np.zeros((count, Land.COUNT))
+    state[:, Land.OFF_SINCE] = state[:, Land.TIME] = np.nan
+    state[:, Land.MODE] = STEER
+    return state
 
 
 @compiled(inline=True)
@@ -160,6 +220,152 @@ def _control(p: Array, x: Array, desired: Array, u: Array, s: Array, a: Array, b
     return abs(e3) < SINGULAR_E3
 
 
+@compiled(inline=True)
+def land_wrap(angle: float) -> float:
+    """land_law.wrap: the angle in (-pi, pi] [rad]."""
+    return math.atan2(math.sin(angle), math.cos(angle))
+
+
+@compiled(inline=True)
+def _away_from_zero(value: float, smallest: float) -> float:
+    """land_law._away_from_zero."""
+    if abs(value) >= smallest:
+        return value
+    return -smallest if value < 0.0 else smallest
+
+
+@compiled(inline=True)
+def _land_reset(p: Array, state: Array) -> None:
+    """GroundResponse.reset with LandLaw._prior of the state's mode and attitude: the sums zeroed."""
+    lead = p[Col.LAND_LEAD]
+    if state[Land.MODE] == CRAB:
+        advance, sideways, turn = lead, 2.0 * math.pi * p[Col.LAND_BLADE_RADIUS], 0.0
+    else:
+        advance, sideways, turn = lead, 0.0, -lead / p[Col.LAND_HALF_TRACK]
+    if state[Land.UNDER_ICE] != 0.0:  # GroundPrior.mirrored
+        sideways, turn = -sideways, -turn
+    state[Land.PRIOR], state[Land.PRIOR + 1], state[Land.PRIOR + 2] = advance, sideways, turn
+    for i in range(5):
+        state[Land.SUMS + i] = 0.0
+
+
+@compiled(inline=True)
+def _land_update(
+    p: Array, state: Array, t: float, eta: Array, nu: Array, desired: Array, rates: Array
+) -> tuple[bool, bool]:
+    """Tracker._on_land and LandLaw.update of one cycle at t [s]: the rates [rev/s] into `rates`
+    (2); (saturated left, right). eta (6) [m, rad] and nu (6) are the vehicle's, `desired` (3, 6)
+    the reference [eta_d, eta_d_dot, eta_d_ddot]."""
+    d0, d1, d5 = desired[0, 0], desired[0, 1], desired[0, 5]
+    r0, r1, r5 = desired[1, 0], desired[1, 1], desired[1, 5]
+    if p[Col.LAND_MODE] != 0.0:
+        mode = p[Col.LAND_MODE]
+    else:  # land_law.choose_mode
+        c, s = math.cos(d5), math.sin(d5)
+        along, across = c * r0 + s * r1, -s * r0 + c * r1
+        mode = CRAB if abs(across) > abs(along) + 1e-6 else STEER
+    upside_down = math.cos(eta[3]) * math.cos(eta[4]) < 0.0
+    u, v, r = (nu[0], -nu[1], -nu[5]) if upside_down else (nu[0], nu[1], nu[5])
+    dt = 0.0 if math.isnan(state[Land.TIME]) else t - state[Land.TIME]
+    state[Land.TIME] = t
+    n_left, n_right = state[Land.RATES], state[Land.RATES + 1]
+    if mode != state[Land.MODE] or upside_down != (state[Land.UNDER_ICE] != 0.0):
+        state[Land.MODE], state[Land.UNDER_ICE] = mode, 1.0 if upside_down else 0.0
+        _land_reset(p, state)
+    elif dt > 0.0:  # GroundResponse.update
+        m, dd = 0.5 * (n_left + n_right), 0.5 * (n_left - n_right)
+        decay = math.exp(-dt / p[Col.LAND_ESTIMATE_TIME])
+        state[Land.SUMS] = decay * state[Land.SUMS] + dt * m * u
+        state[Land.SUMS + 1] = decay * state[Land.SUMS + 1] + dt * m * m
+        state[Land.SUMS + 2] = decay * state[Land.SUMS + 2] + dt * dd * v
+        state[Land.SUMS + 3] = decay * state[Land.SUMS + 3] + dt * dd * r
+        state[Land.SUMS + 4] = decay * state[Land.SUMS + 4] + dt * dd * dd
+    w = p[Col.LAND_PRIOR_WEIGHT]
+    advance = (state[Land.SUMS] + w * state[Land.PRIOR]) / (state[Land.SUMS + 1] + w)
+    sideways = (state[Land.SUMS + 2] + w * state[Land.PRIOR + 1]) / (state[Land.SUMS + 4] + w)
+    turn = (state[Land.SUMS + 3] + w * state[Land.PRIOR + 2]) / (state[Land.SUMS + 4] + w)
+    c, s = math.cos(eta[5]), math.sin(eta[5])
+    dx, dy = d0 - eta[0], d1 - eta[1]
+    e_x, e_y, e_psi = c * dx + s * dy, -s * dx + c * dy, land_wrap(d5 - eta[5])
+    u_d = c * r0 + s * r1
+    v_d = -s * r0 + c * r1
+    u_star = u_d * math.cos(e_psi) + p[Col.LAND_K_ALONG] * e_x
+    lead = p[Col.LAND_LEAD]
+    if mode == CRAB:
+        v_star = v_d + p[Col.LAND_K_CRAB] * e_y
+        difference = v_star / _away_from_zero(sideways, 0.05 * (2.0 * math.pi * p[Col.LAND_BLADE_RADIUS]))
+    else:
+        r_star = r5 + p[Col.LAND_K_HEADING] * math.sin(e_psi) + p[Col.LAND_K_LATERAL] * u_d * e_y
+        difference = r_star / _away_from_zero(turn, 0.05 * (lead / p[Col.LAND_HALF_TRACK]))
+    mean = u_star / _away_from_zero(advance, 0.05 * lead)
+    wanted_left, wanted_right = mean + difference, mean - difference
+    scale = min(1.0, p[Col.LAND_RATE_MAX] / max(abs(wanted_left), abs(wanted_right), 1e-12))
+    step = p[Col.LAND_RATE_SLEW] * dt
+    n_left += min(max(wanted_left * scale - n_left, -step), step)
+    n_right += min(max(wanted_right * scale - n_right, -step), step)
+    state[Land.RATES], state[Land.RATES + 1] = n_left, n_right
+    rates[0], rates[1] = n_left, n_right
+    return scale < 1.0 and wanted_left != 0.0, scale < 1.0 and wanted_right != 0.0
+
+
+@compiled(inline=True)
+def _on_land(p: Array, state: Array, t: float, medium: int, z: float, z_d: float, x: Array) -> bool:
+    """Tracker.update's choice of the land law at t [s] for the medium (terrain.Medium), the
+    vehicle's height z and the reference's z_d [m] (_on_the_ground, then _leaving), and
+    LandLaw.start from the screws' measured rates x[15:17] when it takes over."""
+    on_ground = False
+    if medium in (GROUND, ICE, UNDER_ICE):
+        state[Land.OFF_SINCE] = np.nan
+        on_ground = True
+    elif state[Land.ON_LAND] != 0.0:
+        if math.isnan(state[Land.OFF_SINCE]):
+            state[Land.OFF_SINCE] = t
+        on_ground = t - state[Land.OFF_SINCE] < p[Col.LAND_HOLD_TIME]
+    if on_ground:
+        away = z - z_d if medium == UNDER_ICE else z_d - z
+        on_ground = not away > p[Col.LAND_LEAVE_DISTANCE]
+    if not on_ground:
+        state[Land.ON_LAND] = 0.0
+        return False
+    if state[Land.ON_LAND] == 0.0:  # LandLaw.start: no jump
+        state[Land.RATES], state[Land.RATES + 1] = x[15], x[16]
+        state[Land.TIME] = np.nan
+        _land_reset(p, state)
+        state[Land.ON_LAND] = 1.0
+    return True
+
+
+@compiled(inline=True)
+def medium(
+    v: Array,
+    centres: Array,
+    radii: Array,
+    lengths: Array,
+    bodies: Array,
+    x: Array,
+    out: Array,
+    hydro: Array,
+) -> int:
+    """Simulator.medium of the state x (terrain.Medium): on the ground while a drive or the belly
+    bears on it (ICE on a rigid one, UNDER_ICE below a sheet's mid-surface), else by the hull's
+    volume under water. out (DERIVATIVE_ROWS) and hydro (STATE_ROWS) are scratch space."""
+    if v[PlantCol.GROUND] != 0.0:
+        zeros = np.zeros(4)
+        column_derivative(v, centres, radii, lengths, bodies, x, zeros, 0.0, 0.0, 0.0, out, hydro)
+        report = hydro[REPORT : REPORT + GROUND_REPORT]
+        if report[0] != 0.0 or report[5] != 0.0 or report[10] > 0.0:
+            if v[PlantCol.ICE] != 0.0 and x[2] < 0.5 * (v[PlantCol.ICE_TOP] + v[PlantCol.ICE_UNDERSIDE]):
+                return UNDER_ICE
+            offset = 0 if v[PlantCol.ICE] != 0.0 else _region_material(v, x[0], x[1], 0)
+            return ICE if v[PlantCol.RIGID + offset] != 0.0 else GROUND
+    if v[PlantCol.SURFACE] == 0.0:
+        return WATER
+    qw, qx, qy, qz = x[3], x[4], x[5], x[6]
+    up0, up1, up2 = 2.0 * (qx * qz - qw * qy), 2.0 * (qy * qz + qw * qx), 1.0 - 2.0 * (qx * qx + qy * qy)
+    fraction = immersion(v, centres, radii, lengths, bodies, x[2], up0, up1, up2)[3]
+    return WATER if fraction >= 1.0 else SURFACE if fraction > 0.0 else AIR
+
+
 _stat = Columns()
 
 
@@ -195,6 +401,8 @@ def run_cycles(
     draws: Array,
     desired: Array,
     poses: Array,
+    times: Array,
+    land: Array,
     step_last: bool,
     substeps: int,
     h: float,
@@ -213,7 +421,8 @@ def run_cycles(
     current's mean, sigma, time constant and column of `draws` (8) [m/s, s] (-1: it does not
     fluctuate), the state x (19), the actuators' output applied (4) [N] and the current's velocity
     (3) [m/s]. draws (steps, 3, F) are the normal draws of the F fluctuating vehicles, `desired`
-    (K, 3, 6) the reference at each cycle and `poses` (K, 6) the scenario's pose for the scores.
+    (K, 3, 6) the reference at each cycle, `poses` (K, 6) the scenario's pose for the scores and
+    `times` (K) the cycles' times [s]; `land` (N, Land) is the land law's state of each vehicle.
     A vehicle whose step is not finite is `stopped` (its state that before the step) and from then
     on left out (its kept poses nan)."""
     n = x.shape[1]
@@ -235,6 +444,8 @@ def run_cycles(
             draws,
             desired,
             poses,
+            times,
+            land,
             step_last,
             substeps,
             h,
@@ -264,6 +475,8 @@ def _run_columns(
     draws: Array,
     desired: Array,
     poses: Array,
+    times: Array,
+    land: Array,
     step_last: bool,
     substeps: int,
     h: float,
@@ -280,6 +493,7 @@ def _run_columns(
     x0, xs, scratch = np.empty(STATE_ROWS), np.empty(STATE_ROWS), np.empty((SCRATCH_ROWS, STATE_ROWS))
     uj, s, a, b, tau, ks = np.empty(8), np.empty(6), np.empty(6), np.empty(6), np.empty(6), np.empty(6)
     app, command, cur, drive = np.empty(4), np.empty(4), np.empty(3), np.empty(4)
+    eta, rates, out, hydro = np.empty(6), np.empty(2), np.empty(DERIVATIVE_ROWS), np.empty(STATE_ROWS)
     for j in range(first, end):
         if stopped[j]:
             if keep:
@@ -315,19 +529,42 @@ def _run_columns(
                 etas[k, 3, j], etas[k, 4, j], etas[k, 5, j] = phi, theta, psi
                 for i in range(4):
                     drives[k, i, j] = drive[i]
-            # control: the law, the allocation (damped near the singularity), the gains and limits
-            if _control(p, x0, desired[k], uj, s, a, b, tau, ks):
-                _damped_allocation(p, phi, theta, uj)
-            for i in range(4):
-                u = uj[i] / p[Col.GAINS + i]
-                held = min(max(u, -p[Col.LIMITS + i]), p[Col.LIMITS + i])
-                stats[j, Stat.SATURATED + i] += held != u
-                command[i] = min(max(held, -limits[j, i]), limits[j, i])
-                stats[j, Stat.CLIPPED + i] += command[i] != held
-            if p[Col.SLIDING_MASS] != 0.0:  # the pitch channel (allocation.SlidingMass), held by the plant's servo
-                position, saturated = _mass_position(p, tau[4], math.cos(theta) * math.cos(phi))
+            on_land = False
+            if p[Col.LAND] != 0.0:  # the medium, and whether the land law drives (Tracker.update)
+                where = medium(v, c, r, ln, bd, x0, out, hydro)
+                on_land = _on_land(p, land[j], times[k], where, x0[2], desired[k, 0, 2], x0)
+            if on_land:  # the land law's rates, the drums emptied (a DriveRateCommand, Simulator.command_rates)
+                eta[0], eta[1], eta[2], eta[3], eta[4], eta[5] = x0[0], x0[1], x0[2], phi, theta, psi
+                saturated = _land_update(p, land[j], times[k], eta, x0[7:13], desired[k], rates)
+                n_max = v[PlantCol.N_MAX]
+                for i in range(2):
+                    stats[j, Stat.SATURATED + i] += saturated[i]
+                    held = min(max(rates[i], -n_max), n_max)
+                    stats[j, Stat.CLIPPED + i] += held != rates[i]
+                    v[PlantCol.RATE_MODE + i], v[PlantCol.RATE_COMMAND + i] = 1.0, held
+                    command[i] = 0.0
+                for i in range(2, 4):
+                    command[i] = min(max(p[Col.LIMITS + i], -limits[j, i]), limits[j, i])
+                    stats[j, Stat.CLIPPED + i] += command[i] != p[Col.LIMITS + i]
+            else:
+                # control: the law, the allocation (damped near the singularity), the gains and limits
+                if _control(p, x0, desired[k], uj, s, a, b, tau, ks):
+                    _damped_allocation(p, phi, theta, uj)
+                for i in range(4):
+                    u = uj[i] / p[Col.GAINS + i]
+                    held = min(max(u, -p[Col.LIMITS + i]), p[Col.LIMITS + i])
+                    stats[j, Stat.SATURATED + i] += held != u
+                    command[i] = min(max(held, -limits[j, i]), limits[j, i])
+                    stats[j, Stat.CLIPPED + i] += command[i] != held
+                if p[Col.LAND] != 0.0:  # the screws back on their thrusts' set-points (Simulator.command)
+                    for i in range(2):
+                        v[PlantCol.RATE_MODE + i], v[PlantCol.RATE_COMMAND + i] = 0.0, 0.0
+            if p[Col.SLIDING_MASS] != 0.0 and on_land:  # the mass to the middle (the land law has no pitch channel)
+                v[PlantCol.MASS_COMMAND] = 0.0
+            elif p[Col.SLIDING_MASS] != 0.0:  # the pitch channel (allocation.SlidingMass), held by the plant's servo
+                position, mass_saturated = _mass_position(p, tau[4], math.cos(theta) * math.cos(phi))
                 v[PlantCol.MASS_COMMAND] = position
-                stats[j, Stat.MASS_SATURATED] += saturated
+                stats[j, Stat.MASS_SATURATED] += mass_saturated
             if k == cycles - 1 and not step_last:
                 break
             for _ in range(substeps):

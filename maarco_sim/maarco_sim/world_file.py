@@ -198,10 +198,7 @@ def _heights_file(r: DocumentReader, value: Any, base: Path | None) -> tuple[tup
         raise r.fail(path, f"expected a .csv or .npy file's path, got {value!r}")
     file = Path(value) if Path(value).is_absolute() or base is None else base / value
     try:
-        if file.suffix == ".npy":
-            array = np.load(file, allow_pickle=False)
-        else:
-            array = np.loadtxt(file, delimiter=",", ndmin=2)
+        array = np.load(file, allow_pickle=False) if file.suffix == ".npy" else np.loadtxt(file, delimiter=",", ndmin=2)
     except (OSError, ValueError, EOFError) as error:  # (missing, not numbers, cut short)
         raise r.fail(path, f"cannot read {file}: {error}") from None
     if array.ndim != 2 or not np.issubdtype(array.dtype, np.number):

@@ -45,6 +45,27 @@ def test_the_batch_follows_each_single_run_to_a_nanometre(scenario: str) -> None
         np.testing.assert_allclose(result.etas[:, 3:, j], single[:, 3:], rtol=0, atol=1e-9)
 
 
+@pytest.mark.parametrize("scenario", ["snow-traverse", "ice-roll", "shore-exit", "under-ice"])
+def test_on_a_world_the_batch_is_each_single_run_of_the_land_scenarios(scenario: str) -> None:
+    """The land scenarios whole (the medium's switches, the land law, out of the lake onto the
+    beach): two vehicles each, the scenario's and one with another gain and a start 5 cm off."""
+    from maarco_twin.closed_loop import scenario_configs
+
+    chosen = get_scenario(scenario)
+    pose = list(chosen.initial_pose)
+    pose[1] += 0.05
+    configs = [
+        VehicleConfig(*scenario_configs(chosen)),
+        VehicleConfig(*scenario_configs(chosen, sim={"initial_pose": pose}, controller={"land_k_heading": 3.0})),
+    ]
+    result = run_batch(chosen, configs, keep_trajectories=True)
+    assert result.etas is not None
+    for j, config in enumerate(configs):
+        single = run_closed_loop(chosen, config.sim, config.controller).etas()
+        np.testing.assert_allclose(result.etas[:, :, j], single, rtol=0, atol=1e-9)
+    assert np.ptp(result.etas[:, 0, 0]) > 1.0  # it drove
+
+
 def test_the_batch_scores_are_the_single_runs() -> None:
     scenario = get_scenario("sink-yaw-surge")
     result = run_batch(scenario, CONFIGS)

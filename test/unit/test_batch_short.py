@@ -26,3 +26,27 @@ def test_a_short_batch_follows_each_single_run_to_a_nanometre() -> None:
         assert single.shape == result.etas[:, :, j].shape
         np.testing.assert_allclose(result.etas[:, :, j], single, rtol=0, atol=1e-9)
     assert np.ptp(result.etas[:, 0, 0]) > 0.01  # it moved
+
+
+def test_on_the_ground_the_batch_switches_to_the_land_law_as_each_single_run_does() -> None:
+    """snow-traverse's first 12 s (settling, then 5 m ahead begun) for three vehicles: as the
+    scenario has it (snow), on bare ice (the rigid world, medium ICE), and crabbing (land_mode):
+    each to a nanometre of its single run, the medium's switch and the land law's rates included."""
+    from maarco_twin.batch import VehicleConfig
+    from maarco_twin.closed_loop import scenario_configs
+    from maarco_twin.scenarios import get_scenario
+
+    scenario = get_scenario("snow-traverse").cut(12.0)
+    ice = str(scenario.world.parent / "lake_ice.yaml") if scenario.world is not None else ""
+    configs = [
+        VehicleConfig(*scenario_configs(scenario)),
+        VehicleConfig(*scenario_configs(scenario, sim={"world": ice}, controller={"land_k_along": 2.0})),
+        VehicleConfig(*scenario_configs(scenario, controller={"land_mode": "crab"})),
+    ]
+    result = run_batch(scenario, configs, keep_trajectories=True)
+    assert result.etas is not None
+    for j, config in enumerate(configs):
+        single = run_closed_loop(scenario, config.sim, config.controller).etas()
+        np.testing.assert_allclose(result.etas[:, :, j], single, rtol=0, atol=1e-9)
+    assert result.etas[-1, 0, 0] > 0.5  # under way on the snow
+    assert result.etas[-1, 2, 1] - result.etas[-1, 2, 0] > 0.01  # on the ice, not sunk into the snow

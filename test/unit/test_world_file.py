@@ -2,6 +2,7 @@
 one error naming the key and its line; sim_node's `world` parameter builds the ground from it."""
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -228,7 +229,7 @@ def test_a_height_maps_heights_may_be_a_csv_or_npy_file_beside_the_world_file(tm
     (tmp_path / "bad.yaml").write_text(
         "ground:\n  heightmap: {origin: [1, 2], spacing: 0.5, file: flat.npy}\n  material: snow\n"
     )
-    with pytest.raises(WorldFileError, match="line 2: ground.heightmap.file: cannot read"):
+    with pytest.raises(WorldFileError, match=re.escape("line 2: ground.heightmap.file: cannot read")):
         load_world(tmp_path / "bad.yaml")
     np.save(tmp_path / "line.npy", np.zeros(4))
     (tmp_path / "line.yaml").write_text(
