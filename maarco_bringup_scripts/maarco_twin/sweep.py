@@ -16,6 +16,8 @@ over processes or a Dask cluster; docs/sweeps.md describes the spec:
       actuator.thrust_time_constant: {uniform: [0, 0.3]}
       current.y: {normal: [0, 0.03]}                # the current's mean in odom [m/s]
       current_sigma.y: {uniform: [0, 0.02]}         # its fluctuation (seeded with the run's number)
+      world.material: {choice: [snow, sandy_loam]}  # a world scenario's ground (sim_node's world_material)
+      world.tilt.x: {uniform: [0, 0.2]}             # added to its plane's slope (world_tilt) [-]
     thresholds: {pos_max_m: 0.05, heading_max_rad: 0.05}
 """
 
@@ -181,13 +183,15 @@ def _check_parameter(key: str) -> None:
         return
     if head == "sim" and rest in REALISM_KEYS:
         return
-    if key == "current_time_constant":
+    if key == "current_time_constant" or key in ("world.material", "world.tilt.x", "world.tilt.y"):
         return
     raise _fail(
         key,
         "unknown sweep parameter; give plant.<name>, controller.<name>, vehicle.<name>, "
         "lambda_gain[.dof], k_gain[.dof], initial_offset.<dof>, actuator.<name>, "
-        "current[_sigma].<x|y|z>, current_time_constant or sim.<" + "|".join(REALISM_KEYS) + ">",
+        "current[_sigma].<x|y|z>, current_time_constant, world.material, world.tilt.<x|y> or sim.<"
+        + "|".join(REALISM_KEYS)
+        + ">",
     )
 
 
@@ -305,6 +309,11 @@ def vehicle_config(row: Mapping[str, Any], integrator_dt: float | None = None) -
             current.setdefault(head, [None, None, None])["xyz".index(rest)] = float(value)
         elif head == "current_time_constant":
             sim["current_time_constant"] = float(value)
+        elif key == "world.material":
+            sim["world_material"] = str(value)
+        elif key in ("world.tilt.x", "world.tilt.y"):
+            tilt = sim.setdefault("world_tilt", list(scenario.sim_parameters().get("world_tilt", (0.0, 0.0))))
+            tilt["xy".index(key[-1])] = float(value)
     for head, name in (("current", "current_mean"), ("current_sigma", "current_sigma")):
         if head in current:  # the row's axes replace the scenario's
             base = scenario.sim_parameters().get(name, getattr(base_sim, name))
@@ -319,6 +328,7 @@ def vehicle_config(row: Mapping[str, Any], integrator_dt: float | None = None) -
         pose = [a + b for a, b in zip(sim_config.initial_pose, offset, strict=True)]
         config = VehicleConfig(dataclasses.replace(sim_config, initial_pose=tuple(pose)), controller_config)
         check_batchable(scenario, [config])
+        config.realism  # noqa: B018 (its world: a material or tilt it cannot take fails here, naming the run)
     except (ParameterError, ValueError) as error:
         raise SweepSpecError(f"run {row.get('run')}: {error}") from None
     return config

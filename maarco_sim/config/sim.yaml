@@ -126,6 +126,8 @@
     sliding_mass_rate_max: 0.05                    # > 0 [m/s]
     sliding_mass_velocity_time_constant: 0.02      # > 0 [s]
     world: ""                                      # any
+    world_material: ""                             # any
+    world_tilt: [0.0, 0.0]                         # any [-]
     ground_normal_damping: 10.0                    # > 0 [s/m]
     ground_ice_stiffness: 20000.0                  # > 0 [N/m]
     ground_friction_displacement: 0.005            # > 0 [m]

@@ -387,6 +387,22 @@ SIM_NODE_PARAMETERS = ParameterTable(
             "a world file (YAML): the ground the screws drive on, a plane of a material (docs/terrain.md); "
             "needs screw_drives; empty = none",
         ),
+        ParameterSpec(
+            "world_material",
+            "string",
+            "",
+            "",
+            "world: the ground's material by name (an ice sheet's top's), in place of the world file's: one "
+            "of the built-ins or of the file's materials (for sweeps); empty = the file's",
+        ),
+        ParameterSpec(
+            "world_tilt",
+            "double_array",
+            (0.0, 0.0),
+            "-",
+            "world: [s_x, s_y] added to the world plane's slope, about odom's origin (for sweeps; a plane only)",
+            length=2,
+        ),
         _positive(
             "ground_normal_damping",
             CONTACT.normal_damping,

@@ -17,7 +17,7 @@ from maarco_sim.model.terrain import ContactSettings, GroundSettings, IceSheet
 from maarco_sim.model.water_ballast import PumpSettings, SurfaceSettings
 from maarco_sim.sensors import STREAMS, SensorConfig
 from maarco_sim.sim_config import OWN_FIELDS, SimConfig
-from maarco_sim.world_file import WorldFileError, load_world
+from maarco_sim.world_file import World, WorldFileError, load_world
 
 
 def _xyz(values: tuple[float, ...]) -> tuple[float, float, float]:
@@ -60,6 +60,8 @@ def ground_settings(config: SimConfig) -> GroundSettings | None:
     key and line if it is bad, or if the screws that drive on it are off."""
     c = config
     if not c.world:
+        if c.world_material or any(c.world_tilt):
+            raise ParameterError("world_material and world_tilt change a world: give its file (world)")
         return None
     if not c.screw_drives:
         raise ParameterError(f"world {c.world!r} needs screw_drives (on in the realistic preset): screws drive on it")
@@ -67,6 +69,7 @@ def ground_settings(config: SimConfig) -> GroundSettings | None:
         world = load_world(c.world)
     except WorldFileError as error:
         raise ParameterError(str(error)) from None
+    world = _overridden(world, c)
     contact = ContactSettings(
         c.ground_normal_damping,
         c.ground_ice_stiffness,
@@ -83,6 +86,27 @@ def ground_settings(config: SimConfig) -> GroundSettings | None:
     except ValueError as error:
         raise ParameterError(f"world {c.world!r}: {error}") from None
     return GroundSettings(world.plane, world.material, contact, sheet, world.underside_material)
+
+
+def _overridden(world: World, config: SimConfig) -> World:
+    """The world with sim_node's world_material and world_tilt in place of its own (ParameterError
+    for a material it does not know, or a tilt of a ground that is not a plane)."""
+    c = config
+    if c.world_material:
+        if c.world_material not in world.materials:
+            known = ", ".join(sorted(world.materials))
+            raise ParameterError(
+                f"world_material: {c.world_material!r} is not a material of {c.world!r}; known: {known}"
+            )
+        world = dataclasses.replace(world, material=world.materials[c.world_material])
+    if any(c.world_tilt):
+        if world.sheet is not None or world.heightmap is not None:
+            raise ParameterError(
+                f"world_tilt: {c.world!r} is not a plane (an ice sheet floats level; tilt a height map's heights)"
+            )
+        slope = (world.plane.slope[0] + c.world_tilt[0], world.plane.slope[1] + c.world_tilt[1])
+        world = dataclasses.replace(world, plane=dataclasses.replace(world.plane, slope=slope))
+    return world
 
 
 def sensor_config(config: SimConfig) -> SensorConfig:

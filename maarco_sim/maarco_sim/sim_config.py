@@ -212,6 +212,12 @@ class SimConfig:
     world: str = ""
     """a world file (YAML): the ground the screws drive on, a plane of a material (docs/terrain.md); needs
     screw_drives; empty = none"""
+    world_material: str = ""
+    """world: the ground's material by name (an ice sheet's top's), in place of the world file's: one of the built-
+    ins or of the file's materials (for sweeps); empty = the file's"""
+    world_tilt: tuple[float, ...] = (0.0, 0.0)
+    """2 values, [-] world: [s_x, s_y] added to the world plane's slope, about odom's origin (for sweeps; a plane
+    only)"""
     ground_normal_damping: float = 10.0
     """[s/m] world: Hunt and Crossley's damping of the ground's push, N (1 + lambda dz/dt) (assumed) (> 0)"""
     ground_ice_stiffness: float = 20000.0

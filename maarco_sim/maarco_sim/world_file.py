@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -91,6 +92,9 @@ class World:
     underside_material: Material | None = None  # an ice sheet's ice under snow on its top (`material`)
     heightmap: HeightMap | None = None  # the ground's shape, in place of `plane`
     regions: tuple[Region, ...] = ()  # patches of the ground of other materials
+    materials: Mapping[str, Material] = dataclasses.field(
+        default_factory=lambda: MATERIALS
+    )  # the built-ins and its own
 
 
 def _material(r: DocumentReader, name: str, raw: Any) -> Material:
@@ -132,11 +136,11 @@ def read_world(text: str, source: str = "<world>", base: Path | None = None) -> 
     regions = _regions(r, ground.get("regions", []), materials)
     if "heightmap" in ground:
         heightmap = _heightmap(r, ground["heightmap"], base)
-        return World(GroundPlane(), materials[name], heightmap=heightmap, regions=regions)
+        return World(GroundPlane(), materials[name], heightmap=heightmap, regions=regions, materials=materials)
     plane = r.mapping(ground["plane"], ("ground", "plane"), PLANE_KEYS)
     z0 = r.number(plane.get("z0", 0.0), ("ground", "plane", "z0"))
     slope = r.numbers(plane.get("slope", [0.0, 0.0]), ("ground", "plane", "slope"), 2)
-    return World(GroundPlane(z0, (slope[0], slope[1])), materials[name], regions=regions)
+    return World(GroundPlane(z0, (slope[0], slope[1])), materials[name], regions=regions, materials=materials)
 
 
 def _regions(r: DocumentReader, raw: Any, materials: dict[str, Material]) -> tuple[Region, ...]:
@@ -244,11 +248,11 @@ def _ice_world(r: DocumentReader, raw: Any, materials: dict[str, Material]) -> W
             raise r.fail(("ice", "edge_width"), f"{edge_width} m is not less than lead {k}'s radius {placed.radius} m")
     sheet = SheetSpec(thickness, density, tuple(leads), edge_width)
     if "snow" not in ice:
-        return World(GroundPlane(), materials[name], sheet)
+        return World(GroundPlane(), materials[name], sheet, materials=materials)
     snow = ice["snow"]
     if snow not in materials:
         raise r.fail(("ice", "snow"), f"unknown material {snow!r}; known: {', '.join(sorted(materials))}")
-    return World(GroundPlane(), materials[snow], sheet, materials[name])
+    return World(GroundPlane(), materials[snow], sheet, materials[name], materials=materials)
 
 
 def load_world(path: str | Path) -> World:

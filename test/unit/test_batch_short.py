@@ -50,3 +50,23 @@ def test_on_the_ground_the_batch_switches_to_the_land_law_as_each_single_run_doe
         np.testing.assert_allclose(result.etas[:, :, j], single, rtol=0, atol=1e-9)
     assert result.etas[-1, 0, 0] > 0.5  # under way on the snow
     assert result.etas[-1, 2, 1] - result.etas[-1, 2, 0] > 0.01  # on the ice, not sunk into the snow
+
+
+def test_a_sweep_over_materials_and_slopes_is_each_single_run() -> None:
+    """A sweep's rows over the ground's material and its slope (world.material, world.tilt.x), on
+    snow-traverse's first 10 s: the batch of them is each single run to a nanometre."""
+    from maarco_twin.scenarios import get_scenario
+    from maarco_twin.sweep import read_spec, samples, vehicle_config
+
+    spec = read_spec(
+        "scenario: snow-traverse\nsampling: grid\nparameters:\n"
+        "  world.material: {grid: [snow, sandy_loam, ice]}\n  world.tilt.x: {grid: [0.0, 0.15]}\n"
+    )
+    configs = [vehicle_config(row) for row in samples(spec)]
+    scenario = get_scenario("snow-traverse").cut(10.0)
+    result = run_batch(scenario, configs, keep_trajectories=True)
+    assert result.etas is not None
+    for j, config in enumerate(configs):
+        single = run_closed_loop(scenario, config.sim, config.controller).etas()
+        np.testing.assert_allclose(result.etas[:, :, j], single, rtol=0, atol=1e-9)
+    assert np.ptp(result.etas[-1, 2, :]) > 0.1  # the grounds differ (on a slope, it climbs)

@@ -52,3 +52,25 @@ def test_a_current_axis_out_of_range_fails_its_run_by_sim_nodes_own_check() -> N
         vehicle_config({"run": 7, "scenario": "current-hold", "current_sigma.y": -0.1})
     kept = vehicle_config({"run": 7, "scenario": "current-hold", "current.x": 0.2}).realism.current
     assert kept.mean == (0.2, 0.1, 0.0) and kept.sigma == (0.02, 0.02, 0.0) and kept.seed == 7
+
+
+def test_a_worlds_material_and_tilt_are_sweep_keys_of_sim_nodes_world_material_and_world_tilt() -> None:
+    spec = read_spec(
+        "scenario: snow-traverse\nsampling: grid\nparameters:\n"
+        "  world.material: {grid: [snow, clay]}\n  world.tilt.x: {grid: [0.0, 0.1]}\n"
+    )
+    rows = samples(spec)
+    assert [(r["world.material"], r["world.tilt.x"]) for r in rows] == [
+        ("snow", 0.0),
+        ("snow", 0.1),
+        ("clay", 0.0),
+        ("clay", 0.1),
+    ]
+    ground = vehicle_config(rows[3]).realism.ground
+    assert ground is not None and ground.material.name == "clay" and ground.plane.slope == (0.1, 0.0)
+    with pytest.raises(SweepSpecError, match="run 0: world_material: 'slush' is not a material of"):
+        vehicle_config({"run": 0, "scenario": "snow-traverse", "world.material": "slush"})
+    with pytest.raises(SweepSpecError, match=r"run 0: world_tilt: .* is not a plane"):
+        vehicle_config({"run": 0, "scenario": "under-ice", "world.tilt.y": 0.1})
+    with pytest.raises(SweepSpecError, match="run 0: world_material and world_tilt change a world"):
+        vehicle_config({"run": 0, "scenario": "surge", "world.material": "snow"})
