@@ -18,6 +18,7 @@ over processes or a Dask cluster; docs/sweeps.md describes the spec:
       current_sigma.y: {uniform: [0, 0.02]}         # its fluctuation (seeded with the run's number)
       world.material: {choice: [snow, sandy_loam]}  # a world scenario's ground (sim_node's world_material)
       world.tilt.x: {uniform: [0, 0.2]}             # added to its plane's slope (world_tilt) [-]
+      tow_force: {uniform: [0, 20]}                 # a load towed behind on the ground [N]
     thresholds: {pos_max_m: 0.05, heading_max_rad: 0.05}
 """
 
@@ -183,13 +184,13 @@ def _check_parameter(key: str) -> None:
         return
     if head == "sim" and rest in REALISM_KEYS:
         return
-    if key == "current_time_constant" or key in ("world.material", "world.tilt.x", "world.tilt.y"):
+    if key in ("current_time_constant", "tow_force", "world.material", "world.tilt.x", "world.tilt.y"):
         return
     raise _fail(
         key,
         "unknown sweep parameter; give plant.<name>, controller.<name>, vehicle.<name>, "
         "lambda_gain[.dof], k_gain[.dof], initial_offset.<dof>, actuator.<name>, "
-        "current[_sigma].<x|y|z>, current_time_constant, world.material, world.tilt.<x|y> or sim.<"
+        "current[_sigma].<x|y|z>, current_time_constant, world.material, world.tilt.<x|y>, tow_force or sim.<"
         + "|".join(REALISM_KEYS)
         + ">",
     )
@@ -307,8 +308,8 @@ def vehicle_config(row: Mapping[str, Any], integrator_dt: float | None = None) -
             sim[rest] = float(value)
         elif head in ("current", "current_sigma"):
             current.setdefault(head, [None, None, None])["xyz".index(rest)] = float(value)
-        elif head == "current_time_constant":
-            sim["current_time_constant"] = float(value)
+        elif head in ("current_time_constant", "tow_force"):
+            sim[head] = float(value)
         elif key == "world.material":
             sim["world_material"] = str(value)
         elif key in ("world.tilt.x", "world.tilt.y"):

@@ -128,6 +128,7 @@
     world: ""                                      # any
     world_material: ""                             # any
     world_tilt: [0.0, 0.0]                         # any [-]
+    tow_force: 0.0                                 # >= 0 [N]
     ground_normal_damping: 10.0                    # > 0 [s/m]
     ground_ice_stiffness: 20000.0                  # > 0 [N/m]
     ground_friction_displacement: 0.005            # > 0 [m]

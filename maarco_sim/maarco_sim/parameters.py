@@ -403,6 +403,15 @@ SIM_NODE_PARAMETERS = ParameterTable(
             "world: [s_x, s_y] added to the world plane's slope, about odom's origin (for sweeps; a plane only)",
             length=2,
         ),
+        ParameterSpec(
+            "tow_force",
+            "double",
+            0.0,
+            "N",
+            "world: a load towed behind on the ground, its sliding friction: a level pull against the "
+            "vehicle's motion along its heading (docs/terrain.md); 0 = none",
+            minimum=0.0,
+        ),
         _positive(
             "ground_normal_damping",
             CONTACT.normal_damping,

@@ -60,8 +60,8 @@ def ground_settings(config: SimConfig) -> GroundSettings | None:
     key and line if it is bad, or if the screws that drive on it are off."""
     c = config
     if not c.world:
-        if c.world_material or any(c.world_tilt):
-            raise ParameterError("world_material and world_tilt change a world: give its file (world)")
+        if c.world_material or any(c.world_tilt) or c.tow_force:
+            raise ParameterError("world_material, world_tilt and tow_force are a world's: give its file (world)")
         return None
     if not c.screw_drives:
         raise ParameterError(f"world {c.world!r} needs screw_drives (on in the realistic preset): screws drive on it")
@@ -80,12 +80,19 @@ def ground_settings(config: SimConfig) -> GroundSettings | None:
     )
     spec = world.sheet
     if spec is None:
-        return GroundSettings(world.plane, world.material, contact, heightmap=world.heightmap, regions=world.regions)
+        return GroundSettings(
+            world.plane,
+            world.material,
+            contact,
+            heightmap=world.heightmap,
+            regions=world.regions,
+            tow_force=c.tow_force,
+        )
     try:
         sheet = IceSheet(spec.thickness, c.surface_z, c.vehicle.rho, spec.leads, spec.density, spec.edge_width)
     except ValueError as error:
         raise ParameterError(f"world {c.world!r}: {error}") from None
-    return GroundSettings(world.plane, world.material, contact, sheet, world.underside_material)
+    return GroundSettings(world.plane, world.material, contact, sheet, world.underside_material, tow_force=c.tow_force)
 
 
 def _overridden(world: World, config: SimConfig) -> World:

@@ -218,6 +218,9 @@ class SimConfig:
     world_tilt: tuple[float, ...] = (0.0, 0.0)
     """2 values, [-] world: [s_x, s_y] added to the world plane's slope, about odom's origin (for sweeps; a plane
     only)"""
+    tow_force: float = 0.0
+    """[N] world: a load towed behind on the ground, its sliding friction: a level pull against the vehicle's
+    motion along its heading (docs/terrain.md); 0 = none (>= 0)"""
     ground_normal_damping: float = 10.0
     """[s/m] world: Hunt and Crossley's damping of the ground's push, N (1 + lambda dz/dt) (assumed) (> 0)"""
     ground_ice_stiffness: float = 20000.0

@@ -53,14 +53,16 @@ def test_on_the_ground_the_batch_switches_to_the_land_law_as_each_single_run_doe
 
 
 def test_a_sweep_over_materials_and_slopes_is_each_single_run() -> None:
-    """A sweep's rows over the ground's material and its slope (world.material, world.tilt.x), on
-    snow-traverse's first 10 s: the batch of them is each single run to a nanometre."""
+    """A sweep's rows over the ground's material, its slope and a towed load (world.material,
+    world.tilt.x, tow_force), on snow-traverse's first 10 s: the batch of them is each single run
+    to a nanometre."""
     from maarco_twin.scenarios import get_scenario
     from maarco_twin.sweep import read_spec, samples, vehicle_config
 
     spec = read_spec(
         "scenario: snow-traverse\nsampling: grid\nparameters:\n"
         "  world.material: {grid: [snow, sandy_loam, ice]}\n  world.tilt.x: {grid: [0.0, 0.15]}\n"
+        "  tow_force: {grid: [0.0, 15.0]}\n"
     )
     configs = [vehicle_config(row) for row in samples(spec)]
     scenario = get_scenario("snow-traverse").cut(10.0)

@@ -14,8 +14,9 @@ import pytest
 from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.model.batch import BatchModel, CompiledVehicle
 from maarco_sim.model.batch_kernel import STATE_ROWS, Col
-from maarco_sim.model.ground_contact import arc_integral, arc_integral_exact, arc_table, mobilised
+from maarco_sim.model.ground_contact import arc_integral, arc_integral_exact, arc_table, mobilised, tow_pull
 from maarco_sim.model.ground_layout import SHEAR_ROW
+from maarco_sim.model.kinematics import rotation_from_quaternion
 from maarco_sim.model.realism import RealismSettings
 from maarco_sim.model.screw_drives import ScrewSettings
 from maarco_sim.model.terrain import (
@@ -256,6 +257,52 @@ def test_the_compiled_contact_is_its_reference(name: str) -> None:
     for _ in range(20):
         eta = np.array([0.1, -0.2, rng.uniform(0.03, 0.08), *rng.normal(0.0, 0.05, 2), rng.normal(0.0, 1.0)])
         _holds_to_its_reference(vehicle, slow, rng, eta)
+
+
+def test_the_compiled_tow_is_its_reference() -> None:
+    """A towed load's pull (tow_force) in the kernel is the reference's, at every heading and speed."""
+    ground = GroundSettings(GroundPlane(0.0, (0.1, -0.05)), MATERIALS["snow"], tow_force=40.0)
+    realism = RealismSettings(water_ballast=True, surface=DRY, screws=SCREWS, ground=ground)
+    vehicle, rng, slow = CompiledVehicle(VehicleModel(LAND), realism), np.random.default_rng(9), _reference(realism)
+    for _ in range(20):
+        eta = np.array([0.1, -0.2, rng.uniform(0.03, 0.08), *rng.normal(0.0, 0.3, 2), rng.uniform(-3.0, 3.0)])
+        _holds_to_its_reference(vehicle, slow, rng, eta)
+
+
+def test_slip_grows_with_a_towed_load_as_wongs_traction_law_says() -> None:
+    """On level cohesionless soil, towing a sled whose friction is F (tow_force): in the steady
+    state the traction across the blades balances F, the blades' sliding friction and the ruts'
+    compaction resistance (as on a slope, with F for W sin(alpha)), and the slip grows with F."""
+    soil = Material("cohesionless", 1.0, 0.0, 5.0e6, 0.0, math.radians(35.0), 0.02, 0.1)
+    rate, slips = 2.0, []
+    for tow in (0.0, 5.0, 10.0):
+        ground = GroundSettings(GroundPlane(), soil, tow_force=tow)
+        realism = RealismSettings(water_ballast=True, surface=DRY, screws=SCREWS, ground=ground)
+        vehicle = CompiledVehicle(VehicleModel(LAND), realism)
+        x = _on_the_ground(vehicle)
+        vehicle.set_rate_commands((rate, rate))
+        x = _settle(vehicle, x, 6.0)
+        report, weight, speed = vehicle.ground_report(x), _weight(), x[7]
+        slips.append(1.0 - speed / (rate * SCREWS.lead))
+        j = ACROSS * (rate * SCREWS.lead - speed) * LAND.l_hd / speed
+        traction = ACROSS * weight * math.tan(soil.friction_angle) * mobilised(j / soil.shear_modulus)
+        ruts = 0.0
+        for sinkage in (report[2], report[7]):
+            chord = 2.0 * math.sqrt(2.0 * RADIUS * sinkage - sinkage**2)
+            ruts += chord * soil.modulus(LAND.l_hd) * sinkage ** (soil.n + 1.0) / (soil.n + 1.0)
+        pull = tow + ALONG * soil.sliding_friction * weight + ruts
+        assert traction == pytest.approx(pull, rel=0.01)
+    assert slips[0] < slips[1] < slips[2]
+
+
+def test_a_towed_load_only_takes_work_out() -> None:
+    """The pull's power on the vehicle, -F s u_h, is never positive: forward, backward, sideways."""
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        q = rng.normal(size=4)
+        rotation = np.array(rotation_from_quaternion((q / np.linalg.norm(q)).tolist()))
+        velocity = rng.normal(0.0, 0.5, 3)
+        assert float(tow_pull(rotation, velocity, 30.0, 0.01) @ velocity) <= 1e-12
 
 
 @pytest.mark.parametrize("n", sorted({m.n for m in MATERIALS.values()} | {0.5, 1.6}))

@@ -72,5 +72,5 @@ def test_a_worlds_material_and_tilt_are_sweep_keys_of_sim_nodes_world_material_a
         vehicle_config({"run": 0, "scenario": "snow-traverse", "world.material": "slush"})
     with pytest.raises(SweepSpecError, match=r"run 0: world_tilt: .* is not a plane"):
         vehicle_config({"run": 0, "scenario": "under-ice", "world.tilt.y": 0.1})
-    with pytest.raises(SweepSpecError, match="run 0: world_material and world_tilt change a world"):
+    with pytest.raises(SweepSpecError, match="run 0: world_material, world_tilt and tow_force are a world's"):
         vehicle_config({"run": 0, "scenario": "surge", "world.material": "snow"})

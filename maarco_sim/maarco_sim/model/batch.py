@@ -179,6 +179,7 @@ def _row(plant: WaterBallastModel, realism: RealismSettings) -> Array:
         row[Col.NORMAL_DAMPING], row[Col.ICE_STIFFNESS] = contact.normal_damping, contact.ice_stiffness
         row[Col.FRICTION_DISPLACEMENT], row[Col.SLIP_SPEED] = contact.friction_displacement, contact.slip_speed
         row[Col.LIFT_TIME_CONSTANT] = contact.lift_time_constant
+        row[Col.TOW_FORCE] = settings.tow_force
         row[Col.SHEAR_DAMPING] = ground.damping
         row[Col.REGION_COUNT] = len(settings.regions)
         for k, (region, terms) in enumerate(zip(settings.regions, ground.regions, strict=True)):

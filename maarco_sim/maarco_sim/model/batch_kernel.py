@@ -143,6 +143,7 @@ class Col(enum.IntEnum):
     SHEAR_DAMPING = _col()  # 2 zeta sqrt(m_patch) [kg^0.5] (GroundContact.damping)
     SLIP_SPEED = _col()  # the compaction's regularising speed [m/s]
     LIFT_TIME_CONSTANT = _col()  # [s]
+    TOW_FORCE = _col()  # a towed load's sliding friction F [N] (ground_contact.tow_pull)
     BLADE_RADIUS = _col()  # R = r_hd + h_b [m]
     BLADE_HEIGHT = _col()  # h_b [m]
     ICE = _col()  # (1) the ground is an ice sheet's two faces (terrain.IceSheet), not the plane
@@ -412,6 +413,22 @@ def _region_material(v: Array, wx: float, wy: float, base: int) -> int:
 def _in_body(r: Rotation, g0: float, g1: float, g2: float) -> tuple[float, float, float]:
     """R^T g: a direction of odom in base_link."""
     return r[0] * g0 + r[3] * g1 + r[6] * g2, r[1] * g0 + r[4] * g1 + r[7] * g2, r[2] * g0 + r[5] * g1 + r[8] * g2
+
+
+@compiled(inline=True)
+def _tow_pull(
+    v: Array, r00: float, r01: float, r02: float, r10: float, r11: float, r12: float, uu: float, vv: float, ww: float
+) -> tuple[float, float, float]:
+    """ground_contact.tow_pull in base_link [N]: -F s h, h body x made level (odom), s = u_h /
+    sqrt(u_h^2 + v_e^2) of the speed along it u_h [m/s], v_e the contact's slip_speed."""
+    level = math.hypot(r00, r10)
+    if level < 1e-9:  # standing on end: no heading to pull along
+        return 0.0, 0.0, 0.0
+    h0, h1 = r00 / level, r10 / level
+    speed = (r00 * uu + r01 * vv + r02 * ww) * h0 + (r10 * uu + r11 * vv + r12 * ww) * h1
+    pull = -v[Col.TOW_FORCE] * speed / math.sqrt(speed * speed + v[Col.SLIP_SPEED] * v[Col.SLIP_SPEED])
+    f0, f1 = pull * h0, pull * h1
+    return r00 * f0 + r10 * f1, r01 * f0 + r11 * f1, r02 * f0 + r12 * f1
 
 
 @compiled()
@@ -763,6 +780,9 @@ def column_derivative(
         rotation = (r00, r01, r02, r10, r11, r12, r20, r21, r22)
         gx, gy, gz, hx, hy, hz = _ground_wrench(v, x, rotation, out, hydro[REPORT : REPORT + GROUND_REPORT])
         fx, fy, fz, mx, m_y, mz = fx + gx, fy + gy, fz + gz, mx + hx, m_y + hy, mz + hz
+        if v[Col.TOW_FORCE] != 0.0:  # a towed load's pull, at the origin
+            tx, ty, tz = _tow_pull(v, r00, r01, r02, r10, r11, r12, uu, vv, ww)
+            fx, fy, fz = fx + tx, fy + ty, fz + tz
     else:
         for i in range(SHEAR_ROW, STATE_ROWS):
             out[i] = 0.0

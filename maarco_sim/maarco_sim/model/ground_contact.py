@@ -144,6 +144,21 @@ def arc_integral(sinkage: float, n: float, table: tuple[float, ...]) -> float:
     return math.pow(sinkage, n + 0.5) * g
 
 
+def tow_pull(rotation: Array, velocity: Array, force: float, slip_speed: float) -> Array:
+    """A load towed behind on the ground (a sled, its sliding friction F [N]): the pull on the
+    vehicle in base_link [N], -F s h at the origin, with h body x made level (odom) and s =
+    u_h / sqrt(u_h^2 + v_e^2) the sign of the speed along it u_h [m/s] regularised over the
+    contact's slip_speed v_e: the sled's Coulomb friction, which only takes work out."""
+    heading = rotation[:, 0] * np.array([1.0, 1.0, 0.0])
+    level = float(np.linalg.norm(heading))
+    if level < 1e-9:  # standing on end: no heading to pull along
+        return np.zeros(3)
+    heading /= level
+    speed = float((rotation @ velocity) @ heading)
+    pull: Array = rotation.T @ (-force * speed / math.sqrt(speed * speed + slip_speed * slip_speed) * heading)
+    return pull
+
+
 @dataclasses.dataclass
 class DriveContact:
     """What one drive feels of the ground: in contact, load N [N], deepest sinkage [m], slip [-]
@@ -311,6 +326,8 @@ class GroundContact:
                 weighted_spin += normal * float(v_spin @ b)
             report.slip = weighted_slip / weighted_spin if abs(weighted_spin) > 1e-12 else 0.0
         belly_load = self._belly(x, rotation, force, moment, rates)
+        if self.settings.tow_force > 0.0:  # a towed load's pull, at the origin
+            force += tow_pull(rotation, v, self.settings.tow_force, c.slip_speed)
         return GroundReport(np.concatenate([force, moment]), rates, drives, belly_load)
 
     def _plane(self, x: Array, rotation: Array, centre: Array) -> tuple[Array, float, MaterialTerms] | None:

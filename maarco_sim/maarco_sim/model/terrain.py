@@ -368,8 +368,11 @@ class GroundSettings:
     underside_material: Material | None = None  # an ice sheet's underside's, if not the top's
     heightmap: HeightMap | None = None  # the ground's shape, in place of `plane`
     regions: tuple[Region, ...] = ()  # patches of other materials on the ground (the first that holds a point)
+    tow_force: float = 0.0  # F [N]: a load towed behind on the ground, its sliding friction (ground_contact.tow_pull)
 
     def __post_init__(self) -> None:
+        if not (math.isfinite(self.tow_force) and self.tow_force >= 0.0):
+            raise ValueError(f"a towed load's pull is a force of 0 N or more, got {self.tow_force!r}")
         if len(self.regions) > MAX_REGIONS:
             raise ValueError(f"a ground has at most {MAX_REGIONS} regions, got {len(self.regions)}")
         if self.regions and self.sheet is not None:
