@@ -327,6 +327,16 @@ def ground() -> None:
         states = batch.step(states, commands, 0.005)
     rate = n * steps * 0.005 / (time.perf_counter() - start)
     print(f"  batch step, N = {n}, {numba.get_num_threads()} threads {rate:8.0f} vehicle-s/s")
+    from maarco_twin.batch import run_batch
+    from maarco_twin.sweep import vehicle_config
+
+    snow = get_scenario("snow-traverse")
+    configs = [vehicle_config({"run": k, "scenario": snow.name, "tow_force": 0.01 * k}) for k in range(n)]
+    run_batch(snow.cut(1.0), configs[:2])  # (compiled or loaded)
+    start = time.perf_counter()
+    run_batch(snow, configs)
+    rate = n * snow.duration / (time.perf_counter() - start)
+    print(f"  closed loop (the land law), snow-traverse ({snow.duration:.0f} s), N = {n} {rate:8.0f} vehicle-s/s")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -23,6 +23,8 @@ from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any, cast
 
+import numpy as np
+
 from maarco_bringup_scripts.orchestrator import TwinConfig
 from maarco_ros.parameter_table import dump_params_file
 from maarco_sim.model.params import Preset
@@ -230,13 +232,21 @@ def figures(spec: SweepSpec, rows: Sequence[dict[str, Any]], out: Path) -> list[
     paths.append(out / "distributions.png")
     fig.savefig(paths[-1], dpi=100)
     plt.close(fig)
-    inputs = [k for k in spec.parameters if _numeric(rows, k)]
+    inputs = list(spec.parameters)
     if inputs:
         columns = min(3, len(inputs))
         rows_n = -(-len(inputs) // columns)
         fig, axes = plt.subplots(rows_n, columns, figsize=(4 * columns, 3.3 * rows_n), squeeze=False)
         for axis, key in zip(axes.flat, inputs, strict=False):
-            axis.scatter([float(r[key]) for r in rows], [float(r["pos_max_m"]) for r in rows], s=6, alpha=0.6)
+            errors = [float(r["pos_max_m"]) for r in rows]
+            if _numeric(rows, key):
+                axis.scatter([float(r[key]) for r in rows], errors, s=6, alpha=0.6)
+            else:  # names (a material, a preset): a column of runs per name, spread a little
+                names = sorted({str(r[key]) for r in rows})
+                spread = np.random.default_rng(0).uniform(-0.15, 0.15, len(rows))
+                where = [names.index(str(r[key])) + spread[i] for i, r in enumerate(rows)]
+                axis.scatter(where, errors, s=6, alpha=0.6)
+                axis.set_xticks(range(len(names)), names)
             axis.set_xlabel(key)
             axis.set_ylabel("pos_max_m [m]")
             axis.grid(True, alpha=0.3)

@@ -153,8 +153,7 @@ def test_a_scenarios_world_is_read_relative_to_it_and_set_on_sim_node(tmp_path: 
 
 HEEL = """
 name: heel
-description: the realistic vehicle at depth heels 0.5 rad by its drums' ballast difference, and back
-preset: realistic
+description: at depth it heels 0.5 rad by its drums' ballast difference, and back
 initial: {pose: [0, 0, -1, 0, 0, 0]}
 waypoints:
   - {time: 15, pose: [0, 0, -1, 0], roll: 0.5}
