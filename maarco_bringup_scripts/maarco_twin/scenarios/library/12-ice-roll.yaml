@@ -5,14 +5,14 @@ description: on level bare ice, the drives under the console; settles, 1 m sidew
 preset: realistic
 world: worlds/lake_ice.yaml
 initial:
-  pose: [0, 0, 2.0665, 0, 0, 0]
+  pose: [0, 0, 4.0665, 0, 0, 0]
   fill: [0, 0]
 parameters:
   sim_node: {drive_mount_z: -0.05}
   controller_node: {drive_mount_z: -0.05}
 waypoints:
-  - {time: 3, pose: [0, 0, 2.0665, 0]}
-  - {time: 18, pose: [0, 1, 2.0665, 0]}
-  - {time: 20, pose: [0, 1, 2.0665, 0]}
-  - {time: 28, pose: [2, 1, 2.0665, 0]}
-  - {time: 30, pose: [2, 1, 2.0665, 0]}
+  - {time: 3, pose: [0, 0, 4.0665, 0]}
+  - {time: 18, pose: [0, 1, 4.0665, 0]}
+  - {time: 20, pose: [0, 1, 4.0665, 0]}
+  - {time: 28, pose: [2, 1, 4.0665, 0]}
+  - {time: 30, pose: [2, 1, 4.0665, 0]}
