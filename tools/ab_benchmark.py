@@ -163,12 +163,43 @@ def _command_s(args: list[str]) -> Measure:
     return measure
 
 
+_BATCH_RATE = """
+import time
+from maarco_twin.batch import run_batch
+from maarco_twin.scenarios import get_scenario
+from maarco_twin.sweep import vehicle_config
+scenario = get_scenario({name!r})
+configs = [vehicle_config({{"run": k, "scenario": scenario.name}}) for k in range({count})]
+run_batch(scenario.cut(1.0), configs[:2])
+started = time.perf_counter()
+run_batch(scenario, configs)
+print({count} * scenario.duration / (time.perf_counter() - started))
+"""
+
+
+def _batch_rate(name: str, count: int) -> Measure:
+    """The batch closed loop of `count` vehicles on a scenario, in the side's venv [vehicle-s/s]."""
+
+    def measure(side: Side, work: Path) -> float:
+        python = str(side.root / ".venv" / "bin" / "python")
+        script = _BATCH_RATE.format(name=name, count=count)
+        done = subprocess.run(
+            [python, "-c", script], cwd=work, env=side.env(), capture_output=True, text=True, check=False
+        )
+        if done.returncode != 0:
+            raise RuntimeError(f"{side.name}: the batch of {name} failed: {done.stderr.strip()[-500:]}")
+        return float(done.stdout.split()[-1])
+
+    return measure
+
+
 def figures(scenarios: tuple[str, ...]) -> list[tuple[str, str, Measure]]:
     """(name, which way is better, measurement) of every figure."""
     table: list[tuple[str, str, Measure]] = []
     table += [(f"lockstep loop RTF  {name}", "higher", _loop_rtf([name])) for name in scenarios]
     table += [(f"headless loop RTF  {name}", "higher", _loop_rtf([name, "--headless"])) for name in scenarios]
     table.append(("headless loop RTF  dive-and-surface", "higher", _loop_rtf(["dive-and-surface", "--headless"])))
+    table.append(("batch snow-traverse, N=1000 [veh-s/s]", "higher", _batch_rate("snow-traverse", 1000)))
     table.append(("run surge --headless --no-plots [s]", "lower", _command_s(["surge", "--headless", "--no-plots"])))
     table.append(("run sink-yaw-surge, with figures [s]", "lower", _command_s(["sink-yaw-surge"])))
 

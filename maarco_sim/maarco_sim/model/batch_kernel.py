@@ -416,6 +416,30 @@ def _in_body(r: Rotation, g0: float, g1: float, g2: float) -> tuple[float, float
 
 
 @compiled(inline=True)
+def _directions(
+    n0: float, n1: float, n2: float, hand: float, lead: float, radius: float
+) -> tuple[
+    bool, float, float, float, float, float, float, float, float, float, float, float, float, float, float
+]:
+    """A drive's directions where the plane of normal n (base_link) meets it, as GroundContact.evaluate
+    takes them: (the drum's side faces the plane, then down's (d1, d2), e_c, the axis in the plane
+    a, the blade's tangent t and its in-plane normal b)."""
+    across = math.sqrt(n1 * n1 + n2 * n2)
+    if across < 1e-9:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    d1, d2 = -n1 / across, -n2 / across  # down, (0, d1, d2)
+    c0, c1, c2 = 0.0, -d2, d1  # e_c = x x down
+    a0, a1, a2 = _cross(c0, c1, c2, n0, n1, n2)
+    bl0 = lead * a0 + hand * 2.0 * math.pi * radius * c0
+    bl1 = lead * a1 + hand * 2.0 * math.pi * radius * c1
+    bl2 = lead * a2 + hand * 2.0 * math.pi * radius * c2
+    norm = math.sqrt(bl0 * bl0 + bl1 * bl1 + bl2 * bl2)
+    t0, t1, t2 = bl0 / norm, bl1 / norm, bl2 / norm
+    b0, b1, b2 = _cross(t0, t1, t2, n0, n1, n2)
+    return True, d1, d2, c0, c1, c2, a0, a1, a2, t0, t1, t2, b0, b1, b2
+
+
+@compiled(inline=True)
 def _tow_pull(
     v: Array, r00: float, r01: float, r02: float, r10: float, r11: float, r12: float, uu: float, vv: float, ww: float
 ) -> tuple[float, float, float]:
@@ -495,20 +519,13 @@ def _ground_wrench(v: Array, x: Array, r: Rotation, out: Array, report: Array) -
                 if regions:
                     mat = _region_material(v, wx, wy, face_mat)
                     rigid, soil_n, mu_t = v[Col.RIGID + mat] != 0.0, v[Col.SOIL_N + mat], v[Col.SLIDING_FRICTION + mat]
-            across = math.hypot(n1, n2)
-            if across < 1e-9:  # standing on end: the drum's side does not face the ground
+            if planes or k == 0:  # the drive's directions at its lowest line (once a drive on one plane)
+                facing, d1, d2, c0, c1, c2, a0, a1, a2, t0, t1, t2, b0, b1, b2 = _directions(
+                    n0, n1, n2, hand, lead, radius
+                )
+            if not facing:  # standing on end: the drum's side does not face the ground
                 out[row_j], out[row_z] = -j / lift, -z / lift
                 continue
-            # the drive's directions at its lowest line
-            d1, d2 = -n1 / across, -n2 / across  # down, (0, d1, d2)
-            c0, c1, c2 = 0.0, -d2, d1  # e_c = x x down
-            a0, a1, a2 = _cross(c0, c1, c2, n0, n1, n2)
-            bl0 = lead * a0 + hand * 2.0 * math.pi * radius * c0
-            bl1 = lead * a1 + hand * 2.0 * math.pi * radius * c1
-            bl2 = lead * a2 + hand * 2.0 * math.pi * radius * c2
-            norm = math.sqrt(bl0 * bl0 + bl1 * bl1 + bl2 * bl2)
-            t0, t1, t2 = bl0 / norm, bl1 / norm, bl2 / norm
-            b0, b1, b2 = _cross(t0, t1, t2, n0, n1, n2)
             py, pz = y + radius * d1, drive_z + radius * d2
             depth = -(height0 + (n0 * px + n1 * py + n2 * pz))
             if depth <= 0.0:
