@@ -166,6 +166,8 @@ def run_batch(
             poses,
             block_times,
             land,
+            scenario.world is not None,
+            float(scenario.initial_pose[3]),
             not last,
             substeps,
             h,

@@ -403,6 +403,8 @@ def run_cycles(
     poses: Array,
     times: Array,
     land: Array,
+    horizontal: bool,
+    initial_roll: float,
     step_last: bool,
     substeps: int,
     h: float,
@@ -423,6 +425,8 @@ def run_cycles(
     (3) [m/s]. draws (steps, 3, F) are the normal draws of the F fluctuating vehicles, `desired`
     (K, 3, 6) the reference at each cycle, `poses` (K, 6) the scenario's pose for the scores and
     `times` (K) the cycles' times [s]; `land` (N, Land) is the land law's state of each vehicle.
+    As scoring.score has them: the position error `horizontal` (on a world), the roll from the
+    scenario's `initial_roll` [rad] (upside down under ice it starts at pi).
     A vehicle whose step is not finite is `stopped` (its state that before the step) and from then
     on left out (its kept poses nan)."""
     n = x.shape[1]
@@ -446,6 +450,8 @@ def run_cycles(
             poses,
             times,
             land,
+            horizontal,
+            initial_roll,
             step_last,
             substeps,
             h,
@@ -477,6 +483,8 @@ def _run_columns(
     poses: Array,
     times: Array,
     land: Array,
+    horizontal: bool,
+    initial_roll: float,
     step_last: bool,
     substeps: int,
     h: float,
@@ -514,14 +522,14 @@ def _run_columns(
             # observe, as scoring.score does from a run's series
             phi, theta, psi = euler(x0[3], x0[4], x0[5], x0[6])
             drive_applied(v, x0, cur, app, drive)
-            dx, dy, dz = x0[0] - poses[k, 0], x0[1] - poses[k, 1], x0[2] - poses[k, 2]
+            dx, dy, dz = x0[0] - poses[k, 0], x0[1] - poses[k, 1], 0.0 if horizontal else x0[2] - poses[k, 2]
             position = math.sqrt(dx * dx + dy * dy + dz * dz)
             stats[j, Stat.SUM_SQ] += position * position
             stats[j, Stat.POS_MAX] = max(stats[j, Stat.POS_MAX], position)
             stats[j, Stat.HEADING_MAX] = max(stats[j, Stat.HEADING_MAX], abs(wrap(psi - poses[k, 5])))
             for i in range(4):
                 stats[j, Stat.PEAK + i] = max(stats[j, Stat.PEAK + i], abs(drive[i]))
-            stats[j, Stat.TILT] = max(stats[j, Stat.TILT], abs(phi))
+            stats[j, Stat.TILT] = max(stats[j, Stat.TILT], abs(wrap(phi - initial_roll)))
             stats[j, Stat.TILT + 1] = max(stats[j, Stat.TILT + 1], abs(theta))
             stats[j, Stat.PITCH_ERROR_MAX] = max(stats[j, Stat.PITCH_ERROR_MAX], abs(theta - poses[k, 4]))
             if keep:

@@ -2,6 +2,7 @@
 headless runs on a 3 s scenario (surge, yaw and heave at once), each vehicle different."""
 
 import numpy as np
+import pytest
 from support import ACTUATOR_LAGS, batch_vehicle
 
 from maarco_sim.model import VehicleParams
@@ -72,3 +73,23 @@ def test_a_sweep_over_materials_and_slopes_is_each_single_run() -> None:
         single = run_closed_loop(scenario, config.sim, config.controller).etas()
         np.testing.assert_allclose(result.etas[:, :, j], single, rtol=0, atol=1e-9)
     assert np.ptp(result.etas[-1, 2, :]) > 0.1  # the grounds differ (on a slope, it climbs)
+
+
+def test_on_a_world_the_batch_scores_as_a_single_run_does() -> None:
+    """scoring.score on a world: the position error horizontal (on a slope the vehicle climbs
+    above the reference's z), and the roll from the scenario's own (under-ice starts upside down:
+    not flipped)."""
+    from maarco_twin.scenarios import get_scenario
+    from maarco_twin.sweep import vehicle_config
+
+    snow = get_scenario("snow-traverse").cut(12.0)
+    config = vehicle_config({"run": 0, "scenario": "snow-traverse", "world.tilt.x": 0.1})
+    result = run_batch(snow, [config], keep_trajectories=True)
+    assert result.etas is not None
+    desired = np.array([snow.pose(t) for t in result.times])
+    horizontal = np.linalg.norm(result.etas[:, :2, 0] - desired[:, :2], axis=1)
+    assert result.scores["pos_max_m"][0] == pytest.approx(horizontal.max(), abs=1e-12)
+    assert np.abs(result.etas[:, 2, 0] - desired[:, 2]).max() > 0.05  # (it climbed)
+    ice = get_scenario("under-ice").cut(5.0)
+    under = run_batch(ice, [vehicle_config({"run": 0, "scenario": "under-ice"})])
+    assert not under.scores["flipped"][0] and under.scores["roll_max_rad"][0] < 0.1

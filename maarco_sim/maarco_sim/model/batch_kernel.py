@@ -418,9 +418,7 @@ def _in_body(r: Rotation, g0: float, g1: float, g2: float) -> tuple[float, float
 @compiled(inline=True)
 def _directions(
     n0: float, n1: float, n2: float, hand: float, lead: float, radius: float
-) -> tuple[
-    bool, float, float, float, float, float, float, float, float, float, float, float, float, float, float
-]:
+) -> tuple[bool, float, float, float, float, float, float, float, float, float, float, float, float, float, float]:
     """A drive's directions where the plane of normal n (base_link) meets it, as GroundContact.evaluate
     takes them: (the drum's side faces the plane, then down's (d1, d2), e_c, the axis in the plane
     a, the blade's tangent t and its in-plane normal b)."""
