@@ -33,6 +33,7 @@ from numpy.typing import NDArray
 
 from maarco_control.controller_config import ControllerConfig
 from maarco_control.land_law import LandMode
+from maarco_control.tracker import land_law
 from maarco_ros.ros_time import seconds_to_ns
 from maarco_sim.model import ActuatorDynamics, VehicleModel
 from maarco_sim.model.batch import BatchModel, warm_up_vehicle
@@ -206,22 +207,17 @@ def _controller_row(config: ControllerConfig) -> Array:
     row[Col.K : Col.K + 6] = k_gain
     p = model.params
     row[Col.SLIDING_MASS], row[Col.M_S], row[Col.X_S_MAX], row[Col.G] = sliding_mass, p.m_s, p.x_s_max, p.g
-    if config.land:  # Tracker.from_config's land law
+    law = land_law(config)  # Tracker.from_config's
+    if law is not None:
         modes = {"auto": 0.0, "steer": float(LandMode.STEER), "crab": float(LandMode.CRAB)}
         row[Col.LAND], row[Col.LAND_MODE] = 1.0, modes[config.land_mode]
         row[Col.LAND_HOLD_TIME], row[Col.LAND_LEAVE_DISTANCE] = config.land_hold_time, config.land_leave_distance
-        row[Col.LAND_K_ALONG : Col.LAND_PRIOR_WEIGHT + 1] = [
-            config.land_k_along,
-            config.land_k_lateral,
-            config.land_k_heading,
-            config.land_k_crab,
-            config.land_rate_max,
-            config.land_rate_slew,
-            config.land_estimate_time,
-            config.land_prior_weight,
-        ]
-        row[Col.LAND_LEAD], row[Col.LAND_BLADE_RADIUS] = config.screw_lead, p.r_hd + p.blade_height
-        row[Col.LAND_HALF_TRACK] = p.d_hd
+        row[Col.LAND_K_ALONG : Col.LAND_PRIOR_WEIGHT + 1] = dataclasses.astuple(law.gains)
+        row[Col.LAND_LEAD], row[Col.LAND_BLADE_RADIUS], row[Col.LAND_HALF_TRACK] = (
+            law.lead,
+            law.blade_radius,
+            law.half_track,
+        )
     return row
 
 

@@ -103,6 +103,25 @@ class ControlStep:
         return self.allocation.mass_command
 
 
+def land_law(config: ControllerConfig) -> LandLaw | None:
+    """controller_node's land law (None with `land` off): its land_* gains, the screws' lead, the
+    blades' radius r_hd + h_b and the half track of the config's vehicle."""
+    if not config.land:
+        return None
+    p = config.vehicle
+    gains = LandGains(
+        config.land_k_along,
+        config.land_k_lateral,
+        config.land_k_heading,
+        config.land_k_crab,
+        config.land_rate_max,
+        config.land_rate_slew,
+        config.land_estimate_time,
+        config.land_prior_weight,
+    )
+    return LandLaw(config.screw_lead, p.r_hd + p.blade_height, p.d_hd, gains)
+
+
 class Tracker:
     """Stateful controller: keeps the current input (or the station-keeping pose)."""
 
@@ -149,27 +168,13 @@ class Tracker:
         """controller_node's tracker: the law on the config's vehicle model with its gains and input
         timeout, playing its input_schedule open loop if it names one (ParameterError if that file
         cannot be read)."""
-        p = config.vehicle
-        land = None
-        if config.land:
-            gains = LandGains(
-                config.land_k_along,
-                config.land_k_lateral,
-                config.land_k_heading,
-                config.land_k_crab,
-                config.land_rate_max,
-                config.land_rate_slew,
-                config.land_estimate_time,
-                config.land_prior_weight,
-            )
-            land = LandLaw(config.screw_lead, p.r_hd + p.blade_height, p.d_hd, gains)
         tracker = cls(
-            VehicleModel(p),
+            VehicleModel(config.vehicle),
             config.lambda_gain,
             config.k_gain,
             config.input_timeout,
             config.sliding_mass,
-            land,
+            land_law(config),
             config.land_mode,
             config.land_hold_time,
             config.land_leave_distance,

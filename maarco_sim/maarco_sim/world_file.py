@@ -143,18 +143,29 @@ def read_world(text: str, source: str = "<world>", base: Path | None = None) -> 
     return World(GroundPlane(z0, (slope[0], slope[1])), materials[name], regions=regions, materials=materials)
 
 
-def _regions(r: DocumentReader, raw: Any, materials: dict[str, Material]) -> tuple[Region, ...]:
+def _records(
+    r: DocumentReader, raw: Any, path: tuple[str, ...], keys: set[str], most: int, form: str
+) -> list[tuple[tuple[Any, ...], dict[str, Any]]]:
+    """The mappings of the list at `path` (at most `most`, each with every one of `keys`; `form`
+    shows one in an error), each with its own path."""
     if not isinstance(raw, list):
-        raise r.fail(("ground", "regions"), f"expected a list of {{polygon: [[x, y], ...], material: m}}, got {raw!r}")
-    if len(raw) > MAX_REGIONS:
-        raise r.fail(("ground", "regions"), f"at most {MAX_REGIONS} regions, got {len(raw)}")
-    regions = []
-    for k, raw_region in enumerate(raw):
-        path = ("ground", "regions", k)
-        spec = r.mapping(raw_region, path, REGION_KEYS)
-        for key in sorted(REGION_KEYS):
+        raise r.fail(path, f"expected a list of {form}, got {raw!r}")
+    if len(raw) > most:
+        raise r.fail(path, f"at most {most} {path[-1]}, got {len(raw)}")
+    records = []
+    for k, item in enumerate(raw):
+        spec = r.mapping(item, (*path, k), keys)
+        for key in sorted(keys):
             if key not in spec:
-                raise r.fail((*path, key), "missing (required)")
+                raise r.fail((*path, k, key), "missing (required)")
+        records.append(((*path, k), spec))
+    return records
+
+
+def _regions(r: DocumentReader, raw: Any, materials: dict[str, Material]) -> tuple[Region, ...]:
+    regions = []
+    form = "{polygon: [[x, y], ...], material: m}"
+    for path, spec in _records(r, raw, ("ground", "regions"), REGION_KEYS, MAX_REGIONS, form):
         vertices = spec["polygon"]
         if not isinstance(vertices, list):
             raise r.fail((*path, "polygon"), f"expected a list of [x, y], got {vertices!r}")
@@ -222,18 +233,9 @@ def _ice_world(r: DocumentReader, raw: Any, materials: dict[str, Material]) -> W
     name = ice.get("material", "ice")
     if name not in materials:
         raise r.fail(("ice", "material"), f"unknown material {name!r}; known: {', '.join(sorted(materials))}")
-    raw_leads = ice.get("leads", [])
-    if not isinstance(raw_leads, list):
-        raise r.fail(("ice", "leads"), f"expected a list of {{centre: [x, y], radius: r}}, got {raw_leads!r}")
-    if len(raw_leads) > MAX_LEADS:
-        raise r.fail(("ice", "leads"), f"at most {MAX_LEADS} leads, got {len(raw_leads)}")
     leads = []
-    for k, raw_lead in enumerate(raw_leads):
-        path = ("ice", "leads", k)
-        lead = r.mapping(raw_lead, path, LEAD_KEYS)
-        for key in sorted(LEAD_KEYS):
-            if key not in lead:
-                raise r.fail((*path, key), "missing (required)")
+    form = "{centre: [x, y], radius: r}"
+    for path, lead in _records(r, ice.get("leads", []), ("ice", "leads"), LEAD_KEYS, MAX_LEADS, form):
         centre = r.numbers(lead["centre"], (*path, "centre"), 2)
         radius = r.number(lead["radius"], (*path, "radius"))
         try:
