@@ -18,7 +18,7 @@ from rosbags.rosbag2 import Reader
 
 from maarco_bringup_scripts.bag_reader import open_bag
 from maarco_bringup_scripts.live_view import LiveView, ViewOptions
-from maarco_ros.runtime import StopRequest
+from maarco_ros.signals import StopRequest
 
 SUBSCRIBE_SETTLE = 0.2  # wall [s] from a viewer's first subscription to the playback's start
 

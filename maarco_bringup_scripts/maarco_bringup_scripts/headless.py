@@ -20,7 +20,7 @@ from maarco_bringup_scripts.orchestrator import (
     TwinConfig,
     node_parameters,
     prepare_vehicle_kernels,
-    scenario_path,
+    scenario_path_bytes,
 )
 from maarco_control.controller_config import ControllerConfig
 from maarco_control.conversions import (
@@ -67,9 +67,8 @@ def run_headless(config: TwinConfig, writer_process: bool | None = None) -> RunT
         tracker = Tracker.from_config(controller_config)
         if config.scenario.inputs is not None:  # open loop, as controller_node plays input_schedule
             tracker.play_schedule(config.scenario.inputs)
-        path = scenario_path(config.scenario)
         start_ns = seconds_to_ns(START_TIME)
-        path_bytes = serialize_message(path)
+        path_bytes = scenario_path_bytes(config.scenario)
         # The reference from the Path's bytes, as the controller node builds it: the same floats.
         reference, poses = reference_from_path_bytes(path_bytes)
         line = reference_marker(to_ros_time(start_ns), poses.frame_id, marker_points(poses.positions))

@@ -2,11 +2,15 @@
 
 `run`: the controller, the recorder and the simulator as OS processes started together (namespace
 /maarco, a params file, use_sim_time for the controller, the simulator paused) on a ROS domain of
-its own with localhost discovery; the scenario goes out as a latched nav_msgs/Path; the simulator
-is resumed once the controller and the recorder have matched it, and holds at the scenario's end;
-the recorder ends by itself once the last step is in the bag; then every child is stopped.
-`up`: the same nodes as a service for other ROS programs, in the user's ROS environment, until
-Ctrl-C.
+its own with localhost discovery; the recorder publishes the scenario as a latched nav_msgs/Path,
+resumes the simulator once the controller and it have matched everything, and ends by itself once
+the last step is in the bag (the simulator holds at the scenario's end); then every child is
+stopped. `up`: the same nodes as a service for other ROS programs, in the user's ROS environment,
+until Ctrl-C.
+
+This process is not a ROS participant and imports no rclpy (about 65 MB less of a run's memory):
+it writes the params file and the reference's bytes, starts the children and follows them through
+files the recorder writes (ready, started, reached).
 """
 
 from __future__ import annotations
@@ -17,27 +21,15 @@ import sys
 import tempfile
 import threading
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Literal, NamedTuple
 
-import rclpy
-from geometry_msgs.msg import PoseStamped
-from nav_msgs.msg import Path as PathMsg
-from rclpy.node import Node
-from rclpy.parameter import Parameter
-from rclpy.parameter_client import AsyncParameterClient
-from rclpy.qos import QoSProfile
-from rclpy.signals import SignalHandlerOptions
-from rosgraph_msgs.msg import Clock
-
 from maarco_bringup_scripts.live_view import ViewOptions
 from maarco_bringup_scripts.processes import Children, RunError
-from maarco_bringup_scripts.ros_env import reserved_domain_id, ros_environment, use_in_this_process
+from maarco_bringup_scripts.ros_env import reserved_domain_id, ros_environment
 from maarco_control.controller_config import ControllerConfig
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
-from maarco_ros import names, qos
+from maarco_ros import names
 from maarco_ros.health_status import REPORT_PERIOD_NS
 from maarco_ros.names import NAMESPACE, absolute
 from maarco_ros.parameter_table import (
@@ -48,8 +40,9 @@ from maarco_ros.parameter_table import (
     read_sections,
     unknown_keys,
 )
-from maarco_ros.ros_time import seconds_to_ns, to_ros_time
-from maarco_ros.runtime import RclpySpinner, StopRequest
+from maarco_ros.ros_time import seconds_to_ns
+from maarco_ros.signals import StopRequest
+from maarco_ros.wire import PathPoses, encode_path
 from maarco_sim.conversions import SENSOR_TOPICS
 from maarco_sim.faults import parse_fault_schedule
 from maarco_sim.model.kinematics import quaternion_from_euler
@@ -61,7 +54,6 @@ from maarco_twin.scenarios import PATH_RATE, Scenario
 from maarco_twin.scoring import RunSeries
 
 Storage = Literal["mcap", "sqlite3"]
-WaitFor = Callable[[Callable[[], bool], str, float, Callable[[], None]], None]
 NODE_TABLES: tuple[ParameterTable, ...] = (SIM_NODE_PARAMETERS, CONTROLLER_NODE_PARAMETERS)
 RECORDED_TOPICS = {
     absolute(names.ODOM): "nav_msgs/msg/Odometry",
@@ -102,7 +94,10 @@ STEERING_TOPICS = (absolute(names.GOAL_POSE), absolute(names.CMD_VEL), absolute(
 STEP_TOPICS = (absolute(names.ODOM), absolute(names.DRIVE_STATE), *CONTROLLER_TOPICS, names.CLOCK)  # and /tf
 START_TIME: float = SIM_NODE_PARAMETERS.default("start_time")  # sim time of the scenario start [s]
 STARTUP_TIMEOUT = 60.0  # wall [s]
-REACHED_FILE = "recorder.reached"  # the recorder writes there when the run's last step is in the bag
+READY_FILE = "recorder.ready"  # the recorder writes there once it has matched every publisher
+STARTED_FILE = "recorder.started"  # ... when the first /clock came (the simulator resumed)
+REACHED_FILE = "recorder.reached"  # ... when the run's last step is in the bag
+REFERENCE_FILE = "reference.cdr"  # the scenario's nav_msgs/Path, serialized, that the recorder publishes
 # The recorder is not on the lockstep's critical path once the run has started: it queues
 # (KEEP_ALL), so it is niced then. Not before: niced 19 on a loaded machine it answered discovery so
 # late that the nodes' start gates gave up on it (the controller's first 17 s of /diagnostics went
@@ -166,7 +161,7 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
         "wait_for_subscribers": subscribers,
         "wait_for_recorder": recorder,
         "publish_clock": True,
-        "paused": True,
+        "paused": recorder,  # the recorder resumes it once everything has matched (_start_nodes)
     }
     if config.scenario is not None:
         sim["stop_time"] = START_TIME + config.scenario.duration
@@ -271,30 +266,27 @@ def surface_z(sim: SimConfig) -> float | None:
     return sim.surface_z if sim.surface else None
 
 
-def scenario_path(scenario: Scenario) -> PathMsg:
-    """The scenario as a nav_msgs/Path sampled at PATH_RATE, the first pose (and the header)
-    stamped at START_TIME of sim time."""
-    path = PathMsg()
-    path.header.frame_id = names.WORLD_FRAME
-    path.header.stamp.sec, path.header.stamp.nanosec = to_ros_time(seconds_to_ns(START_TIME))
+def scenario_path_bytes(scenario: Scenario) -> bytes:
+    """The scenario as a serialized nav_msgs/Path sampled at PATH_RATE, the first pose (and the
+    header) stamped at START_TIME of sim time."""
     times, poses = scenario.samples(PATH_RATE)
-    for t, pose in zip(times, poses, strict=True):
-        msg = PoseStamped()
-        msg.header.frame_id = names.WORLD_FRAME
-        msg.header.stamp.sec, msg.header.stamp.nanosec = to_ros_time(seconds_to_ns(START_TIME + t))
-        msg.pose.position.x, msg.pose.position.y, msg.pose.position.z = (float(v) for v in pose[:3])
-        orientation = msg.pose.orientation
-        orientation.w, orientation.x, orientation.y, orientation.z = quaternion_from_euler(*pose[3:]).tolist()
-        path.poses.append(msg)
-    return path
+    return encode_path(
+        PathPoses(
+            names.WORLD_FRAME,
+            [seconds_to_ns(START_TIME + float(t)) for t in times],
+            [(float(pose[0]), float(pose[1]), float(pose[2])) for pose in poses],
+            [tuple(quaternion_from_euler(*pose[3:]).tolist()) for pose in poses],
+        )
+    )
 
 
-def _start_nodes(children: Children, config: TwinConfig, params: NodeParams, work: Path) -> None:
-    """Start the controller, the recorder (with a bag) and the simulator, paused, all at once:
-    processes that join a ROS graph together discover each other within about 0.1 s, a late
+def _start_nodes(children: Children, config: TwinConfig, params: NodeParams, work: Path, deadline: float) -> None:
+    """Start the controller, the recorder (with a bag or a view) and the simulator, paused, all at
+    once: processes that join a ROS graph together discover each other within about 0.1 s, a late
     joiner often only after 2.5-3 s (docs/runtime.md; in isolated runs fastdds_discovery.xml bounds
-    that to about 0.25 s). Returns once the recorder has matched the nodes' publishers;
-    `_resume_simulator` then starts sim time."""
+    that to about 0.25 s). The recorder publishes a run's reference, and once it has matched the
+    nodes' publishers (and the controller the reference) it resumes the simulator; this returns
+    then. Without a recorder the simulator starts unpaused (node_parameters)."""
     py = sys.executable
     sim = params.sim
     if realism_settings(sim).active:
@@ -302,47 +294,57 @@ def _start_nodes(children: Children, config: TwinConfig, params: NodeParams, wor
     ros_args = ["--ros-args", "-r", f"__ns:={NAMESPACE}", "--params-file", str(params.file)]
     children.start("controller_node", [py, "-m", "maarco_control.controller_node", *ros_args])
     children.start("sim_node", [py, "-m", "maarco_sim.sim_node", *ros_args])
-    if config.bag is not None or config.view is not None:  # the recorder: the bag, the live view or both
-        ready = work / "recorder.ready"
-        topics = [f"{topic}:{msgtype}" for topic, msgtype in RECORDED_TOPICS.items()]
-        recorder = [
-            py,
-            "-m",
-            "maarco_bringup_scripts.cli",
-            "record",
-            *topics,
-            *(["--bag", str(config.bag)] if config.bag is not None else []),
-            "--storage",
-            config.storage,
-            "--use-sim-time",
-            "--stamp-from-header",
-            "--latched",
-            *LATCHED_TOPICS,
-            "--ready-file",
-            str(ready),
-            "--ready-when-matched",
-            *published_topics(sim),
+    if config.bag is None and config.view is None:
+        return
+    ready = work / READY_FILE
+    topics = [f"{topic}:{msgtype}" for topic, msgtype in RECORDED_TOPICS.items()]
+    recorder = [
+        py,
+        "-m",
+        "maarco_bringup_scripts.cli",
+        "record",
+        *topics,
+        *(["--bag", str(config.bag)] if config.bag is not None else []),
+        "--storage",
+        config.storage,
+        "--use-sim-time",
+        "--stamp-from-header",
+        "--latched",
+        *LATCHED_TOPICS,
+        "--ready-file",
+        str(ready),
+        "--ready-when-matched",
+        *published_topics(sim),
+        "--resume",
+        f"{NAMESPACE}/{SIM_NODE_PARAMETERS.node}",
+        "--started-file",
+        str(work / STARTED_FILE),
+    ]
+    if config.scenario is not None:  # a run: its reference, and it ends when the last step is recorded
+        reference = work / REFERENCE_FILE
+        reference.write_bytes(scenario_path_bytes(config.scenario))
+        duration = config.scenario.duration
+        recorder += [
+            "--publish-latched",
+            f"{absolute(names.REFERENCE)}:{RECORDED_TOPICS[absolute(names.REFERENCE)]}={reference}",
+            "--published-readers",
+            "2",  # the controller and the recorder itself
+            "--until-stamp",
+            str(START_TIME + duration),
+            "--until-topics",
+            *step_topics(sim),
+            *last_sensor_samples(sim, duration),
+            "--reached-file",
+            str(work / REACHED_FILE),
         ]
-        if config.scenario is not None:  # a run ends when the last step is recorded
-            duration = config.scenario.duration
-            recorder += [
-                "--until-stamp",
-                str(START_TIME + duration),
-                "--until-topics",
-                *step_topics(sim),
-                *last_sensor_samples(sim, duration),
-                "--reached-file",
-                str(work / REACHED_FILE),
-            ]
-        if config.view is not None:
-            recorder += ["--view", "--view-host", config.view.host, "--view-port", str(config.view.port)]
-            if config.view.read_only:
-                recorder.append("--view-read-only")
-            recorder += ["--view-steer", *(f"{topic}:{RECORDED_TOPICS[topic]}" for topic in STEERING_TOPICS)]
-        children.start("recorder", recorder)  # niced once the run has started (_recorder_yields)
-        children.wait_for(
-            ready.exists, "the recorder did not match the nodes' publishers", time.monotonic() + STARTUP_TIMEOUT
-        )
+    if config.view is not None:
+        recorder += ["--view", "--view-host", config.view.host, "--view-port", str(config.view.port)]
+        if config.view.read_only:
+            recorder.append("--view-read-only")
+        recorder += ["--view-steer", *(f"{topic}:{RECORDED_TOPICS[topic]}" for topic in STEERING_TOPICS)]
+    children.start("recorder", recorder)  # niced once the run has started (_recorder_yields)
+    what = "the recorder did not match the nodes' publishers"
+    children.wait_for(ready.exists, what + (" (nor the controller the reference)" if config.scenario else ""), deadline)
 
 
 def prepare_vehicle_kernels() -> None:
@@ -366,38 +368,6 @@ def _recorder_yields(children: Children, config: TwinConfig) -> None:
         children.renice("recorder", RECORDER_NICENESS)
 
 
-def _resume_simulator(node: Node, children: Children, deadline: float, spin: Callable[[], None]) -> None:
-    """Set the simulator's `paused` parameter to false (it then starts once its subscribers have
-    matched); RunError if it does not answer or refuses."""
-    _set_paused(node, f"{NAMESPACE}/{SIM_NODE_PARAMETERS.node}", False, children.wait_for, deadline, spin)
-
-
-def _set_paused(
-    node: Node, sim_node: str, paused: bool, wait_for: WaitFor, deadline: float, spin: Callable[[], None]
-) -> None:
-    client = AsyncParameterClient(node, sim_node)
-    wait_for(client.services_are_ready, f"{sim_node}'s parameter service did not appear", deadline, spin)
-    answer = client.set_parameters([Parameter("paused", value=paused)])
-    wait_for(answer.done, f"{sim_node} did not answer", deadline, spin)
-    result = answer.result().results[0]
-    if not result.successful:
-        raise RunError(f"{sim_node} refused: {result.reason}")
-
-
-def set_paused(sim_node: str, paused: bool, timeout: float) -> None:
-    """`maarco pause` / `maarco resume`: set the `paused` parameter of a running simulator, in this
-    process's ROS environment (RunError if it cannot be reached or refuses)."""
-
-    def wait_for(condition: Callable[[], bool], what: str, deadline: float, poll: Callable[[], None]) -> None:
-        while not condition():
-            if time.monotonic() > deadline:
-                raise RunError(f"{what} within {timeout:g} s (is a twin running on this ROS domain?)")
-            poll()
-
-    with _own_node(None) as (node, spin):
-        _set_paused(node, sim_node, paused, wait_for, time.monotonic() + timeout, spin)
-
-
 class NodeParams(NamedTuple):
     """The nodes' params file of a run, and sim_node's config as it reads it."""
 
@@ -419,20 +389,6 @@ def _write_params(config: TwinConfig, work: Path) -> NodeParams:
     )
 
 
-@contextmanager
-def _own_node(domain: int | None) -> Iterator[tuple[Node, Callable[[], None]]]:
-    """This process's own rclpy node, in a context of its own, and a function that spins it once
-    (up to 20 ms)."""
-    context = rclpy.Context()
-    rclpy.init(args=["--ros-args"], context=context, domain_id=domain, signal_handler_options=SignalHandlerOptions.NO)
-    try:
-        node = Node("maarco_orchestrator", context=context, namespace=NAMESPACE)
-        spinner = RclpySpinner(node)
-        yield node, lambda: spinner.spin_once(timeout_sec=0.02)
-    finally:
-        rclpy.shutdown(context=context)
-
-
 def run(config: TwinConfig) -> RunTiming:
     """Run the scenario; the bag is finalised whatever happens. Raises RunError or ParameterError."""
     assert config.scenario is not None and config.bag is not None
@@ -441,11 +397,11 @@ def run(config: TwinConfig) -> RunTiming:
     with reserved_domain_id() as domain, tempfile.TemporaryDirectory(prefix="maarco-run-") as tmp, stop.catching():
         work = Path(tmp)
         params = _write_params(config, work)
-        env = ros_environment(domain, work)
-        use_in_this_process(env)  # this process's own participant too
-        children = Children(env, work, stop, verbose=config.verbose, kept_logs=logs_dir(config.bag))
-        with children, _own_node(domain) as (node, spin):  # the own node joins the graph with the children
-            timing = _drive(config, children, node, spin, params, work, launch)
+        children = Children(
+            ros_environment(domain, work), work, stop, verbose=config.verbose, kept_logs=logs_dir(config.bag)
+        )
+        with children:
+            timing = _drive(config, children, params, work, launch)
         if not config.bag.exists():
             raise RunError(
                 f"the recorder wrote no bag: {children.failure('recorder')} "
@@ -454,38 +410,14 @@ def run(config: TwinConfig) -> RunTiming:
         return timing
 
 
-def _drive(
-    config: TwinConfig,
-    children: Children,
-    node: Node,
-    spin: Callable[[], None],
-    params: NodeParams,
-    work: Path,
-    launch: float,
-) -> RunTiming:
-    """Publish the Path and start the nodes, resume the simulator once the controller and the
-    recorder have the Path, and wait for the recorder to have the scenario's last step."""
+def _drive(config: TwinConfig, children: Children, params: NodeParams, work: Path, launch: float) -> RunTiming:
+    """Start the nodes and the recorder (which resumes the simulator), wait for the first step, and
+    then for the recorder to have the scenario's last step."""
     assert config.scenario is not None
     deadline = launch + STARTUP_TIMEOUT
-    path_pub = node.create_publisher(PathMsg, names.REFERENCE, qos.LATCHED)
-    first_clock: list[float] = []  # wall time of the first step; then unsubscribed
-
-    def on_clock(_msg: Clock) -> None:
-        if not first_clock:
-            first_clock.append(time.monotonic())
-
-    clock_sub = node.create_subscription(Clock, names.CLOCK, on_clock, QoSProfile(depth=1))
-    path_pub.publish(scenario_path(config.scenario))
-    _start_nodes(children, config, params, work)
-    children.wait_for(
-        lambda: path_pub.get_subscription_count() >= 2,
-        "the controller and the recorder did not get the reference",
-        deadline,
-        spin,
-    )
-    _resume_simulator(node, children, deadline, spin)
-    children.wait_for(lambda: bool(first_clock), "the simulation did not start", deadline, spin)
-    node.destroy_subscription(clock_sub)
+    _start_nodes(children, config, params, work, deadline)
+    started = work / STARTED_FILE
+    children.wait_for(started.exists, "the simulation did not start", deadline)
     _recorder_yields(children, config)
     recorder = children.processes["recorder"]
     reached = work / REACHED_FILE  # when the last step was in the bag
@@ -499,8 +431,14 @@ def _drive(
         children.check(allow=finished)
     if recorder.returncode != 0:
         raise RunError(f"the recorder failed (code {recorder.returncode}): {children.failure('recorder')}")
-    end = float(reached.read_text()) if reached.exists() else time.monotonic()
-    return RunTiming(startup_s=first_clock[0] - launch, loop_s=end - first_clock[0])
+    first_step = _monotonic_in(started)
+    end = _monotonic_in(reached) if reached.exists() else time.monotonic()
+    return RunTiming(startup_s=first_step - launch, loop_s=end - first_step)
+
+
+def _monotonic_in(file: Path) -> float:
+    """The time.monotonic() [s] the recorder wrote into `file` (the clock is the machine's, shared)."""
+    return float(file.read_text())
 
 
 def up(config: TwinConfig) -> float:
@@ -513,9 +451,7 @@ def up(config: TwinConfig) -> float:
         kept = logs_dir(config.bag) if config.bag is not None else None
         # ROS's own logs: the user's
         with Children(ros_environment(None), work, stop, verbose=config.verbose, kept_logs=kept) as children:
-            with _own_node(None) as (node, spin):  # joins the graph with the children
-                _start_nodes(children, config, params, work)
-                _resume_simulator(node, children, time.monotonic() + STARTUP_TIMEOUT, spin)
+            _start_nodes(children, config, params, work, time.monotonic() + STARTUP_TIMEOUT)
             _recorder_yields(children, config)  # (the simulator starts once its gate opens: soon after)
             print(
                 f"maarco up: {config.mode} twin on {NAMESPACE}/* (ROS_DOMAIN_ID="

@@ -25,7 +25,7 @@ from maarco_bringup_scripts.bag_reader import BagError, open_bag, select_topics
 from maarco_bringup_scripts.recorder import get_message
 from maarco_ros import qos
 from maarco_ros.ros_time import to_ros_time
-from maarco_ros.runtime import StopRequest, teardown_deadline
+from maarco_ros.signals import StopRequest, teardown_deadline
 
 CLOCK_PERIOD = 0.01  # /clock between messages with --clock [s of wall]
 DISCOVERY_TIMEOUT = 10.0  # --wait-for-subscribers [s]

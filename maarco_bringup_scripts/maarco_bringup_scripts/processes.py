@@ -26,7 +26,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import IO
 
-from maarco_ros.runtime import EXIT_WITH_PARENT, StopRequest
+from maarco_ros.signals import EXIT_WITH_PARENT, StopRequest
 
 GRACE = 5.0  # wall seconds per stop signal
 CONSOLE_LEVELS = re.compile(r"^\[(WARN|ERROR|FATAL)\]")  # rcutils' console format: [LEVEL] [time] [name]: text

@@ -8,6 +8,10 @@ The bag is flushed to disk every second (see BagWriter), so a killed recorder lo
 On SIGINT/SIGTERM it drains what is queued, then closes the bag; with --until-stamp it also ends by
 itself once every stamped, non-latched topic has a message stamped at or after that time (the
 orchestrator's end of a run: everything of the last step is in the bag).
+
+For the orchestrator, which imports no rclpy, it also starts a run: it publishes the run's reference
+(latched, serialized bytes from a file), resumes the paused simulator once every publisher and the
+reference's readers have matched, and notes the wall time of the first /clock.
 """
 
 from __future__ import annotations
@@ -32,8 +36,11 @@ from rclpy.subscription import Subscription
 from maarco_bringup_scripts.bag_schemas import schema
 from maarco_bringup_scripts.bag_writer import BagWriter
 from maarco_bringup_scripts.live_view import LiveView, ViewOptions
+from maarco_bringup_scripts.pausing import PauseRequest
+from maarco_bringup_scripts.processes import RunError
 from maarco_ros import qos
-from maarco_ros.runtime import StopRequest, exit_with_parent, make_spinner, teardown_deadline
+from maarco_ros.runtime import make_spinner
+from maarco_ros.signals import StopRequest, exit_with_parent, teardown_deadline
 
 CLOCK_TOPIC = "/clock"  # rosgraph_msgs/Clock: the live view's time
 POLL_PERIOD = 0.05  # how often the graph and the matches are looked at (wall) [s]
@@ -93,6 +100,11 @@ class RecordOptions:
     ready_when_matched: Mapping[str, int] = dataclasses.field(default_factory=dict)  # topic -> publishers
     ready_file: Path | None = None  # written once those publishers are matched
     reached_file: Path | None = None  # gets time.monotonic() [s] at which until_stamp_ns was reached
+    # topic -> (its type, the file of its CDR bytes): published latched from the start (a run's reference)
+    publish_latched: Mapping[str, tuple[str, Path]] = dataclasses.field(default_factory=dict)
+    published_readers: int = 1  # ready once each published topic has this many subscriptions (its own included)
+    resume: str | None = None  # the simulator (its full name) whose `paused` is set false once ready
+    started_file: Path | None = None  # gets time.monotonic() [s] at which the first /clock came
     warn_unmatched_after: float | None = None  # [wall s]: WARN about a topic with no publisher by then
     view: ViewOptions | None = None  # also serve every message live to Foxglove (live_view)
     steering: Mapping[str, str] = dataclasses.field(default_factory=dict)  # topic -> type viewers may publish
@@ -144,6 +156,16 @@ class Recorder(Node):
         self.last_stamp_ns: dict[str, int] = {}  # of the stamped, non-latched topics
         self.ready_when_matched = options.ready_when_matched
         self.ready_file = options.ready_file
+        self.published_readers = options.published_readers
+        self.publications = []
+        for topic, (msgtype, file) in options.publish_latched.items():
+            publisher = self.create_publisher(get_message(msgtype), topic, qos.LATCHED)
+            publisher.publish(file.read_bytes())
+            self.publications.append(publisher)
+        self.resume_target = options.resume
+        self.resume_request: PauseRequest | None = None
+        self.failure: str | None = None  # why the run cannot start (the simulator refused to resume)
+        self.started_file = options.started_file
         self.subscribe_known()
         # On the steady clock: with use_sim_time a ROS timer would wait for /clock.
         self.create_timer(POLL_PERIOD, self.on_poll, clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -157,12 +179,25 @@ class Recorder(Node):
             self.warn_unmatched_at = None
             self.warn_about_unmatched()
         self.writer.flush_if_due()
-        if self.ready_file is not None and all(
-            topic in self.subscriptions_by_topic and self.subscriptions_by_topic[topic].get_publisher_count() >= count
-            for topic, count in self.ready_when_matched.items()
-        ):
+        if self.ready_file is not None and self.is_ready():
             self.ready_file.write_text("ready\n")
             self.ready_file = None
+            if self.resume_target is not None:
+                self.resume_request = PauseRequest(self, self.resume_target, False)
+        if self.resume_request is not None:
+            try:
+                if self.resume_request.poll():
+                    self.resume_request = None
+            except RunError as error:
+                self.failure = str(error)
+
+    def is_ready(self) -> bool:
+        """Every publisher of ready_when_matched matched, and every own publication read by
+        published_readers subscriptions."""
+        return all(
+            topic in self.subscriptions_by_topic and self.subscriptions_by_topic[topic].get_publisher_count() >= count
+            for topic, count in self.ready_when_matched.items()
+        ) and all(publisher.get_subscription_count() >= self.published_readers for publisher in self.publications)
 
     def steer(self) -> None:
         """What viewers published on the steering topics, checked (it must deserialize as its type)
@@ -228,8 +263,13 @@ class Recorder(Node):
 
         clock = self.get_clock()
         last = self.last_stamp_ns
+        started_file = self.started_file if topic == CLOCK_TOPIC else None  # the first /clock: the run started
 
         def on_message(data: bytes) -> None:
+            nonlocal started_file
+            if started_file is not None:
+                started_file.write_text(f"{time.monotonic()!r}\n")
+                started_file = None
             stamp = carried_time_ns(data, offset) if offset is not None else None
             if stamp is None:
                 write(topic, clock.now().nanoseconds, data)
@@ -264,12 +304,17 @@ def _record(options: RecordOptions, stop: StopRequest) -> int:
     )
     node = None
     until_stamp_ns = options.until_stamp_ns
+    exit_code = 0
     try:
         node = Recorder(writer, options)
         spinner = make_spinner(node)
         while not stop.requested and not (until_stamp_ns is not None and node.reached(until_stamp_ns)):
             spinner.spin_once(timeout_sec=0.1)
-        if options.reached_file is not None and not stop.requested:
+            if node.failure is not None:
+                print(f"[ERROR] {node.failure}", file=sys.stderr, flush=True)
+                exit_code = 1
+                break
+        if options.reached_file is not None and not stop.requested and exit_code == 0:
             options.reached_file.write_text(f"{time.monotonic()!r}\n")
         drain_until = time.monotonic() + DRAIN_TIME
         seen, quiet_since = sum(writer.counts.values()), time.monotonic()
@@ -292,4 +337,4 @@ def _record(options: RecordOptions, stop: StopRequest) -> int:
     counts = ", ".join(f"{topic} {count}" for topic, count in writer.counts.items())
     where = options.bag if options.bag is not None else "the live view only"
     print(f"recorded {sum(writer.counts.values())} messages to {where}: {counts}", file=sys.stderr)
-    return 0
+    return exit_code

@@ -396,6 +396,20 @@ def test_up_tracks_a_path_from_another_program(tmp_path: Path, ros_env, ros_peer
         assert {c.topic for c in reader.connections} >= {"/maarco/odom", "/maarco/reference", "/clock"}
 
 
+def test_up_without_a_recorder_runs_unpaused(ros_env, ros_peer: RosPeer) -> None:  # type: ignore[no-untyped-def]
+    """Without a bag or a view nobody would resume the simulator: it starts unpaused."""
+    service = subprocess.Popen([*MAARCO, "up"], env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    clock: list[Clock] = []
+    ros_peer.node.create_subscription(Clock, "/clock", clock.append, 10)
+    try:
+        assert ros_peer.spin_until(lambda: len(clock) >= 2 and clock[-1].clock.sec >= 3, 60)
+    finally:
+        service.send_signal(signal.SIGINT)
+        out, err = service.communicate(timeout=60)
+    assert service.returncode == 0, err
+    assert out.strip().splitlines()[-1].startswith("maarco up: stopped after"), out
+
+
 def test_isolated_environment_announces_fast_unless_the_user_has_a_profile(monkeypatch: pytest.MonkeyPatch) -> None:
     from maarco_bringup_scripts.ros_env import FASTDDS_PROFILE_KEYS, ros_environment
 

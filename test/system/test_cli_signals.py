@@ -144,12 +144,12 @@ def test_a_truncated_mcap_with_its_metadata_points_to_bag_repair(excite_bag: Pat
 
 
 def test_a_teardown_that_hangs_ends_at_its_deadline_and_one_that_does_not_is_untouched() -> None:
-    """maarco_ros.runtime.teardown_deadline: SIGALRM's default action ends a stuck process (what a
+    """maarco_ros.signals.teardown_deadline: SIGALRM's default action ends a stuck process (what a
     Fast DDS participant that spins in its teardown needs); a quick teardown disarms it."""
     import sys
 
     script = (
-        "import time\nfrom maarco_ros.runtime import teardown_deadline\n"
+        "import time\nfrom maarco_ros.signals import teardown_deadline\n"
         "with teardown_deadline(1):\n    time.sleep({})\n"
     )
     started = time.monotonic()

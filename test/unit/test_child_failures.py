@@ -4,7 +4,7 @@ rcutils ERROR), not its traceback flattened onto one line."""
 from pathlib import Path
 
 from maarco_bringup_scripts.processes import Children
-from maarco_ros.runtime import StopRequest
+from maarco_ros.signals import StopRequest
 
 TRACEBACK = """[INFO] [1.0] [maarco.sim_node]: starting
 Traceback (most recent call last):

@@ -41,6 +41,13 @@ ROS_FREE = [  # what a notebook imports: no rclpy comes with them
     "maarco_twin.replay",
     "maarco_twin.identification",
 ]
+# ... and what `maarco run` and `maarco up` hold while the nodes run: the orchestrator is no ROS
+# participant (its rclpy was about 65 MB of a run's memory; docs/benchmarks.md)
+ROS_FREE_ORCHESTRATOR = [
+    "maarco_bringup_scripts.cli.run",
+    "maarco_bringup_scripts.cli.up",
+    "maarco_bringup_scripts.orchestrator",
+]
 
 
 def _module_name(package: str, file: Path) -> str:
@@ -90,7 +97,8 @@ def test_no_import_circle() -> None:
 
 
 @pytest.mark.timeout(60)  # a fresh interpreter importing numpy, scipy and Numba: 2-3 s here, over 5 s on a loaded CI
-def test_the_libraries_import_no_ros() -> None:
-    code = f"import importlib, sys\nfor m in {ROS_FREE!r}: importlib.import_module(m)\nprint('rclpy' in sys.modules)"
+def test_the_libraries_and_the_orchestrator_import_no_ros() -> None:
+    modules = [*ROS_FREE, *ROS_FREE_ORCHESTRATOR]
+    code = f"import importlib, sys\nfor m in {modules!r}: importlib.import_module(m)\nprint('rclpy' in sys.modules)"
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == "False"

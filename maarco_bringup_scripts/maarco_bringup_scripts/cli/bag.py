@@ -38,6 +38,12 @@ def register(commands: Commands) -> None:
     rec.add_argument("--ready-file", type=Path, help=argparse.SUPPRESS)  # for the orchestrator
     rec.add_argument("--ready-when-matched", nargs="*", default=[], help=argparse.SUPPRESS)
     rec.add_argument("--reached-file", type=Path, help=argparse.SUPPRESS)  # when --until-stamp was reached
+    # The orchestrator's run: the reference published from the start, the simulator resumed once
+    # everything matched, the wall time of the first /clock.
+    rec.add_argument("--publish-latched", nargs="*", default=[], help=argparse.SUPPRESS)  # TOPIC:TYPE=FILE
+    rec.add_argument("--published-readers", type=int, default=1, help=argparse.SUPPRESS)
+    rec.add_argument("--resume", metavar="NODE", help=argparse.SUPPRESS)
+    rec.add_argument("--started-file", type=Path, help=argparse.SUPPRESS)
     rec.add_argument(
         "--until-topics",
         nargs="*",
@@ -111,6 +117,10 @@ def _record(args: argparse.Namespace) -> int:
             ready_when_matched=dict(_publishers(item) for item in args.ready_when_matched),
             ready_file=args.ready_file,
             reached_file=args.reached_file,
+            publish_latched=dict(_publication(item) for item in args.publish_latched),
+            published_readers=args.published_readers,
+            resume=args.resume,
+            started_file=args.started_file,
             warn_unmatched_after=None if args.ready_file is not None else UNMATCHED_WARNING_S,
             view=view_options(args),
             steering=dict(item.split(":", 1) for item in args.view_steer),
@@ -118,6 +128,15 @@ def _record(args: argparse.Namespace) -> int:
         return record(options)
     except BagExistsError as error:
         raise CliError(str(error)) from None
+
+
+def _publication(item: str) -> tuple[str, tuple[str, Path]]:
+    """TOPIC:TYPE=FILE of --publish-latched: the topic, its type and the file of its CDR bytes."""
+    topic_type, _, file = item.partition("=")
+    topic, _, msgtype = topic_type.partition(":")
+    if not (topic and msgtype and file):
+        raise CliError(f"--publish-latched {item!r}: expected TOPIC:TYPE=FILE")
+    return topic, (msgtype, Path(file))
 
 
 def _publishers(item: str) -> tuple[str, int]:

@@ -78,7 +78,7 @@ def _bag_report(bag: Path | None) -> str:
 
 
 def _pause(args: argparse.Namespace) -> int:
-    from maarco_bringup_scripts.orchestrator import set_paused
+    from maarco_bringup_scripts.pausing import set_paused
     from maarco_bringup_scripts.processes import RunError
 
     paused = args.command == "pause"
