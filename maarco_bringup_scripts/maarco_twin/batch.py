@@ -212,7 +212,7 @@ def _controller_row(config: ControllerConfig) -> Array:
         modes = {"auto": 0.0, "steer": float(LandMode.STEER), "crab": float(LandMode.CRAB)}
         row[Col.LAND], row[Col.LAND_MODE] = 1.0, modes[config.land_mode]
         row[Col.LAND_HOLD_TIME], row[Col.LAND_LEAVE_DISTANCE] = config.land_hold_time, config.land_leave_distance
-        row[Col.LAND_K_ALONG : Col.LAND_PRIOR_WEIGHT + 1] = dataclasses.astuple(law.gains)
+        row[Col.LAND_K_ALONG : Col.LAND_TURN_MIN + 1] = dataclasses.astuple(law.gains)
         row[Col.LAND_LEAD], row[Col.LAND_BLADE_RADIUS], row[Col.LAND_HALF_TRACK] = (
             law.lead,
             law.blade_radius,

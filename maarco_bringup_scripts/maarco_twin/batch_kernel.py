@@ -71,6 +71,7 @@ class Col(enum.IntEnum):
     LAND_RATE_SLEW = _col()  # [rev/s^2]
     LAND_ESTIMATE_TIME = _col()  # [s]
     LAND_PRIOR_WEIGHT = _col()  # [rev^2/s]
+    LAND_TURN_MIN = _col()  # [-]
     LAND_LEAD = _col()  # the screws' lead p [m/rev]
     LAND_BLADE_RADIUS = _col()  # R = r_hd + h_b [m]
     LAND_HALF_TRACK = _col()  # d_hd [m]
@@ -95,6 +96,7 @@ class Land(enum.IntEnum):
     TIME = _land()  # of its last update [s] (nan: none since it started)
     SUMS = _land(5)  # GroundResponse's weighted sums: m u, m^2, d v, d r, d^2
     PRIOR = _land(3)  # GroundPrior: a [m/rev], g_v [m/rev], g_r [rad/rev]
+    CANNOT_TURN = _land()  # (1) steering measured a turn below turn_min: auto crabs
     COUNT = _land.count
 
 
@@ -260,6 +262,8 @@ def _land_update(
     r0, r1, r5 = desired[1, 0], desired[1, 1], desired[1, 5]
     if p[Col.LAND_MODE] != 0.0:
         mode = p[Col.LAND_MODE]
+    elif state[Land.CANNOT_TURN] != 0.0:  # LandLaw.choose
+        mode = CRAB
     else:  # land_law.choose_mode
         c, s = math.cos(d5), math.sin(d5)
         along, across = c * r0 + s * r1, -s * r0 + c * r1
@@ -269,10 +273,12 @@ def _land_update(
     dt = 0.0 if math.isnan(state[Land.TIME]) else t - state[Land.TIME]
     state[Land.TIME] = t
     n_left, n_right = state[Land.RATES], state[Land.RATES + 1]
+    measured = False
     if mode != state[Land.MODE] or upside_down != (state[Land.UNDER_ICE] != 0.0):
         state[Land.MODE], state[Land.UNDER_ICE] = mode, 1.0 if upside_down else 0.0
         _land_reset(p, state)
     elif dt > 0.0:  # GroundResponse.update
+        measured = True
         m, dd = 0.5 * (n_left + n_right), 0.5 * (n_left - n_right)
         decay = math.exp(-dt / p[Col.LAND_ESTIMATE_TIME])
         state[Land.SUMS] = decay * state[Land.SUMS] + dt * m * u
@@ -284,13 +290,15 @@ def _land_update(
     advance = (state[Land.SUMS] + w * state[Land.PRIOR]) / (state[Land.SUMS + 1] + w)
     sideways = (state[Land.SUMS + 2] + w * state[Land.PRIOR + 1]) / (state[Land.SUMS + 4] + w)
     turn = (state[Land.SUMS + 3] + w * state[Land.PRIOR + 2]) / (state[Land.SUMS + 4] + w)
+    lead = p[Col.LAND_LEAD]
+    if measured and mode == STEER and abs(turn) < p[Col.LAND_TURN_MIN] * lead / p[Col.LAND_HALF_TRACK]:
+        state[Land.CANNOT_TURN] = 1.0
     c, s = math.cos(eta[5]), math.sin(eta[5])
     dx, dy = d0 - eta[0], d1 - eta[1]
     e_x, e_y, e_psi = c * dx + s * dy, -s * dx + c * dy, land_wrap(d5 - eta[5])
     u_d = c * r0 + s * r1
     v_d = -s * r0 + c * r1
     u_star = u_d * math.cos(e_psi) + p[Col.LAND_K_ALONG] * e_x
-    lead = p[Col.LAND_LEAD]
     if mode == CRAB:
         v_star = v_d + p[Col.LAND_K_CRAB] * e_y
         difference = v_star / _away_from_zero(sideways, 0.05 * (2.0 * math.pi * p[Col.LAND_BLADE_RADIUS]))
@@ -330,6 +338,7 @@ def _on_land(p: Array, state: Array, t: float, medium: int, z: float, z_d: float
     if state[Land.ON_LAND] == 0.0:  # LandLaw.start: no jump
         state[Land.RATES], state[Land.RATES + 1] = x[15], x[16]
         state[Land.TIME] = np.nan
+        state[Land.CANNOT_TURN] = 0.0
         _land_reset(p, state)
         state[Land.ON_LAND] = 1.0
     return True

@@ -68,6 +68,7 @@
     land_rate_slew: 10.0                           # > 0 [rev/s^2]
     land_estimate_time: 1.0                        # > 0 [s]
     land_prior_weight: 0.5                         # > 0 [rev^2/s]
+    land_turn_min: 0.25                            # >= 0 and <= 1 [-]
     wait_for_reference: false                      # true or false
     wait_for_recorder: false                       # true or false
     recorder_wait_max: 10.0                        # >= 0 [s]

@@ -84,6 +84,10 @@ class ControllerConfig:
     """[s] land: memory of the ground's measured response (slip, turn) (> 0)"""
     land_prior_weight: float = 0.5
     """[rev^2/s] land: weight of the no-slip prior in the ground's response (as 1 rev/s driven for 0.5 s) (> 0)"""
+    land_turn_min: float = 0.25
+    """[-] land, auto: a turn response measured while steering below this fraction of the blades' no-slip p/d_hd:
+    the ground rolls the drums instead, and the law crabs (x, y held, the heading let go) until it next takes
+    over (>= 0 and <= 1)"""
     wait_for_reference: bool = False
     """true: answer no odometry before the first input (a Path, goal_pose, cmd_vel or cmd_wrench); false: hold
     station until then"""

@@ -17,6 +17,12 @@ v and r. Hence two modes:
   g_v d is a disturbance the feedback removes;
 - CRAB: the sideways velocity, v* = v_d + k_crab e_y, heading not held.
 
+A ground that rolls the drums instead of turning the hull (sandy loam, clay, ice: docs/control.md)
+cannot turn the vehicle on the spot, and STEER there rolls it away from the corner. So in `auto`
+the law watches its measured turn response while it steers, and once that is below `turn_min` of
+the blades' no-slip p / d_hd it crabs from then on (`LandLaw.choose`): it holds x and y and lets
+the heading go, until it next takes over.
+
 `GroundResponse` estimates a, g_v and g_r online (exponentially weighted least squares against a
 prior), which is what makes the law slip-aware: on a ground that turns little the steering asks
 for more difference, and a slipping screw is driven faster. The rates are scaled together within
@@ -61,6 +67,7 @@ class LandGains:
     rate_slew: float = _default("land_rate_slew")  # [rev/s^2] largest change of a commanded rate per second
     estimate_time: float = _default("land_estimate_time")  # [s] the ground response's memory
     prior_weight: float = _default("land_prior_weight")  # [rev^2/s] the no-slip prior's weight
+    turn_min: float = _default("land_turn_min")  # [-] auto: a measured turn below this of p / d_hd: crab
 
 
 @dataclasses.dataclass(frozen=True)
@@ -158,6 +165,7 @@ class LandLaw:
         self.response = GroundResponse(self._prior(self.mode), self.gains)
         self.rates = (0.0, 0.0)  # the last commanded rates [rev/s]
         self.time: float | None = None  # of the last update [s]
+        self.cannot_turn = False  # steering measured a turn response below turn_min: auto crabs
 
     def _prior(self, mode: LandMode) -> GroundPrior:
         prior = GroundPrior.no_slip(self.lead, self.blade_radius, self.half_track, mode)
@@ -168,7 +176,13 @@ class LandLaw:
         the next ones slew from them (no jump); the estimates restart."""
         self.rates = (float(measured_rates[0]), float(measured_rates[1]))
         self.time = None
+        self.cannot_turn = False
         self.response.reset(self._prior(self.mode))
+
+    def choose(self, psi_d: float, desired_rate: Sequence[float]) -> LandMode:
+        """`auto`'s mode: CRAB once the ground has been found not to turn the hull, else
+        `choose_mode`'s."""
+        return LandMode.CRAB if self.cannot_turn else choose_mode(psi_d, desired_rate)
 
     def update(
         self,
@@ -195,6 +209,8 @@ class LandLaw:
         elif dt > 0.0:
             u, v, r = velocity
             self.response.update(0.5 * (n_left + n_right), 0.5 * (n_left - n_right), u, v, r, dt)
+            if mode == LandMode.STEER and abs(self.response.turn) < gains.turn_min * self.lead / self.half_track:
+                self.cannot_turn = True
         c, s = math.cos(psi), math.sin(psi)
         dx, dy = desired[0] - x, desired[1] - y
         e_x, e_y, e_psi = c * dx + s * dy, -s * dx + c * dy, wrap(desired[2] - psi)

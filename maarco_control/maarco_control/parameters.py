@@ -183,6 +183,17 @@ CONTROLLER_NODE_PARAMETERS = ParameterTable(
             "land: weight of the no-slip prior in the ground's response (as 1 rev/s driven for 0.5 s)",
         ),
         ParameterSpec(
+            "land_turn_min",
+            "double",
+            0.25,
+            "-",
+            "land, auto: a turn response measured while steering below this fraction of the blades' "
+            "no-slip p/d_hd: the ground rolls the drums instead, and the law crabs (x, y held, the heading "
+            "let go) until it next takes over",
+            0.0,
+            1.0,
+        ),
+        ParameterSpec(
             "wait_for_reference",
             "bool",
             False,

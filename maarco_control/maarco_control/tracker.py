@@ -35,7 +35,7 @@ import numpy as np
 from maarco_control.allocation import Allocation, SlidingMass, allocate
 from maarco_control.controller_config import ControllerConfig
 from maarco_control.input_schedule import InputSchedule, InputScheduleError, read_csv
-from maarco_control.land_law import LandGains, LandLaw, LandMode, LandOutput, choose_mode, wrap
+from maarco_control.land_law import LandGains, LandLaw, LandMode, LandOutput, wrap
 from maarco_control.law import DEFAULT_K, DEFAULT_LAMBDA, LawOutput, TrackingLaw
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_control.reference import Reference
@@ -118,6 +118,7 @@ def land_law(config: ControllerConfig) -> LandLaw | None:
         config.land_rate_slew,
         config.land_estimate_time,
         config.land_prior_weight,
+        config.land_turn_min,
     )
     return LandLaw(config.screw_lead, p.r_hd + p.blade_height, p.d_hd, gains)
 
@@ -309,7 +310,7 @@ class Tracker:
         d, d_dot, e, n = eta_d.tolist(), eta_d_dot.tolist(), eta.tolist(), nu.tolist()
         planar_d, planar_rate = (d[0], d[1], d[5]), (d_dot[0], d_dot[1], d_dot[5])
         forced = {"steer": LandMode.STEER, "crab": LandMode.CRAB}
-        mode = forced[self.land_mode] if self.land_mode in forced else choose_mode(planar_d[2], planar_rate)
+        mode = forced[self.land_mode] if self.land_mode in forced else land.choose(planar_d[2], planar_rate)
         # Upside down (under ice; by the attitude, so that a moment off the ice changes nothing):
         # v and r in the frame of body x with z up.
         upside_down = math.cos(e[3]) * math.cos(e[4]) < 0.0

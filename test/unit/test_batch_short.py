@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 from support import ACTUATOR_LAGS, batch_vehicle
 
+from maarco_control.tracker import Tracker
 from maarco_sim.model import VehicleParams
 from maarco_twin.batch import run_batch
 from maarco_twin.closed_loop import run_closed_loop
@@ -73,6 +74,23 @@ def test_a_sweep_over_materials_and_slopes_is_each_single_run() -> None:
         single = run_closed_loop(scenario, config.sim, config.controller).etas()
         np.testing.assert_allclose(result.etas[:, :, j], single, rtol=0, atol=1e-9)
     assert np.ptp(result.etas[-1, 2, :]) > 0.1  # the grounds differ (on a slope, it climbs)
+
+
+def test_where_the_ground_cannot_turn_the_batch_crabs_as_a_single_run_does() -> None:
+    """snow-traverse on sandy loam through its turn on the spot, where the land law finds that the
+    ground rolls the drums and crabs from then on (LandLaw.cannot_turn; the kernel's
+    Land.CANNOT_TURN): the batch is the single run to a nanometre."""
+    from maarco_twin.scenarios import get_scenario
+    from maarco_twin.sweep import vehicle_config
+
+    scenario = get_scenario("snow-traverse").cut(33.0)
+    config = vehicle_config({"run": 0, "scenario": "snow-traverse", "world.material": "sandy_loam"})
+    result = run_batch(scenario, [config], keep_trajectories=True)
+    assert result.etas is not None
+    tracker = Tracker.from_config(config.controller)
+    single = run_closed_loop(scenario, config.sim, config.controller, tracker=tracker).etas()
+    np.testing.assert_allclose(result.etas[:, :, 0], single, rtol=0, atol=1e-9)
+    assert tracker.land is not None and tracker.land.cannot_turn
 
 
 def test_on_a_world_the_batch_scores_as_a_single_run_does() -> None:

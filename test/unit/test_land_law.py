@@ -58,7 +58,7 @@ def _track(material: Material, legs: list[Leg], seconds: float) -> tuple[LandLaw
         t = k * PERIOD
         desired, rate = _sample(legs, t)
         pose = np.array([x[0], x[1], euler_from_quaternion(x[3:7])[2]])
-        out = law.update(t, pose, np.array([x[7], x[8], x[12]]), desired, rate, choose_mode(desired[2], rate))
+        out = law.update(t, pose, np.array([x[7], x[8], x[12]]), desired, rate, law.choose(desired[2], rate))
         worst = max(worst, math.hypot(*(desired[:2] - pose[:2])))
         vehicle.set_rate_commands((float(out.rates[0]), float(out.rates[1])))
         for _ in range(round(PERIOD / STEP)):
@@ -76,6 +76,22 @@ def test_on_snow_it_follows_a_path_with_a_turn_by_steering() -> None:
     law, worst, final, heading = _track(MATERIALS["snow"], legs, 52.0)
     assert worst < 0.1 and final < 0.02 and heading < 0.01, (worst, final, heading)
     assert law.mode == LandMode.STEER
+
+
+def test_where_the_ground_rolls_the_drums_a_turn_on_the_spot_ends_in_crab() -> None:
+    """The same path on sandy loam: a rate difference rolls the drums sideways instead of turning
+    the hull, so steering at the corner finds a turn response below turn_min and the law crabs from
+    then on, x and y held and the heading let go (steering on, it rolled 2.5 m and more away)."""
+    legs: list[Leg] = [
+        (25.0, (0.0, 0.0, 0.0), (5.0, 0.0, 0.0)),
+        (10.0, (5.0, 0.0, 0.0), (5.0, 0.0, math.pi / 2)),
+        (15.0, (5.0, 0.0, math.pi / 2), (5.0, 3.0, math.pi / 2)),
+    ]
+    law, worst, final, _ = _track(MATERIALS["sandy_loam"], legs, 52.0)
+    assert law.cannot_turn and law.mode == LandMode.CRAB
+    assert worst < 1.0 and final < 0.1, (worst, final)
+    law.start((0.0, 0.0))  # taking over again, it tries steering again
+    assert not law.cannot_turn and law.choose(0.0, (1.0, 0.0, 0.0)) == LandMode.STEER
 
 
 def test_on_ice_it_crabs_sideways_holding_its_heading() -> None:
