@@ -22,9 +22,7 @@ import threading
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any, NamedTuple, Protocol
 
-from maarco_bringup_scripts.bag_schemas import schema
-
-if TYPE_CHECKING:  # foxglove-sdk is imported where a view starts, not by every command
+if TYPE_CHECKING:  # foxglove-sdk and the schemas are imported where a view starts, not by every command
     from foxglove import Channel, Schema
 
 DEFAULT_HOST = "127.0.0.1"
@@ -68,6 +66,8 @@ class Playback(Protocol):
 def ros2msg_schema(msgtype: str, text: str | None = None) -> Schema:
     """The `ros2msg` schema of a type (pkg/msg/Name): `text`, or its .msg text with each type it uses."""
     from foxglove import Schema
+
+    from maarco_bringup_scripts.bag_schemas import schema
 
     if text is None:
         text = schema(msgtype).msgdef

@@ -7,9 +7,10 @@ import functools
 import os
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore
-from rosbags.typesys.store import Typestore
+if TYPE_CHECKING:  # rosbags' type system is imported where a store is built (bag_schemas caches it)
+    from rosbags.typesys.store import Typestore
 
 
 def maarco_msg_dir() -> Path:
@@ -26,6 +27,8 @@ def maarco_msg_dir() -> Path:
 @functools.cache
 def typestore() -> Typestore:
     """Jazzy's types with maarco_msgs/msg/* added."""
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
     store = get_typestore(Stores.ROS2_JAZZY)
     msg_dir = maarco_msg_dir()
     for path in sorted(msg_dir.glob("*.msg")):

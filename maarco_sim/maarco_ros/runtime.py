@@ -11,11 +11,12 @@ with MAARCO_EXECUTOR=rclpy, `make_spinner` returns `RclpySpinner`, rclpy's own e
 
 from __future__ import annotations
 
-import importlib.metadata
 import os
+import re
 import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any, Protocol
 
 import rclpy
@@ -114,11 +115,14 @@ def _take_and_call(subscription: Subscription) -> None:
 
 
 def rclpy_version() -> str:
-    """The installed rclpy's own version (its package.xml version)."""
-    try:
-        return importlib.metadata.version("rclpy")
-    except importlib.metadata.PackageNotFoundError:
-        return "unknown"
+    """The installed rclpy's own version, from its metadata folder's name beside it
+    (rclpy-X.Y.Z.dist-info or rclpy-X.Y.Z-pyV.egg-info: importlib.metadata would bring email, csv
+    and zipfile into every node, 3 MB)."""
+    for info in sorted(Path(rclpy.__file__).resolve().parents[1].glob("rclpy-*-info")):
+        found = re.fullmatch(r"rclpy-([^-]+?)(\.dist-info|-.*\.egg-info|\.egg-info)", info.name)
+        if found:
+            return found.group(1)
+    return "unknown"
 
 
 def spinner_choice() -> tuple[type[NodeSpinner] | type[RclpySpinner], str]:

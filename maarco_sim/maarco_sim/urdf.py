@@ -8,15 +8,21 @@ inertias are the model's (console and drives), for tools that read them.
 
 from __future__ import annotations
 
+import html
 import math
 from collections.abc import Mapping, Sequence
-from xml.sax.saxutils import quoteattr
 
 from maarco_sim.frames import DEFAULT_FRAMES, FrameNames, StaticTransform, static_transforms
 from maarco_sim.model.params import VehicleParams
 
 ALONG_X = "0 1.5707963267948966 0"  # rpy that turns a URDF cylinder (axis z) onto x
 SENSOR_BOX = 0.03  # [m]
+
+
+def _quoted(value: str) -> str:
+    """An XML attribute value, quoted and escaped (html's escape: xml.sax would bring urllib, ssl
+    and OpenSSL into sim_node, 5 MB)."""
+    return f'"{html.escape(value, quote=True)}"'
 
 
 def _rpy(q_xyzw: Sequence[float]) -> str:
@@ -45,7 +51,7 @@ def robot_description(
     """The URDF (XML text): the body link, and a link with a fixed joint per static transform of
     the body frame."""
     p = params
-    links = [f"<link name={quoteattr(frames.body)}>{_cylinder(p.b_cc, 2 * p.a_cc, p.m_cc, '0.9 0.6 0.1 1')}</link>"]
+    links = [f"<link name={_quoted(frames.body)}>{_cylinder(p.b_cc, 2 * p.a_cc, p.m_cc, '0.9 0.6 0.1 1')}</link>"]
     joints = []
     children: list[StaticTransform] = [t for t in static_transforms(p.d_hd, mounts, frames) if t.parent == frames.body]
     for t in children:
@@ -58,11 +64,11 @@ def robot_description(
             )
         else:
             body = ""  # a helper frame (base_link_frd)
-        links.append(f"<link name={quoteattr(t.child)}>{body}</link>")
+        links.append(f"<link name={_quoted(t.child)}>{body}</link>")
         xyz = " ".join(repr(v) for v in t.translation)
         origin = f'<origin xyz="{xyz}" rpy="{_rpy(t.rotation_xyzw)}"/>'
         joints.append(
-            f'<joint name={quoteattr(f"{t.child}_joint")} type="fixed"><parent link={quoteattr(t.parent)}/>'
-            f"<child link={quoteattr(t.child)}/>{origin}</joint>"
+            f'<joint name={_quoted(f"{t.child}_joint")} type="fixed"><parent link={_quoted(t.parent)}/>'
+            f"<child link={_quoted(t.child)}/>{origin}</joint>"
         )
     return '<?xml version="1.0"?>\n<robot name="maarco">' + "".join(links + joints) + "</robot>\n"

@@ -16,3 +16,12 @@ def test_the_lean_spinner_is_used_only_on_the_rclpy_it_was_written_for(monkeypat
     monkeypatch.setattr(runtime, "rclpy_version", lambda: "8.0.0")
     spinner, why = runtime.spinner_choice()
     assert spinner is runtime.RclpySpinner and "8.0.0" in why
+
+
+def test_the_rclpy_version_is_its_distributions() -> None:
+    """Read from the metadata folder's name, as importlib.metadata would give it."""
+    import importlib.metadata
+
+    from maarco_ros import runtime
+
+    assert runtime.rclpy_version() == importlib.metadata.version("rclpy")

@@ -61,7 +61,6 @@ def register(commands: Commands) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from maarco_bringup_scripts.bag_reader import read_run
     from maarco_bringup_scripts.figure_worker import FigureWorker
     from maarco_bringup_scripts.orchestrator import START_TIME, TwinConfig, logs_dir, run, sim_config, surface_z
     from maarco_bringup_scripts.processes import RunError
@@ -130,7 +129,12 @@ def _run(args: argparse.Namespace) -> int:
     # The figures in a child started only now (its memory never beside the nodes'): it imports
     # matplotlib while this process reads the run's series, then plots them.
     figures = None if args.no_plots else FigureWorker()
-    series = timing.series or read_run(bag)
+    if timing.series is None:  # (rosbags' storage plugins only now: not beside the nodes)
+        from maarco_bringup_scripts.bag_reader import read_run
+
+        series = read_run(bag)
+    else:
+        series = timing.series
     if figures is not None:
         figures.request(series, bag.name, figures_dir(bag), (limits.thrust_max, limits.ballast_max), surface)
     summary = score(series, scenario, START_TIME)
