@@ -21,6 +21,7 @@ from support import MAARCO, RosPeer, maarco
 
 from maarco_bringup_scripts.bag_reader import read_run
 from maarco_msgs.msg import DriveCommand
+from maarco_ros.wire import PathPoses, encode_path
 
 RELIABLE = QoSProfile(depth=1000, history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(
@@ -148,6 +149,39 @@ def test_record_discovers_the_type_and_stops_cleanly_on_ctrl_c(tmp_path: Path, r
     with Reader(bag) as reader:
         (connection,) = reader.connections
         assert connection.msgtype == "maarco_msgs/msg/DriveCommand" and connection.msgcount == 500
+
+
+def test_recorder_publishes_a_latched_message_from_its_bytes(tmp_path: Path, ros_env, ros_peer: RosPeer) -> None:  # type: ignore[no-untyped-def]
+    """How a run's reference goes out (the orchestrator imports no rclpy): the recorder publishes a
+    file's serialized Path latched, a late reader gets it, and the bag records it too; a missing
+    file is a one-line error."""
+    reference = tmp_path / "reference.cdr"
+    reference.write_bytes(encode_path(PathPoses("odom", [1_000_000_000], [(1.0, 2.0, 3.0)], [(1.0, 0.0, 0.0, 0.0)])))
+    bag = tmp_path / "bag"
+    topic = "/maarco/reference:nav_msgs/msg/Path"
+    publish = ["--latched", "/maarco/reference", "--publish-latched", f"{topic}={reference}"]
+    recorder = subprocess.Popen(
+        [*MAARCO, "record", topic, "--bag", str(bag), *publish],
+        env=ros_env,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    got: list[PathMsg] = []
+    try:
+        ros_peer.node.create_subscription(PathMsg, "/maarco/reference", got.append, LATCHED)
+        assert ros_peer.spin_until(lambda: bool(got), 60)
+    finally:
+        recorder.send_signal(signal.SIGINT)
+        _, err = recorder.communicate(timeout=30)
+    assert recorder.returncode == 0, err
+    position = got[0].poses[0].pose.position
+    assert (got[0].header.frame_id, position.x, position.y, position.z) == ("odom", 1.0, 2.0, 3.0)
+    with Reader(bag) as reader:
+        assert [c.msgcount for c in reader.connections] == [1]
+    missing = maarco(
+        "record", "/x", "--bag", str(tmp_path / "b2"), "--publish-latched", f"{topic}=/nowhere.cdr", env=ros_env
+    )
+    assert missing.returncode == 2 and "no file /nowhere.cdr" in missing.stderr, missing.stderr
 
 
 def test_record_warns_about_a_topic_nobody_publishes(tmp_path: Path, ros_env, ros_peer: RosPeer) -> None:  # type: ignore[no-untyped-def]

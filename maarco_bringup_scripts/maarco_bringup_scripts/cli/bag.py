@@ -136,6 +136,8 @@ def _publication(item: str) -> tuple[str, tuple[str, Path]]:
     topic, _, msgtype = topic_type.partition(":")
     if not (topic and msgtype and file):
         raise CliError(f"--publish-latched {item!r}: expected TOPIC:TYPE=FILE")
+    if not Path(file).is_file():
+        raise CliError(f"--publish-latched {item!r}: no file {file} (the message's serialized bytes)")
     return topic, (msgtype, Path(file))
 
 
