@@ -123,3 +123,19 @@ def test_a_reference_that_leaves_the_face_gives_the_vehicle_back_to_the_water_la
     assert (step.rate_command is not None) == land
     if not land and medium == Medium.UNDER_ICE:  # heavier, to leave the ice
         assert step.u[2] < 0.0 and step.u[3] < 0.0
+
+
+def test_once_the_ground_is_found_not_to_turn_the_hull_auto_crabs_and_the_health_says_why() -> None:
+    from maarco_control.health import ControllerHealth
+
+    tracker = _tracker()
+    health = ControllerHealth(tracker, 0.1)
+    first = tracker.update(1.0, REST, REST, GroundInput(Medium.GROUND, (0.0, 0.0)))
+    assert first.land_mode == LandMode.STEER and health.land_state(first) == "steer"
+    assert tracker.land is not None
+    tracker.land.cannot_turn = True  # (what steering on sandy loam finds: test_land_law.py)
+    step = tracker.update(1.02, REST, REST, GroundInput(Medium.GROUND, (0.0, 0.0)))
+    assert step.land_mode == LandMode.CRAB
+    assert "no turn on the spot" in str(health.land_state(step))
+    tracker.update(1.04, REST, REST, GroundInput(Medium.WATER, (0.0, 0.0)))  # (held on for land_hold_time)
+    assert health.land_state(tracker.update(1.6, REST, REST, GroundInput(Medium.WATER, (0.0, 0.0)))) is None
