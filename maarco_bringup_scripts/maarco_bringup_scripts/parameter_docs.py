@@ -67,11 +67,14 @@ def params_yaml(table: ParameterTable) -> str:
     ]
     for spec in table:
         unit = f" [{spec.unit}]" if spec.unit else ""
-        default = spec.default
-        if default is None:  # a coefficient override: the derived value, to 6 digits
+        default, note = spec.default, ""
+        override = spec.name.startswith(OVERRIDE_PREFIX)
+        if default is None and override:  # a coefficient override: the derived value, to 6 digits
             default = float(f"{derived[spec.name.removeprefix(OVERRIDE_PREFIX)]:.6g}")
-        value = f"{spec.name}: {yaml_value(default)}"
-        active = spec.name not in VEHICLE_PARAMETERS
-        note = "; unset: derived (the default geometry's shown)" if spec.default is None else ""
+            note = "; unset: derived (the default geometry's shown)"
+        value = f"{spec.name}: {yaml_value(default)}" if default is not None else f"{spec.name}:"
+        active = spec.name not in VEHICLE_PARAMETERS and default is not None
+        if default is None:  # an optional parameter of the node's own, unset by default
+            note = "; unset by default (see docs/parameters.md)"
         lines.append(f"    {'' if active else '# '}{value:<46} # {spec.range_text()}{unit}{note}")
     return "\n".join(lines) + "\n"

@@ -88,6 +88,7 @@ REALISM_KEYS = (
     "screw_motor_time_constant",
     "screw_lead",
     "screw_efficiency",
+    "screw_torque_max",
 )
 
 

@@ -120,6 +120,7 @@
     screw_motor_time_constant: 0.15                # > 0 [s]
     screw_lead: 0.1                                # > 0 [m]
     screw_efficiency: 0.4                          # > 0 and <= 1 [-]
+    # screw_torque_max:                              # > 0 [N m]; unset by default (see docs/parameters.md)
     sliding_mass: false                            # true or false
     wait_for_mass_command: false                   # true or false
     sliding_mass_time_constant: 0.2                # > 0 [s]

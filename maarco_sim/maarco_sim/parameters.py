@@ -349,6 +349,17 @@ SIM_NODE_PARAMETERS = ParameterTable(
             minimum_exclusive=True,
         ),
         ParameterSpec(
+            "screw_torque_max",
+            "double",
+            None,
+            "N m",
+            "screw_drives: a motor's largest torque against the water's and the ground's load on its drum "
+            "(unset: no limit; the motors' measured stall torque belongs here, docs/terrain.md)",
+            minimum=0.0,
+            minimum_exclusive=True,
+            optional=True,
+        ),
+        ParameterSpec(
             "sliding_mass",
             "bool",
             False,

@@ -40,7 +40,9 @@ def realism_settings(config: SimConfig) -> RealismSettings:
         initial_fill=(c.initial_fill[0], c.initial_fill[1]),
         surface=SurfaceSettings(c.surface_z, c.hydrostatic_slices) if c.surface else None,
         current=CurrentSettings(_xyz(c.current_mean), _xyz(c.current_sigma), c.current_time_constant, c.current_seed),
-        screws=ScrewSettings(c.screw_n_max, c.screw_motor_time_constant, c.screw_lead, c.screw_efficiency)
+        screws=ScrewSettings(
+            c.screw_n_max, c.screw_motor_time_constant, c.screw_lead, c.screw_efficiency, c.screw_torque_max
+        )
         if c.screw_drives
         else None,
         floor=SeaFloorSettings(c.surface_z - c.sea_floor_depth, c.floor_stiffness, c.floor_damping)

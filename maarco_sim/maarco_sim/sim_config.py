@@ -197,6 +197,9 @@ class SimConfig:
     """[m] screw_drives: the screw's advance per revolution (assumed) (> 0)"""
     screw_efficiency: float = 0.4
     """[-] screw_drives: efficiency, for the reaction torque (assumed) (> 0 and <= 1)"""
+    screw_torque_max: float | None = None
+    """[N m] screw_drives: a motor's largest torque against the water's and the ground's load on its drum (unset:
+    no limit; the motors' measured stall torque belongs here, docs/terrain.md) (> 0)"""
     sliding_mass: bool = False
     """the paper's pitch actuator: the vehicle's m_s sliding along body x in the console, within +-x_s_max, on a
     position servo, commanded on sliding_mass_cmd (docs/realism.md); false: none"""

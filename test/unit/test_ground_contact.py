@@ -269,6 +269,35 @@ def test_the_compiled_tow_is_its_reference() -> None:
         _holds_to_its_reference(vehicle, slow, rng, eta)
 
 
+def test_a_motor_at_its_torque_limit_slows_its_screw_as_the_reference_does() -> None:
+    """With screw_torque_max far below what sandy loam asks of the motors (0.05 N m; the drums'
+    load is about 0.5 N m as they start there), screws commanded to 3 rev/s stall: each step of
+    the kernel is the reference's (water_ballast.ReferenceVehicle.step, its loads from the slow
+    contact) to rounding, and the motor's torque over a step never exceeds the limit."""
+    limit = 0.05
+    screws = ScrewSettings(torque_max=limit)
+    ground = GroundSettings(GroundPlane(), MATERIALS["sandy_loam"])
+    realism = RealismSettings(water_ballast=True, surface=DRY, screws=screws, ground=ground)
+    model = VehicleModel(LAND)
+    vehicle = CompiledVehicle(model, realism)
+    plant = WaterBallastModel(model, realism.pumps, True, realism.surface, screws, None, None, ground)
+    reference = ReferenceVehicle(plant)
+    assert plant.screws is not None
+    x = _on_the_ground(vehicle)
+    vehicle.set_rate_commands((3.0, 3.0))
+    u = np.zeros(4)
+    for _ in range(30):  # 0.15 s (the unlimited lag reaches 1.9 rev/s, the ground's load 0.5 N m)
+        expected = reference.step(x.tolist(), u.tolist(), STEP, (0.0, 0.0, 0.0), rate_commands=(3.0, 3.0))
+        loads = reference.motor_loads(x.tolist(), (0.0, 0.0, 0.0))
+        y = vehicle.step(x, u, STEP, np.zeros(3))
+        np.testing.assert_allclose(y, expected, rtol=1e-10, atol=1e-12)
+        for i in range(2):
+            torque = loads[i] + plant.screws.spin_inertia * (y[15 + i] - x[15 + i]) / STEP
+            assert abs(torque) <= limit * (1.0 + 1e-9)
+        x = y
+    assert abs(x[15]) < 0.1 and abs(x[16]) < 0.1, x[15:17]  # stalled
+
+
 def test_slip_grows_with_a_towed_load_as_wongs_traction_law_says() -> None:
     """On level cohesionless soil, towing a sled whose friction is F (tow_force): in the steady
     state the traction across the blades balances F, the blades' sliding friction and the ruts'

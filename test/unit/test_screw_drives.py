@@ -7,11 +7,12 @@ import pytest
 
 from maarco_sim.model import VehicleModel
 from maarco_sim.model.realism import RealismSettings
-from maarco_sim.model.screw_drives import ScrewDrives, ScrewSettings
+from maarco_sim.model.screw_drives import ScrewDrives, ScrewSettings, drum_inertia
 from maarco_sim.simulator import Simulator
 
 SETTINGS = ScrewSettings()
-SCREWS = ScrewDrives(SETTINGS, thrust_max=10.0)
+INERTIA = drum_inertia(1.2914, 0.0318)  # the paper's drive: m_hd [kg], r_hd [m]
+SCREWS = ScrewDrives(SETTINGS, thrust_max=10.0, inertia=INERTIA)
 
 
 @pytest.mark.parametrize("axial_speed", [-0.3, 0.0, 0.2])
@@ -79,3 +80,25 @@ def test_the_set_point_moves_continuously_through_zero_thrust() -> None:
     """Moving forward at 0.2 m/s (slip-free at 2 rev/s), a small braking thrust slows the screw."""
     rates = [SCREWS.set_point(thrust, 0.2) for thrust in (-0.01, 0.0, 0.01)]
     assert rates[0] < rates[1] < rates[2] and rates[1] == pytest.approx(2.0) and rates[2] - rates[0] < 0.05
+
+
+def test_without_a_torque_limit_the_motor_follows_its_lag_whatever_the_load() -> None:
+    free = SCREWS.next_rates(0.005, (0.0, 1.0), (10.0, -10.0), (0.0, 0.0), loads=(5.0, -5.0))
+    assert free == SCREWS.next_rates(0.005, (0.0, 1.0), (10.0, -10.0), (0.0, 0.0))
+
+
+def test_at_its_torque_limit_the_motor_spins_up_no_faster_and_a_load_beyond_it_slows_the_screw() -> None:
+    """A drum J = m_hd r_hd^2 / 2 spun from rest toward n_max: within 0.05 N m it gains at most
+    0.05 / (2 pi J) = 12 rev/s^2, where the lag alone would ask 5 / 0.15 = 33; held at 3 rev/s
+    against 0.08 N m it slows at (0.08 - 0.05) / (2 pi J)."""
+    h, limit = 0.005, 0.05
+    screws = ScrewDrives(ScrewSettings(torque_max=limit), thrust_max=10.0, inertia=INERTIA)
+    most = h * limit / (2 * math.pi * INERTIA)  # [rev/s] a step
+    rates = (0.0, 0.0)
+    for _ in range(20):
+        before = rates
+        rates = screws.next_rates(h, rates, (0.0, 0.0), (0.0, 0.0), rate_commands=(5.0, -5.0))
+        assert rates[0] - before[0] == pytest.approx(most, rel=1e-12) and before[1] - rates[1] == pytest.approx(most)
+    held = screws.next_rates(h, (3.0, 3.0), (0.0, 0.0), (0.0, 0.0), rate_commands=(3.0, 3.0), loads=(0.08, 0.03))
+    assert held[0] == pytest.approx(3.0 - h * 0.03 / (2 * math.pi * INERTIA), rel=1e-12)
+    assert held[1] == 3.0  # within its torque: the lag's rate, exactly

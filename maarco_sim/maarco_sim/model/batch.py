@@ -161,6 +161,7 @@ def _row(plant: WaterBallastModel, realism: RealismSettings) -> Array:
         row[Col.SCREWS], row[Col.K_T], row[Col.K_Q] = 1.0, screws.k_t, screws.k_q
         row[Col.LEAD], row[Col.N_MAX] = screws.settings.lead, screws.settings.n_max
         row[Col.MOTOR_TIME_CONSTANT] = screws.settings.motor_time_constant
+        row[Col.TORQUE_MAX], row[Col.SPIN_INERTIA] = screws.torque_max, screws.spin_inertia
     row[Col.A_CC], row[Col.B_CC], row[Col.R_HD], row[Col.L_HD] = p.a_cc, p.b_cc, p.r_hd, p.l_hd
     row[Col.M_S], row[Col.X_S_MAX] = p.m_s, p.x_s_max
     if realism.sliding_mass is not None:

@@ -53,6 +53,8 @@ SCRATCH_ROWS = 6  # rk4_column's working space, (SCRATCH_ROWS, STATE_ROWS): u, t
 HYDRO = 18  # the hydrodynamics' scratch: added mass, quadratic and linear drag (6 each)
 REPORT = HYDRO  # then the ground's report: per drive contact, load, sinkage, slip, torque; the belly's load
 GROUND_REPORT = 11
+MOTOR_LOADS = REPORT + GROUND_REPORT  # then each motor's load [N m] (screw_drives.motor_loads) [left, right]
+HYDRO_ROWS = MOTOR_LOADS + 2  # the derivative's scratch space
 
 
 _col = Columns()
@@ -100,6 +102,8 @@ class Col(enum.IntEnum):
     LEAD = _col()  # [m/rev]
     N_MAX = _col()  # [rev/s]
     MOTOR_TIME_CONSTANT = _col()  # [s]
+    TORQUE_MAX = _col()  # a motor's largest torque [N m] (inf: no limit)
+    SPIN_INERTIA = _col()  # 2 pi J of a drum [N m s^2/rev] (screw_drives.drum_inertia)
     FLOOR = _col()  # (1) the sea floor holds the vehicle up
     FLOOR_Z = _col()  # the plane z = floor_z of odom [m]
     FLOOR_STIFFNESS = _col()  # k [N/m] per contact
@@ -643,8 +647,8 @@ def column_derivative(
 ) -> None:
     """ReferenceVehicle.derivative of one vehicle: d/dt of x into out (STATE_ROWS), for the inputs u (4)
     [N] as produced (gains applied) and the world current (c0, c1, c2) [m/s] in odom; a vehicle's
-    row of each table; `hydro` (HYDRO + GROUND_REPORT) is scratch space, the ground's report
-    (GROUND_REPORT) left in its tail."""
+    row of each table; `hydro` (HYDRO_ROWS) is scratch space, the ground's report (GROUND_REPORT)
+    and the motors' loads (MOTOR_LOADS) left in its tail."""
     qw, qx, qy, qz = x[3], x[4], x[5], x[6]
     uu, vv, ww, pp, qq, rr = x[7], x[8], x[9], x[10], x[11], x[12]
     fill_l, fill_r = x[13], x[14]
@@ -732,7 +736,7 @@ def column_derivative(
         if v[Col.SCREWS] == 0.0:
             t_l, t_r = t_l * f_l, t_r * f_r  # a screw in air gives no thrust
     xa, ya, za, ka, ma, na = hydro[0], hydro[1], hydro[2], hydro[3], hydro[4], hydro[5]
-    screw_torque = 0.0
+    screw_torque = q_l = q_r = 0.0
     if v[Col.SCREWS] != 0.0:  # thrust and reaction torque from the screws' rotation and slip
         n_l, n_r = x[15], x[16]
         axial_l, axial_r = ur - rr * d, ur + rr * d
@@ -795,12 +799,16 @@ def column_derivative(
         rotation = (r00, r01, r02, r10, r11, r12, r20, r21, r22)
         gx, gy, gz, hx, hy, hz = _ground_wrench(v, x, rotation, out, hydro[REPORT : REPORT + GROUND_REPORT])
         fx, fy, fz, mx, m_y, mz = fx + gx, fy + gy, fz + gz, mx + hx, m_y + hy, mz + hz
+        q_l, q_r = q_l + hydro[REPORT + 4], q_r + hydro[REPORT + 9]  # the ground's torques on the drums
         if v[Col.TOW_FORCE] != 0.0:  # a towed load's pull, at the origin
             tx, ty, tz = _tow_pull(v, r00, r01, r02, r10, r11, r12, uu, vv, ww)
             fx, fy, fz = fx + tx, fy + ty, fz + tz
     else:
         for i in range(SHEAR_ROW, STATE_ROWS):
             out[i] = 0.0
+    # screw_drives.motor_loads: what each motor must give to hold its rate, in the rate's sense
+    # (the drum spins h 2 pi n about body x, h = -1 left, +1 right)
+    hydro[MOTOR_LOADS], hydro[MOTOR_LOADS + 1] = q_l, -q_r
     # + M_A nu_c_dot, nu_c_dot = v_c x w
     fx += xa * (cv * rr - cw * qq)
     fy += ya * (cw * pp - cu * rr)
@@ -854,7 +862,7 @@ def derivatives(
     here) and the world current (3, N) [m/s]."""
     n = x.shape[1]
     out = np.empty((DERIVATIVE_ROWS, n))
-    xj, uj, dx, hydro = np.empty(STATE_ROWS), np.empty(4), np.empty(DERIVATIVE_ROWS), np.empty(HYDRO + GROUND_REPORT)
+    xj, uj, dx, hydro = np.empty(STATE_ROWS), np.empty(4), np.empty(DERIVATIVE_ROWS), np.empty(HYDRO_ROWS)
     for j in range(n):
         for i in range(STATE_ROWS):
             xj[i] = x[i, j]
@@ -977,6 +985,7 @@ def rk4_column(
     for i in range(4):
         uj[i] = u[i] * v[Col.GAINS + i]
     column_derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k1, hydro)
+    loads = (hydro[MOTOR_LOADS], hydro[MOTOR_LOADS + 1])  # at x0
     for i in range(DERIVATIVE_ROWS):
         xs[i] = x0[i] + 0.5 * h * k1[i]
     column_derivative(v, c, r, ln, b, xs, uj, c0, c1, c2, k2, hydro)
@@ -1008,7 +1017,21 @@ def rk4_column(
             else:
                 target = _screw_set_point(v, u[i], axial_l if i == 0 else axial_r)
             xs[15 + i] = 0.0 if v[Col.STOPPED + i] != 0.0 else target + (x0[15 + i] - target) * decay
+            if v[Col.STOPPED + i] == 0.0:
+                xs[15 + i] = _torque_limited(v, x0[15 + i], xs[15 + i], loads[i], h)
     return True
+
+
+@compiled(inline=True)
+def _torque_limited(v: Array, n0: float, n1: float, load: float, h: float) -> float:
+    """ScrewDrives.torque_limited: the rate n1 [rev/s] the lag reaches h [s] on from n0, or, where
+    that asks more of the motor than TORQUE_MAX against the load [N m], the rate its largest torque
+    reaches."""
+    torque = load + v[Col.SPIN_INERTIA] * (n1 - n0) / h
+    if abs(torque) <= v[Col.TORQUE_MAX]:
+        return n1
+    limit, inertia = float(v[Col.TORQUE_MAX]), float(v[Col.SPIN_INERTIA])
+    return n0 + h * (math.copysign(limit, torque) - load) / inertia
 
 
 @compiled(inline=True)

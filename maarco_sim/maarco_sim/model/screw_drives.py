@@ -13,6 +13,13 @@ hand: Q is + for the left drive and - for the right, so the torques cancel at eq
 motor follows its set-point to first order with time constant tau_m, discretised exactly; the
 drive's own speed controller takes the set-point from the commanded thrust by inverting T_i at the
 present axial speed, so DriveCommand keeps its meaning (thrust [N]).
+
+A motor's torque may be limited (`torque_max` [N m], sim_node's screw_torque_max; unset, none).
+Its load L_i is what it must give to hold its rate, in the rate's sense: the water's torque on
+the drum and the ground's (motor_loads). Over a step of h from n_0, the lag's next rate n_1 asks
+for L_i + 2 pi J (n_1 - n_0) / h, J the drum's inertia (drum_inertia); where that is more than
+torque_max, the motor gives torque_max and the rate goes n_0 + h (+-torque_max - L_i) / (2 pi J)
+instead (torque_limited): on a load it cannot hold, the screw slows.
 """
 
 from __future__ import annotations
@@ -29,15 +36,26 @@ class ScrewSettings:
     motor_time_constant: float = 0.15  # tau_m [s]
     lead: float = 0.1  # p, advance per revolution [m]
     efficiency: float = 0.4  # eta [-]
+    torque_max: float | None = None  # a motor's largest torque [N m]; None: no limit
+
+
+def drum_inertia(mass: float, radius: float) -> float:
+    """J [kg m^2] of a drum about its axis: the drive's mass m_hd [kg] as the solid cylinder of
+    radius r_hd [m] that the vehicle's inertia takes it for (water_ballast), m r^2 / 2 (assumed:
+    its water, half of m_hd's trim, does not all turn with it)."""
+    return mass * radius * radius / 2.0
 
 
 class ScrewDrives:
     """What the screws give at given rotation rates, and how their motors follow a set-point."""
 
-    def __init__(self, settings: ScrewSettings, thrust_max: float) -> None:
+    def __init__(self, settings: ScrewSettings, thrust_max: float, inertia: float) -> None:
+        """thrust_max [N] at n_max standing still; inertia J [kg m^2] of a drum (drum_inertia)."""
         self.settings = settings
         self.k_t = thrust_max / settings.n_max**2  # [N s^2]
         self.k_q = self.k_t * settings.lead / (2.0 * math.pi * settings.efficiency)  # [N m s^2]
+        self.spin_inertia = 2.0 * math.pi * inertia  # [N m s^2/rev]: torque per rate change
+        self.torque_max = math.inf if settings.torque_max is None else settings.torque_max  # [N m]
 
     def thrust(self, n: float, axial_speed: float) -> float:
         """T [N] at rotation rate n [rev/s] and axial speed through the water [m/s]."""
@@ -67,6 +85,14 @@ class ScrewDrives:
         n_max = self.settings.n_max
         return min(max(n, -n_max), n_max)
 
+    def torque_limited(self, h: float, n0: float, n1: float, load: float) -> float:
+        """The rate [rev/s] h [s] on from n0: the lag's n1, or where that asks more than torque_max
+        of the motor against its load [N m], the rate its largest torque reaches (the module's)."""
+        torque = load + self.spin_inertia * (n1 - n0) / h
+        if abs(torque) <= self.torque_max:
+            return n1
+        return n0 + h * (math.copysign(self.torque_max, torque) - load) / self.spin_inertia
+
     def next_rates(
         self,
         h: float,
@@ -75,10 +101,12 @@ class ScrewDrives:
         axial_speeds: tuple[float, float],
         stopped: tuple[bool, bool] = (False, False),
         rate_commands: tuple[float | None, float | None] = (None, None),
+        loads: tuple[float, float] = (0.0, 0.0),
     ) -> tuple[float, float]:
         """The rates [rev/s] h [s] on from `rates`, the motors following the set-points of the
         commanded thrusts [N] to first order, exactly, or a drive's rate command [rev/s] (within
-        +-n_max) where given; a stopped drive's screw stands still."""
+        +-n_max) where given, each within its torque against its load [N m] (motor_loads, at the
+        step's start); a stopped drive's screw stands still."""
         decay = math.exp(-h / self.settings.motor_time_constant)
         n_max = self.settings.n_max
         out = [0.0, 0.0]
@@ -89,5 +117,12 @@ class ScrewDrives:
                     target = self.set_point(thrusts[i], axial_speeds[i])
                 else:
                     target = min(max(command, -n_max), n_max)
-                out[i] = target + (rates[i] - target) * decay
+                out[i] = self.torque_limited(h, rates[i], target + (rates[i] - target) * decay, loads[i])
         return out[0], out[1]
+
+
+def motor_loads(water: tuple[float, float], ground: tuple[float, float]) -> tuple[float, float]:
+    """What each motor must give to hold its rate [N m], in the rate's sense, from the water's
+    torques on the drums about body x (ScrewDrives.torques, as the body feels them) and the ground's
+    (ground_contact.DriveContact.torque): the drum spins h 2 pi n about body x, h = -1 left, +1 right."""
+    return water[0] + ground[0], -(water[1] + ground[1])

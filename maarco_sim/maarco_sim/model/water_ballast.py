@@ -43,7 +43,7 @@ from maarco_sim.model.hydrostatics import SUBMERGED_FRACTIONS as SUBMERGED
 from maarco_sim.model.hydrostatics import Immersion, SlicedHull
 from maarco_sim.model.integrator import rk4_step
 from maarco_sim.model.kinematics import Array, rotation_from_quaternion, skew
-from maarco_sim.model.screw_drives import ScrewDrives, ScrewSettings
+from maarco_sim.model.screw_drives import ScrewDrives, ScrewSettings, drum_inertia, motor_loads
 from maarco_sim.model.sea_floor import SeaFloor, SeaFloorSettings, Wrench
 from maarco_sim.model.sliding_mass import SlidingMassSettings, reaction, servo_acceleration
 from maarco_sim.model.terrain import GroundSettings
@@ -89,7 +89,9 @@ class WaterBallastModel:
         (maarco_sim.model.ground_contact; it needs `screws`)."""
         self.sliding_mass = sliding_mass
         self.model = model
-        self.screws = ScrewDrives(screws, model.coeff.thrust_max) if screws is not None else None
+        p = model.params
+        inertia = drum_inertia(p.m_hd, p.r_hd)
+        self.screws = ScrewDrives(screws, model.coeff.thrust_max, inertia) if screws is not None else None
         if ground is not None and screws is None:
             raise ValueError("the ground needs the screws (sim_node's screws, on in the realistic preset)")
         if ground is not None and screws is not None:
@@ -411,7 +413,24 @@ class ReferenceVehicle:
         y[13:15] = [min(max(v, 0.0), plant.v_cyl) for v in y[13:15]]
         if plant.screws is not None:
             rates = (x[15], x[16])
+            loads = self.motor_loads(x, current) if math.isfinite(plant.screws.torque_max) else (0.0, 0.0)
             y[15:17] = plant.screws.next_rates(
-                h, rates, (u[0], u[1]), self.axial_speeds(x, current), stopped, rate_commands
+                h, rates, (u[0], u[1]), self.axial_speeds(x, current), stopped, rate_commands, loads
             )
         return y
+
+    def motor_loads(self, x: list[float], current: tuple[float, float, float]) -> tuple[float, float]:
+        """screw_drives.motor_loads at the state x [N m]: the water's torques on the drums (scaled
+        by their immersion, as in derivative) and the ground's."""
+        plant = self.plant
+        assert plant.screws is not None
+        water = plant.screws.torques((x[15], x[16]), self.axial_speeds(x, current))
+        if plant.hull is not None and plant.surface is not None:
+            up = np.array(rotation_from_quaternion(x[3:7]))[2]
+            scale = plant.hull.immersion(x[2], (up[0], up[1], up[2]), plant.surface.surface_z).fractions[1:]
+            water = (water[0] * scale[0], water[1] * scale[1])
+        ground = (0.0, 0.0)
+        if plant.ground is not None:
+            drives = plant.ground.evaluate(x).drives
+            ground = (drives[0].torque, drives[1].torque)
+        return motor_loads(water, ground)
