@@ -94,16 +94,14 @@ STEERING_TOPICS = (absolute(names.GOAL_POSE), absolute(names.CMD_VEL), absolute(
 STEP_TOPICS = (absolute(names.ODOM), absolute(names.DRIVE_STATE), *CONTROLLER_TOPICS, names.CLOCK)  # and /tf
 START_TIME: float = SIM_NODE_PARAMETERS.default("start_time")  # sim time of the scenario start [s]
 STARTUP_TIMEOUT = 60.0  # wall [s]
+# wall [s]: a run whose recorder saw no step topic advance for this long ends with an error naming
+# the topics and their last stamps (a lockstep step takes milliseconds, and the simulator steps on
+# by itself after lockstep_timeout once the controller has answered; only a dead link stalls it)
+STALL_TIMEOUT = 60.0
 READY_FILE = "recorder.ready"  # the recorder writes there once it has matched every publisher
 STARTED_FILE = "recorder.started"  # ... when the first /clock came (the simulator resumed)
 REACHED_FILE = "recorder.reached"  # ... when the run's last step is in the bag
 REFERENCE_FILE = "reference.cdr"  # the scenario's nav_msgs/Path, serialized, that the recorder publishes
-# The recorder is not on the lockstep's critical path once the run has started: it queues
-# (KEEP_ALL), so it is niced then. Not before: niced 19 on a loaded machine it answered discovery so
-# late that the nodes' start gates gave up on it (the controller's first 17 s of /diagnostics went
-# unrecorded in one CI run). A recorder that serves the live view is a viewer's, and stays at 0
-# (niced, it forwarded nothing for 30 s).
-RECORDER_NICENESS = 19
 
 
 @dataclasses.dataclass
@@ -280,22 +278,24 @@ def scenario_path_bytes(scenario: Scenario) -> bytes:
     )
 
 
-def _start_nodes(children: Children, config: TwinConfig, params: NodeParams, work: Path, deadline: float) -> None:
+def _start_nodes(children: Children, config: TwinConfig, params: NodeParams, work: Path) -> float:
     """Start the controller, the recorder (with a bag or a view) and the simulator, paused, all at
     once: processes that join a ROS graph together discover each other within about 0.1 s, a late
     joiner often only after 2.5-3 s (docs/runtime.md; in isolated runs fastdds_discovery.xml bounds
     that to about 0.25 s). The recorder publishes a run's reference, and once it has matched the
     nodes' publishers (and the controller the reference) it resumes the simulator; this returns
-    then. Without a recorder the simulator starts unpaused (node_parameters)."""
+    then, with the start-up's deadline (monotonic [s]: STARTUP_TIMEOUT after the kernels are
+    ready). Without a recorder the simulator starts unpaused (node_parameters)."""
     py = sys.executable
     sim = params.sim
     if realism_settings(sim).active:
         prepare_vehicle_kernels()
+    deadline = time.monotonic() + STARTUP_TIMEOUT
     ros_args = ["--ros-args", "-r", f"__ns:={NAMESPACE}", "--params-file", str(params.file)]
     children.start("controller_node", [py, "-m", "maarco_control.controller_node", *ros_args])
     children.start("sim_node", [py, "-m", "maarco_sim.sim_node", *ros_args])
     if config.bag is None and config.view is None:
-        return
+        return deadline
     ready = work / READY_FILE
     topics = [f"{topic}:{msgtype}" for topic, msgtype in RECORDED_TOPICS.items()]
     recorder = [
@@ -336,15 +336,18 @@ def _start_nodes(children: Children, config: TwinConfig, params: NodeParams, wor
             *last_sensor_samples(sim, duration),
             "--reached-file",
             str(work / REACHED_FILE),
+            "--stall-timeout",
+            str(STALL_TIMEOUT),
         ]
     if config.view is not None:
         recorder += ["--view", "--view-host", config.view.host, "--view-port", str(config.view.port)]
         if config.view.read_only:
             recorder.append("--view-read-only")
         recorder += ["--view-steer", *(f"{topic}:{RECORDED_TOPICS[topic]}" for topic in STEERING_TOPICS)]
-    children.start("recorder", recorder)  # niced once the run has started (_recorder_yields)
+    children.start("recorder", recorder)
     what = "the recorder did not match the nodes' publishers"
     children.wait_for(ready.exists, what + (" (nor the controller the reference)" if config.scenario else ""), deadline)
+    return deadline
 
 
 def prepare_vehicle_kernels() -> None:
@@ -359,13 +362,6 @@ def prepare_vehicle_kernels() -> None:
         compile_vehicle_kernels()
     finally:
         note.cancel()
-
-
-def _recorder_yields(children: Children, config: TwinConfig) -> None:
-    """Once the run has started (everything matched), the recorder, unless it serves a view, gives
-    the CPU to the lockstep pair (RECORDER_NICENESS)."""
-    if "recorder" in children.processes and config.view is None:
-        children.renice("recorder", RECORDER_NICENESS)
 
 
 class NodeParams(NamedTuple):
@@ -414,11 +410,9 @@ def _drive(config: TwinConfig, children: Children, params: NodeParams, work: Pat
     """Start the nodes and the recorder (which resumes the simulator), wait for the first step, and
     then for the recorder to have the scenario's last step."""
     assert config.scenario is not None
-    deadline = launch + STARTUP_TIMEOUT
-    _start_nodes(children, config, params, work, deadline)
+    deadline = _start_nodes(children, config, params, work)
     started = work / STARTED_FILE
     children.wait_for(started.exists, "the simulation did not start", deadline)
-    _recorder_yields(children, config)
     recorder = children.processes["recorder"]
     reached = work / REACHED_FILE  # when the last step was in the bag
     finished = frozenset({"recorder"})
@@ -451,8 +445,7 @@ def up(config: TwinConfig) -> float:
         kept = logs_dir(config.bag) if config.bag is not None else None
         # ROS's own logs: the user's
         with Children(ros_environment(None), work, stop, verbose=config.verbose, kept_logs=kept) as children:
-            _start_nodes(children, config, params, work, time.monotonic() + STARTUP_TIMEOUT)
-            _recorder_yields(children, config)  # (the simulator starts once its gate opens: soon after)
+            _start_nodes(children, config, params, work)
             print(
                 f"maarco up: {config.mode} twin on {NAMESPACE}/* (ROS_DOMAIN_ID="
                 f"{os.environ.get('ROS_DOMAIN_ID', '0')}); publish a nav_msgs/Path on {NAMESPACE}/reference."

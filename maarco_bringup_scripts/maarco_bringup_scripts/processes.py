@@ -81,26 +81,18 @@ class Children:
         if self.kept_logs is not None:
             self.keep_logs(self.kept_logs)
 
-    def start(self, name: str, argv: list[str], niceness: int = 0) -> None:
+    def start(self, name: str, argv: list[str]) -> None:
         """Start a child, in a process group of its own (the console's Ctrl-C reaches the
-        orchestrator, which stops the children in order); a positive niceness lets it yield the CPU
-        to the lockstep pair."""
-        command = ["nice", "-n", str(niceness), *argv] if niceness else argv  # nice execs: same PID
+        orchestrator, which stops the children in order). Every child runs at the orchestrator's
+        niceness (docs/runtime.md, Niceness)."""
         env = {**self.env, EXIT_WITH_PARENT: "1"}  # a killed orchestrator leaves no orphans
-        process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, process_group=0)
+        process = subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, process_group=0)
         self.processes[name] = process
         assert process.stdout is not None
         log = (self.log_dir / f"{name}.log").open("wb")
         pump = threading.Thread(target=self._pump, args=(name, process.stdout, log), name=f"log-{name}", daemon=True)
         pump.start()
         self.pumps.append(pump)
-
-    def renice(self, name: str, niceness: int) -> None:
-        """Set the niceness of every thread of a running child (Linux's nice is per thread: its
-        DDS threads too); a child already gone is left alone."""
-        for task in Path(f"/proc/{self.processes[name].pid}/task").glob("*"):
-            with contextlib.suppress(OSError, ValueError):  # (a thread that just ended)
-                os.setpriority(os.PRIO_PROCESS, int(task.name), niceness)
 
     def _pump(self, name: str, stream: IO[bytes], log: IO[bytes]) -> None:
         """Copy a child's output to its log file, line by line, echoing what the console shows."""
@@ -133,7 +125,7 @@ class Children:
         while not condition():
             self.check()
             if time.monotonic() > deadline:
-                raise RunError(f"{what} within the start-up timeout")
+                raise RunError(f"{what} within the start-up timeout; {self.last_lines()}")
             poll()
 
     def interrupt(self, name: str) -> None:
@@ -175,11 +167,19 @@ class Children:
         for name in self.processes:
             shutil.copyfile(self.log_dir / f"{name}.log", folder / f"{name}.log")
 
+    def last_lines(self) -> str:
+        """Each child's last log line ("name: line; ..."), for an error that no child's exit explains."""
+        return "; ".join(f"{name}: {(self._lines(name) or ['no output'])[-1]}" for name in self.processes)
+
+    def _lines(self, name: str) -> list[str]:
+        """A child's log lines, stripped, without blank lines and a traceback's markers."""
+        lines = [line.strip() for line in (self.log_dir / f"{name}.log").read_text(errors="replace").splitlines()]
+        return [line for line in lines if line and line.strip("^~ ")]
+
     def failure(self, name: str) -> str:
         """Why a child died, in one line: the last exception or ERROR line of its log, else its
         last line."""
-        lines = [line.strip() for line in (self.log_dir / f"{name}.log").read_text(errors="replace").splitlines()]
-        lines = [line for line in lines if line and line.strip("^~ ")]  # without the traceback's markers
+        lines = self._lines(name)
         for line in reversed(lines):
             if EXCEPTION_LINE.match(line):
                 return line

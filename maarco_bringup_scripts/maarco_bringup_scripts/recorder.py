@@ -105,6 +105,9 @@ class RecordOptions:
     published_readers: int = 1  # ready once each published topic has this many subscriptions (its own included)
     resume: str | None = None  # the simulator (its full name) whose `paused` is set false once ready
     started_file: Path | None = None  # gets time.monotonic() [s] at which the first /clock came
+    # [wall s] with until_stamp_ns: once a message came, an error (exit code 1) when no topic waited
+    # for has carried a later stamp for this long (a run that stalled ends instead of hanging)
+    stall_timeout: float | None = None
     warn_unmatched_after: float | None = None  # [wall s]: WARN about a topic with no publisher by then
     view: ViewOptions | None = None  # also serve every message live to Foxglove (live_view)
     steering: Mapping[str, str] = dataclasses.field(default_factory=dict)  # topic -> type viewers may publish
@@ -154,6 +157,7 @@ class Recorder(Node):
         self.latched = options.latched
         self.subscriptions_by_topic: dict[str, Subscription] = {}
         self.last_stamp_ns: dict[str, int] = {}  # of the stamped, non-latched topics
+        self.advanced_at: float | None = None  # wall time [s] a topic of last_stamp_ns last advanced
         self.ready_when_matched = options.ready_when_matched
         self.ready_file = options.ready_file
         self.published_readers = options.published_readers
@@ -164,7 +168,7 @@ class Recorder(Node):
             self.publications.append(publisher)
         self.resume_target = options.resume
         self.resume_request: PauseRequest | None = None
-        self.failure: str | None = None  # why the run cannot start (the simulator refused to resume)
+        self.failure: str | None = None  # why the run cannot go on (the simulator refused to resume, a stall)
         self.started_file = options.started_file
         self.subscribe_known()
         # On the steady clock: with use_sim_time a ROS timer would wait for /clock.
@@ -275,10 +279,23 @@ class Recorder(Node):
                 write(topic, clock.now().nanoseconds, data)
                 return
             if topic in last:
+                if stamp > last[topic]:
+                    self.advanced_at = time.monotonic()
                 last[topic] = stamp
             write(topic, stamp, data)
 
         return on_message
+
+    def stalled(self, timeout: float) -> str | None:
+        """Why the run is stuck, once no topic waited for has advanced for `timeout` wall seconds
+        since it last did (None before the first message, or while it advances)."""
+        if self.advanced_at is None or time.monotonic() - self.advanced_at < timeout:
+            return None
+        behind = ", ".join(
+            f"{topic} at {last * 1e-9:.3f} s" if last >= 0 else f"{topic} never"
+            for topic, last in sorted(self.last_stamp_ns.items(), key=lambda item: item[1])
+        )
+        return f"the run stalled: no topic advanced for {timeout:g} s (wall); the last stamps: {behind}"
 
     def reached(self, stamp_ns: int) -> bool:
         """Every stamped, non-latched topic waited for (and no topic still pending) has reached
@@ -310,6 +327,8 @@ def _record(options: RecordOptions, stop: StopRequest) -> int:
         spinner = make_spinner(node)
         while not stop.requested and not (until_stamp_ns is not None and node.reached(until_stamp_ns)):
             spinner.spin_once(timeout_sec=0.1)
+            if options.stall_timeout is not None and node.failure is None:
+                node.failure = node.stalled(options.stall_timeout)
             if node.failure is not None:
                 print(f"[ERROR] {node.failure}", file=sys.stderr, flush=True)
                 exit_code = 1

@@ -235,6 +235,41 @@ def test_recorder_notes_when_it_reached_the_last_stamp(tmp_path: Path, ros_env, 
         assert reader.message_count == 2
 
 
+def test_recorder_ends_a_stalled_run_with_an_error_keeping_its_bag(tmp_path: Path, ros_env, ros_peer: RosPeer) -> None:  # type: ignore[no-untyped-def]
+    """--stall-timeout: once a topic waited for has stopped advancing short of --until-stamp, the
+    recorder ends (code 1) with an error naming each topic's last stamp, and the bag keeps what came."""
+    bag = tmp_path / "bag"
+    recorder = subprocess.Popen(
+        [
+            *MAARCO,
+            "record",
+            "/clock:rosgraph_msgs/msg/Clock",
+            "/maarco/drive_cmd:maarco_msgs/msg/DriveCommand",
+            "--bag",
+            str(bag),
+            "--stamp-from-header",
+            "--until-stamp",
+            "5.0",
+            "--stall-timeout",
+            "2.0",
+        ],
+        env=ros_env,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    pub = ros_peer.node.create_publisher(Clock, "/clock", RELIABLE)
+    assert ros_peer.spin_until(lambda: pub.get_subscription_count() > 0, 30)
+    msg = Clock()
+    msg.clock.sec = 1
+    pub.publish(msg)
+    _, err = recorder.communicate(timeout=30)
+    assert recorder.returncode == 1, err
+    assert "[ERROR] the run stalled: no topic advanced for 2 s (wall)" in err, err
+    assert "/maarco/drive_cmd never, /clock at 1.000 s" in err, err
+    with Reader(bag) as reader:
+        assert reader.message_count == 1
+
+
 @pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
 def test_killed_recorder_leaves_a_repairable_bag(storage: str, tmp_path: Path, ros_env, ros_peer: RosPeer) -> None:  # type: ignore[no-untyped-def]
     bag = tmp_path / "bag"

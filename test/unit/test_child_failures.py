@@ -32,25 +32,25 @@ def test_else_an_error_line_else_the_last_line(tmp_path: Path) -> None:
     assert _children(tmp_path, "").failure("sim_node") == "no output"
 
 
-def test_renice_lowers_every_thread_of_a_child(tmp_path: Path) -> None:
-    """The recorder yields the CPU once a run has started: all its threads (its DDS threads too),
-    not only the one Linux's setpriority on its PID would reach."""
-    import os
+def test_a_start_up_timeout_names_each_childs_last_line(tmp_path: Path) -> None:
+    """Nothing died, yet the run did not start: the error says where each child got to."""
     import sys
     import time
 
-    threads = "import threading, time; [threading.Thread(target=time.sleep, args=(30,)).start() for _ in range(3)]"
-    children = Children(dict(os.environ), tmp_path, StopRequest(), console=None)
-    children.start("threaded", [sys.executable, "-c", f"{threads}; time.sleep(30)"])
-    process = children.processes["threaded"]
+    import pytest
+
+    from maarco_bringup_scripts.processes import RunError
+
+    children = Children({}, tmp_path, StopRequest(), console=None)
+    waits = "import time; time.sleep(30)"
+    children.start("sim_node", [sys.executable, "-c", f"print('[INFO] paused', flush=True); {waits}"])
+    children.start("recorder", [sys.executable, "-c", waits])
     try:
-        tasks = Path(f"/proc/{process.pid}/task")
-        deadline = time.monotonic() + 10.0
-        while len(list(tasks.glob("*"))) < 4 and time.monotonic() < deadline:
-            time.sleep(0.05)
-        children.renice("threaded", 19)
-        nice = [int((task / "stat").read_text().rsplit(")", 1)[1].split()[16]) for task in tasks.glob("*")]
-        assert len(nice) >= 4 and set(nice) == {19}
+        time.sleep(0.5)  # (the first child's line reaches its log)
+        with pytest.raises(RunError) as error:
+            children.wait_for(lambda: False, "the simulation did not start", time.monotonic() + 0.5)
     finally:
-        process.kill()
-        process.wait()
+        children.stop_all()
+    assert str(error.value) == (
+        "the simulation did not start within the start-up timeout; sim_node: [INFO] paused; recorder: no output"
+    )

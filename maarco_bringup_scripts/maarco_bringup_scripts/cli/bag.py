@@ -44,6 +44,7 @@ def register(commands: Commands) -> None:
     rec.add_argument("--published-readers", type=int, default=1, help=argparse.SUPPRESS)
     rec.add_argument("--resume", metavar="NODE", help=argparse.SUPPRESS)
     rec.add_argument("--started-file", type=Path, help=argparse.SUPPRESS)
+    rec.add_argument("--stall-timeout", type=float, help=argparse.SUPPRESS)  # [wall s], with --until-stamp
     rec.add_argument(
         "--until-topics",
         nargs="*",
@@ -121,6 +122,7 @@ def _record(args: argparse.Namespace) -> int:
             published_readers=args.published_readers,
             resume=args.resume,
             started_file=args.started_file,
+            stall_timeout=args.stall_timeout,
             warn_unmatched_after=None if args.ready_file is not None else UNMATCHED_WARNING_S,
             view=view_options(args),
             steering=dict(item.split(":", 1) for item in args.view_steer),
