@@ -68,13 +68,12 @@ def params_yaml(table: ParameterTable) -> str:
     for spec in table:
         unit = f" [{spec.unit}]" if spec.unit else ""
         default, note = spec.default, ""
-        override = spec.name.startswith(OVERRIDE_PREFIX)
-        if default is None and override:  # a coefficient override: the derived value, to 6 digits
+        if default is None and spec.name.startswith(OVERRIDE_PREFIX):  # the derived value, to 6 digits
             default = float(f"{derived[spec.name.removeprefix(OVERRIDE_PREFIX)]:.6g}")
             note = "; unset: derived (the default geometry's shown)"
+        elif default is None:  # an optional parameter of the node's own: left out, commented
+            note = "; unset by default (see docs/parameters.md)"
         value = f"{spec.name}: {yaml_value(default)}" if default is not None else f"{spec.name}:"
         active = spec.name not in VEHICLE_PARAMETERS and default is not None
-        if default is None:  # an optional parameter of the node's own, unset by default
-            note = "; unset by default (see docs/parameters.md)"
         lines.append(f"    {'' if active else '# '}{value:<46} # {spec.range_text()}{unit}{note}")
     return "\n".join(lines) + "\n"

@@ -1016,9 +1016,11 @@ def rk4_column(
                 target = min(max(v[Col.RATE_COMMAND + i], -n_max), n_max)
             else:
                 target = _screw_set_point(v, u[i], axial_l if i == 0 else axial_r)
-            xs[15 + i] = 0.0 if v[Col.STOPPED + i] != 0.0 else target + (x0[15 + i] - target) * decay
-            if v[Col.STOPPED + i] == 0.0:
-                xs[15 + i] = _torque_limited(v, x0[15 + i], xs[15 + i], loads[i], h)
+            if v[Col.STOPPED + i] != 0.0:
+                xs[15 + i] = 0.0
+            else:
+                lagged = target + (x0[15 + i] - target) * decay
+                xs[15 + i] = _torque_limited(v, x0[15 + i], lagged, loads[i], h)
     return True
 
 

@@ -323,9 +323,7 @@ class ReferenceVehicle:
         rotation = np.array(rotation_from_quaternion(x[3:7]))
         up = rotation[2]  # e = R^T z
         fill_l, fill_r = x[13], x[14]
-        immersion = None
-        if plant.hull is not None and plant.surface is not None:
-            immersion = plant.hull.immersion(x[2], (up[0], up[1], up[2]), plant.surface.surface_z)
+        immersion = self.immersion(x[2], up)
         rates = [0.0, 0.0]
         if plant.water:
             for i, (fill, ballast) in enumerate(((fill_l, u[2]), (fill_r, u[3]))):
@@ -384,6 +382,14 @@ class ReferenceVehicle:
             *shear_rates,
         ]
 
+    def immersion(self, z: float, up: Array) -> Immersion | None:
+        """The hull's immersion at height z [m] with world up `up` in body axes (None without the
+        surface: deep)."""
+        plant = self.plant
+        if plant.hull is None or plant.surface is None:
+            return None
+        return plant.hull.immersion(z, (up[0], up[1], up[2]), plant.surface.surface_z)
+
     def axial_speeds(self, x: list[float], current: tuple[float, float, float]) -> tuple[float, float]:
         """Each drive centre's surge through the water [m/s], [left, right], at the state x."""
         rotation = np.array(rotation_from_quaternion(x[3:7]))
@@ -425,9 +431,9 @@ class ReferenceVehicle:
         plant = self.plant
         assert plant.screws is not None
         water = plant.screws.torques((x[15], x[16]), self.axial_speeds(x, current))
-        if plant.hull is not None and plant.surface is not None:
-            up = np.array(rotation_from_quaternion(x[3:7]))[2]
-            scale = plant.hull.immersion(x[2], (up[0], up[1], up[2]), plant.surface.surface_z).fractions[1:]
+        immersion = self.immersion(x[2], np.array(rotation_from_quaternion(x[3:7]))[2])
+        if immersion is not None:
+            scale = immersion.fractions[1:]
             water = (water[0] * scale[0], water[1] * scale[1])
         ground = (0.0, 0.0)
         if plant.ground is not None:
