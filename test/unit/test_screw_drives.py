@@ -102,3 +102,16 @@ def test_at_its_torque_limit_the_motor_spins_up_no_faster_and_a_load_beyond_it_s
     held = screws.next_rates(h, (3.0, 3.0), (0.0, 0.0), (0.0, 0.0), rate_commands=(3.0, 3.0), loads=(0.08, 0.03))
     assert held[0] == pytest.approx(3.0 - h * 0.03 / (2 * math.pi * INERTIA), rel=1e-12)
     assert held[1] == 3.0  # within its torque: the lag's rate, exactly
+
+
+def test_sim_nodes_screw_torque_max_reaches_the_screws_and_a_bad_one_is_refused() -> None:
+    from maarco_sim.model import ParameterError
+    from maarco_sim.settings import realism_settings
+    from maarco_sim.sim_config import SimConfig
+
+    unset = realism_settings(SimConfig.from_values({"preset": "realistic"})).screws
+    assert unset is not None and unset.torque_max is None
+    limited = realism_settings(SimConfig.from_values({"preset": "realistic", "screw_torque_max": 0.6})).screws
+    assert limited is not None and limited.torque_max == 0.6
+    with pytest.raises(ParameterError, match="screw_torque_max"):
+        SimConfig.from_values({"preset": "realistic", "screw_torque_max": -0.1})
