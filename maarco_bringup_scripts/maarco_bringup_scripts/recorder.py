@@ -46,6 +46,9 @@ CLOCK_TOPIC = "/clock"  # rosgraph_msgs/Clock: the live view's time
 POLL_PERIOD = 0.05  # how often the graph and the matches are looked at (wall) [s]
 DRAIN_TIME = 0.3  # after a stop request, how long queued messages are still taken (wall) [s]
 QUIET_TIME = 0.25  # having reached until_stamp, the drain ends once no message came for this long (wall) [s]
+# After each batch the recorder lets messages gather for this long (wall) [s] before it takes them all
+# (KEEP_ALL queues them): a wake-up per few steps, not one per message, leaves the CPU to the lockstep
+BATCH_WAIT = 0.02
 
 
 STAMPED_FIRST_FIELDS = ("std_msgs/msg/Header", "builtin_interfaces/msg/Time")
@@ -324,9 +327,10 @@ def _record(options: RecordOptions, stop: StopRequest) -> int:
     exit_code = 0
     try:
         node = Recorder(writer, options)
-        spinner = make_spinner(node)
+        spinner = make_spinner(node, take_all=True)
         while not stop.requested and not (until_stamp_ns is not None and node.reached(until_stamp_ns)):
             spinner.spin_once(timeout_sec=0.1)
+            time.sleep(BATCH_WAIT)
             if options.stall_timeout is not None and node.failure is None:
                 node.failure = node.stalled(options.stall_timeout)
             if node.failure is not None:

@@ -63,11 +63,14 @@ class NodeSpinner:
 
     SERVICE_POLL = 0.05  # wall [s]
 
-    def __init__(self, node: Node) -> None:
+    def __init__(self, node: Node, take_all: bool = False) -> None:
+        """`take_all`: each ready subscription's whole queue per call, not one message (a
+        recorder that takes what came in a batch)."""
         from rclpy.impl.implementation_singleton import rclpy_implementation
 
         self._wait_set_type = rclpy_implementation.WaitSet
         self.node = node
+        self.take_all = take_all
         self.fallback = RclpySpinner(node)
         self._wait_set: Any = None
         self._wait_set_size = (-1, -1)
@@ -101,17 +104,20 @@ class NodeSpinner:
                 timer.callback()
         for subscription in subscriptions:
             if subscription.handle.pointer in ready_subscriptions:
-                _take_and_call(subscription)
+                while _take_and_call(subscription) and self.take_all:
+                    pass
 
 
-def _take_and_call(subscription: Subscription) -> None:
+def _take_and_call(subscription: Subscription) -> bool:
+    """Take one message and call the subscription's callback with it; False if none was queued."""
     taken = subscription.handle.take_message(subscription.msg_type, subscription.raw)
     if taken is None:
-        return
+        return False
     if subscription._callback_type is Subscription.CallbackType.MessageOnly:
         subscription.callback(taken[0])
     else:
         subscription.callback(*taken)
+    return True
 
 
 def rclpy_version() -> str:
@@ -139,12 +145,13 @@ def spinner_choice() -> tuple[type[NodeSpinner] | type[RclpySpinner], str]:
     return NodeSpinner, f"NodeSpinner (rclpy {version})"
 
 
-def make_spinner(node: Node) -> NodeSpinner | RclpySpinner:
-    """The spinner for `node`, logged once at debug level (at info when it falls back)."""
+def make_spinner(node: Node, take_all: bool = False) -> NodeSpinner | RclpySpinner:
+    """The spinner for `node`, logged once at debug level (at info when it falls back);
+    `take_all`: see NodeSpinner (rclpy's executor takes one message a callback)."""
     spinner_type, why = spinner_choice()
     log = node.get_logger()
     (log.debug if spinner_type is NodeSpinner else log.info)(f"spinning with {why}")
-    return spinner_type(node)
+    return NodeSpinner(node, take_all) if spinner_type is NodeSpinner else RclpySpinner(node)
 
 
 def run_node(make_node: Callable[[list[str]], Node], argv: list[str] | None = None) -> int:

@@ -20,6 +20,7 @@ from rosgraph_msgs.msg import Clock
 from support import MAARCO, RosPeer, maarco
 
 from maarco_bringup_scripts.bag_reader import read_run
+from maarco_bringup_scripts.typestore import typestore
 from maarco_msgs.msg import DriveCommand
 from maarco_ros.wire import PathPoses, encode_path
 
@@ -149,6 +150,9 @@ def test_record_discovers_the_type_and_stops_cleanly_on_ctrl_c(tmp_path: Path, r
     with Reader(bag) as reader:
         (connection,) = reader.connections
         assert connection.msgtype == "maarco_msgs/msg/DriveCommand" and connection.msgcount == 500
+        store = typestore()
+        sent = [store.deserialize_cdr(raw, connection.msgtype).thrust_left for _, _, raw in reader.messages()]
+    assert sent == [float(k) for k in range(500)]  # in order, though the recorder takes them in batches
 
 
 def test_recorder_publishes_a_latched_message_from_its_bytes(tmp_path: Path, ros_env, ros_peer: RosPeer) -> None:  # type: ignore[no-untyped-def]

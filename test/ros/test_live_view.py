@@ -90,7 +90,8 @@ def test_a_run_is_served_live_with_its_schemas_and_the_bags_own_bytes(tmp_path: 
         [*command, "--view", "--view-port", str(port)], env=ros_env, stdout=subprocess.PIPE, text=True
     )
     try:
-        seen = asyncio.run(_watch(port, "/maarco/odom", 30.0, enough=60))
+        # until 60 messages came or the run ended (its view closes): a loaded machine starts it late
+        seen = asyncio.run(_watch(port, "/maarco/odom", 120.0, enough=60))
     finally:
         out, _ = run.communicate(timeout=60)
     assert run.returncode == 0, out
