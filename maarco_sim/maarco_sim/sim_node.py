@@ -136,6 +136,7 @@ class SimNode(Node):
             f"(z_b = {config.vehicle.z_b} m), start at t = {config.start_time} s"
         )
         self.recorder_gate = RecorderGate(config.recorder_wait_max) if config.wait_for_recorder else None
+        self.start_logged = False  # the start gate's opening is logged once (a stalled test's log shows it)
         self.apply(self.policy.try_start(time.monotonic(), self.subscribers(), self.sim.time_ns))
 
     # --- events -------------------------------------------------------------------------------
@@ -271,6 +272,11 @@ class SimNode(Node):
     def apply(self, decision: Decision) -> None:
         if decision.warning is not None:
             self.get_logger().warn(decision.warning, throttle_duration_sec=2.0)
+        if not self.start_logged and self.policy.started:
+            self.start_logged = True
+            self.get_logger().info(
+                f"started: the first odometry goes out ({self.odom_pub.get_subscription_count()} subscriptions)"
+            )
         if decision.step_ns > 0:
             self.step(decision.step_ns)
         elif decision.publish:

@@ -30,6 +30,13 @@ class Driver:
         peer.node.create_subscription(Odometry, "/maarco/odom", self.on_odom, QOS)
         peer.node.create_subscription(DriveState, "/maarco/drive_state", self.states.append, QOS)
 
+    def stalled(self, sim: subprocess.Popen[str]) -> str:
+        """What a failed wait shows: how far the exchange got on this side, then the simulator's log."""
+        return (
+            f"{len(self.odom)} odometry messages, drive_cmd matched by {self.pub.get_subscription_count()} "
+            f"subscriptions; the simulator's log:\n{stop(sim)}"
+        )
+
     def on_odom(self, msg: Odometry) -> None:
         """`command(k)` gives u, None (no answer) or a list of u and serialized bytes to send."""
         self.odom.append(msg)
@@ -48,7 +55,7 @@ def _run(peer: RosPeer, env: dict[str, str], tmp_path: Path, command, steps: int
     sim = start_node("maarco_sim.sim_node", env, {"wait_for_subscribers": 1, **params}, tmp_path)
     driver = Driver(peer, command)
     try:
-        assert peer.spin_until(lambda: len(driver.odom) >= steps, 60), stop(sim)
+        assert peer.spin_until(lambda: len(driver.odom) >= steps, 60), driver.stalled(sim)
     finally:
         log = stop(sim)
     return driver, log
@@ -95,10 +102,10 @@ def test_malformed_command_rejected_and_parameter_services_answer(ros_peer: RosP
     driver = Driver(ros_peer, lambda k: [truncated, (1.0, 1.0, 0.0, 0.0)] if k % 5 == 0 else (1.0, 1.0, 0.0, 0.0))
     parameters = AsyncParameterClient(ros_peer.node, "/maarco/sim_node")
     try:
-        assert ros_peer.spin_until(lambda: len(driver.odom) >= 10, 60), stop(sim)
+        assert ros_peer.spin_until(lambda: len(driver.odom) >= 10, 60), driver.stalled(sim)
         answer = parameters.get_parameters(["time_mode", "control_period"])
         assert ros_peer.spin_until(answer.done, 10), stop(sim)
-        assert ros_peer.spin_until(lambda: len(driver.odom) >= 50, 60), stop(sim)
+        assert ros_peer.spin_until(lambda: len(driver.odom) >= 50, 60), driver.stalled(sim)
     finally:
         log = stop(sim)
     assert answer.result().values[0].string_value == "lockstep"
@@ -127,14 +134,14 @@ def test_paused_holds_sim_time_until_resumed(ros_peer: RosPeer, ros_env, tmp_pat
         wait(1.0)  # matched and settled long since
         assert driver.odom == []
         set_paused(False)
-        assert ros_peer.spin_until(lambda: len(driver.odom) >= 20, 30), stop(sim)
+        assert ros_peer.spin_until(lambda: len(driver.odom) >= 20, 30), driver.stalled(sim)
         set_paused(True)
         wait(0.2)
         held = len(driver.odom)
         wait(1.5)  # longer than lockstep_timeout
         assert len(driver.odom) == held
         set_paused(False)
-        assert ros_peer.spin_until(lambda: len(driver.odom) >= held + 20, 30), stop(sim)
+        assert ros_peer.spin_until(lambda: len(driver.odom) >= held + 20, 30), driver.stalled(sim)
     finally:
         log = stop(sim)
     stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in driver.odom]
