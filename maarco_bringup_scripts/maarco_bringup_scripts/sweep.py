@@ -27,6 +27,7 @@ import numpy as np
 
 from maarco_bringup_scripts.orchestrator import TwinConfig
 from maarco_ros.parameter_table import dump_params_file
+from maarco_ros.signals import EXIT_WITH_PARENT, exit_with_parent
 from maarco_sim.model.params import Preset
 from maarco_twin.batch import compile_kernels
 from maarco_twin.scenarios import get_scenario
@@ -98,9 +99,13 @@ Rows = list[dict[str, Any]]
 SPAWN = multiprocessing.get_context("spawn")
 
 
-def _ignore_interrupts() -> None:
-    """A worker's initializer: Ctrl-C is the parent's to handle (it stops the workers at once)."""
+def _start_worker() -> None:
+    """A worker's initializer: Ctrl-C is the parent's to handle (it stops the workers at once), and
+    a parent that is killed takes its workers with it (SIGTERM on its death: a killed sweep left
+    them running, idle, for good)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    os.environ[EXIT_WITH_PARENT] = "1"
+    exit_with_parent()
 
 
 def _local(todo: dict[int, Rows], workers: int, threads: int, dt: float) -> Generator[tuple[int, Rows], None, None]:
@@ -112,7 +117,7 @@ def _local(todo: dict[int, Rows], workers: int, threads: int, dt: float) -> Gene
     while pending:
         # spawned, not forked: a fork of a process whose Numba threads run (OpenMP) is not safe
         with concurrent.futures.ProcessPoolExecutor(
-            max_workers=workers, mp_context=SPAWN, initializer=_ignore_interrupts
+            max_workers=workers, mp_context=SPAWN, initializer=_start_worker
         ) as pool:
             futures = {pool.submit(run_chunk, rows, dt, threads): index for index, rows in pending.items()}
             try:

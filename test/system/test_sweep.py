@@ -79,11 +79,17 @@ def _wait_for_a_chunk(out: Path, timeout: float = 120.0) -> None:
 
 
 def test_a_killed_sweep_resumes_without_losing_or_duplicating_a_row(tmp_path: Path) -> None:
+    """A killed sweep leaves its chunks and no process behind; run again, it computes the rest."""
+    import psutil
+
     spec_file, out, command = _sweep_command(tmp_path, chunk=2, workers=1)
     first = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     _wait_for_a_chunk(out)
+    children = psutil.Process(first.pid).children(recursive=True)
     first.kill()
     first.wait()
+    _, alive = psutil.wait_procs(children, timeout=30)
+    assert not alive, [child.cmdline() for child in alive]
     kept = sorted(p.name for p in (out / "chunks").glob("chunk-*.csv"))
     assert 1 <= len(kept) < 4 and not (out / "results.csv").exists()
     assert subprocess.run(command, check=False, capture_output=True, timeout=300).returncode == 0
