@@ -13,8 +13,10 @@ from support import mark_tier
 RERUNS = 1  # a second try for a ROS test that failed (its first failure is reported as a rerun)
 
 
-def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     mark_tier(items, Path(__file__).parent, "ros")
+    if not config.pluginmanager.hasplugin("rerunfailures"):  # `-p no:rerunfailures`: one try each
+        return
     for item in items:
         if item.get_closest_marker("ros") is not None and item.get_closest_marker("flaky") is None:
             item.add_marker(pytest.mark.flaky(reruns=RERUNS, reruns_delay=1))
