@@ -27,7 +27,7 @@ import numpy as np
 
 from maarco_bringup_scripts.orchestrator import TwinConfig
 from maarco_ros.parameter_table import dump_params_file
-from maarco_ros.signals import EXIT_WITH_PARENT, exit_with_parent
+from maarco_ros.signals import die_with_parent
 from maarco_sim.model.params import Preset
 from maarco_twin.batch import compile_kernels
 from maarco_twin.scenarios import get_scenario
@@ -104,8 +104,7 @@ def _start_worker() -> None:
     a parent that is killed takes its workers with it (SIGTERM on its death: a killed sweep left
     them running, idle, for good)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    os.environ[EXIT_WITH_PARENT] = "1"
-    exit_with_parent()
+    die_with_parent()
 
 
 def _local(todo: dict[int, Rows], workers: int, threads: int, dt: float) -> Generator[tuple[int, Rows], None, None]:

@@ -56,9 +56,15 @@ PR_SET_PDEATHSIG = 1  # linux/prctl.h
 
 
 def exit_with_parent() -> None:
-    """With MAARCO_EXIT_WITH_PARENT=1, ask Linux for SIGTERM when the parent process dies, so an
-    orchestrator that is itself killed leaves no orphan nodes behind (they stop cleanly)."""
-    if os.environ.get(EXIT_WITH_PARENT) != "1" or not sys.platform.startswith("linux"):
+    """With MAARCO_EXIT_WITH_PARENT=1, die_with_parent: an orchestrator that is itself killed
+    leaves no orphan nodes behind (they stop cleanly)."""
+    if os.environ.get(EXIT_WITH_PARENT) == "1":
+        die_with_parent()
+
+
+def die_with_parent() -> None:
+    """Ask Linux for SIGTERM when the parent process dies (elsewhere, nothing)."""
+    if not sys.platform.startswith("linux"):
         return
     ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
     if os.getppid() == 1:  # the parent died before the request

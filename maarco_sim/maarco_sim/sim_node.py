@@ -272,14 +272,14 @@ class SimNode(Node):
     def apply(self, decision: Decision) -> None:
         if decision.warning is not None:
             self.get_logger().warn(decision.warning, throttle_duration_sec=2.0)
-        if not self.start_logged and self.policy.started:
-            self.start_logged = True
-            self.get_logger().info(
-                f"started: the first odometry goes out ({self.odom_pub.get_subscription_count()} subscriptions)"
-            )
         if decision.step_ns > 0:
             self.step(decision.step_ns)
         elif decision.publish:
+            if not self.start_logged:  # the start gate opened (a start only publishes: off the steps' path)
+                self.start_logged = True
+                self.get_logger().info(
+                    f"started: the first odometry goes out ({self.odom_pub.get_subscription_count()} subscriptions)"
+                )
             self.publish_state()
 
     def step(self, duration_ns: int) -> None:
