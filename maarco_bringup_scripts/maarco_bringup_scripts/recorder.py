@@ -16,9 +16,11 @@ reference's readers have matched, and notes the wall time of the first /clock.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import difflib
 import importlib
+import os
 import struct
 import sys
 import time
@@ -313,7 +315,20 @@ def record(options: RecordOptions) -> int:
     """Record until SIGINT/SIGTERM (or options.until_stamp_ns, see the module); returns the exit code."""
     with StopRequest().catching() as stop:
         exit_with_parent()
+        batch_scheduling()
         return _record(options, stop)
+
+
+def batch_scheduling() -> None:
+    """Linux's SCHED_BATCH for every thread of this process, those that rclpy starts later included
+    (they inherit it): a message or a batch to take no longer wakes the recorder ahead of the nodes
+    that run the lockstep, while its share of a busy CPU stays that of niceness 0 (docs/runtime.md,
+    "The recorder yields on wake-up"). Nothing where the platform has no such policy."""
+    if not hasattr(os, "SCHED_BATCH"):
+        return
+    for thread in os.listdir("/proc/self/task"):  # (numpy's BLAS threads start at its import)
+        with contextlib.suppress(OSError):  # (a thread that ended meanwhile)
+            os.sched_setscheduler(int(thread), os.SCHED_BATCH, os.sched_param(0))
 
 
 def _record(options: RecordOptions, stop: StopRequest) -> int:

@@ -1,6 +1,7 @@
 """The rest of the `maarco` command through real processes: headless and realtime runs, bag play,
 the recorder killed and its bag repaired, faults of a run, and `maarco up`."""
 
+import contextlib
 import json
 import os
 import signal
@@ -140,6 +141,8 @@ def test_record_discovers_the_type_and_stops_cleanly_on_ctrl_c(tmp_path: Path, r
     recorder = subprocess.Popen([*MAARCO, "record", "/test/cmd", "--bag", str(bag)], env=ros_env)  # no type given
     pub = ros_peer.node.create_publisher(DriveCommand, "/test/cmd", RELIABLE)
     assert ros_peer.spin_until(lambda: pub.get_subscription_count() > 0, 30)
+    policies = _scheduling_policies(recorder.pid)  # matched: its DDS threads run
+    assert len(policies) > 1 and set(policies) == {os.SCHED_BATCH}, policies  # it yields on wake-up, all threads
     for k in range(500):  # a burst: KEEP_ALL loses nothing
         msg = DriveCommand()
         msg.thrust_left = float(k)
@@ -153,6 +156,15 @@ def test_record_discovers_the_type_and_stops_cleanly_on_ctrl_c(tmp_path: Path, r
         store = typestore()
         sent = [store.deserialize_cdr(raw, connection.msgtype).thrust_left for _, _, raw in reader.messages()]
     assert sent == [float(k) for k in range(500)]  # in order, though the recorder takes them in batches
+
+
+def _scheduling_policies(pid: int) -> list[int]:
+    """The scheduling policy of each thread of process `pid`."""
+    policies = []
+    for thread in os.listdir(f"/proc/{pid}/task"):
+        with contextlib.suppress(ProcessLookupError):  # (a thread that ended meanwhile)
+            policies.append(os.sched_getscheduler(int(thread)))
+    return policies
 
 
 def test_recorder_publishes_a_latched_message_from_its_bytes(tmp_path: Path, ros_env, ros_peer: RosPeer) -> None:  # type: ignore[no-untyped-def]
