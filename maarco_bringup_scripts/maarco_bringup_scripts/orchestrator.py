@@ -21,6 +21,7 @@ import sys
 import tempfile
 import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, Literal, NamedTuple
 
@@ -385,8 +386,11 @@ def _write_params(config: TwinConfig, work: Path) -> NodeParams:
     )
 
 
-def run(config: TwinConfig) -> RunTiming:
-    """Run the scenario; the bag is finalised whatever happens. Raises RunError or ParameterError."""
+def run(config: TwinConfig, while_stopping: Callable[[], None] | None = None) -> RunTiming:
+    """Run the scenario; the bag is finalised whatever happens. Raises RunError or ParameterError.
+    `while_stopping` is called once the bag is complete, the nodes have been told to stop and the
+    controller has gone, before waiting for the simulator's teardown (`maarco run` starts its
+    figures' worker and reads the bag then, beside that wait, not beside the nodes' memory)."""
     assert config.scenario is not None and config.bag is not None
     launch = time.monotonic()
     stop = StopRequest()
@@ -398,6 +402,10 @@ def run(config: TwinConfig) -> RunTiming:
         )
         with children:
             timing = _drive(config, children, params, work, launch)
+            if while_stopping is not None:
+                children.interrupt()
+                children.wait_exit("controller_node")
+                while_stopping()
         if not config.bag.exists():
             raise RunError(
                 f"the recorder wrote no bag: {children.failure('recorder')} "

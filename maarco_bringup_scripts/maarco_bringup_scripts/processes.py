@@ -68,6 +68,7 @@ class Children:
         self.console = console
         self.verbose = verbose
         self.processes: dict[str, subprocess.Popen[bytes]] = {}
+        self.interrupted: set[str] = set()  # sent SIGINT already: `stop_all` does not send it again
         self.pumps: list[threading.Thread] = []
 
     def __enter__(self) -> Children:
@@ -128,9 +129,18 @@ class Children:
                 raise RunError(f"{what} within the start-up timeout; {self.last_lines()}")
             poll()
 
-    def interrupt(self, name: str) -> None:
-        """SIGINT to one child (it stops cleanly; `stop_all` escalates if it has not)."""
-        self._signal(self.processes[name], signal.SIGINT)
+    def interrupt(self, *names: str) -> None:
+        """SIGINT to these children (every one if none is named), which stop cleanly; `stop_all`
+        waits for them and escalates if they have not."""
+        for name in names or tuple(self.processes):
+            self._signal(self.processes[name], signal.SIGINT)
+            self.interrupted.add(name)
+
+    def wait_exit(self, name: str, timeout: float = GRACE) -> bool:
+        """Wait up to `timeout` [s] for a child to exit; whether it has."""
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            self.processes[name].wait(timeout)
+        return self.processes[name].poll() is not None
 
     @staticmethod
     def _signal(process: subprocess.Popen[bytes], sig: signal.Signals) -> None:
@@ -140,7 +150,8 @@ class Children:
                 os.killpg(process.pid, sig)
 
     def stop_all(self) -> None:
-        """Stop every child: each signal to all of them at once (reverse order of start), the
+        """Stop every child: each signal to all of them at once (reverse order of start; SIGINT
+        only to those not interrupted yet: a second one would end a node's clean teardown), the
         next one to those still running after the grace period."""
         previous = None
         for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
@@ -151,8 +162,9 @@ class Children:
                 self.console(
                     f"[maarco] {', '.join(running)} still running {GRACE:g} s after {previous.name}: {sig.name}"
                 )
-            for process in running.values():
-                self._signal(process, sig)
+            for name, process in running.items():
+                if sig != signal.SIGINT or name not in self.interrupted:
+                    self._signal(process, sig)
             previous = sig
             deadline = time.monotonic() + GRACE
             for process in running.values():

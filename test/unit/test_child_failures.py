@@ -54,3 +54,37 @@ def test_a_start_up_timeout_names_each_childs_last_line(tmp_path: Path) -> None:
     assert str(error.value) == (
         "the simulation did not start within the start-up timeout; sim_node: [INFO] paused; recorder: no output"
     )
+
+
+def test_an_interrupted_child_gets_no_second_sigint_while_it_stops(tmp_path: Path) -> None:
+    """`interrupt()` (every child) then `stop_all`: a child still tearing down after its SIGINT is
+    waited for, not interrupted again (a second SIGINT would end a node's teardown halfway)."""
+    import sys
+    import time
+
+    # exits 0 half a second after its first SIGINT, 3 at a second one
+    script = (
+        "import signal, sys, time\n"
+        "state = {'stopping': False}\n"
+        "def on_sigint(*_):\n"
+        "    if state['stopping']:\n"
+        "        sys.exit(3)\n"
+        "    state['stopping'] = True\n"
+        "signal.signal(signal.SIGINT, on_sigint)\n"
+        "print('up', flush=True)\n"
+        "while not state['stopping']:\n"
+        "    time.sleep(0.01)\n"
+        "print('stopping', flush=True)\n"
+        "time.sleep(0.5)\n"
+    )
+    children = Children({}, tmp_path, StopRequest(), console=None)
+    children.start("sim_node", [sys.executable, "-c", script])
+    children.start("controller_node", [sys.executable, "-c", script])
+    try:
+        children.wait_for(lambda: "no output" not in children.last_lines(), "up", time.monotonic() + 10)
+        children.interrupt()
+        stopping = "sim_node: stopping; controller_node: stopping"
+        children.wait_for(lambda: children.last_lines() == stopping, "stopping", time.monotonic() + 10)
+    finally:
+        children.stop_all()
+    assert [process.returncode for process in children.processes.values()] == [0, 0]

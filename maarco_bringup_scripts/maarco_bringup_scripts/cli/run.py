@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from maarco_bringup_scripts.cli.common import (
     EXIT_DIVERGED,
@@ -24,6 +26,10 @@ from maarco_bringup_scripts.cli.common import (
     warn_about_params,
 )
 from maarco_twin.scenarios import Scenario
+
+if TYPE_CHECKING:
+    from maarco_bringup_scripts.figure_worker import FigureWorker
+    from maarco_twin.scoring import RunSeries
 
 
 def register(commands: Commands) -> None:
@@ -60,8 +66,29 @@ def register(commands: Commands) -> None:
     run.set_defaults(handler=_run)
 
 
+@dataclasses.dataclass
+class _Report:
+    """What `maarco run` starts once the bag is complete: the figures' worker, a child that imports
+    matplotlib while this process reads the run's series (never beside the nodes' memory), and the
+    series (given, from a headless run, or read from the bag)."""
+
+    bag: Path
+    plots: bool
+    figures: FigureWorker | None = None
+    series: RunSeries | None = None
+
+    def start(self) -> None:
+        """Start the figures' worker (unless --no-plots) and read the series where none was given."""
+        from maarco_bringup_scripts.figure_worker import FigureWorker
+
+        self.figures = FigureWorker() if self.plots else None
+        if self.series is None:  # (rosbags' storage plugins only now: not beside the nodes)
+            from maarco_bringup_scripts.bag_reader import read_run
+
+            self.series = read_run(self.bag)
+
+
 def _run(args: argparse.Namespace) -> int:
-    from maarco_bringup_scripts.figure_worker import FigureWorker
     from maarco_bringup_scripts.orchestrator import START_TIME, TwinConfig, logs_dir, run, sim_config, surface_z
     from maarco_bringup_scripts.processes import RunError
     from maarco_bringup_scripts.summary import format_summary, format_timing
@@ -109,13 +136,16 @@ def _run(args: argparse.Namespace) -> int:
         surface = surface_z(sim)
     except ParameterError as error:
         raise CliError(str(error)) from None
+    report = _Report(bag, plots=not args.no_plots)
     try:
         if args.headless:  # (imports scipy: only here)
             from maarco_bringup_scripts.headless import run_headless
 
             timing = run_headless(config)
+            report.series = timing.series
+            report.start()
         else:
-            timing = run(config)
+            timing = run(config, while_stopping=report.start)  # (the simulator stops meanwhile)
     except KeyboardInterrupt:  # headless (through the nodes, Ctrl-C ends the run as a RunError)
         kept = f"the bag {bag} keeps what was recorded" if bag.exists() else "no bag was written"
         print(f"maarco run: interrupted (Ctrl-C); {kept}", file=sys.stderr)
@@ -126,15 +156,8 @@ def _run(args: argparse.Namespace) -> int:
         kept = f"the bag {bag} keeps what was recorded" if bag.exists() else "no bag was written"
         print(f"maarco run: error: {error}; {kept}", file=sys.stderr)
         return EXIT_FAILED
-    # The figures in a child started only now (its memory never beside the nodes'): it imports
-    # matplotlib while this process reads the run's series, then plots them.
-    figures = None if args.no_plots else FigureWorker()
-    if timing.series is None:  # (rosbags' storage plugins only now: not beside the nodes)
-        from maarco_bringup_scripts.bag_reader import read_run
-
-        series = read_run(bag)
-    else:
-        series = timing.series
+    figures, series = report.figures, report.series
+    assert series is not None
     if figures is not None:
         figures.request(series, bag.name, figures_dir(bag), (limits.thrust_max, limits.ballast_max), surface)
     summary = score(series, scenario, START_TIME)
