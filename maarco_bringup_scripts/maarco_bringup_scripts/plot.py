@@ -27,7 +27,6 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from maarco_bringup_scripts.bag_reader import read_run
 from maarco_sim.model import VehicleModel, VehicleParams
 from maarco_sim.model.terrain import Medium
 from maarco_twin.scoring import DRIVES, Envelope, RunSeries
@@ -52,6 +51,8 @@ def default_limits(params: VehicleParams | None = None) -> Limits:
 def plot_bag(bag: Path, out_dir: Path, limits: Limits | None = None, surface_z: float | None = None) -> list[Path]:
     """Write the figures of the run in `bag` to out_dir; returns their paths. `surface_z` [m]: the
     water surface in odom, drawn on the depth plots (None: the run had no surface)."""
+    from maarco_bringup_scripts.bag_reader import read_run  # (rosbags: not in `serve`, given the series)
+
     return plot_series(read_run(bag), bag.name, out_dir, limits, surface_z)
 
 
