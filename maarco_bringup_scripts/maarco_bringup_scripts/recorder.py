@@ -47,7 +47,8 @@ from maarco_ros.signals import StopRequest, exit_with_parent, teardown_deadline
 CLOCK_TOPIC = "/clock"  # rosgraph_msgs/Clock: the live view's time
 POLL_PERIOD = 0.05  # how often the graph and the matches are looked at (wall) [s]
 DRAIN_TIME = 0.3  # after a stop request, how long queued messages are still taken (wall) [s]
-QUIET_TIME = 0.25  # having reached until_stamp, the drain ends once no message came for this long (wall) [s]
+QUIET_TIME = 0.1  # having reached until_stamp, the drain ends once no message came for this long (wall) [s]:
+# what is still in flight then (the simulator holds at the end) comes within milliseconds; five polls
 # After each batch the recorder lets messages gather for this long (wall) [s] before it takes them all
 # (KEEP_ALL queues them): a wake-up per few steps, not one per message, leaves the CPU to the lockstep
 BATCH_WAIT = 0.02
