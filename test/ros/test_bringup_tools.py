@@ -284,6 +284,9 @@ def test_recorder_ends_a_stalled_run_with_an_error_keeping_its_bag(tmp_path: Pat
     assert "/maarco/drive_cmd never, /clock at 1.000 s" in err, err
     with Reader(bag) as reader:
         assert reader.message_count == 1
+    for flag, value in (("--stall-timeout", "0"), ("--stall-timeout", "nan"), ("--until-stamp", "-1")):
+        refused = maarco("record", "/clock", "--bag", str(tmp_path / "b2"), flag, value, env=ros_env)
+        assert refused.returncode == 2 and f"{flag}: expected" in refused.stderr, refused.stderr
 
 
 @pytest.mark.parametrize("storage", ["mcap", "sqlite3"])

@@ -4,6 +4,7 @@ from any ROS graph, inspected, played, repaired, drawn and played to Foxglove.""
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
 from maarco_bringup_scripts.cli.common import (
@@ -101,6 +102,10 @@ def _record(args: argparse.Namespace) -> int:
 
     if args.bag is None and not args.view:
         raise CliError("the following arguments are required: --bag (or --view)")
+    if args.until_stamp is not None and not (math.isfinite(args.until_stamp) and args.until_stamp >= 0.0):
+        raise CliError(f"--until-stamp: expected a time of at least 0 s, got {args.until_stamp:g}")
+    if args.stall_timeout is not None and not (math.isfinite(args.stall_timeout) and args.stall_timeout > 0.0):
+        raise CliError(f"--stall-timeout: expected a positive number of seconds, got {args.stall_timeout:g}")
     topics: dict[str, str | None] = {}
     for item in args.topics:
         topic, _, msgtype = item.partition(":")
