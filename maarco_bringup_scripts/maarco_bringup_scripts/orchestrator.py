@@ -17,17 +17,28 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import shutil
 import sys
 import tempfile
 import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Literal, NamedTuple
+from typing import Any, Literal, NamedTuple, NoReturn
 
 from maarco_bringup_scripts.live_view import ViewOptions
-from maarco_bringup_scripts.processes import Children, RunError
-from maarco_bringup_scripts.ros_env import reserved_domain_id, ros_environment
+from maarco_bringup_scripts.processes import Children
+from maarco_bringup_scripts.ros_env import reserve_domain_id, reserved_domain_id, ros_environment
+from maarco_bringup_scripts.supervisor import (
+    REACHED_FILE,
+    READY_FILE,
+    STARTED_FILE,
+    ExecutedRun,
+    RunPlan,
+    exec_supervisor,
+    start,
+    supervise,
+)
 from maarco_control.controller_config import ControllerConfig
 from maarco_control.parameters import CONTROLLER_NODE_PARAMETERS
 from maarco_ros import names
@@ -94,15 +105,13 @@ STEERING_TOPICS = (absolute(names.GOAL_POSE), absolute(names.CMD_VEL), absolute(
 # not have a sample at the very end; they are in before the step's /clock and the recorder's drain).
 STEP_TOPICS = (absolute(names.ODOM), absolute(names.DRIVE_STATE), *CONTROLLER_TOPICS, names.CLOCK)  # and /tf
 START_TIME: float = SIM_NODE_PARAMETERS.default("start_time")  # sim time of the scenario start [s]
-STARTUP_TIMEOUT = 60.0  # wall [s]
 # wall [s]: a run whose recorder saw no step topic advance for this long ends with an error naming
 # the topics and their last stamps (a lockstep step takes milliseconds, and the simulator steps on
 # by itself after lockstep_timeout once the controller has answered; only a dead link stalls it)
 STALL_TIMEOUT = 60.0
-READY_FILE = "recorder.ready"  # the recorder writes there once it has matched every publisher
-STARTED_FILE = "recorder.started"  # ... when the first /clock came (the simulator resumed)
-REACHED_FILE = "recorder.reached"  # ... when the run's last step is in the bag
 REFERENCE_FILE = "reference.cdr"  # the scenario's nav_msgs/Path, serialized, that the recorder publishes
+REPORT_FILE = "report.pickle"  # `maarco run`'s report context, for the process it execs (exec_run)
+HANDOVER_FILE = "run.json"  # ... and what that process runs
 
 
 @dataclasses.dataclass
@@ -160,7 +169,7 @@ def node_parameters(config: TwinConfig) -> dict[str, dict[str, Any]]:
         "wait_for_subscribers": subscribers,
         "wait_for_recorder": recorder,
         "publish_clock": True,
-        "paused": recorder,  # the recorder resumes it once everything has matched (_start_nodes)
+        "paused": recorder,  # the recorder resumes it once everything has matched (plan_run)
     }
     if config.scenario is not None:
         sim["stop_time"] = START_TIME + config.scenario.duration
@@ -279,25 +288,26 @@ def scenario_path_bytes(scenario: Scenario) -> bytes:
     )
 
 
-def _start_nodes(children: Children, config: TwinConfig, params: NodeParams, work: Path) -> float:
-    """Start the controller, the recorder (with a bag or a view) and the simulator, paused, all at
-    once: processes that join a ROS graph together discover each other within about 0.1 s, a late
-    joiner often only after 2.5-3 s (docs/runtime.md; in isolated runs fastdds_discovery.xml bounds
-    that to about 0.25 s). The recorder publishes a run's reference, and once it has matched the
-    nodes' publishers (and the controller the reference) it resumes the simulator; this returns
-    then, with the start-up's deadline (monotonic [s]: STARTUP_TIMEOUT after the kernels are
-    ready). Without a recorder the simulator starts unpaused (node_parameters)."""
+def plan_run(config: TwinConfig, params: NodeParams, env: dict[str, str], work: Path) -> RunPlan:
+    """The run's children, to start all at once: the controller, the simulator (paused) and, with
+    a bag or a view, the recorder. The recorder publishes a run's reference, and once it has
+    matched the nodes' publishers (and the controller the reference) it resumes the simulator.
+    Without a recorder the simulator starts unpaused (node_parameters). Compiles or loads the real
+    vehicle's kernels first when the run needs them, so that the start-up's deadline does not
+    count them."""
     py = sys.executable
     sim = params.sim
     if realism_settings(sim).active:
         prepare_vehicle_kernels()
-    deadline = time.monotonic() + STARTUP_TIMEOUT
     ros_args = ["--ros-args", "-r", f"__ns:={NAMESPACE}", "--params-file", str(params.file)]
-    children.start("controller_node", [py, "-m", "maarco_control.controller_node", *ros_args])
-    children.start("sim_node", [py, "-m", "maarco_sim.sim_node", *ros_args])
+    children = [
+        ("controller_node", [py, "-m", "maarco_control.controller_node", *ros_args]),
+        ("sim_node", [py, "-m", "maarco_sim.sim_node", *ros_args]),
+    ]
+    kept_logs = logs_dir(config.bag) if config.bag is not None else None
+    plan = RunPlan(env, work, children, kept_logs, config.verbose, config.scenario is not None, config.bag)
     if config.bag is None and config.view is None:
-        return deadline
-    ready = work / READY_FILE
+        return plan
     topics = [f"{topic}:{msgtype}" for topic, msgtype in RECORDED_TOPICS.items()]
     recorder = [
         py,
@@ -313,7 +323,7 @@ def _start_nodes(children: Children, config: TwinConfig, params: NodeParams, wor
         "--latched",
         *LATCHED_TOPICS,
         "--ready-file",
-        str(ready),
+        str(work / READY_FILE),
         "--ready-when-matched",
         *published_topics(sim),
         "--resume",
@@ -345,10 +355,8 @@ def _start_nodes(children: Children, config: TwinConfig, params: NodeParams, wor
         if config.view.read_only:
             recorder.append("--view-read-only")
         recorder += ["--view-steer", *(f"{topic}:{RECORDED_TOPICS[topic]}" for topic in STEERING_TOPICS)]
-    children.start("recorder", recorder)
-    what = "the recorder did not match the nodes' publishers"
-    children.wait_for(ready.exists, what + (" (nor the controller the reference)" if config.scenario else ""), deadline)
-    return deadline
+    plan.children.append(("recorder", recorder))
+    return plan
 
 
 def prepare_vehicle_kernels() -> None:
@@ -387,60 +395,34 @@ def _write_params(config: TwinConfig, work: Path) -> NodeParams:
 
 
 def run(config: TwinConfig, while_stopping: Callable[[], None] | None = None) -> RunTiming:
-    """Run the scenario; the bag is finalised whatever happens. Raises RunError or ParameterError.
-    `while_stopping` is called once the bag is complete, the nodes have been told to stop and the
-    controller has gone, before waiting for the simulator's teardown (`maarco run` starts its
-    figures' worker and reads the bag then, beside that wait, not beside the nodes' memory)."""
+    """Run the scenario in this process (supervisor.supervise); the bag is finalised whatever
+    happens. Raises RunError or ParameterError. `while_stopping`: see supervise."""
     assert config.scenario is not None and config.bag is not None
     launch = time.monotonic()
     stop = StopRequest()
     with reserved_domain_id() as domain, tempfile.TemporaryDirectory(prefix="maarco-run-") as tmp, stop.catching():
         work = Path(tmp)
-        params = _write_params(config, work)
-        children = Children(
-            ros_environment(domain, work), work, stop, verbose=config.verbose, kept_logs=logs_dir(config.bag)
-        )
-        with children:
-            timing = _drive(config, children, params, work, launch)
-            if while_stopping is not None:
-                children.interrupt()
-                children.wait_exit("controller_node")
-                while_stopping()
-        if not config.bag.exists():
-            raise RunError(
-                f"the recorder wrote no bag: {children.failure('recorder')} "
-                f"(full log: {logs_dir(config.bag) / 'recorder.log'})"
-            )
-        return timing
+        plan = plan_run(config, _write_params(config, work), ros_environment(domain, work), work)
+        return RunTiming(*supervise(plan, stop, launch, while_stopping))
 
 
-def _drive(config: TwinConfig, children: Children, params: NodeParams, work: Path, launch: float) -> RunTiming:
-    """Start the nodes and the recorder (which resumes the simulator), wait for the first step, and
-    then for the recorder to have the scenario's last step."""
-    assert config.scenario is not None
-    deadline = _start_nodes(children, config, params, work)
-    started = work / STARTED_FILE
-    children.wait_for(started.exists, "the simulation did not start", deadline)
-    recorder = children.processes["recorder"]
-    reached = work / REACHED_FILE  # when the last step was in the bag
-    finished = frozenset({"recorder"})
-    while recorder.poll() is None:  # it ends by itself once the last step is in the bag
-        time.sleep(0.02)
-        if reached.exists() and "controller_node" not in finished:
-            # Its last command and status are in the bag: stop it before it warns that odometry stopped.
-            children.interrupt("controller_node")
-            finished |= {"controller_node"}
-        children.check(allow=finished)
-    if recorder.returncode != 0:
-        raise RunError(f"the recorder failed (code {recorder.returncode}): {children.failure('recorder')}")
-    first_step = _monotonic_in(started)
-    end = _monotonic_in(reached) if reached.exists() else time.monotonic()
-    return RunTiming(startup_s=first_step - launch, loop_s=end - first_step)
-
-
-def _monotonic_in(file: Path) -> float:
-    """The time.monotonic() [s] the recorder wrote into `file` (the clock is the machine's, shared)."""
-    return float(file.read_text())
+def exec_run(config: TwinConfig, write_report: Callable[[Path], object]) -> NoReturn:
+    """`maarco run` through the nodes: prepare the run here, then replace this process by the run's
+    own (supervisor.main, which imports no numpy: about 20 MB less beside the nodes), which runs it
+    and reports from the context `write_report` writes into the file it is given. Raises
+    ParameterError only before the exec; the run's folder and its reserved domain pass to the new
+    process, which removes and releases them."""
+    assert config.scenario is not None and config.bag is not None
+    launch = time.monotonic()
+    domain, holder = reserve_domain_id()
+    work = Path(tempfile.mkdtemp(prefix="maarco-run-"))
+    try:
+        plan = plan_run(config, _write_params(config, work), ros_environment(domain, work), work)
+        write_report(work / REPORT_FILE)
+        exec_supervisor(ExecutedRun(plan, launch, holder.fileno(), work / REPORT_FILE), work / HANDOVER_FILE)
+    finally:  # (reached only when the exec did not happen)
+        holder.close()
+        shutil.rmtree(work, ignore_errors=True)
 
 
 def up(config: TwinConfig) -> float:
@@ -452,8 +434,9 @@ def up(config: TwinConfig) -> float:
         params = _write_params(config, work)
         kept = logs_dir(config.bag) if config.bag is not None else None
         # ROS's own logs: the user's
-        with Children(ros_environment(None), work, stop, verbose=config.verbose, kept_logs=kept) as children:
-            _start_nodes(children, config, params, work)
+        plan = plan_run(config, params, ros_environment(None), work)
+        with Children(plan.env, work, stop, verbose=config.verbose, kept_logs=kept) as children:
+            start(children, plan)
             print(
                 f"maarco up: {config.mode} twin on {NAMESPACE}/* (ROS_DOMAIN_ID="
                 f"{os.environ.get('ROS_DOMAIN_ID', '0')}); publish a nav_msgs/Path on {NAMESPACE}/reference."

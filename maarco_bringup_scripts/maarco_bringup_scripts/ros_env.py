@@ -23,6 +23,16 @@ FIRST_DOMAIN, LAST_DOMAIN = 101, 232  # Fast DDS accepts 0-232; leave 0-100 to t
 @contextlib.contextmanager
 def reserved_domain_id() -> Iterator[int]:
     """A ROS_DOMAIN_ID no other holder of this function uses while the context is open."""
+    domain, holder = reserve_domain_id()
+    try:
+        yield domain
+    finally:
+        holder.close()
+
+
+def reserve_domain_id() -> tuple[int, socket.socket]:
+    """A ROS_DOMAIN_ID and the socket that reserves it (bound to a port of its own) until it is
+    closed; RuntimeError when every ID of the range is held."""
     start = random.randrange(LAST_DOMAIN - FIRST_DOMAIN + 1)  # successive runs avoid stale peers
     for offset in range(LAST_DOMAIN - FIRST_DOMAIN + 1):
         domain = FIRST_DOMAIN + (start + offset) % (LAST_DOMAIN - FIRST_DOMAIN + 1)
@@ -32,11 +42,7 @@ def reserved_domain_id() -> Iterator[int]:
         except OSError:
             sock.close()
             continue
-        try:
-            yield domain
-        finally:
-            sock.close()
-        return
+        return domain, sock
     raise RuntimeError(f"no free ROS domain ID in {FIRST_DOMAIN}-{LAST_DOMAIN}")
 
 

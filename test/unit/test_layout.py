@@ -102,3 +102,10 @@ def test_the_libraries_and_the_orchestrator_import_no_ros() -> None:
     code = f"import importlib, sys\nfor m in {modules!r}: importlib.import_module(m)\nprint('rclpy' in sys.modules)"
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == "False"
+
+
+def test_the_process_that_runs_the_nodes_imports_neither_ros_nor_numpy() -> None:
+    """`maarco run` execs into the supervisor for the run itself: numpy (15 MB) stays out of it."""
+    code = "import sys, maarco_bringup_scripts.supervised_run\nprint(sorted({'rclpy', 'numpy'} & set(sys.modules)))"
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "[]"

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import pickle
 import sys
 import time
 from pathlib import Path
@@ -25,6 +26,7 @@ from maarco_bringup_scripts.cli.common import (
     view_options,
     warn_about_params,
 )
+from maarco_bringup_scripts.supervisor import Timing
 from maarco_twin.scenarios import Scenario
 
 if TYPE_CHECKING:
@@ -67,33 +69,104 @@ def register(commands: Commands) -> None:
 
 
 @dataclasses.dataclass
-class _Report:
-    """What `maarco run` starts once the bag is complete: the figures' worker, a child that imports
-    matplotlib while this process reads the run's series (never beside the nodes' memory), and the
-    series (given, from a headless run, or read from the bag)."""
+class RunReport:
+    """What `maarco run` reports once the run is over: the summary, the figures and the exit code.
+    A run through the nodes carries it through its exec (pickled: supervisor.py)."""
 
+    scenario: Scenario
     bag: Path
+    mode: str  # lockstep, realtime or headless
+    storage: str
     plots: bool
-    figures: FigureWorker | None = None
-    series: RunSeries | None = None
+    limits: tuple[float, float]  # (thrust_max, ballast_max) [N], for the drives' figure
+    surface_z: float | None  # [m] in odom, None where the run has no surface
+    summary_file: Path | None
+    fail_on_diverge: bool
+    logs: Path | None  # the nodes' logs (none headless)
 
-    def start(self) -> None:
-        """Start the figures' worker (unless --no-plots) and read the series where none was given."""
-        from maarco_bringup_scripts.figure_worker import FigureWorker
 
-        self.figures = FigureWorker() if self.plots else None
-        if self.series is None:  # (rosbags' storage plugins only now: not beside the nodes)
-            from maarco_bringup_scripts.bag_reader import read_run
+@dataclasses.dataclass
+class Started:
+    """What starts once the bag is complete: the figures' worker, a child that imports matplotlib
+    while this process reads the run's series (never beside the nodes' memory), and the series
+    (given, from a headless run, or read from the bag)."""
 
-            self.series = read_run(self.bag)
+    figures: FigureWorker | None
+    series: RunSeries
+
+
+def start_report(context: RunReport | Path, series: RunSeries | None = None) -> Started:
+    """Start the figures' worker (unless --no-plots) and read the series where none was given."""
+    from maarco_bringup_scripts.figure_worker import FigureWorker
+
+    context = _context(context)
+    figures = FigureWorker() if context.plots else None
+    if series is None:  # (rosbags' storage plugins only now: not beside the nodes)
+        from maarco_bringup_scripts.bag_reader import read_run
+
+        series = read_run(context.bag)
+    return Started(figures, series)
+
+
+def report(context: RunReport | Path, timing: Timing, started: Started) -> int:
+    """Print the run's summary and timing, then where the figures are; write the --summary JSON;
+    the exit code (EXIT_DIVERGED for a diverged run under --fail-on-diverge)."""
+    from maarco_bringup_scripts.orchestrator import START_TIME
+    from maarco_bringup_scripts.summary import format_summary, format_timing
+    from maarco_twin.scoring import score
+
+    context = _context(context)
+    figures, series, bag = started.figures, started.series, context.bag
+    if figures is not None:
+        figures.request(series, bag.name, figures_dir(bag), context.limits, context.surface_z)
+    summary = score(series, context.scenario, START_TIME)
+    summary.update(
+        mode=context.mode,
+        storage=context.storage,
+        bag=str(bag),
+        logs=None if context.logs is None else str(context.logs),
+        startup_s=timing.startup_s,
+        loop_s=timing.loop_s,
+        real_time_factor=summary["sim_time_s"] / max(timing.loop_s, 1e-9),
+    )
+    print(format_summary(summary))
+    print(format_timing(timing.startup_s, timing.loop_s, summary["real_time_factor"]), flush=True)
+    if figures is not None:
+        try:
+            print(f"  figures          {figures.result()[0].parent}")
+        except RuntimeError as error:
+            print(f"maarco run: warning: no figures: {error}", file=sys.stderr)
+    summary["total_s"] = process_age()
+    print(f"  total            {summary['total_s']:.2f} s (this command, from its start to here)")
+    if context.summary_file is not None:
+        context.summary_file.write_text(json.dumps(summary, indent=2) + "\n")
+    if context.fail_on_diverge and summary["diverged"]:
+        print(f"maarco run: the run diverged (exit code {EXIT_DIVERGED}, --fail-on-diverge)", file=sys.stderr)
+        return EXIT_DIVERGED
+    return 0
+
+
+def run_failed(context: RunReport | Path, error: Exception) -> int:
+    """Say why the run failed and what its bag keeps: EXIT_FAILED."""
+    bag = _context(context).bag
+    kept = f"the bag {bag} keeps what was recorded" if bag.exists() else "no bag was written"
+    print(f"maarco run: error: {error}; {kept}", file=sys.stderr)
+    return EXIT_FAILED
+
+
+def _context(context: RunReport | Path) -> RunReport:
+    """The report's context, or the one pickled in the file (written by `_run` before its exec)."""
+    if isinstance(context, RunReport):
+        return context
+    loaded = pickle.loads(context.read_bytes())
+    assert isinstance(loaded, RunReport)
+    return loaded
 
 
 def _run(args: argparse.Namespace) -> int:
-    from maarco_bringup_scripts.orchestrator import START_TIME, TwinConfig, logs_dir, run, sim_config, surface_z
+    from maarco_bringup_scripts.orchestrator import TwinConfig, exec_run, logs_dir, sim_config, surface_z
     from maarco_bringup_scripts.processes import RunError
-    from maarco_bringup_scripts.summary import format_summary, format_timing
     from maarco_sim.model import ParameterError, VehicleModel
-    from maarco_twin.scoring import score
 
     if args.scenario is None and args.inputs is None:
         raise CliError("give a scenario (maarco scenarios), a scenario file FILE.yaml, or --inputs FILE.csv")
@@ -136,16 +209,26 @@ def _run(args: argparse.Namespace) -> int:
         surface = surface_z(sim)
     except ParameterError as error:
         raise CliError(str(error)) from None
-    report = _Report(bag, plots=not args.no_plots)
+    context = RunReport(
+        scenario,
+        bag,
+        "headless" if args.headless else args.mode,
+        args.storage,
+        not args.no_plots,
+        (limits.thrust_max, limits.ballast_max),
+        surface,
+        args.summary,
+        args.fail_on_diverge,
+        None if args.headless else logs_dir(bag),
+    )
     try:
         if args.headless:  # (imports scipy: only here)
             from maarco_bringup_scripts.headless import run_headless
 
             timing = run_headless(config)
-            report.series = timing.series
-            report.start()
-        else:
-            timing = run(config, while_stopping=report.start)  # (the simulator stops meanwhile)
+            started = start_report(context, timing.series)
+        else:  # this process is replaced by the run's own, which reports (supervisor.py)
+            exec_run(config, lambda path: path.write_bytes(pickle.dumps(context)))
     except KeyboardInterrupt:  # headless (through the nodes, Ctrl-C ends the run as a RunError)
         kept = f"the bag {bag} keeps what was recorded" if bag.exists() else "no bag was written"
         print(f"maarco run: interrupted (Ctrl-C); {kept}", file=sys.stderr)
@@ -153,35 +236,5 @@ def _run(args: argparse.Namespace) -> int:
     except (RunError, ParameterError) as error:
         if isinstance(error, ParameterError):
             raise CliError(str(error)) from None
-        kept = f"the bag {bag} keeps what was recorded" if bag.exists() else "no bag was written"
-        print(f"maarco run: error: {error}; {kept}", file=sys.stderr)
-        return EXIT_FAILED
-    figures, series = report.figures, report.series
-    assert series is not None
-    if figures is not None:
-        figures.request(series, bag.name, figures_dir(bag), (limits.thrust_max, limits.ballast_max), surface)
-    summary = score(series, scenario, START_TIME)
-    summary.update(
-        mode="headless" if args.headless else args.mode,
-        storage=args.storage,
-        bag=str(bag),
-        logs=None if args.headless else str(logs_dir(bag)),
-        startup_s=timing.startup_s,
-        loop_s=timing.loop_s,
-        real_time_factor=summary["sim_time_s"] / max(timing.loop_s, 1e-9),
-    )
-    print(format_summary(summary))
-    print(format_timing(timing.startup_s, timing.loop_s, summary["real_time_factor"]), flush=True)
-    if figures is not None:
-        try:
-            print(f"  figures          {figures.result()[0].parent}")
-        except RuntimeError as error:
-            print(f"maarco run: warning: no figures: {error}", file=sys.stderr)
-    summary["total_s"] = process_age()
-    print(f"  total            {summary['total_s']:.2f} s (this command, from its start to here)")
-    if args.summary is not None:
-        args.summary.write_text(json.dumps(summary, indent=2) + "\n")
-    if args.fail_on_diverge and summary["diverged"]:
-        print(f"maarco run: the run diverged (exit code {EXIT_DIVERGED}, --fail-on-diverge)", file=sys.stderr)
-        return EXIT_DIVERGED
-    return 0
+        return run_failed(context, error)
+    return report(context, Timing(timing.startup_s, timing.loop_s), started)
