@@ -9,8 +9,9 @@ stopped. `up`: the same nodes as a service for other ROS programs, in the user's
 until Ctrl-C.
 
 This process is not a ROS participant and imports no rclpy (about 65 MB less of a run's memory):
-it writes the params file and the reference's bytes, starts the children and follows them through
-files the recorder writes (ready, started, reached).
+it writes the params file and the reference's bytes and plans the children (`plan_run`);
+supervisor.py starts them and follows them through files the recorder writes (ready, started,
+reached). `maarco run` does that after an exec into a process without numpy (`exec_run`).
 """
 
 from __future__ import annotations
