@@ -409,7 +409,7 @@ def run(config: TwinConfig, while_stopping: Callable[[], None] | None = None) ->
 
 def exec_run(config: TwinConfig, write_report: Callable[[Path], object]) -> NoReturn:
     """`maarco run` through the nodes: prepare the run here, then replace this process by the run's
-    own (supervisor.main, which imports no numpy: about 20 MB less beside the nodes), which runs it
+    own (supervised_run.main, which imports no numpy: about 25 MB less beside the nodes), which runs it
     and reports from the context `write_report` writes into the file it is given. Raises
     ParameterError only before the exec; the run's folder and its reserved domain pass to the new
     process, which removes and releases them."""

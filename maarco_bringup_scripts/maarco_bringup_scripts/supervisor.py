@@ -4,8 +4,8 @@ which prepares a run with the model, the scenarios and the parameter tables (num
 shed them for the run itself: it execs `python -m maarco_bringup_scripts.supervised_run HANDOVER`,
 which runs the plan and then prints the report (docs/runtime.md, "The run's own process").
 
-    plan = orchestrator.prepare_run(config, domain, work)   # the children's command lines, files
-    timing = supervise(plan, stop, launch)                  # in-process (orchestrator.run)
+    plan = orchestrator.plan_run(config, params, env, work)   # the children's command lines
+    timing = supervise(plan, stop, launch)                    # in-process (orchestrator.run)
 """
 
 from __future__ import annotations
