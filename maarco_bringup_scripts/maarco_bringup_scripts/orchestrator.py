@@ -395,16 +395,16 @@ def _write_params(config: TwinConfig, work: Path) -> NodeParams:
     )
 
 
-def run(config: TwinConfig, while_stopping: Callable[[], None] | None = None) -> RunTiming:
+def run(config: TwinConfig) -> RunTiming:
     """Run the scenario in this process (supervisor.supervise); the bag is finalised whatever
-    happens. Raises RunError or ParameterError. `while_stopping`: see supervise."""
+    happens. Raises RunError or ParameterError."""
     assert config.scenario is not None and config.bag is not None
     launch = time.monotonic()
     stop = StopRequest()
     with reserved_domain_id() as domain, tempfile.TemporaryDirectory(prefix="maarco-run-") as tmp, stop.catching():
         work = Path(tmp)
         plan = plan_run(config, _write_params(config, work), ros_environment(domain, work), work)
-        return RunTiming(*supervise(plan, stop, launch, while_stopping))
+        return RunTiming(*supervise(plan, stop, launch))
 
 
 def exec_run(config: TwinConfig, write_report: Callable[[Path], object]) -> NoReturn:
@@ -432,11 +432,9 @@ def up(config: TwinConfig) -> float:
     stop = StopRequest()
     with tempfile.TemporaryDirectory(prefix="maarco-up-") as tmp, stop.catching():
         work = Path(tmp)
-        params = _write_params(config, work)
-        kept = logs_dir(config.bag) if config.bag is not None else None
         # ROS's own logs: the user's
-        plan = plan_run(config, params, ros_environment(None), work)
-        with Children(plan.env, work, stop, verbose=config.verbose, kept_logs=kept) as children:
+        plan = plan_run(config, _write_params(config, work), ros_environment(None), work)
+        with Children(plan.env, work, stop, verbose=plan.verbose, kept_logs=plan.kept_logs) as children:
             start(children, plan)
             print(
                 f"maarco up: {config.mode} twin on {NAMESPACE}/* (ROS_DOMAIN_ID="

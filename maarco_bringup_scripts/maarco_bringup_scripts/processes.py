@@ -136,11 +136,10 @@ class Children:
             self._signal(self.processes[name], signal.SIGINT)
             self.interrupted.add(name)
 
-    def wait_exit(self, name: str, timeout: float = GRACE) -> bool:
-        """Wait up to `timeout` [s] for a child to exit; whether it has."""
+    def wait_exit(self, name: str, timeout: float = GRACE) -> None:
+        """Wait up to `timeout` [s] for a child to exit (`stop_all` escalates if it has not)."""
         with contextlib.suppress(subprocess.TimeoutExpired):
             self.processes[name].wait(timeout)
-        return self.processes[name].poll() is not None
 
     @staticmethod
     def _signal(process: subprocess.Popen[bytes], sig: signal.Signals) -> None:

@@ -20,7 +20,7 @@ from maarco_bringup_scripts.supervisor import ExecutedRun, RunPlan, supervise
 from maarco_ros.signals import StopRequest
 
 if TYPE_CHECKING:
-    from maarco_bringup_scripts.cli.run import Started
+    from maarco_bringup_scripts.cli.run import RunReport, Started
 
 EXIT_INTERRUPTED = 2  # the CLI's exit code for Ctrl-C (cli.common.EXIT_USAGE: that module imports numpy)
 
@@ -34,13 +34,16 @@ def main(argv: list[str]) -> int:
         RunPlan.from_json(values["plan"]), values["launch"], values["domain_socket"], Path(values["report"])
     )
     domain = socket.socket(fileno=handover.domain_socket)
+    bag = handover.plan.bag
+    assert bag is not None  # (exec_run: a run has one)
     stop = StopRequest()
-    started: list[Started] = []
+    reported: list[tuple[RunReport, Started]] = []
 
-    def start_report() -> None:
-        from maarco_bringup_scripts.cli.run import start_report
+    def start_report() -> None:  # the controller and the recorder have gone: the report's imports now
+        from maarco_bringup_scripts.cli.run import load_report, start_report
 
-        started.append(start_report(handover.report))
+        context = load_report(handover.report)
+        reported.append((context, start_report(context)))
 
     try:
         try:
@@ -49,10 +52,11 @@ def main(argv: list[str]) -> int:
         except RunError as error:
             from maarco_bringup_scripts.cli.run import run_failed
 
-            return run_failed(handover.report, error)
+            return run_failed(bag, error)
         from maarco_bringup_scripts.cli.run import report
 
-        return report(handover.report, timing, started[0])
+        context, started = reported[0]
+        return report(context, timing, started)
     except KeyboardInterrupt:  # Ctrl-C after the run, in the report: as the CLI says it
         print("maarco run: interrupted (Ctrl-C)", file=sys.stderr)
         return EXIT_INTERRUPTED

@@ -71,7 +71,7 @@ def register(commands: Commands) -> None:
 @dataclasses.dataclass
 class RunReport:
     """What `maarco run` reports once the run is over: the summary, the figures and the exit code.
-    A run through the nodes carries it through its exec (pickled: supervisor.py)."""
+    A run through the nodes carries it through its exec (pickled: `load_report`, supervised_run.py)."""
 
     scenario: Scenario
     bag: Path
@@ -95,11 +95,10 @@ class Started:
     series: RunSeries
 
 
-def start_report(context: RunReport | Path, series: RunSeries | None = None) -> Started:
+def start_report(context: RunReport, series: RunSeries | None = None) -> Started:
     """Start the figures' worker (unless --no-plots) and read the series where none was given."""
     from maarco_bringup_scripts.figure_worker import FigureWorker
 
-    context = _context(context)
     figures = FigureWorker() if context.plots else None
     if series is None:  # (rosbags' storage plugins only now: not beside the nodes)
         from maarco_bringup_scripts.bag_reader import read_run
@@ -108,14 +107,13 @@ def start_report(context: RunReport | Path, series: RunSeries | None = None) -> 
     return Started(figures, series)
 
 
-def report(context: RunReport | Path, timing: Timing, started: Started) -> int:
+def report(context: RunReport, timing: Timing, started: Started) -> int:
     """Print the run's summary and timing, then where the figures are; write the --summary JSON;
     the exit code (EXIT_DIVERGED for a diverged run under --fail-on-diverge)."""
     from maarco_bringup_scripts.orchestrator import START_TIME
     from maarco_bringup_scripts.summary import format_summary, format_timing
     from maarco_twin.scoring import score
 
-    context = _context(context)
     figures, series, bag = started.figures, started.series, context.bag
     if figures is not None:
         figures.request(series, bag.name, figures_dir(bag), context.limits, context.surface_z)
@@ -146,19 +144,20 @@ def report(context: RunReport | Path, timing: Timing, started: Started) -> int:
     return 0
 
 
-def run_failed(context: RunReport | Path, error: Exception) -> int:
+def run_failed(bag: Path, error: Exception) -> int:
     """Say why the run failed and what its bag keeps: EXIT_FAILED."""
-    bag = _context(context).bag
-    kept = f"the bag {bag} keeps what was recorded" if bag.exists() else "no bag was written"
-    print(f"maarco run: error: {error}; {kept}", file=sys.stderr)
+    print(f"maarco run: error: {error}; {_kept(bag)}", file=sys.stderr)
     return EXIT_FAILED
 
 
-def _context(context: RunReport | Path) -> RunReport:
-    """The report's context, or the one pickled in the file (written by `_run` before its exec)."""
-    if isinstance(context, RunReport):
-        return context
-    loaded = pickle.loads(context.read_bytes())
+def _kept(bag: Path) -> str:
+    """What a run that ended early leaves."""
+    return f"the bag {bag} keeps what was recorded" if bag.exists() else "no bag was written"
+
+
+def load_report(path: Path) -> RunReport:
+    """The report context `_run` pickled into `path` before its exec."""
+    loaded = pickle.loads(path.read_bytes())
     assert isinstance(loaded, RunReport)
     return loaded
 
@@ -227,14 +226,13 @@ def _run(args: argparse.Namespace) -> int:
 
             timing = run_headless(config)
             started = start_report(context, timing.series)
-        else:  # this process is replaced by the run's own, which reports (supervisor.py)
+        else:  # this process is replaced by the run's own, which reports (supervised_run.py)
             exec_run(config, lambda path: path.write_bytes(pickle.dumps(context)))
     except KeyboardInterrupt:  # headless (through the nodes, Ctrl-C ends the run as a RunError)
-        kept = f"the bag {bag} keeps what was recorded" if bag.exists() else "no bag was written"
-        print(f"maarco run: interrupted (Ctrl-C); {kept}", file=sys.stderr)
+        print(f"maarco run: interrupted (Ctrl-C); {_kept(bag)}", file=sys.stderr)
         return EXIT_USAGE
     except (RunError, ParameterError) as error:
         if isinstance(error, ParameterError):
             raise CliError(str(error)) from None
-        return run_failed(context, error)
+        return run_failed(bag, error)
     return report(context, Timing(timing.startup_s, timing.loop_s), started)
